@@ -1,0 +1,55 @@
+// litbake/export.h: writing baked meshes.
+//
+// Colours written to PLY and OBJ are the values OpenGL would put on screen
+// (display values, no colour-space conversion). 8-bit colours are
+// round(255 * clamp(c, 0, 1)) (quantize_unorm8 in lighting.h).
+//
+// Every file is written to a temporary file in the target's directory and
+// renamed into place only when it is complete, so a failure (full disk,
+// read-only directory, I/O error) leaves neither a partial file nor a
+// temporary behind. Targets that are not regular files (e.g. /dev/null,
+// /dev/full) are written directly, and their write errors still reported.
+#pragma once
+
+#include <litbake/status.h>
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace litbake {
+
+// The output of a bake: vertices with their lit colour, triangles over them.
+struct BakedMesh {
+  std::vector<float> positions;        // 3 per vertex
+  std::vector<float> normals;          // empty, or 3 per vertex
+  std::vector<float> colors;           // 4 per vertex (RGBA)
+  std::vector<std::uint32_t> triangles;  // 3 per triangle
+  std::vector<float> ao;               // empty, or 1 per vertex (ambient occlusion, written as PLY `float ao`)
+
+  std::size_t vertex_count() const { return positions.size() / 3; }
+  std::size_t triangle_count() const { return triangles.size() / 3; }
+};
+
+enum class ColorType { uchar, float32 };
+enum class OutputFormat { ply, obj };
+
+struct WriteOptions {
+  bool ascii = false;                  // PLY: ascii instead of binary_little_endian
+  ColorType colors = ColorType::uchar; // PLY: `uchar red green blue alpha` or `float`
+  bool normals = false;                // write normals (PLY nx ny nz, OBJ vn)
+};
+
+// Output format from the extension (.ply / .obj); false if neither.
+bool output_format_from_path(const std::string& path, OutputFormat& out);
+
+Status write_ply(const std::string& path, const BakedMesh& mesh, const WriteOptions& options);
+// OBJ with the `v x y z r g b` vertex-colour extension (MeshLab, Blender,
+// CloudCompare read it); OpenMesh 9's OBJ writer cannot write vertex colours.
+// OBJ colours carry no alpha and are written as floats with 6 decimals
+// (exact for every 8-bit value after re-quantization).
+Status write_obj(const std::string& path, const BakedMesh& mesh, const WriteOptions& options);
+Status write_mesh(const std::string& path, const BakedMesh& mesh, const WriteOptions& options);
+
+}  // namespace litbake

@@ -1,0 +1,95 @@
+// litbake/mesh.h: the triangle mesh litbake bakes, and its loaders.
+//
+// A Mesh is a triangle soup over shared vertices: contiguous arrays, one per
+// attribute, indexed by 32-bit vertex indices. It keeps every face of the input
+// file: polygons are triangulated (a k-gon always gives k-2 triangles, see
+// triangulate.h), faces with repeated or coincident vertices are kept as
+// degenerate triangles and counted, and non-manifold configurations are kept
+// as they are (no half-edge structure is built, so nothing has to be re-added
+// or dropped).
+//
+// Units and spaces: positions and normals are in the file's own space and units.
+// Colours are RGBA in [0, 1] as stored in the file (uchar c -> c / 255).
+#pragma once
+
+#include <litbake/scene.h>
+#include <litbake/status.h>
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace litbake {
+
+// Counts gathered while loading; all are exact counts of the file's records.
+struct LoadCounts {
+  std::size_t file_vertices = 0;     // vertex records in the file (STL: 3 per facet, before welding)
+  std::size_t file_faces = 0;        // face records (polygons; PLY strips count their triangles)
+  std::size_t polygons_triangulated = 0;  // faces with more than 3 vertices
+  std::size_t repeated_index_faces = 0;   // faces that use one vertex index twice or more
+  std::size_t skipped_elements = 0;  // points and lines (faces with < 3 vertices): no area, not baked
+  std::size_t invalid_normals = 0;   // file normals that are NaN/Inf or zero-length
+};
+
+// Where a material came from: an MTL `newmtl` mapped to OpenGL terms
+// (Ka -> ambient, Kd -> diffuse, Ks -> specular, Ke -> emission,
+//  Ns -> shininess clamped to [0, 128], d -> alpha of every term).
+struct NamedMaterial {
+  std::string name;
+  Material material;
+};
+
+inline constexpr std::uint32_t kNoNormal = 0xffffffffu;
+
+struct Mesh {
+  std::vector<float> positions;      // 3 * vertex_count()
+  // Normals from the file: empty, or 3 per normal record. `corner_normals`
+  // gives each triangle corner's record (3 per triangle, kNoNormal where the
+  // file gave none). Formats with per-vertex normals (PLY, OFF) may leave
+  // corner_normals empty: then normal record i belongs to vertex i.
+  std::vector<float> normals;
+  std::vector<std::uint32_t> corner_normals;
+  std::vector<float> colors;         // empty, or 4 * vertex_count(): RGBA from the file
+  std::vector<std::uint32_t> triangles;  // 3 * triangle_count(), counter-clockwise = front
+  std::vector<std::uint32_t> triangle_source;  // triangle -> index of the input face it came from
+  std::vector<std::int32_t> triangle_material; // empty, or per triangle: index into materials, -1 = none
+  std::vector<NamedMaterial> materials;
+  LoadCounts counts;
+
+  std::size_t vertex_count() const { return positions.size() / 3; }
+  std::size_t triangle_count() const { return triangles.size() / 3; }
+  bool has_normals() const { return !normals.empty(); }
+  bool has_colors() const { return !colors.empty(); }
+};
+
+enum class MeshFormat { unknown, obj, ply, off, stl };
+
+// Format from the file extension (case-insensitive): .obj .ply .off .stl
+MeshFormat format_from_path(const std::string& path);
+
+// Limits that protect against hostile headers: a file may not claim more
+// elements than its size can hold, and never more than these.
+struct LoadLimits {
+  std::size_t max_vertices = std::size_t(1) << 31;
+  std::size_t max_faces = std::size_t(1) << 31;
+};
+
+// Loads any supported format (chosen by extension, then by content).
+// On failure `out` is left empty and the status message says why, e.g.
+// "truncated binary PLY: 120 of 5000 vertices read" or
+// "face 17 uses vertex index 912, but the file has 800 vertices".
+// Non-fatal problems (missing MTL, ignored lines, points) go to `warnings`.
+Status load_mesh(const std::string& path, Mesh& out, Warnings& warnings,
+                 const LoadLimits& limits = {});
+
+// Format-specific loaders behind load_mesh; same contract.
+Status load_obj(const std::string& path, Mesh& out, Warnings& warnings, const LoadLimits& limits = {});
+Status load_ply(const std::string& path, Mesh& out, Warnings& warnings, const LoadLimits& limits = {});
+Status load_off(const std::string& path, Mesh& out, Warnings& warnings, const LoadLimits& limits = {});
+Status load_stl(const std::string& path, Mesh& out, Warnings& warnings, const LoadLimits& limits = {});
+
+// Checks a loaded mesh: indices in range, coordinates finite. Loaders call it.
+Status validate_mesh(const Mesh& mesh);
+
+}  // namespace litbake

@@ -1,0 +1,45 @@
+// litbake/normals.h: face and vertex normals on index arrays.
+//
+// Face normals are unit cross products (counter-clockwise = front). Vertex
+// normals are weighted sums of the normals of the faces around a vertex:
+//   uniform: every face weighs 1 (OpenMesh's default, Gouraud 1971);
+//   area:    weight = face area (the unnormalized cross product);
+//   angle:   weight = the face's interior angle at the vertex
+//            (Thurmer & Wuthrich 1998, "Computing vertex normals from
+//            polygonal facets"); litbake's default;
+//   max:     weight = sin(angle) / (|e1| |e2|) applied to the cross product,
+//            i.e. cross(e1, e2) / (|e1|^2 |e2|^2) (Max 1999, "Weights for
+//            computing vertex normals from facet normals"), exact for
+//            vertices on a sphere.
+// Zero-area faces contribute nothing. A vertex with no face of non-zero area
+// gets the fallback normal (0, 0, 1) and is counted; normals are never NaN.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace litbake {
+
+enum class NormalWeighting { uniform, area, angle, max };
+
+struct NormalStats {
+  std::size_t degenerate_faces = 0;     // zero (or non-finite) area faces
+  std::size_t fallback_vertices = 0;    // used vertices whose normal could not be defined
+  std::size_t unused_vertices = 0;      // vertices no face uses (normal (0,0,1))
+};
+
+// 3 floats per triangle: unit normals, (0, 0, 1) for degenerate triangles
+// (counted in stats.degenerate_faces).
+std::vector<float> compute_face_normals(const std::vector<float>& positions,
+                                        const std::vector<std::uint32_t>& triangles, NormalStats& stats);
+
+// 3 floats per vertex, unit length.
+std::vector<float> compute_vertex_normals(const std::vector<float>& positions,
+                                          const std::vector<std::uint32_t>& triangles, NormalWeighting weighting,
+                                          NormalStats& stats);
+
+// True if the triangle's area is zero in double precision (or non-finite).
+bool degenerate_triangle(const float* positions, std::uint32_t a, std::uint32_t b, std::uint32_t c);
+
+}  // namespace litbake

@@ -1,0 +1,106 @@
+// litbake/scene.h: the lighting state, mirroring OpenGL 2.1's fixed-function state.
+//
+// Every member is initialised to OpenGL's default (OpenGL 2.1 tables 6.10-6.12,
+// summarised in docs/lighting-model.md), so a default-constructed Scene *is*
+// OpenGL's initial lighting state with no light enabled; default_scene() adds
+// light 0 as OpenGL defines it (white diffuse and specular).
+//
+// Coordinate spaces: light positions, spot directions, mesh positions and
+// normals are given in the mesh's own space. `modelview` maps them to eye space,
+// exactly like an OpenGL program that loads the view matrix before calling
+// glLightfv(GL_POSITION) and draws the mesh with it. A light may carry its own
+// `modelview` (the matrix current when its GL_POSITION / GL_SPOT_DIRECTION were
+// set); without one it uses the scene's.
+#pragma once
+
+#include <litbake/status.h>
+
+#include <glm/glm.hpp>
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace litbake {
+
+// glMaterial: one side's material (GL_FRONT or GL_BACK).
+struct Material {
+  glm::vec4 ambient{0.2f, 0.2f, 0.2f, 1.0f};
+  glm::vec4 diffuse{0.8f, 0.8f, 0.8f, 1.0f};
+  glm::vec4 specular{0.0f, 0.0f, 0.0f, 1.0f};
+  glm::vec4 emission{0.0f, 0.0f, 0.0f, 1.0f};
+  float shininess = 0.0f;  // GL_SHININESS, [0, 128]
+};
+
+// glLight: defaults are those of lights 1..7 (black diffuse and specular);
+// Light::light0() gives GL_LIGHT0's white diffuse and specular.
+struct Light {
+  glm::vec4 position{0.0f, 0.0f, 1.0f, 0.0f};  // w == 0: directional
+  glm::vec4 ambient{0.0f, 0.0f, 0.0f, 1.0f};
+  glm::vec4 diffuse{0.0f, 0.0f, 0.0f, 1.0f};
+  glm::vec4 specular{0.0f, 0.0f, 0.0f, 1.0f};
+  glm::vec3 spot_direction{0.0f, 0.0f, -1.0f};
+  float spot_exponent = 0.0f;    // [0, 128]
+  float spot_cutoff = 180.0f;    // [0, 90] or 180 (no spot)
+  float constant_attenuation = 1.0f;
+  float linear_attenuation = 0.0f;
+  float quadratic_attenuation = 0.0f;
+  // litbake extensions (not OpenGL state):
+  std::optional<glm::mat4> modelview;  // modelview current at glLightfv time
+  bool cast_shadows = true;            // used only when shadows are enabled
+
+  static Light light0() {
+    Light l;
+    l.diffuse = glm::vec4(1.0f);
+    l.specular = glm::vec4(1.0f);
+    return l;
+  }
+  // OpenGL's default for light `index` (0 is white, others black).
+  static Light gl_default(int index) { return index == 0 ? light0() : Light{}; }
+};
+
+enum class ColorControl { single_color, separate_specular_color };
+
+struct LightModel {
+  glm::vec4 ambient{0.2f, 0.2f, 0.2f, 1.0f};  // GL_LIGHT_MODEL_AMBIENT
+  bool local_viewer = false;                  // GL_LIGHT_MODEL_LOCAL_VIEWER
+  bool two_side = false;                      // GL_LIGHT_MODEL_TWO_SIDE
+  ColorControl color_control = ColorControl::single_color;
+};
+
+// glColorMaterial(GL_FRONT_AND_BACK, mode) with GL_COLOR_MATERIAL enabled;
+// `none` means GL_COLOR_MATERIAL disabled (OpenGL's default).
+enum class ColorMaterial { none, emission, ambient, diffuse, specular, ambient_and_diffuse };
+
+struct Scene {
+  LightModel light_model;
+  Material material;                     // GL_FRONT (and GL_BACK unless back_material)
+  std::optional<Material> back_material; // GL_BACK when set
+  ColorMaterial color_material = ColorMaterial::none;
+  std::vector<Light> lights;             // the enabled lights, any number
+  bool normalize = false;                // GL_NORMALIZE
+  glm::mat4 modelview{1.0f};             // column-major, as glLoadMatrixf
+
+  const Material& back() const { return back_material ? *back_material : material; }
+};
+
+// OpenGL's default state with GL_LIGHT0 enabled: the scene litbake bakes when
+// no --scene is given.
+Scene default_scene();
+
+// Parses a scene from JSON text (the format in the README). Every field is
+// optional; unknown keys, wrong types, NaN/Inf and out-of-range values are
+// rejected with a message naming the key path, e.g.
+// "lights[2].spot_cutoff: must be in [0, 90] or 180, got 95".
+Status parse_scene(const std::string& json_text, Scene& out);
+
+// Reads and parses a scene file; the message does not repeat the path.
+Status load_scene(const std::string& path, Scene& out);
+
+// Serialises a scene to JSON (all fields written, modelview as 16 floats).
+std::string scene_to_json(const Scene& scene);
+
+// gluLookAt's matrix (column-major), used for the "camera" form of the scene.
+glm::mat4 look_at(const glm::vec3& eye, const glm::vec3& target, const glm::vec3& up);
+
+}  // namespace litbake

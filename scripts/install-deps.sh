@@ -1,0 +1,41 @@
+#!/usr/bin/env bash
+# Installs every Debian package litbake needs to build, test and benchmark.
+# Idempotent: packages already present are skipped by apt. Runs as root, or
+# through sudo otherwise.
+set -euo pipefail
+
+PACKAGES=(
+  build-essential cmake pkg-config
+  libopenmesh-dev          # mesh, normals, PLY/OFF/STL I/O
+  libtinyobjloader-dev     # OBJ + MTL
+  libglm-dev               # vector maths
+  libembree-dev            # rays (shadows, AO, render)
+  libtbb-dev               # threads
+  nlohmann-json3-dev       # scene files, --stats
+  libcli11-dev             # command line
+  libgtest-dev libgmock-dev # tests
+  libosmesa6-dev           # real OpenGL (Mesa) as test oracle and benchmark peer
+  libhwy-dev               # SIMD with runtime dispatch
+  libpng-dev               # PNG output of render
+  assimp-testmodels        # robustness corpus
+)
+
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+
+if [ "${#missing[@]}" -eq 0 ]; then
+  echo "install-deps: all ${#PACKAGES[@]} packages present"
+  exit 0
+fi
+
+echo "install-deps: installing ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -q
+$SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"

@@ -1,0 +1,267 @@
+// The pipeline: load -> normals -> shade -> export (see bake.h).
+#include <litbake/bake.h>
+
+#include <nlohmann/json.hpp>
+#include <tbb/global_control.h>
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <memory>
+#include <unordered_map>
+
+namespace litbake {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+NormalWeighting weighting_for(NormalSource s) {
+  switch (s) {
+    case NormalSource::uniform: return NormalWeighting::uniform;
+    case NormalSource::area: return NormalWeighting::area;
+    case NormalSource::max: return NormalWeighting::max;
+    default: return NormalWeighting::angle;
+  }
+}
+
+// Output vertices: each is a (source vertex, normal, material) combination
+// that one or more triangle corners use.
+struct Layout {
+  std::vector<std::uint32_t> source;    // output vertex -> mesh vertex
+  std::vector<float> normals;           // 3 per output vertex
+  std::vector<std::int32_t> material;   // per output vertex (-1: scene material)
+  std::vector<std::uint32_t> triangles; // 3 per triangle, into output vertices
+};
+
+std::uint64_t key3(std::uint32_t a, std::uint32_t b, std::int32_t m) {
+  // Vertex and normal ids fit in 32 bits each; the material id is mixed in by
+  // the caller's map only when there is more than one material.
+  return (std::uint64_t(a) << 32) ^ (std::uint64_t(b) * 0x9E3779B97F4A7C15ull) ^ std::uint64_t(std::uint32_t(m)) << 7;
+}
+
+}  // namespace
+
+Status bake_mesh(const Mesh& mesh, const Scene& scene, const BakeOptions& opt, BakeResult& out) {
+  BakeReport& rep = out.report;
+  std::unique_ptr<tbb::global_control> threads;
+  if (opt.threads > 0)
+    threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, opt.threads);
+
+  PreparedLighting lighting;
+  if (Status s = prepare_lighting(scene, lighting); !s) return s;
+
+  const std::size_t nt = mesh.triangle_count(), nv = mesh.vertex_count();
+  const bool materials = opt.file_materials && !mesh.triangle_material.empty() && !mesh.materials.empty();
+  auto tri_material = [&](std::size_t t) -> std::int32_t { return materials ? mesh.triangle_material[t] : -1; };
+
+  // --- normals -------------------------------------------------------------
+  auto t0 = Clock::now();
+  NormalStats nstats;
+  Layout L;
+  L.triangles.resize(3 * nt);
+  bool used_file_normals = false;
+  if (opt.shading == Shading::flat) {
+    // Flat: one vertex per triangle corner, so every face carries its own
+    // colour in any viewer (OpenGL's GL_FLAT takes the provoking vertex's).
+    const std::vector<float> fn = compute_face_normals(mesh.positions, mesh.triangles, nstats);
+    L.source.assign(mesh.triangles.begin(), mesh.triangles.end());
+    L.normals.resize(9 * nt);
+    L.material.resize(3 * nt);
+    for (std::size_t t = 0; t < nt; ++t) {
+      for (int c = 0; c < 3; ++c) {
+        std::copy_n(&fn[3 * t], 3, &L.normals[9 * t + 3 * c]);
+        L.material[3 * t + c] = tri_material(t);
+        L.triangles[3 * t + c] = std::uint32_t(3 * t + c);
+      }
+    }
+  } else {
+    const bool want_file = opt.normals == NormalSource::file ||
+                           (opt.normals == NormalSource::automatic && mesh.has_normals());
+    if (opt.normals == NormalSource::file && !mesh.has_normals())
+      rep.warnings.push_back("the file has no normals: using angle-weighted normals");
+    used_file_normals = want_file && mesh.has_normals();
+    std::vector<float> computed;
+    bool need_computed = !used_file_normals;
+    if (used_file_normals && !mesh.corner_normals.empty())
+      need_computed = std::find(mesh.corner_normals.begin(), mesh.corner_normals.end(), kNoNormal) !=
+                      mesh.corner_normals.end();
+    if (need_computed) computed = compute_vertex_normals(mesh.positions, mesh.triangles, weighting_for(opt.normals), nstats);
+    else {
+      // Still count degenerate faces so that the summary means the same thing.
+      for (std::size_t t = 0; t < nt; ++t)
+        if (degenerate_triangle(mesh.positions.data(), mesh.triangles[3 * t], mesh.triangles[3 * t + 1],
+                                mesh.triangles[3 * t + 2]))
+          ++nstats.degenerate_faces;
+    }
+
+    if (!used_file_normals && !materials) {
+      // Shared vertices: output vertex i is mesh vertex i.
+      L.source.resize(nv);
+      for (std::size_t v = 0; v < nv; ++v) L.source[v] = std::uint32_t(v);
+      L.normals = std::move(computed);
+      L.material.assign(nv, -1);
+      L.triangles = mesh.triangles;
+    } else {
+      // A vertex splits where its corners disagree on normal or material.
+      const bool per_vertex_file = used_file_normals && mesh.corner_normals.empty();
+      std::unordered_map<std::uint64_t, std::uint32_t> map;
+      map.reserve(nv + nv / 4);
+      std::vector<std::uint32_t> normal_id;  // per output vertex, for collision check
+      for (std::size_t t = 0; t < nt; ++t) {
+        for (int c = 0; c < 3; ++c) {
+          const std::uint32_t v = mesh.triangles[3 * t + c];
+          std::uint32_t nid = kNoNormal;  // kNoNormal: the computed normal of v
+          if (used_file_normals) nid = per_vertex_file ? v : mesh.corner_normals[3 * t + c];
+          const std::int32_t m = tri_material(t);
+          const std::uint64_t k = key3(v, nid, m);
+          auto [it, inserted] = map.try_emplace(k, std::uint32_t(L.source.size()));
+          // Guard against key collisions: verify the triple, probe on mismatch.
+          std::uint64_t probe = k;
+          while (!inserted && (L.source[it->second] != v || normal_id[it->second] != nid || L.material[it->second] != m)) {
+            probe = probe * 0x100000001B3ull + 1;
+            std::tie(it, inserted) = map.try_emplace(probe, std::uint32_t(L.source.size()));
+          }
+          if (inserted) {
+            L.source.push_back(v);
+            normal_id.push_back(nid);
+            L.material.push_back(m);
+            if (nid == kNoNormal) {
+              L.normals.insert(L.normals.end(), &computed[3 * v], &computed[3 * v] + 3);
+            } else {
+              L.normals.insert(L.normals.end(), &mesh.normals[3 * nid], &mesh.normals[3 * nid] + 3);
+            }
+          }
+          L.triangles[3 * t + c] = it->second;
+        }
+      }
+    }
+  }
+  rep.stages["normals"] = seconds_since(t0);
+
+  // --- shade ---------------------------------------------------------------
+  t0 = Clock::now();
+  const std::size_t no = L.source.size();
+  std::vector<float> P(3 * no), C;
+  for (std::size_t i = 0; i < no; ++i) std::copy_n(&mesh.positions[3 * L.source[i]], 3, &P[3 * i]);
+  const bool colors = mesh.has_colors() && scene.color_material != ColorMaterial::none;
+  if (colors) {
+    C.resize(4 * no);
+    for (std::size_t i = 0; i < no; ++i) std::copy_n(&mesh.colors[4 * L.source[i]], 4, &C[4 * i]);
+  }
+  std::vector<float> rgba(4 * no);
+  ShadeOptions so;
+  so.clamp = opt.clamp;
+  if (!materials) {
+    VertexArrays va{P.data(), L.normals.data(), colors ? C.data() : nullptr, no};
+    shade_vertices(lighting, scene.material, scene.back(), va, so, rgba.data());
+  } else {
+    // One kernel call per material over the vertices that use it, gathered
+    // into contiguous arrays.
+    std::vector<std::vector<std::uint32_t>> groups(mesh.materials.size() + 1);
+    for (std::size_t i = 0; i < no; ++i) groups[std::size_t(L.material[i] + 1)].push_back(std::uint32_t(i));
+    std::vector<float> gp, gn, gc, go;
+    for (std::size_t g = 0; g < groups.size(); ++g) {
+      const auto& ids = groups[g];
+      if (ids.empty()) continue;
+      gp.resize(3 * ids.size());
+      gn.resize(3 * ids.size());
+      go.resize(4 * ids.size());
+      if (colors) gc.resize(4 * ids.size());
+      for (std::size_t j = 0; j < ids.size(); ++j) {
+        std::copy_n(&P[3 * ids[j]], 3, &gp[3 * j]);
+        std::copy_n(&L.normals[3 * ids[j]], 3, &gn[3 * j]);
+        if (colors) std::copy_n(&C[4 * ids[j]], 4, &gc[4 * j]);
+      }
+      const Material& front = g == 0 ? scene.material : mesh.materials[g - 1].material;
+      const Material& back = g == 0 ? scene.back() : mesh.materials[g - 1].material;
+      VertexArrays va{gp.data(), gn.data(), colors ? gc.data() : nullptr, ids.size()};
+      shade_vertices(lighting, front, back, va, so, go.data());
+      for (std::size_t j = 0; j < ids.size(); ++j) std::copy_n(&go[4 * j], 4, &rgba[4 * ids[j]]);
+    }
+  }
+  rep.stages["shade"] = seconds_since(t0);
+
+  std::size_t distinct_sources = 0;
+  {
+    std::vector<char> seen(nv, 0);
+    for (std::uint32_t v : L.source) {
+      distinct_sources += seen[v] ? 0 : 1;
+      seen[v] = 1;
+    }
+  }
+  out.mesh.positions = std::move(P);
+  out.mesh.normals = std::move(L.normals);
+  out.mesh.colors = std::move(rgba);
+  out.mesh.triangles = std::move(L.triangles);
+
+  const LoadCounts& lc = mesh.counts;
+  rep.counts["input_faces"] = double(lc.file_faces);
+  rep.counts["input_vertices"] = double(nv);
+  rep.counts["input_triangles"] = double(nt);
+  rep.counts["output_faces"] = double(out.mesh.triangle_count());
+  rep.counts["output_vertices"] = double(out.mesh.vertex_count());
+  rep.counts["degenerate_faces"] = double(nstats.degenerate_faces);
+  rep.counts["repeated_index_faces"] = double(lc.repeated_index_faces);
+  rep.counts["polygons_triangulated"] = double(lc.polygons_triangulated);
+  rep.counts["skipped_points_lines"] = double(lc.skipped_elements);
+  // Vertices the output has beyond the mesh's own, from splitting at flat
+  // faces, normal seams and material boundaries.
+  rep.counts["unused_vertices"] = double(nstats.unused_vertices);
+  rep.counts["duplicated_vertices"] = double(out.mesh.vertex_count() - distinct_sources);
+  rep.counts["fallback_normals"] = double(nstats.fallback_vertices);
+  rep.counts["invalid_file_normals"] = double(lc.invalid_normals);
+  rep.counts["lights"] = double(scene.lights.size());
+  rep.counts["materials"] = double(materials ? mesh.materials.size() : 0);
+  rep.counts["file_normals_used"] = used_file_normals ? 1.0 : 0.0;
+  return Status::success();
+}
+
+Status bake_file(const std::string& input, const std::string& output, const Scene& scene, const BakeOptions& opt,
+                 BakeReport& report, std::string& failed_path) {
+  namespace fs = std::filesystem;
+  failed_path = output;
+  OutputFormat fmt;
+  if (!output_format_from_path(output, fmt)) return Status::error("unknown output format (expected .ply or .obj)");
+  std::error_code ec;
+  if (!opt.force && fs::exists(output, ec) && fs::equivalent(input, output, ec))
+    return Status::error("refusing to overwrite the input file (use --force)");
+
+  failed_path = input;
+  auto t0 = Clock::now();
+  Mesh mesh;
+  Warnings warnings;
+  if (Status s = load_mesh(input, mesh, warnings); !s) return s;
+  const double load_s = seconds_since(t0);
+
+  BakeResult result;
+  result.report.warnings = warnings;
+  if (Status s = bake_mesh(mesh, scene, opt, result); !s) return s;
+  result.report.stages["load"] = load_s;
+
+  failed_path = output;
+  t0 = Clock::now();
+  mesh = Mesh{};  // free the input before writing
+  if (Status s = write_mesh(output, result.mesh, opt.write); !s) return s;
+  result.report.stages["write"] = seconds_since(t0);
+  report = std::move(result.report);
+  failed_path.clear();
+  return Status::success();
+}
+
+std::string report_to_json(const BakeReport& r) {
+  nlohmann::json j;
+  j["counts"] = nlohmann::json::object();
+  for (const auto& [k, v] : r.counts) {
+    if (v == double(std::int64_t(v))) j["counts"][k] = std::int64_t(v);
+    else j["counts"][k] = v;
+  }
+  j["stages"] = nlohmann::json::object();
+  for (const auto& [k, v] : r.stages) j["stages"][k] = v;
+  j["warnings"] = r.warnings;
+  return j.dump(2);
+}
+
+}  // namespace litbake

@@ -1,0 +1,23 @@
+find_package(GTest REQUIRED CONFIG)
+include(GoogleTest)
+
+# Double-precision transcription of OpenGL 2.1 section 2.14.1: test-only.
+add_library(litbake_reference STATIC reference/reference_lighting.cpp)
+target_include_directories(litbake_reference PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(litbake_reference PUBLIC litbake glm::glm PRIVATE litbake_warnings)
+
+# Every tests/test_*.cpp goes into one GoogleTest program.
+file(GLOB LITBAKE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+add_executable(litbake_tests ${LITBAKE_TEST_SOURCES})
+target_link_libraries(litbake_tests PRIVATE litbake litbake_reference litbake_warnings
+  GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json TBB::tbb)
+target_compile_definitions(litbake_tests PRIVATE
+  LITBAKE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  LITBAKE_SHARED_MESHES="${PROJECT_SOURCE_DIR}/../shared/meshes"
+  LITBAKE_CLI="$<TARGET_FILE:litbake_cli>")
+add_dependencies(litbake_tests litbake_cli)
+gtest_discover_tests(litbake_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+
+if(LITBAKE_WITH_OSMESA AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/oracle/CMakeLists.txt)
+  add_subdirectory(oracle)
+endif()

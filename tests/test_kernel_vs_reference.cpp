@@ -1,0 +1,247 @@
+// The production kernel against the double-precision reference on random
+// vertices and random scenes (fixed seeds). The tolerance, 3e-5 per channel,
+// is twice the ~1.5e-5 that float32 evaluation of the equation differs from
+// double; vertices within 1e-4 of a discontinuity (n.VP = 0, the cone edge,
+// n.h = 0 with shininess < 1) can land on either side in float and are
+// counted apart, not compared.
+#include <litbake/lighting.h>
+#include <litbake/scene.h>
+
+#include "reference/reference_lighting.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <cstring>
+#include <tbb/global_control.h>
+
+using namespace litbake;
+
+namespace {
+
+struct Rng {
+  std::mt19937 g;
+  explicit Rng(unsigned seed) : g(seed) {}
+  float u(float a, float b) { return std::uniform_real_distribution<float>(a, b)(g); }
+  int i(int a, int b) { return std::uniform_int_distribution<int>(a, b)(g); }
+  bool coin(double p = 0.5) { return std::bernoulli_distribution(p)(g); }
+  glm::vec4 color(float lo = -0.2f, float hi = 1.3f) { return {u(lo, hi), u(lo, hi), u(lo, hi), u(0, 1)}; }
+  glm::vec3 dir() {
+    glm::vec3 v;
+    do v = {u(-1, 1), u(-1, 1), u(-1, 1)};
+    while (glm::length(v) < 0.1f || glm::length(v) > 1.0f);
+    return glm::normalize(v);
+  }
+};
+
+Material random_material(Rng& r) {
+  Material m;
+  m.emission = r.coin(0.3) ? r.color(-0.2f, 0.5f) : glm::vec4(0, 0, 0, 1);
+  m.ambient = r.color();
+  m.diffuse = r.color();
+  m.specular = r.coin(0.8) ? r.color() : glm::vec4(0, 0, 0, 1);
+  const int k = r.i(0, 4);
+  m.shininess = k == 0 ? 0.0f : k == 1 ? 128.0f : k == 2 ? r.u(0.0f, 1.0f) : r.u(0, 128);
+  return m;
+}
+
+Scene random_scene(Rng& r) {
+  Scene s;
+  s.light_model.ambient = r.color();
+  s.light_model.local_viewer = r.coin();
+  s.light_model.two_side = r.coin();
+  s.light_model.color_control = r.coin(0.3) ? ColorControl::separate_specular_color : ColorControl::single_color;
+  s.material = random_material(r);
+  if (r.coin()) s.back_material = random_material(r);
+  const int cm = r.i(0, 8);
+  s.color_material = cm <= 5 ? ColorMaterial(cm) : ColorMaterial::none;
+  s.normalize = r.coin();
+  const int kind = r.i(0, 3);
+  glm::mat4 mv(1.0f);
+  if (kind >= 1) {
+    const glm::vec3 ax = r.dir();
+    const float ang = r.u(0, 6.28f);
+    glm::mat4 R = glm::mat4(1.0f);
+    // Rodrigues rotation.
+    const float c = std::cos(ang), sn = std::sin(ang), t = 1 - c;
+    R[0] = {t * ax.x * ax.x + c, t * ax.x * ax.y + sn * ax.z, t * ax.x * ax.z - sn * ax.y, 0};
+    R[1] = {t * ax.x * ax.y - sn * ax.z, t * ax.y * ax.y + c, t * ax.y * ax.z + sn * ax.x, 0};
+    R[2] = {t * ax.x * ax.z + sn * ax.y, t * ax.y * ax.z - sn * ax.x, t * ax.z * ax.z + c, 0};
+    mv = R;
+    mv[3] = {r.u(-3, 3), r.u(-3, 3), r.u(-8, -2), 1};
+  }
+  if (kind >= 2) {
+    glm::mat4 S(1.0f);
+    S[0][0] = r.u(0.3f, 3.0f);
+    S[1][1] = kind == 3 ? -r.u(0.3f, 3.0f) : r.u(0.3f, 3.0f);  // kind 3 mirrors
+    S[2][2] = r.u(0.3f, 3.0f);
+    mv = mv * S;
+  }
+  s.modelview = mv;
+  const int nl = r.i(1, 12);
+  for (int i = 0; i < nl; ++i) {
+    Light l = Light::gl_default(i);
+    l.ambient = r.color(-0.1f, 0.5f);
+    l.diffuse = r.color();
+    l.specular = r.coin(0.8) ? r.color() : glm::vec4(0, 0, 0, 1);
+    const bool directional = r.coin(0.4);
+    l.position = directional ? glm::vec4(r.dir() * r.u(0.5f, 3.0f), 0.0f)
+                             : glm::vec4(r.u(-4, 4), r.u(-4, 4), r.u(-4, 4), 1.0f);
+    if (r.coin(0.5)) {
+      l.spot_direction = r.dir() * r.u(0.5f, 2.0f);
+      l.spot_cutoff = r.coin(0.2) ? (r.coin() ? 0.0f : 90.0f) : r.u(5, 90);
+      const int e = r.i(0, 3);
+      l.spot_exponent = e == 0 ? 0.0f : e == 1 ? 128.0f : r.u(0, 128);
+    }
+    if (!directional && r.coin(0.6)) {
+      l.constant_attenuation = r.u(0, 2);
+      l.linear_attenuation = r.u(0, 1);
+      l.quadratic_attenuation = r.u(0, 0.5f);
+      if (l.constant_attenuation + l.linear_attenuation + l.quadratic_attenuation == 0) l.constant_attenuation = 1;
+    }
+    if (r.coin(0.2)) {
+      glm::mat4 lmv(1.0f);
+      lmv[3] = {r.u(-2, 2), r.u(-2, 2), r.u(-2, 2), 1};
+      l.modelview = lmv;
+    }
+    s.lights.push_back(l);
+  }
+  return s;
+}
+
+// True if the vertex lies within eps of a discontinuity of the equation
+// for any light (evaluated in double).
+bool near_discontinuity(const Scene& s, const glm::dvec3& P, const glm::dvec3& N, bool back) {
+  const glm::dmat4 mv(s.modelview);
+  const glm::dvec4 V4 = mv * glm::dvec4(P, 1.0);
+  const glm::dvec3 V = glm::dvec3(V4) / V4.w;
+  glm::dvec3 n = glm::transpose(glm::inverse(glm::dmat3(mv))) * N;
+  if (s.normalize) n = glm::normalize(n);
+  if (back) n = -n;
+  const double eps = 1e-4;
+  // Facing decision itself.
+  if (s.light_model.two_side) {
+    const glm::dvec3 view = s.light_model.local_viewer ? -V : glm::dvec3(0, 0, 1);
+    if (std::fabs(glm::dot(glm::normalize(n), glm::normalize(view))) < eps) return true;
+  }
+  const Material& m = back ? s.back() : s.material;
+  for (const Light& l : s.lights) {
+    const glm::dmat4 lmv = l.modelview ? glm::dmat4(*l.modelview) : mv;
+    const glm::dvec4 Lp = lmv * glm::dvec4(l.position);
+    const glm::dvec3 VP = Lp.w == 0 ? glm::normalize(glm::dvec3(Lp)) : glm::normalize(glm::dvec3(Lp) / Lp.w - V);
+    if (std::fabs(glm::dot(n, VP)) < eps) return true;
+    if (l.spot_cutoff != 180.0f) {
+      const glm::dvec3 sd = glm::normalize(glm::dmat3(lmv) * glm::dvec3(l.spot_direction));
+      const double sv = glm::dot(-VP, sd);
+      if (std::fabs(sv - std::cos(double(l.spot_cutoff) * M_PI / 180.0)) < eps) return true;
+    }
+    const glm::dvec3 e = s.light_model.local_viewer ? glm::normalize(-V) : glm::dvec3(0, 0, 1);
+    const glm::dvec3 h = glm::normalize(VP + e);
+    if (m.shininess < 1.0f && std::fabs(glm::dot(n, h)) < 1e-3) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+TEST(KernelVsReference, RandomScenesAndVertices) {
+  Rng r(20261215);
+  double max_diff = 0.0, sum_diff = 0.0;
+  std::size_t compared = 0, skipped = 0, ill_conditioned = 0;
+  double max_rel = 0.0;
+  for (int scene_i = 0; scene_i < 300; ++scene_i) {
+    const Scene s = random_scene(r);
+    PreparedLighting L;
+    ASSERT_TRUE(prepare_lighting(s, L).ok);
+    const std::size_t n = 1000;
+    std::vector<float> P(3 * n), N(3 * n), C(4 * n), out(4 * n), out_b(4 * n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const glm::vec3 p(r.u(-2, 2), r.u(-2, 2), r.u(-2, 2));
+      const glm::vec3 nn = r.dir() * (s.normalize ? r.u(0.5f, 2.0f) : 1.0f);
+      for (int c = 0; c < 3; ++c) { P[3 * i + c] = p[c]; N[3 * i + c] = nn[c]; }
+      const glm::vec4 col = r.color(0, 1);
+      for (int c = 0; c < 4; ++c) C[4 * i + c] = col[c];
+    }
+    VertexArrays va{P.data(), N.data(), C.data(), n};
+    for (int side = 0; side < 2; ++side) {
+      ShadeOptions o;
+      o.side = side == 0 ? Side::front : Side::back;
+      shade_vertices(L, s.material, s.back(), va, o, out.data());
+      for (std::size_t i = 0; i < n; ++i) {
+        const glm::dvec3 p(P[3 * i], P[3 * i + 1], P[3 * i + 2]), nn(N[3 * i], N[3 * i + 1], N[3 * i + 2]);
+        if (near_discontinuity(s, p, nn, side == 1)) { ++skipped; continue; }
+        const glm::dvec4 col(C[4 * i], C[4 * i + 1], C[4 * i + 2], C[4 * i + 3]);
+        const ref::Color rc = ref::light_vertex(s, p, nn, &col, side == 1);
+        const glm::dvec4 ref = ref::final_color(s, rc);
+        for (int c = 0; c < 4; ++c) {
+          const double d = std::fabs(double(out[4 * i + c]) - ref[c]);
+          // 3e-5 absolute while the terms are of moderate size (sum of their
+          // absolute values <= 8). Beyond that (non-unit normals raised to a
+          // high shininess, colours far above one, cancelling against
+          // negative colours) float's rounding grows with the terms, as any
+          // float evaluation's does: the bound is then 1e-5 times that sum.
+          // Such channels are counted and reported.
+          const double scale = std::max(1.0, rc.magnitude[c]);
+          if (rc.magnitude[c] > 8.0) ++ill_conditioned;
+          else { max_diff = std::max(max_diff, d); sum_diff += d; }
+          max_rel = std::max(max_rel, d / scale);
+          ASSERT_LE(d, (rc.magnitude[c] > 8.0 ? 1e-5 * scale : 3e-5)) << "scene " << scene_i << " vertex " << i << " side " << side << " channel " << c
+                             << ": kernel " << out[4 * i + c] << " reference " << ref[c] << "\n"
+                             << scene_to_json(s);
+        }
+        ++compared;
+      }
+    }
+  }
+  std::printf("kernel vs double reference: %zu vertices, max %.3g, mean %.3g per channel (well-conditioned); "
+              "%zu near discontinuities; %zu channels with term magnitude > 8; max diff / max(1, magnitude) %.3g\n",
+              compared, max_diff, sum_diff / (4.0 * compared), skipped, ill_conditioned, max_rel);
+  EXPECT_LT(double(skipped) / double(compared + skipped), 0.05);
+}
+
+TEST(KernelVsReference, FacingSideMatchesReference) {
+  Rng r(7);
+  for (int k = 0; k < 50; ++k) {
+    Scene s = random_scene(r);
+    s.light_model.two_side = true;
+    PreparedLighting L;
+    ASSERT_TRUE(prepare_lighting(s, L).ok);
+    const std::size_t n = 500;
+    std::vector<float> P(3 * n), N(3 * n), out(4 * n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const glm::vec3 p(r.u(-2, 2), r.u(-2, 2), r.u(-2, 2)), nn = r.dir();
+      for (int c = 0; c < 3; ++c) { P[3 * i + c] = p[c]; N[3 * i + c] = nn[c]; }
+    }
+    shade_vertices(L, s.material, s.back(), VertexArrays{P.data(), N.data(), nullptr, n}, ShadeOptions{}, out.data());
+    for (std::size_t i = 0; i < n; ++i) {
+      const glm::dvec3 p(P[3 * i], P[3 * i + 1], P[3 * i + 2]), nn(N[3 * i], N[3 * i + 1], N[3 * i + 2]);
+      const bool back = ref::shows_back(s, p, nn);
+      if (near_discontinuity(s, p, nn, back) || near_discontinuity(s, p, nn, !back)) continue;
+      const glm::dvec4 ref = ref::final_color(s, ref::light_vertex(s, p, nn, nullptr, back));
+      for (int c = 0; c < 4; ++c) ASSERT_NEAR(out[4 * i + c], ref[c], 3e-5) << "scene " << k << " vertex " << i;
+    }
+  }
+}
+
+TEST(KernelVsReference, BitIdenticalForAnyThreadCount) {
+  Rng r(99);
+  const Scene s = random_scene(r);
+  PreparedLighting L;
+  ASSERT_TRUE(prepare_lighting(s, L).ok);
+  const std::size_t n = 200000;
+  std::vector<float> P(3 * n), N(3 * n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const glm::vec3 p(r.u(-2, 2), r.u(-2, 2), r.u(-2, 2)), nn = r.dir();
+    for (int c = 0; c < 3; ++c) { P[3 * i + c] = p[c]; N[3 * i + c] = nn[c]; }
+  }
+  std::vector<std::vector<float>> outs;
+  for (int threads : {1, 2, 7}) {
+    tbb::global_control gc(tbb::global_control::max_allowed_parallelism, threads);
+    std::vector<float> out(4 * n);
+    shade_vertices(L, s.material, s.back(), VertexArrays{P.data(), N.data(), nullptr, n}, ShadeOptions{}, out.data());
+    outs.push_back(std::move(out));
+  }
+  EXPECT_EQ(0, std::memcmp(outs[0].data(), outs[1].data(), outs[0].size() * 4));
+  EXPECT_EQ(0, std::memcmp(outs[0].data(), outs[2].data(), outs[0].size() * 4));
+}
