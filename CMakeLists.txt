@@ -58,7 +58,7 @@ target_link_libraries(litbake
           nlohmann_json::nlohmann_json TBB::tbb)
 target_compile_definitions(litbake PRIVATE LITBAKE_VERSION="${PROJECT_VERSION}")
 
-add_executable(litbake_cli src/cli/main.cpp)
+add_executable(litbake_cli src/cli/main.cpp src/cli/cmd_bake.cpp src/cli/cmd_info.cpp)
 set_target_properties(litbake_cli PROPERTIES OUTPUT_NAME litbake)
 target_link_libraries(litbake_cli PRIVATE litbake litbake_warnings CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_definitions(litbake_cli PRIVATE LITBAKE_VERSION="${PROJECT_VERSION}")

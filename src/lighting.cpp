@@ -75,8 +75,8 @@ struct Kernel {
   bool two_side, local_viewer, separate, any_spec_front, any_spec_back;
   ColorMaterial cm;
 
-  void vertex(const glm::vec3& V, glm::vec3 n, const float* color, bool back_side, glm::vec4& primary,
-              glm::vec4& secondary) const {
+  void vertex(const glm::vec3& V, glm::vec3 n, const float* color, const float* visibility, float ao,
+              bool back_side, glm::vec4& primary, glm::vec4& secondary) const {
     Material m = back_side ? back : front;
     if (back_side) n = -n;
     if (cm != ColorMaterial::none) {
@@ -91,11 +91,13 @@ struct Kernel {
       }
     }
     const bool mat_spec = m.specular.x != 0.0f || m.specular.y != 0.0f || m.specular.z != 0.0f;
-    glm::vec3 c = glm::vec3(m.emission) + glm::vec3(m.ambient) * glm::vec3(L.scene.light_model.ambient);
+    glm::vec3 c = glm::vec3(m.emission) + ao * glm::vec3(m.ambient) * glm::vec3(L.scene.light_model.ambient);
     glm::vec3 s(0.0f);
     const glm::vec3 eye_dir = local_viewer ? safe_normalize(-V) : glm::vec3(0, 0, 1);
 
-    for (const EyeLight& l : L.lights) {
+    for (std::size_t li = 0; li < L.lights.size(); ++li) {
+      const EyeLight& l = L.lights[li];
+      const float vis = visibility ? visibility[li] : 1.0f;
       glm::vec3 VP;
       float factor = 1.0f;  // att * spot
       if (l.directional) {
@@ -126,15 +128,15 @@ struct Kernel {
       }
       if (factor == 0.0f) continue;
       const float ndotvp = glm::dot(n, VP);
-      glm::vec3 term = glm::vec3(m.ambient) * glm::vec3(l.ambient);
-      if (ndotvp > 0.0f) {
-        term += ndotvp * glm::vec3(m.diffuse) * glm::vec3(l.diffuse);
+      glm::vec3 term = ao * glm::vec3(m.ambient) * glm::vec3(l.ambient);
+      if (ndotvp > 0.0f && vis > 0.0f) {
+        term += vis * ndotvp * glm::vec3(m.diffuse) * glm::vec3(l.diffuse);
         if (mat_spec && (l.specular.x != 0.0f || l.specular.y != 0.0f || l.specular.z != 0.0f)) {
           const glm::vec3 h = safe_normalize(VP + eye_dir);
           const float ndoth = std::max(glm::dot(n, h), 0.0f);
           // pow(x, 0) is 1 for every x, 0 included (0^0 = 1, lighting-model.md).
           const float sf = m.shininess == 0.0f ? 1.0f : std::pow(ndoth, m.shininess);
-          const glm::vec3 spec = sf * glm::vec3(m.specular) * glm::vec3(l.specular);
+          const glm::vec3 spec = vis * sf * glm::vec3(m.specular) * glm::vec3(l.specular);
           if (separate) s += factor * spec;
           else term += spec;
         }
@@ -230,7 +232,9 @@ void shade_vertices(const PreparedLighting& L, const Material& front, const Mate
         back_side = glm::dot(N, view) < 0.0f;
       }
       glm::vec4 prim, sec;
-      k.vertex(P, N, in.colors ? in.colors + 4 * i : nullptr, back_side, prim, sec);
+      k.vertex(P, N, in.colors ? in.colors + 4 * i : nullptr,
+               in.light_visibility ? in.light_visibility + i * L.lights.size() : nullptr,
+               in.ambient_occlusion ? in.ambient_occlusion[i] : 1.0f, back_side, prim, sec);
       float* o = out_rgba + 4 * i;
       if (k.separate && !out_secondary) {
         for (int c = 0; c < 4; ++c) {

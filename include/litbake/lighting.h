@@ -70,6 +70,13 @@ struct VertexArrays {
   const float* normals = nullptr;    // 3 * count
   const float* colors = nullptr;     // 4 * count or null
   std::size_t count = 0;
+  // Ray-traced visibility (litbake extensions, see rays.h); null = fully visible.
+  // light_visibility[i * lights + l] in [0, 1] scales light l's diffuse and
+  // specular terms at vertex i (a shadowed light keeps its ambient term, as
+  // OpenGL's ambient is not directional). ambient_occlusion[i] in [0, 1]
+  // scales the ambient terms (global and per light).
+  const float* light_visibility = nullptr;  // count * lights or null
+  const float* ambient_occlusion = nullptr; // count or null
 };
 
 // Lights `in.count` vertices with `front` / `back` materials and writes RGBA

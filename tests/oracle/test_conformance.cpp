@@ -23,8 +23,8 @@
 // (column "near disc."), not compared; the count is asserted to stay small.
 //
 // Quantization: quantize_unorm8(K) must equal round(255 * clamp(R)) except
-// where 255 * R is within 255 * kRefTol of a rounding boundary (column
-// "quant. boundary"); those are counted.
+// where 255 * R is within 255 times the K-R bound of a rounding boundary
+// (column "quant. boundary"); those are counted.
 //
 // Known Mesa defect (Mesa 22.3): with shininess 0 and an attenuated or spot
 // light, Mesa's generated vertex program gives the specular term n.VP^n.VP
@@ -54,6 +54,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <functional>
+#include <map>
 #include <random>
 #include <sstream>
 #include <string>
@@ -71,23 +72,27 @@ using glm::dvec4;
 // Tolerances, per channel, after the clamp to [0, 1]; set from measurement
 // (numbers from the run recorded in the README's conformance table).
 //
-// Per vertex, the bound follows the float error model: |diff| <= C * 2^-24 *
-// (1 + scale), where `scale` (see analyse()) sums the magnitudes of the terms,
-// each weighted by how much a power amplifies its rounding error (x^e turns a
-// relative error u of x into e * u). Measured max of |diff| / (2^-24 * (1 +
-// scale)) over all groups: K-R 20, K-M 73, R-M 53. The constants below leave
-// a margin of 3x. For a well-conditioned vertex (scale ~1) this is ~8e-6
-// against the reference, far tighter than a flat bound, while a vertex whose
-// terms are large and cancel (colours below 0, shininess ~128 on n.h ~ 1) gets
-// the room float rounding really needs there.
+// Float rounding error is proportional to the size of what is summed, not to
+// the result: analyse() computes per vertex and channel an error `scale`, the
+// sum of the magnitudes of the terms, each weighted by how much a power
+// amplifies its rounding error (x^e turns a relative error u of x into e * u:
+// shininess for the specular term, the spot exponent for all a spotlight
+// lights). A vertex is well-conditioned when every channel's scale is at most
+// kWellConditionedScale (almost all are); there the flat bounds below apply.
+// Elsewhere (terms of 10..1000 that cancel to a colour in [0, 1], e.g. n.h > 1
+// without GL_NORMALIZE raised to ~100, or colours below 0) only the scaled
+// bound C * 2^-24 * (1 + scale) applies, and such vertices are counted
+// ("ill-cond."). Every vertex must also meet the scaled bound.
+//
+// Measured (Release, all groups): max |diff| / (2^-24 * (1 + scale)) is 20
+// for K-R, 73 for K-M and 66 for R-M; the constants leave ~3x. Flat maxima
+// over well-conditioned vertices: see the README table (K-R <= ~1.5e-5, K-M
+// and R-M <= ~5e-5), against the project's targets of 3e-5 and 1e-4.
+constexpr double kWellConditionedScale = 16.0;
 constexpr double kRefUlps = 64.0;    // K-R
 constexpr double kMesaUlps = 256.0;  // K-M and R-M
-// Over each group, the max abs difference must also stay below flat bounds
-// (the project's targets: Mesa and a double transcription agree to ~2.5e-5,
-// float32 lands ~1.5e-5 from double). Measured maxima: K-M 5.1e-5, R-M 3.8e-5,
-// K-R 3.0e-5 (local viewer; that vertex has scale 70, i.e. a 20 * 2^-24 error).
-constexpr double kMesaTol = 1e-4;  // K-M and R-M
-constexpr double kRefTol = 3e-5;   // K-R
+constexpr double kMesaTol = 1e-4;    // K-M and R-M, well-conditioned
+constexpr double kRefTol = 3e-5;     // K-R, well-conditioned
 // Two ways of getting Mesa's back colour (negated-normal points vs real
 // back-facing triangles) run different vertex programs; measured agreement is
 // exact or a few float ulps.
@@ -170,7 +175,7 @@ struct Knobs {
   // or spot lights anyway (compared with the reference only: Mesa defect).
   double p_shininess0_defect_scene = 0.0;
   double p_wide_colour = 0.12;     // a colour component outside [0, 1]
-  int vertices = 3000;
+  int vertices = 5000;
 };
 
 struct GeneratedScene {
@@ -543,18 +548,27 @@ bool mesa_shininess0_defect(const Scene& s, bool back) {
 // ---------------------------------------------------------------------------
 // Statistics and the report.
 
+// Differences of one comparison (K-M, K-R or R-M). max / sum: over the
+// well-conditioned vertices, per channel (the numbers the flat bounds apply
+// to); ill_max: over the ill-conditioned ones; max_ratio: over all, the
+// difference in units of 2^-24 * (1 + scale).
 struct DiffStat {
   double max[4] = {0, 0, 0, 0};
   double sum[4] = {0, 0, 0, 0};
-  double max_ratio = 0.0;  // max of |diff| / (2^-24 * (1 + scale)): the error in float roundings
+  double ill_max = 0.0;
+  double max_ratio = 0.0;
   std::size_t n = 0;
-  void add(const double* d, const dvec3& scale) {
+  void add(const double* d, const dvec3& scale, bool ill) {
     for (int c = 0; c < 4; ++c) {
-      max[c] = std::max(max[c], d[c]);
-      sum[c] += d[c];
+      if (ill) {
+        ill_max = std::max(ill_max, d[c]);
+      } else {
+        max[c] = std::max(max[c], d[c]);
+        sum[c] += d[c];
+      }
       max_ratio = std::max(max_ratio, d[c] / (kFloatEps * (1.0 + (c < 3 ? scale[c] : 0.0))));
     }
-    ++n;
+    if (!ill) ++n;
   }
   double max_all() const { return std::max({max[0], max[1], max[2], max[3]}); }
   std::string fmt_max() const { return fmt(max, 1.0); }
@@ -568,19 +582,37 @@ struct DiffStat {
   }
 };
 
+std::string sci(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.1e", v);
+  return b;
+}
+std::string fixed1(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.1f", v);
+  return b;
+}
+
 struct GroupResult {
   std::string name;
-  std::size_t scenes = 0, vertices = 0, mesa_vertices = 0;
+  std::size_t scenes = 0, vertices = 0, mesa_vertices = 0, ill = 0;
   DiffStat km, kr, rm;
   double triangle_max = 0.0;
   std::size_t triangle_vertices = 0;
   std::size_t near = 0, quant_boundary = 0, quant_boundary_differ = 0, mesa_skipped_sides = 0;
   double seconds = 0.0, mesa_seconds = 0.0;
+  std::map<std::string, std::size_t> coverage;  // what the scenes contained
 };
 
 std::vector<GroupResult>& results() {
   static std::vector<GroupResult> r;
   return r;
+}
+
+std::string coverage_line(const GroupResult& g) {
+  std::string o = "[coverage] " + g.name + ":";
+  for (const auto& [key, count] : g.coverage) o += " " + key + "=" + std::to_string(count);
+  return o;
 }
 
 std::string summary_line(const GroupResult& g) {
@@ -589,17 +621,14 @@ std::string summary_line(const GroupResult& g) {
     << g.mesa_vertices << ")"
     << " | K-M max " << g.km.fmt_max() << " mean " << g.km.fmt_mean() << " | K-R max " << g.kr.fmt_max()
     << " mean " << g.kr.fmt_mean() << " | R-M max " << g.rm.fmt_max() << " mean " << g.rm.fmt_mean()
-    << " | near disc. " << g.near << " | quant. boundary " << g.quant_boundary << " ("
-    << g.quant_boundary_differ << " differ) | Mesa-skipped sides " << g.mesa_skipped_sides
-    << " | max ratio K-M " << g.km.max_ratio << " K-R " << g.kr.max_ratio << " R-M " << g.rm.max_ratio;
-  if (g.triangle_vertices) {
-    char b[64];
-    std::snprintf(b, sizeof b, "%.1e", g.triangle_max);
-    o << " | triangles vs points max " << b << " (" << g.triangle_vertices << " vertices)";
-  }
-  char t[64];
-  std::snprintf(t, sizeof t, " | %.1f s (Mesa %.1f s)", g.seconds, g.mesa_seconds);
-  o << t;
+    << " | ill-cond. " << g.ill << " (max K-M " << sci(g.km.ill_max) << " K-R " << sci(g.kr.ill_max) << " R-M "
+    << sci(g.rm.ill_max) << ") | max ulp-ratio K-M " << fixed1(g.km.max_ratio) << " K-R "
+    << fixed1(g.kr.max_ratio) << " R-M " << fixed1(g.rm.max_ratio) << " | near disc. " << g.near
+    << " | quant. boundary " << g.quant_boundary << " (" << g.quant_boundary_differ
+    << " differ) | Mesa-skipped sides " << g.mesa_skipped_sides;
+  if (g.triangle_vertices)
+    o << " | triangles vs points max " << sci(g.triangle_max) << " (" << g.triangle_vertices << " vertices)";
+  o << " | " << fixed1(g.seconds) << " s (Mesa " << fixed1(g.mesa_seconds) << " s)";
   return o.str();
 }
 
@@ -611,19 +640,32 @@ class ReportEnvironment : public ::testing::Environment {
     std::ofstream f(path);
     const oracle::MesaOracle& m = oracle::shared_oracle();
     f << "Mesa: " << m.renderer() << ", " << m.version() << ", DRAW_USE_LLVM=" << m.draw_use_llvm() << "\n\n"
-      << "Max and mean absolute difference per channel (r/g/b/a), after the clamp. "
-         "K = litbake kernel (float), R = double reference, M = Mesa.\n\n"
+      << "K = litbake kernel (float), R = double reference, M = Mesa. Max and mean absolute difference per "
+         "channel (r/g/b/a, after the clamp) over the well-conditioned vertices (error scale <= "
+      << kWellConditionedScale
+      << "); ill-cond.: vertices with a larger scale (terms that cancel from large magnitudes), checked "
+         "against the scaled bound only, with their max difference; ulp-ratio: max |diff| / (2^-24 * (1 + "
+         "scale)) over all vertices; near disc.: vertices within float error of a step, not compared; quant. "
+         "boundary: channels where 8-bit rounding may go either way (differ: how many did).\n\n"
       << "| group | scenes | vertices (Mesa) | K-M max | K-M mean | K-R max | K-R mean | R-M max | R-M mean "
-         "| near disc. | quant. boundary | Mesa-skipped sides | time (s) |\n"
-      << "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+         "| ill-cond. (max K-M / K-R / R-M) | ulp-ratio K-M / K-R / R-M | near disc. | quant. boundary (differ) "
+         "| Mesa-skipped sides | time (s) |\n"
+      << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (const GroupResult& g : results()) {
-      char t[32];
-      std::snprintf(t, sizeof t, "%.1f", g.seconds);
       f << "| " << g.name << " | " << g.scenes << " | " << g.vertices << " (" << g.mesa_vertices << ") | "
         << g.km.fmt_max() << " | " << g.km.fmt_mean() << " | " << g.kr.fmt_max() << " | " << g.kr.fmt_mean()
-        << " | " << g.rm.fmt_max() << " | " << g.rm.fmt_mean() << " | " << g.near << " | " << g.quant_boundary
-        << " | " << g.mesa_skipped_sides << " | " << t << " |\n";
+        << " | " << g.rm.fmt_max() << " | " << g.rm.fmt_mean() << " | " << g.ill << " (" << sci(g.km.ill_max)
+        << " / " << sci(g.kr.ill_max) << " / " << sci(g.rm.ill_max) << ") | " << fixed1(g.km.max_ratio) << " / "
+        << fixed1(g.kr.max_ratio) << " / " << fixed1(g.rm.max_ratio) << " | " << g.near << " | "
+        << g.quant_boundary << " (" << g.quant_boundary_differ << ") | " << g.mesa_skipped_sides << " | "
+        << fixed1(g.seconds) << " |\n";
     }
+    f << "\nMesa back colours: negated-normal points vs real back-facing triangles (two-sided group): max "
+         "difference ";
+    for (const GroupResult& g : results())
+      if (g.triangle_vertices) f << sci(g.triangle_max) << " over " << g.triangle_vertices << " vertices";
+    f << ".\n\nCoverage (counts over the scenes of each group):\n\n";
+    for (const GroupResult& g : results()) f << "- " << coverage_line(g).substr(11) << "\n";
   }
 };
 [[maybe_unused]] ::testing::Environment* const report_env =
@@ -668,7 +710,7 @@ class GroupRunner {
     }
     res_.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     res_.mesa_seconds = mesa.stats().seconds - mesa0;
-    std::printf("%s\n", summary_line(res_).c_str());
+    std::printf("%s\n%s\n", summary_line(res_).c_str(), coverage_line(res_).c_str());
     std::fflush(stdout);
     results().push_back(res_);
 
@@ -715,11 +757,49 @@ class GroupRunner {
     const Status ps = prepare_lighting(s, prepared);
     ASSERT_TRUE(ps.ok) << ps.message << "\n" << g.json;
     ++res_.scenes;
+    count_coverage(s, g.mv_kind);
     compare_side(seed, g, s, prepared, false);
     if (s.light_model.two_side) {
       compare_side(seed, g, s, prepared, true);
       check_triangles(seed, g, s);
     }
+  }
+
+  void count_coverage(const Scene& s, MvKind mv) {
+    auto& c = res_.coverage;
+    const auto outside = [](const glm::vec4& v) {
+      for (int i = 0; i < 3; ++i)
+        if (v[i] < 0.0f || v[i] > 1.0f) return true;
+      return false;
+    };
+    ++c[std::string("mv:") + mv_name(mv)];
+    c["lights"] += s.lights.size();
+    if (s.light_model.local_viewer) ++c["local_viewer"];
+    if (s.normalize) ++c["normalize"];
+    if (s.light_model.two_side) ++c["two_side"];
+    bool wide = outside(s.light_model.ambient);
+    std::vector<const Material*> sides = {&s.material};
+    if (s.back_material) sides.push_back(&*s.back_material);
+    for (const Material* m : sides) {
+      if (m->shininess == 0.0f) ++c["shininess=0"];
+      if (m->shininess == 128.0f) ++c["shininess=128"];
+      if (m->shininess > 0.0f && m->shininess < 1.0f) ++c["shininess<1"];
+      wide = wide || outside(m->emission) || outside(m->ambient) || outside(m->diffuse) || outside(m->specular);
+    }
+    for (const Light& l : s.lights) {
+      const bool dir = l.position.w == 0.0f, spot = l.spot_cutoff != 180.0f;
+      ++c[dir ? (spot ? "L:directional_spot" : "L:directional") : (spot ? "L:spot" : "L:positional")];
+      if (!dir && !(l.constant_attenuation == 1.0f && l.linear_attenuation == 0.0f &&
+                    l.quadratic_attenuation == 0.0f))
+        ++c["L:attenuated"];
+      if (!dir && l.position.w != 1.0f) ++c["L:w!=1"];
+      if (l.modelview) ++c["L:own_modelview"];
+      if (spot && l.spot_exponent == 0.0f) ++c["L:spot_exp=0"];
+      if (spot && l.spot_exponent == 128.0f) ++c["L:spot_exp=128"];
+      if (spot && l.spot_cutoff == 90.0f) ++c["L:cutoff=90"];
+      wide = wide || outside(l.ambient) || outside(l.diffuse) || outside(l.specular);
+    }
+    if (wide) ++c["colours_outside_0_1"];
   }
 
   void compare_side(std::uint32_t seed, const GeneratedScene& g, const Scene& s, const PreparedLighting& prepared,
@@ -752,15 +832,17 @@ class GroupRunner {
       const float* k = kernel.data() + 4 * i;
       double dkr[4], dkm[4], drm[4];
       bool bad_kr = false, bad_m = false;
+      const bool ill = std::max({an.scale.x, an.scale.y, an.scale.z}) > kWellConditionedScale;
+      if (ill) ++res_.ill;
       double tol_ref[4], tol_mesa[4];
       for (int c = 0; c < 4; ++c) {
         const double ulp_scale = kFloatEps * (1.0 + (c < 3 ? an.scale[c] : 0.0));
-        tol_ref[c] = std::min(kRefTol, kRefUlps * ulp_scale);
-        tol_mesa[c] = std::min(kMesaTol, kMesaUlps * ulp_scale);
+        tol_ref[c] = ill ? kRefUlps * ulp_scale : std::min(kRefTol, kRefUlps * ulp_scale);
+        tol_mesa[c] = ill ? kMesaUlps * ulp_scale : std::min(kMesaTol, kMesaUlps * ulp_scale);
         dkr[c] = std::abs(double(k[c]) - r[c]);
         bad_kr = bad_kr || !(dkr[c] <= tol_ref[c]);
       }
-      res_.kr.add(dkr, an.scale);
+      res_.kr.add(dkr, an.scale, ill);
       const float* m = with_mesa ? mesa.data() + 4 * i : nullptr;
       if (m) {
         ++res_.mesa_vertices;
@@ -769,8 +851,8 @@ class GroupRunner {
           drm[c] = std::abs(r[c] - double(m[c]));
           bad_m = bad_m || !(dkm[c] <= tol_mesa[c]) || !(drm[c] <= tol_mesa[c]);
         }
-        res_.km.add(dkm, an.scale);
-        res_.rm.add(drm, an.scale);
+        res_.km.add(dkm, an.scale, ill);
+        res_.rm.add(drm, an.scale, ill);
       }
       if (bad_kr) report("kernel vs reference", seed, g.json, back, i, g, k, r, m);
       else if (bad_m) report("Mesa vs kernel/reference", seed, g.json, back, i, g, k, r, m);
@@ -952,14 +1034,14 @@ TEST(KnownMesaDefect, ShininessZeroIsFineWithPlainLights) {
 TEST(Conformance, Directional) {
   Knobs k;
   k.w_positional = k.w_spot = k.w_directional_spot = 0;
-  GroupRunner("directional", 1000, 40, k).run();
+  GroupRunner("directional", 1000, 100, k).run();
 }
 
 TEST(Conformance, PositionalAttenuation) {
   Knobs k;
   k.w_directional = k.w_spot = k.w_directional_spot = 0;
   k.p_attenuated = 0.8;
-  GroupRunner("positional+attenuation", 2000, 40, k).run();
+  GroupRunner("positional+attenuation", 2000, 100, k).run();
 }
 
 TEST(Conformance, Spot) {
@@ -968,26 +1050,26 @@ TEST(Conformance, Spot) {
   k.w_positional = 0.3;
   k.w_spot = 1;
   k.w_directional_spot = 0.4;
-  GroupRunner("spot", 3000, 40, k).run();
+  GroupRunner("spot", 3000, 120, k).run();
 }
 
 TEST(Conformance, LocalViewer) {
   Knobs k;
   k.p_local_viewer = 1.0;
-  GroupRunner("local viewer", 4000, 40, k).run();
+  GroupRunner("local viewer", 4000, 100, k).run();
 }
 
 TEST(Conformance, TwoSided) {
   Knobs k;
   k.two_side = true;
-  GroupRunner("two-sided", 5000, 40, k).run();
+  GroupRunner("two-sided", 5000, 80, k).run();
 }
 
 TEST(Conformance, Modelviews) {
   Knobs k;
   k.p_light_modelview = 0.6;
   k.p_normalize = 0.5;
-  GroupRunner("modelviews", 6000, 48, k).run();
+  GroupRunner("modelviews", 6000, 120, k).run();
 }
 
 TEST(Conformance, ExtremeExponents) {
@@ -995,7 +1077,7 @@ TEST(Conformance, ExtremeExponents) {
   k.extreme_exponents = true;
   k.w_spot = 1.5;
   k.p_shininess0_defect_scene = 0.3;
-  GroupRunner("extreme exponents", 7000, 48, k).run();
+  GroupRunner("extreme exponents", 7000, 140, k).run();
 }
 
 TEST(Conformance, MixedEightLights) {
@@ -1004,7 +1086,7 @@ TEST(Conformance, MixedEightLights) {
   k.p_wide_colour = 0.3;
   k.p_local_viewer = 0.5;
   k.p_light_modelview = 0.4;
-  GroupRunner("mixed 8 lights", 8000, 40, k).run();
+  GroupRunner("mixed 8 lights", 8000, 100, k).run();
 }
 
 }  // namespace

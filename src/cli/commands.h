@@ -1,0 +1,28 @@
+// The litbake program's subcommands. Each lives in its own file and
+// registers itself on the root CLI11 app; main.cpp only lists them.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include <functional>
+#include <memory>
+#include <string>
+
+namespace litbake::cli {
+
+constexpr int kExitError = 1;
+constexpr int kExitUsage = 2;
+
+// Prints "litbake: error: <file>: <reason>" (or without the file) and
+// returns kExitError.
+int error(const std::string& file, const std::string& reason);
+
+struct Command {
+  CLI::App* app = nullptr;       // the subcommand, to test whether it was chosen
+  std::function<int()> run;      // runs it after parsing
+};
+
+Command add_bake_command(CLI::App& root);
+Command add_info_command(CLI::App& root);
+
+}  // namespace litbake::cli
