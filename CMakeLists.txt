@@ -23,6 +23,7 @@ find_package(TBB REQUIRED CONFIG)
 find_package(nlohmann_json REQUIRED CONFIG)
 find_package(CLI11 REQUIRED CONFIG)
 find_package(Threads REQUIRED)
+find_package(hwy REQUIRED CONFIG)  # SIMD kernels with runtime dispatch (src/lighting_simd.cpp)
 
 add_library(litbake_warnings INTERFACE)
 target_compile_options(litbake_warnings INTERFACE -Wall -Wextra -Wpedantic -Wno-unused-parameter)
@@ -35,6 +36,7 @@ endif()
 add_library(litbake
   src/scene.cpp
   src/lighting.cpp
+  src/lighting_simd.cpp
   src/mesh.cpp
   src/triangulate.cpp
   src/load_obj.cpp
@@ -47,6 +49,7 @@ add_library(litbake
   src/bake.cpp
   src/info.cpp
   src/generate.cpp
+  src/rays.cpp
 )
 add_library(litbake::litbake ALIAS litbake)
 target_include_directories(litbake PUBLIC
@@ -55,7 +58,10 @@ target_include_directories(litbake PUBLIC
 target_link_libraries(litbake
   PUBLIC glm::glm
   PRIVATE litbake_warnings OpenMeshCore OpenMeshTools tinyobjloader::tinyobjloader
-          nlohmann_json::nlohmann_json TBB::tbb)
+          nlohmann_json::nlohmann_json TBB::tbb embree)
+target_link_libraries(litbake PRIVATE hwy::hwy)
+# src/ on the include path: Highway's foreach_target.h re-includes lighting_simd.cpp by name.
+target_include_directories(litbake PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_compile_definitions(litbake PRIVATE LITBAKE_VERSION="${PROJECT_VERSION}")
 
 add_executable(litbake_cli src/cli/main.cpp src/cli/cmd_bake.cpp src/cli/cmd_info.cpp)

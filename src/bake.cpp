@@ -1,4 +1,4 @@
-// The pipeline: load -> normals -> shade -> export (see bake.h).
+// The pipeline: load -> normals -> rays -> shade -> export (see bake.h).
 #include <litbake/bake.h>
 
 #include <nlohmann/json.hpp>
@@ -140,10 +140,24 @@ Status bake_mesh(const Mesh& mesh, const Scene& scene, const BakeOptions& opt, B
     }
   }
   rep.stages["normals"] = seconds_since(t0);
+  const std::size_t no = L.source.size();
+
+  // --- rays (shadows, ambient occlusion; rays.h) ---------------------------
+  std::vector<float> vis, ao;
+  if (opt.rays.shadows || opt.rays.ao_samples > 0) {
+    t0 = Clock::now();
+    const RayGeometry geo{mesh.positions.data(), nv, mesh.triangles.data(), nt};
+    const RayReceivers rec{L.source.data(), L.normals.data(), no};
+    RayStats rs;
+    if (Status s = compute_visibility(geo, rec, lighting, opt.rays, vis, ao, &rs); !s) return s;
+    rep.stages["rays"] = seconds_since(t0);
+    rep.counts["shadow_rays"] = double(rs.shadow_rays);
+    rep.counts["ao_rays"] = double(rs.ao_rays);
+  }
+  const std::size_t nlights = lighting.lights.size();
 
   // --- shade ---------------------------------------------------------------
   t0 = Clock::now();
-  const std::size_t no = L.source.size();
   std::vector<float> P(3 * no), C;
   for (std::size_t i = 0; i < no; ++i) std::copy_n(&mesh.positions[3 * L.source[i]], 3, &P[3 * i]);
   const bool colors = mesh.has_colors() && scene.color_material != ColorMaterial::none;
@@ -155,14 +169,15 @@ Status bake_mesh(const Mesh& mesh, const Scene& scene, const BakeOptions& opt, B
   ShadeOptions so;
   so.clamp = opt.clamp;
   if (!materials) {
-    VertexArrays va{P.data(), L.normals.data(), colors ? C.data() : nullptr, no};
+    VertexArrays va{P.data(), L.normals.data(), colors ? C.data() : nullptr, no,
+                    vis.empty() ? nullptr : vis.data(), ao.empty() ? nullptr : ao.data()};
     shade_vertices(lighting, scene.material, scene.back(), va, so, rgba.data());
   } else {
     // One kernel call per material over the vertices that use it, gathered
     // into contiguous arrays.
     std::vector<std::vector<std::uint32_t>> groups(mesh.materials.size() + 1);
     for (std::size_t i = 0; i < no; ++i) groups[std::size_t(L.material[i] + 1)].push_back(std::uint32_t(i));
-    std::vector<float> gp, gn, gc, go;
+    std::vector<float> gp, gn, gc, go, gv, ga;
     for (std::size_t g = 0; g < groups.size(); ++g) {
       const auto& ids = groups[g];
       if (ids.empty()) continue;
@@ -170,14 +185,19 @@ Status bake_mesh(const Mesh& mesh, const Scene& scene, const BakeOptions& opt, B
       gn.resize(3 * ids.size());
       go.resize(4 * ids.size());
       if (colors) gc.resize(4 * ids.size());
+      if (!vis.empty()) gv.resize(nlights * ids.size());
+      if (!ao.empty()) ga.resize(ids.size());
       for (std::size_t j = 0; j < ids.size(); ++j) {
+        if (!vis.empty()) std::copy_n(&vis[nlights * ids[j]], nlights, &gv[nlights * j]);
+        if (!ao.empty()) ga[j] = ao[ids[j]];
         std::copy_n(&P[3 * ids[j]], 3, &gp[3 * j]);
         std::copy_n(&L.normals[3 * ids[j]], 3, &gn[3 * j]);
         if (colors) std::copy_n(&C[4 * ids[j]], 4, &gc[4 * j]);
       }
       const Material& front = g == 0 ? scene.material : mesh.materials[g - 1].material;
       const Material& back = g == 0 ? scene.back() : mesh.materials[g - 1].material;
-      VertexArrays va{gp.data(), gn.data(), colors ? gc.data() : nullptr, ids.size()};
+      VertexArrays va{gp.data(), gn.data(), colors ? gc.data() : nullptr, ids.size(),
+                      vis.empty() ? nullptr : gv.data(), ao.empty() ? nullptr : ga.data()};
       shade_vertices(lighting, front, back, va, so, go.data());
       for (std::size_t j = 0; j < ids.size(); ++j) std::copy_n(&go[4 * j], 4, &rgba[4 * ids[j]]);
     }
@@ -196,6 +216,7 @@ Status bake_mesh(const Mesh& mesh, const Scene& scene, const BakeOptions& opt, B
   out.mesh.normals = std::move(L.normals);
   out.mesh.colors = std::move(rgba);
   out.mesh.triangles = std::move(L.triangles);
+  if (opt.write_ao && !ao.empty()) out.mesh.ao = std::move(ao);
 
   const LoadCounts& lc = mesh.counts;
   rep.counts["input_faces"] = double(lc.file_faces);

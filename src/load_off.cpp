@@ -98,7 +98,9 @@ std::string shorten(std::string_view s) {
 // (the "2\r20" in assimp's invalid.off) is whitespace, not a line break.
 class Lines {
  public:
-  explicit Lines(std::string_view data) : data_(data) {}
+  explicit Lines(std::string_view data) : data_(data) {
+    if (data_.substr(0, 3) == "\xEF\xBB\xBF") pos_ = 3;  // UTF-8 byte order mark
+  }
 
   bool next(std::vector<std::string_view>& tokens) {
     while (pos_ < data_.size()) {
@@ -168,10 +170,17 @@ Status parse_keyword(std::string_view tok, Keyword& k) {
     prefix.remove_prefix(2);
   }
   for (char c : prefix) {
-    if (c == 'C' && !k.color) k.color = true;
-    else if (c == 'N' && !k.normal) k.normal = true;
-    else if (c == '4' || c == 'n') return Status::error("'" + shorten(tok) + "' (not 3-D) is not supported");
-    else return Status::error("unknown OFF keyword '" + shorten(tok) + "'");
+    if (c == 'C' && !k.color) {
+      k.color = true;
+    } else if (c == 'N' && !k.normal) {
+      k.normal = true;
+    } else {
+      // Appended piecewise: `"'" + std::string` trips GCC 12's bogus -Wrestrict.
+      std::string msg = c == '4' || c == 'n' ? "OFF of another dimension is not supported: "
+                                             : "unknown OFF keyword: ";
+      msg += shorten(tok);
+      return Status::error(msg);
+    }
   }
   return Status::success();
 }

@@ -607,9 +607,11 @@ Status read_element(R& r, const Element& e, Loaded& L, bool ascii) {
       float* pos = &m.positions[3 * v];
       for (int k = 0; k < 3; ++k) {
         pos[k] = float(slot[kX + k]);
-        if (!std::isfinite(pos[k]))
+        if (!std::isfinite(pos[k])) {
+          const double d = slot[kX + k];
           return Status::error("vertex " + std::to_string(v) + " has a non-finite coordinate (" +
-                               std::to_string(slot[kX + k]) + ")");
+                               (std::isnan(d) ? "NaN" : std::isinf(d) ? "infinite" : "beyond float range") + ")");
+        }
       }
       if (L.have_normals) {
         float* nrm = &m.normals[3 * v];

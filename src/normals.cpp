@@ -11,6 +11,8 @@
 #include <litbake/normals.h>
 
 #include <glm/glm.hpp>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <cmath>
@@ -70,55 +72,70 @@ std::vector<float> compute_face_normals(const std::vector<float>& positions, con
 std::vector<float> compute_vertex_normals(const std::vector<float>& positions, const std::vector<std::uint32_t>& tris,
                                           NormalWeighting w, NormalStats& stats) {
   const std::size_t nv = positions.size() / 3, nt = tris.size() / 3;
+  const float* p = positions.data();
+  // Pass 1, parallel over triangles: each corner's weighted contribution.
+  // Pass 2, serial: add them up per vertex in triangle order, so the sums
+  // (and the output) are the same for any thread count.
+  // Per triangle: its unit normal and one weight per corner. In double, the
+  // cross product of float coordinates neither overflows (|e| <= 6.8e38, so
+  // |e|^4 <= 2e155) nor underflows (|e| >= 1.4e-45 gives 4e-180), so no
+  // rescaling is needed. The corner's angle uses |e1 x e2| = 2 * area, the
+  // same at every corner.
+  std::vector<glm::dvec3> face(nt);
+  std::vector<double> weight(3 * nt);
+  std::vector<unsigned char> degenerate(nt, 0);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nt, 4096), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t t = r.begin(); t != r.end(); ++t) {
+      const glm::dvec3 P[3] = {pos(p, tris[3 * t]), pos(p, tris[3 * t + 1]), pos(p, tris[3 * t + 2])};
+      const glm::dvec3 cr = glm::cross(P[1] - P[0], P[2] - P[0]);
+      const double area2 = glm::length(cr);
+      if (!(area2 > 0.0) || !std::isfinite(area2)) {
+        degenerate[t] = 1;  // zero-area faces contribute nothing
+        face[t] = glm::dvec3(0.0);
+        weight[3 * t] = weight[3 * t + 1] = weight[3 * t + 2] = 0.0;
+        continue;
+      }
+      face[t] = cr / area2;
+      for (int k = 0; k < 3; ++k) {
+        const glm::dvec3 e1 = P[(k + 1) % 3] - P[k], e2 = P[(k + 2) % 3] - P[k];
+        double wk = 1.0;
+        switch (w) {
+          case NormalWeighting::uniform: wk = 1.0; break;
+          case NormalWeighting::area: wk = area2; break;
+          // atan2(|e1 x e2|, e1 . e2): accurate near 0 and pi, unlike acos.
+          case NormalWeighting::angle: wk = std::atan2(area2, glm::dot(e1, e2)); break;
+          // Max: (e1 x e2) / (|e1|^2 |e2|^2) = n * 2A / (|e1|^2 |e2|^2).
+          case NormalWeighting::max: wk = area2 / (glm::dot(e1, e1) * glm::dot(e2, e2)); break;
+        }
+        weight[3 * t + k] = std::isfinite(wk) ? wk : 0.0;
+      }
+    }
+  });
   std::vector<glm::dvec3> acc(nv, glm::dvec3(0.0));
   std::vector<char> used(nv, 0);
-  const float* p = positions.data();
   for (std::size_t t = 0; t < nt; ++t) {
-    const std::uint32_t idx[3] = {tris[3 * t], tris[3 * t + 1], tris[3 * t + 2]};
-    const glm::dvec3 P[3] = {pos(p, idx[0]), pos(p, idx[1]), pos(p, idx[2])};
-    for (std::uint32_t i : idx) used[i] = 1;
-    // Edges scaled by one common factor so that the weights keep their ratios.
-    const double scale = std::max({glm::length(P[1] - P[0]), glm::length(P[2] - P[0]), glm::length(P[2] - P[1])});
-    if (!(scale > 0.0) || !std::isfinite(scale)) {
-      ++stats.degenerate_faces;
-      continue;
-    }
-    const glm::dvec3 cr = glm::cross((P[1] - P[0]) / scale, (P[2] - P[0]) / scale);
-    const double area2 = glm::length(cr);
-    if (!(area2 > 0.0) || !std::isfinite(area2)) {
-      ++stats.degenerate_faces;
-      continue;  // zero-area faces contribute nothing
-    }
-    const glm::dvec3 fn = cr / area2;
+    stats.degenerate_faces += degenerate[t];
     for (int k = 0; k < 3; ++k) {
-      const glm::dvec3 e1 = (P[(k + 1) % 3] - P[k]) / scale;
-      const glm::dvec3 e2 = (P[(k + 2) % 3] - P[k]) / scale;
-      switch (w) {
-        case NormalWeighting::uniform: acc[idx[k]] += fn; break;
-        // Area weights are relative within the mesh: the 1/scale^2 of each face
-        // is undone so that big and small faces keep their true ratio.
-        case NormalWeighting::area: acc[idx[k]] += cr * (scale * scale); break;
-        case NormalWeighting::angle: acc[idx[k]] += fn * angle_between(e1, e2); break;
-        case NormalWeighting::max: {
-          const double l1 = glm::dot(e1, e1), l2 = glm::dot(e2, e2);
-          if (l1 > 0.0 && l2 > 0.0) acc[idx[k]] += glm::cross(e1, e2) / (l1 * l2) / (scale * scale);
-          break;
-        }
-      }
+      const std::uint32_t v = tris[3 * t + k];
+      used[v] = 1;
+      acc[v] += weight[3 * t + k] * face[t];
     }
   }
   std::vector<float> out(3 * nv);
+  std::size_t fallback = 0, unused = 0;
   for (std::size_t v = 0; v < nv; ++v) {
     glm::dvec3 n = unit_or_zero(rescaled(acc[v]));
     if (n == glm::dvec3(0.0)) {
-      if (used[v]) ++stats.fallback_vertices;
-      else ++stats.unused_vertices;
+      if (used[v]) ++fallback;
+      else ++unused;
       n = glm::dvec3(0, 0, 1);
     }
     out[3 * v] = float(n.x);
     out[3 * v + 1] = float(n.y);
     out[3 * v + 2] = float(n.z);
   }
+  stats.fallback_vertices += fallback;
+  stats.unused_vertices += unused;
   return out;
 }
 

@@ -118,11 +118,69 @@ Material parse_material(const json& j, const std::string& path, Material m) {
   return m;
 }
 
+// "area": {"shape": "sphere", "radius": r} | {"shape": "disk", "radius": r, "normal": [x, y, z]} |
+// {"shape": "rectangle", "u": [...], "v": [...]} for positional lights;
+// {"shape": "sphere" | "disk", "angle": degrees} (angular radius) for directional ones.
+LightArea parse_area(const json& j, const std::string& path, bool directional, const glm::vec3& spot_direction) {
+  if (!j.is_object()) fail(path, "must be an object, got " + type_name(j));
+  if (!j.contains("shape")) fail(join(path, "shape"), "missing (\"sphere\", \"disk\" or \"rectangle\")");
+  const json& sh = j["shape"];
+  const std::string sp = join(path, "shape");
+  if (!sh.is_string()) fail(sp, "must be a string, got " + type_name(sh));
+  const std::string shape = sh.get<std::string>();
+  LightArea a;
+  if (shape == "sphere") a.shape = LightShape::sphere;
+  else if (shape == "disk") a.shape = LightShape::disk;
+  else if (shape == "rectangle") a.shape = LightShape::rectangle;
+  else fail(sp, "must be \"sphere\", \"disk\" or \"rectangle\", got \"" + shape + "\"");
+  const auto positive = [&](const char* key) {
+    const std::string p = join(path, key);
+    if (!j.contains(key)) fail(p, "missing (the " + shape + "'s size)");
+    const float v = number(j[key], p);
+    if (!(v > 0.0f)) fail(p, "must be > 0, got " + j[key].dump());
+    return v;
+  };
+  if (directional) {
+    if (a.shape == LightShape::rectangle)
+      fail(sp, "a directional light's size is an angle: use \"sphere\" or \"disk\" with \"angle\"");
+    if (j.contains("radius"))
+      fail(join(path, "radius"), "a directional light's size is its angular radius: use \"angle\" (degrees)");
+    check_keys(j, path, {"shape", "angle"});
+    a.angle = positive("angle");
+    if (!(a.angle < 90.0f)) fail(join(path, "angle"), "must be in (0, 90), got " + j["angle"].dump());
+    return a;
+  }
+  if (j.contains("angle"))
+    fail(join(path, "angle"), "only directional lights (position w = 0) have an angular size; use \"radius\"");
+  if (a.shape == LightShape::sphere) {
+    check_keys(j, path, {"shape", "radius"});
+    a.radius = positive("radius");
+  } else if (a.shape == LightShape::disk) {
+    check_keys(j, path, {"shape", "radius", "normal"});
+    a.radius = positive("radius");
+    a.normal = j.contains("normal") ? vec<3>(j["normal"], join(path, "normal")) : spot_direction;
+    if (glm::length(a.normal) == 0.0f)
+      fail(join(path, "normal"), j.contains("normal") ? "must not be zero" : "missing (spot_direction is zero)");
+    a.normal = glm::normalize(a.normal);
+  } else {
+    check_keys(j, path, {"shape", "u", "v"});
+    if (!j.contains("u")) fail(join(path, "u"), "missing (the rectangle's first edge vector)");
+    if (!j.contains("v")) fail(join(path, "v"), "missing (the rectangle's second edge vector)");
+    a.u = vec<3>(j["u"], join(path, "u"));
+    a.v = vec<3>(j["v"], join(path, "v"));
+    if (glm::length(a.u) == 0.0f) fail(join(path, "u"), "must not be zero");
+    if (glm::length(a.v) == 0.0f) fail(join(path, "v"), "must not be zero");
+    if (glm::length(glm::cross(a.u, a.v)) <= 1e-6f * glm::length(a.u) * glm::length(a.v))
+      fail(join(path, "v"), "must not be parallel to u");
+  }
+  return a;
+}
+
 Light parse_light(const json& j, const std::string& path, int index) {
   check_keys(j, path,
              {"position", "ambient", "diffuse", "specular", "spot_direction", "spot_exponent", "spot_cutoff",
               "constant_attenuation", "linear_attenuation", "quadratic_attenuation", "modelview",
-              "cast_shadows"});
+              "cast_shadows", "area"});
   Light l = Light::gl_default(index);
   if (j.contains("position")) l.position = vec<4>(j["position"], join(path, "position"));
   if (j.contains("ambient")) l.ambient = vec<4>(j["ambient"], join(path, "ambient"));
@@ -150,6 +208,7 @@ Light parse_light(const json& j, const std::string& path, int index) {
     fail(path, "constant, linear and quadratic attenuation are all 0 (the attenuation would be 1/0)");
   if (j.contains("modelview")) l.modelview = matrix(j["modelview"], join(path, "modelview"));
   if (j.contains("cast_shadows")) l.cast_shadows = boolean(j["cast_shadows"], join(path, "cast_shadows"));
+  if (j.contains("area")) l.area = parse_area(j["area"], join(path, "area"), l.position.w == 0.0f, l.spot_direction);
   return l;
 }
 
@@ -285,6 +344,16 @@ std::string scene_to_json(const Scene& s) {
            {"quadratic_attenuation", l.quadratic_attenuation},
            {"cast_shadows", l.cast_shadows}};
     if (l.modelview) L["modelview"] = m16(*l.modelview);
+    const LightArea& a = l.area;
+    auto v3 = [](const glm::vec3& v) { return json::array({v.x, v.y, v.z}); };
+    if (a.shape == LightShape::rectangle) L["area"] = {{"shape", "rectangle"}, {"u", v3(a.u)}, {"v", v3(a.v)}};
+    else if (a.shape != LightShape::point) {
+      json A{{"shape", a.shape == LightShape::sphere ? "sphere" : "disk"}};
+      if (l.position.w == 0.0f) A["angle"] = a.angle;
+      else A["radius"] = a.radius;
+      if (a.shape == LightShape::disk && l.position.w != 0.0f) A["normal"] = v3(a.normal);
+      L["area"] = A;
+    }
     j["lights"].push_back(L);
   }
   j["normalize"] = s.normalize;

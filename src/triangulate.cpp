@@ -105,6 +105,14 @@ class EarClipper {
     std::size_t remaining = n_;
     std::size_t cursor = 0;
     while (remaining > 3) {
+      if (work_ > kWorkBudget) {
+        // Ear search can cost O(k^3) on adversarial shapes (long spirals);
+        // past the budget, the rest becomes a fan so that the call always
+        // returns promptly with k-2 triangles.
+        for (std::size_t i = next_[cursor]; next_[i] != cursor; i = next_[i])
+          push(out, polygon_[cursor], polygon_[i], polygon_[next_[i]]);
+        return;
+      }
       const std::size_t ear = choose(cursor, remaining);
       const std::size_t a = prev_[ear], c = next_[ear];
       push(out, polygon_[a], polygon_[ear], polygon_[c]);
@@ -129,8 +137,9 @@ class EarClipper {
   // only those are tested. Vertices at the same point as a corner do not
   // count: they are the other end of a bridge edge (a polygon with a hole
   // cut open, like assimp's concave_polygon.obj) or plain duplicates.
-  bool empty(std::size_t a, std::size_t b, std::size_t c) const {
+  bool empty(std::size_t a, std::size_t b, std::size_t c) {
     for (std::size_t p = next_[c]; p != a; p = next_[p]) {
+      ++work_;
       if (area2(prev_[p], p, next_[p]) > 0) continue;
       if (same_point(p, a) || same_point(p, b) || same_point(p, c)) continue;
       if (area2(a, b, p) >= 0 && area2(b, c, p) >= 0 && area2(c, a, p) >= 0) return false;
@@ -144,7 +153,7 @@ class EarClipper {
   //  2. an empty flat ear (zero-area triangle on a straight run or spike);
   //  3. any convex-or-flat vertex (overlaps something, but not reversed);
   //  4. the least reflex vertex (only self-intersecting input gets here).
-  std::size_t choose(std::size_t cursor, std::size_t remaining) const {
+  std::size_t choose(std::size_t cursor, std::size_t remaining) {
     std::size_t flat_empty = n_, convex = n_, least_reflex = cursor;
     double best_area = -std::numeric_limits<double>::infinity();
     std::size_t i = cursor;
@@ -169,8 +178,13 @@ class EarClipper {
     return least_reflex;
   }
 
+  // Vertex-in-ear tests allowed per polygon: a few tenths of a second. A
+  // simple 5,000-gon with 2,500 reflex vertices needs about 1.3e7.
+  static constexpr std::size_t kWorkBudget = 100'000'000;
+
   const std::uint32_t* polygon_;
   std::size_t n_;
+  std::size_t work_ = 0;
   std::vector<double> x_, y_;
   std::vector<std::size_t> prev_, next_;
 };

@@ -1006,6 +1006,26 @@ TEST(Triangulate, LongLineWithRepeatedIndicesAndBigPolygonAreFast) {
   check_simple(p, poly, "5000-gon");
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 5.0);
 
+  // A 20,000-vertex spiral band: simple, but ear search degrades towards
+  // O(k^3); the work budget makes it finish (as a fan past the budget) with
+  // k-2 triangles.
+  {
+    std::vector<float> sp;
+    std::vector<std::uint32_t> spoly;
+    const int half = 10000;
+    for (int i = 0; i < 2 * half; ++i) {
+      const int j = i < half ? i : 2 * half - 1 - i;
+      const double t = j * 0.05, r = 1 + 0.05 * t + (i < half ? 0.2 : 0.0);
+      sp.insert(sp.end(), {float(r * std::cos(t)), float(r * std::sin(t)), 0});
+      spoly.push_back(std::uint32_t(i));
+    }
+    std::vector<std::uint32_t> out;
+    const auto s0 = std::chrono::steady_clock::now();
+    triangulate_polygon(sp.data(), spoly.data(), spoly.size(), out);
+    EXPECT_EQ(out.size(), 3 * (spoly.size() - 2));
+    EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - s0).count(), 30.0);
+  }
+
   // assimp's box_longline.obj: one face of 936 indices over 8 vertices.
   const std::string path = test::shared_mesh("assimp/OBJ/box_longline.obj");
   if (path.empty() || !fs::exists(path)) return;

@@ -1,5 +1,5 @@
 // litbake/bake.h: the whole pipeline, top to bottom:
-//   load -> normals -> shade -> export.
+//   load -> normals -> rays (shadows, AO; optional) -> shade -> export.
 // The CLI's `bake` is this function plus argument parsing and printing.
 #pragma once
 
@@ -7,6 +7,7 @@
 #include <litbake/lighting.h>
 #include <litbake/mesh.h>
 #include <litbake/normals.h>
+#include <litbake/rays.h>
 #include <litbake/scene.h>
 #include <litbake/status.h>
 
@@ -31,6 +32,8 @@ struct BakeOptions {
   bool file_materials = true;    // use MTL materials where the mesh has them; else the scene's material
   int threads = 0;               // 0 = all cores
   bool force = false;            // allow the output to overwrite the input
+  RayOptions rays;               // shadows and ambient occlusion (rays.h); off by default
+  bool write_ao = false;         // also write the AO factor per vertex (PLY `float ao`; needs rays.ao_samples > 0)
 };
 
 // Counts and timings of one bake; the CLI prints them and writes them as JSON

@@ -21,6 +21,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 namespace litbake {
@@ -57,9 +58,33 @@ Status prepare_lighting(const Scene& scene, PreparedLighting& out);
 
 enum class Side { front, back, facing };
 
+// How shade_vertices evaluates the equation (run time against error; the
+// figures are in README "Speed" and bench/bench_kernel.cpp --variants).
+//   exact_float:      SIMD single precision (Highway, runtime dispatch to the
+//                     widest vector unit) with IEEE sqrt and division and an
+//                     accurate exp(log) pow; within 3e-5 of the double
+//                     reference, as the scalar kernel. The default.
+//   double_precision: the same SIMD kernel in double, with eye-space lights and
+//                     matrices recomputed in double from the scene; matches the
+//                     double reference to ~1e-12 before the final float store.
+//   fast_float:       single precision with the hardware's approximate
+//                     reciprocal square root and reciprocal (12-14 bits) and a
+//                     short polynomial pow: fastest, errors ~1e-3 (see README).
+//   scalar_float:     the original one-vertex-at-a-time float kernel (kept as
+//                     the baseline and for vertices the SIMD kernels hand back).
+enum class KernelVariant { exact_float, double_precision, fast_float, scalar_float };
+
+// "exact", "double", "fast", "scalar".
+const char* kernel_variant_name(KernelVariant v);
+bool parse_kernel_variant(const std::string& name, KernelVariant& out);
+
+// The SIMD target the dispatched kernels run on (e.g. "AVX3", "AVX2", "SSE4", "EMU128").
+const char* lighting_simd_target();
+
 struct ShadeOptions {
   Side side = Side::facing;  // without two-sided lighting every vertex shows the front
   bool clamp = true;         // OpenGL's clamp to [0, 1]; false keeps HDR values
+  KernelVariant variant = KernelVariant::exact_float;
 };
 
 // Vertex arrays in mesh space. `colors` (RGBA, 4 per vertex) feeds

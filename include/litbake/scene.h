@@ -32,6 +32,20 @@ struct Material {
   float shininess = 0.0f;  // GL_SHININESS, [0, 128]
 };
 
+// A light's size for soft shadows (litbake extension, see rays.h). `point`
+// (the default) casts hard shadows. Sizes are in the light's own space, the
+// space its position is given in, and the shape is centred on that position.
+// Only the shadows use the size: OpenGL's lighting terms still come from the
+// light's position, scaled by the fraction of the shape a vertex sees.
+enum class LightShape { point, sphere, disk, rectangle };
+struct LightArea {
+  LightShape shape = LightShape::point;
+  float radius = 0.0f;          // sphere, disk (> 0)
+  glm::vec3 normal{0, 0, -1};   // disk: the direction it faces (default: the light's spot_direction)
+  glm::vec3 u{0.0f}, v{0.0f};   // rectangle: its two full edge vectors (non-zero, not parallel)
+  float angle = 0.0f;           // directional light (sphere or disk): angular radius, degrees in (0, 90)
+};
+
 // glLight: defaults are those of lights 1..7 (black diffuse and specular);
 // Light::light0() gives GL_LIGHT0's white diffuse and specular.
 struct Light {
@@ -48,6 +62,7 @@ struct Light {
   // litbake extensions (not OpenGL state):
   std::optional<glm::mat4> modelview;  // modelview current at glLightfv time
   bool cast_shadows = true;            // used only when shadows are enabled
+  LightArea area;                      // soft shadows; JSON "area": {"shape": ...}
 
   static Light light0() {
     Light l;

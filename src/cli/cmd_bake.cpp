@@ -4,6 +4,9 @@
 #include <litbake/bake.h>
 #include <litbake/scene.h>
 
+#include <unistd.h>
+
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <map>
@@ -17,6 +20,29 @@ struct BakeParams {
   std::string shading = "smooth", normals = "auto", colors = "uchar", materials = "file";
   bool ascii = false, write_normals = false, quiet = false, force = false, hdr = false;
   int threads = 0;
+  bool shadows = false, write_ao = false;
+  int shadow_samples = 16, ao = 0;
+  double ao_distance = 0.0;
+};
+
+// The rays stage's progress bar on stderr: drawn only when stderr is a
+// terminal, and only once the stage has run for a second.
+struct ProgressBar {
+  bool drawn = false;
+  void update(const litbake::RayProgress& p) {
+    if (p.elapsed_s < 1.0 && !drawn) return;
+    const double frac = p.rays_total ? double(p.rays_done) / double(p.rays_total) : 1.0;
+    const double rate = p.elapsed_s > 0.0 ? double(p.rays_done) / p.elapsed_s : 0.0;
+    const double left = rate > 0.0 ? double(p.rays_total - p.rays_done) / rate : 0.0;
+    const int width = 30, fill = int(frac * width + 0.5);
+    std::fprintf(stderr, "\r  rays:     [%.*s%*s] %3d%%  %.2f Mrays/s  %.0f s left ", fill,
+                 "##############################", width - fill, "", int(frac * 100.0 + 0.5), rate * 1e-6, left);
+    std::fflush(stderr);
+    drawn = true;
+  }
+  void finish() {
+    if (drawn) std::fprintf(stderr, "\n");
+  }
 };
 
 std::string fmt_seconds(double s) {
@@ -49,16 +75,25 @@ int run_bake(const BakeParams& p) {
   opt.file_materials = p.materials == "file";
   opt.threads = p.threads;
   opt.force = p.force;
+  opt.rays.shadows = p.shadows;
+  opt.rays.shadow_samples = p.shadow_samples;
+  opt.rays.ao_samples = p.ao;
+  opt.rays.ao_distance = float(p.ao_distance);
+  opt.write_ao = p.write_ao;
+  if (p.write_ao && p.ao == 0) return error("", "--write-ao needs --ao N (N > 0)");
+  auto bar = std::make_shared<ProgressBar>();
+  if (!p.quiet && isatty(fileno(stderr))) opt.rays.progress = [bar](const litbake::RayProgress& r) { bar->update(r); };
   if (p.hdr && opt.write.colors != litbake::ColorType::float32)
     return error("", "--hdr keeps values outside [0, 1], which needs --colors float");
 
   litbake::BakeReport report;
   std::string failed;
-  if (litbake::Status s = litbake::bake_file(p.input, p.output, scene, opt, report, failed); !s)
-    return error(failed, s.message);
+  const litbake::Status bs = litbake::bake_file(p.input, p.output, scene, opt, report, failed);
+  bar->finish();
+  if (!bs) return error(failed, bs.message);
 
   if (!p.quiet) {
-    for (const std::string& w : report.warnings) std::fprintf(stderr, "litbake: warning: %s: %s\n", p.input.c_str(), w.c_str());
+    print_warnings(p.input, report.warnings);
     std::fprintf(stderr, "litbake: baked %s -> %s\n", p.input.c_str(), p.output.c_str());
     std::fprintf(stderr, "  faces:    input %lld (%lld triangles), output %lld; degenerate %lld, repeated-index %lld, triangulated polygons %lld\n",
                  count(report, "input_faces"), count(report, "input_triangles"), count(report, "output_faces"),
@@ -75,6 +110,9 @@ int run_bake(const BakeParams& p) {
       stages += std::string(stages.empty() ? "" : ", ") + k + " " + fmt_seconds(it->second);
     }
     std::fprintf(stderr, "  stages:   %s\n", stages.c_str());
+    if (report.counts.count("shadow_rays"))
+      std::fprintf(stderr, "  rays:     shadow %lld, ambient occlusion %lld\n", count(report, "shadow_rays"),
+                   count(report, "ao_rays"));
   }
   if (!p.stats.empty()) {
     std::ofstream f(p.stats);
@@ -102,6 +140,27 @@ Command add_bake_command(CLI::App& app) {
       ->check(CLI::IsMember({"auto", "file", "uniform", "area", "angle", "max"}))->group("Lighting");
   bake->add_option("--materials", bp.materials, "file (MTL materials where present) or scene (the scene's material)")
       ->check(CLI::IsMember({"file", "scene"}))->group("Lighting");
+  bake->add_flag("--shadows", bp.shadows, "Ray-traced shadows from the lights with cast_shadows (Embree)")
+      ->group("Shadows and AO");
+  bake->add_option("--shadow-samples", bp.shadow_samples, "Rays per vertex for a light with an area (default 16)")
+      ->check(CLI::Range(1, 1 << 20))->group("Shadows and AO");
+  bake->add_option("--ao", bp.ao, "Ambient occlusion with N cosine-weighted rays per vertex (0 = off)")
+      ->check(CLI::Range(0, 1 << 20))->group("Shadows and AO");
+  bake->add_option("--ao-distance", bp.ao_distance,
+                   "AO ray length in mesh units, or inf (default: 10% of the bounding-box diagonal)")
+      ->check([](const std::string& s) {
+        try {
+          std::size_t k = 0;
+          const double v = std::stod(s, &k);
+          if (k != s.size() || !(v > 0.0)) return std::string("must be a positive number or inf");
+        } catch (...) {
+          return std::string("must be a positive number or inf");
+        }
+        return std::string();
+      })
+      ->group("Shadows and AO");
+  bake->add_flag("--write-ao", bp.write_ao, "Also write the AO factor as a vertex attribute (PLY float ao)")
+      ->group("Shadows and AO");
   bake->add_flag("--hdr", bp.hdr, "Keep values outside [0, 1] (needs --colors float)")->group("Lighting");
   bake->add_option("--colors", bp.colors, "PLY colour type: uchar (default) or float")
       ->check(CLI::IsMember({"uchar", "float"}))->group("Output");

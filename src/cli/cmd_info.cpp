@@ -47,7 +47,7 @@ int run_info(const InfoParams& p) {
     std::printf("%s\n", j.dump(2).c_str());
     return 0;
   }
-  for (const std::string& w : warnings) std::fprintf(stderr, "litbake: warning: %s: %s\n", p.input.c_str(), w.c_str());
+  print_warnings(p.input, warnings);
   std::printf("%s\n", p.input.c_str());
   std::printf("  vertices:              %zu\n", i.vertices);
   std::printf("  faces:                 %zu (%zu triangles, %zu polygons triangulated)\n", i.file_faces, i.triangles,

@@ -7,6 +7,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace litbake::cli {
 
@@ -16,6 +17,10 @@ constexpr int kExitUsage = 2;
 // Prints "litbake: error: <file>: <reason>" (or without the file) and
 // returns kExitError.
 int error(const std::string& file, const std::string& reason);
+
+// Prints warnings as "litbake: warning: <file>: <text>", at most `limit` of
+// them, then one line saying how many more there were.
+void print_warnings(const std::string& file, const std::vector<std::string>& warnings, std::size_t limit = 5);
 
 struct Command {
   CLI::App* app = nullptr;       // the subcommand, to test whether it was chosen

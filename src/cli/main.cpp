@@ -14,6 +14,13 @@ int error(const std::string& file, const std::string& reason) {
   return kExitError;
 }
 
+void print_warnings(const std::string& file, const std::vector<std::string>& warnings, std::size_t limit) {
+  for (std::size_t i = 0; i < warnings.size() && i < limit; ++i)
+    std::fprintf(stderr, "litbake: warning: %s: %s\n", file.c_str(), warnings[i].c_str());
+  if (warnings.size() > limit)
+    std::fprintf(stderr, "litbake: warning: %s: ... and %zu more warnings\n", file.c_str(), warnings.size() - limit);
+}
+
 }  // namespace litbake::cli
 
 int main(int argc, char** argv) {

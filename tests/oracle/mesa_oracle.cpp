@@ -4,19 +4,24 @@
 // DRAW_USE_LLVM. For feedback, Mesa (22.3, llvmpipe) runs the fixed-function
 // vertex program in its draw module, which either JIT-compiles it with LLVM
 // (DRAW_USE_LLVM unset or 1) or interprets it (DRAW_USE_LLVM=0). Measured on
-// this project's 2-core test machine with the conformance suite's scenes
-// (tests/oracle/test_conformance.cpp, Release):
-//   - LLVM: about 0.1-0.2 s of compile time for every new lighting program
-//     (a new combination of light kinds, viewer, two-sided, normalize; Mesa
-//     caches by that key), then fast per-vertex evaluation; its pow() is
+// the project's 2-core machine (Release):
+//   - micro: 32 distinct lighting states (1-8 lights x 4 light kinds), then
+//     the same 32 again with 4000 vertices each:
+//       LLVM:        first pass 2.16 s (~67 ms of JIT per new state), second
+//                    pass 0.005 s (programs cached; ~40 ns per vertex);
+//       interpreter: first pass 0.09 s (~3 ms per state), second 0.33 s
+//                    (~2.6 us per vertex with 4.5 lights on average).
+//   - the conformance suite, where nearly every scene is a new state: group
+//     "directional" (100 scenes x 5000 vertices) 18.2 s with LLVM (17.1 s in
+//     Mesa) against 2.4 s (1.9 s in Mesa) interpreted; "positional+attenuation"
+//     26.3 s against 3.7 s; the whole suite 272 s against ~35 s. Accuracy is
+//     the same to within 1e-7 (max K-M 6.2e-6 vs 6.1e-6 in "directional";
+//     the same max error ratios); the interpreter's POW is powf, LLVM's is
 //     gallivm's exp2(log2()) approximation.
-//   - interpreter: next to no compile time and an exact powf(), but slower
-//     per vertex.
-// The numbers (from tests/oracle/bench_oracle_mode, see the comment on
-// kDefaultDrawUseLlvm below) make the interpreter the default: the suite sets
-// hundreds of distinct states over a few thousand vertices each, so compile
-// time would dominate, and an exact pow keeps Mesa's own error out of the
-// tolerances.
+// So the oracle defaults to the interpreter: many states with a few thousand
+// vertices each is exactly the case where JIT time dominates (7-8x slower),
+// and an exact pow keeps Mesa's own approximation out of the comparison.
+// LLVM would only pay off for millions of vertices per state.
 #include "oracle/mesa_oracle.h"
 
 #include <GL/osmesa.h>

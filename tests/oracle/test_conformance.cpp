@@ -23,8 +23,9 @@
 // (column "near disc."), not compared; the count is asserted to stay small.
 //
 // Quantization: quantize_unorm8(K) must equal round(255 * clamp(R)) except
-// where 255 * R is within 255 times the K-R bound of a rounding boundary
-// (column "quant. boundary"); those are counted.
+// where 255 * R is closer to a rounding boundary k + 0.5 than 255 times the
+// vertex's K-R bound (column "quant. boundary"); those are counted, with how
+// many did round the other way.
 //
 // Known Mesa defect (Mesa 22.3): with shininess 0 and an attenuated or spot
 // light, Mesa's generated vertex program gives the specular term n.VP^n.VP
@@ -69,30 +70,32 @@ using glm::dvec3;
 using glm::dvec4;
 
 // ---------------------------------------------------------------------------
-// Tolerances, per channel, after the clamp to [0, 1]; set from measurement
-// (numbers from the run recorded in the README's conformance table).
+// Tolerances, per channel, after the clamp to [0, 1]; set from measurement.
 //
 // Float rounding error is proportional to the size of what is summed, not to
 // the result: analyse() computes per vertex and channel an error `scale`, the
-// sum of the magnitudes of the terms, each weighted by how much a power
-// amplifies its rounding error (x^e turns a relative error u of x into e * u:
-// shininess for the specular term, the spot exponent for all a spotlight
-// lights). A vertex is well-conditioned when every channel's scale is at most
-// kWellConditionedScale (almost all are); there the flat bounds below apply.
-// Elsewhere (terms of 10..1000 that cancel to a colour in [0, 1], e.g. n.h > 1
-// without GL_NORMALIZE raised to ~100, or colours below 0) only the scaled
-// bound C * 2^-24 * (1 + scale) applies, and such vertices are counted
-// ("ill-cond."). Every vertex must also meet the scaled bound.
+// sum of the magnitudes of the terms, each weighted by how much its rounding
+// error is amplified (x^e turns a relative error u of x into e * u: shininess
+// for the specular term, the spot exponent for all a spotlight lights; and
+// VP = P - V loses digits when light and vertex are close to each other but
+// far from the eye). Every vertex must meet the scaled bound
+//   |diff| <= C * 2^-24 * (1 + scale).
+// Where every channel's scale is at most kWellConditionedScale, the flat
+// bounds apply as well. Above it (terms of 10..1000 that cancel to a colour
+// in [0, 1]: n.h > 1 without GL_NORMALIZE raised to ~100, colours below 0,
+// high spot exponents) a flat bound would be wrong, not strict: such vertices
+// are counted (column "scale > 16") with their max difference.
 //
-// Measured (Release, all groups): max |diff| / (2^-24 * (1 + scale)) is 20
-// for K-R, 73 for K-M and 66 for R-M; the constants leave ~3x. Flat maxima
-// over well-conditioned vertices: see the README table (K-R <= ~1.5e-5, K-M
-// and R-M <= ~5e-5), against the project's targets of 3e-5 and 1e-4.
+// Measured (Release, default seeds, interpreted Mesa): max |diff| / (2^-24 *
+// (1 + scale)) is 26 for K-R, 47 for K-M, 34 for R-M: C leaves 2.5x and 5x.
+// Flat maxima over the well-conditioned vertices: K-R 3.9e-6, K-M 1.3e-5, R-M
+// 9.4e-6; the flat bounds leave 2.5-3x and are tighter than the project's
+// targets (3e-5 against the reference, 1e-4 against Mesa).
 constexpr double kWellConditionedScale = 16.0;
 constexpr double kRefUlps = 64.0;    // K-R
 constexpr double kMesaUlps = 256.0;  // K-M and R-M
-constexpr double kMesaTol = 1e-4;    // K-M and R-M, well-conditioned
-constexpr double kRefTol = 3e-5;     // K-R, well-conditioned
+constexpr double kRefTol = 1e-5;     // K-R, well-conditioned vertices
+constexpr double kMesaTol = 4e-5;    // K-M and R-M, well-conditioned vertices
 // Two ways of getting Mesa's back colour (negated-normal points vs real
 // back-facing triangles) run different vertex programs; measured agreement is
 // exact or a few float ulps.
@@ -101,8 +104,6 @@ constexpr double kTriangleTol = 1e-6;
 constexpr double kFacingEps = 1e-4;   // |n.VP| (relative to |n|)
 constexpr double kConeEps = 1e-4;     // |s - cos(cutoff)|
 constexpr double kSteepPowEps = 1e-3; // x^e with e < 1 and x below this
-// Quantization boundary: where 255 * R is closer to k + 0.5 than 255 times
-// the per-vertex K-R bound, K may round either way.
 // At most this fraction of compared vertices may be near a discontinuity.
 constexpr double kMaxNearFraction = 0.01;
 
@@ -500,10 +501,14 @@ Analysis analyse(const Scene& s, const dvec3& position, const dvec3& normal, boo
     const bool spec = has_rgb(m.specular) && has_rgb(L.specular);
     if (spec && std::abs(ndvp) < kFacingEps * nlen) out.near = true;
     double att = 1.0, spot = 1.0, spot_amp = 0.0;
+    // VP = P - V loses relative precision when the light and the vertex are
+    // far from the eye but close to each other: amplification (|P| + |V|) / d.
+    double geo = 1.0;
     if (P.w != 0.0) {
       const double d = glm::length(dvec3(P) / P.w - V);
       att = 1.0 / (double(L.constant_attenuation) + double(L.linear_attenuation) * d +
                    double(L.quadratic_attenuation) * d * d);
+      geo = std::max(1.0, (glm::length(dvec3(P) / P.w) + glm::length(V)) / d);
     }
     if (L.spot_cutoff != 180.0f) {
       const dvec3 sd = glm::normalize(dmat3(lmv) * dvec3(L.spot_direction));
@@ -524,9 +529,12 @@ Analysis analyse(const Scene& s, const dvec3& position, const dvec3& normal, boo
       if (m.shininess > 0.0f && m.shininess < 1.0f && std::abs(ndh) < kSteepPowEps * nlen) out.near = true;
       pw = m.shininess == 0.0f ? 1.0 : std::pow(std::max(ndh, 0.0), double(m.shininess));
     }
-    const dvec3 t_ad = glm::abs(ma * dvec3(L.ambient)) + std::max(ndvp, 0.0) * glm::abs(md * dvec3(L.diffuse));
+    const dvec3 t_a = glm::abs(ma * dvec3(L.ambient));
+    const dvec3 t_d = std::max(ndvp, 0.0) * glm::abs(md * dvec3(L.diffuse));
     const dvec3 t_s = pw * glm::abs(ms * dvec3(L.specular));
-    out.scale += att * spot * (t_ad * (1.0 + spot_amp) + t_s * (1.0 + spot_amp + double(m.shininess)));
+    out.scale += att * spot *
+                 (t_a * (1.0 + geo * spot_amp) + t_d * (1.0 + geo * (1.0 + spot_amp)) +
+                  t_s * (1.0 + geo * (1.0 + spot_amp + double(m.shininess))));
   }
   return out;
 }
@@ -621,7 +629,7 @@ std::string summary_line(const GroupResult& g) {
     << g.mesa_vertices << ")"
     << " | K-M max " << g.km.fmt_max() << " mean " << g.km.fmt_mean() << " | K-R max " << g.kr.fmt_max()
     << " mean " << g.kr.fmt_mean() << " | R-M max " << g.rm.fmt_max() << " mean " << g.rm.fmt_mean()
-    << " | ill-cond. " << g.ill << " (max K-M " << sci(g.km.ill_max) << " K-R " << sci(g.kr.ill_max) << " R-M "
+    << " | scale>16 " << g.ill << " (max K-M " << sci(g.km.ill_max) << " K-R " << sci(g.kr.ill_max) << " R-M "
     << sci(g.rm.ill_max) << ") | max ulp-ratio K-M " << fixed1(g.km.max_ratio) << " K-R "
     << fixed1(g.kr.max_ratio) << " R-M " << fixed1(g.rm.max_ratio) << " | near disc. " << g.near
     << " | quant. boundary " << g.quant_boundary << " (" << g.quant_boundary_differ
@@ -643,12 +651,12 @@ class ReportEnvironment : public ::testing::Environment {
       << "K = litbake kernel (float), R = double reference, M = Mesa. Max and mean absolute difference per "
          "channel (r/g/b/a, after the clamp) over the well-conditioned vertices (error scale <= "
       << kWellConditionedScale
-      << "); ill-cond.: vertices with a larger scale (terms that cancel from large magnitudes), checked "
-         "against the scaled bound only, with their max difference; ulp-ratio: max |diff| / (2^-24 * (1 + "
+      << "); scale > 16: vertices with a larger error scale (large or amplified terms that cancel), "
+         "checked against the scaled bound only, with their max difference; ulp-ratio: max |diff| / (2^-24 * (1 + "
          "scale)) over all vertices; near disc.: vertices within float error of a step, not compared; quant. "
          "boundary: channels where 8-bit rounding may go either way (differ: how many did).\n\n"
       << "| group | scenes | vertices (Mesa) | K-M max | K-M mean | K-R max | K-R mean | R-M max | R-M mean "
-         "| ill-cond. (max K-M / K-R / R-M) | ulp-ratio K-M / K-R / R-M | near disc. | quant. boundary (differ) "
+         "| scale > 16 (max K-M / K-R / R-M) | ulp-ratio K-M / K-R / R-M | near disc. | quant. boundary (differ) "
          "| Mesa-skipped sides | time (s) |\n"
       << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (const GroupResult& g : results()) {
@@ -854,8 +862,13 @@ class GroupRunner {
         res_.km.add(dkm, an.scale, ill);
         res_.rm.add(drm, an.scale, ill);
       }
-      if (bad_kr) report("kernel vs reference", seed, g.json, back, i, g, k, r, m);
-      else if (bad_m) report("Mesa vs kernel/reference", seed, g.json, back, i, g, k, r, m);
+      if (bad_kr || bad_m) {
+        char why[256];
+        std::snprintf(why, sizeof why, "%s (error scale %.3g/%.3g/%.3g; bounds K-R %.2g/%.2g/%.2g, Mesa %.2g/%.2g/%.2g)",
+                      bad_kr ? "kernel vs reference" : "Mesa vs kernel/reference", an.scale.x, an.scale.y,
+                      an.scale.z, tol_ref[0], tol_ref[1], tol_ref[2], tol_mesa[0], tol_mesa[1], tol_mesa[2]);
+        report(why, seed, g.json, back, i, g, k, r, m);
+      }
 
       // 8-bit output.
       for (int c = 0; c < 4; ++c) {

@@ -1,0 +1,129 @@
+// litbake/rays.h: ray-traced visibility for the bake (Embree 3): hard and soft
+// shadows and ambient occlusion, as the factors the lighting kernel takes
+// (VertexArrays::light_visibility and ::ambient_occlusion in lighting.h).
+//
+// Spaces and units: everything here is in the mesh's own space (the space of
+// Mesh::positions). Lights are mapped from their own space to mesh space with
+// inverse(scene.modelview) * light modelview; visibility is a property of
+// lines and segments, which an invertible affine modelview preserves, so
+// tracing in mesh space gives the same answer as tracing in eye space.
+//
+// What is computed, per receiver (an output vertex: a mesh vertex, or a face
+// corner in flat shading):
+//   * light_visibility[i * lights + l] in [0, 1], for the scene's lights in
+//     order. A light that does not cast shadows (Light::cast_shadows false)
+//     gets 1. A point (or directional) light casts one ray: toward its
+//     position, stopping at the light, or along its direction for a
+//     directional light. A light with a size (Light::area) casts
+//     `shadow_samples` stratified rays toward points of its shape (a sphere is
+//     sampled uniformly over the solid angle it subtends, a disk and a
+//     rectangle uniformly over their area, a directional light's disk
+//     uniformly over its cone of directions); the visibility is the fraction
+//     of rays that reach it. Rays are skipped (visibility 1) where the light
+//     cannot contribute: n . L <= 0 at the receiver (one-sided lighting; with
+//     two-sided lighting only n . L == 0), lights with black diffuse and
+//     specular, receivers inside a sphere light.
+//     The kernel scales the light's diffuse and specular by it and keeps the
+//     ambient term: OpenGL's ambient is not directional, so a shadowed light
+//     still lights the vertex with its ambient (and nothing else).
+//   * ao[i] in [0, 1]: the cosine-weighted fraction of the hemisphere around
+//     the receiver's (front) normal that is open up to `ao_distance`
+//     (`ao_samples` stratified rays). The kernel multiplies the ambient terms
+//     (the global one and each light's) by it.
+//
+// Robustness: every ray starts at the vertex moved along the vertex's
+// geometric normal (the angle-weighted normal of all faces that touch its
+// position, so unwelded seams count too), to the side the ray leaves by, by
+// 2^-19 * (max |coordinate| of the vertex) + 2^-21 * (mesh bounding-box
+// diagonal): a multiple of the float spacing at the vertex plus a multiple of
+// the precision of the mesh's own intersection arithmetic, never a fixed
+// epsilon. Hits on the faces touching the vertex's position are ignored
+// (Embree occlusion filter): a ray from a vertex can meet a plane through
+// that vertex only at the vertex, so such hits are always rounding artefacts;
+// this is what keeps vertices at the shadow terminator of coarse smooth meshes
+// lit and thin one-sided sheets from shadowing their own back side.
+//
+// Determinism: the sample pattern of a receiver depends only on the seed, its
+// vertex and the light, never on threads or scheduling; the result is the
+// same for any thread count and run.
+#pragma once
+
+#include <litbake/lighting.h>
+#include <litbake/status.h>
+
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+namespace litbake {
+
+// The occluders: a triangle mesh (any triangles, degenerate ones included).
+struct RayGeometry {
+  const float* positions = nullptr;          // 3 * vertex_count
+  std::size_t vertex_count = 0;
+  const std::uint32_t* triangles = nullptr;  // 3 * triangle_count, indices < vertex_count
+  std::size_t triangle_count = 0;
+};
+
+// The points rays start from: `count` receivers, each a vertex of the geometry
+// with its shading normal (the normal the kernel lights it with).
+struct RayReceivers {
+  const std::uint32_t* source = nullptr;  // count: the geometry vertex of each receiver
+  const float* normals = nullptr;         // 3 * count, mesh space (need not be unit)
+  std::size_t count = 0;
+};
+
+struct RayProgress {
+  std::uint64_t rays_done = 0;
+  std::uint64_t rays_total = 0;
+  double elapsed_s = 0.0;  // since the start of the tracing (BVH build included)
+};
+
+struct RayOptions {
+  bool shadows = false;         // trace shadow rays for the lights that cast shadows
+  int shadow_samples = 16;      // rays per receiver for a light with a size (>= 1)
+  int ao_samples = 0;           // ambient occlusion rays per receiver; 0 = no AO
+  float ao_distance = 0.0f;     // AO ray length (mesh units); <= 0: 10% of the bounding-box diagonal; may be +inf
+  std::uint32_t seed = 0;       // fixes every sample pattern
+  bool coherent_order = true;   // trace receivers in Morton order of their positions (faster; same result)
+  // Called from a worker thread, never concurrently, about 10 times a second
+  // and once at the end (rays_done == rays_total). Not called when no ray is traced.
+  std::function<void(const RayProgress&)> progress;
+};
+
+struct RayStats {
+  std::uint64_t shadow_rays = 0, ao_rays = 0;
+  bool bvh_built = false;
+  double build_s = 0.0, shadow_s = 0.0, ao_s = 0.0;  // wall seconds
+};
+
+// Computes the visibility factors above. `light_visibility` is left empty when
+// shadows are off or no light casts them, `ao` when ao_samples is 0; otherwise
+// they hold count * lighting.lights.size() and count floats. The BVH is built
+// only if at least one ray has to be traced. Embree errors (device, build,
+// memory) are returned as errors.
+Status compute_visibility(const RayGeometry& geometry, const RayReceivers& receivers,
+                          const PreparedLighting& lighting, const RayOptions& options,
+                          std::vector<float>& light_visibility, std::vector<float>& ao,
+                          RayStats* stats = nullptr);
+
+// One ray as compute_visibility traces it: origin, unit direction, [tnear, tfar].
+// `vertex` identifies the receiver's position (faces touching it are ignored).
+struct Ray {
+  float org[3];
+  float tnear;
+  float dir[3];
+  float tfar;
+  std::uint32_t vertex;
+};
+
+enum class RayPass { shadows, ao };
+
+// The rays one pass of compute_visibility traces, in the order it traces
+// them, for benchmarks and tests (compute_visibility itself never holds them
+// all). `geometry` must describe the same mesh.
+Status generate_rays(const RayGeometry& geometry, const RayReceivers& receivers, const PreparedLighting& lighting,
+                     const RayOptions& options, RayPass pass, std::vector<Ray>& out);
+
+}  // namespace litbake
