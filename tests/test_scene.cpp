@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
+
 using namespace litbake;
 
 namespace {
@@ -100,4 +102,20 @@ TEST(SceneJson, ErrorsNameTheKeyPath) {
   EXPECT_EQ(error_of("[]"), "scene: must be an object, got array");
   EXPECT_EQ(error_of("{\"lights\": [").rfind("invalid JSON: parse error", 0), 0u);
   EXPECT_EQ(error_of(R"({"lights": {}})"), "lights: must be an array, got object");
+}
+
+TEST(SceneJson, ShippedExampleScenesParse) {
+  std::size_t n = 0;
+  for (const auto& e : std::filesystem::directory_iterator(std::string(LITBAKE_SOURCE_DIR) + "/scenes")) {
+    if (e.path().extension() != ".json") continue;
+    Scene s;
+    const Status st = load_scene(e.path().string(), s);
+    EXPECT_TRUE(st.ok) << e.path() << ": " << st.message;
+    ++n;
+  }
+  EXPECT_GE(n, 4u);
+  // scenes/default.json spells out OpenGL's defaults: same as the embedded scene.
+  Scene file;
+  ASSERT_TRUE(load_scene(std::string(LITBAKE_SOURCE_DIR) + "/scenes/default.json", file).ok);
+  EXPECT_EQ(scene_to_json(file), scene_to_json(default_scene()));
 }

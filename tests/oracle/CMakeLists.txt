@@ -12,7 +12,7 @@ target_link_libraries(litbake_mesa_oracle
   PRIVATE litbake_warnings)
 
 # The conformance suite: litbake's kernel vs Mesa vs the double reference on
-# random scenes built from JSON. About 1-2 minutes in Release on 2 cores.
+# random scenes built from JSON. 35-55 s in Release on 2 cores (DRAW_USE_LLVM=0).
 add_executable(litbake_conformance test_conformance.cpp)
 target_link_libraries(litbake_conformance PRIVATE
   litbake_mesa_oracle litbake litbake_reference litbake_warnings GTest::gtest GTest::gtest_main)
