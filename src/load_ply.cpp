@@ -581,6 +581,11 @@ Status read_element(R& r, const Element& e, Loaded& L, bool ascii) {
         // degenerate faces, and it is the exact reading. igea.ply has no
         // such joints: both rules give its 268,686 triangles.
         L.strip.clear();
+        if (L.positions_ready && L.deferred_sizes.empty()) {
+          // n indices give at most n-2 triangles; saves regrowing 10 MB of arrays.
+          m.triangles.reserve(m.triangles.size() + 3 * std::size_t(n));
+          m.triangle_source.reserve(m.triangle_source.size() + std::size_t(n));
+        }
         for (std::int64_t j = 0; j <= n; ++j) {
           std::int64_t idx = -1;  // j == n: the end of the list ends the strip
           if (j < n) {

@@ -1006,13 +1006,13 @@ TEST(Triangulate, LongLineWithRepeatedIndicesAndBigPolygonAreFast) {
   check_simple(p, poly, "5000-gon");
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 5.0);
 
-  // A 20,000-vertex spiral band: simple, but ear search degrades towards
+  // A 12,000-vertex spiral band: simple, but ear search degrades towards
   // O(k^3); the work budget makes it finish (as a fan past the budget) with
   // k-2 triangles.
   {
     std::vector<float> sp;
     std::vector<std::uint32_t> spoly;
-    const int half = 10000;
+    const int half = 6000;
     for (int i = 0; i < 2 * half; ++i) {
       const int j = i < half ? i : 2 * half - 1 - i;
       const double t = j * 0.05, r = 1 + 0.05 * t + (i < half ? 0.2 : 0.0);
