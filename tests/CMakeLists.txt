@@ -10,7 +10,7 @@ target_link_libraries(litbake_reference PUBLIC litbake glm::glm PRIVATE litbake_
 file(GLOB LITBAKE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 add_executable(litbake_tests ${LITBAKE_TEST_SOURCES})
 target_link_libraries(litbake_tests PRIVATE litbake litbake_reference litbake_warnings
-  GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json TBB::tbb)
+  GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json TBB::tbb OpenMeshCore)
 target_compile_definitions(litbake_tests PRIVATE
   LITBAKE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   LITBAKE_SHARED_MESHES="${PROJECT_SOURCE_DIR}/../shared/meshes"
