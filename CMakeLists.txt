@@ -24,12 +24,20 @@ find_package(nlohmann_json REQUIRED CONFIG)
 find_package(CLI11 REQUIRED CONFIG)
 find_package(Threads REQUIRED)
 find_package(hwy REQUIRED CONFIG)  # SIMD kernels with runtime dispatch (src/lighting_simd.cpp)
+find_package(TinyGLTF REQUIRED CONFIG)  # glTF output (src/export_gltf.cpp); Debian ships it as a shared library
+find_package(PNG REQUIRED)              # PNG pictures (src/image.cpp)
 
 add_library(litbake_warnings INTERFACE)
 target_compile_options(litbake_warnings INTERFACE -Wall -Wextra -Wpedantic -Wno-unused-parameter)
 
 if(LITBAKE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+# libFuzzer targets in fuzz/ (clang only; scripts/fuzz.sh builds and runs them).
+option(LITBAKE_FUZZ "Build the libFuzzer targets in fuzz/ (needs CMAKE_CXX_COMPILER=clang++)" OFF)
+if(LITBAKE_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined -g)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -50,6 +58,11 @@ add_library(litbake
   src/info.cpp
   src/generate.cpp
   src/rays.cpp
+  src/crease.cpp
+  src/export_gltf.cpp
+  src/image.cpp
+  src/render.cpp
+  src/compare.cpp
 )
 add_library(litbake::litbake ALIAS litbake)
 target_include_directories(litbake PUBLIC
@@ -59,12 +72,13 @@ target_link_libraries(litbake
   PUBLIC glm::glm
   PRIVATE litbake_warnings OpenMeshCore OpenMeshTools tinyobjloader::tinyobjloader
           nlohmann_json::nlohmann_json TBB::tbb embree)
-target_link_libraries(litbake PRIVATE hwy::hwy)
+target_link_libraries(litbake PRIVATE hwy::hwy TinyGLTF::TinyGLTF PNG::PNG)
 # src/ on the include path: Highway's foreach_target.h re-includes lighting_simd.cpp by name.
 target_include_directories(litbake PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_compile_definitions(litbake PRIVATE LITBAKE_VERSION="${PROJECT_VERSION}")
 
-add_executable(litbake_cli src/cli/main.cpp src/cli/cmd_bake.cpp src/cli/cmd_info.cpp)
+add_executable(litbake_cli src/cli/main.cpp src/cli/cmd_bake.cpp src/cli/cmd_info.cpp src/cli/cmd_render.cpp
+  src/cli/cmd_compare.cpp)
 set_target_properties(litbake_cli PROPERTIES OUTPUT_NAME litbake)
 target_link_libraries(litbake_cli PRIVATE litbake litbake_warnings CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_definitions(litbake_cli PRIVATE LITBAKE_VERSION="${PROJECT_VERSION}")
@@ -93,4 +107,7 @@ if(LITBAKE_BUILD_TESTS)
 endif()
 if(LITBAKE_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+if(LITBAKE_FUZZ)
+  add_subdirectory(fuzz)
 endif()

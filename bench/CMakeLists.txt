@@ -5,3 +5,22 @@ foreach(src ${LITBAKE_BENCH_SOURCES})
   add_executable(litbake_${name} ${src})
   target_link_libraries(litbake_${name} PRIVATE litbake litbake_warnings TBB::tbb nlohmann_json::nlohmann_json embree)
 endforeach()
+
+# bench_kernel: litbake's kernel against Mesa llvmpipe (OSMesa), and every
+# kernel variant against the double reference (tests/reference).
+# bench_bake: the whole `litbake bake` against tinyobjloader + OpenMesh.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+if(TARGET litbake_bench_kernel)
+  if(NOT TARGET litbake_reference)
+    add_library(litbake_reference STATIC ${PROJECT_SOURCE_DIR}/tests/reference/reference_lighting.cpp)
+    target_include_directories(litbake_reference PUBLIC ${PROJECT_SOURCE_DIR}/tests)
+    target_link_libraries(litbake_reference PUBLIC litbake glm::glm)
+  endif()
+  target_link_libraries(litbake_bench_kernel PRIVATE PkgConfig::OSMESA litbake_reference)
+endif()
+if(TARGET litbake_bench_bake)
+  target_link_libraries(litbake_bench_bake PRIVATE OpenMeshCore tinyobjloader::tinyobjloader)
+  target_compile_definitions(litbake_bench_bake PRIVATE LITBAKE_CLI="$<TARGET_FILE:litbake_cli>")
+  add_dependencies(litbake_bench_bake litbake_cli)
+endif()

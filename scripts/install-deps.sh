@@ -16,9 +16,23 @@ PACKAGES=(
   libgtest-dev libgmock-dev # tests
   libosmesa6-dev           # real OpenGL (Mesa) as test oracle and benchmark peer
   libhwy-dev               # SIMD with runtime dispatch
+  gnuplot-nox              # bench_kernel --variants: run time vs error plot
   libpng-dev               # PNG output of render
+  libtinygltf-dev          # glTF output (.gltf / .glb)
+  libassimp-dev            # viewer check: assimp reads litbake's PLY, OBJ, glTF (tests/viewers)
+  chromium                 # viewer check: three.js's loaders in headless Chromium (tests/viewers/three)
+  blender                  # viewer check: Blender's importers, blender -b (tests/viewers/blender_check.py)
+  python3-numpy            # Blender's glTF importer needs it (a Recommends, skipped by --no-install-recommends)
   assimp-testmodels        # robustness corpus
+  clang libclang-rt-14-dev # libFuzzer targets (fuzz/, scripts/fuzz.sh): clang++ -fsanitize=fuzzer
 )
+
+# Node.js and npm for the three.js check: Debian's, unless a node and npm
+# are already on PATH (a nodesource nodejs bundles its own npm, and Debian's
+# npm package would conflict with it).
+if ! command -v node >/dev/null 2>&1 || ! command -v npm >/dev/null 2>&1; then
+  PACKAGES+=(nodejs npm)
+fi
 
 SUDO=""
 if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi

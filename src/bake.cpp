@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <memory>
 #include <unordered_map>
@@ -78,9 +79,10 @@ Status bake_mesh(const Mesh& mesh, const Scene& scene, const BakeOptions& opt, B
       }
     }
   } else {
-    const bool want_file = opt.normals == NormalSource::file ||
-                           (opt.normals == NormalSource::automatic && mesh.has_normals());
-    if (opt.normals == NormalSource::file && !mesh.has_normals())
+    const bool crease = opt.shading == Shading::crease;  // per-fan normals, never the file's
+    const bool want_file = !crease && (opt.normals == NormalSource::file ||
+                                       (opt.normals == NormalSource::automatic && mesh.has_normals()));
+    if (opt.normals == NormalSource::file && !mesh.has_normals() && !crease)
       rep.warnings.push_back("the file has no normals: using angle-weighted normals");
     used_file_normals = want_file && mesh.has_normals();
     std::vector<float> computed;
@@ -88,7 +90,19 @@ Status bake_mesh(const Mesh& mesh, const Scene& scene, const BakeOptions& opt, B
     if (used_file_normals && !mesh.corner_normals.empty())
       need_computed = std::find(mesh.corner_normals.begin(), mesh.corner_normals.end(), kNoNormal) !=
                       mesh.corner_normals.end();
-    if (need_computed) computed = compute_vertex_normals(mesh.positions, mesh.triangles, weighting_for(opt.normals), nstats);
+    // A file normal that is NaN, infinite or zero cannot be lit (OpenGL leaves
+    // NaN undefined; README "Robustness"): its corners get the computed normal.
+    const auto usable = [&](std::uint32_t nid) {
+      const float* n = &mesh.normals[3 * std::size_t(nid)];
+      return std::isfinite(n[0]) && std::isfinite(n[1]) && std::isfinite(n[2]) &&
+             (n[0] != 0.0f || n[1] != 0.0f || n[2] != 0.0f);
+    };
+    for (std::size_t i = 0; used_file_normals && !need_computed && i < mesh.normals.size() / 3; ++i)
+      need_computed = !usable(std::uint32_t(i));
+    CornerNormals creased;
+    if (crease) creased = compute_crease_normals(mesh.positions, mesh.triangles, weighting_for(opt.normals),
+                                                 opt.crease_angle, nstats);
+    else if (need_computed) computed = compute_vertex_normals(mesh.positions, mesh.triangles, weighting_for(opt.normals), nstats);
     else {
       // Still count degenerate faces so that the summary means the same thing.
       for (std::size_t t = 0; t < nt; ++t)
@@ -97,25 +111,62 @@ Status bake_mesh(const Mesh& mesh, const Scene& scene, const BakeOptions& opt, B
           ++nstats.degenerate_faces;
     }
 
-    if (!used_file_normals && !materials) {
+    // Per-vertex file normals (PLY, OFF) split nothing either: one normal per vertex.
+    const bool per_vertex_normals = used_file_normals && mesh.corner_normals.empty();
+    if ((!used_file_normals || per_vertex_normals) && !materials && !crease) {
       // Shared vertices: output vertex i is mesh vertex i.
       L.source.resize(nv);
       for (std::size_t v = 0; v < nv; ++v) L.source[v] = std::uint32_t(v);
-      L.normals = std::move(computed);
+      if (per_vertex_normals) {
+        L.normals = mesh.normals;
+        for (std::size_t v = 0; v < nv; ++v)
+          if (!usable(std::uint32_t(v))) std::copy_n(&computed[3 * v], 3, &L.normals[3 * v]);
+      } else {
+        L.normals = std::move(computed);
+      }
       L.material.assign(nv, -1);
       L.triangles = mesh.triangles;
     } else {
       // A vertex splits where its corners disagree on normal or material.
       const bool per_vertex_file = used_file_normals && mesh.corner_normals.empty();
+      // Most vertices keep one (normal, material) combination: the first one
+      // seen is remembered per vertex (`first`), and only the others go
+      // through the hash map.
+      std::vector<std::uint32_t> first(nv, kNoNormal);
       std::unordered_map<std::uint64_t, std::uint32_t> map;
-      map.reserve(nv + nv / 4);
-      std::vector<std::uint32_t> normal_id;  // per output vertex, for collision check
+      std::vector<std::uint32_t> normal_id;  // per output vertex, for collision checks
+      L.source.reserve(nv);
+      normal_id.reserve(nv);
+      L.material.reserve(nv);
+      L.normals.reserve(3 * nv);
+      const auto add = [&](std::uint32_t v, std::uint32_t nid, std::int32_t m) {
+        const std::uint32_t id = std::uint32_t(L.source.size());
+        L.source.push_back(v);
+        normal_id.push_back(nid);
+        L.material.push_back(m);
+        const float* src = crease ? &creased.normals[3 * std::size_t(nid)]
+                           : (nid == kNoNormal || !usable(nid)) ? &computed[3 * std::size_t(v)]
+                                                                : &mesh.normals[3 * std::size_t(nid)];
+        L.normals.insert(L.normals.end(), src, src + 3);
+        return id;
+      };
       for (std::size_t t = 0; t < nt; ++t) {
         for (int c = 0; c < 3; ++c) {
           const std::uint32_t v = mesh.triangles[3 * t + c];
           std::uint32_t nid = kNoNormal;  // kNoNormal: the computed normal of v
           if (used_file_normals) nid = per_vertex_file ? v : mesh.corner_normals[3 * t + c];
+          else if (crease) nid = creased.corner[3 * t + c];
           const std::int32_t m = tri_material(t);
+          std::uint32_t& f = first[v];
+          if (f == kNoNormal) {
+            f = add(v, nid, m);
+            L.triangles[3 * t + c] = f;
+            continue;
+          }
+          if (normal_id[f] == nid && L.material[f] == m) {
+            L.triangles[3 * t + c] = f;
+            continue;
+          }
           const std::uint64_t k = key3(v, nid, m);
           auto [it, inserted] = map.try_emplace(k, std::uint32_t(L.source.size()));
           // Guard against key collisions: verify the triple, probe on mismatch.
@@ -124,16 +175,7 @@ Status bake_mesh(const Mesh& mesh, const Scene& scene, const BakeOptions& opt, B
             probe = probe * 0x100000001B3ull + 1;
             std::tie(it, inserted) = map.try_emplace(probe, std::uint32_t(L.source.size()));
           }
-          if (inserted) {
-            L.source.push_back(v);
-            normal_id.push_back(nid);
-            L.material.push_back(m);
-            if (nid == kNoNormal) {
-              L.normals.insert(L.normals.end(), &computed[3 * v], &computed[3 * v] + 3);
-            } else {
-              L.normals.insert(L.normals.end(), &mesh.normals[3 * nid], &mesh.normals[3 * nid] + 3);
-            }
-          }
+          if (inserted) add(v, nid, m);
           L.triangles[3 * t + c] = it->second;
         }
       }
@@ -168,6 +210,7 @@ Status bake_mesh(const Mesh& mesh, const Scene& scene, const BakeOptions& opt, B
   std::vector<float> rgba(4 * no);
   ShadeOptions so;
   so.clamp = opt.clamp;
+  so.variant = opt.kernel;
   if (!materials) {
     VertexArrays va{P.data(), L.normals.data(), colors ? C.data() : nullptr, no,
                     vis.empty() ? nullptr : vis.data(), ao.empty() ? nullptr : ao.data()};
@@ -245,7 +288,7 @@ Status bake_file(const std::string& input, const std::string& output, const Scen
   namespace fs = std::filesystem;
   failed_path = output;
   OutputFormat fmt;
-  if (!output_format_from_path(output, fmt)) return Status::error("unknown output format (expected .ply or .obj)");
+  if (!output_format_from_path(output, fmt)) return Status::error("unknown output format (expected .ply, .obj, .gltf or .glb)");
   std::error_code ec;
   if (!opt.force && fs::exists(output, ec) && fs::equivalent(input, output, ec))
     return Status::error("refusing to overwrite the input file (use --force)");
@@ -282,7 +325,8 @@ std::string report_to_json(const BakeReport& r) {
   j["stages"] = nlohmann::json::object();
   for (const auto& [k, v] : r.stages) j["stages"][k] = v;
   j["warnings"] = r.warnings;
-  return j.dump(2);
+  // Warnings quote material names, which may not be UTF-8: replace, never throw.
+  return j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 
 }  // namespace litbake

@@ -87,6 +87,8 @@ bool output_format_from_path(const std::string& path, OutputFormat& out) {
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
   if (ext == ".ply") { out = OutputFormat::ply; return true; }
   if (ext == ".obj") { out = OutputFormat::obj; return true; }
+  if (ext == ".gltf") { out = OutputFormat::gltf; return true; }
+  if (ext == ".glb") { out = OutputFormat::glb; return true; }
   return false;
 }
 
@@ -199,8 +201,15 @@ Status write_obj(const std::string& path, const BakedMesh& m, const WriteOptions
 
 Status write_mesh(const std::string& path, const BakedMesh& mesh, const WriteOptions& options) {
   OutputFormat f;
-  if (!output_format_from_path(path, f)) return Status::error("unknown output format (expected .ply or .obj)");
-  return f == OutputFormat::ply ? write_ply(path, mesh, options) : write_obj(path, mesh, options);
+  if (!output_format_from_path(path, f))
+    return Status::error("unknown output format (expected .ply, .obj, .gltf or .glb)");
+  switch (f) {
+    case OutputFormat::ply: return write_ply(path, mesh, options);
+    case OutputFormat::obj: return write_obj(path, mesh, options);
+    case OutputFormat::gltf: return write_gltf(path, mesh, options, false);
+    case OutputFormat::glb: return write_gltf(path, mesh, options, true);
+  }
+  return Status::error("unknown output format");
 }
 
 }  // namespace litbake

@@ -371,6 +371,8 @@ void build_plan(detail::Plan<T>& p, const PreparedLighting& L, const Material& f
   p.split = p.separate && out2 != nullptr;
   p.clamp = opt.clamp;
   p.shininess_zero = p.mat[0].shininess == T(0) && p.mat[1].shininess == T(0);
+  auto small_int = [](float e) -> unsigned { return e >= 1.0f && e <= 128.0f && e == std::floor(e) ? unsigned(e) : 0u; };
+  if (p.mat[0].shininess == p.mat[1].shininess) p.shininess_int = small_int(float(p.mat[0].shininess));
   for (int c = 0; c < 3; ++c) p.global_ambient[c] = T(sc.light_model.ambient[c]);
 
   // Which material terms can be non-zero at all (either side used, or per vertex).
@@ -420,6 +422,7 @@ void build_plan(detail::Plan<T>& p, const PreparedLighting& L, const Material& f
     }
     if (cfac == 0.0) continue;  // a directional spotlight pointing away: no contribution at all
     lp.spot_exponent = T(e.spot_exponent);
+    lp.spot_int = lp.spot_pow ? small_int(e.spot_exponent) : 0u;
     lp.k0 = T(e.k0);
     lp.k1 = T(e.k1);
     lp.k2 = T(e.k2);
@@ -514,6 +517,8 @@ bool parse_kernel_variant(const std::string& name, KernelVariant& out) {
 }
 
 const char* lighting_simd_target() { return detail::simd_target_name(); }
+std::vector<std::string> lighting_simd_targets() { return detail::simd_targets(); }
+bool set_lighting_simd_target(const std::string& name) { return detail::set_simd_target(name); }
 
 void shade_vertices(const PreparedLighting& L, const Material& front, const Material& back,
                     const VertexArrays& in, const ShadeOptions& opt, float* out_rgba, float* out_secondary) {

@@ -15,6 +15,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 namespace litbake::detail {
@@ -29,6 +30,7 @@ struct LightPlan {
   T k0 = 1, k1 = 0, k2 = 0;
   T amb[3]{}, dif[3]{}, spe[3]{};  // light colours (times a directional spot's constant factor)
   std::uint32_t index = 0;         // the light's index in the scene (visibility column)
+  unsigned spot_int = 0;           // spot exponent when it is an integer in [1, 128], else 0
   bool directional = true, attenuated = false, spot = false, spot_pow = false;
   bool has_amb = false, has_dif = false, has_spec = false;
 };
@@ -72,6 +74,7 @@ struct Plan {
   bool split = false;          // separate and out_secondary given
   bool clamp = true;
   bool shininess_zero = true;  // every side used has shininess 0: pow is 1
+  unsigned shininess_int = 0;  // both sides' shininess, when it is the same integer in [1, 128]
   bool needs_normals = true;   // false: no lights and no facing decision
 
   std::vector<LightPlan<T>> lights;
@@ -85,5 +88,7 @@ void simd_shade_exact(const Plan<float>& p, std::size_t begin, std::size_t end, 
 void simd_shade_fast(const Plan<float>& p, std::size_t begin, std::size_t end, std::vector<std::size_t>& fallback);
 void simd_shade_double(const Plan<double>& p, std::size_t begin, std::size_t end, std::vector<std::size_t>& fallback);
 const char* simd_target_name();
+std::vector<std::string> simd_targets();
+bool set_simd_target(const std::string& name);
 
 }  // namespace litbake::detail

@@ -55,8 +55,18 @@ using M = hn::Mask<D>;
 template <int kMode, class D>
 HWY_INLINE V<D> InvSqrt(D d, V<D> x) {
   if constexpr (kMode == kFast) {
+#if HWY_TARGET == HWY_SCALAR || HWY_TARGET == HWY_EMU128
+    // These targets' estimate is a bit trick with ~3e-3 error: one Newton step.
+    const auto y = hn::ApproximateReciprocalSqrt(x);
+    const auto hx = hn::Mul(x, hn::Set(d, 0.5f));
+    return hn::Mul(y, hn::NegMulAdd(hx, hn::Mul(y, y), hn::Set(d, 1.5f)));
+#else
     return hn::ApproximateReciprocalSqrt(x);
+#endif
   } else {
+    // IEEE square root and division. (AVX-512's 14-bit estimate plus a
+    // Newton step was measured: 1.5 ulp instead of 1 takes the worst case of
+    // test_kernel_vs_reference.cpp, shininess 128, past its 3e-5 bound.)
     return hn::Div(hn::Set(d, 1), hn::Sqrt(x));
   }
 }
@@ -123,6 +133,28 @@ HWY_INLINE V<D> Pow(D d, V<D> x, V<D> s) {
                        hn::Exp(d, hn::Min(y, hn::Set(d, max_log))));
   }
   return hn::IfThenElse(pos, r, zero_case);
+}
+
+// x^k for an integer exponent k in [1, 128] (decided per scene): square and
+// multiply, at most 14 products and far cheaper than exp(k log x). Its
+// rounding error grows as ~k ulp (each squaring doubles the error so far), so
+// the exact variant uses it up to k = 32 (< 2e-6 relative) and exp/log above;
+// the fast variant always. 0^k = 0.
+constexpr unsigned kMaxExactPowInt = 32;
+template <class D>
+HWY_INLINE V<D> PowInt(D d, V<D> x, unsigned k) {
+  V<D> result = x, base = x;
+  bool have = false;
+  for (;;) {
+    if (k & 1u) {
+      result = have ? hn::Mul(result, base) : base;
+      have = true;
+    }
+    k >>= 1;
+    if (!k) break;
+    base = hn::Mul(base, base);
+  }
+  return result;
 }
 
 // Loads of the caller's float arrays into vectors of T.
@@ -322,7 +354,9 @@ HWY_INLINE M<D> ShadeVector(D d, const Plan<hn::TFromD<D>>& p, const float* HWY_
                                           hn::MulAdd(vpy, hn::Set(d, L.spot_dir[1]), hn::Mul(vpz, hn::Set(d, L.spot_dir[2])))));
         const auto inside = hn::Ge(s, hn::Set(d, L.spot_cos_cutoff));
         V<D> spotf = one;
-        if (L.spot_pow) spotf = Pow<kMode>(d, hn::Max(s, zero), hn::Set(d, L.spot_exponent));
+        if (L.spot_pow)
+          spotf = L.spot_int && (kMode == kFast || L.spot_int <= kMaxExactPowInt) ? PowInt(d, hn::Max(s, zero), L.spot_int)
+                             : Pow<kMode>(d, hn::Max(s, zero), hn::Set(d, L.spot_exponent));
         spotf = hn::IfThenElseZero(inside, spotf);
         factor = has_factor ? hn::Mul(factor, spotf) : spotf;
         has_factor = true;
@@ -367,7 +401,7 @@ HWY_INLINE M<D> ShadeVector(D d, const Plan<hn::TFromD<D>>& p, const float* HWY_
         ndoth = hn::Mul(hn::MulAdd(nx, hx, hn::MulAdd(ny, hy, hn::Mul(nz, hz))), inv);
       }
       ndoth = hn::Max(ndoth, zero);
-      V<D> sf = p.shininess_zero ? one : Pow<kMode>(d, ndoth, shin);
+      V<D> sf = p.shininess_zero ? one : p.shininess_int && (kMode == kFast || p.shininess_int <= kMaxExactPowInt) ? PowInt(d, ndoth, p.shininess_int) : Pow<kMode>(d, ndoth, shin);
       sf = hn::IfThenElseZero(lit, sf);  // f_i
       if (has_factor) sf = hn::Mul(sf, g);
       Sr = hn::MulAdd(sf, hn::Set(d, L.spe[0]), Sr);
@@ -522,6 +556,32 @@ void simd_shade_double(const Plan<double>& p, std::size_t begin, std::size_t end
   HWY_DYNAMIC_DISPATCH(ShadeDouble)(p, begin, end, fb);
 }
 const char* simd_target_name() { return HWY_DYNAMIC_DISPATCH(TargetName)(); }
+
+namespace {
+int64_t g_forced_target = 0;  // 0: the best supported target
+}  // namespace
+
+std::vector<std::string> simd_targets() {
+  hwy::SetSupportedTargetsForTest(0);
+  std::vector<std::string> names;
+  for (int64_t t : hwy::SupportedAndGeneratedTargets()) names.push_back(hwy::TargetName(t));
+  hwy::SetSupportedTargetsForTest(g_forced_target);
+  return names;
+}
+
+bool set_simd_target(const std::string& name) {
+  int64_t found = 0;
+  hwy::SetSupportedTargetsForTest(0);
+  for (int64_t t : hwy::SupportedAndGeneratedTargets())
+    if (name == hwy::TargetName(t)) found = t;
+  if (!name.empty() && found == 0) {
+    hwy::SetSupportedTargetsForTest(g_forced_target);
+    return false;
+  }
+  g_forced_target = found;
+  hwy::SetSupportedTargetsForTest(g_forced_target);
+  return true;
+}
 
 }  // namespace litbake::detail
 #endif  // HWY_ONCE

@@ -9,10 +9,16 @@
 
 #include <tiny_obj_loader.h>
 
+#include <sys/stat.h>
+
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <string>
+#include <vector>
 
 namespace litbake {
 namespace {
@@ -42,19 +48,121 @@ void split_warnings(const std::string& text, Warnings& out) {
   }
 }
 
+// What tinyobjloader gets wrong silently, checked on the raw lines:
+//  * it reads a coordinate it cannot parse ("nan", "inf", "1.#IND", "blah")
+//    as 0, so such a `v` line is an error here;
+//  * it stores a face's vertex count in an unsigned char (num_face_vertices),
+//    so a face of 256 or more vertices wraps around and the faces after it
+//    are read from the wrong indices. When the counts do not add up to the
+//    indices it returned, the true count of each `f` line is taken from the
+//    file (`face_sizes`).
+Status scan_obj_lines(const std::string& path, bool want_face_sizes, std::vector<std::size_t>& face_sizes) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return Status::error("cannot open file");
+  std::string line;
+  std::size_t vertex = 0;
+  const auto is_space = [](char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f'; };
+  while (std::getline(in, line)) {
+    std::size_t i = 0;
+    while (i < line.size() && is_space(line[i])) ++i;
+    if (i + 1 >= line.size() || !is_space(line[i + 1])) continue;
+    const char kind = line[i];
+    if (kind != 'v' && !(kind == 'f' && want_face_sizes)) continue;
+    if (kind == 'v') ++vertex;
+    std::size_t tokens = 0;
+    for (i += 1; i < line.size();) {
+      while (i < line.size() && is_space(line[i])) ++i;
+      const std::size_t b = i;
+      while (i < line.size() && !is_space(line[i])) ++i;
+      if (i == b) break;
+      if (line[b] == '#') break;  // a comment
+      ++tokens;
+      if (kind == 'v') {
+        for (std::size_t j = b; j < i; ++j) {
+          const char c = line[j];
+          if (c == '#' || (std::isalpha(static_cast<unsigned char>(c)) && c != 'e' && c != 'E')) {
+            std::string tok = line.substr(b, std::min<std::size_t>(i - b, 40));
+            for (char& x : tok)
+              if (static_cast<unsigned char>(x) < 0x20 || static_cast<unsigned char>(x) >= 0x7f) x = '?';
+            const bool nonfinite = tok.find_first_of("nNiI#") != std::string::npos &&
+                                   (tok.find("nan") != std::string::npos || tok.find("NAN") != std::string::npos ||
+                                    tok.find("NaN") != std::string::npos || tok.find("inf") != std::string::npos ||
+                                    tok.find("INF") != std::string::npos || tok.find("Inf") != std::string::npos ||
+                                    tok.find('#') != std::string::npos);
+            return Status::error("vertex " + std::to_string(vertex) +
+                                 (nonfinite ? " has a non-finite coordinate ('" : " has a coordinate that is not a number ('") +
+                                 tok + "')");
+          }
+        }
+      }
+    }
+    if (kind == 'f' && tokens >= 3) face_sizes.push_back(tokens);  // tinyobjloader drops shorter ones
+  }
+  if (in.bad()) return Status::error("cannot read file");
+  return Status::success();
+}
+
+// tinyobjloader's MaterialFileReader opens whatever `mtllib` names: a FIFO,
+// /dev/stdin or ../../dev/zero beside the OBJ would hang the load or read
+// without end (found by fuzz_obj). This one opens regular files only.
+class RegularFileMaterialReader : public tinyobj::MaterialReader {
+ public:
+  explicit RegularFileMaterialReader(std::string dir) : dir_(std::move(dir)) {}
+  bool operator()(const std::string& id, std::vector<tinyobj::material_t>* materials,
+                  std::map<std::string, int>* names, std::string* warn, std::string* err) override {
+    const std::string file = dir_.empty() ? id : dir_ + "/" + id;
+    struct stat st {};
+    if (::stat(file.c_str(), &st) != 0 || !S_ISREG(st.st_mode)) {
+      if (warn) *warn += "material library [ " + id + " ] not found or not a regular file\n";
+      return false;
+    }
+    std::ifstream in(file, std::ios::binary);
+    if (!in) {
+      if (warn) *warn += "material library [ " + id + " ] cannot be opened\n";
+      return false;
+    }
+    tinyobj::LoadMtl(names, materials, &in, warn, err);
+    return true;
+  }
+
+ private:
+  std::string dir_;
+};
+
+// tinyobj::ObjReader's interface, with the material reader above.
+struct ObjParse {
+  tinyobj::attrib_t attrib;
+  std::vector<tinyobj::shape_t> shapes;
+  std::vector<tinyobj::material_t> materials;
+  std::string warning, error;
+  bool parse(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) {
+      error = "cannot open file";
+      return false;
+    }
+    const auto slash = path.find_last_of('/');
+    RegularFileMaterialReader mtl(slash == std::string::npos ? std::string() : path.substr(0, slash));
+    return tinyobj::LoadObj(&attrib, &shapes, &materials, &warning, &error, &in, &mtl, /*triangulate=*/false,
+                            /*default_vcols_fallback=*/true);
+  }
+  const tinyobj::attrib_t& GetAttrib() const { return attrib; }
+  const std::vector<tinyobj::shape_t>& GetShapes() const { return shapes; }
+  const std::vector<tinyobj::material_t>& GetMaterials() const { return materials; }
+  const std::string& Warning() const { return warning; }
+  const std::string& Error() const { return error; }
+};
+
 }  // namespace
 
 Status load_obj(const std::string& path, Mesh& out, Warnings& warnings, const LoadLimits& limits) {
   out = Mesh{};
   if (Status s = check_encoding(path); !s) return s;
 
-  tinyobj::ObjReaderConfig config;
-  config.triangulate = false;
-  config.vertex_color = true;
-  tinyobj::ObjReader reader;
+  ObjParse reader;
   bool ok = false;
   try {
-    ok = reader.ParseFromFile(path, config);
+    ok = reader.parse(path);
   } catch (const std::bad_alloc&) {
     return Status::error("out of memory while parsing OBJ");
   }
@@ -65,6 +173,24 @@ Status load_obj(const std::string& path, Mesh& out, Warnings& warnings, const Lo
     return Status::error(errs.empty() ? "cannot parse OBJ" : errs.front());
   }
   if (!reader.Error().empty()) split_warnings(reader.Error(), warnings);
+
+  // The face sizes tinyobjloader reports must account for every index it
+  // read; otherwise a face had 256+ vertices (see scan_obj_lines).
+  std::size_t counted = 0, indices = 0;
+  for (const tinyobj::shape_t& shape : reader.GetShapes()) {
+    for (unsigned char k : shape.mesh.num_face_vertices) counted += k;
+    indices += shape.mesh.indices.size();
+  }
+  std::vector<std::size_t> face_sizes;
+  if (Status s = scan_obj_lines(path, counted != indices, face_sizes); !s) return s;
+  std::size_t face_size_at = 0;
+  if (counted != indices) {
+    std::size_t total = 0, records = 0;
+    for (std::size_t k : face_sizes) total += k;
+    for (const tinyobj::shape_t& shape : reader.GetShapes()) records += shape.mesh.num_face_vertices.size();
+    if (total != indices || face_sizes.size() != records)
+      return Status::error("a face has 256 or more vertices and its size cannot be recovered");
+  }
 
   const tinyobj::attrib_t& a = reader.GetAttrib();
   const std::size_t nv = a.vertices.size() / 3;
@@ -113,7 +239,7 @@ Status load_obj(const std::string& path, Mesh& out, Warnings& warnings, const Lo
     const tinyobj::mesh_t& sm = shape.mesh;
     std::size_t offset = 0;
     for (std::size_t f = 0; f < sm.num_face_vertices.size(); ++f) {
-      const std::size_t k = sm.num_face_vertices[f];
+      const std::size_t k = counted != indices ? face_sizes[face_size_at++] : sm.num_face_vertices[f];
       poly.clear();
       poly_normals.clear();
       for (std::size_t j = 0; j < k; ++j) {

@@ -86,16 +86,25 @@ void onb(const glm::vec3& n, glm::vec3& b1, glm::vec3& b2) {
   b2 = glm::vec3(b, sign + n.y * n.y * a, -n.y);
 }
 
-// Direction in the cone around unit `w` with 1 - cos(half-angle) = one_minus_cos.
-glm::vec3 cone_direction(const glm::vec3& w, float one_minus_cos, float u, float v, float* cos_theta_out = nullptr) {
+// (cos, sin) of 2 pi v.
+void cos_sin_2pi(float v, float& c, float& s) { ::sincosf(2.0f * kPi * v, &s, &c); }
+
+// An orthonormal frame (b1, b2, w).
+struct Frame {
+  glm::vec3 b1, b2, w;
+  explicit Frame(const glm::vec3& unit_w) : w(unit_w) { onb(w, b1, b2); }
+  glm::vec3 operator()(float x, float y, float z) const { return b1 * x + b2 * y + w * z; }
+};
+
+// Direction in the cone around f.w with 1 - cos(half-angle) = one_minus_cos.
+glm::vec3 cone_direction(const Frame& f, float one_minus_cos, float u, float v, float* cos_theta_out = nullptr) {
   const float omc = u * one_minus_cos;  // 1 - cos(theta), exact for tiny cones
   const float cos_t = 1.0f - omc;
   const float sin_t = std::sqrt(std::max(0.0f, omc * (2.0f - omc)));
-  const float phi = 2.0f * kPi * v;
-  glm::vec3 b1, b2;
-  onb(w, b1, b2);
+  float c, s;
+  cos_sin_2pi(v, c, s);
   if (cos_theta_out) *cos_theta_out = cos_t;
-  return glm::normalize(b1 * (sin_t * std::cos(phi)) + b2 * (sin_t * std::sin(phi)) + w * cos_t);
+  return f(sin_t * c, sin_t * s, cos_t);
 }
 
 // ---------------------------------------------------------------------------
@@ -208,7 +217,11 @@ struct Context {
   const RayOptions& opt;
   std::vector<std::uint32_t> weld;       // geometry vertex -> position id
   std::vector<std::uint32_t> corner_id;  // 3 per triangle: position ids
-  std::vector<glm::vec3> gnormal;        // per position id: unit angle-weighted geometric normal (or 0)
+  std::vector<glm::vec3> gnormal;        // per position id (a vertex index): unit angle-weighted geometric normal (or 0)
+  // Per position id: a ray whose direction d has d . gnormal > clear_above
+  // is above the planes of all faces touching the position, so it cannot hit
+  // them and needs no filter (2: every ray is filtered).
+  std::vector<float> clear_above;
   std::vector<std::uint32_t> order;      // receivers in tracing order
   std::vector<ShadowLight> lights;       // the lights that cast shadows
   float diag = 0.0f;
@@ -245,19 +258,21 @@ void weld_positions(Context& c) {
     return a < b;
   };
   std::sort(idx.begin(), idx.end(), key_less);
+  // A position's id is the smallest vertex index at it: independent of where
+  // the mesh lies, so a moved mesh gets the same sample patterns.
   c.weld.assign(nv, 0);
   std::uint32_t id = 0;
   for (std::size_t i = 0; i < nv; ++i) {
-    if (i > 0 && (bits(idx[i], 0) != bits(idx[i - 1], 0) || bits(idx[i], 1) != bits(idx[i - 1], 1) ||
-                  bits(idx[i], 2) != bits(idx[i - 1], 2)))
-      ++id;
+    if (i == 0 || bits(idx[i], 0) != bits(idx[i - 1], 0) || bits(idx[i], 1) != bits(idx[i - 1], 1) ||
+        bits(idx[i], 2) != bits(idx[i - 1], 2))
+      id = idx[i];  // the group's first, and smallest, index
     c.weld[idx[i]] = id;
   }
   const std::size_t nt = c.geo.triangle_count;
   c.corner_id.resize(3 * nt);
   for (std::size_t i = 0; i < 3 * nt; ++i) c.corner_id[i] = c.weld[c.geo.triangles[i]];
   // Angle-weighted geometric normals (Thurmer & Wuthrich 1998) per position.
-  std::vector<glm::dvec3> acc(nv == 0 ? 0 : id + 1, glm::dvec3(0.0));
+  std::vector<glm::dvec3> acc(nv, glm::dvec3(0.0));
   for (std::size_t t = 0; t < nt; ++t) {
     const std::uint32_t* tri = c.geo.triangles + 3 * t;
     const glm::dvec3 p[3] = {glm::dvec3(c.position(tri[0])), glm::dvec3(c.position(tri[1])),
@@ -278,6 +293,23 @@ void weld_positions(Context& c) {
     const double l = glm::length(acc[i]);
     c.gnormal[i] = l > 1e-12 ? glm::vec3(acc[i] / l) : glm::vec3(0.0f);
   }
+  // The faces' planes lean at most acos(min_f g . n_f) from the plane normal
+  // to g: a direction higher than that (d . g > sqrt(1 - m^2)) clears them all.
+  std::vector<double> lowest(nv, 1.0);
+  for (std::size_t t = 0; t < nt; ++t) {
+    const std::uint32_t* tri = c.geo.triangles + 3 * t;
+    const glm::dvec3 n = glm::cross(glm::dvec3(c.position(tri[1])) - glm::dvec3(c.position(tri[0])),
+                                    glm::dvec3(c.position(tri[2])) - glm::dvec3(c.position(tri[0])));
+    const double len = glm::length(n);
+    if (!(len > 0.0) || !std::isfinite(len)) continue;
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t id = c.corner_id[3 * t + k];
+      lowest[id] = std::min(lowest[id], glm::dot(glm::dvec3(c.gnormal[id]), n / len));
+    }
+  }
+  c.clear_above.resize(nv);
+  for (std::size_t i = 0; i < nv; ++i)
+    c.clear_above[i] = lowest[i] > 0.0 ? float(std::sqrt(1.0 - lowest[i] * lowest[i])) + 1e-3f : 2.0f;
 }
 
 // Morton order of the receivers' positions (ties by index, so deterministic).
@@ -391,23 +423,40 @@ void init_ray(RTCRay& r, const glm::vec3& o, const glm::vec3& d, float tfar, std
 // Sample k of light L from the receiver at p. False: no ray is needed, the
 // sample reaches the light (the receiver is inside a sphere light, or the
 // sample point is closer than the offsets).
-bool shadow_ray(const ShadowLight& L, const glm::vec3& p, const glm::vec3& shift, float u, float v,
-                std::uint32_t id, RTCRay& ray) {
-  const glm::vec3 o = p + shift;
+// What the samples of one light at one receiver share.
+struct LightAtReceiver {
+  glm::vec3 o;           // ray origin
+  Frame frame;           // cone frame (directional with an angle, sphere)
+  float D = 0.0f;        // sphere: distance to the centre
+  float omc = 0.0f;      // sphere: 1 - cos of the half-angle it subtends
+  bool inside = false;   // sphere: the receiver is inside the light
+  LightAtReceiver(const ShadowLight& L, const glm::vec3& origin)
+      : o(origin), frame(L.directional ? L.dir : glm::vec3(0, 0, 1)) {
+    if (!L.directional && L.shape == LightShape::sphere) {
+      const glm::vec3 w = L.pos - o;
+      D = glm::length(w);
+      inside = !(D > L.radius);
+      if (inside) return;
+      frame = Frame(w / D);
+      const float s = L.radius / D;
+      omc = s * s / (1.0f + std::sqrt(std::max(0.0f, 1.0f - s * s)));
+    }
+  }
+};
+
+bool shadow_ray(const ShadowLight& L, const LightAtReceiver& A, float u, float v, std::uint32_t id, RTCRay& ray) {
+  const glm::vec3& o = A.o;
   if (L.directional) {
-    const glm::vec3 d = L.shape == LightShape::point ? L.dir : cone_direction(L.dir, L.cone_omc, u, v);
+    const glm::vec3 d = L.shape == LightShape::point ? L.dir : cone_direction(A.frame, L.cone_omc, u, v);
     init_ray(ray, o, d, kInf, id);
     return true;
   }
   glm::vec3 target = L.pos;
   if (L.shape == LightShape::sphere) {
-    const glm::vec3 w = L.pos - o;
-    const float D = glm::length(w);
-    if (!(D > L.radius)) return false;
-    const float s = L.radius / D;
-    const float omc = s * s / (1.0f + std::sqrt(std::max(0.0f, 1.0f - s * s)));
+    if (A.inside) return false;
+    const float D = A.D;
     float cos_t;
-    const glm::vec3 d = cone_direction(w / D, omc, u, v, &cos_t);
+    const glm::vec3 d = cone_direction(A.frame, A.omc, u, v, &cos_t);
     // Distance to the near side of the sphere along d.
     const float sin2 = std::max(0.0f, 1.0f - cos_t * cos_t);
     const float t = D * cos_t - std::sqrt(std::max(0.0f, L.radius * L.radius - D * D * sin2));
@@ -417,8 +466,10 @@ bool shadow_ray(const ShadowLight& L, const glm::vec3& p, const glm::vec3& shift
     return true;
   }
   if (L.shape == LightShape::disk) {
-    const float r = std::sqrt(u), phi = 2.0f * kPi * v;
-    target = L.pos + L.a1 * (r * std::cos(phi)) + L.a2 * (r * std::sin(phi));
+    const float r = std::sqrt(u);
+    float cs, sn;
+    cos_sin_2pi(v, cs, sn);
+    target = L.pos + L.a1 * (r * cs) + L.a2 * (r * sn);
   } else if (L.shape == LightShape::rectangle) {
     target = L.pos + L.a1 * (u - 0.5f) + L.a2 * (v - 0.5f);
   }
@@ -437,8 +488,14 @@ struct Batch {
   unsigned n = 0;
 };
 
+// Whether a ray from position id `id` along d could meet a face touching it.
+bool needs_filter(const Context& c, std::uint32_t id, const glm::vec3& d) {
+  return !(std::fabs(glm::dot(c.gnormal[id], d)) > c.clear_above[id]);
+}
+
 // Traces receivers [j0, j1) of c.order for one pass and writes their results.
 // `trace(rays, n)` marks occluded rays with tfar = -inf.
+// Two batches: rays that need the occlusion filter and rays that do not.
 template <class Trace>
 std::uint64_t run_range(const Context& c, RayPass pass, std::size_t j0, std::size_t j1, Trace& trace,
                         float* vis_out, float* ao_out, std::uint64_t& samples_done) {
@@ -446,19 +503,29 @@ std::uint64_t run_range(const Context& c, RayPass pass, std::size_t j0, std::siz
   const std::size_t nl = c.lights.size(), nlights = c.lighting.lights.size();
   const std::size_t per = pass == RayPass::shadows ? nl : 1;
   std::vector<std::uint32_t> visible(kChunk * per), total(kChunk * per);
-  Batch b;
+  Batch batches[2];  // [0]: no filter needed, [1]: filtered
   std::uint64_t traced = 0;
-  auto flush = [&] {
+  auto flush_one = [&](int f) {
+    Batch& b = batches[f];
     if (b.n == 0) return;
-    trace(b.rays.data(), b.n);
+    trace(b.rays.data(), b.n, f == 1);
     for (unsigned i = 0; i < b.n; ++i)
       if (b.rays[i].tfar != -kInf) ++visible[b.slot[i]];
     traced += b.n;
     b.n = 0;
   };
-  auto push = [&](std::uint32_t slot) {
+  auto flush = [&] {
+    flush_one(0);
+    flush_one(1);
+  };
+  RTCRay scratch;
+  // Rays are built in `scratch` and copied to the batch they belong to.
+  auto push = [&](std::uint32_t slot, std::uint32_t id) {
+    const int f = needs_filter(c, id, glm::vec3(scratch.dir_x, scratch.dir_y, scratch.dir_z)) ? 1 : 0;
+    Batch& b = batches[f];
+    b.rays[b.n] = scratch;
     b.slot[b.n] = slot;
-    if (++b.n == kBatch) flush();
+    if (++b.n == kBatch) flush_one(f);
   };
   for (std::size_t c0 = j0; c0 < j1; c0 += kChunk) {
     const std::size_t c1 = std::min(j1, c0 + kChunk);
@@ -484,10 +551,11 @@ std::uint64_t run_range(const Context& c, RayPass pass, std::size_t j0, std::siz
           // Offset to the side of the surface the rays leave by.
           const glm::vec3 shift = g * (glm::dot(g, toward(L, p)) >= 0.0f ? delta : -delta);
           const Pattern pat(L.samples, hash3(c.opt.seed, id, std::uint32_t(L.index)));
+          const LightAtReceiver at(L, p + shift);
           for (int k = 0; k < L.samples; ++k) {
             float u, v;
             pat.at(k, u, v);
-            if (shadow_ray(L, p, shift, u, v, id, b.rays[b.n])) push(slot);
+            if (shadow_ray(L, at, u, v, id, scratch)) push(slot, id);
             else ++visible[slot];
           }
         }
@@ -499,19 +567,20 @@ std::uint64_t run_range(const Context& c, RayPass pass, std::size_t j0, std::siz
         const float nl2 = glm::dot(n, n);
         glm::vec3 w = nl2 > 0.0f && std::isfinite(nl2) ? n / std::sqrt(nl2) : g;
         if (glm::dot(w, w) == 0.0f) w = glm::vec3(0, 0, 1);
-        glm::vec3 b1, b2;
-        onb(w, b1, b2);
+        const Frame frame(w);
         const Pattern pat(N, hash3(c.opt.seed, id, 0xA0A0A0A0u));
         for (int k = 0; k < N; ++k) {
           float u, v;
           pat.at(k, u, v);
-          // Malley: a uniform point on the unit disk lifted to the hemisphere.
-          const float rad = std::sqrt(u), phi = 2.0f * kPi * v;
-          const glm::vec3 d = glm::normalize(b1 * (rad * std::cos(phi)) + b2 * (rad * std::sin(phi)) +
-                                             w * std::sqrt(std::max(0.0f, 1.0f - u)));
+          // Malley: a uniform point on the unit disk lifted to the hemisphere
+          // (unit up to rounding: the frame is orthonormal).
+          const float rad = std::sqrt(u);
+          float cs, sn;
+          cos_sin_2pi(v, cs, sn);
+          const glm::vec3 d = frame(rad * cs, rad * sn, std::sqrt(std::max(0.0f, 1.0f - u)));
           const glm::vec3 o = p + g * (glm::dot(g, d) >= 0.0f ? delta : -delta);
-          init_ray(b.rays[b.n], o, d, c.ao_distance, id);
-          push(slot);
+          init_ray(scratch, o, d, c.ao_distance, id);
+          push(slot, id);
         }
       }
     }
@@ -597,6 +666,9 @@ Status build_scene(const Context& c, EmbreeScene& es) {
   es.indices.assign(3 * nt + 1, 0u);
   std::copy_n(c.geo.triangles, 3 * nt, es.indices.begin());
   es.scene = rtcNewScene(es.device);
+  // The filter is given per call (context filter), only to the rays that may
+  // meet the faces around their vertex.
+  if (es.scene) rtcSetSceneFlags(es.scene, RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION);
   if (es.scene && nt > 0) {
     RTCGeometry geom = rtcNewGeometry(es.device, RTC_GEOMETRY_TYPE_TRIANGLE);
     if (geom) {
@@ -605,7 +677,6 @@ Status build_scene(const Context& c, EmbreeScene& es) {
       rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, es.indices.data(), 0,
                                  3 * sizeof(std::uint32_t), nt);
       rtcSetGeometryUserData(geom, const_cast<std::uint32_t*>(c.corner_id.data()));
-      rtcSetGeometryOccludedFilterFunction(geom, ignore_incident_faces);
       rtcCommitGeometry(geom);
       rtcAttachGeometry(es.scene, geom);
       rtcReleaseGeometry(geom);
@@ -665,13 +736,22 @@ Status compute_visibility(const RayGeometry& geometry, const RayReceivers& recei
                                                          : std::max<std::size_t>(1, shadow_samples / std::max<std::size_t>(1, n));
     const std::size_t grain = std::max<std::size_t>(16, 8192 / std::max<std::size_t>(1, per_receiver));
     RTCScene scene = es.scene;
+    // Shadow rays of neighbouring vertices toward one light are coherent and
+    // Embree's packet traversal of streams pays for them (measured: about
+    // 1.5x on the conference room); AO directions are not, so AO rays go
+    // through the single-ray path.
     const bool coherent = pass == RayPass::shadows && c.opt.coherent_order;
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, grain), [&](const tbb::blocked_range<std::size_t>& r) {
       FlushDenormals ftz;
-      RTCIntersectContext ctx;
-      rtcInitIntersectContext(&ctx);
-      ctx.flags = coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
-      auto trace = [&](RTCRay* rays, unsigned m) { rtcOccluded1M(scene, &ctx, rays, m, sizeof(RTCRay)); };
+      RTCIntersectContext ctx[2];
+      for (RTCIntersectContext& x : ctx) {
+        rtcInitIntersectContext(&x);
+        x.flags = coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
+      }
+      ctx[1].filter = ignore_incident_faces;
+      auto trace = [&](RTCRay* rays, unsigned m, bool filtered) {
+        rtcOccluded1M(scene, &ctx[filtered ? 1 : 0], rays, m, sizeof(RTCRay));
+      };
       // Sub-ranges of about 2^15 samples so that progress moves smoothly.
       const std::size_t step = std::max<std::size_t>(64, 32768 / std::max<std::size_t>(1, per_receiver));
       for (std::size_t j = r.begin(); j < r.end(); j += step) {
@@ -700,7 +780,7 @@ Status generate_rays(const RayGeometry& geometry, const RayReceivers& receivers,
   Context c(geometry, receivers, lighting, options);
   if (Status s = prepare_context(c); !s) return s;
   std::vector<float> vis(receivers.count * lighting.lights.size()), ao(receivers.count);
-  auto collect = [&](RTCRay* rays, unsigned m) {
+  auto collect = [&](RTCRay* rays, unsigned m, bool) {
     for (unsigned i = 0; i < m; ++i) {
       const RTCRay& r = rays[i];
       out.push_back(Ray{{r.org_x, r.org_y, r.org_z}, r.tnear, {r.dir_x, r.dir_y, r.dir_z}, r.tfar, r.id});

@@ -6,6 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -270,6 +271,10 @@ void parse_into(const json& root, Scene& s) {
     if (glm::length(glm::cross(f, up)) <= 1e-6f * glm::length(f) * glm::length(up))
       fail("camera.up", "must not be zero or parallel to the viewing direction");
     s.modelview = look_at(eye, target, up);
+    // eye, target and up far apart near float's limit overflow in look_at.
+    for (int i = 0; i < 16; ++i)
+      if (!std::isfinite(s.modelview[i / 4][i % 4]))
+        fail("camera", "eye, target and up give a view matrix that is not finite (too large for float)");
   }
 }
 
@@ -284,6 +289,25 @@ Status parse_scene(const std::string& json_text, Scene& out) {
     std::string what = e.what();
     const auto p = what.find("parse error");
     return Status::error("invalid JSON: " + (p == std::string::npos ? what : what.substr(p)));
+  } catch (const json::exception& e) {
+    // E.g. out_of_range 406, "number overflow parsing '1e400'" (found by
+    // fuzz_scene; it escaped parse_scene): say where the number is.
+    std::string what = e.what();
+    std::string where;
+    const auto q1 = what.find('\''), q2 = what.rfind('\'');
+    if (q1 != std::string::npos && q2 > q1) {
+      const std::string token = what.substr(q1 + 1, q2 - q1 - 1);
+      const auto at = json_text.find(token);
+      if (at != std::string::npos) {
+        const std::size_t line = 1 + std::size_t(std::count(json_text.begin(), json_text.begin() + long(at), '\n'));
+        const auto nl = json_text.rfind('\n', at);
+        const std::size_t col = at - (nl == std::string::npos ? 0 : nl + 1) + 1;
+        where = " at line " + std::to_string(line) + ", column " + std::to_string(col);
+      }
+      what = what.substr(0, q1) + "'" + (token.size() > 40 ? token.substr(0, 37) + "..." : token) + "'";
+    }
+    const auto p = what.find(']');
+    return Status::error("invalid JSON: " + (p == std::string::npos ? what : what.substr(p + 2)) + where);
   }
   Scene s = default_scene();
   try {

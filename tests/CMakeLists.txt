@@ -11,6 +11,7 @@ file(GLOB LITBAKE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tes
 add_executable(litbake_tests ${LITBAKE_TEST_SOURCES})
 target_link_libraries(litbake_tests PRIVATE litbake litbake_reference litbake_warnings
   GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json TBB::tbb OpenMeshCore)
+target_link_libraries(litbake_tests PRIVATE TinyGLTF::TinyGLTF)  # test_gltf.cpp reads litbake's glTF with tinygltf itself
 target_compile_definitions(litbake_tests PRIVATE
   LITBAKE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   LITBAKE_SHARED_MESHES="${PROJECT_SOURCE_DIR}/../shared/meshes"
@@ -21,3 +22,6 @@ gtest_discover_tests(litbake_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 if(LITBAKE_WITH_OSMESA AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/oracle/CMakeLists.txt)
   add_subdirectory(oracle)
 endif()
+
+# Independent readers (assimp, three.js in Chromium, Blender) on litbake's outputs.
+add_subdirectory(viewers)

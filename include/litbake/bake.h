@@ -17,7 +17,10 @@
 
 namespace litbake {
 
-enum class Shading { smooth, flat };
+// smooth: shared vertices; flat: a colour per face; crease: smooth except
+// along edges sharper than BakeOptions::crease_angle, where vertices split
+// (compute_crease_normals in normals.h; Blender's auto smooth).
+enum class Shading { smooth, flat, crease };
 
 // Where smooth-shading normals come from. `automatic`: the file's normals when
 // it has them, else angle weighting. `file`: the file's normals (corners the
@@ -26,11 +29,13 @@ enum class NormalSource { automatic, file, uniform, area, angle, max };
 
 struct BakeOptions {
   Shading shading = Shading::smooth;
+  double crease_angle = 30.0;    // degrees, for Shading::crease (normals: the weighting; file normals unused)
   NormalSource normals = NormalSource::automatic;
   WriteOptions write;            // colours uchar/float, ascii, normals
   bool clamp = true;             // false keeps HDR values (only useful with float colours)
   bool file_materials = true;    // use MTL materials where the mesh has them; else the scene's material
   int threads = 0;               // 0 = all cores
+  KernelVariant kernel = KernelVariant::exact_float;  // lighting kernel variant (--kernel, see lighting.h)
   bool force = false;            // allow the output to overwrite the input
   RayOptions rays;               // shadows and ambient occlusion (rays.h); off by default
   bool write_ao = false;         // also write the AO factor per vertex (PLY `float ao`; needs rays.ao_samples > 0)

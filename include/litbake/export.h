@@ -2,7 +2,9 @@
 //
 // Colours written to PLY and OBJ are the values OpenGL would put on screen
 // (display values, no colour-space conversion). 8-bit colours are
-// round(255 * clamp(c, 0, 1)) (quantize_unorm8 in lighting.h).
+// round(255 * clamp(c, 0, 1)) (quantize_unorm8 in lighting.h). glTF requires
+// linear COLOR_0, so write_gltf converts the display values with the sRGB
+// EOTF first (gltf.h).
 //
 // Every file is written to a temporary file in the target's directory and
 // renamed into place only when it is complete, so a failure (full disk,
@@ -33,15 +35,15 @@ struct BakedMesh {
 };
 
 enum class ColorType { uchar, float32 };
-enum class OutputFormat { ply, obj };
+enum class OutputFormat { ply, obj, gltf, glb };
 
 struct WriteOptions {
   bool ascii = false;                  // PLY: ascii instead of binary_little_endian
-  ColorType colors = ColorType::uchar; // PLY: `uchar red green blue alpha` or `float`
+  ColorType colors = ColorType::uchar; // PLY: `uchar red green blue alpha` or `float`; glTF: COLOR_0 type
   bool normals = false;                // write normals (PLY nx ny nz, OBJ vn)
 };
 
-// Output format from the extension (.ply / .obj); false if neither.
+// Output format from the extension (.ply / .obj / .gltf / .glb); false if none.
 bool output_format_from_path(const std::string& path, OutputFormat& out);
 
 Status write_ply(const std::string& path, const BakedMesh& mesh, const WriteOptions& options);
@@ -50,6 +52,11 @@ Status write_ply(const std::string& path, const BakedMesh& mesh, const WriteOpti
 // OBJ colours carry no alpha and are written as floats with 6 decimals
 // (exact for every 8-bit value after re-quantization).
 Status write_obj(const std::string& path, const BakedMesh& mesh, const WriteOptions& options);
+// glTF 2.0 (tinygltf; src/export_gltf.cpp): .glb binary, or .gltf with the
+// buffer embedded as a data URI. COLOR_0 is linear (see gltf.h): normalized
+// unsigned bytes (ColorType::uchar) or floats; the material is
+// KHR_materials_unlit with a white base colour. `binary` picks .glb.
+Status write_gltf(const std::string& path, const BakedMesh& mesh, const WriteOptions& options, bool binary);
 Status write_mesh(const std::string& path, const BakedMesh& mesh, const WriteOptions& options);
 
 }  // namespace litbake

@@ -39,6 +39,23 @@ std::vector<float> compute_vertex_normals(const std::vector<float>& positions,
                                           const std::vector<std::uint32_t>& triangles, NormalWeighting weighting,
                                           NormalStats& stats);
 
+// Crease-angle normals (Blender's auto smooth, Unreal's split at normal
+// seams; src/crease.cpp). An edge is sharp when the angle between its two
+// faces' normals exceeds `crease_degrees`, when it is a boundary or
+// non-manifold edge (not exactly two faces), when its faces are oppositely
+// oriented, or when a face is degenerate. Each vertex gets one normal per fan
+// of its faces that sharp edges separate: the weighted sum (as
+// compute_vertex_normals) over that fan only. A fan of degenerate faces only
+// gets the vertex's smooth normal. `normals` holds 3 floats per normal (unit),
+// numbered in order of first use; `corner` 3 per triangle: each corner's
+// normal. stats: as compute_vertex_normals, each face counted once.
+struct CornerNormals {
+  std::vector<float> normals;
+  std::vector<std::uint32_t> corner;
+};
+CornerNormals compute_crease_normals(const std::vector<float>& positions, const std::vector<std::uint32_t>& triangles,
+                                     NormalWeighting weighting, double crease_degrees, NormalStats& stats);
+
 // True if the triangle's area is zero in double precision (or non-finite).
 bool degenerate_triangle(const float* positions, std::uint32_t a, std::uint32_t b, std::uint32_t c);
 

@@ -38,7 +38,8 @@
 // diagonal): a multiple of the float spacing at the vertex plus a multiple of
 // the precision of the mesh's own intersection arithmetic, never a fixed
 // epsilon. Hits on the faces touching the vertex's position are ignored
-// (Embree occlusion filter): a ray from a vertex can meet a plane through
+// (an Embree occlusion filter, given only to the rays whose direction is not
+// above all those faces' planes): a ray from a vertex can meet a plane through
 // that vertex only at the vertex, so such hits are always rounding artefacts;
 // this is what keeps vertices at the shadow terminator of coarse smooth meshes
 // lit and thin one-sided sheets from shadowing their own back side.
@@ -120,9 +121,10 @@ struct Ray {
 
 enum class RayPass { shadows, ao };
 
-// The rays one pass of compute_visibility traces, in the order it traces
-// them, for benchmarks and tests (compute_visibility itself never holds them
-// all). `geometry` must describe the same mesh.
+// The rays one pass of compute_visibility traces, in the order one thread
+// traces them (receivers in tracing order; rays that may meet the faces
+// around their vertex go in separate, filtered batches), for benchmarks and
+// tests (compute_visibility itself never holds them all).
 Status generate_rays(const RayGeometry& geometry, const RayReceivers& receivers, const PreparedLighting& lighting,
                      const RayOptions& options, RayPass pass, std::vector<Ray>& out);
 

@@ -20,6 +20,8 @@ struct BakeParams {
   std::string shading = "smooth", normals = "auto", colors = "uchar", materials = "file";
   bool ascii = false, write_normals = false, quiet = false, force = false, hdr = false;
   int threads = 0;
+  std::string kernel = "exact";
+  double crease_angle = 30.0;
   bool shadows = false, write_ao = false;
   int shadow_samples = 16, ao = 0;
   double ao_distance = 0.0;
@@ -62,7 +64,10 @@ int run_bake(const BakeParams& p) {
     if (litbake::Status s = litbake::load_scene(p.scene, scene); !s) return error(p.scene, s.message);
   }
   litbake::BakeOptions opt;
-  opt.shading = p.shading == "flat" ? litbake::Shading::flat : litbake::Shading::smooth;
+  opt.shading = p.shading == "flat"     ? litbake::Shading::flat
+                : p.shading == "crease" ? litbake::Shading::crease
+                                        : litbake::Shading::smooth;
+  opt.crease_angle = p.crease_angle;
   static const std::map<std::string, litbake::NormalSource> normal_names{
       {"auto", litbake::NormalSource::automatic}, {"file", litbake::NormalSource::file},
       {"uniform", litbake::NormalSource::uniform}, {"area", litbake::NormalSource::area},
@@ -74,6 +79,7 @@ int run_bake(const BakeParams& p) {
   opt.clamp = !p.hdr;
   opt.file_materials = p.materials == "file";
   opt.threads = p.threads;
+  litbake::parse_kernel_variant(p.kernel, opt.kernel);  // checked by CLI::IsMember below
   opt.force = p.force;
   opt.rays.shadows = p.shadows;
   opt.rays.shadow_samples = p.shadow_samples;
@@ -131,10 +137,14 @@ Command add_bake_command(CLI::App& app) {
   BakeParams& bp = *params;
   CLI::App* bake = app.add_subcommand("bake", "Light a mesh and write it with vertex colours");
   bake->add_option("INPUT", bp.input, "Input mesh (.obj, .ply, .off, .stl)")->required();
-  bake->add_option("-o,--output", bp.output, "Output mesh (.ply or .obj)")->required();
+  bake->add_option("-o,--output", bp.output, "Output mesh (.ply, .obj, .gltf or .glb)")->required();
   bake->add_option("--scene", bp.scene, "Scene JSON (default: OpenGL's default state with light 0)")->group("Lighting");
-  bake->add_option("--shading", bp.shading, "smooth (shared vertices) or flat (a colour per face)")
-      ->check(CLI::IsMember({"smooth", "flat"}))->group("Lighting");
+  bake->add_option("--shading", bp.shading,
+                   "smooth (shared vertices), flat (a colour per face) or crease (split only at sharp edges)")
+      ->check(CLI::IsMember({"smooth", "flat", "crease"}))->group("Lighting");
+  bake->add_option("--crease-angle", bp.crease_angle,
+                   "With --shading crease: edges whose faces meet at more than DEG degrees stay sharp (default 30)")
+      ->check(CLI::Range(0.0, 180.0))->group("Lighting");
   bake->add_option("--normals", bp.normals,
                    "auto (file normals if present, else angle), file, uniform, area, angle, max")
       ->check(CLI::IsMember({"auto", "file", "uniform", "area", "angle", "max"}))->group("Lighting");
@@ -162,12 +172,15 @@ Command add_bake_command(CLI::App& app) {
   bake->add_flag("--write-ao", bp.write_ao, "Also write the AO factor as a vertex attribute (PLY float ao)")
       ->group("Shadows and AO");
   bake->add_flag("--hdr", bp.hdr, "Keep values outside [0, 1] (needs --colors float)")->group("Lighting");
-  bake->add_option("--colors", bp.colors, "PLY colour type: uchar (default) or float")
+  bake->add_option("--colors", bp.colors, "PLY / glTF colour type: uchar (default) or float")
       ->check(CLI::IsMember({"uchar", "float"}))->group("Output");
   bake->add_flag("--ascii", bp.ascii, "Write ASCII PLY instead of binary")->group("Output");
   bake->add_flag("--write-normals", bp.write_normals, "Also write the normals used")->group("Output");
   bake->add_flag("--force", bp.force, "Allow the output to overwrite the input")->group("Output");
   bake->add_option("--threads", bp.threads, "Worker threads (0 = all cores)")->check(CLI::Range(0, 1024))->group("Run");
+  bake->add_option("--kernel", bp.kernel,
+                   "Lighting kernel: exact (SIMD float, default), double, fast (approximate rsqrt/pow, ~3e-3), scalar")
+      ->check(CLI::IsMember({"exact", "double", "fast", "scalar"}))->group("Run");
   bake->add_flag("-q,--quiet", bp.quiet, "Print nothing but errors")->group("Run");
   bake->add_option("--stats", bp.stats, "Write counts and stage timings as JSON to this file")->group("Run");
 

@@ -44,7 +44,8 @@ int run_info(const InfoParams& p) {
     j["polygons_triangulated"] = i.polygons_triangulated;
     j["skipped_points_lines"] = i.skipped_elements;
     j["warnings"] = warnings;
-    std::printf("%s\n", j.dump(2).c_str());
+    // Material names and warnings may hold bytes that are not UTF-8 (Latin-1 MTL files): replaced, not thrown.
+    std::printf("%s\n", j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace).c_str());
     return 0;
   }
   print_warnings(p.input, warnings);

@@ -29,5 +29,7 @@ struct Command {
 
 Command add_bake_command(CLI::App& root);
 Command add_info_command(CLI::App& root);
+Command add_render_command(CLI::App& root);
+Command add_compare_command(CLI::App& root);
 
 }  // namespace litbake::cli

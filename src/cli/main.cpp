@@ -32,6 +32,8 @@ int main(int argc, char** argv) {
   const std::vector<Command> commands = {
       add_bake_command(app),
       add_info_command(app),
+      add_render_command(app),
+      add_compare_command(app),
   };
 
   try {

@@ -1,0 +1,322 @@
+// bench_rays: litbake's shadow and AO passes against raw Embree on the same
+// mesh and the same rays.
+//
+//   litbake_bench_rays [MESH] [--reps N] [--samples N] [--convergence FILE.csv]
+//
+// For each pass (soft shadows from a sphere light, ambient occlusion), the
+// rays litbake traces are generated once (generate_rays). "raw Embree" is
+// rtcOccluded1 in a plain loop over those pre-generated rays on one thread,
+// on a scene built the same way (same geometry, default build quality, no
+// filter). "litbake" is compute_visibility for that pass alone (ray
+// generation, batching, the occlusion filter, accumulation; the BVH build is
+// not counted, as it is not for raw Embree) on 1 and 2 TBB threads. Every
+// figure is the median of --reps runs; rays/s and the ratio to raw Embree on 1
+// thread are printed.
+//
+// --convergence FILE: run time against error for AO and soft shadows with
+// 1, 4, 16, 64, 256 samples, against a 4096-sample reference (every 8th
+// vertex as receiver), written as CSV (see docs/rays-convergence.gp).
+#include <litbake/generate.h>
+#include <litbake/lighting.h>
+#include <litbake/mesh.h>
+#include <litbake/normals.h>
+#include <litbake/rays.h>
+
+#include <embree3/rtcore.h>
+#include <pmmintrin.h>
+#include <tbb/global_control.h>
+#include <xmmintrin.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <ctime>
+#include <vector>
+
+using namespace litbake;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+double cpu_seconds() {
+  timespec ts;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : v[v.size() / 2];
+}
+
+struct Setup {
+  Mesh mesh;
+  std::vector<float> normals;
+  std::vector<std::uint32_t> source;
+  Scene scene;
+  PreparedLighting lighting;
+  RayGeometry geo;
+  RayReceivers rec;
+  float diag = 0.0f;
+};
+
+bool make_setup(const std::string& path, Setup& s) {
+  if (path.empty()) {
+    s.mesh = make_torus(400, 200);
+    Mesh p = make_plane(300, 6.0f);
+    const auto base = std::uint32_t(s.mesh.vertex_count());
+    for (std::size_t i = 0; i < p.positions.size(); ++i) s.mesh.positions.push_back(p.positions[i] - (i % 3 == 2 ? 0.5f : 0.0f));
+    for (std::uint32_t i : p.triangles) s.mesh.triangles.push_back(base + i);
+  } else {
+    Warnings w;
+    if (Status st = load_mesh(path, s.mesh, w); !st) {
+      std::fprintf(stderr, "bench_rays: %s: %s\n", path.c_str(), st.message.c_str());
+      return false;
+    }
+  }
+  NormalStats ns;
+  s.normals = compute_vertex_normals(s.mesh.positions, s.mesh.triangles, NormalWeighting::angle, ns);
+  s.source.resize(s.mesh.vertex_count());
+  for (std::size_t v = 0; v < s.source.size(); ++v) s.source[v] = std::uint32_t(v);
+  glm::vec3 lo(1e30f), hi(-1e30f);
+  for (std::size_t v = 0; v < s.mesh.vertex_count(); ++v)
+    for (int k = 0; k < 3; ++k) {
+      lo[k] = std::min(lo[k], s.mesh.positions[3 * v + k]);
+      hi[k] = std::max(hi[k], s.mesh.positions[3 * v + k]);
+    }
+  s.diag = glm::length(hi - lo);
+  // A sphere light in the upper middle of the bounding box (a room's ceiling
+  // light with y up, or above the generated scene with z up).
+  const glm::vec3 c = 0.5f * (lo + hi), e = hi - lo;
+  Light l = Light::light0();
+  const glm::vec3 up = path.empty() ? glm::vec3(0, 0, 1) : glm::vec3(0, 1, 0);
+  l.position = glm::vec4(c + up * (0.35f * glm::dot(e, up)) + glm::vec3(0.05f * e.x, 0, 0), 1.0f);
+  l.area.shape = LightShape::sphere;
+  l.area.radius = 0.01f * s.diag;
+  s.scene.lights = {l};
+  s.scene.light_model.two_side = true;  // rooms are seen from inside: trace both sides
+  prepare_lighting(s.scene, s.lighting);
+  s.geo = RayGeometry{s.mesh.positions.data(), s.mesh.vertex_count(), s.mesh.triangles.data(), s.mesh.triangle_count()};
+  s.rec = RayReceivers{s.source.data(), s.normals.data(), s.source.size()};
+  return true;
+}
+
+// Raw Embree: the same geometry, rtcOccluded1 over the rays, one thread.
+struct RawEmbree {
+  RTCDevice device = nullptr;
+  RTCScene scene = nullptr;
+  std::vector<float> v;
+  std::vector<std::uint32_t> i;
+  explicit RawEmbree(const Setup& s) {
+    device = rtcNewDevice("verbose=0");
+    scene = rtcNewScene(device);
+    v.assign(s.mesh.positions.begin(), s.mesh.positions.end());
+    v.push_back(0.0f);  // Embree's padding rule: one float after a float3 buffer
+    i.assign(s.mesh.triangles.begin(), s.mesh.triangles.end());
+    i.push_back(0);
+    RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
+    rtcSetSharedGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, v.data(), 0, 12, s.mesh.vertex_count());
+    rtcSetSharedGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, i.data(), 0, 12, s.mesh.triangle_count());
+    rtcCommitGeometry(g);
+    rtcAttachGeometry(scene, g);
+    rtcReleaseGeometry(g);
+    rtcCommitScene(scene);
+  }
+  ~RawEmbree() {
+    rtcReleaseScene(scene);
+    rtcReleaseDevice(device);
+  }
+  // Seconds for one pass over `rays` (already in Embree's layout); returns occluded count.
+  double run(std::vector<RTCRay>& rays, const std::vector<RTCRay>& fresh, std::size_t& occluded) {
+    rays = fresh;
+    const unsigned csr = _mm_getcsr();
+    _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
+    _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    const auto t0 = Clock::now();
+    for (RTCRay& r : rays) rtcOccluded1(scene, &ctx, &r);
+    const double s = std::chrono::duration<double>(Clock::now() - t0).count();
+    _mm_setcsr(csr);
+    occluded = 0;
+    for (const RTCRay& r : rays) occluded += r.tfar < 0.0f;
+    return s;
+  }
+};
+
+std::vector<RTCRay> to_embree(const std::vector<Ray>& rays) {
+  std::vector<RTCRay> out(rays.size());
+  for (std::size_t k = 0; k < rays.size(); ++k) {
+    const Ray& r = rays[k];
+    RTCRay& e = out[k];
+    e.org_x = r.org[0];
+    e.org_y = r.org[1];
+    e.org_z = r.org[2];
+    e.tnear = r.tnear;
+    e.dir_x = r.dir[0];
+    e.dir_y = r.dir[1];
+    e.dir_z = r.dir[2];
+    e.time = 0.0f;
+    e.tfar = r.tfar;
+    e.mask = 0xffffffffu;
+    e.id = r.vertex;
+    e.flags = 0;
+  }
+  return out;
+}
+
+// litbake's pass alone: seconds of tracing and rays traced (median of reps).
+double litbake_pass(const Setup& s, RayOptions o, RayPass pass, int threads, int reps, std::uint64_t& rays) {
+  tbb::global_control gc(tbb::global_control::max_allowed_parallelism, std::size_t(threads));
+  std::vector<double> t;
+  for (int r = 0; r < reps; ++r) {
+    std::vector<float> vis, ao;
+    RayStats st;
+    if (Status e = compute_visibility(s.geo, s.rec, s.lighting, o, vis, ao, &st); !e) {
+      std::fprintf(stderr, "bench_rays: %s\n", e.message.c_str());
+      std::exit(1);
+    }
+    t.push_back(pass == RayPass::shadows ? st.shadow_s : st.ao_s);
+    rays = pass == RayPass::shadows ? st.shadow_rays : st.ao_rays;
+  }
+  return median(t);
+}
+
+int convergence(const Setup& full, const std::string& csv) {
+  // Every 8th vertex receives (all triangles still occlude).
+  Setup s = full;
+  std::vector<std::uint32_t> src;
+  std::vector<float> nrm;
+  for (std::size_t v = 0; v < full.source.size(); v += 8) {
+    src.push_back(std::uint32_t(v));
+    nrm.insert(nrm.end(), &full.normals[3 * v], &full.normals[3 * v] + 3);
+  }
+  s.geo = RayGeometry{full.mesh.positions.data(), full.mesh.vertex_count(), full.mesh.triangles.data(),
+                      full.mesh.triangle_count()};
+  s.rec = RayReceivers{src.data(), nrm.data(), src.size()};
+  std::FILE* f = std::fopen(csv.c_str(), "w");
+  if (!f) {
+    std::fprintf(stderr, "bench_rays: cannot write %s\n", csv.c_str());
+    return 1;
+  }
+  std::fprintf(f, "pass,samples,seconds,rays,max_abs_error,mean_abs_error,mean_abs_error_partial\n");
+  std::printf("convergence on %zu receivers (every 8th vertex), reference 4096 samples (seed 1)\n", src.size());
+  for (RayPass pass : {RayPass::ao, RayPass::shadows}) {
+    auto run = [&](int n, std::uint32_t seed, double& secs, std::uint64_t& rays) {
+      RayOptions o;
+      o.seed = seed;
+      if (pass == RayPass::ao) o.ao_samples = n;
+      else {
+        o.shadows = true;
+        o.shadow_samples = n;
+      }
+      std::vector<float> vis, ao;
+      RayStats st;
+      compute_visibility(s.geo, s.rec, s.lighting, o, vis, ao, &st);
+      secs = pass == RayPass::ao ? st.ao_s : st.shadow_s;
+      rays = pass == RayPass::ao ? st.ao_rays : st.shadow_rays;
+      return pass == RayPass::ao ? ao : vis;
+    };
+    double secs;
+    std::uint64_t rays;
+    const std::vector<float> ref = run(4096, 1, secs, rays);
+    const char* name = pass == RayPass::ao ? "ao" : "soft_shadows";
+    std::printf("  %-12s reference: %.2f s, %llu rays\n", name, secs, (unsigned long long)rays);
+    for (int n : {1, 4, 16, 64, 256}) {
+      std::vector<double> times;
+      std::vector<float> v;
+      for (int r = 0; r < 3; ++r) v = run(n, 0, secs, rays), times.push_back(secs);
+      // Mean over all receivers, and over those the reference sees partly
+      // (0 < ref < 1: the penumbra, or partly occluded AO).
+      double mx = 0.0, mean = 0.0, mean_partial = 0.0;
+      std::size_t partial = 0;
+      for (std::size_t i = 0; i < v.size(); ++i) {
+        const double e = std::fabs(double(v[i]) - double(ref[i]));
+        mx = std::max(mx, e);
+        mean += e;
+        if (ref[i] > 0.0f && ref[i] < 1.0f) mean_partial += e, ++partial;
+      }
+      mean /= double(std::max<std::size_t>(1, v.size()));
+      mean_partial /= double(std::max<std::size_t>(1, partial));
+      std::fprintf(f, "%s,%d,%.6f,%llu,%.6f,%.6f,%.6f\n", name, n, median(times), (unsigned long long)rays, mx, mean,
+                   mean_partial);
+      std::printf("  %-12s %4d samples: %8.4f s  max err %.4f  mean err %.5f  (partly visible: %zu, mean err %.5f)\n",
+                  name, n, median(times), mx, mean, partial, mean_partial);
+    }
+  }
+  std::fclose(f);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string path, csv;
+  int reps = 5, samples = 16;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--reps" && i + 1 < argc) reps = std::max(1, std::atoi(argv[++i]));
+    else if (a == "--samples" && i + 1 < argc) samples = std::max(1, std::atoi(argv[++i]));
+    else if (a == "--convergence" && i + 1 < argc) csv = argv[++i];
+    else if (a == "--help" || a == "-h") {
+      std::printf("usage: litbake_bench_rays [MESH] [--reps N] [--samples N] [--convergence FILE.csv]\n");
+      return 0;
+    } else path = a;
+  }
+  Setup s;
+  if (!make_setup(path, s)) return 1;
+  std::printf("mesh: %s (%zu vertices, %zu triangles); sphere light r = 1%% of the diagonal, %d samples; "
+              "AO %d samples, distance 10%% of the diagonal; median of %d runs\n",
+              path.empty() ? "generated torus over a plane" : path.c_str(), s.mesh.vertex_count(),
+              s.mesh.triangle_count(), samples, samples, reps);
+  if (!csv.empty()) return convergence(s, csv);
+
+  RawEmbree raw(s);
+  std::printf("%-14s %12s %14s %14s %10s %10s %16s\n", "pass", "rays", "raw Embree", "litbake 1T", "ratio 1T",
+              "ratio 2T", "litbake 1T unsorted");
+  for (RayPass pass : {RayPass::shadows, RayPass::ao}) {
+    RayOptions o;
+    if (pass == RayPass::shadows) {
+      o.shadows = true;
+      o.shadow_samples = samples;
+    } else {
+      o.ao_samples = samples;
+    }
+    std::vector<Ray> rays;
+    generate_rays(s.geo, s.rec, s.lighting, o, pass, rays);
+    const std::vector<RTCRay> fresh = to_embree(rays);
+    std::vector<RTCRay> work;
+    std::size_t occluded = 0;
+    RayOptions ou = o;
+    ou.coherent_order = false;
+    // Interleaved, so that the load of a shared machine hits every variant alike.
+    std::vector<double> tr, t1, t2, tu, cr, c1, c2;
+    std::uint64_t n1 = 0, n2 = 0, nu = 0;
+    for (int r = 0; r < reps; ++r) {
+      double c0 = cpu_seconds();
+      tr.push_back(raw.run(work, fresh, occluded));
+      cr.push_back(cpu_seconds() - c0);
+      c0 = cpu_seconds();
+      t1.push_back(litbake_pass(s, o, pass, 1, 1, n1));
+      c1.push_back(cpu_seconds() - c0);
+      c0 = cpu_seconds();
+      t2.push_back(litbake_pass(s, o, pass, 2, 1, n2));
+      c2.push_back(cpu_seconds() - c0);
+      tu.push_back(litbake_pass(s, ou, pass, 1, 1, nu));
+    }
+    const double raw_rate = double(rays.size()) / median(tr);
+    const double r1 = double(n1) / median(t1), r2 = double(n2) / median(t2), ru = double(nu) / median(tu);
+    std::printf("%-14s %12zu %10.2f M/s %10.2f M/s %9.3fx %9.3fx %12.2f M/s   (occluded %.1f%%; 2T %.2f M/s)\n",
+                pass == RayPass::shadows ? "soft shadows" : "AO", rays.size(), raw_rate * 1e-6, r1 * 1e-6,
+                r1 / raw_rate, r2 / raw_rate, ru * 1e-6, 100.0 * double(occluded) / double(rays.size()), r2 * 1e-6);
+    std::printf("%-14s process CPU seconds per run (medians): raw %.3f, litbake 1T %.3f, 2T %.3f "
+                "(litbake's include its BVH build)\n", "", median(cr), median(c1), median(c2));
+    if (n1 != rays.size()) std::printf("  warning: litbake traced %llu rays, generate_rays gave %zu\n",
+                                       (unsigned long long)n1, rays.size());
+  }
+  return 0;
+}

@@ -1,0 +1,52 @@
+// litbake/gltf.h: glTF 2.0 output details: colour spaces and reading back.
+//
+// Colour spaces. litbake's colours are what OpenGL's fixed-function pipeline
+// puts on screen: display values, sRGB-encoded as far as a viewer is
+// concerned. PLY and OBJ carry them unchanged (those formats have no colour
+// space; MeshLab, Blender, three.js's PLYLoader/OBJLoader take them as sRGB).
+// glTF 2.0 defines COLOR_0 as linear (glTF 2.0 spec, 3.7.2.1 "COLOR_n ...
+// linear"), so write_gltf stores srgb_to_linear(display value) and viewers
+// encode it back to sRGB on screen; with KHR_materials_unlit the pixel shows
+// the baked colour itself. The conversion is the sRGB EOTF of IEC 61966-2-1:
+//   linear = c / 12.92                       for c <= 0.04045
+//   linear = ((c + 0.055) / 1.055) ^ 2.4     otherwise.
+// Alpha is linear in every format and passed through.
+//
+// 8-bit glTF colours are round(255 * linear) of the 8-bit display value (the
+// byte PLY holds, / 255), so readers see exactly the bytes litbake wrote; the
+// darkest display values share linear bytes (display bytes 0..6 all map to
+// linear byte 0 or 1, see gltf_unorm8_roundtrip_error), so --colors float is
+// the lossless choice for glTF.
+#pragma once
+
+#include <litbake/export.h>
+#include <litbake/status.h>
+
+#include <cstdint>
+#include <string>
+
+namespace litbake {
+
+// The sRGB EOTF (display value -> linear) and its inverse, on [0, 1]; values
+// outside are clamped.
+float srgb_to_linear(float c);
+float linear_to_srgb(float c);
+
+// What write_gltf stores for a display colour channel.
+std::uint8_t gltf_unorm8(float display);   // round(255 * srgb_to_linear(quantize_unorm8(display) / 255))
+float gltf_float(float display);           // srgb_to_linear(display), display clamped to [0, 1]
+
+// The largest difference, in 8-bit display steps, between a display byte and
+// the byte a viewer shows for its 8-bit linear glTF value (round(255 *
+// linear_to_srgb(gltf_unorm8(b/255) / 255))), over all bytes b.
+int gltf_unorm8_roundtrip_error();
+
+// Reads a glTF 2.0 file (.gltf or .glb) written by litbake or anyone:
+// every triangle primitive of the meshes the default scene's nodes place,
+// positions transformed by the node hierarchy (litbake writes one identity
+// node), COLOR_0
+// (float, normalized ubyte or ushort, RGB or RGBA) converted from linear to
+// display values; missing colours are light grey. For render and tests.
+Status read_gltf(const std::string& path, BakedMesh& out, Warnings& warnings);
+
+}  // namespace litbake

@@ -1,0 +1,120 @@
+// litbake compare: flat vs smooth normals (every weighting) and crease-angle
+// smoothing, baked, measured and pictured into a report directory.
+#include "commands.h"
+#include "view_args.h"
+
+#include <litbake/compare.h>
+#include <litbake/generate.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+
+namespace litbake::cli {
+namespace {
+
+struct CompareParams {
+  std::string input, output, scene;
+  double crease_angle = 30.0;
+  bool analytic = false, quiet = false;
+  int threads = 0, diff_gain = 8;
+  ViewArgs view;
+};
+
+// "gen:uvsphere:RINGSxSEGMENTS", "gen:icosphere:LEVEL", "gen:torus:NUxNV":
+// generated meshes with exact normals.
+bool generated(const std::string& spec, litbake::Mesh& out, std::string& why) {
+  int a = 0, b = 0;
+  char x = 0;
+  if (std::sscanf(spec.c_str(), "gen:uvsphere:%d%c%d", &a, &x, &b) == 3 && x == 'x' && a >= 2 && b >= 3 && a <= 4096 && b <= 4096) {
+    out = litbake::make_uv_sphere(a, b);
+    return true;
+  }
+  if (std::sscanf(spec.c_str(), "gen:icosphere:%d", &a) == 1 && a >= 0 && a <= 8) {
+    out = litbake::make_icosphere(a);
+    return true;
+  }
+  if (std::sscanf(spec.c_str(), "gen:torus:%d%c%d", &a, &x, &b) == 3 && x == 'x' && a >= 3 && b >= 3 && a <= 4096 && b <= 4096) {
+    out = litbake::make_torus(a, b);
+    return true;
+  }
+  why = "unknown generated mesh (expected gen:uvsphere:RxS, gen:icosphere:LEVEL or gen:torus:NUxNV)";
+  return false;
+}
+
+int run_compare(const CompareParams& p) {
+  const auto t0 = std::chrono::steady_clock::now();
+  litbake::Scene scene = litbake::default_scene();
+  if (!p.scene.empty()) {
+    if (litbake::Status s = litbake::load_scene(p.scene, scene); !s) return error(p.scene, s.message);
+  }
+  litbake::CompareOptions opt;
+  if (std::string e = apply_view_args(p.view, opt.render, opt.camera); !e.empty()) return error("", e);
+  opt.crease_angle = p.crease_angle;
+  opt.threads = p.threads;
+  opt.diff_gain = p.diff_gain;
+  opt.analytic = p.analytic;
+
+  litbake::Mesh mesh;
+  std::string title;
+  if (p.input.rfind("gen:", 0) == 0) {
+    std::string why;
+    if (!generated(p.input, mesh, why)) return error(p.input, why);
+    opt.analytic = true;
+    title = p.input.substr(4);
+  } else {
+    litbake::Warnings warnings;
+    if (litbake::Status s = litbake::load_mesh(p.input, mesh, warnings); !s) return error(p.input, s.message);
+    if (!p.quiet) print_warnings(p.input, warnings);
+    title = std::filesystem::path(p.input).filename().string();
+  }
+  opt.title = title;
+  litbake::CompareResult result;
+  if (litbake::Status s = litbake::compare_mesh(mesh, scene, opt, result); !s) return error(p.input, s.message);
+  if (litbake::Status s = litbake::write_compare_report(result, opt, p.output, title); !s)
+    return error(p.output, s.message);
+  if (!p.quiet) {
+    print_warnings(p.input, result.warnings);
+    std::fprintf(stderr, "litbake: compared %zu variants of %s -> %s/report.md\n", result.variants.size(),
+                 p.input.c_str(), p.output.c_str());
+    for (const litbake::CompareVariant& v : result.variants) {
+      std::fprintf(stderr, "  %-8s vertices %8zu  faces %8zu  vs angle mean %.3f p95 %.3f max %.3f deg", v.name.c_str(),
+                   v.mesh.vertex_count(), v.mesh.triangle_count(), v.vs_angle.mean, v.vs_angle.p95, v.vs_angle.max);
+      if (v.vs_true)
+        std::fprintf(stderr, "  vs true mean %.3f p95 %.3f max %.3f deg", v.vs_true->mean, v.vs_true->p95,
+                     v.vs_true->max);
+      std::fprintf(stderr, "\n");
+    }
+    std::fprintf(stderr, "  time:    %.3f s\n",
+                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  }
+  return 0;
+}
+
+}  // namespace
+
+Command add_compare_command(CLI::App& app) {
+  auto params = std::make_shared<CompareParams>();
+  CompareParams& cp = *params;
+  CLI::App* cmd = app.add_subcommand(
+      "compare", "Bake flat, every smooth weighting and crease shading; write numbers and pictures to a report");
+  cmd->add_option("INPUT", cp.input,
+                  "Input mesh, or a generated one with exact normals: gen:uvsphere:RxS, gen:icosphere:L, gen:torus:UxV")
+      ->required();
+  cmd->add_option("-o,--output", cp.output, "Report directory (report.md, report.json, PNGs)")->required();
+  cmd->add_option("--scene", cp.scene, "Scene JSON: lighting and camera (default: OpenGL's default state)")
+      ->group("Lighting");
+  cmd->add_option("--crease-angle", cp.crease_angle, "Crease variant: edges sharper than DEG degrees stay sharp (default 30)")
+      ->check(CLI::Range(0.0, 180.0))->group("Lighting");
+  cmd->add_flag("--analytic", cp.analytic, "The file's per-vertex normals are exact: also measure against them")
+      ->group("Lighting");
+  add_view_options(cmd, cp.view, "480x360");
+  cmd->add_option("--diff-gain", cp.diff_gain, "Difference images show |a - b| times this (default 8)")
+      ->check(CLI::Range(1, 255))->group("Picture");
+  cmd->add_option("--threads", cp.threads, "Worker threads (0 = all cores)")->check(CLI::Range(0, 1024))->group("Run");
+  cmd->add_flag("-q,--quiet", cp.quiet, "Print nothing but errors")->group("Run");
+  return Command{cmd, [params] { return run_compare(*params); }};
+}
+
+}  // namespace litbake::cli

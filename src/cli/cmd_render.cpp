@@ -1,0 +1,70 @@
+// litbake render: a picture of a mesh's vertex colours (Embree primary rays).
+#include "commands.h"
+#include "view_args.h"
+
+#include <litbake/render.h>
+#include <litbake/scene.h>
+
+#include <chrono>
+#include <cstdio>
+#include <memory>
+
+namespace litbake::cli {
+namespace {
+
+struct RenderParams {
+  std::string input, output, scene;
+  ViewArgs view;
+  int threads = 0;
+  bool quiet = false;
+};
+
+int run_render(const RenderParams& p) {
+  const auto t0 = std::chrono::steady_clock::now();
+  litbake::RenderOptions ro;
+  std::optional<glm::mat4> camera;
+  if (std::string e = apply_view_args(p.view, ro, camera); !e.empty()) return error("", e);
+  ro.threads = p.threads;
+  glm::mat4 view(1.0f);
+  if (!p.scene.empty()) {
+    litbake::Scene scene;
+    if (litbake::Status s = litbake::load_scene(p.scene, scene); !s) return error(p.scene, s.message);
+    view = scene.modelview;
+  }
+  if (camera) view = *camera;
+
+  litbake::BakedMesh mesh;
+  litbake::Warnings warnings;
+  if (litbake::Status s = litbake::load_for_render(p.input, mesh, warnings); !s) return error(p.input, s.message);
+  if (!p.quiet) print_warnings(p.input, warnings);
+  litbake::View v;
+  if (litbake::Status s = litbake::fit_view(mesh.positions, view, ro, v); !s) return error(p.input, s.message);
+  litbake::Image img;
+  if (litbake::Status s = litbake::render_mesh(mesh, v, ro, img); !s) return error(p.input, s.message);
+  if (litbake::Status s = litbake::write_png(p.output, img); !s) return error(p.output, s.message);
+  if (!p.quiet) {
+    const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::fprintf(stderr, "litbake: rendered %s -> %s (%dx%d, %s, %d rays per pixel, %zu triangles) in %.3f s\n",
+                 p.input.c_str(), p.output.c_str(), ro.width, ro.height, v.perspective ? "perspective" : "orthographic",
+                 ro.samples * ro.samples, mesh.triangle_count(), secs);
+  }
+  return 0;
+}
+
+}  // namespace
+
+Command add_render_command(CLI::App& app) {
+  auto params = std::make_shared<RenderParams>();
+  RenderParams& rp = *params;
+  CLI::App* cmd = app.add_subcommand("render", "Draw a mesh's vertex colours (unlit) to a PNG with Embree rays");
+  cmd->add_option("MESH", rp.input, "Mesh with vertex colours (.ply, .obj, .gltf, .glb; .off, .stl drawn grey)")
+      ->required();
+  cmd->add_option("-o,--output", rp.output, "Output picture (.png)")->required();
+  cmd->add_option("--scene", rp.scene, "Scene JSON whose modelview (or camera) is the view")->group("Picture");
+  add_view_options(cmd, rp.view, "800x600");
+  cmd->add_option("--threads", rp.threads, "Worker threads (0 = all cores)")->check(CLI::Range(0, 1024))->group("Run");
+  cmd->add_flag("-q,--quiet", rp.quiet, "Print nothing but errors")->group("Run");
+  return Command{cmd, [params] { return run_render(*params); }};
+}
+
+}  // namespace litbake::cli

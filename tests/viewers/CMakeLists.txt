@@ -1,0 +1,44 @@
+# Independent readers load litbake's PLY, OBJ and glTF outputs and compare
+# counts and colours with what litbake wrote (README "Checked in other
+# software"). make_viewer_files writes the files and expected.json once
+# (fixture); each reader is its own test and SKIPs (exit 77) when its
+# program is not installed.
+set(LITBAKE_VIEWER_FILES ${CMAKE_CURRENT_BINARY_DIR}/files)
+
+add_executable(litbake_make_viewer_files make_viewer_files.cpp)
+target_link_libraries(litbake_make_viewer_files PRIVATE litbake litbake_warnings nlohmann_json::nlohmann_json)
+target_compile_definitions(litbake_make_viewer_files PRIVATE LITBAKE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_test(NAME viewers.make_files COMMAND litbake_make_viewer_files ${LITBAKE_VIEWER_FILES})
+set_tests_properties(viewers.make_files PROPERTIES FIXTURES_SETUP viewer_files)
+
+# assimp (Debian libassimp-dev): PLY, OBJ, glb, gltf.
+find_package(assimp CONFIG)
+if(assimp_FOUND)
+  add_executable(litbake_assimp_check assimp_check.cpp)
+  target_link_libraries(litbake_assimp_check PRIVATE litbake litbake_warnings assimp::assimp
+    nlohmann_json::nlohmann_json GTest::gtest)
+  add_test(NAME viewers.assimp COMMAND litbake_assimp_check ${LITBAKE_VIEWER_FILES})
+  set_tests_properties(viewers.assimp PROPERTIES FIXTURES_REQUIRED viewer_files TIMEOUT 300)
+else()
+  add_test(NAME viewers.assimp COMMAND sh -c "echo 'SKIP: libassimp-dev is not installed'; exit 77")
+  set_tests_properties(viewers.assimp PROPERTIES SKIP_RETURN_CODE 77)
+endif()
+
+# three.js (npm three + playwright-core) in headless Chromium (Debian chromium).
+add_test(NAME viewers.threejs
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/three/check.sh ${CMAKE_CURRENT_SOURCE_DIR}/three
+          ${CMAKE_CURRENT_BINARY_DIR}/three ${LITBAKE_VIEWER_FILES})
+set_tests_properties(viewers.threejs PROPERTIES FIXTURES_REQUIRED viewer_files SKIP_RETURN_CODE 77 TIMEOUT 600)
+
+# Blender (Debian blender): its own PLY, OBJ and glTF importers.
+find_program(LITBAKE_BLENDER blender)
+if(LITBAKE_BLENDER)
+  add_test(NAME viewers.blender
+    COMMAND ${LITBAKE_BLENDER} -b --factory-startup --python-exit-code 1
+            --python ${CMAKE_CURRENT_SOURCE_DIR}/blender_check.py -- ${LITBAKE_VIEWER_FILES})
+  set_tests_properties(viewers.blender PROPERTIES FIXTURES_REQUIRED viewer_files TIMEOUT 600
+    ENVIRONMENT "BLENDER_USER_CONFIG=${CMAKE_CURRENT_BINARY_DIR}/blender-config;BLENDER_USER_SCRIPTS=${CMAKE_CURRENT_BINARY_DIR}/blender-scripts")
+else()
+  add_test(NAME viewers.blender COMMAND sh -c "echo 'SKIP: blender is not installed'; exit 77")
+  set_tests_properties(viewers.blender PROPERTIES SKIP_RETURN_CODE 77)
+endif()
