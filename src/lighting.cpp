@@ -121,7 +121,8 @@ struct Kernel {
           const float denom = l.k0 + dist * (l.k1 + l.k2 * dist);
           // denom is 0 only for k0 = 0 at d = 0: OpenGL leaves it undefined;
           // litbake takes the largest finite attenuation.
-          factor = denom > 0.0f ? 1.0f / denom : std::numeric_limits<float>::max();
+          factor = denom > 0.0f ? std::min(1.0f / denom, std::numeric_limits<float>::max())
+                                : std::numeric_limits<float>::max();
         }
         if (l.spot) {
           const float sd = -glm::dot(VP, l.spot_direction);  // unit(V - P) . unit(s_dl)

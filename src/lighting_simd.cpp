@@ -343,7 +343,11 @@ HWY_INLINE M<D> ShadeVector(D d, const Plan<hn::TFromD<D>>& p, const float* HWY_
       if (L.attenuated) {
         const auto dist = hn::Mul(d2, inv);
         const auto denom = hn::MulAdd(dist, hn::MulAdd(hn::Set(d, L.k2), dist, hn::Set(d, L.k1)), hn::Set(d, L.k0));
-        factor = Recip<kMode>(d, denom);
+        // 1 / denom overflows for a tiny denominator (k2 = 1e-45) and is
+        // infinite for denom = 0 (k0 = 0 at d = 0, undefined in OpenGL):
+        // litbake takes the largest finite float, so that a zero colour times
+        // the attenuation stays 0 instead of becoming NaN.
+        factor = hn::Min(Recip<kMode>(d, denom), hn::Set(d, static_cast<hn::TFromD<D>>(3.4028234663852886e38)));
         has_factor = true;
       }
       if (L.spot) {
