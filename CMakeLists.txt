@@ -73,6 +73,13 @@ target_link_libraries(litbake
   PRIVATE litbake_warnings OpenMeshCore OpenMeshTools tinyobjloader::tinyobjloader
           nlohmann_json::nlohmann_json TBB::tbb embree)
 target_link_libraries(litbake PRIVATE hwy::hwy TinyGLTF::TinyGLTF PNG::PNG)
+# Sanitizer and fuzz builds compile the SIMD kernel for the baseline target
+# only: instrumenting every Highway target (SSE4, AVX2, AVX-512) multiplies the
+# compile time of src/lighting_simd.cpp several times over, and CI has 90
+# minutes. The shipped (Release) build keeps runtime dispatch.
+if(LITBAKE_SANITIZE OR LITBAKE_FUZZ)
+  target_compile_definitions(litbake PRIVATE HWY_COMPILE_ONLY_STATIC=1)
+endif()
 # src/ on the include path: Highway's foreach_target.h re-includes lighting_simd.cpp by name.
 target_include_directories(litbake PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_compile_definitions(litbake PRIVATE LITBAKE_VERSION="${PROJECT_VERSION}")
