@@ -5,6 +5,8 @@
 // record ends matters. '#' starts a comment anywhere on a line (CGAL files
 // have leading comment blocks and trailing "#red" notes).
 #include <litbake/mesh.h>
+
+#include "file_data.h"
 #include <litbake/triangulate.h>
 
 #include <algorithm>
@@ -23,76 +25,11 @@
 namespace litbake {
 namespace {
 
-// The file's bytes: mapped (MAP_POPULATE faults the pages in one go, which
-// on this project's VMs is several times faster than read() into a fresh
-// buffer), or read into memory where mapping is not possible (pipes, empty
-// files).
-class FileData {
- public:
-  FileData() = default;
-  FileData(const FileData&) = delete;
-  FileData& operator=(const FileData&) = delete;
-  ~FileData() {
-    if (map_) ::munmap(map_, size_);
-  }
-
-  Status open(const std::string& path) {
-    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-    if (fd < 0) return Status::error(std::string("cannot open file: ") + std::strerror(errno));
-    struct stat st;
-    if (::fstat(fd, &st) != 0 || S_ISDIR(st.st_mode)) {
-      ::close(fd);
-      return Status::error("cannot read file: not a regular file");
-    }
-    if (S_ISREG(st.st_mode) && st.st_size > 0) {
-      int flags = MAP_PRIVATE;
-#ifdef MAP_POPULATE
-      flags |= MAP_POPULATE;
-#endif
-      void* m = ::mmap(nullptr, std::size_t(st.st_size), PROT_READ, flags, fd, 0);
-      if (m != MAP_FAILED) {
-        map_ = m;
-        size_ = std::size_t(st.st_size);
-        ::close(fd);
-        return Status::success();
-      }
-    }
-    char chunk[1 << 16];
-    for (;;) {
-      const ssize_t n = ::read(fd, chunk, sizeof chunk);
-      if (n == 0) break;
-      if (n < 0) {
-        if (errno == EINTR) continue;
-        const int err = errno;
-        ::close(fd);
-        return Status::error(std::string("cannot read file: ") + std::strerror(err));
-      }
-      buf_.append(chunk, std::size_t(n));
-    }
-    ::close(fd);
-    return Status::success();
-  }
-
-  std::string_view view() const {
-    return map_ ? std::string_view(static_cast<const char*>(map_), size_) : std::string_view(buf_);
-  }
-
- private:
-  void* map_ = nullptr;
-  std::size_t size_ = 0;
-  std::string buf_;
-};
+using detail::FileData;
 
 bool is_space(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f'; }
 
-// For messages: at most 40 characters, control and non-ASCII bytes as '?'
-// (a binary file read as text must not put raw bytes into a message).
-std::string shorten(std::string_view s) {
-  std::string r(s.size() <= 40 ? s : s.substr(0, 37));
-  for (char& c : r)
-    if (static_cast<unsigned char>(c) < 0x20 || static_cast<unsigned char>(c) >= 0x7f) c = '?';
-  return s.size() <= 40 ? r : r + "...";
-}
+using detail::shorten;
 
 // Yields the tokens of each non-empty line, comments removed. A lone '\r'
 // (the "2\r20" in assimp's invalid.off) is whitespace, not a line break.

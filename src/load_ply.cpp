@@ -7,6 +7,8 @@
 // header is checked against the bytes that follow it before anything is
 // allocated, so a hostile header fails at once instead of exhausting memory.
 #include <litbake/mesh.h>
+
+#include "file_data.h"
 #include <litbake/triangulate.h>
 
 #include <algorithm>
@@ -27,65 +29,7 @@
 namespace litbake {
 namespace {
 
-// The file's bytes: mapped (MAP_POPULATE faults the pages in one go, which
-// on this project's VMs is several times faster than read() into a fresh
-// buffer), or read into memory where mapping is not possible (pipes, empty
-// files).
-class FileData {
- public:
-  FileData() = default;
-  FileData(const FileData&) = delete;
-  FileData& operator=(const FileData&) = delete;
-  ~FileData() {
-    if (map_) ::munmap(map_, size_);
-  }
-
-  Status open(const std::string& path) {
-    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-    if (fd < 0) return Status::error(std::string("cannot open file: ") + std::strerror(errno));
-    struct stat st;
-    if (::fstat(fd, &st) != 0 || S_ISDIR(st.st_mode)) {
-      ::close(fd);
-      return Status::error("cannot read file: not a regular file");
-    }
-    if (S_ISREG(st.st_mode) && st.st_size > 0) {
-      int flags = MAP_PRIVATE;
-#ifdef MAP_POPULATE
-      flags |= MAP_POPULATE;
-#endif
-      void* m = ::mmap(nullptr, std::size_t(st.st_size), PROT_READ, flags, fd, 0);
-      if (m != MAP_FAILED) {
-        map_ = m;
-        size_ = std::size_t(st.st_size);
-        ::close(fd);
-        return Status::success();
-      }
-    }
-    char chunk[1 << 16];
-    for (;;) {
-      const ssize_t n = ::read(fd, chunk, sizeof chunk);
-      if (n == 0) break;
-      if (n < 0) {
-        if (errno == EINTR) continue;
-        const int err = errno;
-        ::close(fd);
-        return Status::error(std::string("cannot read file: ") + std::strerror(err));
-      }
-      buf_.append(chunk, std::size_t(n));
-    }
-    ::close(fd);
-    return Status::success();
-  }
-
-  std::string_view view() const {
-    return map_ ? std::string_view(static_cast<const char*>(map_), size_) : std::string_view(buf_);
-  }
-
- private:
-  void* map_ = nullptr;
-  std::size_t size_ = 0;
-  std::string buf_;
-};
+using detail::FileData;
 
 enum class Type : std::uint8_t { i8, u8, i16, u16, i32, u32, f32, f64 };
 
