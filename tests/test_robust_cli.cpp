@@ -172,7 +172,15 @@ TEST_F(RobustCli, ReadOnlyDirectory) {
   const std::string out = (dir / "out" / "lit.ply").string();
   Limits lim;
   lim.as_nobody = true;
-  const Result r = run({LITBAKE_CLI, "bake", input, "-o", out, "-q"}, dir / "err", lim);
+  // The unprivileged user may not be able to reach the build tree (a clone
+  // under a private mktemp directory): run a copy of the program from the
+  // test's own world-readable directory (litbake links its library
+  // statically, the rest are system libraries).
+  const fs::path cli = dir / "litbake";
+  fs::copy_file(LITBAKE_CLI, cli, fs::copy_options::overwrite_existing);
+  fs::permissions(cli, fs::perms::owner_all | fs::perms::group_read | fs::perms::group_exec |
+                           fs::perms::others_read | fs::perms::others_exec);
+  const Result r = run({cli.string(), "bake", input, "-o", out, "-q"}, dir / "err", lim);
   if (r.exit_code == 126) GTEST_SKIP() << "cannot drop privileges here";
   expect_one_error_line(r, out, "cannot create a file in");
   fs::permissions(dir / "out", fs::perms::all);
