@@ -356,7 +356,16 @@ HWY_INLINE M<D> ShadeVector(D d, const Plan<hn::TFromD<D>>& p, const float* HWY_
         // max(s, 0)^exponent (OpenGL, not the seed sheet's swapped rule).
         const auto s = hn::Neg(hn::MulAdd(vpx, hn::Set(d, L.spot_dir[0]),
                                           hn::MulAdd(vpy, hn::Set(d, L.spot_dir[1]), hn::Mul(vpz, hn::Set(d, L.spot_dir[2])))));
-        const auto inside = hn::Ge(s, hn::Set(d, L.spot_cos_cutoff));
+        auto inside = hn::Ge(s, hn::Set(d, L.spot_cos_cutoff));
+        if constexpr (kMode == kFast) {
+          // The approximate rsqrt leaves s off by ~1e-4, enough to put a
+          // vertex on the axis of a 0-degree cone (s = 1 = cos 0) outside it.
+          // Decide the cone test itself unnormalized and with an exact
+          // square root: -(d . sd) >= cos(cutoff) * |d|.
+          const auto dsd = hn::MulAdd(dx, hn::Set(d, L.spot_dir[0]),
+                                      hn::MulAdd(dy, hn::Set(d, L.spot_dir[1]), hn::Mul(dz, hn::Set(d, L.spot_dir[2]))));
+          inside = hn::Ge(hn::Neg(dsd), hn::Mul(hn::Set(d, L.spot_cos_cutoff), hn::Sqrt(d2)));
+        }
         V<D> spotf = one;
         if (L.spot_pow)
           spotf = L.spot_int && (kMode == kFast || L.spot_int <= kMaxExactPowInt) ? PowInt(d, hn::Max(s, zero), L.spot_int)
