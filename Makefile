@@ -1,5 +1,5 @@
 # Thin wrapper over CMake. The two quick-start commands:
-#   make demo   installs what is missing, builds, bakes the default scene onto meshes/bunny-ish sphere
+#   make demo   installs what is missing, builds, bakes scenes/default.json onto meshes/torus.ply
 #   make test   builds and runs the whole test suite with ctest
 BUILD ?= build
 JOBS ?= $(shell nproc 2>/dev/null || echo 2)

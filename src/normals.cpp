@@ -22,12 +22,6 @@ namespace {
 
 glm::dvec3 pos(const float* p, std::uint32_t i) { return glm::dvec3(p[3 * i], p[3 * i + 1], p[3 * i + 2]); }
 
-// Interior angle between two edge vectors, robust near 0 and pi
-// (atan2 of |cross| and dot rather than acos of the normalized dot).
-double angle_between(const glm::dvec3& a, const glm::dvec3& b) {
-  return std::atan2(glm::length(glm::cross(a, b)), glm::dot(a, b));
-}
-
 glm::dvec3 unit_or_zero(const glm::dvec3& v) {
   const double l = glm::length(v);
   return l > 0.0 && std::isfinite(l) ? v / l : glm::dvec3(0.0);

@@ -47,7 +47,9 @@ TEST_P(BakeShared, PlyAndObjLoadBackWithTheRightCounts) {
       ASSERT_TRUE(lst.ok) << out << ": " << lst.message;
       EXPECT_EQ(back.triangle_count(), c.triangles) << c.path << ext;
       EXPECT_EQ(double(back.vertex_count()), rep.counts["output_vertices"]) << c.path << ext;
-      if (sh == Shading::flat) EXPECT_EQ(back.vertex_count(), 3 * c.triangles);
+      if (sh == Shading::flat) {
+        EXPECT_EQ(back.vertex_count(), 3 * c.triangles);
+      }
       ASSERT_TRUE(back.has_colors());
       for (float x : back.colors) ASSERT_TRUE(x >= 0.0f && x <= 1.0f);
     }
