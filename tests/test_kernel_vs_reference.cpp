@@ -110,38 +110,8 @@ Scene random_scene(Rng& r) {
   return s;
 }
 
-// True if the vertex lies within eps of a discontinuity of the equation
-// for any light (evaluated in double).
-bool near_discontinuity(const Scene& s, const glm::dvec3& P, const glm::dvec3& N, bool back) {
-  const glm::dmat4 mv(s.modelview);
-  const glm::dvec4 V4 = mv * glm::dvec4(P, 1.0);
-  const glm::dvec3 V = glm::dvec3(V4) / V4.w;
-  glm::dvec3 n = glm::transpose(glm::inverse(glm::dmat3(mv))) * N;
-  if (s.normalize) n = glm::normalize(n);
-  if (back) n = -n;
-  const double eps = 1e-4;
-  // Facing decision itself.
-  if (s.light_model.two_side) {
-    const glm::dvec3 view = s.light_model.local_viewer ? -V : glm::dvec3(0, 0, 1);
-    if (std::fabs(glm::dot(glm::normalize(n), glm::normalize(view))) < eps) return true;
-  }
-  const Material& m = back ? s.back() : s.material;
-  for (const Light& l : s.lights) {
-    const glm::dmat4 lmv = l.modelview ? glm::dmat4(*l.modelview) : mv;
-    const glm::dvec4 Lp = lmv * glm::dvec4(l.position);
-    const glm::dvec3 VP = Lp.w == 0 ? glm::normalize(glm::dvec3(Lp)) : glm::normalize(glm::dvec3(Lp) / Lp.w - V);
-    if (std::fabs(glm::dot(n, VP)) < eps) return true;
-    if (l.spot_cutoff != 180.0f) {
-      const glm::dvec3 sd = glm::normalize(glm::dmat3(lmv) * glm::dvec3(l.spot_direction));
-      const double sv = glm::dot(-VP, sd);
-      if (std::fabs(sv - std::cos(double(l.spot_cutoff) * M_PI / 180.0)) < eps) return true;
-    }
-    const glm::dvec3 e = s.light_model.local_viewer ? glm::normalize(-V) : glm::dvec3(0, 0, 1);
-    const glm::dvec3 h = glm::normalize(VP + e);
-    if (m.shininess < 1.0f && std::fabs(glm::dot(n, h)) < 1e-3) return true;
-  }
-  return false;
-}
+
+using ref::near_discontinuity;
 
 }  // namespace
 

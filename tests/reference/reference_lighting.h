@@ -31,6 +31,12 @@ Color light_vertex(const Scene& scene, const glm::dvec3& position, const glm::dv
 // The side litbake shows for a vertex (see lighting.h): true = back.
 bool shows_back(const Scene& scene, const glm::dvec3& position, const glm::dvec3& normal);
 
+// True if the vertex (mesh space) lies within 1e-4 of a discontinuity of the
+// equation for any light, evaluated in double: the facing decision of
+// two-sided lighting, n . VP = 0 (the specular on/off step), the spot cone
+// edge, or n . h = 0 with shininess < 1.
+bool near_discontinuity(const Scene& s, const glm::dvec3& P, const glm::dvec3& N, bool back);
+
 // The colour litbake writes: clamp(primary) (+ clamp(secondary), clamped again,
 // with separate specular colour) when clamp is true, else the raw sum.
 glm::dvec4 final_color(const Scene& scene, const Color& c, bool clamp = true);
