@@ -8,6 +8,8 @@
 // Max 1999), so a mesh without sharp edges gets exactly the smooth normals.
 #include <litbake/normals.h>
 
+#include "normals_internal.h"
+
 #include <glm/glm.hpp>
 
 #include <algorithm>
@@ -18,8 +20,6 @@ namespace litbake {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-
-glm::dvec3 pos(const float* p, std::uint32_t i) { return glm::dvec3(p[3 * i], p[3 * i + 1], p[3 * i + 2]); }
 
 std::uint32_t find(std::vector<std::uint32_t>& parent, std::uint32_t x) {
   while (parent[x] != x) {
@@ -40,36 +40,14 @@ void unite(std::vector<std::uint32_t>& parent, std::uint32_t a, std::uint32_t b)
 CornerNormals compute_crease_normals(const std::vector<float>& positions, const std::vector<std::uint32_t>& tris,
                                      NormalWeighting w, double crease_degrees, NormalStats& stats) {
   const std::size_t nt = tris.size() / 3;
-  const float* p = positions.data();
-  // Smooth normals: the fallback for fans of degenerate faces only (and the
-  // degenerate / fallback / unused counts).
-  const std::vector<float> smooth = compute_vertex_normals(positions, tris, w, stats);
-
-  std::vector<glm::dvec3> face(nt);
-  std::vector<double> weight(3 * nt, 0.0);
-  std::vector<unsigned char> degenerate(nt, 0);
-  for (std::size_t t = 0; t < nt; ++t) {
-    const glm::dvec3 P[3] = {pos(p, tris[3 * t]), pos(p, tris[3 * t + 1]), pos(p, tris[3 * t + 2])};
-    const glm::dvec3 cr = glm::cross(P[1] - P[0], P[2] - P[0]);
-    const double area2 = glm::length(cr);
-    if (!(area2 > 0.0) || !std::isfinite(area2)) {
-      degenerate[t] = 1;
-      face[t] = glm::dvec3(0.0);
-      continue;
-    }
-    face[t] = cr / area2;
-    for (int k = 0; k < 3; ++k) {
-      const glm::dvec3 e1 = P[(k + 1) % 3] - P[k], e2 = P[(k + 2) % 3] - P[k];
-      double wk = 1.0;
-      switch (w) {
-        case NormalWeighting::uniform: wk = 1.0; break;
-        case NormalWeighting::area: wk = area2; break;
-        case NormalWeighting::angle: wk = std::atan2(area2, glm::dot(e1, e2)); break;
-        case NormalWeighting::max: wk = area2 / (glm::dot(e1, e1) * glm::dot(e2, e2)); break;
-      }
-      weight[3 * t + std::size_t(k)] = std::isfinite(wk) ? wk : 0.0;
-    }
-  }
+  // One per-triangle pass, shared with the smooth normals: they are the
+  // fallback for fans of degenerate faces only (and give the degenerate /
+  // fallback / unused counts).
+  const FaceWeights fw = compute_face_weights(positions, tris, w);
+  const std::vector<float> smooth = vertex_normals_from_weights(positions.size() / 3, tris, fw, stats);
+  const std::vector<glm::dvec3>& face = fw.face;
+  const std::vector<double>& weight = fw.weight;
+  const std::vector<unsigned char>& degenerate = fw.degenerate;
 
   // Half-edges sorted by their undirected edge.
   struct HalfEdge {

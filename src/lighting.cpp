@@ -29,6 +29,18 @@
 namespace litbake {
 namespace {
 
+// GL_COLOR_MATERIAL: the current colour replaces the tracked term(s).
+void apply_color_material(Material& m, ColorMaterial cm, const glm::vec4& c) {
+  switch (cm) {
+    case ColorMaterial::emission: m.emission = c; break;
+    case ColorMaterial::ambient: m.ambient = c; break;
+    case ColorMaterial::diffuse: m.diffuse = c; break;
+    case ColorMaterial::specular: m.specular = c; break;
+    case ColorMaterial::ambient_and_diffuse: m.ambient = c; m.diffuse = c; break;
+    case ColorMaterial::none: break;
+  }
+}
+
 bool finite_mat3(const glm::mat3& m) {
   for (int c = 0; c < 3; ++c)
     for (int r = 0; r < 3; ++r)
@@ -84,14 +96,7 @@ struct Kernel {
     if (back_side) n = -n;
     if (cm != ColorMaterial::none) {
       const glm::vec4 c = color ? glm::vec4(color[0], color[1], color[2], color[3]) : glm::vec4(1.0f);
-      switch (cm) {
-        case ColorMaterial::emission: m.emission = c; break;
-        case ColorMaterial::ambient: m.ambient = c; break;
-        case ColorMaterial::diffuse: m.diffuse = c; break;
-        case ColorMaterial::specular: m.specular = c; break;
-        case ColorMaterial::ambient_and_diffuse: m.ambient = c; m.diffuse = c; break;
-        case ColorMaterial::none: break;
-      }
+      apply_color_material(m, cm, c);
     }
     const bool mat_spec = m.specular.x != 0.0f || m.specular.y != 0.0f || m.specular.z != 0.0f;
     glm::vec3 c = glm::vec3(m.emission) + ao * glm::vec3(m.ambient) * glm::vec3(L.scene.light_model.ambient);
@@ -299,14 +304,7 @@ detail::SidePlan<T> side_plan(Material m, ColorMaterial cm, bool per_vertex_colo
   // GL_COLOR_MATERIAL without a colour array: the current colour is (1,1,1,1).
   if (cm != ColorMaterial::none && !per_vertex_colors) {
     const glm::vec4 c(1.0f);
-    switch (cm) {
-      case ColorMaterial::emission: m.emission = c; break;
-      case ColorMaterial::ambient: m.ambient = c; break;
-      case ColorMaterial::diffuse: m.diffuse = c; break;
-      case ColorMaterial::specular: m.specular = c; break;
-      case ColorMaterial::ambient_and_diffuse: m.ambient = c; m.diffuse = c; break;
-      case ColorMaterial::none: break;
-    }
+    apply_color_material(m, cm, c);
   }
   detail::SidePlan<T> s;
   for (int c = 0; c < 3; ++c) {

@@ -10,6 +10,8 @@
 // (1e-30) underflow when squared.
 #include <litbake/normals.h>
 
+#include "normals_internal.h"
+
 #include <glm/glm.hpp>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -63,21 +65,22 @@ std::vector<float> compute_face_normals(const std::vector<float>& positions, con
   return out;
 }
 
-std::vector<float> compute_vertex_normals(const std::vector<float>& positions, const std::vector<std::uint32_t>& tris,
-                                          NormalWeighting w, NormalStats& stats) {
-  const std::size_t nv = positions.size() / 3, nt = tris.size() / 3;
+FaceWeights compute_face_weights(const std::vector<float>& positions, const std::vector<std::uint32_t>& tris,
+                                 NormalWeighting w) {
+  const std::size_t nt = tris.size() / 3;
   const float* p = positions.data();
-  // Pass 1, parallel over triangles: each corner's weighted contribution.
-  // Pass 2, serial: add them up per vertex in triangle order, so the sums
-  // (and the output) are the same for any thread count.
   // Per triangle: its unit normal and one weight per corner. In double, the
   // cross product of float coordinates neither overflows (|e| <= 6.8e38, so
   // |e|^4 <= 2e155) nor underflows (|e| >= 1.4e-45 gives 4e-180), so no
   // rescaling is needed. The corner's angle uses |e1 x e2| = 2 * area, the
   // same at every corner.
-  std::vector<glm::dvec3> face(nt);
-  std::vector<double> weight(3 * nt);
-  std::vector<unsigned char> degenerate(nt, 0);
+  FaceWeights fw;
+  fw.face.resize(nt);
+  fw.weight.resize(3 * nt);
+  fw.degenerate.assign(nt, 0);
+  std::vector<glm::dvec3>& face = fw.face;
+  std::vector<double>& weight = fw.weight;
+  std::vector<unsigned char>& degenerate = fw.degenerate;
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nt, 4096), [&](const tbb::blocked_range<std::size_t>& r) {
     for (std::size_t t = r.begin(); t != r.end(); ++t) {
       const glm::dvec3 P[3] = {pos(p, tris[3 * t]), pos(p, tris[3 * t + 1]), pos(p, tris[3 * t + 2])};
@@ -105,6 +108,23 @@ std::vector<float> compute_vertex_normals(const std::vector<float>& positions, c
       }
     }
   });
+  return fw;
+}
+
+std::vector<float> compute_vertex_normals(const std::vector<float>& positions, const std::vector<std::uint32_t>& tris,
+                                          NormalWeighting w, NormalStats& stats) {
+  return vertex_normals_from_weights(positions.size() / 3, tris, compute_face_weights(positions, tris, w), stats);
+}
+
+std::vector<float> vertex_normals_from_weights(std::size_t nv, const std::vector<std::uint32_t>& tris,
+                                               const FaceWeights& fw, NormalStats& stats) {
+  // Pass 1 (compute_face_weights) is parallel over triangles; this pass adds
+  // the corners up per vertex in triangle order, so the sums (and the
+  // output) are the same for any thread count.
+  const std::size_t nt = tris.size() / 3;
+  const std::vector<glm::dvec3>& face = fw.face;
+  const std::vector<double>& weight = fw.weight;
+  const std::vector<unsigned char>& degenerate = fw.degenerate;
   std::vector<glm::dvec3> acc(nv, glm::dvec3(0.0));
   std::vector<char> used(nv, 0);
   for (std::size_t t = 0; t < nt; ++t) {
