@@ -13,6 +13,9 @@ option(LITBAKE_BUILD_TESTS "Build the test suite" ON)
 option(LITBAKE_BUILD_BENCH "Build the benchmark programs" ON)
 option(LITBAKE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(LITBAKE_WITH_OSMESA "Build the Mesa (OSMesa) oracle for tests and benchmarks" ON)
+# The CLI's allocator: jemalloc with transparent huge pages (src/cli/allocator.cpp,
+# README "Speed"). Off under the sanitizers, which bring their own malloc.
+option(LITBAKE_WITH_JEMALLOC "Link the litbake CLI with jemalloc (transparent huge pages)" ON)
 
 # Debian's OpenMesh ships OpenMeshConfig.cmake but no version file, so no version is asked for.
 find_package(OpenMesh REQUIRED CONFIG)
@@ -89,6 +92,13 @@ add_executable(litbake_cli src/cli/main.cpp src/cli/cmd_bake.cpp src/cli/cmd_inf
 set_target_properties(litbake_cli PROPERTIES OUTPUT_NAME litbake)
 target_link_libraries(litbake_cli PRIVATE litbake litbake_warnings CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_definitions(litbake_cli PRIVATE LITBAKE_VERSION="${PROJECT_VERSION}")
+if(LITBAKE_WITH_JEMALLOC AND NOT LITBAKE_SANITIZE AND NOT LITBAKE_FUZZ)
+  find_package(PkgConfig REQUIRED)
+  pkg_check_modules(JEMALLOC REQUIRED IMPORTED_TARGET jemalloc)
+  target_sources(litbake_cli PRIVATE src/cli/allocator.cpp)
+  target_link_libraries(litbake_cli PRIVATE PkgConfig::JEMALLOC)
+  target_compile_definitions(litbake_cli PRIVATE LITBAKE_JEMALLOC=1)
+endif()
 
 add_executable(litbake_genmesh tools/genmesh.cpp)
 target_link_libraries(litbake_genmesh PRIVATE litbake litbake_warnings)

@@ -7,7 +7,8 @@
 // Building the OpenMesh TriMesh from arrays is not timed. Also measures what
 // the fsync in src/atomic_file.cpp costs for a file of the output's size.
 //
-//   litbake_bench_bake [--runs 5] [--dir DIR] [--json FILE] [--nu 1000 --nv 500]
+//   litbake_bench_bake [--runs 5] [--dir DIR] [--keep] [--json FILE] [--nu 1000 --nv 500]
+// --keep leaves the generated torus.obj / torus.ply in DIR (for profiling).
 #include <litbake/generate.h>
 #include <litbake/mesh.h>
 
@@ -136,16 +137,18 @@ int run_cmd(const std::string& cmd) { return std::system(cmd.c_str()); }
 int main(int argc, char** argv) {
   int runs = 5, nu = 1000, nv = 500;
   std::string dir, json;
+  bool keep = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&]() -> std::string { return i + 1 < argc ? argv[++i] : ""; };
     if (a == "--runs") runs = std::max(1, std::stoi(next()));
     else if (a == "--dir") dir = next();
     else if (a == "--json") json = next();
+    else if (a == "--keep") keep = true;
     else if (a == "--nu") nu = std::stoi(next());
     else if (a == "--nv") nv = std::stoi(next());
     else {
-      std::fprintf(stderr, "usage: %s [--runs N] [--dir DIR] [--json FILE] [--nu N --nv N]\n", argv[0]);
+      std::fprintf(stderr, "usage: %s [--runs N] [--dir DIR] [--keep] [--json FILE] [--nu N --nv N]\n", argv[0]);
       return 2;
     }
   }
@@ -243,6 +246,10 @@ int main(int argc, char** argv) {
     std::ofstream(json) << J.dump(2) << "\n";
     std::printf("wrote %s\n", json.c_str());
   }
-  fs::remove_all(dir);
+  if (keep) {
+    for (const std::string& f : {out, floor_out, stats}) fs::remove(f);
+  } else {
+    fs::remove_all(dir);
+  }
   return 0;
 }

@@ -43,9 +43,10 @@ std::uint64_t key3(std::uint32_t a, std::uint32_t b, std::int32_t m) {
   return (std::uint64_t(a) << 32) ^ (std::uint64_t(b) * 0x9E3779B97F4A7C15ull) ^ std::uint64_t(std::uint32_t(m)) << 7;
 }
 
-}  // namespace
-
-Status bake_mesh(const Mesh& mesh, const Scene& scene, const BakeOptions& opt, BakeResult& out) {
+// bake_mesh with an optional owner: where the output's positions, normals or
+// triangles are the mesh's own (shared vertices, per-vertex or computed
+// normals, one material), they are moved from `owned` instead of copied.
+Status bake(const Mesh& mesh, Mesh* owned, const Scene& scene, const BakeOptions& opt, BakeResult& out) {
   BakeReport& rep = out.report;
   std::unique_ptr<tbb::global_control> threads;
   if (opt.threads > 0)
@@ -62,13 +63,16 @@ Status bake_mesh(const Mesh& mesh, const Scene& scene, const BakeOptions& opt, B
   auto t0 = Clock::now();
   NormalStats nstats;
   Layout L;
-  L.triangles.resize(3 * nt);
+  // Identity layout: output vertex i is mesh vertex i, the triangles are the
+  // mesh's; `mesh_normals`: and the normals are the file's, untouched.
+  bool identity = false, mesh_normals = false;
   bool used_file_normals = false;
   if (opt.shading == Shading::flat) {
     // Flat: one vertex per triangle corner, so every face carries its own
     // colour in any viewer (OpenGL's GL_FLAT takes the provoking vertex's).
     const std::vector<float> fn = compute_face_normals(mesh.positions, mesh.triangles, nstats);
     L.source.assign(mesh.triangles.begin(), mesh.triangles.end());
+    L.triangles.resize(3 * nt);
     L.normals.resize(9 * nt);
     L.material.resize(3 * nt);
     for (std::size_t t = 0; t < nt; ++t) {
@@ -103,35 +107,29 @@ Status bake_mesh(const Mesh& mesh, const Scene& scene, const BakeOptions& opt, B
     if (crease) creased = compute_crease_normals(mesh.positions, mesh.triangles, weighting_for(opt.normals),
                                                  opt.crease_angle, nstats);
     else if (need_computed) computed = compute_vertex_normals(mesh.positions, mesh.triangles, weighting_for(opt.normals), nstats);
-    else {
-      // Still count degenerate faces so that the summary means the same thing.
-      for (std::size_t t = 0; t < nt; ++t)
-        if (degenerate_triangle(mesh.positions.data(), mesh.triangles[3 * t], mesh.triangles[3 * t + 1],
-                                mesh.triangles[3 * t + 2]))
-          ++nstats.degenerate_faces;
-    }
+    else nstats.degenerate_faces += count_degenerate_triangles(mesh.positions, mesh.triangles);  // same summary
 
     // Per-vertex file normals (PLY, OFF) split nothing either: one normal per vertex.
     const bool per_vertex_normals = used_file_normals && mesh.corner_normals.empty();
     if ((!used_file_normals || per_vertex_normals) && !materials && !crease) {
       // Shared vertices: output vertex i is mesh vertex i.
-      L.source.resize(nv);
-      for (std::size_t v = 0; v < nv; ++v) L.source[v] = std::uint32_t(v);
-      if (per_vertex_normals) {
+      identity = true;
+      if (!per_vertex_normals) {
+        L.normals = std::move(computed);
+      } else if (!need_computed) {
+        mesh_normals = true;  // every file normal is usable
+      } else {
         L.normals = mesh.normals;
         for (std::size_t v = 0; v < nv; ++v)
           if (!usable(std::uint32_t(v))) std::copy_n(&computed[3 * v], 3, &L.normals[3 * v]);
-      } else {
-        L.normals = std::move(computed);
       }
-      L.material.assign(nv, -1);
-      L.triangles = mesh.triangles;
     } else {
       // A vertex splits where its corners disagree on normal or material.
       const bool per_vertex_file = used_file_normals && mesh.corner_normals.empty();
       // Most vertices keep one (normal, material) combination: the first one
       // seen is remembered per vertex (`first`), and only the others go
       // through the hash map.
+      L.triangles.resize(3 * nt);
       std::vector<std::uint32_t> first(nv, kNoNormal);
       std::unordered_map<std::uint64_t, std::uint32_t> map;
       std::vector<std::uint32_t> normal_id;  // per output vertex, for collision checks
@@ -182,14 +180,19 @@ Status bake_mesh(const Mesh& mesh, const Scene& scene, const BakeOptions& opt, B
     }
   }
   rep.stages["normals"] = seconds_since(t0);
-  const std::size_t no = L.source.size();
+  const std::size_t no = identity ? nv : L.source.size();
+  const float* normals = mesh_normals ? mesh.normals.data() : L.normals.data();
 
   // --- rays (shadows, ambient occlusion; rays.h) ---------------------------
   std::vector<float> vis, ao;
   if (opt.rays.shadows || opt.rays.ao_samples > 0) {
     t0 = Clock::now();
+    if (identity) {
+      L.source.resize(nv);
+      for (std::size_t v = 0; v < nv; ++v) L.source[v] = std::uint32_t(v);
+    }
     const RayGeometry geo{mesh.positions.data(), nv, mesh.triangles.data(), nt};
-    const RayReceivers rec{L.source.data(), L.normals.data(), no};
+    const RayReceivers rec{L.source.data(), normals, no};
     RayStats rs;
     if (Status s = compute_visibility(geo, rec, lighting, opt.rays, vis, ao, &rs); !s) return s;
     rep.stages["rays"] = seconds_since(t0);
@@ -200,20 +203,27 @@ Status bake_mesh(const Mesh& mesh, const Scene& scene, const BakeOptions& opt, B
 
   // --- shade ---------------------------------------------------------------
   t0 = Clock::now();
-  std::vector<float> P(3 * no), C;
-  for (std::size_t i = 0; i < no; ++i) std::copy_n(&mesh.positions[3 * L.source[i]], 3, &P[3 * i]);
+  // Positions and colours per output vertex: the mesh's own arrays for the
+  // identity layout, gathered otherwise.
+  std::vector<float> P, C;
+  if (!identity) {
+    P.resize(3 * no);
+    for (std::size_t i = 0; i < no; ++i) std::copy_n(&mesh.positions[3 * L.source[i]], 3, &P[3 * i]);
+  }
+  const float* positions = identity ? mesh.positions.data() : P.data();
   const bool colors = mesh.has_colors() && scene.color_material != ColorMaterial::none;
-  if (colors) {
+  if (colors && !identity) {
     C.resize(4 * no);
     for (std::size_t i = 0; i < no; ++i) std::copy_n(&mesh.colors[4 * L.source[i]], 4, &C[4 * i]);
   }
+  const float* vertex_colors = !colors ? nullptr : identity ? mesh.colors.data() : C.data();
   std::vector<float> rgba(4 * no);
   ShadeOptions so;
   so.clamp = opt.clamp;
   so.variant = opt.kernel;
   if (!materials) {
-    VertexArrays va{P.data(), L.normals.data(), colors ? C.data() : nullptr, no,
-                    vis.empty() ? nullptr : vis.data(), ao.empty() ? nullptr : ao.data()};
+    VertexArrays va{positions, normals, vertex_colors, no, vis.empty() ? nullptr : vis.data(),
+                    ao.empty() ? nullptr : ao.data()};
     shade_vertices(lighting, scene.material, scene.back(), va, so, rgba.data());
   } else {
     // One kernel call per material over the vertices that use it, gathered
@@ -247,18 +257,25 @@ Status bake_mesh(const Mesh& mesh, const Scene& scene, const BakeOptions& opt, B
   }
   rep.stages["shade"] = seconds_since(t0);
 
-  std::size_t distinct_sources = 0;
-  {
+  std::size_t distinct_sources = identity ? nv : 0;
+  if (!identity) {
     std::vector<char> seen(nv, 0);
     for (std::uint32_t v : L.source) {
       distinct_sources += seen[v] ? 0 : 1;
       seen[v] = 1;
     }
   }
-  out.mesh.positions = std::move(P);
-  out.mesh.normals = std::move(L.normals);
+  // The mesh's arrays are taken (or copied) last: the rays and the kernel
+  // read them above.
+  auto take = [&](auto& from_layout, auto Mesh::*member) {
+    using Vec = std::decay_t<decltype(from_layout)>;
+    if (owned) return Vec(std::move(owned->*member));
+    return Vec(mesh.*member);
+  };
+  out.mesh.positions = identity ? take(P, &Mesh::positions) : std::move(P);
+  out.mesh.normals = mesh_normals ? take(L.normals, &Mesh::normals) : std::move(L.normals);
   out.mesh.colors = std::move(rgba);
-  out.mesh.triangles = std::move(L.triangles);
+  out.mesh.triangles = identity ? take(L.triangles, &Mesh::triangles) : std::move(L.triangles);
   if (opt.write_ao && !ao.empty()) out.mesh.ao = std::move(ao);
 
   const LoadCounts& lc = mesh.counts;
@@ -283,6 +300,16 @@ Status bake_mesh(const Mesh& mesh, const Scene& scene, const BakeOptions& opt, B
   return Status::success();
 }
 
+}  // namespace
+
+Status bake_mesh(const Mesh& mesh, const Scene& scene, const BakeOptions& opt, BakeResult& out) {
+  return bake(mesh, nullptr, scene, opt, out);
+}
+
+Status bake_mesh(Mesh&& mesh, const Scene& scene, const BakeOptions& opt, BakeResult& out) {
+  return bake(mesh, &mesh, scene, opt, out);
+}
+
 Status bake_file(const std::string& input, const std::string& output, const Scene& scene, const BakeOptions& opt,
                  BakeReport& report, std::string& failed_path) {
   namespace fs = std::filesystem;
@@ -302,12 +329,12 @@ Status bake_file(const std::string& input, const std::string& output, const Scen
 
   BakeResult result;
   result.report.warnings = warnings;
-  if (Status s = bake_mesh(mesh, scene, opt, result); !s) return s;
+  if (Status s = bake_mesh(std::move(mesh), scene, opt, result); !s) return s;
   result.report.stages["load"] = load_s;
 
   failed_path = output;
   t0 = Clock::now();
-  mesh = Mesh{};  // free the input before writing
+  mesh = Mesh{};  // free what is left of the input before writing
   if (Status s = write_mesh(output, result.mesh, opt.write); !s) return s;
   result.report.stages["write"] = seconds_since(t0);
   report = std::move(result.report);

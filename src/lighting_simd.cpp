@@ -141,8 +141,32 @@ HWY_INLINE V<D> Pow(D d, V<D> x, V<D> s) {
 // the exact variant uses it up to k = 32 (< 2e-6 relative) and exp/log above;
 // the fast variant always. 0^k = 0.
 constexpr unsigned kMaxExactPowInt = 32;
+template <unsigned K, class D>
+HWY_INLINE V<D> PowIntK(D d, V<D> x) {
+  if constexpr (K == 1) {
+    return x;
+  } else if constexpr (K % 2 == 0) {
+    const auto h = PowIntK<K / 2>(d, x);
+    return hn::Mul(h, h);
+  } else {
+    return hn::Mul(PowIntK<K - 1>(d, x), x);
+  }
+}
+// The exponent is the same for the whole call, so the switch is perfectly
+// predicted and each case is straight-line code (a loop over the exponent's
+// bits was measured at 13% of workload (a)'s time).
 template <class D>
 HWY_INLINE V<D> PowInt(D d, V<D> x, unsigned k) {
+  switch (k) {
+#define LITBAKE_POW_CASE(K) \
+  case K: return PowIntK<K>(d, x);
+    LITBAKE_POW_CASE(1) LITBAKE_POW_CASE(2) LITBAKE_POW_CASE(3) LITBAKE_POW_CASE(4) LITBAKE_POW_CASE(5)
+    LITBAKE_POW_CASE(6) LITBAKE_POW_CASE(7) LITBAKE_POW_CASE(8) LITBAKE_POW_CASE(10) LITBAKE_POW_CASE(12)
+    LITBAKE_POW_CASE(16) LITBAKE_POW_CASE(20) LITBAKE_POW_CASE(24) LITBAKE_POW_CASE(32) LITBAKE_POW_CASE(64)
+    LITBAKE_POW_CASE(128)
+#undef LITBAKE_POW_CASE
+    default: break;
+  }
   V<D> result = x, base = x;
   bool have = false;
   for (;;) {

@@ -7,17 +7,23 @@
 #include <litbake/mesh.h>
 #include <litbake/triangulate.h>
 
+#include "file_data.h"
+
 #include <tiny_obj_loader.h>
 
 #include <sys/stat.h>
 
+#include <tbb/task_group.h>
+
 #include <algorithm>
+#include <array>
 #include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace litbake {
@@ -26,13 +32,12 @@ namespace {
 glm::vec4 rgba(const tinyobj::real_t* c, float alpha) { return glm::vec4(c[0], c[1], c[2], alpha); }
 
 // tinyobjloader reads bytes as ASCII; a UTF-16 file would parse as nothing.
-Status check_encoding(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return Status::error("cannot open file");
-  unsigned char bom[2] = {0, 0};
-  in.read(reinterpret_cast<char*>(bom), 2);
-  if (in.gcount() == 2 && ((bom[0] == 0xFF && bom[1] == 0xFE) || (bom[0] == 0xFE && bom[1] == 0xFF)))
-    return Status::error("UTF-16 encoded OBJ is not supported (convert it to UTF-8 or ASCII)");
+Status check_encoding(std::string_view bytes) {
+  if (bytes.size() >= 2) {
+    const unsigned char b0 = static_cast<unsigned char>(bytes[0]), b1 = static_cast<unsigned char>(bytes[1]);
+    if ((b0 == 0xFF && b1 == 0xFE) || (b0 == 0xFE && b1 == 0xFF))
+      return Status::error("UTF-16 encoded OBJ is not supported (convert it to UTF-8 or ASCII)");
+  }
   return Status::success();
 }
 
@@ -56,19 +61,32 @@ void split_warnings(const std::string& text, Warnings& out) {
 //    are read from the wrong indices. When the counts do not add up to the
 //    indices it returned, the true count of each `f` line is taken from the
 //    file (`face_sizes`).
-Status scan_obj_lines(const std::string& path, bool want_face_sizes, std::vector<std::size_t>& face_sizes) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return Status::error("cannot open file");
-  std::string line;
+Status scan_obj_lines(std::string_view data, bool want_face_sizes, std::vector<std::size_t>& face_sizes) {
   std::size_t vertex = 0;
   const auto is_space = [](char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f'; };
-  while (std::getline(in, line)) {
+  // Bytes a well-formed coordinate line is made of: such a line needs no
+  // token-by-token look (nearly every line of a real file).
+  static const auto plain = [] {
+    std::array<bool, 256> t{};
+    for (const char c : std::string_view("0123456789+-.eE \t\r\v\f")) t[static_cast<unsigned char>(c)] = true;
+    return t;
+  }();
+  for (std::size_t start = 0; start < data.size();) {
+    const char* nl = static_cast<const char*>(std::memchr(data.data() + start, '\n', data.size() - start));
+    const std::size_t end = nl ? std::size_t(nl - data.data()) : data.size();
+    const std::string_view line = data.substr(start, end - start);
+    start = end + 1;
     std::size_t i = 0;
     while (i < line.size() && is_space(line[i])) ++i;
     if (i + 1 >= line.size() || !is_space(line[i + 1])) continue;
     const char kind = line[i];
     if (kind != 'v' && !(kind == 'f' && want_face_sizes)) continue;
-    if (kind == 'v') ++vertex;
+    if (kind == 'v') {
+      ++vertex;
+      bool all_plain = true;
+      for (std::size_t j = i + 1; j < line.size() && all_plain; ++j) all_plain = plain[static_cast<unsigned char>(line[j])];
+      if (all_plain) continue;
+    }
     std::size_t tokens = 0;
     for (i += 1; i < line.size();) {
       while (i < line.size() && is_space(line[i])) ++i;
@@ -81,7 +99,7 @@ Status scan_obj_lines(const std::string& path, bool want_face_sizes, std::vector
         for (std::size_t j = b; j < i; ++j) {
           const char c = line[j];
           if (c == '#' || (std::isalpha(static_cast<unsigned char>(c)) && c != 'e' && c != 'E')) {
-            std::string tok = line.substr(b, std::min<std::size_t>(i - b, 40));
+            std::string tok(line.substr(b, std::min<std::size_t>(i - b, 40)));
             for (char& x : tok)
               if (static_cast<unsigned char>(x) < 0x20 || static_cast<unsigned char>(x) >= 0x7f) x = '?';
             const bool nonfinite = tok.find_first_of("nNiI#") != std::string::npos &&
@@ -98,7 +116,6 @@ Status scan_obj_lines(const std::string& path, bool want_face_sizes, std::vector
     }
     if (kind == 'f' && tokens >= 3) face_sizes.push_back(tokens);  // tinyobjloader drops shorter ones
   }
-  if (in.bad()) return Status::error("cannot read file");
   return Status::success();
 }
 
@@ -129,78 +146,92 @@ class RegularFileMaterialReader : public tinyobj::MaterialReader {
   std::string dir_;
 };
 
+// The file's bytes as a std::istream for tinyobjloader (it reads through
+// std::istream only): the mapped file is read once, in place.
+class MemoryBuffer : public std::streambuf {
+ public:
+  explicit MemoryBuffer(std::string_view bytes) {
+    char* p = const_cast<char*>(bytes.data());  // get area only: never written
+    setg(p, p, p + bytes.size());
+  }
+};
+
 // tinyobj::ObjReader's interface, with the material reader above.
 struct ObjParse {
   tinyobj::attrib_t attrib;
   std::vector<tinyobj::shape_t> shapes;
   std::vector<tinyobj::material_t> materials;
   std::string warning, error;
-  bool parse(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) {
-      error = "cannot open file";
-      return false;
-    }
+  bool parse(const std::string& path, std::string_view bytes) {
+    MemoryBuffer buf(bytes);
+    std::istream in(&buf);
     const auto slash = path.find_last_of('/');
     RegularFileMaterialReader mtl(slash == std::string::npos ? std::string() : path.substr(0, slash));
     return tinyobj::LoadObj(&attrib, &shapes, &materials, &warning, &error, &in, &mtl, /*triangulate=*/false,
                             /*default_vcols_fallback=*/true);
   }
-  const tinyobj::attrib_t& GetAttrib() const { return attrib; }
-  const std::vector<tinyobj::shape_t>& GetShapes() const { return shapes; }
-  const std::vector<tinyobj::material_t>& GetMaterials() const { return materials; }
-  const std::string& Warning() const { return warning; }
-  const std::string& Error() const { return error; }
 };
 
 }  // namespace
 
 Status load_obj(const std::string& path, Mesh& out, Warnings& warnings, const LoadLimits& limits) {
   out = Mesh{};
-  if (Status s = check_encoding(path); !s) return s;
-
+  // tinyobjloader's parse and litbake's check of the raw lines read the file
+  // independently: the check runs beside the parse (on the second core, or
+  // after it with one thread), so it costs no wall time.
+  detail::FileData file;
+  if (Status s = file.open(path); !s) return s;
+  if (Status s = check_encoding(file.view()); !s) return s;
+  std::vector<std::size_t> face_sizes;
+  Status scanned = Status::success();
+  tbb::task_group scan;
+  scan.run([&] { scanned = scan_obj_lines(file.view(), false, face_sizes); });
   ObjParse reader;
   bool ok = false;
+  bool out_of_memory = false;
   try {
-    ok = reader.parse(path);
+    ok = reader.parse(path, file.view());
   } catch (const std::bad_alloc&) {
-    return Status::error("out of memory while parsing OBJ");
+    out_of_memory = true;
   }
-  if (!reader.Warning().empty()) split_warnings(reader.Warning(), warnings);
+  scan.wait();
+  if (out_of_memory) return Status::error("out of memory while parsing OBJ");
+  if (!reader.warning.empty()) split_warnings(reader.warning, warnings);
   if (!ok) {
     Warnings errs;
-    split_warnings(reader.Error(), errs);
+    split_warnings(reader.error, errs);
     return Status::error(errs.empty() ? "cannot parse OBJ" : errs.front());
   }
-  if (!reader.Error().empty()) split_warnings(reader.Error(), warnings);
+  if (!reader.error.empty()) split_warnings(reader.error, warnings);
+  if (!scanned) return scanned;
 
   // The face sizes tinyobjloader reports must account for every index it
-  // read; otherwise a face had 256+ vertices (see scan_obj_lines).
+  // read; otherwise a face had 256+ vertices (see scan_obj_lines), and the
+  // raw lines are read again for their true sizes.
   std::size_t counted = 0, indices = 0;
-  for (const tinyobj::shape_t& shape : reader.GetShapes()) {
+  for (const tinyobj::shape_t& shape : reader.shapes) {
     for (unsigned char k : shape.mesh.num_face_vertices) counted += k;
     indices += shape.mesh.indices.size();
   }
-  std::vector<std::size_t> face_sizes;
-  if (Status s = scan_obj_lines(path, counted != indices, face_sizes); !s) return s;
+  if (counted != indices)
+    if (Status s = scan_obj_lines(file.view(), true, face_sizes); !s) return s;
   std::size_t face_size_at = 0;
   if (counted != indices) {
     std::size_t total = 0, records = 0;
     for (std::size_t k : face_sizes) total += k;
-    for (const tinyobj::shape_t& shape : reader.GetShapes()) records += shape.mesh.num_face_vertices.size();
+    for (const tinyobj::shape_t& shape : reader.shapes) records += shape.mesh.num_face_vertices.size();
     if (total != indices || face_sizes.size() != records)
       return Status::error("a face has 256 or more vertices and its size cannot be recovered");
   }
 
-  const tinyobj::attrib_t& a = reader.GetAttrib();
+  tinyobj::attrib_t& a = reader.attrib;
   const std::size_t nv = a.vertices.size() / 3;
   if (nv > limits.max_vertices) return Status::error("too many vertices (" + std::to_string(nv) + ")");
 
   Mesh m;
-  m.positions.assign(a.vertices.begin(), a.vertices.end());
   m.counts.file_vertices = nv;
-  for (std::size_t i = 0; i < m.positions.size(); ++i) {
-    if (!std::isfinite(m.positions[i]))
+  for (std::size_t i = 0; i < a.vertices.size(); ++i) {
+    if (!std::isfinite(a.vertices[i]))
       return Status::error("vertex " + std::to_string(i / 3 + 1) + " has a non-finite coordinate");
   }
   // tinyobjloader fills colours with 1 where a `v` line has none; all-white
@@ -216,10 +247,12 @@ Status load_obj(const std::string& path, Mesh& out, Warnings& warnings, const Lo
       m.colors[4 * v + 3] = 1.0f;
     }
   }
+  std::vector<float>().swap(a.colors);
+  m.positions = std::move(a.vertices);  // tinyobj::real_t is float in Debian's build
   const std::size_t nn = a.normals.size() / 3;
   bool any_corner_normal = false;
 
-  for (const tinyobj::material_t& mt : reader.GetMaterials()) {
+  for (const tinyobj::material_t& mt : reader.materials) {
     NamedMaterial nm;
     nm.name = mt.name;
     const float d = std::clamp(float(mt.dissolve), 0.0f, 1.0f);
@@ -233,9 +266,22 @@ Status load_obj(const std::string& path, Mesh& out, Warnings& warnings, const Lo
   }
   const bool has_materials = !m.materials.empty();
 
+  // Room for every triangle up front: the arrays never move while growing.
+  std::size_t triangles = 0, record = 0;
+  for (const tinyobj::shape_t& shape : reader.shapes) {
+    for (std::size_t f = 0; f < shape.mesh.num_face_vertices.size(); ++f, ++record) {
+      const std::size_t k = counted != indices ? face_sizes[record] : shape.mesh.num_face_vertices[f];
+      triangles += k >= 3 ? k - 2 : 0;
+    }
+  }
+  m.triangles.reserve(3 * triangles);
+  m.corner_normals.reserve(3 * triangles);
+  m.triangle_source.reserve(triangles);
+  if (has_materials) m.triangle_material.reserve(triangles);
+
   std::vector<std::uint32_t> poly, poly_normals, tri;
   std::size_t face_record = 0;
-  for (const tinyobj::shape_t& shape : reader.GetShapes()) {
+  for (const tinyobj::shape_t& shape : reader.shapes) {
     const tinyobj::mesh_t& sm = shape.mesh;
     std::size_t offset = 0;
     for (std::size_t f = 0; f < sm.num_face_vertices.size(); ++f) {
@@ -268,6 +314,15 @@ Status load_obj(const std::string& path, Mesh& out, Warnings& warnings, const Lo
       for (std::size_t x = 0; x < k; ++x)
         for (std::size_t y = x + 1; y < k; ++y)
           if (poly[x] == poly[y]) { ++m.counts.repeated_index_faces; x = y = k; }
+      if (k == 3) {
+        // A triangle is its own triangulation (triangulate_polygon's first case).
+        m.triangles.insert(m.triangles.end(), poly.begin(), poly.end());
+        m.corner_normals.insert(m.corner_normals.end(), poly_normals.begin(), poly_normals.end());
+        m.triangle_source.push_back(std::uint32_t(face_record));
+        if (has_materials) m.triangle_material.push_back(mat >= 0 && std::size_t(mat) < m.materials.size() ? mat : -1);
+        ++face_record;
+        continue;
+      }
       tri.clear();
       triangulate_polygon(m.positions.data(), poly.data(), k, tri);
       for (std::size_t t = 0; t < tri.size(); ++t) {
@@ -291,7 +346,7 @@ Status load_obj(const std::string& path, Mesh& out, Warnings& warnings, const Lo
   }
   if (m.counts.file_faces > limits.max_faces) return Status::error("too many faces");
   if (any_corner_normal) {
-    m.normals.assign(a.normals.begin(), a.normals.end());
+    m.normals = std::move(a.normals);
     for (std::size_t i = 0; i < nn; ++i) {
       const float x = m.normals[3 * i], y = m.normals[3 * i + 1], z = m.normals[3 * i + 2];
       if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z) || (x == 0 && y == 0 && z == 0))

@@ -15,9 +15,11 @@
 #include <glm/glm.hpp>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 
 namespace litbake {
 namespace {
@@ -51,18 +53,37 @@ std::vector<float> compute_face_normals(const std::vector<float>& positions, con
   const std::size_t nt = tris.size() / 3;
   std::vector<float> out(3 * nt);
   const float* p = positions.data();
-  for (std::size_t t = 0; t < nt; ++t) {
-    const glm::dvec3 A = pos(p, tris[3 * t]), B = pos(p, tris[3 * t + 1]), C = pos(p, tris[3 * t + 2]);
-    glm::dvec3 n = unit_or_zero(glm::cross(rescaled(B - A), rescaled(C - A)));
-    if (n == glm::dvec3(0.0)) {
-      ++stats.degenerate_faces;
-      n = glm::dvec3(0, 0, 1);
-    }
-    out[3 * t] = float(n.x);
-    out[3 * t + 1] = float(n.y);
-    out[3 * t + 2] = float(n.z);
-  }
+  // Each face on its own: the same result for any split into blocks.
+  stats.degenerate_faces += tbb::parallel_reduce(
+      tbb::blocked_range<std::size_t>(0, nt, 4096), std::size_t(0),
+      [&](const tbb::blocked_range<std::size_t>& r, std::size_t degenerate) {
+        for (std::size_t t = r.begin(); t != r.end(); ++t) {
+          const glm::dvec3 A = pos(p, tris[3 * t]), B = pos(p, tris[3 * t + 1]), C = pos(p, tris[3 * t + 2]);
+          glm::dvec3 n = unit_or_zero(glm::cross(rescaled(B - A), rescaled(C - A)));
+          if (n == glm::dvec3(0.0)) {
+            ++degenerate;
+            n = glm::dvec3(0, 0, 1);
+          }
+          out[3 * t] = float(n.x);
+          out[3 * t + 1] = float(n.y);
+          out[3 * t + 2] = float(n.z);
+        }
+        return degenerate;
+      },
+      std::plus<>());
   return out;
+}
+
+std::size_t count_degenerate_triangles(const std::vector<float>& positions, const std::vector<std::uint32_t>& tris) {
+  const float* p = positions.data();
+  return tbb::parallel_reduce(
+      tbb::blocked_range<std::size_t>(0, tris.size() / 3, 8192), std::size_t(0),
+      [&](const tbb::blocked_range<std::size_t>& r, std::size_t n) {
+        for (std::size_t t = r.begin(); t != r.end(); ++t)
+          n += degenerate_triangle(p, tris[3 * t], tris[3 * t + 1], tris[3 * t + 2]) ? 1 : 0;
+        return n;
+      },
+      std::plus<>());
 }
 
 FaceWeights compute_face_weights(const std::vector<float>& positions, const std::vector<std::uint32_t>& tris,

@@ -57,6 +57,10 @@ struct BakeResult {
 
 // Lights an already loaded mesh. `mesh` is in the file's space.
 Status bake_mesh(const Mesh& mesh, const Scene& scene, const BakeOptions& options, BakeResult& out);
+// The same, taking the mesh's arrays where the output can use them as they
+// are (positions, triangles and normals of a one-material mesh with shared
+// vertices) instead of copying them; `mesh` is left valid but unspecified.
+Status bake_mesh(Mesh&& mesh, const Scene& scene, const BakeOptions& options, BakeResult& out);
 
 // load_mesh + bake_mesh + write_mesh, timing each stage. Error messages do not
 // repeat the paths; `failed_path` says which file an error is about.

@@ -58,5 +58,7 @@ CornerNormals compute_crease_normals(const std::vector<float>& positions, const 
 
 // True if the triangle's area is zero in double precision (or non-finite).
 bool degenerate_triangle(const float* positions, std::uint32_t a, std::uint32_t b, std::uint32_t c);
+// How many of the triangles are degenerate_triangle (in parallel).
+std::size_t count_degenerate_triangles(const std::vector<float>& positions, const std::vector<std::uint32_t>& triangles);
 
 }  // namespace litbake
