@@ -26,6 +26,10 @@
 #include <cstring>
 #include <limits>
 
+#if defined(__SSE__) || defined(__x86_64__)
+#include <xmmintrin.h>
+#endif
+
 namespace litbake {
 namespace {
 
@@ -452,6 +456,29 @@ void build_plan(detail::Plan<T>& p, const PreparedLighting& L, const Material& f
 template <typename T>
 using SimdFn = void (*)(const detail::Plan<T>&, std::size_t, std::size_t, std::vector<std::size_t>&);
 
+// Denormal numbers flushed to zero (FTZ) and read as zero (DAZ) while the
+// kernel runs, restored afterwards; per thread, so each task sets its own.
+// Why: a specular or spot factor x^k of a small x, attenuations and products
+// of small colours underflow into the denormal range, and on this project's
+// CPUs (AMD Zen 5) every vector instruction that produces a denormal is slow:
+// measured 1.6x the run time of workload (a), 1.5x of (b) (README "Speed").
+// Mesa's draw module does the same for every draw (util_fpstate_set_
+// denorms_to_zero in draw_pt.c: "OpenGL doesn't care"), and OpenGL 2.1
+// section 2.1.1 does not require denormals. Values this small are 2^-126 and
+// below: no output colour can tell (tolerances are 3e-5).
+class FlushDenormals {
+ public:
+#if defined(__SSE__) || defined(__x86_64__)
+  FlushDenormals() : saved_(_mm_getcsr()) { _mm_setcsr(saved_ | 0x8040u); }  // FTZ (bit 15) | DAZ (bit 6)
+  ~FlushDenormals() { _mm_setcsr(saved_); }
+
+ private:
+  unsigned saved_;
+#else
+  FlushDenormals() = default;
+#endif
+};
+
 template <typename T>
 void run_plan(const detail::Plan<T>& p, SimdFn<T> fn, const ScalarShader& scalar) {
   const std::size_t n = p.count;
@@ -466,7 +493,10 @@ void run_plan(const detail::Plan<T>& p, SimdFn<T> fn, const ScalarShader& scalar
     one.out = c;
     one.out_secondary = p.out_secondary ? c2 : nullptr;
     std::vector<std::size_t> fb;
-    fn(one, 0, 1, fb);
+    {
+      FlushDenormals ftz;
+      fn(one, 0, 1, fb);
+    }
     const std::size_t grain = 1 << 16;
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, grain), [&](const tbb::blocked_range<std::size_t>& r) {
       float* o = p.out + 4 * r.begin();
@@ -479,6 +509,7 @@ void run_plan(const detail::Plan<T>& p, SimdFn<T> fn, const ScalarShader& scalar
     return;
   }
   auto body = [&](std::size_t b, std::size_t e) {
+    FlushDenormals ftz;
     std::vector<std::size_t> fb;
     fn(p, b, e, fb);
     for (std::size_t i : fb) scalar(i);
@@ -526,6 +557,7 @@ void shade_vertices(const PreparedLighting& L, const Material& front, const Mate
     case KernelVariant::scalar_float:
       tbb::parallel_for(tbb::blocked_range<std::size_t>(0, in.count, 1024),
                         [&](const tbb::blocked_range<std::size_t>& r) {
+                          FlushDenormals ftz;
                           for (std::size_t i = r.begin(); i != r.end(); ++i) scalar(i);
                         });
       return;

@@ -27,6 +27,10 @@
 #include <string>
 #include <vector>
 
+#if defined(__SSE__) || defined(__x86_64__)
+#include <xmmintrin.h>
+#endif
+
 using namespace litbake;
 
 namespace {
@@ -514,3 +518,60 @@ TEST_P(Variant, SeparateSpecularSplitOutput) {
 }
 
 INSTANTIATE_TEST_SUITE_P(AllVariants, Variant, ::testing::ValuesIn(kVariants), variant_param_name);
+
+#if defined(__SSE__) || defined(__x86_64__)
+// The kernel flushes denormals to zero while it runs (src/lighting.cpp,
+// FlushDenormals) and gives the caller its floating-point state back, with
+// FTZ/DAZ off and on in the caller, for every variant; terms that underflow
+// (a spot factor s^32 far off the axis, a light of diffuse 1e-30 on a
+// material of 1e-15, denormal colour-material emission) still match the
+// double reference within the variant's tolerance.
+TEST_P(Variant, DenormalsFlushedInsideCallerStateKept) {
+  Scene s = default_scene();
+  Light spot = Light::light0();
+  spot.position = {0, 0, 3, 1};
+  spot.spot_direction = {0, 0, -1};
+  spot.spot_cutoff = 90;
+  spot.spot_exponent = 32;  // s^32 < 2^-126 for s < 0.065
+  Light faint = Light::light0();
+  faint.position = {0.3f, 0.5f, 1, 0};
+  faint.diffuse = {1e-30f, 1e-30f, 1e-30f, 1};
+  faint.specular = {0, 0, 0, 1};
+  s.lights = {spot, faint};
+  s.material.diffuse = {1e-15f, 0.8f, 0.5f, 1};
+  s.material.specular = {0, 0, 0, 1};
+  s.color_material = ColorMaterial::emission;
+  Rng r(4242);
+  Inputs in = random_inputs(r, s, 2000, false, false);
+  for (std::size_t i = 0; i < in.C.size(); ++i) in.C[i] = i % 4 == 3 ? 1.0f : 1e-40f;  // denormal emission
+  const unsigned before = _mm_getcsr();
+  for (unsigned mode : {before & ~0x8040u, before | 0x8040u}) {
+    _mm_setcsr(mode);
+    Stats st;
+    check_against_reference(s, in, GetParam(), Side::front, st, "underflow scene");
+    // Control bits (rounding, masks, FTZ, DAZ); bits 0-5 are sticky exception flags.
+    const unsigned after = _mm_getcsr();
+    _mm_setcsr(before);
+    if (HasFatalFailure()) return;
+    EXPECT_EQ(mode & ~0x3Fu, after & ~0x3Fu) << "the caller's MXCSR changed";
+    EXPECT_GT(st.compared, 1900u);
+  }
+  // The caller's own arithmetic still has its denormals.
+  volatile float tiny = 1e-38f;
+  EXPECT_GT(tiny * 0.01f, 0.0f);
+  // Inside, they are zero: unclamped output whose only term is a denormal
+  // emission is exactly 0 (the kernel reads the colour as 0).
+  s.lights.clear();
+  s.light_model.ambient = {0, 0, 0, 1};
+  PreparedLighting L;
+  ASSERT_TRUE(prepare_lighting(s, L).ok);
+  const std::size_t n = 64;
+  std::vector<float> out(4 * n, -1.0f);
+  ShadeOptions o;
+  o.variant = GetParam();
+  o.clamp = false;
+  shade_vertices(L, s.material, s.back(), VertexArrays{in.P.data(), in.N.data(), in.C.data(), n}, o, out.data());
+  for (std::size_t i = 0; i < n; ++i)
+    for (int c = 0; c < 3; ++c) ASSERT_EQ(0.0f, out[4 * i + c]) << "vertex " << i << " channel " << c;
+}
+#endif
