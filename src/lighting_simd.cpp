@@ -74,7 +74,12 @@ HWY_INLINE V<D> InvSqrt(D d, V<D> x) {
 template <int kMode, class D>
 HWY_INLINE V<D> Recip(D d, V<D> x) {
   if constexpr (kMode == kFast) {
-    return hn::ApproximateReciprocal(x);
+    // 1/0 = +inf as IEEE division gives (x86's rcpps does; Highway's scalar
+    // target returns 0). A zero reaches here as an attenuation denominator,
+    // e.g. k2 = 1e-45 read as 0 under the kernel's DAZ (lighting.cpp).
+    using T = hn::TFromD<D>;
+    return hn::IfThenElse(hn::Eq(x, hn::Zero(d)), hn::Set(d, std::numeric_limits<T>::infinity()),
+                          hn::ApproximateReciprocal(x));
   } else {
     return hn::Div(hn::Set(d, 1), x);
   }

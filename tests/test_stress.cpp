@@ -38,19 +38,28 @@ namespace {
 struct KRun {
   KernelVariant variant;
   int threads;
+  std::string target;  // SIMD target ("": the default, the best one)
 };
 
+// Every variant with 1 and 2 threads on the default SIMD target, and with one
+// thread on each other target this CPU has (a target's approximate
+// instructions differ: Highway's scalar 1/0 is 0, x86's is inf).
 std::vector<KRun> all_runs() {
   std::vector<KRun> r;
+  const std::vector<std::string> targets = lighting_simd_targets();
   for (KernelVariant v : {KernelVariant::exact_float, KernelVariant::double_precision, KernelVariant::fast_float,
-                          KernelVariant::scalar_float})
-    for (int t : {1, 2}) r.push_back({v, t});
+                          KernelVariant::scalar_float}) {
+    for (int t : {1, 2}) r.push_back({v, t, ""});
+    if (v == KernelVariant::scalar_float) continue;  // no SIMD
+    for (std::size_t k = 1; k < targets.size(); ++k) r.push_back({v, 1, targets[k]});
+  }
   return r;
 }
 const std::vector<KRun> kRuns = all_runs();
 
 std::string run_name(const KRun& r) {
-  return std::string(kernel_variant_name(r.variant)) + "/" + std::to_string(r.threads) + "t";
+  return std::string(kernel_variant_name(r.variant)) + "/" + std::to_string(r.threads) + "t" +
+         (r.target.empty() ? "" : "/" + r.target);
 }
 
 // Absolute tolerance per variant for well-conditioned values (the bounds of
@@ -85,7 +94,9 @@ std::vector<float> shade(const Scene& s, const Verts& v, const KRun& r, bool cla
   o.clamp = clamp;
   o.side = side;
   o.variant = r.variant;
+  EXPECT_TRUE(set_lighting_simd_target(r.target)) << r.target;
   shade_vertices(L, s.material, s.back(), va, o, out.data());
+  set_lighting_simd_target("");
   for (std::size_t i = 0; i < out.size(); ++i) {
     EXPECT_TRUE(std::isfinite(out[i])) << run_name(r) << " vertex " << i / 4 << " channel " << i % 4 << " = " << out[i];
     if (clamp) EXPECT_TRUE(out[i] >= 0.0f && out[i] <= 1.0f) << run_name(r) << " value " << out[i];
