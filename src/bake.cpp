@@ -9,6 +9,7 @@
 #include <cmath>
 #include <filesystem>
 #include <memory>
+#include <numeric>
 #include <unordered_map>
 
 namespace litbake {
@@ -187,9 +188,9 @@ Status bake(const Mesh& mesh, Mesh* owned, const Scene& scene, const BakeOptions
   std::vector<float> vis, ao;
   if (opt.rays.shadows || opt.rays.ao_samples > 0) {
     t0 = Clock::now();
-    if (identity) {
+    if (identity) {  // the receivers are the mesh's vertices
       L.source.resize(nv);
-      for (std::size_t v = 0; v < nv; ++v) L.source[v] = std::uint32_t(v);
+      std::iota(L.source.begin(), L.source.end(), 0u);
     }
     const RayGeometry geo{mesh.positions.data(), nv, mesh.triangles.data(), nt};
     const RayReceivers rec{L.source.data(), normals, no};
@@ -267,15 +268,14 @@ Status bake(const Mesh& mesh, Mesh* owned, const Scene& scene, const BakeOptions
   }
   // The mesh's arrays are taken (or copied) last: the rays and the kernel
   // read them above.
-  auto take = [&](auto& from_layout, auto Mesh::*member) {
-    using Vec = std::decay_t<decltype(from_layout)>;
-    if (owned) return Vec(std::move(owned->*member));
-    return Vec(mesh.*member);
+  auto take = [&](auto Mesh::*member) {
+    using Vec = std::decay_t<decltype(mesh.*member)>;
+    return owned ? Vec(std::move(owned->*member)) : Vec(mesh.*member);
   };
-  out.mesh.positions = identity ? take(P, &Mesh::positions) : std::move(P);
-  out.mesh.normals = mesh_normals ? take(L.normals, &Mesh::normals) : std::move(L.normals);
+  out.mesh.positions = identity ? take(&Mesh::positions) : std::move(P);
+  out.mesh.normals = mesh_normals ? take(&Mesh::normals) : std::move(L.normals);
   out.mesh.colors = std::move(rgba);
-  out.mesh.triangles = identity ? take(L.triangles, &Mesh::triangles) : std::move(L.triangles);
+  out.mesh.triangles = identity ? take(&Mesh::triangles) : std::move(L.triangles);
   if (opt.write_ao && !ao.empty()) out.mesh.ao = std::move(ao);
 
   const LoadCounts& lc = mesh.counts;

@@ -31,13 +31,13 @@ MeshInfo analyze_mesh(const Mesh& m) {
 
   // Edges: key (min, max) -> number of triangles using it. Sorting a flat
   // array of keys is faster and leaner than a hash map for big meshes.
+  info.degenerate_faces = count_degenerate_triangles(m.positions, m.triangles);
   std::vector<std::uint64_t> edges;
   edges.reserve(m.triangles.size());
   std::vector<std::array<std::uint32_t, 3>> faces;
   faces.reserve(info.triangles);
   for (std::size_t t = 0; t < info.triangles; ++t) {
     const std::uint32_t* f = &m.triangles[3 * t];
-    if (degenerate_triangle(m.positions.data(), f[0], f[1], f[2])) ++info.degenerate_faces;
     for (int c = 0; c < 3; ++c) {
       std::uint32_t a = f[c], b = f[(c + 1) % 3];
       if (a == b) continue;

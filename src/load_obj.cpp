@@ -213,10 +213,11 @@ Status load_obj(const std::string& path, Mesh& out, Warnings& warnings, const Lo
     for (unsigned char k : shape.mesh.num_face_vertices) counted += k;
     indices += shape.mesh.indices.size();
   }
-  if (counted != indices)
+  const bool recovered_sizes = counted != indices;
+  if (recovered_sizes)
     if (Status s = scan_obj_lines(file.view(), true, face_sizes); !s) return s;
   std::size_t face_size_at = 0;
-  if (counted != indices) {
+  if (recovered_sizes) {
     std::size_t total = 0, records = 0;
     for (std::size_t k : face_sizes) total += k;
     for (const tinyobj::shape_t& shape : reader.shapes) records += shape.mesh.num_face_vertices.size();
@@ -270,7 +271,7 @@ Status load_obj(const std::string& path, Mesh& out, Warnings& warnings, const Lo
   std::size_t triangles = 0, record = 0;
   for (const tinyobj::shape_t& shape : reader.shapes) {
     for (std::size_t f = 0; f < shape.mesh.num_face_vertices.size(); ++f, ++record) {
-      const std::size_t k = counted != indices ? face_sizes[record] : shape.mesh.num_face_vertices[f];
+      const std::size_t k = recovered_sizes ? face_sizes[record] : shape.mesh.num_face_vertices[f];
       triangles += k >= 3 ? k - 2 : 0;
     }
   }
@@ -285,7 +286,7 @@ Status load_obj(const std::string& path, Mesh& out, Warnings& warnings, const Lo
     const tinyobj::mesh_t& sm = shape.mesh;
     std::size_t offset = 0;
     for (std::size_t f = 0; f < sm.num_face_vertices.size(); ++f) {
-      const std::size_t k = counted != indices ? face_sizes[face_size_at++] : sm.num_face_vertices[f];
+      const std::size_t k = recovered_sizes ? face_sizes[face_size_at++] : sm.num_face_vertices[f];
       poly.clear();
       poly_normals.clear();
       for (std::size_t j = 0; j < k; ++j) {
@@ -314,29 +315,27 @@ Status load_obj(const std::string& path, Mesh& out, Warnings& warnings, const Lo
       for (std::size_t x = 0; x < k; ++x)
         for (std::size_t y = x + 1; y < k; ++y)
           if (poly[x] == poly[y]) { ++m.counts.repeated_index_faces; x = y = k; }
-      if (k == 3) {
-        // A triangle is its own triangulation (triangulate_polygon's first case).
-        m.triangles.insert(m.triangles.end(), poly.begin(), poly.end());
-        m.corner_normals.insert(m.corner_normals.end(), poly_normals.begin(), poly_normals.end());
-        m.triangle_source.push_back(std::uint32_t(face_record));
-        if (has_materials) m.triangle_material.push_back(mat >= 0 && std::size_t(mat) < m.materials.size() ? mat : -1);
-        ++face_record;
-        continue;
-      }
+      // A triangle is its own triangulation (triangulate_polygon's first
+      // case) and its corners are the polygon's; a polygon's triangles name
+      // vertices, whose corner normals are found through their position in it.
       tri.clear();
-      triangulate_polygon(m.positions.data(), poly.data(), k, tri);
+      if (k == 3) tri.assign(poly.begin(), poly.end());
+      else triangulate_polygon(m.positions.data(), poly.data(), k, tri);
       for (std::size_t t = 0; t < tri.size(); ++t) {
         m.triangles.push_back(tri[t]);
-        // Find the corner's normal through its position in the polygon.
         std::uint32_t nidx = kNoNormal;
-        for (std::size_t j = 0; j < k; ++j)
-          if (poly[j] == tri[t]) { nidx = poly_normals[j]; break; }
+        if (k == 3) {
+          nidx = poly_normals[t];
+        } else {
+          for (std::size_t j = 0; j < k; ++j)
+            if (poly[j] == tri[t]) { nidx = poly_normals[j]; break; }
+        }
         m.corner_normals.push_back(nidx);
       }
+      const std::int32_t tri_mat = mat >= 0 && std::size_t(mat) < m.materials.size() ? mat : -1;
       for (std::size_t t = 0; t < tri.size() / 3; ++t) {
         m.triangle_source.push_back(std::uint32_t(face_record));
-        if (has_materials)
-          m.triangle_material.push_back(mat >= 0 && std::size_t(mat) < m.materials.size() ? mat : -1);
+        if (has_materials) m.triangle_material.push_back(tri_mat);
       }
       ++face_record;
     }

@@ -53,27 +53,12 @@ constexpr bool kAsan = false;
 constexpr bool kAsan = false;
 #endif
 
-struct Result {
-  int exit_code = -1;  // -signal when killed
-  std::string out, err;
-};
-
-std::string slurp(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  std::ostringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
+using Result = litbake::test::ChildResult;
+using litbake::test::slurp;
 
 // Runs argv in a child with the memory and CPU limits above.
 Result run_limited(const std::vector<std::string>& argv, const fs::path& scratch) {
-  const std::string out_path = (scratch / "stdout").string(), err_path = (scratch / "stderr").string();
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    const int o = ::open(out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    const int e = ::open(err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    ::dup2(o, 1);
-    ::dup2(e, 2);
+  return litbake::test::run_child(argv, (scratch / "stdout").string(), (scratch / "stderr").string(), [] {
     if (kAsan) {
       ::setenv("ASAN_OPTIONS", "max_allocation_size_mb=4096:allocator_may_return_null=1:detect_leaks=0", 1);
     } else {
@@ -82,19 +67,7 @@ Result run_limited(const std::vector<std::string>& argv, const fs::path& scratch
     }
     const rlimit cpu{600, 600};
     ::setrlimit(RLIMIT_CPU, &cpu);
-    std::vector<char*> args;
-    for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-    args.push_back(nullptr);
-    ::execv(args[0], args.data());
-    ::_exit(127);
-  }
-  int status = 0;
-  ::waitpid(pid, &status, 0);
-  Result r;
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status);
-  r.out = slurp(out_path);
-  r.err = slurp(err_path);
-  return r;
+  });
 }
 
 struct Row {

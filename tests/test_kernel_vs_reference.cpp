@@ -24,71 +24,7 @@ namespace {
 using test::Rng;
 using test::random_material;
 
-Scene random_scene(Rng& r) {
-  Scene s;
-  s.light_model.ambient = r.color();
-  s.light_model.local_viewer = r.coin();
-  s.light_model.two_side = r.coin();
-  s.light_model.color_control = r.coin(0.3) ? ColorControl::separate_specular_color : ColorControl::single_color;
-  s.material = random_material(r);
-  if (r.coin()) s.back_material = random_material(r);
-  const int cm = r.i(0, 8);
-  s.color_material = cm <= 5 ? ColorMaterial(cm) : ColorMaterial::none;
-  s.normalize = r.coin();
-  const int kind = r.i(0, 3);
-  glm::mat4 mv(1.0f);
-  if (kind >= 1) {
-    const glm::vec3 ax = r.dir();
-    const float ang = r.u(0, 6.28f);
-    glm::mat4 R = glm::mat4(1.0f);
-    // Rodrigues rotation.
-    const float c = std::cos(ang), sn = std::sin(ang), t = 1 - c;
-    R[0] = {t * ax.x * ax.x + c, t * ax.x * ax.y + sn * ax.z, t * ax.x * ax.z - sn * ax.y, 0};
-    R[1] = {t * ax.x * ax.y - sn * ax.z, t * ax.y * ax.y + c, t * ax.y * ax.z + sn * ax.x, 0};
-    R[2] = {t * ax.x * ax.z + sn * ax.y, t * ax.y * ax.z - sn * ax.x, t * ax.z * ax.z + c, 0};
-    mv = R;
-    mv[3] = {r.u(-3, 3), r.u(-3, 3), r.u(-8, -2), 1};
-  }
-  if (kind >= 2) {
-    glm::mat4 S(1.0f);
-    S[0][0] = r.u(0.3f, 3.0f);
-    S[1][1] = kind == 3 ? -r.u(0.3f, 3.0f) : r.u(0.3f, 3.0f);  // kind 3 mirrors
-    S[2][2] = r.u(0.3f, 3.0f);
-    mv = mv * S;
-  }
-  s.modelview = mv;
-  const int nl = r.i(1, 12);
-  for (int i = 0; i < nl; ++i) {
-    Light l = Light::gl_default(i);
-    l.ambient = r.color(-0.1f, 0.5f);
-    l.diffuse = r.color();
-    l.specular = r.coin(0.8) ? r.color() : glm::vec4(0, 0, 0, 1);
-    const bool directional = r.coin(0.4);
-    l.position = directional ? glm::vec4(r.dir() * r.u(0.5f, 3.0f), 0.0f)
-                             : glm::vec4(r.u(-4, 4), r.u(-4, 4), r.u(-4, 4), 1.0f);
-    if (r.coin(0.5)) {
-      l.spot_direction = r.dir() * r.u(0.5f, 2.0f);
-      l.spot_cutoff = r.coin(0.2) ? (r.coin() ? 0.0f : 90.0f) : r.u(5, 90);
-      const int e = r.i(0, 3);
-      l.spot_exponent = e == 0 ? 0.0f : e == 1 ? 128.0f : r.u(0, 128);
-    }
-    if (!directional && r.coin(0.6)) {
-      l.constant_attenuation = r.u(0, 2);
-      l.linear_attenuation = r.u(0, 1);
-      l.quadratic_attenuation = r.u(0, 0.5f);
-      if (l.constant_attenuation + l.linear_attenuation + l.quadratic_attenuation == 0) l.constant_attenuation = 1;
-    }
-    if (r.coin(0.2)) {
-      glm::mat4 lmv(1.0f);
-      lmv[3] = {r.u(-2, 2), r.u(-2, 2), r.u(-2, 2), 1};
-      l.modelview = lmv;
-    }
-    s.lights.push_back(l);
-  }
-  return s;
-}
-
-
+// Scenes here have at least one light: test::random_scene(r, 1).
 using ref::near_discontinuity;
 
 }  // namespace
@@ -99,7 +35,7 @@ TEST(KernelVsReference, RandomScenesAndVertices) {
   std::size_t compared = 0, skipped = 0, ill_conditioned = 0;
   double max_rel = 0.0;
   for (int scene_i = 0; scene_i < 300; ++scene_i) {
-    const Scene s = random_scene(r);
+    const Scene s = test::random_scene(r, 1);
     PreparedLighting L;
     ASSERT_TRUE(prepare_lighting(s, L).ok);
     const std::size_t n = 1000;
@@ -151,7 +87,7 @@ TEST(KernelVsReference, RandomScenesAndVertices) {
 TEST(KernelVsReference, FacingSideMatchesReference) {
   Rng r(7);
   for (int k = 0; k < 50; ++k) {
-    Scene s = random_scene(r);
+    Scene s = test::random_scene(r, 1);
     s.light_model.two_side = true;
     PreparedLighting L;
     ASSERT_TRUE(prepare_lighting(s, L).ok);
@@ -174,7 +110,7 @@ TEST(KernelVsReference, FacingSideMatchesReference) {
 
 TEST(KernelVsReference, BitIdenticalForAnyThreadCount) {
   Rng r(99);
-  const Scene s = random_scene(r);
+  const Scene s = test::random_scene(r, 1);
   PreparedLighting L;
   ASSERT_TRUE(prepare_lighting(s, L).ok);
   const std::size_t n = 200000;

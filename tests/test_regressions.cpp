@@ -27,12 +27,7 @@ namespace {
 
 std::string regression(const std::string& name) { return test::project_path("tests/regressions/" + name); }
 
-std::string slurp(const std::string& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::ostringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
+using test::slurp;
 
 // What every loader promises (mesh.h), as fuzz/fuzz_support.h checks it.
 void expect_loader_contract(const Status& s, const Mesh& m, const std::string& what) {

@@ -27,17 +27,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct Result {
-  int exit_code = -1;
-  std::string err;
-};
-
-std::string slurp(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::ostringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
+using Result = litbake::test::ChildResult;
+using litbake::test::slurp;
 
 struct Limits {
   long long file_size = -1;  // RLIMIT_FSIZE (SIGXFSZ ignored, so writes fail with EFBIG)
@@ -45,10 +36,7 @@ struct Limits {
 };
 
 Result run(const std::vector<std::string>& argv, const fs::path& err_file, const Limits& lim = {}) {
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    const int e = ::open(err_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0666);
-    ::dup2(e, 2);
+  return litbake::test::run_child(argv, "", err_file.string(), [&] {
     if (lim.file_size >= 0) {
       ::signal(SIGXFSZ, SIG_IGN);
       const rlimit r{rlim_t(lim.file_size), rlim_t(lim.file_size)};
@@ -57,18 +45,7 @@ Result run(const std::vector<std::string>& argv, const fs::path& err_file, const
     if (lim.as_nobody && ::geteuid() == 0) {
       if (::setgid(65534) != 0 || ::setuid(65534) != 0) ::_exit(126);
     }
-    std::vector<char*> args;
-    for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-    args.push_back(nullptr);
-    ::execv(args[0], args.data());
-    ::_exit(127);
-  }
-  int status = 0;
-  ::waitpid(pid, &status, 0);
-  Result r;
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status);
-  r.err = slurp(err_file);
-  return r;
+  });
 }
 
 std::vector<std::string> listing(const fs::path& dir) {

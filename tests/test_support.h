@@ -4,7 +4,15 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
+#include <functional>
+#include <sstream>
 #include <string>
+#include <vector>
+
+#include <fcntl.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 namespace litbake::test {
 
@@ -23,6 +31,45 @@ inline std::string shared_mesh(const std::string& rel) {
   const std::string root = shared_meshes();
   if (root.empty()) return {};
   return (std::filesystem::path(root) / rel).string();
+}
+
+// A whole file's bytes ("" when it cannot be read).
+inline std::string slurp(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  std::ostringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+struct ChildResult {
+  int exit_code = -1;  // -signal when killed
+  std::string out, err;
+};
+
+// Runs argv (argv[0] a path) in a child process with stdout and stderr
+// written to files (an empty out_path leaves stdout inherited) and returns
+// what it printed. `in_child` runs in the child just before exec (rlimits,
+// dropping root).
+inline ChildResult run_child(const std::vector<std::string>& argv, const std::string& out_path,
+                             const std::string& err_path, const std::function<void()>& in_child = {}) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    if (!out_path.empty()) ::dup2(::open(out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0666), 1);
+    ::dup2(::open(err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0666), 2);
+    if (in_child) in_child();
+    std::vector<char*> args;
+    for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+    args.push_back(nullptr);
+    ::execv(args[0], args.data());
+    ::_exit(127);
+  }
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  ChildResult r;
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status);
+  if (!out_path.empty()) r.out = slurp(out_path);
+  r.err = slurp(err_path);
+  return r;
 }
 
 }  // namespace litbake::test
