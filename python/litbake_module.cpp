@@ -316,7 +316,9 @@ py::dict load_file(const py::object& path_obj) {
   d["colors"] = mesh.colors.empty() ? py::object(py::none()) : py::object(to_numpy(std::move(mesh.colors), 4));
   d["vertex_count"] = nv;
   d["triangle_count"] = nt;
-  d["warnings"] = warnings;
+  py::list texts;  // as the bake report's JSON gives them (warning_text)
+  for (const litbake::Warning& w : warnings) texts.append(litbake::warning_text(w));
+  d["warnings"] = texts;
   return d;
 }
 

@@ -6,6 +6,9 @@
 // is [[nodiscard]]: the compiler warns where a returned one is ignored.
 // Warnings (recoverable oddities such as a missing MTL file) are collected
 // apart from errors, as tinyobjloader's ObjReader::Warning() / Error() do.
+// A warning about a file other than the one the call was given (an OBJ's
+// MTL library) names that file in `file`; the caller prefixes the rest with
+// its own input's name, as it does for errors.
 #pragma once
 
 #include <string>
@@ -24,7 +27,21 @@ struct [[nodiscard]] Status {
   explicit operator bool() const { return ok; }
 };
 
-using Warnings = std::vector<std::string>;
+struct Warning {
+  std::string file;     // the file it is about; empty: the caller's input
+  std::string message;  // one line, without the file name
+
+  Warning(std::string msg) : message(std::move(msg)) {}  // NOLINT: a plain text is about the input
+  Warning(std::string about, std::string msg) : file(std::move(about)), message(std::move(msg)) {}
+  Warning(const char* msg) : message(msg) {}  // NOLINT
+  bool operator==(const Warning& o) const { return file == o.file && message == o.message; }
+};
+
+// "<file>: <message>" for a warning about another file, else the message:
+// the form --stats, compare's report and Python's lists hold.
+inline std::string warning_text(const Warning& w) { return w.file.empty() ? w.message : w.file + ": " + w.message; }
+
+using Warnings = std::vector<Warning>;
 
 #pragma GCC visibility pop
 }  // namespace litbake

@@ -10,6 +10,7 @@
 #include "bake/ao_options.h"
 #include "bake/back_facing.h"
 #include "bake/refine.h"
+#include "io/warning_json.h"
 #include "surface_truth.h"
 
 #include <nlohmann/json.hpp>

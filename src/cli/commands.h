@@ -2,6 +2,8 @@
 // registers itself on the root CLI11 app; main.cpp only lists them.
 #pragma once
 
+#include <litbake/status.h>
+
 #include <CLI/CLI.hpp>
 
 #include <functional>
@@ -23,9 +25,10 @@ int error(const std::string& file, const std::string& reason);
 // <command> --help)" and returns kExitUsage, as CLI11's own parse errors do.
 int usage_error(const std::string& command, const std::string& reason);
 
-// Prints warnings as "litbake: warning: <file>: <text>", at most `limit` of
+// Prints warnings as "litbake: warning: <file>: <text>", <file> being the
+// one the warning names (an OBJ's MTL) or else `file`, at most `limit` of
 // them, then one line saying how many more there were.
-void print_warnings(const std::string& file, const std::vector<std::string>& warnings, std::size_t limit = 5);
+void print_warnings(const std::string& file, const litbake::Warnings& warnings, std::size_t limit = 5);
 
 struct Command {
   CLI::App* app = nullptr;       // the subcommand, to test whether it was chosen

@@ -22,9 +22,11 @@ int usage_error(const std::string& command, const std::string& reason) {
   return kExitUsage;
 }
 
-void print_warnings(const std::string& file, const std::vector<std::string>& warnings, std::size_t limit) {
-  for (std::size_t i = 0; i < warnings.size() && i < limit; ++i)
-    std::fprintf(stderr, "litbake: warning: %s: %s\n", file.c_str(), warnings[i].c_str());
+void print_warnings(const std::string& file, const litbake::Warnings& warnings, std::size_t limit) {
+  for (std::size_t i = 0; i < warnings.size() && i < limit; ++i) {
+    const litbake::Warning& w = warnings[i];
+    std::fprintf(stderr, "litbake: warning: %s: %s\n", (w.file.empty() ? file : w.file).c_str(), w.message.c_str());
+  }
   if (warnings.size() > limit)
     std::fprintf(stderr, "litbake: warning: %s: ... and %zu more warnings\n", file.c_str(), warnings.size() - limit);
 }

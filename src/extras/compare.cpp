@@ -4,6 +4,7 @@
 #include <litbake/lighting.h>
 
 #include "io/atomic_file.h"
+#include "io/warning_json.h"
 #include "normals/normals_internal.h"
 
 #include <nlohmann/json.hpp>
@@ -174,7 +175,7 @@ Status bake_variant(const Mesh& mesh, const Scene& scene, const VariantSpec& spe
   if (Status s = bake_mesh(mesh, scene, v.options, br); !s) return Status::error(v.name + ": " + s.message);
   v.mesh = std::move(br.mesh);
   v.report = std::move(br.report);
-  for (const std::string& w : v.report.warnings) warnings.push_back(v.name + ": " + w);
+  for (const Warning& w : v.report.warnings) warnings.emplace_back(w.file, v.name + ": " + w.message);
   v.vs_angle = angles_against(mesh, v.mesh, ref.angle);
   if (ref.analytic) v.vs_true = angles_against(mesh, v.mesh, mesh.normals);
   if (Status s = render_mesh(v.mesh, view, ro, v.image); !s) return Status::error(v.name + ": " + s.message);
@@ -345,7 +346,7 @@ std::string report_markdown(const CompareResult& r, const CompareOptions& opt, c
        << ".png) |\n";
   if (!r.warnings.empty()) {
     md << "\n## Warnings\n\n";
-    for (const std::string& w : r.warnings) md << "- " << w << "\n";
+    for (const Warning& w : r.warnings) md << "- " << warning_text(w) << "\n";
   }
   return md.str();
 }

@@ -501,39 +501,33 @@ class MemoryBuffer : public std::streambuf {
   }
 };
 
-// LoadMtl's warnings (one per line) as the OBJ's warnings take them, each
-// naming the MTL file `id` it is about. Its "Both `d` and `Tr` parameters
-// defined for "NAME". Use the value of `d` for dissolve (line N in .mtl.)",
-// one per material (35 on McGuire's conference.mtl), become one line with the
-// count and the first material.
-std::string mtl_warning_lines(const std::string& id, const std::string& text) {
+// LoadMtl's warnings (one per line), each about the MTL file `file`. Its
+// "Both `d` and `Tr` parameters defined for "NAME". Use the value of `d` for
+// dissolve (line N in .mtl.)", one per material (35 on McGuire's
+// conference.mtl), become one warning with the count and the first material.
+void add_mtl_warnings(const std::string& file, const std::string& text, Warnings& out) {
   static constexpr std::string_view both = "Both `d` and `Tr` parameters defined for ";
-  const std::string file = detail::shorten(id, 60);
-  std::string out, first;
-  std::size_t repeats = 0, start = 0;
-  while (start < text.size()) {
-    std::size_t end = text.find('\n', start);
-    if (end == std::string::npos) end = text.size();
-    const std::string line = text.substr(start, end - start);
-    start = end + 1;
-    if (line.empty()) continue;
-    if (line.rfind(both, 0) == 0) {
-      if (repeats++ == 0) first = line.substr(both.size());
+  Warnings lines;
+  split_warnings(text, lines);
+  std::string first;
+  std::size_t repeats = 0;
+  for (Warning& line : lines) {
+    if (line.message.rfind(both, 0) == 0) {
+      if (repeats++ == 0) first = line.message.substr(both.size());
       continue;
     }
-    out += file + ": " + line + "\n";
+    out.emplace_back(file, std::move(line.message));
   }
-  if (repeats == 1) out += file + ": " + std::string(both) + first + "\n";
+  if (repeats == 1) out.emplace_back(file, std::string(both) + first);
   if (repeats > 1) {
     // first: "NAME". Use the value of `d` for dissolve (line N in .mtl.)
     const std::size_t dot = first.find(". Use");
     const std::string name = first.substr(0, dot);
     const std::size_t paren = first.find("(line ");
     const std::string where = paren == std::string::npos ? "" : ", " + first.substr(paren + 1, first.find(" in", paren) - paren - 1);
-    out += file + ": both `d` and `Tr` given for " + std::to_string(repeats) + " materials (the first " + name + where +
-           "): the value of `d` is used for dissolve\n";
+    out.emplace_back(file, "both `d` and `Tr` given for " + std::to_string(repeats) + " materials (the first " + name +
+                               where + "): the value of `d` is used for dissolve");
   }
-  return out;
 }
 
 // tinyobjloader's MaterialFileReader opens whatever `mtllib` names: a FIFO,
@@ -550,12 +544,12 @@ class RegularFileMaterialReader : public tinyobj::MaterialReader {
     if (!failure_) return false;
     const std::string file = dir_.empty() ? id : dir_ + "/" + id;
     if (!detail::is_regular_file(file)) {
-      if (warn) *warn += "material library [ " + id + " ] not found or not a regular file\n";
+      missing_.push_back({detail::shorten(id, 60), "is not found or not a regular file"});
       return false;
     }
     detail::FileData data;
     if (!data.open(file)) {
-      if (warn) *warn += "material library [ " + id + " ] cannot be opened\n";
+      missing_.push_back({detail::shorten(id, 60), "cannot be opened"});
       return false;
     }
     const std::string_view bytes = without_utf8_bom(data.view());
@@ -570,7 +564,8 @@ class RegularFileMaterialReader : public tinyobj::MaterialReader {
     std::istream in(&buf);
     std::string mtl_warnings;
     tinyobj::LoadMtl(names, materials, &in, &mtl_warnings, err);
-    if (warn) *warn += mtl_warning_lines(id, mtl_warnings);
+    const std::string shown = detail::shorten(id, 60);
+    add_mtl_warnings(dir_.empty() ? shown : dir_ + "/" + shown, mtl_warnings, warnings_);
     // LoadMtl adds one material per `newmtl` (or one unnamed material for a
     // file without any); terms before the first `newmtl` belong to a
     // material it drops when there is one.
@@ -586,9 +581,18 @@ class RegularFileMaterialReader : public tinyobj::MaterialReader {
   }
   const Status& failure() const { return failure_; }
 
+  struct Missing {
+    std::string name;    // as `mtllib` gives it, shortened
+    std::string reason;  // "is not found or not a regular file", "cannot be opened"
+  };
+  const std::vector<Missing>& missing() const { return missing_; }
+  Warnings& warnings() { return warnings_; }  // about the MTL files read
+
  private:
   std::string dir_;
   Status failure_ = Status::success();
+  std::vector<Missing> missing_;
+  Warnings warnings_;
 };
 
 // tinyobj::ObjReader's interface, with the material reader above.
@@ -598,6 +602,8 @@ struct ObjParse {
   std::vector<tinyobj::material_t> materials;
   std::string warning, error;
   Status material_failure = Status::success();  // RegularFileMaterialReader::failure()
+  std::vector<RegularFileMaterialReader::Missing> missing_libraries;
+  Warnings mtl_warnings;
   bool parse(const std::string& path, std::string_view bytes) {
     MemoryBuffer buf(bytes);
     std::istream in(&buf);
@@ -606,6 +612,8 @@ struct ObjParse {
     const bool ok = tinyobj::LoadObj(&attrib, &shapes, &materials, &warning, &error, &in, &mtl,
                                      /*triangulate=*/false, /*default_vcols_fallback=*/true);
     material_failure = mtl.failure();
+    missing_libraries = mtl.missing();
+    mtl_warnings = std::move(mtl.warnings());
     return ok;
   }
 };
@@ -621,6 +629,44 @@ struct ObjRead {
     return recovered_sizes ? face_sizes[record] : shape.num_face_vertices[f];
   }
 };
+
+// tinyobjloader's warnings about the OBJ, with those a missing material
+// library causes merged into one: its "Failed to load material file(s). Use
+// default material." and one "material [ 'NAME' ] not found in .mtl" per
+// `usemtl` line become "material library NAME.mtl is not found ...: 'a' and
+// 2 more materials use the default material". A `usemtl` naming what no
+// library defines, with the libraries found, is one warning as well.
+void add_obj_warnings(const ObjParse& reader, Warnings& out) {
+  static constexpr std::string_view failed = "Failed to load material file(s).";
+  static constexpr std::string_view not_found = "material [ ", not_found_end = " ] not found in .mtl";
+  Warnings lines;
+  split_warnings(reader.warning, lines);
+  std::vector<std::string> unknown;  // distinct material names, in file order
+  for (Warning& w : lines) {
+    const std::string& m = w.message;
+    if (m.rfind(failed, 0) == 0) continue;  // implied by the missing library
+    if (m.rfind(not_found, 0) == 0 && m.size() > not_found.size() + not_found_end.size() &&
+        m.compare(m.size() - not_found_end.size(), not_found_end.size(), not_found_end) == 0) {
+      std::string name = m.substr(not_found.size(), m.size() - not_found.size() - not_found_end.size());
+      if (std::find(unknown.begin(), unknown.end(), name) == unknown.end()) unknown.push_back(std::move(name));
+      continue;
+    }
+    out.push_back(std::move(w));
+  }
+  const auto& missing = reader.missing_libraries;
+  std::string users;
+  if (!unknown.empty())
+    users = detail::shorten(unknown.front(), 60) +
+            (unknown.size() > 1 ? " and " + std::to_string(unknown.size() - 1) + " more materials use" : " uses") +
+            " the default material";
+  if (!missing.empty()) {
+    std::string m = "material library " + missing.front().name + " " + missing.front().reason;
+    if (missing.size() > 1) m += " (and " + std::to_string(missing.size() - 1) + " more libraries)";
+    out.emplace_back(m + ": " + (users.empty() ? "its materials are not read" : users));
+  } else if (!unknown.empty()) {
+    out.emplace_back("usemtl names materials no material library defines: " + users);
+  }
+}
 
 // Stage 1: the file parsed by tinyobjloader while scan_obj_lines checks the
 // raw lines beside it (on the second core, or after it with one thread), so
@@ -643,12 +689,13 @@ Status parse_obj(const std::string& path, std::string_view bytes, ObjParse& read
   if (out_of_memory) return Status::error("out of memory while parsing OBJ");
   if (!scanned.status) return scanned.status;
   if (!reader.material_failure) return reader.material_failure;
-  if (!reader.warning.empty()) split_warnings(reader.warning, warnings);
+  add_obj_warnings(reader, warnings);
+  warnings.insert(warnings.end(), reader.mtl_warnings.begin(), reader.mtl_warnings.end());
   warnings.insert(warnings.end(), scanned.warnings.begin(), scanned.warnings.end());
   if (!ok) {
     Warnings errs;
     split_warnings(reader.error, errs);
-    return Status::error(errs.empty() ? "cannot parse OBJ" : errs.front());
+    return Status::error(errs.empty() ? "cannot parse OBJ" : errs.front().message);
   }
   if (!reader.error.empty()) split_warnings(reader.error, warnings);
   std::vector<float>& normals = reader.attrib.normals;

@@ -202,8 +202,8 @@ TEST(AoModes, ClosedBoxFullModeIsBlack) {
 namespace {
 
 bool warns_no_visible_effect(const BakeReport& r) {
-  return std::any_of(r.warnings.begin(), r.warnings.end(), [](const std::string& w) {
-    return w.find("ambient occlusion has no visible effect") != std::string::npos;
+  return std::any_of(r.warnings.begin(), r.warnings.end(), [](const Warning& w) {
+    return w.message.find("ambient occlusion has no visible effect") != std::string::npos;
   });
 }
 

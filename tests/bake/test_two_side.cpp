@@ -136,7 +136,7 @@ TEST(TwoSide, WithoutAViewerEveryFaceIsWrittenPerSide) {
     EXPECT_EQ(out.normals[3 * v + 2], -1.0f);
   }
   ASSERT_EQ(rep.warnings.size(), 1u);
-  EXPECT_NE(rep.warnings[0].find("written twice"), std::string::npos);
+  EXPECT_NE(rep.warnings[0].message.find("written twice"), std::string::npos);
 }
 
 // A UV sphere lit from +y: every upward vertex (n.y > 0) has diffuse n.y > 0,

@@ -127,6 +127,28 @@ TEST(CliMany, MaxWarnings) {
       << r.err;
 }
 
+// Each warning line names the file it is about: the MTL's own problems its
+// path, a missing MTL the OBJ (whose mtllib line names it), once.
+TEST(CliMany, WarningsNameTheFileTheyAreAbout) {
+  Dir d;
+  std::ofstream(d / "dt.mtl") << "newmtl a\nd 1\nTr 0\nnewmtl b\nd 1\nTr 0\n";
+  std::ofstream(d / "m.obj") << "mtllib dt.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl a\nf 1 2 3\n";
+  std::ofstream(d / "n.obj") << "mtllib gone.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl a\nf 1 2 3\n";
+  ChildResult r = cli(d, {"bake", d / "m.obj", "-o", d / "m.ply", "--no-progress"});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(count(r.err, "litbake: warning: "), 1u) << r.err;
+  EXPECT_NE(r.err.find("litbake: warning: " + (d / "dt.mtl") + ": both `d` and `Tr` given for 2 materials"),
+            std::string::npos)
+      << r.err;
+  r = cli(d, {"bake", d / "n.obj", "-o", d / "n.ply", "--no-progress"});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(count(r.err, "litbake: warning: "), 1u) << r.err;
+  EXPECT_NE(r.err.find("litbake: warning: " + (d / "n.obj") +
+                       ": material library gone.mtl is not found or not a regular file: 'a' uses the default material\n"),
+            std::string::npos)
+      << r.err;
+}
+
 // compare takes the rig and the warning/progress options too.
 TEST(CliMany, CompareWithTheRig) {
   Dir d;

@@ -106,7 +106,7 @@ TEST(Regressions, ObjMtllibThatIsNotARegularFile) {
   ASSERT_TRUE(s.ok) << s.message;
   EXPECT_EQ(m.triangle_count(), 1u);
   bool warned = false;
-  for (const std::string& x : w) warned = warned || x.find("not a regular file") != std::string::npos;
+  for (const Warning& x : w) warned = warned || x.message.find("not a regular file") != std::string::npos;
   EXPECT_TRUE(warned);
   fs::remove_all(dir);
 }

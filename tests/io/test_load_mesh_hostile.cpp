@@ -247,7 +247,7 @@ TEST(LoadMeshHostile, SniffedFormatsKeepEveryByte) {
     ASSERT_TRUE(s.ok) << s.message;
     EXPECT_EQ(m.positions, kTrianglePositions);
     EXPECT_EQ(m.triangles, kTriangle);
-    EXPECT_TRUE(w.empty()) << w.front();
+    EXPECT_TRUE(w.empty()) << w.front().message;
   }
   Mesh m;
   Warnings w;
@@ -282,7 +282,7 @@ TEST(LoadMeshHostile, OffLineEndsAndByteOrderMarks) {
     EXPECT_EQ(m.positions, kTrianglePositions);
     EXPECT_EQ(m.triangles, kTriangle);
     EXPECT_EQ(m.counts.file_faces, 1u);
-    EXPECT_TRUE(w.empty()) << w.front();
+    EXPECT_TRUE(w.empty()) << w.front().message;
   }
 }
 

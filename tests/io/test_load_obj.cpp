@@ -184,7 +184,7 @@ TEST(LoadObj, BadFilesFailWithAReason) {
 namespace {
 
 std::size_t count_containing(const Warnings& w, const std::string& needle) {
-  return std::size_t(std::count_if(w.begin(), w.end(), [&](const std::string& s) { return s.find(needle) != std::string::npos; }));
+  return std::size_t(std::count_if(w.begin(), w.end(), [&](const Warning& s) { return warning_text(s).find(needle) != std::string::npos; }));
 }
 
 }  // namespace
@@ -208,6 +208,63 @@ TEST(LoadObj, RepeatedMtlWarningsMergeIntoOneNamingTheMtl) {
   load_ok(obj1.string(), &w);
   EXPECT_EQ(count_containing(w, "dtr1.mtl: Both `d` and `Tr` parameters defined for \"a\""), 1u)
       << ::testing::PrintToString(w);
+}
+
+// A warning about the MTL names the MTL in its `file` (the path the loader
+// opened: the OBJ's folder, then the `mtllib` name), so a caller prints it
+// as about that file; the message does not repeat it.
+TEST(LoadObj, MtlWarningsNameTheMtlFile) {
+  const fs::path mtl = write_temp("named.mtl", "newmtl a\nd 1\nTr 0\nnewmtl b\nd 1\nTr 0\n");
+  const fs::path obj = write_temp("named.obj", "mtllib named.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl a\nf 1 2 3\n");
+  Warnings w;
+  load_ok(obj.string(), &w);
+  ASSERT_EQ(w.size(), 1u) << ::testing::PrintToString(w);
+  EXPECT_EQ(w[0].file, mtl.string());
+  EXPECT_EQ(w[0].message, "both `d` and `Tr` given for 2 materials (the first \"a\", line 3): the value of `d` is used for dissolve");
+  EXPECT_EQ(warning_text(w[0]), mtl.string() + ": " + w[0].message);
+}
+
+// One missing MTL is one warning about the OBJ (its `mtllib` line), naming
+// the library and the materials that fall back to the default, not
+// tinyobjloader's three lines (not found, "Failed to load material
+// file(s)", one "not found in .mtl" per usemtl).
+TEST(LoadObj, MissingMtlIsOneWarning) {
+  const fs::path obj = write_temp("nomtl.obj",
+                                  "mtllib absent.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl a\nf 1 2 3\nusemtl b\nf 1 3 2\n"
+                                  "usemtl a\nf 2 1 3\n");
+  Warnings w;
+  const Mesh m = load_ok(obj.string(), &w);
+  EXPECT_EQ(m.triangle_count(), 3u);
+  ASSERT_EQ(w.size(), 1u) << ::testing::PrintToString(w);
+  EXPECT_EQ(w[0].file, "");
+  EXPECT_EQ(w[0].message, "material library absent.mtl is not found or not a regular file: 'a' and 1 more materials use "
+                          "the default material");
+  // One usemtl, no other warning.
+  const fs::path one = write_temp("nomtl1.obj", "mtllib absent.mtl\nusemtl a\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+  load_ok(one.string(), &w);
+  ASSERT_EQ(w.size(), 1u) << ::testing::PrintToString(w);
+  EXPECT_EQ(w[0].message, "material library absent.mtl is not found or not a regular file: 'a' uses the default material");
+  // No usemtl at all: nothing falls back, the library is still named.
+  const fs::path none = write_temp("nomtl0.obj", "mtllib absent.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+  load_ok(none.string(), &w);
+  ASSERT_EQ(w.size(), 1u) << ::testing::PrintToString(w);
+  EXPECT_EQ(w[0].message, "material library absent.mtl is not found or not a regular file: its materials are not read");
+}
+
+// A usemtl naming what the libraries found do not define: one warning for
+// every such line, with the distinct names counted once.
+TEST(LoadObj, UnknownUsemtlNamesAreOneWarning) {
+  write_temp("known.mtl", "newmtl a\nKd 1 0 0\n");
+  const fs::path obj = write_temp("unknown.obj",
+                                  "mtllib known.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl zz\nf 1 2 3\nusemtl a\nf 1 3 2\n"
+                                  "usemtl yy\nf 2 1 3\nusemtl zz\nf 2 3 1\n");
+  Warnings w;
+  const Mesh m = load_ok(obj.string(), &w);
+  EXPECT_EQ(m.triangle_count(), 4u);
+  ASSERT_EQ(w.size(), 1u) << ::testing::PrintToString(w);
+  EXPECT_EQ(w[0].file, "");
+  EXPECT_EQ(w[0].message, "usemtl names materials no material library defines: 'zz' and 1 more materials use the default "
+                          "material");
 }
 
 TEST(LoadObj, ConferenceDAndTrIsOneWarning) {

@@ -200,7 +200,7 @@ TEST(StlHostile, AsciiLineEndsAndByteOrderMark) {
       EXPECT_EQ(a.mesh.positions, positions_of(2));
       EXPECT_EQ(a.mesh.triangles, triangles_of(2));
       EXPECT_EQ(a.mesh.counts.file_faces, 2u);
-      EXPECT_TRUE(a.warnings.empty()) << a.warnings.front();
+      EXPECT_TRUE(a.warnings.empty()) << a.warnings.front().message;
     }
   }
 }

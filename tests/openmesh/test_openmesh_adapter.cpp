@@ -168,8 +168,8 @@ void check_smooth_against_bake_mesh(const std::string& path) {
     ASSERT_TRUE(om.has_vertex_colors());
     expect_same_colors(want.mesh.colors, vertex_colors_of(om), what + ", computed normals");
     if (two_side)
-      EXPECT_TRUE(std::any_of(report.warnings.begin(), report.warnings.end(), [](const std::string& w) {
-        return w.find("faces showing different sides") != std::string::npos;
+      EXPECT_TRUE(std::any_of(report.warnings.begin(), report.warnings.end(), [](const Warning& w) {
+        return w.message.find("faces showing different sides") != std::string::npos;
       })) << what;
     EXPECT_EQ(report.counts.input_triangles, mesh.triangle_count());
     EXPECT_FALSE(report.counts.file_normals_used);
