@@ -10,6 +10,7 @@
 #include "bake/ao_options.h"
 #include "bake/back_facing.h"
 #include "bake/refine.h"
+#include "bake/threads.h"
 #include "io/warning_json.h"
 #include "surface_truth.h"
 
@@ -31,12 +32,6 @@ double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-// --threads: a TBB limit while the bake runs; none for 0 (all cores).
-std::unique_ptr<tbb::global_control> limit_threads(int threads) {
-  if (threads <= 0) return nullptr;
-  return std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, threads);
-}
-
 NormalWeighting weighting_for(NormalSource s) {
   switch (s) {
     case NormalSource::uniform: return NormalWeighting::uniform;
@@ -56,25 +51,16 @@ std::int32_t triangle_material(const Mesh& mesh, bool file_materials, std::size_
   return file_materials ? mesh.triangle_material[t] : -1;
 }
 
-// True if some material the bake uses has an ambient term that is not black
-// on some channel: the material's ambient (the tracked colour with
-// GL_COLOR_MATERIAL on ambient, taken as visible) times the light model's
-// ambient plus every light's, per channel (OpenGL 2.1 equation 2.1's a_cm a_cs
-// and a_cm a_cli). Without one, AoMode::ambient changes nothing.
+// True if some material the bake uses shows an ambient term
+// (detail::ambient_shows). Without one, AoMode::ambient changes nothing.
 bool ambient_visible(const Mesh& mesh, const Scene& scene, bool file_materials) {
-  glm::vec3 light_ambient(scene.light_model.ambient);
-  for (const Light& l : scene.lights) light_ambient += glm::vec3(l.ambient);
-  if (light_ambient == glm::vec3(0.0f)) return false;
-  const ColorMaterial cm = scene.color_material;
-  if (cm == ColorMaterial::ambient || cm == ColorMaterial::ambient_and_diffuse) return true;
-  const auto visible = [&](const Material& m) { return glm::vec3(m.ambient) * light_ambient != glm::vec3(0.0f); };
-  if (!file_materials) return visible(scene.material) || (scene.light_model.two_side && visible(scene.back()));
+  if (!file_materials) return detail::scene_ambient_shows(scene);
   std::vector<char> used(mesh.materials.size() + 1, 0);  // [0]: the scene's material (-1)
   for (std::int32_t m : mesh.triangle_material)
     if (m >= -1 && std::size_t(m + 1) < used.size()) used[std::size_t(m + 1)] = 1;
-  if (used[0] && (visible(scene.material) || (scene.light_model.two_side && visible(scene.back())))) return true;
+  if (used[0] && detail::scene_ambient_shows(scene)) return true;
   for (std::size_t m = 0; m < mesh.materials.size(); ++m)
-    if (used[m + 1] && visible(mesh.materials[m].material)) return true;
+    if (used[m + 1] && detail::ambient_shows(scene, mesh.materials[m].material)) return true;
   return false;
 }
 
@@ -669,16 +655,12 @@ Status fit_and_measure(const Mesh& mesh, const Scene& scene, const BakeOptions& 
 Status bake(const Mesh& mesh, Mesh* owned, const Scene& scene, const BakeOptions& opt, BakeResult& out,
             std::vector<float>* triangle_error = nullptr) {
   BakeReport& report = out.report;
-  const std::unique_ptr<tbb::global_control> threads = limit_threads(opt.threads);
+  const std::unique_ptr<tbb::global_control> threads = detail::limit_threads(opt.threads);
   PreparedLighting lighting;
   if (Status s = prepare_lighting(scene, lighting); !s) return s;
   const bool file_materials = uses_file_materials(mesh, opt);
   if (Status s = detail::check_ao_options(opt); !s) return s;
-  if (opt.rays.ao_samples > 0 && opt.ao_mode == AoMode::ambient && !ambient_visible(mesh, scene, file_materials))
-    report.warnings.push_back(
-        "ambient occlusion has no visible effect: it scales only the ambient terms, and every one is black "
-        "(the light model's and the lights' ambient times the materials' ambient, MTL Ka); "
-        "AO mode full (--ao-mode full) scales the whole colour");
+  if (opt.rays.ao_samples > 0) detail::warn_if_ao_unseen(opt, ambient_visible(mesh, scene, file_materials), report.warnings);
 
   auto t0 = Clock::now();
   NormalStats normal_stats;
@@ -767,7 +749,7 @@ Status refine_and_bake(const Mesh& mesh, const Scene& scene, const BakeOptions& 
     return Status::error("refinement needs one face per triangle: two-sided lighting without a viewer writes every "
                          "face twice (give the scene a \"camera\" or \"modelview\")");
   const auto t0 = Clock::now();
-  const std::unique_ptr<tbb::global_control> threads = limit_threads(opt.threads);
+  const std::unique_ptr<tbb::global_control> threads = detail::limit_threads(opt.threads);
   NormalStats stats;
   Warnings warnings;
   bool file_normals_used = false;

@@ -10,11 +10,11 @@
 
 #include "bake/ao_options.h"
 #include "bake/back_facing.h"
+#include "bake/threads.h"
 #include "io/load_shared.h"
 #include "normals/normals_internal.h"
 
 #include <glm/glm.hpp>
-#include <tbb/global_control.h>
 
 #include <algorithm>
 #include <chrono>
@@ -342,11 +342,10 @@ Status bake_polygons(const PolygonArrays& m, const Scene& scene, const BakeOptio
   out = PolygonBake{};
   BakeReport& rep = out.report;
   if (Status s = check_polygon_options(m, opt); !s) return s;
-  std::unique_ptr<tbb::global_control> threads;
-  if (opt.threads > 0)
-    threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, opt.threads);
+  const std::unique_ptr<tbb::global_control> threads = detail::limit_threads(opt.threads);
   PreparedLighting lighting;
   if (Status s = prepare_lighting(scene, lighting); !s) return s;
+  detail::warn_if_ao_unseen(opt, detail::scene_ambient_shows(scene), rep.warnings);
 
   auto t0 = Clock::now();
   const Triangles t = triangulate(m);

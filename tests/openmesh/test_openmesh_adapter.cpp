@@ -167,10 +167,11 @@ void check_smooth_against_bake_mesh(const std::string& path) {
     ASSERT_TRUE(bake_openmesh(om, scene, opt, report));
     ASSERT_TRUE(om.has_vertex_colors());
     expect_same_colors(want.mesh.colors, vertex_colors_of(om), what + ", computed normals");
-    if (two_side)
+    if (two_side) {
       EXPECT_TRUE(std::any_of(report.warnings.begin(), report.warnings.end(), [](const Warning& w) {
         return w.message.find("faces showing different sides") != std::string::npos;
       })) << what;
+    }
     EXPECT_EQ(report.counts.input_triangles, mesh.triangle_count());
     EXPECT_FALSE(report.counts.file_normals_used);
     if (opt.rays.shadows) {
@@ -333,6 +334,65 @@ TEST(OpenMeshAdapter, QuadPolyMeshByHand) {
       }
     }
   }
+}
+
+// AO in ambient mode under a black ambient light changes nothing (OpenGL
+// 2.1 equation 2.1: the ambient terms are a_cm times a black a_cs and
+// a_cli), and bake_openmesh says so with the warning bake_mesh gives; a
+// visible ambient, or AO on the whole colour, gives none.
+TEST(OpenMeshAdapter, AoWithBlackAmbientWarnsAsBakeMesh) {
+  const auto quad = [] {
+    PolyF m;
+    const PolyF::VertexHandle v[4] = {m.add_vertex({0, 0, 0}), m.add_vertex({1, 0, 0}), m.add_vertex({1, 1, 0}),
+                                      m.add_vertex({0, 1, 0})};
+    m.add_face(std::vector<PolyF::VertexHandle>(v, v + 4));
+    // An occluder over the quad, so AO is below 1 where it is seen.
+    const PolyF::VertexHandle w[4] = {m.add_vertex({0, 0, 0.5f}), m.add_vertex({0, 1, 0.5f}),
+                                      m.add_vertex({1, 1, 0.5f}), m.add_vertex({1, 0, 0.5f})};
+    m.add_face(std::vector<PolyF::VertexHandle>(w, w + 4));
+    return m;
+  };
+  const auto unseen = [](const BakeReport& r) {
+    return std::count_if(r.warnings.begin(), r.warnings.end(), [](const Warning& w) {
+      return w.message.rfind("ambient occlusion has no visible effect", 0) == 0;
+    });
+  };
+  Scene dark = default_scene();
+  dark.light_model.ambient = glm::vec4(0, 0, 0, 1);  // the default light 0's ambient is black too
+  BakeOptions opt;
+  opt.rays.ao_samples = 16;
+  BakeReport report;
+  PolyF with_ao = quad(), without = quad();
+  ASSERT_TRUE(bake_openmesh(with_ao, dark, opt, report));
+  EXPECT_EQ(unseen(report), 1);
+  ASSERT_TRUE(bake_openmesh(without, dark, BakeOptions{}, report));
+  EXPECT_EQ(unseen(report), 0);
+  EXPECT_EQ(vertex_colors_of(with_ao), vertex_colors_of(without));
+
+  // bake_mesh on the same triangles gives the same warning, word for word.
+  Mesh arrays;
+  arrays.positions = {0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0};
+  arrays.triangles = {0, 1, 2, 0, 2, 3};
+  BakeResult br;
+  ASSERT_TRUE(bake_mesh(arrays, dark, opt, br).ok);
+  ASSERT_EQ(unseen(br.report), 1);
+  PolyF again = quad();
+  ASSERT_TRUE(bake_openmesh(again, dark, opt, report));
+  const auto same = std::find_if(report.warnings.begin(), report.warnings.end(), [](const Warning& w) {
+    return w.message.rfind("ambient occlusion", 0) == 0;
+  });
+  ASSERT_NE(same, report.warnings.end());
+  EXPECT_EQ(same->message, std::find_if(br.report.warnings.begin(), br.report.warnings.end(), [](const Warning& w) {
+                             return w.message.rfind("ambient occlusion", 0) == 0;
+                           })->message);
+
+  PolyF lit = quad();
+  ASSERT_TRUE(bake_openmesh(lit, default_scene(), opt, report));  // ambient 0.2 * 0.2
+  EXPECT_EQ(unseen(report), 0);
+  opt.ao_mode = AoMode::full;
+  PolyF full = quad();
+  ASSERT_TRUE(bake_openmesh(full, dark, opt, report));
+  EXPECT_EQ(unseen(report), 0);
 }
 
 // A quad whose face normal OpenMesh holds pointing away from the light:
