@@ -68,6 +68,24 @@ TEST(TwoSide, PerspectiveTriangleFacingTheEyeShowsTheFront) {
   for (std::size_t v = 0; v < 3; ++v) expect_rgb(out, v, 0.9f, 0.8f, 0.2f);
 }
 
+// A mirroring modelview (x -> -x) reverses the eye-space winding, so the
+// counter-clockwise triangle is back facing, as OpenGL draws it (its
+// window-coordinate area changes sign): back material, lit normal -z. The
+// inverse transpose keeps the normal at +z, so a rule from the normal alone
+// would show the front.
+TEST(TwoSide, MirroringModelviewSwapsTheSides) {
+  const Mesh m = triangles({-1, -1, -5, 1, -1, -5, 0, 1, -5}, {0, 1, 2});
+  const std::string mirror = R"("modelview": [-1, 0, 0, 0,  0, 1, 0, 0,  0, 0, 1, 0,  0, 0, 0, 1])";
+  for (const char* projection : {"perspective", "orthographic"}) {
+    const BakedMesh out = bake_ok(m, scene_with(mirror + R"(, "projection": ")" + projection + "\""));
+    ASSERT_EQ(out.vertex_count(), 3u);
+    for (std::size_t v = 0; v < 3; ++v) {
+      expect_rgb(out, v, 0.2f, 0.4f, 0.9f);
+      EXPECT_EQ(out.normals[3 * v + 2], -1.0f) << projection;
+    }
+  }
+}
+
 // The same triangle wound clockwise: back facing, back material, lit normal -z
 // (the -z light gives it its full diffuse); the written normal is the lit one.
 TEST(TwoSide, PerspectiveTriangleFacingAwayShowsTheBack) {
