@@ -11,6 +11,7 @@
 #include "bake/back_facing.h"
 #include "bake/refine.h"
 #include "bake/threads.h"
+#include "shade/shade_groups.h"
 #include "io/warning_json.h"
 #include "surface_truth.h"
 
@@ -422,7 +423,6 @@ GatheredVertices gather_vertices(const Mesh& mesh, const Layout& layout, bool co
 
 struct ShadeInputs {
   VertexArrays vertices;   // every output vertex
-  std::size_t lights = 0;  // light_visibility values per vertex
   // With file materials: the mesh's, and each output vertex's index into them
   // (-1: the scene's material); null: the scene's material everywhere.
   const std::vector<NamedMaterial>* materials = nullptr;
@@ -432,7 +432,7 @@ struct ShadeInputs {
 };
 
 ShadeInputs shade_inputs(const Mesh& mesh, const Layout& layout, const GatheredVertices& gathered,
-                         const Visibility& visibility, std::size_t lights, bool colors, bool file_materials) {
+                         const Visibility& visibility, bool colors, bool file_materials) {
   ShadeInputs in;
   in.vertices.positions = layout.identity ? mesh.positions.data() : gathered.positions.data();
   in.vertices.normals = output_normals(layout, mesh);
@@ -440,7 +440,6 @@ ShadeInputs shade_inputs(const Mesh& mesh, const Layout& layout, const GatheredV
   in.vertices.count = layout.vertex_count;
   in.vertices.light_visibility = visibility.light.empty() ? nullptr : visibility.light.data();
   in.vertices.ambient_occlusion = visibility.ao.empty() ? nullptr : visibility.ao.data();
-  in.lights = lights;
   if (file_materials) {
     in.materials = &mesh.materials;
     in.vertex_material = layout.material.data();
@@ -455,45 +454,16 @@ ShadeInputs shade_inputs(const Mesh& mesh, const Layout& layout, const GatheredV
 // material: what OpenGL does for a back-facing polygon (section 2.14.1).
 void shade_groups(const PreparedLighting& lighting, const Scene& scene, const ShadeInputs& in,
                   const ShadeOptions& so, float* rgba) {
-  const VertexArrays& all = in.vertices;
-  const std::size_t nlights = in.lights;
-  const std::size_t materials = in.materials ? in.materials->size() + 1 : 1;
-  std::vector<std::vector<std::uint32_t>> groups(2 * materials);
-  for (std::size_t i = 0; i < all.count; ++i) {
-    const std::size_t m = in.vertex_material ? std::size_t(in.vertex_material[i] + 1) : 0;
-    groups[2 * m + (in.back ? in.back[i] : 0)].push_back(std::uint32_t(i));
-  }
-  std::vector<float> positions, normals, colors, out, visibility, ao;
-  for (std::size_t g = 0; g < groups.size(); ++g) {
-    const auto& ids = groups[g];
-    if (ids.empty()) continue;
-    positions.resize(3 * ids.size());
-    normals.resize(3 * ids.size());
-    out.resize(4 * ids.size());
-    if (all.colors) colors.resize(4 * ids.size());
-    if (all.light_visibility) visibility.resize(nlights * ids.size());
-    if (all.ambient_occlusion) ao.resize(ids.size());
-    for (std::size_t j = 0; j < ids.size(); ++j) {
-      if (all.light_visibility) std::copy_n(&all.light_visibility[nlights * ids[j]], nlights, &visibility[nlights * j]);
-      if (all.ambient_occlusion) ao[j] = all.ambient_occlusion[ids[j]];
-      std::copy_n(&all.positions[3 * ids[j]], 3, &positions[3 * j]);
-      std::copy_n(&all.normals[3 * ids[j]], 3, &normals[3 * j]);
-      if (all.colors) std::copy_n(&all.colors[4 * ids[j]], 4, &colors[4 * j]);
-    }
-    const std::size_t m = g / 2;
-    const bool back_side = g % 2 == 1;
-    const Material& front = m == 0 ? scene.material : (*in.materials)[m - 1].material;
-    const Material& back = m == 0 ? scene.back() : (*in.materials)[m - 1].material;
-    const VertexArrays group{positions.data(), normals.data(),   all.colors ? colors.data() : nullptr, ids.size(),
-                             all.light_visibility ? visibility.data() : nullptr,
-                             all.ambient_occlusion ? ao.data() : nullptr};
-    ShadeOptions group_options = so;
-    if (in.back) group_options.side = Side::front;  // the sides stage chose each vertex's side
-    const Material& shown = back_side ? back : front;
-    if (in.back) shade_vertices(lighting, shown, shown, group, group_options, out.data());
-    else shade_vertices(lighting, front, back, group, group_options, out.data());
-    for (std::size_t j = 0; j < ids.size(); ++j) std::copy_n(&out[4 * j], 4, &rgba[4 * ids[j]]);
-  }
+  const std::vector<detail::ShadeGroup> groups = detail::material_side_groups(
+      scene, in.materials ? in.materials->size() : 0, [&](std::size_t k) -> const Material& {
+        return (*in.materials)[k].material;
+      }, in.back != nullptr);
+  std::vector<std::uint32_t> group_of(in.vertices.count);
+  for (std::size_t i = 0; i < group_of.size(); ++i)
+    group_of[i] = detail::material_side_group(in.vertex_material ? in.vertex_material[i] : -1, in.back ? in.back[i] : 0);
+  ShadeOptions group_options = so;
+  if (in.back) group_options.side = Side::front;  // the sides stage chose each vertex's side
+  detail::shade_grouped(lighting, in.vertices, group_of, groups, group_options, rgba);
 }
 
 // RGBA per output vertex.
@@ -685,7 +655,7 @@ Status bake(const Mesh& mesh, Mesh* owned, const Scene& scene, const BakeOptions
   shade_options.variant = opt.kernel;
   shade_options.ao_mode = opt.ao_mode;
   std::vector<float> rgba = shade(
-      lighting, scene, shade_inputs(mesh, layout, gathered, visibility, lighting.lights.size(), colors, file_materials),
+      lighting, scene, shade_inputs(mesh, layout, gathered, visibility, colors, file_materials),
       shade_options);
   if (opt.ao_to_alpha)
     for (std::size_t v = 0; v < visibility.ao.size(); ++v) rgba[4 * v + 3] = visibility.ao[v];

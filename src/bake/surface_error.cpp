@@ -3,6 +3,7 @@
 // by the bake's own kernel, compared with the interpolated vertex colours.
 #include <litbake/surface_error.h>
 
+#include "shade/shade_groups.h"
 #include "surface_truth.h"
 
 #include <glm/glm.hpp>
@@ -69,7 +70,7 @@ std::uint32_t front_copy(const BakedSurface& surf, std::uint32_t t) {
 Status light_block(const BakedSurface& surf, const Scene& scene, const PreparedLighting& lighting,
                    const SurfaceErrorOptions& opt, const SurfaceSamples& samples, std::size_t s0, std::size_t s1,
                    SampleBlock& b) {
-  const std::size_t n = s1 - s0, nl = lighting.lights.size();
+  const std::size_t n = s1 - s0;
   b.positions.resize(3 * n);
   b.normals.resize(3 * n);
   b.faces.resize(n);
@@ -107,57 +108,24 @@ Status light_block(const BakedSurface& surf, const Scene& scene, const PreparedL
   b.truth.resize(4 * n);
   // Group the samples by material (index + 1; 0 is the scene's) and side, as
   // bake's shade stage groups the vertices (bake.cpp, shade_groups).
-  const std::size_t groups = 2 * (surf.triangle_material ? surf.material_count + 1 : 1);
-  std::vector<std::vector<std::uint32_t>> ids(groups);
+  const std::vector<detail::ShadeGroup> groups = detail::material_side_groups(
+      scene, surf.triangle_material ? surf.material_count : 0,
+      [&](std::size_t k) -> const Material& { return surf.materials[k]; }, surf.back != nullptr);
+  std::vector<std::uint32_t> group_of(n);
   for (std::size_t j = 0; j < n; ++j) {
     const std::uint32_t t = samples.triangle[s0 + j];
     const std::int32_t m = surf.triangle_material ? surf.triangle_material[b.faces[j]] : -1;
-    const std::size_t side = surf.back ? surf.back[surf.triangles[3 * std::size_t(t)]] : 0;
-    ids[2 * std::size_t(m + 1) + side].push_back(std::uint32_t(j));
+    group_of[j] = detail::material_side_group(m, surf.back ? surf.back[surf.triangles[3 * std::size_t(t)]] : 0);
   }
-  std::vector<float> gp, gn, gc, gv, ga, go;
-  for (std::size_t g = 0; g < groups; ++g) {
-    const auto& id = ids[g];
-    if (id.empty()) continue;
-    const std::size_t m = g / 2;
-    const Material& front = m == 0 ? scene.material : surf.materials[m - 1];
-    const Material& back = m == 0 ? scene.back() : surf.materials[m - 1];
-    // With the sides decided, each group is lit as a front side with the
-    // material it shows.
-    ShadeOptions shade = opt.shade;
-    if (surf.back) shade.side = Side::front;
-    const Material& shown_front = surf.back && g % 2 == 1 ? back : front;
-    const Material& shown_back = surf.back ? shown_front : back;
-    const bool whole = id.size() == n;
-    if (!whole) {
-      gp.resize(3 * id.size());
-      gn.resize(3 * id.size());
-      if (surf.input_colors) gc.resize(4 * id.size());
-      if (!b.visibility.empty()) gv.resize(nl * id.size());
-      if (!b.ao.empty()) ga.resize(id.size());
-      for (std::size_t k = 0; k < id.size(); ++k) {
-        std::copy_n(&b.positions[3 * id[k]], 3, &gp[3 * k]);
-        std::copy_n(&b.normals[3 * id[k]], 3, &gn[3 * k]);
-        if (surf.input_colors) std::copy_n(&b.colors[4 * id[k]], 4, &gc[4 * k]);
-        if (!b.visibility.empty()) std::copy_n(&b.visibility[nl * id[k]], nl, &gv[nl * k]);
-        if (!b.ao.empty()) ga[k] = b.ao[id[k]];
-      }
-    }
-    VertexArrays in;
-    in.positions = whole ? b.positions.data() : gp.data();
-    in.normals = whole ? b.normals.data() : gn.data();
-    in.colors = !surf.input_colors ? nullptr : whole ? b.colors.data() : gc.data();
-    in.count = id.size();
-    in.light_visibility = b.visibility.empty() ? nullptr : whole ? b.visibility.data() : gv.data();
-    in.ambient_occlusion = b.ao.empty() ? nullptr : whole ? b.ao.data() : ga.data();
-    if (whole) {
-      shade_vertices(lighting, shown_front, shown_back, in, shade, b.truth.data());
-    } else {
-      go.resize(4 * id.size());
-      shade_vertices(lighting, shown_front, shown_back, in, shade, go.data());
-      for (std::size_t k = 0; k < id.size(); ++k) std::copy_n(&go[4 * k], 4, &b.truth[4 * id[k]]);
-    }
-  }
+  ShadeOptions shade = opt.shade;
+  if (surf.back) shade.side = Side::front;
+  const VertexArrays in{b.positions.data(),
+                        b.normals.data(),
+                        surf.input_colors ? b.colors.data() : nullptr,
+                        n,
+                        b.visibility.empty() ? nullptr : b.visibility.data(),
+                        b.ao.empty() ? nullptr : b.ao.data()};
+  detail::shade_grouped(lighting, in, group_of, groups, shade, b.truth.data());
   return Status::success();
 }
 

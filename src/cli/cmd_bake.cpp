@@ -375,7 +375,7 @@ Command add_bake_command(CLI::App& app) {
   BakeParams& bp = *params;
   CLI::App* bake = app.add_subcommand("bake", "Light a mesh and write it with vertex colours");
   bake->add_option("INPUT", bp.inputs,
-                   "Input meshes (.obj, .ply, .off, .stl), or generated: gen:uvsphere:RxS, gen:icosphere:L, gen:torus:UxV")
+                   "Input meshes (.obj, .ply, .off, .stl, .gltf, .glb, .om), or generated: gen:uvsphere:RxS, gen:icosphere:L, gen:torus:UxV")
       ->required();
   bake->add_option("-o,--output", bp.output, "Output mesh (.ply, .obj, .gltf or .glb), for one input");
   add_many_files_options(bake, bp);

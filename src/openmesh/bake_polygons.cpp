@@ -11,6 +11,7 @@
 #include "bake/ao_options.h"
 #include "bake/back_facing.h"
 #include "bake/threads.h"
+#include "shade/shade_groups.h"
 #include "io/load_shared.h"
 #include "normals/normals_internal.h"
 
@@ -192,36 +193,15 @@ std::vector<std::uint8_t> sides(const PolygonArrays& m, const Triangles& t, cons
 // bake_mesh's shade stage lights its groups: a back receiver carries the
 // negated normal already and is lit as a front side with the back material
 // (OpenGL's back-facing polygon, section 2.14.1).
-void shade_sides(const PreparedLighting& lighting, const Scene& scene, const VertexArrays& all, std::size_t nlights,
+void shade_sides(const PreparedLighting& lighting, const Scene& scene, const VertexArrays& all,
                  const std::vector<std::uint8_t>& back, const ShadeOptions& so, float* rgba) {
-  std::vector<float> positions, normals, colors, out, visibility, ao;
-  for (std::uint8_t side = 0; side < 2; ++side) {
-    std::vector<std::uint32_t> ids;
-    for (std::size_t i = 0; i < all.count; ++i)
-      if (back[i] == side) ids.push_back(std::uint32_t(i));
-    if (ids.empty()) continue;
-    positions.resize(3 * ids.size());
-    normals.resize(3 * ids.size());
-    out.resize(4 * ids.size());
-    if (all.colors) colors.resize(4 * ids.size());
-    if (all.light_visibility) visibility.resize(nlights * ids.size());
-    if (all.ambient_occlusion) ao.resize(ids.size());
-    for (std::size_t j = 0; j < ids.size(); ++j) {
-      if (all.light_visibility) std::copy_n(&all.light_visibility[nlights * ids[j]], nlights, &visibility[nlights * j]);
-      if (all.ambient_occlusion) ao[j] = all.ambient_occlusion[ids[j]];
-      std::copy_n(&all.positions[3 * ids[j]], 3, &positions[3 * j]);
-      std::copy_n(&all.normals[3 * ids[j]], 3, &normals[3 * j]);
-      if (all.colors) std::copy_n(&all.colors[4 * ids[j]], 4, &colors[4 * j]);
-    }
-    const VertexArrays group{positions.data(), normals.data(), all.colors ? colors.data() : nullptr, ids.size(),
-                             all.light_visibility ? visibility.data() : nullptr,
-                             all.ambient_occlusion ? ao.data() : nullptr};
-    ShadeOptions side_options = so;
-    side_options.side = Side::front;
-    const Material& shown = side ? scene.back() : scene.material;
-    shade_vertices(lighting, shown, shown, group, side_options, out.data());
-    for (std::size_t j = 0; j < ids.size(); ++j) std::copy_n(&out[4 * j], 4, &rgba[4 * ids[j]]);
-  }
+  const auto none = [&](std::size_t) -> const Material& { return scene.material; };
+  const std::vector<detail::ShadeGroup> sides = detail::material_side_groups(scene, 0, none, true);
+  std::vector<std::uint32_t> group_of(back.size());
+  for (std::size_t i = 0; i < back.size(); ++i) group_of[i] = detail::material_side_group(-1, back[i]);
+  ShadeOptions side_options = so;
+  side_options.side = Side::front;
+  detail::shade_grouped(lighting, all, group_of, sides, side_options, rgba);
 }
 
 // The receivers of the lighting: the vertices (smooth), or each face's
@@ -377,7 +357,7 @@ Status bake_polygons(const PolygonArrays& m, const Scene& scene, const BakeOptio
   const VertexArrays all{r.positions, r.normals, r.colors, r.count(), vis.empty() ? nullptr : vis.data(),
                          ao.empty() ? nullptr : ao.data()};
   if (back.empty()) shade_vertices(lighting, scene.material, scene.back(), all, so, rgba.data());
-  else shade_sides(lighting, scene, all, lighting.lights.size(), back, so, rgba.data());
+  else shade_sides(lighting, scene, all, back, so, rgba.data());
   if (opt.ao_to_alpha)
     for (std::size_t i = 0; i < ao.size(); ++i) rgba[4 * i + 3] = ao[i];
   const bool keep_ao = opt.write_ao && !ao.empty();
