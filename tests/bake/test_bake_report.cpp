@@ -73,7 +73,7 @@ TEST(BakeReport, JsonWithRaysAndEveryStage) {
   r.counts.file_normals_used = false;
   r.counts.shadow_rays = 123456789012u;
   r.counts.ao_rays = 0u;
-  r.stages = {1.5, 0.25, 2e-05, 0.1, 3.0};  // load, normals, rays, shade, write
+  r.stages = {1.5, 0.25, 2e-05, 0.1, 3.0, std::nullopt, std::nullopt, std::nullopt, std::nullopt};  // no fit, error, refine
   r.warnings = {"the file has no normals: using angle-weighted normals", "material \xfc"};
   EXPECT_EQ(r.to_json(), R"({
   "counts": {

@@ -101,7 +101,9 @@ std::vector<float> shade(const Scene& s, const Verts& v, const KRun& r, bool cla
   set_lighting_simd_target("");
   for (std::size_t i = 0; i < out.size(); ++i) {
     EXPECT_TRUE(std::isfinite(out[i])) << run_name(r) << " vertex " << i / 4 << " channel " << i % 4 << " = " << out[i];
-    if (clamp) EXPECT_TRUE(out[i] >= 0.0f && out[i] <= 1.0f) << run_name(r) << " value " << out[i];
+    if (clamp) {
+      EXPECT_TRUE(out[i] >= 0.0f && out[i] <= 1.0f) << run_name(r) << " value " << out[i];
+    }
   }
   return out;
 }
@@ -334,7 +336,9 @@ TEST(StressGeometry, MixedWinding) {
   // sphere's near half (z > 0.3) are lit like outward faces: > 0.04 + 0.8 * 0.3.
   for (std::size_t t = 0; t < r.mesh.triangle_count(); ++t) {
     const std::uint32_t v = r.mesh.triangles[3 * t];
-    if (r.mesh.positions[3 * v + 2] > 0.5f) EXPECT_GT(r.mesh.colors[4 * v], 0.04f + 0.8f * 0.3f) << t;
+    if (r.mesh.positions[3 * v + 2] > 0.5f) {
+      EXPECT_GT(r.mesh.colors[4 * v], 0.04f + 0.8f * 0.3f) << t;
+    }
   }
 }
 

@@ -15,26 +15,18 @@
 
 namespace fs = std::filesystem;
 using litbake::test::ChildResult;
-using litbake::test::run_child;
 using litbake::test::slurp;
 
 namespace {
 
-struct Dir {
-  fs::path path;
-  Dir() {
-    path = fs::temp_directory_path() / ("litbake-idle-" + std::to_string(::getpid()) + "-" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(path);
-    fs::create_directories(path);
-  }
-  ~Dir() { fs::remove_all(path); }
-  std::string operator/(const std::string& name) const { return (path / name).string(); }
+// One Dir per test: the folder its outputs go to.
+struct Dir : litbake::test::TestDir {
+  Dir() : TestDir("idle") {}
 };
 
 ChildResult bake(const Dir& d, std::vector<std::string> args) {
-  args.insert(args.begin(), {LITBAKE_CLI, "bake", litbake::test::project_path("meshes/torus.ply")});
-  return run_child(args, d / "stdout.txt", d / "stderr.txt");
+  args.insert(args.begin(), {"bake", litbake::test::project_path("meshes/torus.ply")});
+  return litbake::test::run_cli(d, std::move(args));
 }
 
 // The "litbake: warning: " lines of stderr that contain `needle`.

@@ -13,26 +13,14 @@
 namespace fs = std::filesystem;
 using litbake::test::ChildResult;
 using litbake::test::project_path;
-using litbake::test::run_child;
 
 namespace {
 
-struct Dir {
-  fs::path path;
-  Dir() {
-    path = fs::temp_directory_path() / ("litbake-many-" + std::to_string(::getpid()) + "-" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(path);
-    fs::create_directories(path);
-  }
-  ~Dir() { fs::remove_all(path); }
-  std::string operator/(const std::string& name) const { return (path / name).string(); }
+struct Dir : litbake::test::TestDir {
+  Dir() : TestDir("many") {}
 };
 
-ChildResult cli(const Dir& d, std::vector<std::string> args) {
-  args.insert(args.begin(), LITBAKE_CLI);
-  return run_child(args, d / "stdout.txt", d / "stderr.txt");
-}
+ChildResult cli(const Dir& d, std::vector<std::string> args) { return litbake::test::run_cli(d, std::move(args)); }
 
 std::size_t count(const std::string& s, const std::string& needle) {
   std::size_t n = 0;

@@ -20,34 +20,15 @@
 
 namespace fs = std::filesystem;
 using litbake::test::ChildResult;
-using litbake::test::run_child;
 using litbake::test::slurp;
 
 namespace {
 
-struct Dir {
-  fs::path path;
-  Dir() {
-    path = fs::temp_directory_path() / ("litbake-outputs-" + std::to_string(::getpid()) + "-" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(path);
-    fs::create_directories(path);
-  }
-  ~Dir() { fs::remove_all(path); }
-  std::string operator/(const std::string& name) const { return (path / name).string(); }
-  // Every entry of the folder, to prove nothing was left behind.
-  std::vector<std::string> entries() const {
-    std::vector<std::string> e;
-    for (const auto& it : fs::directory_iterator(path)) e.push_back(it.path().filename().string());
-    std::sort(e.begin(), e.end());
-    return e;
-  }
+struct Dir : litbake::test::TestDir {
+  Dir() : TestDir("outputs") {}
 };
 
-ChildResult cli(const Dir& d, std::vector<std::string> args) {
-  args.insert(args.begin(), LITBAKE_CLI);
-  return run_child(args, d / "stdout.txt", d / "stderr.txt");
-}
+ChildResult cli(const Dir& d, std::vector<std::string> args) { return litbake::test::run_cli(d, std::move(args)); }
 
 // One line on stderr, "litbake: error: ...", mentioning `needle`.
 void expect_one_error_line(const ChildResult& r, const std::string& needle) {
@@ -92,7 +73,7 @@ TEST(CliOutputs, RenderRefusesToReplaceItsInputByNameSymlinkOrHardLink) {
 TEST(CliOutputs, RenderWritesOnlyPng) {
   Dir d;
   const std::string mesh = torus_copy(d);
-  for (const std::string& name : {"x.jpg", "x.ply", "x", "torus.ply"}) {
+  for (const char* name : {"x.jpg", "x.ply", "x", "torus.ply"}) {
     ChildResult r = cli(d, {"render", mesh, "-o", d / name, "-q"});
     EXPECT_EQ(r.exit_code, 2) << name;
     expect_one_error_line(r, "must end in .png");

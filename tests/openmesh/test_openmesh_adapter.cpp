@@ -534,14 +534,8 @@ TEST(OpenMeshAdapter, BadArraysAreErrors) {
 
 // --- .om ------------------------------------------------------------------
 
-struct TempDir {
-  fs::path path = fs::temp_directory_path() / ("litbake-openmesh-" + std::to_string(::getpid()));
-  TempDir() { fs::create_directories(path); }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-  std::string operator/(const std::string& name) const { return (path / name).string(); }
+struct TempDir : litbake::test::TestDir {
+  TempDir() : TestDir("openmesh") {}
 };
 
 // write_om then load_om: the same positions and triangles, vertex normals,

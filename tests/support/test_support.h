@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -86,6 +87,42 @@ inline ChildResult run_child(const std::vector<std::string>& argv, const std::st
   r.err = slurp(err_path);
   return r;
 }
+
+// A fresh folder for the running test,
+// <tmp>/litbake-<tag>-<pid>-<test name>, removed with everything in it when
+// the object goes.
+struct TestDir {
+  std::filesystem::path path;
+  explicit TestDir(const std::string& tag) {
+    const ::testing::TestInfo* test = ::testing::UnitTest::GetInstance()->current_test_info();
+    path = std::filesystem::temp_directory_path() /
+           ("litbake-" + tag + "-" + std::to_string(::getpid()) + "-" + (test ? test->name() : "none"));
+    std::filesystem::remove_all(path);
+    std::filesystem::create_directories(path);
+  }
+  ~TestDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(path, ec);
+  }
+  TestDir(const TestDir&) = delete;
+  TestDir& operator=(const TestDir&) = delete;
+  std::string operator/(const std::string& name) const { return (path / name).string(); }
+  // The names in the folder, sorted (to prove nothing was left behind).
+  std::vector<std::string> entries() const {
+    std::vector<std::string> e;
+    for (const auto& it : std::filesystem::directory_iterator(path)) e.push_back(it.path().filename().string());
+    std::sort(e.begin(), e.end());
+    return e;
+  }
+};
+
+#ifdef LITBAKE_CLI
+// Runs the litbake program with `args`, its stdout and stderr kept in `d`.
+inline ChildResult run_cli(const TestDir& d, std::vector<std::string> args) {
+  args.insert(args.begin(), LITBAKE_CLI);
+  return run_child(args, d / "stdout.txt", d / "stderr.txt");
+}
+#endif
 
 }  // namespace litbake::test
 
