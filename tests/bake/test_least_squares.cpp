@@ -7,6 +7,8 @@
 #include <litbake/generate.h>
 #include <litbake/surface_error.h>
 
+#include "support/surface_scenes.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -16,16 +18,8 @@
 namespace {
 
 using namespace litbake;
-
-Scene emission_scene() {
-  Scene scene = default_scene();
-  scene.lights.clear();
-  scene.material = Material{};
-  scene.material.ambient = glm::vec4(0, 0, 0, 1);
-  scene.material.diffuse = glm::vec4(0, 0, 0, 1);
-  scene.color_material = ColorMaterial::emission;
-  return scene;
-}
+using litbake::test::emission_scene;
+using litbake::test::plane_with_scattered_colors;
 
 }  // namespace
 
@@ -40,14 +34,7 @@ TEST(LeastSquares, MassMatrixOfOneTriangle) {
 // A field linear over every triangle lies in the space of interpolated vertex
 // colours, so the fit returns the vertex values themselves.
 TEST(LeastSquares, ReproducesLinearField) {
-  Mesh mesh = make_plane(4);
-  mesh.colors.resize(4 * mesh.vertex_count());
-  for (std::size_t v = 0; v < mesh.vertex_count(); ++v) {
-    mesh.colors[4 * v] = float((v * 37) % 101) / 100.0f;
-    mesh.colors[4 * v + 1] = float((v * 53) % 89) / 88.0f;
-    mesh.colors[4 * v + 2] = float((v * 11) % 13) / 12.0f;
-    mesh.colors[4 * v + 3] = 1.0f;
-  }
+  const Mesh mesh = plane_with_scattered_colors(4);
   BakeOptions opt;
   opt.fit = ColorFit::least_squares;
   opt.write.colors = ColorType::float32;

@@ -8,6 +8,8 @@
 
 #include "bake/refine.h"
 
+#include "support/surface_scenes.h"
+
 #include <gtest/gtest.h>
 
 #include <glm/glm.hpp>
@@ -20,6 +22,9 @@
 namespace {
 
 using namespace litbake;
+using litbake::test::emission_scene;
+using litbake::test::highlight_scene;
+using litbake::test::plane_with_scattered_colors;
 
 glm::dvec3 position(const Mesh& m, std::uint32_t v) {
   return glm::dvec3(m.positions[3 * std::size_t(v)], m.positions[3 * std::size_t(v) + 1],
@@ -64,14 +69,6 @@ RefineState refine_three_passes(const Mesh& mesh) {
     EXPECT_FALSE(p.budget_hit);
   }
   return state;
-}
-
-Scene highlight_scene() {
-  Scene scene = default_scene();
-  scene.lights[0].position = glm::vec4(0.6f, 0.8f, 2.5f, 1.0f);
-  scene.material.specular = glm::vec4(1.0f);
-  scene.material.shininess = 64.0f;
-  return scene;
 }
 
 }  // namespace
@@ -214,20 +211,8 @@ TEST(Refine, WithinMaxErrorUnlessBudgetHit) {
 // Colours (emission) linear over every triangle: the bake is exact, so no
 // triangle is over any limit and nothing is split.
 TEST(Refine, LinearFieldIsNotRefined) {
-  Mesh mesh = make_plane(4);
-  mesh.colors.resize(4 * mesh.vertex_count());
-  for (std::size_t v = 0; v < mesh.vertex_count(); ++v) {
-    mesh.colors[4 * v] = float((v * 37) % 101) / 100.0f;
-    mesh.colors[4 * v + 1] = float((v * 53) % 89) / 88.0f;
-    mesh.colors[4 * v + 2] = float((v * 11) % 13) / 12.0f;
-    mesh.colors[4 * v + 3] = 1.0f;
-  }
-  Scene scene = default_scene();
-  scene.lights.clear();
-  scene.material = Material{};
-  scene.material.ambient = glm::vec4(0, 0, 0, 1);
-  scene.material.diffuse = glm::vec4(0, 0, 0, 1);
-  scene.color_material = ColorMaterial::emission;
+  const Mesh mesh = plane_with_scattered_colors(4);
+  const Scene scene = emission_scene();
   BakeOptions opt;
   opt.write.colors = ColorType::float32;
   opt.max_error = 0.01;

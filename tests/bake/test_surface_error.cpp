@@ -6,6 +6,8 @@
 #include <litbake/generate.h>
 #include <litbake/surface_error.h>
 
+#include "support/surface_scenes.h"
+
 #include <gtest/gtest.h>
 
 #include <glm/gtc/matrix_transform.hpp>
@@ -17,28 +19,9 @@
 namespace {
 
 using namespace litbake;
-
-// A close white point light in front of a unit sphere, tight highlight.
-Scene highlight_scene() {
-  Scene scene = default_scene();
-  scene.lights[0].position = glm::vec4(0.6f, 0.8f, 2.5f, 1.0f);
-  scene.material.specular = glm::vec4(1.0f);
-  scene.material.shininess = 64.0f;
-  return scene;
-}
-
-// Only the emission, fed per vertex by the colour material: the lighting at
-// a point is the interpolated vertex colour itself, linear over every
-// triangle, so the truth equals the interpolated bake.
-Scene emission_scene() {
-  Scene scene = default_scene();
-  scene.lights.clear();
-  scene.material = Material{};
-  scene.material.ambient = glm::vec4(0, 0, 0, 1);
-  scene.material.diffuse = glm::vec4(0, 0, 0, 1);
-  scene.color_material = ColorMaterial::emission;
-  return scene;
-}
+using litbake::test::emission_scene;
+using litbake::test::highlight_scene;
+using litbake::test::plane_with_scattered_colors;
 
 }  // namespace
 
@@ -84,14 +67,7 @@ TEST(SurfaceError, StratifiedSamples) {
 // A field linear over every triangle: the measured error is 0 up to float
 // rounding (float output, so no 8-bit quantization either).
 TEST(SurfaceError, LinearFieldHasNoError) {
-  Mesh mesh = make_plane(5);
-  mesh.colors.resize(4 * mesh.vertex_count());
-  for (std::size_t v = 0; v < mesh.vertex_count(); ++v) {
-    mesh.colors[4 * v] = float((v * 37) % 101) / 100.0f;
-    mesh.colors[4 * v + 1] = float((v * 53) % 89) / 88.0f;
-    mesh.colors[4 * v + 2] = float((v * 11) % 13) / 12.0f;
-    mesh.colors[4 * v + 3] = 1.0f;
-  }
+  const Mesh mesh = plane_with_scattered_colors(5);
   for (Shading shading : {Shading::smooth, Shading::flat}) {
     BakeOptions opt;
     opt.shading = shading;
