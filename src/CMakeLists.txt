@@ -51,7 +51,8 @@ if(BUILD_SHARED_LIBS AND NOT LITBAKE_SANITIZE AND NOT LITBAKE_FUZZ)
 endif()
 
 # Internal headers (src/<part>/*.h) for the tests and benchmarks that check
-# internals directly; never installed.
+# internals directly, and the CLI's use of the header-only ones
+# (io/path_ext.h); never installed.
 add_library(litbake_internal INTERFACE)
 target_include_directories(litbake_internal INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
 

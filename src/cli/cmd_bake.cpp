@@ -6,6 +6,8 @@
 #include "progress_bar.h"
 #include "view_args.h"
 
+#include "io/path_ext.h"
+
 #include <litbake/bake.h>
 #include <litbake/export.h>
 #include <litbake/rig.h>
@@ -178,12 +180,10 @@ std::vector<std::string> ignored_option_warnings(const BakeParams& p, const litb
     w.push_back("--fit-smoothing has no effect without --fit least-squares");
   // OBJ and OpenMesh's .om (8-bit RGB) carry neither an AO attribute nor alpha.
   litbake::OutputFormat fmt = litbake::OutputFormat::ply;
-  std::string ext = std::filesystem::path(p.output).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
   const char* plain = nullptr;  // the output format without AO or alpha, if it is one
   if (!p.output_dir.empty()) plain = p.format == "obj" ? "OBJ" : nullptr;
   else if (litbake::output_format_from_path(p.output, fmt) && fmt == litbake::OutputFormat::obj) plain = "OBJ";
-  else if (ext == ".om") plain = ".om";
+  else if (litbake::detail::lower_extension(p.output) == ".om") plain = ".om";
   if (p.write_ao && plain)
     w.push_back(std::string("--write-ao has no effect on ") + plain +
                 " output, which has no place for the AO factor (PLY writes `float ao`, glTF `_AO`)");

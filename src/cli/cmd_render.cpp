@@ -5,6 +5,8 @@
 #include "progress_bar.h"
 #include "view_args.h"
 
+#include "io/path_ext.h"
+
 #include <litbake/render.h>
 #include <litbake/scene.h>
 
@@ -26,18 +28,12 @@ struct RenderParams {
   RunArgs run;
 };
 
-bool has_png_extension(const std::string& path) {
-  std::string ext = std::filesystem::path(path).extension().string();
-  for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
-  return ext == ".png";
-}
-
 int run_render(const RenderParams& p) {
   const auto t0 = std::chrono::steady_clock::now();
   litbake::RenderOptions ro;
   std::optional<glm::mat4> camera;
   if (std::string e = apply_view_args(p.view, ro, camera); !e.empty()) return usage_error("render", e);
-  if (!has_png_extension(p.output))
+  if (litbake::detail::lower_extension(p.output) != ".png")
     return usage_error("render", "-o: render writes PNG pictures; the name must end in .png, got '" + p.output + "'");
   std::vector<std::string> inputs = {p.input};
   if (!p.scene.empty()) inputs.push_back(p.scene);

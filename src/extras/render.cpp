@@ -5,6 +5,7 @@
 #include <litbake/mesh.h>
 #include <litbake/render.h>
 
+#include "io/path_ext.h"
 #include "rays/embree_scene.h"
 #include "rays/progress.h"
 
@@ -267,8 +268,7 @@ Status render_mesh(const BakedMesh& mesh, const View& view, const RenderOptions&
 
 Status load_for_render(const std::string& path, BakedMesh& out, Warnings& warnings) {
   out = BakedMesh{};
-  std::string ext = std::filesystem::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+  const std::string ext = detail::lower_extension(path);
   if (ext == ".gltf" || ext == ".glb") return read_gltf(path, out, warnings);
   Mesh m;
   if (Status s = load_mesh(path, m, warnings); !s) return s;

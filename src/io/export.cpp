@@ -11,6 +11,7 @@
 #include <litbake/version.h>
 #include <litbake/lighting.h>
 
+#include "io/path_ext.h"
 #include "io/atomic_file.h"
 #include "io/write_shared.h"
 
@@ -78,8 +79,7 @@ Status check_mesh(const BakedMesh& m) { return detail::check_baked_arrays(m); }
 }  // namespace
 
 bool output_format_from_path(const std::string& path, OutputFormat& out) {
-  std::string ext = std::filesystem::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+  const std::string ext = detail::lower_extension(path);
   if (ext == ".ply") { out = OutputFormat::ply; return true; }
   if (ext == ".obj") { out = OutputFormat::obj; return true; }
   if (ext == ".gltf") { out = OutputFormat::gltf; return true; }

@@ -3,6 +3,7 @@
 // with.
 #include <litbake/mesh.h>
 
+#include "io/path_ext.h"
 #include "io/file_data.h"
 
 #include <algorithm>
@@ -18,8 +19,7 @@
 namespace litbake {
 
 MeshFormat format_from_path(const std::string& path) {
-  std::string ext = std::filesystem::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+  const std::string ext = detail::lower_extension(path);
   if (ext == ".obj") return MeshFormat::obj;
   if (ext == ".ply") return MeshFormat::ply;
   if (ext == ".off") return MeshFormat::off;

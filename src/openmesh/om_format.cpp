@@ -7,6 +7,7 @@
 #include <litbake/lighting.h>
 #include <litbake/normals.h>
 
+#include "io/path_ext.h"
 #include "io/file_data.h"
 #include "io/load_shared.h"
 
@@ -132,15 +133,9 @@ Status read_om_header(std::string_view bytes, const LoadLimits& limits, OmHeader
   return Status::success();
 }
 
-std::string lower_extension(const std::string& path) {
-  std::string ext = std::filesystem::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
-  return ext;
-}
-
 }  // namespace
 
-bool is_om_path(const std::string& path) { return lower_extension(path) == ".om"; }
+bool is_om_path(const std::string& path) { return detail::lower_extension(path) == ".om"; }
 
 Status load_om(const std::string& path, Mesh& out, Warnings& warnings, const LoadLimits& limits) {
   return detail::guarded_read("OM", out, [&]() -> Status {
