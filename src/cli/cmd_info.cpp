@@ -60,7 +60,7 @@ int run_info(const InfoParams& p) {
   std::printf("  vertex colours:        %s\n", mesh.has_colors() ? "yes" : "no");
   std::printf("  materials:             %zu", mesh.materials.size());
   for (std::size_t k = 0; k < mesh.materials.size() && k < 8; ++k)
-    std::printf("%s%s", k == 0 ? " (" : ", ", mesh.materials[k].name.c_str());
+    std::printf("%s%s", k == 0 ? " (" : ", ", mesh.materials[k].name.empty() ? "unnamed" : mesh.materials[k].name.c_str());
   std::printf("%s\n", mesh.materials.empty() ? "" : (mesh.materials.size() > 8 ? ", ...)" : ")"));
   std::printf("  degenerate faces:      %zu\n", i.degenerate_faces);
   std::printf("  repeated-index faces:  %zu\n", i.repeated_index_faces);

@@ -27,8 +27,15 @@ endif()
 # three.js (npm three + playwright-core) in headless Chromium (Debian chromium).
 add_test(NAME viewers.threejs
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/three/check.sh ${CMAKE_CURRENT_SOURCE_DIR}/three
-          ${CMAKE_CURRENT_BINARY_DIR}/three ${LITBAKE_VIEWER_FILES})
+          ${CMAKE_CURRENT_BINARY_DIR}/three run.mjs ${LITBAKE_VIEWER_FILES})
 set_tests_properties(viewers.threejs PROPERTIES FIXTURES_REQUIRED viewer_files SKIP_RETURN_CODE 77 TIMEOUT 600)
+# The other way: glTF that three.js's GLTFExporter writes, read and baked by litbake.
+# Its own work folder: two npm installs into one folder at once would collide.
+add_test(NAME viewers.threejs_export
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/three/check.sh ${CMAKE_CURRENT_SOURCE_DIR}/three
+          ${CMAKE_CURRENT_BINARY_DIR}/three-export export.mjs $<TARGET_FILE:litbake_cli>
+          ${CMAKE_CURRENT_BINARY_DIR}/three-export/files)
+set_tests_properties(viewers.threejs_export PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
 
 # Blender (Debian blender): its own PLY, OBJ and glTF importers.
 find_program(LITBAKE_BLENDER blender)

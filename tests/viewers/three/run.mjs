@@ -14,76 +14,25 @@
 // Float32Array for .gltf). So every format must give the same linear colour:
 // srgb_to_linear(litbake's display value), rounded to 8 bits where the
 // attribute is 8-bit.
-import { createServer } from 'node:http';
-import { readFile, mkdtemp, rm, access } from 'node:fs/promises';
-import { tmpdir } from 'node:os';
+import { readFile } from 'node:fs/promises';
 import path from 'node:path';
-import { fileURLToPath } from 'node:url';
+import { openPage, tally } from './harness.mjs';
 
-const here = path.dirname(fileURLToPath(import.meta.url));
 const filesDir = path.resolve(process.argv[2] || '.');
-const chromiumPath = process.env.CHROMIUM || '/usr/bin/chromium';
-
-try { await access(chromiumPath); } catch {
-  console.log(`SKIP: no Chromium at ${chromiumPath}`);
-  process.exit(77);
-}
-const { chromium } = await import('playwright-core');
-
-const types = { '.html': 'text/html', '.js': 'text/javascript', '.json': 'application/json',
-                '.ply': 'application/octet-stream', '.obj': 'text/plain', '.glb': 'model/gltf-binary',
-                '.gltf': 'model/gltf+json' };
-const roots = { '/three/': path.join(here, 'node_modules', 'three'), '/files/': filesDir };
-const server = createServer(async (req, res) => {
-  const url = new URL(req.url, 'http://localhost');
-  let file = null;
-  if (url.pathname === '/favicon.ico') { res.writeHead(204); res.end(); return; }
-  if (url.pathname === '/' || url.pathname === '/page.html') file = path.join(here, 'page.html');
-  for (const [prefix, root] of Object.entries(roots)) {
-    if (url.pathname.startsWith(prefix)) {
-      const p = path.resolve(root, '.' + decodeURIComponent(url.pathname.slice(prefix.length - 1)));
-      if (p.startsWith(root + path.sep)) file = p;
-    }
-  }
-  try {
-    if (!file) throw new Error('not found');
-    const body = await readFile(file);
-    res.writeHead(200, { 'Content-Type': types[path.extname(file)] || 'application/octet-stream' });
-    res.end(body);
-  } catch {
-    res.writeHead(404);
-    res.end();
-  }
-});
-await new Promise((r) => server.listen(0, '127.0.0.1', r));
-const base = `http://127.0.0.1:${server.address().port}`;
 
 const srgbToLinear = (c) => (c <= 0.04045 ? c / 12.92 : Math.pow((c + 0.055) / 1.055, 2.4));
 const linearToSrgb = (c) => (c <= 0.0031308 ? 12.92 * c : 1.055 * Math.pow(c, 1 / 2.4) - 0.055);
 
-let passed = 0, failed = 0;
-const check = (ok, what) => {
-  if (ok) passed++;
-  else { failed++; console.log(`FAIL: ${what}`); }
-};
+const t = tally();
+const check = t.check;
 
-const profile = await mkdtemp(path.join(tmpdir(), 'litbake-chromium-'));
-let context;
+let opened;
 const watchdog = setTimeout(() => { console.log('FAIL: timed out'); process.exit(1); }, 120000);
 try {
-  context = await chromium.launchPersistentContext(profile, {
-    executablePath: chromiumPath,
-    headless: true,
-    args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
-           '--disable-background-networking', '--disable-component-update', '--disable-sync'],
-  });
-  const page = context.pages()[0] || await context.newPage();
-  page.on('console', (m) => { if (m.type() === 'error') console.log(`page: ${m.text()}`); });
-  page.on('pageerror', (e) => console.log(`page error: ${e.message}`));
-  await page.goto(`${base}/page.html`);
-  await page.waitForFunction(() => window.litbakeReady === true, null, { timeout: 30000 });
+  opened = await openPage('page.html', filesDir);
+  const page = opened.page;
   const revision = await page.evaluate(() => window.litbake.THREE_REVISION);
-  console.log(`three.js r${revision}, ${await context.browser()?.version?.() ?? 'chromium'}`);
+  console.log(`three.js r${revision}, ${opened.version}`);
 
   const expected = JSON.parse(await readFile(path.join(filesDir, 'expected.json'), 'utf8'));
   for (const mesh of expected.meshes) {
@@ -166,13 +115,10 @@ try {
     }
   }
 } catch (e) {
-  failed++;
-  console.log(`FAIL: ${e.stack || e}`);
+  check(false, e.stack || e);
 } finally {
   clearTimeout(watchdog);
-  if (context) await context.close().catch(() => {});
-  server.close();
-  await rm(profile, { recursive: true, force: true }).catch(() => {});
+  if (opened) await opened.close();
 }
-console.log(`three.js: ${passed} passed, ${failed} failed`);
-process.exit(failed ? 1 : 0);
+console.log(`three.js: ${t.passed} passed, ${t.failed} failed`);
+process.exit(t.failed ? 1 : 0);
