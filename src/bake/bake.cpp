@@ -9,6 +9,7 @@
 
 #include "bake/ao_options.h"
 #include "bake/back_facing.h"
+#include "bake/counts.h"
 #include "bake/refine.h"
 #include "bake/threads.h"
 #include "shade/shade_groups.h"
@@ -500,15 +501,9 @@ void count_bake(const Mesh& mesh, const Layout& layout, const NormalStats& norma
   counts.input_triangles = mesh.triangle_count();
   counts.output_faces = layout.identity ? mesh.triangle_count() : layout.triangles.size() / 3;
   counts.output_vertices = layout.vertex_count;
-  counts.degenerate_faces = normal_stats.degenerate_faces;
-  counts.repeated_index_faces = loaded.repeated_index_faces;
-  counts.polygons_triangulated = loaded.polygons_triangulated;
-  counts.skipped_points_lines = loaded.skipped_elements;
-  counts.unused_vertices = normal_stats.unused_vertices;
+  detail::count_common(loaded, normal_stats, scene, counts);
   counts.duplicated_vertices = layout.vertex_count - distinct_sources(layout, mesh.vertex_count());
-  counts.fallback_normals = normal_stats.fallback_vertices;
   counts.invalid_file_normals = loaded.invalid_normals;
-  counts.lights = scene.lights.size();
   counts.materials = file_materials ? mesh.materials.size() : 0;
   counts.file_normals_used = layout.file_normals_used;
 }

@@ -10,6 +10,7 @@
 
 #include "bake/ao_options.h"
 #include "bake/back_facing.h"
+#include "bake/counts.h"
 #include "bake/threads.h"
 #include "shade/shade_groups.h"
 #include "io/load_shared.h"
@@ -288,19 +289,12 @@ void face_means(const PolygonArrays& m, const std::vector<float>& rgba, const st
 
 void count_polygon_bake(const PolygonArrays& m, const Triangles& t, const NormalStats& nstats, const Scene& scene,
                         bool used_mesh_normals, BakeCounts& c) {
-  const LoadCounts& lc = t.counts;
   c.input_faces = m.face_count;
   c.input_vertices = m.vertex_count;
   c.input_triangles = t.count();
   c.output_faces = m.face_count;
   c.output_vertices = m.vertex_count;
-  c.degenerate_faces = nstats.degenerate_faces;
-  c.repeated_index_faces = lc.repeated_index_faces;
-  c.polygons_triangulated = lc.polygons_triangulated;
-  c.skipped_points_lines = lc.skipped_elements;
-  c.unused_vertices = nstats.unused_vertices;
-  c.fallback_normals = nstats.fallback_vertices;
-  c.lights = scene.lights.size();
+  detail::count_common(t.counts, nstats, scene, c);
   c.file_normals_used = used_mesh_normals;
 }
 
