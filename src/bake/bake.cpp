@@ -455,16 +455,14 @@ ShadeInputs shade_inputs(const Mesh& mesh, const Layout& layout, const GatheredV
 // material: what OpenGL does for a back-facing polygon (section 2.14.1).
 void shade_groups(const PreparedLighting& lighting, const Scene& scene, const ShadeInputs& in,
                   const ShadeOptions& so, float* rgba) {
-  const std::vector<detail::ShadeGroup> groups = detail::material_side_groups(
+  const detail::ShadeGroups groups = detail::material_side_groups(
       scene, in.materials ? in.materials->size() : 0, [&](std::size_t k) -> const Material& {
         return (*in.materials)[k].material;
       }, in.back != nullptr);
   std::vector<std::uint32_t> group_of(in.vertices.count);
   for (std::size_t i = 0; i < group_of.size(); ++i)
     group_of[i] = detail::material_side_group(in.vertex_material ? in.vertex_material[i] : -1, in.back ? in.back[i] : 0);
-  ShadeOptions group_options = so;
-  if (in.back) group_options.side = Side::front;  // the sides stage chose each vertex's side
-  detail::shade_grouped(lighting, in.vertices, group_of, groups, group_options, rgba);
+  detail::shade_grouped(lighting, in.vertices, group_of, groups, so, rgba);
 }
 
 // RGBA per output vertex.

@@ -108,7 +108,7 @@ Status light_block(const BakedSurface& surf, const Scene& scene, const PreparedL
   b.truth.resize(4 * n);
   // Group the samples by material (index + 1; 0 is the scene's) and side, as
   // bake's shade stage groups the vertices (bake.cpp, shade_groups).
-  const std::vector<detail::ShadeGroup> groups = detail::material_side_groups(
+  const detail::ShadeGroups groups = detail::material_side_groups(
       scene, surf.triangle_material ? surf.material_count : 0,
       [&](std::size_t k) -> const Material& { return surf.materials[k]; }, surf.back != nullptr);
   std::vector<std::uint32_t> group_of(n);
@@ -117,15 +117,13 @@ Status light_block(const BakedSurface& surf, const Scene& scene, const PreparedL
     const std::int32_t m = surf.triangle_material ? surf.triangle_material[b.faces[j]] : -1;
     group_of[j] = detail::material_side_group(m, surf.back ? surf.back[surf.triangles[3 * std::size_t(t)]] : 0);
   }
-  ShadeOptions shade = opt.shade;
-  if (surf.back) shade.side = Side::front;
   const VertexArrays in{b.positions.data(),
                         b.normals.data(),
                         surf.input_colors ? b.colors.data() : nullptr,
                         n,
                         b.visibility.empty() ? nullptr : b.visibility.data(),
                         b.ao.empty() ? nullptr : b.ao.data()};
-  detail::shade_grouped(lighting, in, group_of, groups, shade, b.truth.data());
+  detail::shade_grouped(lighting, in, group_of, groups, opt.shade, b.truth.data());
   return Status::success();
 }
 

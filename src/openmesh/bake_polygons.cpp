@@ -197,12 +197,10 @@ std::vector<std::uint8_t> sides(const PolygonArrays& m, const Triangles& t, cons
 void shade_sides(const PreparedLighting& lighting, const Scene& scene, const VertexArrays& all,
                  const std::vector<std::uint8_t>& back, const ShadeOptions& so, float* rgba) {
   const auto none = [&](std::size_t) -> const Material& { return scene.material; };
-  const std::vector<detail::ShadeGroup> sides = detail::material_side_groups(scene, 0, none, true);
+  const detail::ShadeGroups sides = detail::material_side_groups(scene, 0, none, true);
   std::vector<std::uint32_t> group_of(back.size());
   for (std::size_t i = 0; i < back.size(); ++i) group_of[i] = detail::material_side_group(-1, back[i]);
-  ShadeOptions side_options = so;
-  side_options.side = Side::front;
-  detail::shade_grouped(lighting, all, group_of, sides, side_options, rgba);
+  detail::shade_grouped(lighting, all, group_of, sides, so, rgba);
 }
 
 // The receivers of the lighting: the vertices (smooth), or each face's

@@ -22,6 +22,13 @@ struct ShadeGroup {
   const Material* back = nullptr;
 };
 
+struct ShadeGroups {
+  std::vector<ShadeGroup> groups;
+  // Two-sided lighting's sides chosen per vertex (the back's normal negated
+  // already): every group is lit as a front side (Side::front).
+  bool sides_decided = false;
+};
+
 // The (material, side) groups of a mesh with `count` materials of its own,
 // `material_at(k)` giving material k: group material_side_group(m, side) for
 // material index m (-1: the scene's) and side (1: back). With
@@ -34,16 +41,15 @@ inline std::uint32_t material_side_group(std::int32_t material, std::uint8_t sid
   return std::uint32_t(2 * std::size_t(material + 1) + side);
 }
 template <class MaterialAt>
-std::vector<ShadeGroup> material_side_groups(const Scene& scene, std::size_t count, MaterialAt material_at,
-                                             bool sides_decided) {
-  std::vector<ShadeGroup> groups(2 * (count + 1));
+ShadeGroups material_side_groups(const Scene& scene, std::size_t count, MaterialAt material_at, bool sides_decided) {
+  ShadeGroups out{std::vector<ShadeGroup>(2 * (count + 1)), sides_decided};
   for (std::size_t m = 0; m <= count; ++m) {
     const Material& front = m == 0 ? scene.material : material_at(m - 1);
     const Material& back = m == 0 ? scene.back() : material_at(m - 1);
-    groups[2 * m] = sides_decided ? ShadeGroup{&front, &front} : ShadeGroup{&front, &back};
-    groups[2 * m + 1] = {&back, &back};
+    out.groups[2 * m] = sides_decided ? ShadeGroup{&front, &front} : ShadeGroup{&front, &back};
+    out.groups[2 * m + 1] = {&back, &back};
   }
-  return groups;
+  return out;
 }
 
 // Lights vertex i of `all` with the materials of group `group_of[i]` (an
@@ -52,8 +58,11 @@ std::vector<ShadeGroup> material_side_groups(const Scene& scene, std::size_t cou
 // into contiguous arrays, lit by one shade_vertices call and scattered back;
 // a group holding every vertex is lit in place.
 inline void shade_grouped(const PreparedLighting& lighting, const VertexArrays& all,
-                          const std::vector<std::uint32_t>& group_of, const std::vector<ShadeGroup>& groups,
-                          const ShadeOptions& so, float* rgba) {
+                          const std::vector<std::uint32_t>& group_of, const ShadeGroups& table,
+                          const ShadeOptions& options, float* rgba) {
+  const std::vector<ShadeGroup>& groups = table.groups;
+  ShadeOptions so = options;
+  if (table.sides_decided) so.side = Side::front;
   const std::size_t nl = lighting.lights.size();
   std::vector<std::vector<std::uint32_t>> members(groups.size());
   for (std::size_t i = 0; i < all.count; ++i) members[group_of[i]].push_back(std::uint32_t(i));
