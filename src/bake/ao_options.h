@@ -33,10 +33,12 @@ inline bool scene_ambient_shows(const Scene& scene) {
 }
 
 // AoMode::ambient scales only the ambient terms: where none shows
-// (`ambient_shows` false for every material the bake uses), AO changes
-// nothing, and the report says so.
-inline void warn_if_ao_unseen(const BakeOptions& opt, bool ambient_visible, Warnings& warnings) {
-  if (opt.rays.ao_samples > 0 && opt.ao_mode == AoMode::ambient && !ambient_visible)
+// (`ambient_visible()` false: ambient_shows false for every material the
+// bake uses), AO changes nothing, and the report says so. `ambient_visible`
+// is asked only when AO is on in ambient mode (it may scan the triangles).
+template <class AmbientVisible>
+void warn_if_ao_unseen(const BakeOptions& opt, AmbientVisible&& ambient_visible, Warnings& warnings) {
+  if (opt.rays.ao_samples > 0 && opt.ao_mode == AoMode::ambient && !ambient_visible())
     warnings.emplace_back(
         "ambient occlusion has no visible effect: it scales only the ambient terms, and every one is black "
         "(the light model's and the lights' ambient times the materials' ambient, MTL Ka); "

@@ -623,7 +623,7 @@ Status bake(const Mesh& mesh, Mesh* owned, const Scene& scene, const BakeOptions
   if (Status s = prepare_lighting(scene, lighting); !s) return s;
   const bool file_materials = uses_file_materials(mesh, opt);
   if (Status s = detail::check_ao_options(opt); !s) return s;
-  if (opt.rays.ao_samples > 0) detail::warn_if_ao_unseen(opt, ambient_visible(mesh, scene, file_materials), report.warnings);
+  detail::warn_if_ao_unseen(opt, [&] { return ambient_visible(mesh, scene, file_materials); }, report.warnings);
 
   auto t0 = Clock::now();
   NormalStats normal_stats;

@@ -317,7 +317,7 @@ Status bake_polygons(const PolygonArrays& m, const Scene& scene, const BakeOptio
   const std::unique_ptr<tbb::global_control> threads = detail::limit_threads(opt.threads);
   PreparedLighting lighting;
   if (Status s = prepare_lighting(scene, lighting); !s) return s;
-  detail::warn_if_ao_unseen(opt, detail::scene_ambient_shows(scene), rep.warnings);
+  detail::warn_if_ao_unseen(opt, [&] { return detail::scene_ambient_shows(scene); }, rep.warnings);
 
   auto t0 = Clock::now();
   const Triangles t = triangulate(m);
