@@ -543,20 +543,21 @@ class RegularFileMaterialReader : public tinyobj::MaterialReader {
                   std::map<std::string, int>* names, std::string* warn, std::string* err) override {
     if (!failure_) return false;
     const std::string file = dir_.empty() ? id : dir_ + "/" + id;
+    const std::string shown = detail::shorten(id, 60);  // the name as messages give it
     if (!detail::is_regular_file(file)) {
-      missing_.push_back({detail::shorten(id, 60), "is not found or not a regular file"});
+      missing_.push_back({shown, "is not found or not a regular file"});
       return false;
     }
     detail::FileData data;
     if (!data.open(file)) {
-      missing_.push_back({detail::shorten(id, 60), "cannot be opened"});
+      missing_.push_back({shown, "cannot be opened"});
       return false;
     }
     const std::string_view bytes = without_utf8_bom(data.view());
     std::vector<MtlGrey> greys;
     std::size_t newmtl = 0;
     if (Status s = check_mtl(bytes, greys, newmtl); !s) {
-      failure_ = Status::error(detail::shorten(id, 60) + " " + s.message);
+      failure_ = Status::error(shown + " " + s.message);
       return false;
     }
     const std::size_t base = materials->size();
@@ -564,7 +565,6 @@ class RegularFileMaterialReader : public tinyobj::MaterialReader {
     std::istream in(&buf);
     std::string mtl_warnings;
     tinyobj::LoadMtl(names, materials, &in, &mtl_warnings, err);
-    const std::string shown = detail::shorten(id, 60);
     add_mtl_warnings(dir_.empty() ? shown : dir_ + "/" + shown, mtl_warnings, warnings_);
     // LoadMtl adds one material per `newmtl` (or one unnamed material for a
     // file without any); terms before the first `newmtl` belong to a
@@ -585,7 +585,7 @@ class RegularFileMaterialReader : public tinyobj::MaterialReader {
     std::string name;    // as `mtllib` gives it, shortened
     std::string reason;  // "is not found or not a regular file", "cannot be opened"
   };
-  const std::vector<Missing>& missing() const { return missing_; }
+  std::vector<Missing>& missing() { return missing_; }
   Warnings& warnings() { return warnings_; }  // about the MTL files read
 
  private:
@@ -612,7 +612,7 @@ struct ObjParse {
     const bool ok = tinyobj::LoadObj(&attrib, &shapes, &materials, &warning, &error, &in, &mtl,
                                      /*triangulate=*/false, /*default_vcols_fallback=*/true);
     material_failure = mtl.failure();
-    missing_libraries = mtl.missing();
+    missing_libraries = std::move(mtl.missing());
     mtl_warnings = std::move(mtl.warnings());
     return ok;
   }
