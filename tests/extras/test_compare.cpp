@@ -133,8 +133,8 @@ TEST_F(CompareSphere, ColoursMatchTheClosedForm) {
 }
 
 TEST_F(CompareSphere, ReportFiles) {
-  const auto dir = std::filesystem::temp_directory_path() / "litbake-test-compare";
-  std::filesystem::remove_all(dir);
+  const litbake::test::TestDir scratch("compare");
+  const std::filesystem::path dir = scratch.path / "report";  // made by write_compare_report
   litbake::CompareOptions opt;
   opt.crease_angle = 30.0;
   opt.render = {64, 48};
@@ -149,7 +149,6 @@ TEST_F(CompareSphere, ReportFiles) {
   const std::string text((std::istreambuf_iterator<char>(md)), std::istreambuf_iterator<char>());
   EXPECT_NE(text.find("| crease | 482 | 960 |"), std::string::npos) << text;
   EXPECT_NE(text.find("![all variants](sheet.png)"), std::string::npos);
-  std::filesystem::remove_all(dir);
 }
 
 // CompareOptions::progress: once before the first variant, then once after

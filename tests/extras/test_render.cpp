@@ -207,8 +207,8 @@ TEST(Render, CameraInsideACubeSeesTheInsideFaces) {
 }
 
 TEST(Render, PngRoundTripRgbAndRgba) {
-  const auto dir = std::filesystem::temp_directory_path() / "litbake-test-png";
-  std::filesystem::create_directories(dir);
+  const litbake::test::TestDir scratch("png");
+  const std::filesystem::path& dir = scratch.path;
   for (std::uint32_t alpha : {255u, 128u}) {
     litbake::Image im(7, 5, 0x10203000u | alpha);
     im.at(3, 2)[0] = 250;
@@ -221,7 +221,6 @@ TEST(Render, PngRoundTripRgbAndRgba) {
     EXPECT_EQ(back.rgba, im.rgba);
   }
   EXPECT_FALSE(litbake::write_png((dir / "no-such-dir" / "x.png").string(), litbake::Image(2, 2)));
-  std::filesystem::remove_all(dir);
 }
 
 TEST(Render, TextIsDrawnInsideItsBox) {

@@ -66,8 +66,8 @@ class GltfRoundTrip : public ::testing::TestWithParam<std::tuple<bool, litbake::
 TEST_P(GltfRoundTrip, TinygltfReadsWhatLitbakeWrote) {
   const auto [binary, ctype] = GetParam();
   const litbake::BakedMesh m = baked_torus();
-  const auto dir = std::filesystem::temp_directory_path() / "litbake-test-gltf";
-  std::filesystem::create_directories(dir);
+  const litbake::test::TestDir scratch("gltf");
+  const std::filesystem::path& dir = scratch.path;
   const std::string path = (dir / (std::string("torus") + (ctype == litbake::ColorType::float32 ? "-f" : "-u") +
                                    (binary ? ".glb" : ".gltf"))).string();
   litbake::WriteOptions wo;
@@ -133,7 +133,6 @@ TEST_P(GltfRoundTrip, TinygltfReadsWhatLitbakeWrote) {
       ASSERT_LE(std::abs(int(litbake::quantize_unorm8(back.colors[4 * i + std::size_t(k)])) -
                          int(litbake::quantize_unorm8(m.colors[4 * i + std::size_t(k)]))),
                 tol);
-  std::filesystem::remove_all(dir);
 }
 
 INSTANTIATE_TEST_SUITE_P(Formats, GltfRoundTrip,
@@ -141,8 +140,8 @@ INSTANTIATE_TEST_SUITE_P(Formats, GltfRoundTrip,
                                             ::testing::Values(litbake::ColorType::uchar, litbake::ColorType::float32)));
 
 TEST(Gltf, FailedWriteLeavesNothing) {
-  const auto dir = std::filesystem::temp_directory_path() / "litbake-test-gltf-fail";
-  std::filesystem::remove_all(dir);
+  const litbake::test::TestDir scratch("gltf-fail");
+  const std::filesystem::path dir = scratch.path / "absent";
   litbake::BakedMesh m;
   m.positions = {0, 0, 0, 1, 0, 0, 0, 1, 0};
   m.colors = {1, 0, 0, 1, 0, 1, 0, 1, 0, 0, 1, 1};

@@ -90,13 +90,16 @@ inline ChildResult run_child(const std::vector<std::string>& argv, const std::st
 
 // A fresh folder for the running test,
 // <tmp>/litbake-<tag>-<pid>-<test name>, removed with everything in it when
-// the object goes.
+// the object goes. ctest runs every test in its own process, two at a time,
+// so a folder shared by name between tests (or by two test runs) would be
+// removed under another test's feet.
 struct TestDir {
   std::filesystem::path path;
   explicit TestDir(const std::string& tag) {
     const ::testing::TestInfo* test = ::testing::UnitTest::GetInstance()->current_test_info();
-    path = std::filesystem::temp_directory_path() /
-           ("litbake-" + tag + "-" + std::to_string(::getpid()) + "-" + (test ? test->name() : "none"));
+    std::string name = test ? test->name() : "none";
+    std::replace(name.begin(), name.end(), '/', '_');  // a TEST_P's "Name/3"
+    path = std::filesystem::temp_directory_path() / ("litbake-" + tag + "-" + std::to_string(::getpid()) + "-" + name);
     std::filesystem::remove_all(path);
     std::filesystem::create_directories(path);
   }
