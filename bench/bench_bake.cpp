@@ -5,7 +5,7 @@
 //   PLY: litbake's PLY read + OpenMesh's binary PLY write.
 // (OpenMesh's PLY reader is not used by litbake: it mis-reads Stanford files.)
 // Building the OpenMesh TriMesh from arrays is not timed. Also measures what
-// the fsync in src/io/atomic_file.cpp costs for a file of the output's size.
+// the fsync in src/base/atomic_file.cpp costs for a file of the output's size.
 //
 //   litbake_bench_bake [--runs 5] [--dir DIR] [--keep] [--json FILE] [--nu 1000 --nv 500]
 // --keep leaves the generated torus.obj / torus.ply in DIR (for profiling).
@@ -185,7 +185,7 @@ int main(int argc, char** argv) {
     if (!litbake::load_mesh(ply, m, w).ok) std::fprintf(stderr, "litbake PLY read failed\n");
   });
 
-  // fsync of a file of the output's size (what src/io/atomic_file.cpp adds).
+  // fsync of a file of the output's size (what src/base/atomic_file.cpp adds).
   const std::uintmax_t out_bytes = fs::file_size(floor_out);
   std::vector<char> junk(out_bytes, 'x');
   std::vector<double> fsync_t, write_t;

@@ -1,10 +1,13 @@
 # The library's parts, one folder each, in pipeline order. Each folder's
 # CMakeLists.txt adds its sources to the target it belongs to:
 #   litbake         the core: everything `bake` needs
-#     io/           readers, writers, triangulation, file mapping, atomic writes
+#     base/         file mapping, atomic writes, path and weld rules, threads, progress
+#     io/           the formats: readers, writers, triangulation
 #     normals/      face, vertex and crease normals
-#     shade/        scene files, the lighting plan, the scalar and SIMD kernels
+#     scene/        the scene format (OpenGL's lighting state) and the light rig
+#     shade/        the lighting plan, the scalar and SIMD kernels
 #     rays/         Embree: shadows, soft shadows, ambient occlusion
+#     surface/      the error over the surface, the least-squares fit, refinement
 #     bake/         the pipeline and its report
 #   litbake_extras  what only looking at a bake needs (PNG lives here)
 #     extras/       render, images, compare, info, generated meshes
@@ -52,14 +55,17 @@ endif()
 
 # Internal headers (src/<part>/*.h) for the tests and benchmarks that check
 # internals directly, and the CLI's use of the header-only ones
-# (io/path_ext.h); never installed.
+# (base/path_ext.h); never installed.
 add_library(litbake_internal INTERFACE)
 target_include_directories(litbake_internal INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
 
+add_subdirectory(base)
 add_subdirectory(io)
 add_subdirectory(normals)
+add_subdirectory(scene)
 add_subdirectory(shade)
 add_subdirectory(rays)
+add_subdirectory(surface)
 add_subdirectory(bake)
 add_subdirectory(extras)
 add_subdirectory(openmesh)

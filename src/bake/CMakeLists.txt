@@ -1,6 +1,3 @@
 # bake: the pipeline (load -> normals -> rays -> shade -> write) and its report.
 target_sources(litbake PRIVATE
-  bake.cpp
-  surface_error.cpp
-  least_squares.cpp
-  refine.cpp)
+  bake.cpp)

@@ -10,11 +10,12 @@
 #include "bake/ao_options.h"
 #include "bake/back_facing.h"
 #include "bake/counts.h"
-#include "bake/refine.h"
-#include "bake/threads.h"
+#include "surface/refine.h"
+#include "base/threads.h"
 #include "shade/shade_groups.h"
-#include "io/warning_json.h"
-#include "surface_truth.h"
+#include "base/warning_json.h"
+#include "surface/surface_truth.h"
+#include "base/timing.h"
 
 #include <nlohmann/json.hpp>
 #include <tbb/global_control.h>
@@ -29,10 +30,8 @@
 namespace litbake {
 namespace {
 
-using Clock = std::chrono::steady_clock;
-double seconds_since(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
+using detail::Clock;
+using detail::seconds_since;
 
 NormalWeighting weighting_for(NormalSource s) {
   switch (s) {
@@ -668,7 +667,7 @@ Status bake(const Mesh& mesh, Mesh* owned, const Scene& scene, const BakeOptions
 }
 
 // ---------------------------------------------------------------------------
-// Refine (BakeOptions::max_error; bake/refine.h): bake, measure each
+// Refine (BakeOptions::max_error; surface/refine.h): bake, measure each
 // triangle's error, split the triangles over the limit, and again, until
 // none is over or the vertex budget is spent. The refined mesh carries the
 // normals of the input's layout per corner (as file normals), so new

@@ -6,7 +6,7 @@
 #include "progress_bar.h"
 #include "view_args.h"
 
-#include "io/path_ext.h"
+#include "base/path_ext.h"
 
 #include <litbake/bake.h>
 #include <litbake/export.h>

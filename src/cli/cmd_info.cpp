@@ -1,7 +1,7 @@
 // cli/cmd_info.cpp: `litbake info`, counts, bounds, materials and defects of a mesh.
 #include "commands.h"
 
-#include "io/warning_json.h"
+#include "base/warning_json.h"
 
 #include <litbake/info.h>
 #include <litbake/mesh.h>

@@ -5,7 +5,7 @@
 #include "progress_bar.h"
 #include "view_args.h"
 
-#include "io/path_ext.h"
+#include "base/path_ext.h"
 
 #include <litbake/render.h>
 #include <litbake/scene.h>

@@ -3,9 +3,10 @@
 #include <litbake/compare.h>
 #include <litbake/lighting.h>
 
-#include "io/atomic_file.h"
-#include "io/warning_json.h"
+#include "base/atomic_file.h"
+#include "base/warning_json.h"
 #include "normals/normals_internal.h"
+#include "base/timing.h"
 
 #include <nlohmann/json.hpp>
 
@@ -26,9 +27,7 @@ double angle_deg(const float* a, const float* b) {
   return corner_angle(u, v) * 180.0 / std::numbers::pi;
 }
 
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
+using detail::seconds_since;
 
 AngleStats stats_of(std::vector<double> v) {
   AngleStats s;
@@ -212,7 +211,7 @@ void make_sheets(const CompareOptions& opt, CompareResult& out) {
 }  // namespace
 
 Status compare_mesh(const Mesh& mesh, const Scene& scene, const CompareOptions& opt, CompareResult& out) {
-  const auto start = std::chrono::steady_clock::now();
+  const auto start = detail::Clock::now();
   out = CompareResult{};
   if (mesh.triangle_count() == 0) return Status::error("the mesh has no triangles to compare");
   const std::vector<VariantSpec> specs = variant_specs(mesh, opt);

@@ -3,7 +3,7 @@
 #include <litbake/image.h>
 #include <litbake/version.h>
 
-#include "io/atomic_file.h"
+#include "base/atomic_file.h"
 
 #include <png.h>
 

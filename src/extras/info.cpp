@@ -2,7 +2,7 @@
 #include <litbake/info.h>
 #include <litbake/normals.h>
 
-#include "io/weld.h"
+#include "base/weld.h"
 
 #include <algorithm>
 #include <array>

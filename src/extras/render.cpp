@@ -5,9 +5,9 @@
 #include <litbake/mesh.h>
 #include <litbake/render.h>
 
-#include "io/path_ext.h"
+#include "base/path_ext.h"
 #include "rays/embree_scene.h"
-#include "rays/progress.h"
+#include "base/progress.h"
 
 #include <embree3/rtcore.h>
 #include <tbb/blocked_range.h>

@@ -1,7 +1,7 @@
 # io: getting meshes in and out. Readers (OBJ + MTL through tinyobjloader;
 # PLY, OFF, STL by hand, see docs/hand-written.md), polygon triangulation,
-# the PLY / OBJ / glTF writers, the mapped-file and atomic-write helpers,
-# and the face rules every reader shares (load_shared).
+# the PLY / OBJ / glTF writers, and the face rules every reader shares
+# (load_shared).
 target_sources(litbake PRIVATE
   load_mesh.cpp
   load_shared.cpp
@@ -11,6 +11,4 @@ target_sources(litbake PRIVATE
   load_stl.cpp
   triangulate.cpp
   export.cpp
-  gltf.cpp
-  atomic_file.cpp
-  weld.cpp)
+  gltf.cpp)

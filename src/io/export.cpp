@@ -11,8 +11,8 @@
 #include <litbake/version.h>
 #include <litbake/lighting.h>
 
-#include "io/path_ext.h"
-#include "io/atomic_file.h"
+#include "base/path_ext.h"
+#include "base/atomic_file.h"
 #include "io/write_shared.h"
 
 #include <algorithm>

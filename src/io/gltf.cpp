@@ -19,8 +19,8 @@
 #include <litbake/normals.h>
 #include <litbake/version.h>
 
-#include "io/atomic_file.h"
-#include "io/file_data.h"
+#include "base/atomic_file.h"
+#include "base/file_data.h"
 #include "io/load_shared.h"
 #include "io/write_shared.h"
 

@@ -3,8 +3,8 @@
 // with.
 #include <litbake/mesh.h>
 
-#include "io/path_ext.h"
-#include "io/file_data.h"
+#include "base/path_ext.h"
+#include "base/file_data.h"
 
 #include <algorithm>
 #include <cctype>

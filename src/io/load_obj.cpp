@@ -16,7 +16,7 @@
 #include <litbake/mesh.h>
 #include <litbake/normals.h>
 
-#include "io/file_data.h"
+#include "base/file_data.h"
 #include "io/load_shared.h"
 #include "io/triangulate.h"
 

@@ -2,15 +2,15 @@
 // (docs/hand-written.md).
 //
 // STL stores three positions per facet and no connectivity; vertices with
-// equal positions are welded (io/weld.h: bit-identical floats, -0 == +0) so
+// equal positions are welded (base/weld.h: bit-identical floats, -0 == +0) so
 // that smooth normals can be computed. Every facet is kept, degenerate ones
 // included, and the file's facet normals are ignored: litbake computes
 // per-vertex normals itself.
 #include <litbake/mesh.h>
 
-#include "io/file_data.h"
+#include "base/file_data.h"
 #include "io/load_shared.h"
-#include "io/weld.h"
+#include "base/weld.h"
 
 #include <algorithm>
 #include <bit>
@@ -33,7 +33,7 @@ using detail::printable;
 using detail::shorten;
 
 // Welds while reading: each position is stored once, in the order it first
-// appears (the weld rule of io/weld.h).
+// appears (the weld rule of base/weld.h).
 class Welder {
  public:
   explicit Welder(Mesh& m, std::size_t expected_facets) : m_(m) { map_.reserve(expected_facets); }

@@ -11,10 +11,11 @@
 #include "bake/ao_options.h"
 #include "bake/back_facing.h"
 #include "bake/counts.h"
-#include "bake/threads.h"
+#include "base/threads.h"
 #include "shade/shade_groups.h"
 #include "io/load_shared.h"
 #include "normals/normals_internal.h"
+#include "base/timing.h"
 
 #include <glm/glm.hpp>
 
@@ -28,8 +29,8 @@
 namespace litbake {
 namespace {
 
-using Clock = std::chrono::steady_clock;
-double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+using detail::Clock;
+using detail::seconds_since;
 
 // The weighting bake_mesh uses for a normal source (angle unless one is named).
 NormalWeighting weighting_for(NormalSource s) {

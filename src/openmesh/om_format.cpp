@@ -7,8 +7,8 @@
 #include <litbake/lighting.h>
 #include <litbake/normals.h>
 
-#include "io/path_ext.h"
-#include "io/file_data.h"
+#include "base/path_ext.h"
+#include "base/file_data.h"
 #include "io/load_shared.h"
 
 #include <OpenMesh/Core/IO/MeshIO.hh>

@@ -15,11 +15,12 @@
 #include <litbake/rays.h>
 #include <litbake/scene.h>
 
-#include "io/weld.h"
+#include "base/weld.h"
 #include "rays/embree_scene.h"
-#include "rays/progress.h"
+#include "base/progress.h"
 #include "rays/ray_generation.h"
-#include "shade/float_env.h"
+#include "base/float_env.h"
+#include "base/timing.h"
 
 #include <embree3/rtcore.h>
 #include <tbb/blocked_range.h>
@@ -42,7 +43,8 @@
 namespace litbake {
 namespace {
 
-using Clock = std::chrono::steady_clock;
+using detail::Clock;
+using detail::seconds_since;
 constexpr float kInf = std::numeric_limits<float>::infinity();
 constexpr unsigned kBatch = 256;  // rays per rtcOccluded1M call
 
@@ -198,7 +200,7 @@ struct Context {
 };
 
 // The position ids: each vertex's id is the smallest vertex index at its
-// position (io/weld.h), independent of where the mesh lies, so a moved mesh
+// position (base/weld.h), independent of where the mesh lies, so a moved mesh
 // gets the same sample patterns. corner_id holds them per triangle corner.
 void weld_positions(Context& c) {
   c.weld = detail::weld_to_first(c.geo.positions, c.geo.vertex_count);
@@ -719,7 +721,7 @@ Status build_scene(const Context& c, detail::EmbreeScene& es) {
 // ---------------------------------------------------------------------------
 // The passes
 
-// Progress for RayOptions::progress (rays/progress.h).
+// Progress for RayOptions::progress (base/progress.h).
 detail::ThrottledProgress ray_progress(const RayOptions& opt, Clock::time_point start, std::uint64_t total) {
   detail::ThrottledProgress::Report report;
   if (opt.progress)
@@ -791,7 +793,7 @@ Status compute_visibility(const RayGeometry& geometry, const RayReceivers& recei
   detail::EmbreeScene es;
   if (Status s = build_scene(c, es); !s) return s;
   st.bvh_built = true;
-  st.build_s = std::chrono::duration<double>(Clock::now() - t0).count();
+  st.build_s = seconds_since(t0);
 
   detail::ThrottledProgress progress = ray_progress(options, t_start, total);
   for (RayPass pass : {RayPass::shadows, RayPass::ao}) {
@@ -802,7 +804,7 @@ Status compute_visibility(const RayGeometry& geometry, const RayReceivers& recei
     const std::uint64_t traced =
         trace_pass(c, es.scene(), pass, per_receiver, progress, light_visibility.data(), ao.data());
     (pass == RayPass::shadows ? st.shadow_rays : st.ao_rays) = traced;
-    (pass == RayPass::shadows ? st.shadow_s : st.ao_s) = std::chrono::duration<double>(Clock::now() - t0).count();
+    (pass == RayPass::shadows ? st.shadow_s : st.ao_s) = seconds_since(t0);
     if (Status s = es.status("tracing rays"); !s) return s;
   }
   progress.report(true);

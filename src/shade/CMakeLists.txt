@@ -1,8 +1,6 @@
-# shade: the scene (JSON in and out), the per-scene lighting plan, and the
-# OpenGL 2.1 lighting kernels (scalar, and SIMD through Highway).
+# shade: the per-scene lighting plan and the OpenGL 2.1 lighting kernels
+# (scalar, and SIMD through Highway), and lighting vertices in groups.
 target_sources(litbake PRIVATE
-  scene.cpp
-  rig.cpp
   lighting.cpp
   lighting_simd.cpp)
 # Sanitizer and fuzz builds compile the SIMD kernel for the baseline target

@@ -20,7 +20,7 @@
 // s = unit(V - P_light) . unit(spot_direction).
 #include <litbake/lighting.h>
 
-#include "shade/float_env.h"
+#include "base/float_env.h"
 #include "shade/lighting_plan.h"
 #include "shade/simd_targets.h"
 

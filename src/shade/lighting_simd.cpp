@@ -81,7 +81,7 @@ HWY_INLINE V<D> Recip(D d, V<D> x) {
   if constexpr (kMode == kFast) {
     // 1/0 = +inf as IEEE division gives (x86's rcpps does; Highway's scalar
     // target returns 0). A zero reaches here as an attenuation denominator,
-    // e.g. k2 = 1e-45 read as 0 under the kernel's DAZ (shade/float_env.h).
+    // e.g. k2 = 1e-45 read as 0 under the kernel's DAZ (base/float_env.h).
     using T = hn::TFromD<D>;
     return hn::IfThenElse(hn::Eq(x, hn::Zero(d)), hn::Set(d, std::numeric_limits<T>::infinity()),
                           hn::ApproximateReciprocal(x));

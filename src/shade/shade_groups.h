@@ -3,7 +3,7 @@
 // so that one shade_vertices call lights each group over contiguous arrays.
 // Used by bake's shade stage (bake/bake.cpp), bake_polygons
 // (openmesh/bake_polygons.cpp) and the surface error's samples
-// (bake/surface_error.cpp). Internal, and inline: litbake_openmesh uses it
+// (surface/surface_error.cpp). Internal, and inline: litbake_openmesh uses it
 // against a shared litbake, which exports only the public API.
 #pragma once
 

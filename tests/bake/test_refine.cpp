@@ -1,12 +1,12 @@
 // bake/test_refine.cpp: adaptive refinement (BakeOptions::max_error,
-// bake/refine.h): the tiling of the input faces (area, coverage), no
+// surface/refine.h): the tiling of the input faces (area, coverage), no
 // T-junctions, normals carried, determinism across thread counts, the error
 // bound or the budget, and no refinement of a field linear on every triangle.
 #include <litbake/bake.h>
 #include <litbake/generate.h>
 #include <litbake/surface_error.h>
 
-#include "bake/refine.h"
+#include "surface/refine.h"
 
 #include "support/surface_scenes.h"
 

@@ -9,7 +9,7 @@
 
 #include <litbake/mesh.h>
 
-#include "io/file_data.h"
+#include "base/file_data.h"
 
 #include <gtest/gtest.h>
 
@@ -203,7 +203,7 @@ TEST(LoadMeshHostile, LinkToRegularFileLoads) {
   }
 }
 
-// The shared rule itself (io/file_data.h), on descriptors and paths.
+// The shared rule itself (base/file_data.h), on descriptors and paths.
 TEST(LoadMeshHostile, RegularFileRuleInFileData) {
   HostileDir dir("mesh-rule");
   EXPECT_TRUE(detail::is_regular_file(dir.write("r.off", "x")));

@@ -1,4 +1,4 @@
-// io/atomic_file.h: atomic file output (a temporary file, then rename).
+// base/atomic_file.h: atomic file output (a temporary file, then rename).
 // Internal.
 #pragma once
 

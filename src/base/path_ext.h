@@ -1,4 +1,4 @@
-// io/path_ext.h: a path's extension in lower case, the one rule by which
+// base/path_ext.h: a path's extension in lower case, the one rule by which
 // every reader, writer and the CLI pick a format from a name ("M.PLY" is
 // PLY). Internal.
 #pragma once

@@ -1,6 +1,6 @@
-// bake/refine.cpp: conforming longest-edge bisection of the triangles whose
+// surface/refine.cpp: conforming longest-edge bisection of the triangles whose
 // bake error is over the limit (refine.h).
-#include "bake/refine.h"
+#include "surface/refine.h"
 
 #include <glm/glm.hpp>
 

@@ -1,4 +1,4 @@
-// shade/rig.cpp: the automatic key / fill / rim light rig (rig.h).
+// scene/rig.cpp: the automatic key / fill / rim light rig (rig.h).
 #include <litbake/rig.h>
 
 #include <cmath>

@@ -1,4 +1,4 @@
-// io/file_data.h: the rule that only regular files are read, a whole input
+// base/file_data.h: the rule that only regular files are read, a whole input
 // file in memory, and the text rules the readers share (white space, numbers,
 // text quoted in messages). Internal.
 #pragma once

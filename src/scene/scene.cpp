@@ -1,4 +1,4 @@
-// shade/scene.cpp: scene files, JSON that mirrors OpenGL's lighting state
+// scene/scene.cpp: scene files, JSON that mirrors OpenGL's lighting state
 // (docs/scene-format.md), read and written. Every field is optional and
 // defaults to OpenGL's initial value; anything else -- unknown keys, wrong
 // types, NaN, out-of-range values -- is rejected with a message that names
@@ -8,7 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "io/file_data.h"
+#include "base/file_data.h"
 
 #include <algorithm>
 #include <cmath>
@@ -368,7 +368,7 @@ Status parse_scene(const std::string& json_text, Scene& out) {
   return Status::success();
 }
 
-// Only regular files are read, as for meshes (io/file_data.h): a directory,
+// Only regular files are read, as for meshes (base/file_data.h): a directory,
 // FIFO, pipe or device gets its reason, and at most st_size bytes are read.
 Status load_scene(const std::string& path, Scene& out) {
   detail::FileData file;

@@ -1,4 +1,4 @@
-// bake/refine.h: adaptive refinement of a mesh where its bake is too far
+// surface/refine.h: adaptive refinement of a mesh where its bake is too far
 // from per-pixel lighting (BakeOptions::max_error; the refine stage of
 // src/bake/bake.cpp).
 //

@@ -1,4 +1,4 @@
-// shade/float_env.h: the floating-point environment litbake's hot loops run
+// base/float_env.h: the floating-point environment litbake's hot loops run
 // in. One guard, used by the lighting kernels and the ray tracer.
 #pragma once
 

@@ -1,4 +1,4 @@
-// bake/surface_truth.h: the per-pixel truth at the surface-error samples,
+// surface/surface_truth.h: the per-pixel truth at the surface-error samples,
 // shared by the error measurement and the least-squares fit (surface_error.h).
 #pragma once
 

@@ -1,6 +1,6 @@
-// io/atomic_file.cpp: detail::write_atomically (atomic_file.h), the one way
+// base/atomic_file.cpp: detail::write_atomically (atomic_file.h), the one way
 // litbake writes its output files.
-#include "io/atomic_file.h"
+#include "base/atomic_file.h"
 
 #include <algorithm>
 #include <cerrno>

@@ -1,11 +1,12 @@
-// bake/least_squares.cpp: least-squares vertex colours (surface_error.h;
+// surface/least_squares.cpp: least-squares vertex colours (surface_error.h;
 // Kavan, Bargteil and Sloan, "Least Squares Vertex Baking", EGSR 2011):
 // assemble the linear-FEM mass matrix and the projections of the truth onto
 // the hat functions, then solve by Jacobi-preconditioned conjugate gradients,
 // the three channels in parallel.
 #include <litbake/surface_error.h>
 
-#include "surface_truth.h"
+#include "surface/surface_truth.h"
+#include "base/timing.h"
 
 #include <Eigen/IterativeLinearSolvers>
 #include <Eigen/Sparse>
@@ -28,9 +29,7 @@ double area_of(const float* positions, const std::uint32_t* tri) {
   return std::isfinite(a) ? a : 0.0;
 }
 
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
+using detail::seconds_since;
 
 // The conjugate-gradient stopping rule: |M x - b| <= kTolerance |b| per
 // channel. With the Jacobi preconditioner the eigenvalues of D^-1 M lie in
@@ -143,7 +142,7 @@ Status solve_least_squares(const float* positions, const std::uint32_t* triangle
                            double smoothing) {
   if (!(smoothing >= 0.0) || !std::isfinite(smoothing))
     return Status::error("least squares: the smoothing weight must be a finite number >= 0");
-  const auto t0 = std::chrono::steady_clock::now();
+  const auto t0 = detail::Clock::now();
   const std::size_t nv = vertex_count, nt = triangle_count;
   rgba.assign(fallback, fallback + 4 * nv);
   // The right-hand sides, one column per channel: b_i = sum_s w_s phi_i(s) truth(s).
@@ -205,7 +204,7 @@ Status fit_least_squares(const BakedSurface& surf, const Scene& scene, const Sur
   const std::size_t nt = surf.triangle_count;
   if (nt > 0 && (!surf.positions || !surf.normals || !surf.baked || !surf.triangles))
     return Status::error("least squares: surface without arrays");
-  const auto t0 = std::chrono::steady_clock::now();
+  const auto t0 = detail::Clock::now();
   const SurfaceSamples samples = surface_samples(surf.positions, surf.triangles, nt, opt.density);
   std::vector<float> truth;
   if (Status s = surface_truth(surf, scene, opt, samples, truth); !s) return s;

@@ -1,10 +1,11 @@
-// bake/surface_error.cpp: the error of a bake against per-pixel lighting
+// surface/surface_error.cpp: the error of a bake against per-pixel lighting
 // (surface_error.h): stratified samples inside every triangle, lit in batches
 // by the bake's own kernel, compared with the interpolated vertex colours.
 #include <litbake/surface_error.h>
 
 #include "shade/shade_groups.h"
-#include "surface_truth.h"
+#include "surface/surface_truth.h"
+#include "base/timing.h"
 
 #include <glm/glm.hpp>
 
@@ -276,7 +277,7 @@ void measure_against(const BakedSurface& surf, const SurfaceErrorOptions& opt, c
 
 Status measure_surface_error(const BakedSurface& surf, const Scene& scene, const SurfaceErrorOptions& opt,
                              SurfaceError& out) {
-  const auto t0 = std::chrono::steady_clock::now();
+  const auto t0 = detail::Clock::now();
   out = SurfaceError{};
   if (!(opt.density > 0.0) || !std::isfinite(opt.density)) return Status::error("error density must be a positive number");
   if (surf.triangle_count > 0 && (!surf.positions || !surf.normals || !surf.baked || !surf.triangles))
@@ -285,7 +286,7 @@ Status measure_surface_error(const BakedSurface& surf, const Scene& scene, const
   std::vector<float> truth;
   if (Status s = surface_truth(surf, scene, opt, samples, truth); !s) return s;
   measure_against(surf, opt, samples, truth.data(), out);
-  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  out.seconds = detail::seconds_since(t0);
   return Status::success();
 }
 

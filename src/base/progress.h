@@ -1,4 +1,4 @@
-// rays/progress.h: progress reports for long parallel work (RayOptions::
+// base/progress.h: progress reports for long parallel work (RayOptions::
 // progress in rays.cpp, RenderOptions::progress in extras/render.cpp). The
 // workers count what they finish; a report goes out at most about every
 // 0.1 s (skipped while another is in flight) and once at the end, never two

@@ -1,5 +1,5 @@
-// io/weld.cpp: welding a vertex array by the weld rule (weld.h).
-#include "io/weld.h"
+// base/weld.cpp: welding a vertex array by the weld rule (weld.h).
+#include "base/weld.h"
 
 #include <algorithm>
 #include <utility>

@@ -1,4 +1,4 @@
-// bake/threads.h: BakeOptions::threads as a TBB limit, shared by bake_mesh
+// base/threads.h: BakeOptions::threads as a TBB limit, shared by bake_mesh
 // (bake/bake.cpp) and bake_polygons (openmesh/bake_polygons.cpp). Internal.
 #pragma once
 

@@ -1,4 +1,4 @@
-// io/weld.h: the weld rule, when two vertices are one position: their three
+// base/weld.h: the weld rule, when two vertices are one position: their three
 // coordinates are bit-identical floats, with -0 and +0 counted equal (no
 // tolerance: a tolerance would join vertices the file keeps apart). One rule
 // for the STL reader (STL has no connectivity: it welds while reading), the

@@ -1,0 +1,7 @@
+# surface: the bake's error against per-pixel lighting over the surface,
+# the least-squares fit of the vertex colours to it, and refinement to an
+# error bound.
+target_sources(litbake PRIVATE
+  surface_error.cpp
+  least_squares.cpp
+  refine.cpp)
