@@ -14,6 +14,7 @@
 // made before the clock starts (the caller gives its mesh up: no copy at all).
 // `faults` is the minor page faults of the bake.
 #include <litbake/bake.h>
+#include <litbake/options.h>
 
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
@@ -48,15 +49,9 @@ litbake::Mesh load(const std::string& path) {
 
 std::tuple<double, std::size_t, long> bake(const litbake::Mesh& mesh, const std::string& shading,
                                            const std::string& normals, int threads, bool keep) {
-  static const std::map<std::string, litbake::NormalSource> names{
-      {"auto", litbake::NormalSource::automatic}, {"file", litbake::NormalSource::file},
-      {"uniform", litbake::NormalSource::uniform}, {"area", litbake::NormalSource::area},
-      {"angle", litbake::NormalSource::angle},     {"max", litbake::NormalSource::max}};
   litbake::BakeOptions opt;
-  opt.shading = shading == "flat" ? litbake::Shading::flat
-                : shading == "crease" ? litbake::Shading::crease
-                                      : litbake::Shading::smooth;
-  opt.normals = names.at(normals);
+  if (!litbake::parse_option(shading, opt.shading)) throw std::runtime_error("unknown shading " + shading);
+  if (!litbake::parse_normals(normals, opt.normals, opt.weighting)) throw std::runtime_error("unknown normals " + normals);
   opt.threads = threads;
   const litbake::Scene scene = litbake::default_scene();
   py::gil_scoped_release release;

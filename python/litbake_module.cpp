@@ -15,6 +15,7 @@
 #include <litbake/lighting.h>
 #include <litbake/mesh.h>
 #include <litbake/normals.h>
+#include <litbake/options.h>
 #include <litbake/render.h>
 #include <litbake/scene.h>
 #include <litbake/version.h>
@@ -331,15 +332,9 @@ litbake::Shading shading_of(const std::string& s) {
   fail("shading: expected 'smooth', 'flat' or 'crease', got '" + s + "'");
 }
 
-litbake::NormalSource normals_of(const std::string& s) {
-  using NS = litbake::NormalSource;
-  if (s == "auto") return NS::automatic;
-  if (s == "file") return NS::file;
-  if (s == "uniform") return NS::uniform;
-  if (s == "area") return NS::area;
-  if (s == "angle") return NS::angle;
-  if (s == "max") return NS::max;
-  fail("normals_from: expected 'auto', 'file', 'uniform', 'area', 'angle' or 'max', got '" + s + "'");
+void normals_of(const std::string& s, litbake::BakeOptions& opt) {
+  if (!litbake::parse_normals(s, opt.normals, opt.weighting))
+    fail("normals_from: expected " + litbake::quoted_choices(litbake::normals_names()) + ", got '" + s + "'");
 }
 
 py::dict bake_arrays(const py::object& positions_obj, const py::object& triangles_obj,
@@ -356,7 +351,7 @@ py::dict bake_arrays(const py::object& positions_obj, const py::object& triangle
 
   litbake::BakeOptions opt;
   opt.shading = shading_of(shading);
-  opt.normals = normals_of(normals_from);
+  normals_of(normals_from, opt);
   if (!(crease_angle >= 0.0 && crease_angle <= 180.0))
     fail("crease_angle: must be in [0, 180] degrees, got " + std::to_string(crease_angle));
   opt.crease_angle = crease_angle;
@@ -376,7 +371,7 @@ py::dict bake_arrays(const py::object& positions_obj, const py::object& triangle
       fail("ao_distance: must be a positive number or inf");
     }
     if (!(d > 0.0)) fail("ao_distance: must be a positive number or inf");
-    opt.rays.ao_distance = float(d);
+    opt.rays.ao_distance = d;
   }
   opt.rays.seed = seed;
   if (threads < 0) fail("threads: must be >= 0 (0 = all cores), got " + std::to_string(threads));

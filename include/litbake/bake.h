@@ -14,8 +14,9 @@
 
 #include <cstddef>
 #include <cstdint>
-#include <optional>
 #include <functional>
+#include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -28,19 +29,39 @@ namespace litbake {
 enum class Shading { smooth, flat, crease };
 
 // Where smooth-shading normals come from. `automatic`: the file's normals when
-// it has them, else angle weighting. `file`: the file's normals (corners the
-// file gives none get angle-weighted normals, with a warning).
-enum class NormalSource { automatic, file, uniform, area, angle, max };
+// it has them, else computed. `file`: the file's normals (corners the file
+// gives none get computed normals, with a warning). `computed`: computed,
+// whatever the file has. Computed normals (and crease fans) are weighted by
+// BakeOptions::weighting. The `normals` option names both at once
+// (parse_normals in options.h).
+enum class NormalSource { automatic, file, computed };
+
+// Where the lights come from: the scene's, or `automatic`, the light rig
+// (rig.h) that frames the mesh in place of the scene's lights.
+enum class LightSource { scene, automatic };
 
 // How the vertex colours are chosen: `point` lights each vertex (OpenGL's
 // per-vertex lighting); `least_squares` fits them to per-pixel lighting over
 // the surface (fit_least_squares in surface_error.h).
 enum class ColorFit { point, least_squares };
 
+// The stages of a bake, in pipeline order.
+enum class Stage { load, normals, rays, shade, fit, fit_solve, error, refine, write };
+
+// How far a stage is. `pass`: the refinement pass (1, 2, ...; 0 without
+// refinement); `done` of `total` work items (rays, samples, triangles).
+struct BakeProgress {
+  Stage stage = Stage::rays;
+  std::size_t pass = 0;
+  std::uint64_t done = 0, total = 0;
+  double elapsed_s = 0.0;  // since the stage started
+};
+
 struct BakeOptions {
   Shading shading = Shading::smooth;
   double crease_angle = 30.0;    // degrees, for Shading::crease (normals: the weighting; file normals unused)
   NormalSource normals = NormalSource::automatic;
+  NormalWeighting weighting = NormalWeighting::angle;  // computed normals and crease fans
   WriteOptions write;            // colours uchar/float, ascii, normals
   bool clamp = true;             // false keeps HDR values (only useful with float colours)
   bool file_materials = true;    // use MTL materials where the mesh has them; else the scene's material
@@ -75,6 +96,19 @@ struct BakeOptions {
   // first. 0 = off.
   double max_error = 0.0;
   std::size_t max_vertices = 1000000;
+  // The scene as the bake lights it (scene_for_bake): `camera`, when set,
+  // is its modelview and places a viewer (as the scene's "camera");
+  // LightSource::automatic replaces its lights by the rig, placed from that
+  // camera, else the scene's camera or modelview where it is not the
+  // identity, else a camera that frames the mesh; `up` is the rig's up axis
+  // (for a rig the scene asks for too).
+  LightSource lights = LightSource::scene;
+  std::optional<Camera> camera;
+  std::optional<glm::vec3> up;
+  // Progress of the stages that can take long (rays, error, fit, each
+  // refinement pass): called from a worker thread, never concurrently, about
+  // 10 times a second and once when a stage ends (done == total).
+  std::function<void(const BakeProgress&)> progress;
 };
 
 // What one bake counted. Written as JSON by BakeReport::to_json.
@@ -117,6 +151,17 @@ struct BakeStages {
   std::optional<double> refine;
 };
 
+// The one list of the stages: the summary, --stats, progress and the docs
+// take their names and order from it.
+struct StageInfo {
+  Stage stage;
+  const char* name;                          // "fit_solve": the JSON key and progress's name
+  const char* label;                         // "fit solve": the summary's words
+  std::optional<double> BakeStages::*seconds;
+};
+std::span<const StageInfo> bake_stages();
+const StageInfo& stage_info(Stage stage);
+
 // What refinement did (BakeOptions::max_error).
 struct RefineReport {
   std::size_t passes = 0;            // bakes whose errors were measured (the last one is the output)
@@ -153,6 +198,15 @@ struct BakeResult {
   // lies in (the output triangles of input triangle t tile it); else empty.
   std::vector<std::uint32_t> input_triangle;
 };
+
+// The scene a bake lights, the one rule every driver (bake_mesh,
+// bake_polygons, bake_file) applies, so that no path drops a key of the
+// scene or an option: `scene` with options.camera as its modelview (a
+// viewer, as the scene's "camera"); with LightSource::automatic its lights
+// replaced by the rig; options.up as the rig's up axis; and a rig (the
+// scene's "rig" or the automatic one) turned into lights that frame the mesh
+// at `positions` (3 floats per vertex; apply_light_rig in rig.h).
+Status scene_for_bake(const Scene& scene, const BakeOptions& options, std::span<const float> positions, Scene& out);
 
 // Lights an already loaded mesh. `mesh` is in the file's space.
 Status bake_mesh(const Mesh& mesh, const Scene& scene, const BakeOptions& options, BakeResult& out);

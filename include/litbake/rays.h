@@ -95,7 +95,7 @@ struct RayOptions {
   bool shadows = false;         // trace shadow rays for the lights that cast shadows
   int shadow_samples = 16;      // rays per receiver for a light with a size (>= 1)
   int ao_samples = 0;           // ambient occlusion rays per receiver; 0 = no AO
-  float ao_distance = 0.0f;     // AO ray length (mesh units); <= 0: 10% of the bounding-box diagonal; may be +inf
+  double ao_distance = 0.0;     // AO ray length (mesh units); <= 0: 10% of the bounding-box diagonal; may be +inf
   std::uint32_t seed = 0;       // fixes every sample pattern
   bool coherent_order = true;   // trace receivers in Morton order of their positions (faster; same result)
   // Called from a worker thread, never concurrently, about 10 times a second

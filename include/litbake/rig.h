@@ -20,6 +20,7 @@
 #include <glm/glm.hpp>
 
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -36,7 +37,7 @@ bool parse_up_axis(const std::string& name, glm::vec3& up);
 // back axis is +z for up = +-x or +-y, -y for up = +z and +y for up = -z (up
 // +y gives OpenGL's view down -z; up +z gives a front view looking along +y).
 // Fails on no vertices or non-finite positions.
-Status rig_camera(const std::vector<float>& positions, const glm::vec3& up, glm::mat4& view);
+Status rig_camera(std::span<const float> positions, const glm::vec3& up, glm::mat4& view);
 
 // The rig's three lights for the camera `view` (mesh space -> eye space).
 std::vector<Light> rig_lights(const LightRig& rig, const glm::mat4& view);
@@ -45,7 +46,7 @@ std::vector<Light> rig_lights(const LightRig& rig, const glm::mat4& view);
 // modelview if the scene gave one (LightRig::scene_camera), else rig_camera();
 // the rig's lights are appended to scene.lights and scene.modelview becomes
 // that view; scene.rig is then cleared. Without scene.rig, does nothing.
-Status apply_light_rig(const std::vector<float>& positions, const std::optional<glm::mat4>& camera, Scene& scene);
+Status apply_light_rig(std::span<const float> positions, const std::optional<glm::mat4>& camera, Scene& scene);
 
 #pragma GCC visibility pop
 }  // namespace litbake

@@ -151,5 +151,14 @@ std::string scene_to_json(const Scene& scene);
 // gluLookAt's matrix (column-major), used for the "camera" form of the scene.
 glm::mat4 look_at(const glm::vec3& eye, const glm::vec3& target, const glm::vec3& up);
 
+// A viewer placed as gluLookAt places it: the scene format's "camera", a
+// bake's BakeOptions::camera.
+struct Camera {
+  glm::vec3 eye{0.0f, 0.0f, 0.0f};
+  glm::vec3 target{0.0f, 0.0f, -1.0f};
+  glm::vec3 up{0.0f, 1.0f, 0.0f};
+};
+inline glm::mat4 look_at(const Camera& c) { return look_at(c.eye, c.target, c.up); }
+
 #pragma GCC visibility pop
 }  // namespace litbake

@@ -1,3 +1,4 @@
 # bake: the pipeline (load -> normals -> rays -> shade -> write) and its report.
 target_sources(litbake PRIVATE
-  bake.cpp)
+  bake.cpp
+  options.cpp)

@@ -33,14 +33,6 @@ namespace {
 using detail::Clock;
 using detail::seconds_since;
 
-NormalWeighting weighting_for(NormalSource s) {
-  switch (s) {
-    case NormalSource::uniform: return NormalWeighting::uniform;
-    case NormalSource::area: return NormalWeighting::area;
-    case NormalSource::max: return NormalWeighting::max;
-    default: return NormalWeighting::angle;
-  }
-}
 
 // True if the bake uses the mesh's own (MTL) materials.
 bool uses_file_materials(const Mesh& mesh, const BakeOptions& opt) {
@@ -148,7 +140,7 @@ NormalSources choose_normal_sources(const Mesh& mesh, const BakeOptions& opt, No
   src.file = want_file && mesh.has_normals();
   src.per_vertex_file = src.file && mesh.corner_normals.empty();
   src.need_computed = !src.file || file_normals_incomplete(mesh);
-  const NormalWeighting weighting = weighting_for(opt.normals);
+  const NormalWeighting weighting = opt.weighting;
   if (src.crease)
     src.creased = compute_crease_normals(mesh.positions, mesh.triangles, weighting, opt.crease_angle, stats);
   else if (src.need_computed)

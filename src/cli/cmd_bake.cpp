@@ -10,6 +10,7 @@
 
 #include <litbake/bake.h>
 #include <litbake/export.h>
+#include <litbake/options.h>
 #include <litbake/rig.h>
 #include <litbake/scene.h>
 
@@ -287,11 +288,7 @@ int run_bake(const BakeParams& params) {
                 : p.shading == "crease" ? litbake::Shading::crease
                                         : litbake::Shading::smooth;
   opt.crease_angle = p.crease_angle;
-  static const std::map<std::string, litbake::NormalSource> normal_names{
-      {"auto", litbake::NormalSource::automatic}, {"file", litbake::NormalSource::file},
-      {"uniform", litbake::NormalSource::uniform}, {"area", litbake::NormalSource::area},
-      {"angle", litbake::NormalSource::angle},     {"max", litbake::NormalSource::max}};
-  opt.normals = normal_names.at(p.normals);
+  litbake::parse_normals(p.normals, opt.normals, opt.weighting);  // checked by CLI::IsMember below
   opt.write.colors = p.colors == "float" ? litbake::ColorType::float32 : litbake::ColorType::uchar;
   opt.write.ascii = p.ascii;
   opt.write.normals = p.write_normals;
@@ -303,7 +300,7 @@ int run_bake(const BakeParams& params) {
   opt.rays.shadows = p.shadows;
   opt.rays.shadow_samples = p.shadow_samples;
   opt.rays.ao_samples = p.ao;
-  opt.rays.ao_distance = float(p.ao_distance);
+  opt.rays.ao_distance = p.ao_distance;
   opt.write_ao = p.write_ao;
   opt.ao_mode = p.ao_mode == "full" ? litbake::AoMode::full : litbake::AoMode::ambient;
   opt.ao_to_alpha = p.ao_to_alpha;

@@ -1,6 +1,7 @@
 // extras/compare.cpp: `litbake compare`: bakes one mesh with every kind of
 // normals and measures and pictures the differences (compare.h).
 #include <litbake/compare.h>
+#include <litbake/options.h>
 #include <litbake/lighting.h>
 
 #include "base/atomic_file.h"
@@ -11,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -128,26 +130,30 @@ namespace {
 
 // One variant: how it is baked and its label on the sheet.
 struct VariantSpec {
-  const char* name;
+  std::string name;
   std::string label;
   Shading shading;
   NormalSource normals;
+  NormalWeighting weighting = NormalWeighting::angle;
 };
 
-// The variants compare_mesh bakes, in the order of the report.
+std::string upper(std::string s) {
+  for (char& c : s) c = char(std::toupper(static_cast<unsigned char>(c)));
+  return s;
+}
+
+// The variants compare_mesh bakes, in the order of the report: flat, smooth
+// with every weighting of the option vocabulary (options.h), the file's
+// normals where there are some, crease.
 std::vector<VariantSpec> variant_specs(const Mesh& mesh, const CompareOptions& opt) {
-  std::vector<VariantSpec> specs = {
-      {"flat", "FLAT", Shading::flat, NormalSource::angle},
-      {"uniform", "SMOOTH UNIFORM", Shading::smooth, NormalSource::uniform},
-      {"area", "SMOOTH AREA", Shading::smooth, NormalSource::area},
-      {"angle", "SMOOTH ANGLE", Shading::smooth, NormalSource::angle},
-      {"max", "SMOOTH MAX", Shading::smooth, NormalSource::max},
-  };
+  std::vector<VariantSpec> specs = {{"flat", "FLAT", Shading::flat, NormalSource::computed}};
+  for (const OptionValue<NormalWeighting>& w : option_values<NormalWeighting>())
+    specs.push_back({w.name, "SMOOTH " + upper(w.name), Shading::smooth, NormalSource::computed, w.value});
   if (mesh.has_normals())
     specs.push_back({"file", opt.analytic ? "FILE (ANALYTIC)" : "FILE NORMALS", Shading::smooth, NormalSource::file});
   char crease_label[64];
   std::snprintf(crease_label, sizeof crease_label, "CREASE %g", opt.crease_angle);
-  specs.push_back({"crease", crease_label, Shading::crease, NormalSource::angle});
+  specs.push_back({"crease", crease_label, Shading::crease, NormalSource::computed});
   return specs;
 }
 
@@ -166,6 +172,7 @@ Status bake_variant(const Mesh& mesh, const Scene& scene, const VariantSpec& spe
   v.label = spec.label;
   v.options.shading = spec.shading;
   v.options.normals = spec.normals;
+  v.options.weighting = spec.weighting;
   v.options.crease_angle = opt.crease_angle;
   v.options.threads = opt.threads;
   v.options.measure_error = opt.measure_error;

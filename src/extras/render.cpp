@@ -116,14 +116,14 @@ Status fit_view(const std::vector<float>& positions, const glm::mat4& view, cons
 namespace {
 
 // The fitted view as rays in mesh space.
-struct Camera {
+struct RayCamera {
   glm::dmat4 inv;      // eye space -> mesh space
   glm::dvec3 origin;   // perspective: the eye, in mesh space
   double front = 0.0;  // orthographic: eye-space z the rays start at, in front of every vertex
 };
 
-Camera make_camera(const BakedMesh& mesh, const View& view) {
-  Camera cam;
+RayCamera make_camera(const BakedMesh& mesh, const View& view) {
+  RayCamera cam;
   cam.inv = glm::inverse(glm::dmat4(view.view));
   cam.origin = glm::dvec3(cam.inv * glm::dvec4(0, 0, 0, 1));
   const std::size_t nv = mesh.vertex_count();
@@ -144,7 +144,7 @@ Camera make_camera(const BakedMesh& mesh, const View& view) {
 }
 
 // The primary ray through (u, v) of the window (0..1 from the top left).
-RTCRayHit primary_ray(const View& view, const Camera& cam, double u, double v) {
+RTCRayHit primary_ray(const View& view, const RayCamera& cam, double u, double v) {
   const double wx = view.left + u * (double(view.right) - view.left);
   const double wy = view.top - v * (double(view.top) - view.bottom);
   glm::dvec3 org, dir;
@@ -199,7 +199,7 @@ void resolve_pixel(const double acc[4], double n, const float bg[4], std::uint8_
 }
 
 // Rows [rows) of the picture: samples x samples rays per pixel.
-void render_rows(RTCScene scene, const BakedMesh& mesh, const View& view, const Camera& cam,
+void render_rows(RTCScene scene, const BakedMesh& mesh, const View& view, const RayCamera& cam,
                  const RenderOptions& opt, const float bg[4], const tbb::blocked_range<int>& rows, Image& out) {
   const int W = opt.width, H = opt.height, S = opt.samples;
   RTCIntersectContext ctx;
@@ -243,7 +243,7 @@ Status render_mesh(const BakedMesh& mesh, const View& view, const RenderOptions&
   how.quality = RTC_BUILD_QUALITY_HIGH;
   if (Status s = es.build(em, how); !s) return s;
 
-  const Camera cam = make_camera(mesh, view);
+  const RayCamera cam = make_camera(mesh, view);
   out = Image(opt.width, opt.height);
   const float bg[4] = {std::clamp(opt.background.r, 0.0f, 1.0f), std::clamp(opt.background.g, 0.0f, 1.0f),
                        std::clamp(opt.background.b, 0.0f, 1.0f), std::clamp(opt.background.a, 0.0f, 1.0f)};

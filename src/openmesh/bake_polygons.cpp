@@ -32,15 +32,6 @@ namespace {
 using detail::Clock;
 using detail::seconds_since;
 
-// The weighting bake_mesh uses for a normal source (angle unless one is named).
-NormalWeighting weighting_for(NormalSource s) {
-  switch (s) {
-    case NormalSource::uniform: return NormalWeighting::uniform;
-    case NormalSource::area: return NormalWeighting::area;
-    case NormalSource::max: return NormalWeighting::max;
-    default: return NormalWeighting::angle;
-  }
-}
 
 // The checks load_mesh's validate_mesh makes, on borrowed arrays: indices in
 // range and coordinates finite (the rays and the kernels assume both).
@@ -101,7 +92,7 @@ const float* smooth_normals(const PolygonArrays& m, const Triangles& t, const Ba
     stats.degenerate_faces += detail::count_degenerate_triangles(m.positions, t.corners);
     return m.vertex_normals;
   }
-  storage = detail::compute_vertex_normals(m.positions, m.vertex_count, t.corners, weighting_for(opt.normals), stats);
+  storage = detail::compute_vertex_normals(m.positions, m.vertex_count, t.corners, opt.weighting, stats);
   if (used_mesh)  // the usable ones are the mesh's
     for (std::size_t v = 0; v < m.vertex_count; ++v)
       if (usable_normal(&m.vertex_normals[3 * v])) std::copy_n(&m.vertex_normals[3 * v], 3, &storage[3 * v]);

@@ -668,7 +668,7 @@ Status prepare_context(Context& c) {
     hi = glm::max(hi, c.position(std::uint32_t(v)));
   }
   c.diag = g.vertex_count ? glm::length(hi - lo) : 0.0f;
-  c.ao_distance = c.opt.ao_distance > 0.0f ? c.opt.ao_distance : 0.1f * c.diag;
+  c.ao_distance = c.opt.ao_distance > 0.0 ? float(c.opt.ao_distance) : 0.1f * c.diag;
   c.two_side = c.lighting.scene.light_model.two_side;
   c.modelview_identity = c.lighting.modelview_identity;
   c.modelview = c.lighting.modelview;

@@ -20,7 +20,7 @@ bool parse_up_axis(const std::string& name, glm::vec3& up) {
   return true;
 }
 
-Status rig_camera(const std::vector<float>& positions, const glm::vec3& up, glm::mat4& view) {
+Status rig_camera(std::span<const float> positions, const glm::vec3& up, glm::mat4& view) {
   const std::size_t nv = positions.size() / 3;
   if (nv == 0) return Status::error("light rig: the mesh has no vertices");
   glm::dvec3 lo(std::numeric_limits<double>::infinity()), hi(-std::numeric_limits<double>::infinity());
@@ -63,7 +63,7 @@ std::vector<Light> rig_lights(const LightRig& rig, const glm::mat4& view) {
   return {light(dir(45.0f, 45.0f), rig.key), light(dir(-60.0f, 15.0f), rig.fill), light(dir(180.0f, 45.0f), rig.rim)};
 }
 
-Status apply_light_rig(const std::vector<float>& positions, const std::optional<glm::mat4>& camera, Scene& scene) {
+Status apply_light_rig(std::span<const float> positions, const std::optional<glm::mat4>& camera, Scene& scene) {
   if (!scene.rig) return Status::success();
   glm::mat4 view = scene.modelview;
   if (camera) view = *camera;

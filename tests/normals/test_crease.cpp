@@ -9,7 +9,8 @@ namespace {
 litbake::BakeResult bake(const litbake::Mesh& m, litbake::Shading s, double crease = 30.0) {
   litbake::BakeOptions o;
   o.shading = s;
-  o.normals = litbake::NormalSource::angle;
+  o.normals = litbake::NormalSource::computed;
+  o.weighting = litbake::NormalWeighting::angle;
   o.crease_angle = crease;
   litbake::BakeResult r;
   EXPECT_TRUE(litbake::bake_mesh(m, litbake::default_scene(), o, r));

@@ -411,7 +411,8 @@ TEST(OpenMeshAdapter, FlatUsesTheMeshFaceNormals) {
   ASSERT_TRUE(bake_openmesh(m, default_scene(), opt, report));
   EXPECT_NEAR(m.color(f)[0], 0.04f, 1e-7);
   EXPECT_TRUE(report.counts.file_normals_used);
-  opt.normals = NormalSource::angle;
+  opt.normals = NormalSource::computed;
+  opt.weighting = NormalWeighting::angle;
   ASSERT_TRUE(bake_openmesh(m, default_scene(), opt, report));
   EXPECT_NEAR(m.color(f)[0], 0.84f, 1e-6);
 }

@@ -1,0 +1,113 @@
+// litbake/options.h: the option vocabulary, the one place where every
+// choice of a bake has its names, its parse and its ranges.
+//
+// Each option enum has one table of (value, name): option_name() and
+// parse_option() read it, and the CLI's accepted values, its help, Python's
+// keyword values and the docs are these names ("smooth", "least-squares",
+// "auto"). validate() holds every range of BakeOptions and every dependency
+// between its fields, with one message each; bake_mesh and every other driver
+// call it, and so do the CLI (a usage error, exit 2) and Python (litbake.Error)
+// before any work. idle_options() says which options given by a front end
+// cannot change the result (the CLI prints them as warnings, Python returns
+// them in the report).
+//
+// An option's name is the CLI's long option without the dashes
+// ("max-error"); Python's keyword is the same name with '_' for '-'
+// ("max_error"). option_keyword() converts.
+#pragma once
+
+#include <litbake/bake.h>
+#include <litbake/lighting.h>
+#include <litbake/normals.h>
+#include <litbake/status.h>
+
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace litbake {
+#pragma GCC visibility push(default)  // exported by a shared litbake (docs/library.md)
+
+// One value of an option enum and its name.
+template <class E>
+struct OptionValue {
+  E value;
+  const char* name;
+};
+
+// The values of an option enum with their names, in the order help texts
+// list them. Defined for Shading, NormalWeighting, ColorFit, KernelVariant,
+// AoMode, ColorType and LightSource (the extras add Projection, render.h).
+template <class E>
+std::span<const OptionValue<E>> option_values();
+
+// The name of `value` ("" for a value outside the table).
+template <class E>
+const char* option_name(E value) {
+  for (const OptionValue<E>& v : option_values<E>())
+    if (v.value == value) return v.name;
+  return "";
+}
+
+// The value named `name`; false (and `out` unchanged) for any other text.
+template <class E>
+bool parse_option(std::string_view name, E& out) {
+  for (const OptionValue<E>& v : option_values<E>())
+    if (name == v.name) {
+      out = v.value;
+      return true;
+    }
+  return false;
+}
+
+// The names in table order, for a CLI's accepted values.
+template <class E>
+std::vector<std::string> option_names() {
+  std::vector<std::string> names;
+  for (const OptionValue<E>& v : option_values<E>()) names.emplace_back(v.name);
+  return names;
+}
+
+// "'smooth', 'flat' or 'crease'": the names quoted, for messages.
+std::string quoted_choices(const std::vector<std::string>& names);
+
+// The `normals` option combines BakeOptions::normals and ::weighting:
+// "auto" and "file" (their weighting: the default, angle), or the name of a
+// weighting ("uniform", "area", "angle", "max"), which computes the normals
+// with it (NormalSource::computed).
+bool parse_normals(std::string_view name, NormalSource& source, NormalWeighting& weighting);
+std::string normals_name(NormalSource source, NormalWeighting weighting);
+std::vector<std::string> normals_names();  // "auto", "file", then the weightings
+
+// "max-error" -> "max_error" (Python's keyword for an option).
+std::string option_keyword(std::string_view option);
+
+// A problem with one option: `option` is its name ("max-error"), `message`
+// the reason in one line, with the value given ("must be a positive number
+// of 8-bit steps, got nan"). Empty when there is none.
+struct OptionError {
+  std::string option;
+  std::string message;
+  explicit operator bool() const { return !option.empty(); }
+};
+
+// Every range and every dependency of BakeOptions (the first problem found,
+// in the order of the fields). A value that is not a finite number where one
+// is needed, a count out of range (threads 0 to 1024, shadow-samples and ao
+// up to 2^20, max-vertices 1 to 2^31), an error bound or density that is not
+// positive, a dependency unmet (write-ao and ao-to-alpha need ao, hdr needs
+// float colours, a camera whose eye equals its target), are each refused here
+// and nowhere else.
+OptionError validate(const BakeOptions& options);
+
+// The options among `given` (names, as a front end saw them on its command
+// line or keyword list) that cannot change what a bake of `scene` written to
+// `output` gives (its format from the name; "" for a bake kept in memory),
+// one each: {"up", "has no effect without lights auto"}. A front end prints
+// the option its own way ("--up ...", "up ...").
+std::vector<OptionError> idle_options(const BakeOptions& options, const std::vector<std::string>& given,
+                                      const Scene& scene, const std::string& output);
+
+#pragma GCC visibility pop
+}  // namespace litbake

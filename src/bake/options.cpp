@@ -1,0 +1,278 @@
+// bake/options.cpp: the option vocabulary (options.h): each option enum's
+// names, the `normals` option, validate() with every range and dependency
+// of BakeOptions, idle_options(), the list of stages (bake.h) and the scene
+// a bake lights (scene_for_bake).
+#include <litbake/options.h>
+
+#include <litbake/rig.h>
+
+#include "base/path_ext.h"
+
+#include <array>
+#include <cfloat>
+#include <cmath>
+#include <cstdio>
+
+namespace litbake {
+
+template <>
+std::span<const OptionValue<Shading>> option_values<Shading>() {
+  static constexpr OptionValue<Shading> v[] = {
+      {Shading::smooth, "smooth"}, {Shading::flat, "flat"}, {Shading::crease, "crease"}};
+  return v;
+}
+
+template <>
+std::span<const OptionValue<NormalWeighting>> option_values<NormalWeighting>() {
+  static constexpr OptionValue<NormalWeighting> v[] = {{NormalWeighting::uniform, "uniform"},
+                                                       {NormalWeighting::area, "area"},
+                                                       {NormalWeighting::angle, "angle"},
+                                                       {NormalWeighting::max, "max"}};
+  return v;
+}
+
+template <>
+std::span<const OptionValue<ColorFit>> option_values<ColorFit>() {
+  static constexpr OptionValue<ColorFit> v[] = {{ColorFit::point, "point"},
+                                                {ColorFit::least_squares, "least-squares"}};
+  return v;
+}
+
+template <>
+std::span<const OptionValue<KernelVariant>> option_values<KernelVariant>() {
+  static constexpr OptionValue<KernelVariant> v[] = {{KernelVariant::exact_float, "exact"},
+                                                     {KernelVariant::double_precision, "double"},
+                                                     {KernelVariant::fast_float, "fast"},
+                                                     {KernelVariant::scalar_float, "scalar"}};
+  return v;
+}
+
+template <>
+std::span<const OptionValue<AoMode>> option_values<AoMode>() {
+  static constexpr OptionValue<AoMode> v[] = {{AoMode::ambient, "ambient"}, {AoMode::full, "full"}};
+  return v;
+}
+
+template <>
+std::span<const OptionValue<ColorType>> option_values<ColorType>() {
+  static constexpr OptionValue<ColorType> v[] = {{ColorType::uchar, "uchar"}, {ColorType::float32, "float"}};
+  return v;
+}
+
+template <>
+std::span<const OptionValue<LightSource>> option_values<LightSource>() {
+  static constexpr OptionValue<LightSource> v[] = {{LightSource::scene, "scene"}, {LightSource::automatic, "auto"}};
+  return v;
+}
+
+std::string quoted_choices(const std::vector<std::string>& names) {
+  std::string s;
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    if (i > 0) s += i + 1 == names.size() ? " or " : ", ";
+    s += "'" + names[i] + "'";
+  }
+  return s;
+}
+
+bool parse_normals(std::string_view name, NormalSource& source, NormalWeighting& weighting) {
+  if (name == "auto" || name == "file") {
+    source = name == "auto" ? NormalSource::automatic : NormalSource::file;
+    weighting = NormalWeighting::angle;
+    return true;
+  }
+  if (!parse_option(name, weighting)) return false;
+  source = NormalSource::computed;
+  return true;
+}
+
+std::string normals_name(NormalSource source, NormalWeighting weighting) {
+  switch (source) {
+    case NormalSource::automatic: return "auto";
+    case NormalSource::file: return "file";
+    case NormalSource::computed: break;
+  }
+  return option_name(weighting);
+}
+
+std::vector<std::string> normals_names() {
+  std::vector<std::string> names = {"auto", "file"};
+  for (const std::string& w : option_names<NormalWeighting>()) names.push_back(w);
+  return names;
+}
+
+std::string option_keyword(std::string_view option) {
+  std::string k(option);
+  for (char& c : k)
+    if (c == '-') c = '_';
+  return k;
+}
+
+namespace {
+
+// A number as messages show it: "0.5", "1e-300", "nan", "inf".
+std::string number_text(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+OptionError problem(const char* option, const std::string& message) { return OptionError{option, message}; }
+
+// v in [lo, hi] (NaN is not).
+bool within(double v, double lo, double hi) { return v >= lo && v <= hi; }
+
+OptionError check_normals_and_output(const BakeOptions& o) {
+  if (!within(o.crease_angle, 0.0, 180.0))
+    return problem("crease-angle", "must be a number of degrees from 0 to 180, got " + number_text(o.crease_angle));
+  if (!o.clamp && o.write.colors != ColorType::float32)
+    return problem("hdr", "keeps values outside [0, 1], which needs --colors float");
+  if (!within(o.threads, 0, 1024))
+    return problem("threads", "must be from 0 (all cores) to 1024, got " + std::to_string(o.threads));
+  return {};
+}
+
+OptionError check_rays(const BakeOptions& o) {
+  constexpr int kMaxRays = 1 << 20;
+  if (!within(o.rays.shadow_samples, 1, kMaxRays))
+    return problem("shadow-samples", "must be from 1 to 1048576 rays, got " + std::to_string(o.rays.shadow_samples));
+  if (!within(o.rays.ao_samples, 0, kMaxRays))
+    return problem("ao", "must be from 0 (off) to 1048576 rays, got " + std::to_string(o.rays.ao_samples));
+  // 0 is the default length; a length is a float, so a positive double that
+  // rounds to 0 in float would silently mean the default.
+  const double d = o.rays.ao_distance;
+  if (d != 0.0 && !(d >= double(FLT_MIN)))
+    return problem("ao-distance",
+                   "must be a positive number of at least 1.2e-38 (FLT_MIN), or inf, got " + number_text(d));
+  if (o.write_ao && o.rays.ao_samples == 0) return problem("write-ao", "needs --ao N (N > 0)");
+  if (o.ao_to_alpha && o.rays.ao_samples == 0) return problem("ao-to-alpha", "needs --ao N (N > 0)");
+  return {};
+}
+
+OptionError check_error_options(const BakeOptions& o) {
+  if (!(o.error_density > 0.0 && o.error_density <= 1e6))
+    return problem("error-density",
+                   "must be a positive number up to 1e6 (sub-triangles per triangle), got " + number_text(o.error_density));
+  if (!within(o.fit_smoothing, 0.0, 1e6))
+    return problem("fit-smoothing", "must be a number from 0 to 1e6, got " + number_text(o.fit_smoothing));
+  if (!within(o.max_error, 0.0, 255.0))
+    return problem("max-error",
+                   "must be 0 (off) or a positive number of 8-bit steps up to 255, got " + number_text(o.max_error));
+  if (!within(double(o.max_vertices), 1.0, double(std::size_t(1) << 31)))
+    return problem("max-vertices", "must be from 1 to 2147483648, got " + std::to_string(o.max_vertices));
+  return {};
+}
+
+bool finite3(const glm::vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+
+OptionError check_view(const BakeOptions& o) {
+  if (o.camera) {
+    const Camera& c = *o.camera;
+    if (!finite3(c.eye) || !finite3(c.target) || !finite3(c.up))
+      return problem("camera", "eye, target and up must be finite numbers");
+    const glm::vec3 dir = c.target - c.eye, side = glm::cross(dir, c.up);
+    if (!(glm::length(dir) > 0.0f) || !(glm::length(side) > 0.0f) || !std::isfinite(glm::length(dir)) ||
+        !std::isfinite(glm::length(side)))
+      return problem("camera", "eye and target must differ and up must not be parallel to the view direction");
+  }
+  if (o.up) {
+    const glm::vec3 u = *o.up;
+    const int axes = (u.x != 0.0f) + (u.y != 0.0f) + (u.z != 0.0f);
+    if (axes != 1 || std::fabs(u.x + u.y + u.z) != 1.0f) return problem("up", "must be x, y, z, -x, -y or -z");
+  }
+  return {};
+}
+
+bool has_area_light(const Scene& scene) {
+  for (const Light& l : scene.lights)
+    if (l.area.shape != LightShape::point) return true;
+  return false;
+}
+
+// "OBJ" or ".om" for an output whose format carries neither an AO attribute
+// nor alpha; null otherwise.
+const char* plain_format(const std::string& output) {
+  const std::string ext = detail::lower_extension(output);
+  if (ext == ".obj") return "OBJ";
+  if (ext == ".om") return ".om";
+  return nullptr;
+}
+
+}  // namespace
+
+OptionError validate(const BakeOptions& options) {
+  for (OptionError (*check)(const BakeOptions&) : {check_normals_and_output, check_rays, check_error_options, check_view})
+    if (OptionError e = check(options)) return e;
+  return {};
+}
+
+std::vector<OptionError> idle_options(const BakeOptions& o, const std::vector<std::string>& given, const Scene& scene,
+                                      const std::string& output) {
+  const auto was_given = [&](const char* name) {
+    for (const std::string& g : given)
+      if (g == name) return true;
+    return false;
+  };
+  std::vector<OptionError> idle;
+  const auto add = [&](const char* option, std::string message) { idle.push_back({option, std::move(message)}); };
+  if (was_given("crease-angle") && o.shading != Shading::crease)
+    add("crease-angle", "has no effect without --shading crease");
+  if (was_given("shadow-samples")) {
+    if (!o.rays.shadows) add("shadow-samples", "has no effect without --shadows");
+    else if (!has_area_light(scene))
+      add("shadow-samples", "has no effect: no light of the scene has an \"area\" (a point light casts one ray)");
+  }
+  if (o.ao_mode == AoMode::full && o.rays.ao_samples == 0) add("ao-mode", "full has no effect without --ao N");
+  if (o.fit_smoothing > 0.0 && o.fit != ColorFit::least_squares)
+    add("fit-smoothing", "has no effect without --fit least-squares");
+  if (const char* plain = plain_format(output)) {
+    if (o.write_ao)
+      add("write-ao", std::string("has no effect on ") + plain +
+                          " output, which has no place for the AO factor (PLY writes `float ao`, glTF `_AO`)");
+    if (o.ao_to_alpha)
+      add("ao-to-alpha",
+          std::string("has no effect on ") + plain + " output, whose colours have no alpha (PLY and glTF carry it)");
+  }
+  return idle;
+}
+
+std::span<const StageInfo> bake_stages() {
+  static constexpr StageInfo stages[] = {
+      {Stage::load, "load", "load", &BakeStages::load},
+      {Stage::normals, "normals", "normals", &BakeStages::normals},
+      {Stage::rays, "rays", "rays", &BakeStages::rays},
+      {Stage::shade, "shade", "shade", &BakeStages::shade},
+      {Stage::fit, "fit", "fit", &BakeStages::fit},
+      {Stage::fit_solve, "fit_solve", "fit solve", &BakeStages::fit_solve},
+      {Stage::error, "error", "error", &BakeStages::error},
+      {Stage::refine, "refine", "refine", &BakeStages::refine},
+      {Stage::write, "write", "write", &BakeStages::write},
+  };
+  return stages;
+}
+
+const StageInfo& stage_info(Stage stage) {
+  for (const StageInfo& s : bake_stages())
+    if (s.stage == stage) return s;
+  return bake_stages().front();
+}
+
+Status scene_for_bake(const Scene& scene, const BakeOptions& options, std::span<const float> positions, Scene& out) {
+  out = scene;
+  if (options.camera) {
+    out.modelview = look_at(*options.camera);
+    out.viewer = true;
+  }
+  if (options.lights == LightSource::automatic) {
+    out.lights.clear();
+    if (!out.rig) {
+      out.rig = LightRig{};
+      out.rig->scene_camera = out.modelview != glm::mat4(1.0f);
+    }
+  }
+  if (out.rig && options.up) out.rig->up = *options.up;
+  std::optional<glm::mat4> camera;
+  if (options.camera) camera = out.modelview;
+  return apply_light_rig(positions, camera, out);
+}
+
+}  // namespace litbake
