@@ -222,6 +222,11 @@ Status bake_mesh(Mesh&& mesh, const Scene& scene, const BakeOptions& options, Ba
 Status bake_file(const std::string& input, const std::string& output, const Scene& scene,
                  const BakeOptions& options, BakeReport& report, std::string& failed_path);
 
+// bake_mesh + write_mesh for a mesh already in memory (a generated one, say):
+// bake_file's steps after the load, with its messages and its atomic write.
+Status bake_file(Mesh&& mesh, const std::string& output, const Scene& scene, const BakeOptions& options,
+                 BakeReport& report, std::string& failed_path);
+
 // The steps of bake_file that a caller may replace: how the mesh is read and
 // written, and what is done to the scene once the mesh is known (a light rig,
 // which frames the mesh: apply_light_rig, <litbake/rig.h>). Empty members are

@@ -85,21 +85,30 @@ std::string option_keyword(std::string_view option);
 
 // A problem with one option: `option` is its name ("max-error"), `message`
 // the reason in one line, with the value given ("must be a positive number
-// of 8-bit steps, got nan"). Empty when there is none.
+// of 8-bit steps, got nan"). Empty when there is none. A message names other
+// options as the CLI spells them ("needs --ao > 0"); option_text() words
+// the whole for a front end.
 struct OptionError {
   std::string option;
   std::string message;
   explicit operator bool() const { return !option.empty(); }
 };
 
+// OptionStyle::cli: "--ao-to-alpha: needs --ao > 0"; OptionStyle::keyword,
+// for the library's Status and Python: "ao_to_alpha: needs ao > 0" (every
+// "--name" becomes its keyword).
+enum class OptionStyle { cli, keyword };
+std::string option_text(const OptionError& error, OptionStyle style);
+
 // Every range and every dependency of BakeOptions (the first problem found,
 // in the order of the fields). A value that is not a finite number where one
 // is needed, a count out of range (threads 0 to 1024, shadow-samples and ao
 // up to 2^20, max-vertices 1 to 2^31), an error bound or density that is not
-// positive, a dependency unmet (write-ao and ao-to-alpha need ao, hdr needs
-// float colours, a camera whose eye equals its target), are each refused here
-// and nowhere else.
-OptionError validate(const BakeOptions& options);
+// positive, a dependency unmet (write-ao and ao-to-alpha need ao, a camera
+// whose eye equals its target), are each refused here and nowhere else.
+// With an `output` file name, also what writing it needs (hdr needs float
+// colours); "" checks a bake kept in memory.
+OptionError validate(const BakeOptions& options, const std::string& output = "");
 
 // The options among `given` (names, as a front end saw them on its command
 // line or keyword list) that cannot change what a bake of `scene` written to

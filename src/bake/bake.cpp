@@ -6,6 +6,7 @@
 // optional), shade them (one material, or one group per material), take the
 // output arrays and count.
 #include <litbake/bake.h>
+#include <litbake/options.h>
 
 #include "bake/ao_options.h"
 #include "bake/back_facing.h"
@@ -733,16 +734,37 @@ Status refine_and_bake(const Mesh& mesh, const Scene& scene, const BakeOptions& 
   return Status::success();
 }
 
+
+// The options checked (options.h) and the scene every driver lights (scene_for_bake).
+Status checked_scene(const Mesh& mesh, const Scene& scene, const BakeOptions& opt, Scene& lit) {
+  if (OptionError e = validate(opt)) return Status::error(option_text(e, OptionStyle::keyword));
+  return scene_for_bake(scene, opt, mesh.positions, lit);
+}
+
 }  // namespace
 
 Status bake_mesh(const Mesh& mesh, const Scene& scene, const BakeOptions& opt, BakeResult& out) {
-  if (opt.max_error != 0.0) return refine_and_bake(mesh, scene, opt, out);
-  return bake(mesh, nullptr, scene, opt, out);
+  Scene lit;
+  if (Status s = checked_scene(mesh, scene, opt, lit); !s) return s;
+  if (opt.max_error != 0.0) return refine_and_bake(mesh, lit, opt, out);
+  return bake(mesh, nullptr, lit, opt, out);
 }
 
 Status bake_mesh(Mesh&& mesh, const Scene& scene, const BakeOptions& opt, BakeResult& out) {
-  if (opt.max_error != 0.0) return refine_and_bake(mesh, scene, opt, out);
-  return bake(mesh, &mesh, scene, opt, out);
+  Scene lit;
+  if (Status s = checked_scene(mesh, scene, opt, lit); !s) return s;
+  if (opt.max_error != 0.0) return refine_and_bake(mesh, lit, opt, out);
+  return bake(mesh, &mesh, lit, opt, out);
+}
+
+Status bake_file(Mesh&& mesh, const std::string& output, const Scene& scene, const BakeOptions& opt,
+                 BakeReport& report, std::string& failed_path) {
+  FileSteps steps;
+  steps.load = [&mesh](const std::string&, Mesh& out, Warnings&) {
+    out = std::move(mesh);
+    return Status::success();
+  };
+  return bake_file(std::string(), output, scene, opt, steps, report, failed_path);
 }
 
 Status bake_file(const std::string& input, const std::string& output, const Scene& scene, const BakeOptions& opt,
@@ -756,6 +778,8 @@ Status bake_file(const std::string& input, const std::string& output, const Scen
 Status bake_file(const std::string& input, const std::string& output, const Scene& scene, const BakeOptions& opt,
                  const FileSteps& steps, BakeReport& report, std::string& failed_path) {
   namespace fs = std::filesystem;
+  failed_path.clear();
+  if (OptionError e = validate(opt, output)) return Status::error(option_text(e, OptionStyle::keyword));
   failed_path = output;
   std::error_code ec;
   if (!opt.force && fs::exists(output, ec) && fs::equivalent(input, output, ec))

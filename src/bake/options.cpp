@@ -9,6 +9,7 @@
 #include "base/path_ext.h"
 
 #include <array>
+#include <cctype>
 #include <cfloat>
 #include <cmath>
 #include <cstdio>
@@ -121,11 +122,9 @@ OptionError problem(const char* option, const std::string& message) { return Opt
 // v in [lo, hi] (NaN is not).
 bool within(double v, double lo, double hi) { return v >= lo && v <= hi; }
 
-OptionError check_normals_and_output(const BakeOptions& o) {
+OptionError check_normals_and_threads(const BakeOptions& o) {
   if (!within(o.crease_angle, 0.0, 180.0))
     return problem("crease-angle", "must be a number of degrees from 0 to 180, got " + number_text(o.crease_angle));
-  if (!o.clamp && o.write.colors != ColorType::float32)
-    return problem("hdr", "keeps values outside [0, 1], which needs --colors float");
   if (!within(o.threads, 0, 1024))
     return problem("threads", "must be from 0 (all cores) to 1024, got " + std::to_string(o.threads));
   return {};
@@ -143,8 +142,8 @@ OptionError check_rays(const BakeOptions& o) {
   if (d != 0.0 && !(d >= double(FLT_MIN)))
     return problem("ao-distance",
                    "must be a positive number of at least 1.2e-38 (FLT_MIN), or inf, got " + number_text(d));
-  if (o.write_ao && o.rays.ao_samples == 0) return problem("write-ao", "needs --ao N (N > 0)");
-  if (o.ao_to_alpha && o.rays.ao_samples == 0) return problem("ao-to-alpha", "needs --ao N (N > 0)");
+  if (o.write_ao && o.rays.ao_samples == 0) return problem("write-ao", "needs --ao > 0");
+  if (o.ao_to_alpha && o.rays.ao_samples == 0) return problem("ao-to-alpha", "needs --ao > 0");
   return {};
 }
 
@@ -199,10 +198,29 @@ const char* plain_format(const std::string& output) {
 
 }  // namespace
 
-OptionError validate(const BakeOptions& options) {
-  for (OptionError (*check)(const BakeOptions&) : {check_normals_and_output, check_rays, check_error_options, check_view})
+OptionError validate(const BakeOptions& options, const std::string& output) {
+  for (OptionError (*check)(const BakeOptions&) : {check_normals_and_threads, check_rays, check_error_options, check_view})
     if (OptionError e = check(options)) return e;
+  if (!output.empty() && !options.clamp && options.write.colors != ColorType::float32)
+    return problem("hdr", "keeps values outside [0, 1], which needs --colors float");
   return {};
+}
+
+std::string option_text(const OptionError& error, OptionStyle style) {
+  if (style == OptionStyle::cli) return "--" + error.option + ": " + error.message;
+  std::string text = option_keyword(error.option) + ": ";
+  const std::string& m = error.message;
+  for (std::size_t i = 0; i < m.size();) {
+    if (m.compare(i, 2, "--") == 0 && i + 2 < m.size() && std::islower(static_cast<unsigned char>(m[i + 2]))) {
+      std::size_t end = i + 2;
+      while (end < m.size() && (std::islower(static_cast<unsigned char>(m[end])) || m[end] == '-')) ++end;
+      text += option_keyword(std::string_view(m).substr(i + 2, end - i - 2));
+      i = end;
+    } else {
+      text += m[i++];
+    }
+  }
+  return text;
 }
 
 std::vector<OptionError> idle_options(const BakeOptions& o, const std::vector<std::string>& given, const Scene& scene,

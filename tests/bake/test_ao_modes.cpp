@@ -156,7 +156,7 @@ TEST(AoModes, AoToAlphaWritesTheFactorAsAlpha) {
   BakeResult r;
   const Status s = bake_mesh(make_torus(8, 6), default_scene(), o, r);
   EXPECT_FALSE(s.ok);
-  EXPECT_NE(s.message.find("ao_samples > 0"), std::string::npos) << s.message;
+  EXPECT_NE(s.message.find("ao_to_alpha: needs ao > 0"), std::string::npos) << s.message;
 }
 
 // A plane inside a closed box sees no sky: AO exactly 0 (rays.h), so full
