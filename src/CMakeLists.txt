@@ -9,7 +9,8 @@
 #     rays/         Embree: shadows, soft shadows, ambient occlusion
 #     surface/      the error over the surface, the least-squares fit, refinement
 #     bake/         the pipeline and its report
-#   litbake_extras  what only looking at a bake needs (PNG lives here)
+#   litbake_extras  what only looking at a bake needs (PNG lives here;
+#                   LITBAKE_BUILD_EXTRAS=OFF leaves it out)
 #     extras/       render, images, compare, info, generated meshes
 #   litbake_openmesh  OpenMesh meshes baked in place, .om files (only with OpenMesh)
 #     openmesh/
@@ -31,13 +32,17 @@ target_link_libraries(litbake
   PRIVATE $<BUILD_INTERFACE:litbake_warnings> tinyobjloader::tinyobjloader nlohmann_json::nlohmann_json
           TBB::tbb embree hwy::hwy TinyGLTF::TinyGLTF $<BUILD_INTERFACE:Eigen3::Eigen>)
 
-add_library(litbake_extras)
-add_library(litbake::extras ALIAS litbake_extras)
-set_target_properties(litbake_extras PROPERTIES EXPORT_NAME extras)
-target_include_directories(litbake_extras PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(litbake_extras
-  PUBLIC litbake
-  PRIVATE $<BUILD_INTERFACE:litbake_warnings> nlohmann_json::nlohmann_json TBB::tbb embree PNG::PNG)
+set(_litbake_libraries litbake)
+if(LITBAKE_BUILD_EXTRAS)
+  add_library(litbake_extras)
+  add_library(litbake::extras ALIAS litbake_extras)
+  set_target_properties(litbake_extras PROPERTIES EXPORT_NAME extras)
+  target_include_directories(litbake_extras PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(litbake_extras
+    PUBLIC litbake
+    PRIVATE $<BUILD_INTERFACE:litbake_warnings> nlohmann_json::nlohmann_json TBB::tbb embree PNG::PNG)
+  list(APPEND _litbake_libraries litbake_extras)
+endif()
 
 # A shared litbake exports only its public API: everything is hidden except
 # the declarations of include/litbake/ (their `#pragma GCC visibility`) and the
@@ -45,12 +50,13 @@ target_link_libraries(litbake_extras
 # [[gnu::visibility("default")]] in src/; docs/library.md, Symbol visibility).
 # --no-undefined makes a shared library's link fail on any symbol it uses but
 # neither defines nor links (the sanitizers' runtime is resolved at run time).
-set_target_properties(litbake litbake_extras PROPERTIES CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+set_target_properties(${_litbake_libraries} PROPERTIES CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
 # Shared: liblitbake.so.MAJOR as the soname (the ABI follows the major version).
-set_target_properties(litbake litbake_extras PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+set_target_properties(${_litbake_libraries} PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
 if(BUILD_SHARED_LIBS AND NOT LITBAKE_SANITIZE AND NOT LITBAKE_FUZZ)
-  target_link_options(litbake PRIVATE LINKER:--no-undefined)
-  target_link_options(litbake_extras PRIVATE LINKER:--no-undefined)
+  foreach(_lib IN LISTS _litbake_libraries)
+    target_link_options(${_lib} PRIVATE LINKER:--no-undefined)
+  endforeach()
 endif()
 
 # Internal headers (src/<part>/*.h) for the tests and benchmarks that check
@@ -67,7 +73,9 @@ add_subdirectory(shade)
 add_subdirectory(rays)
 add_subdirectory(surface)
 add_subdirectory(bake)
-add_subdirectory(extras)
+if(LITBAKE_BUILD_EXTRAS)
+  add_subdirectory(extras)
+endif()
 add_subdirectory(openmesh)
 if(LITBAKE_BUILD_CLI)
   add_subdirectory(cli)

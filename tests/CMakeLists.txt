@@ -38,22 +38,29 @@ gtest_discover_tests(litbake_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
 # The CMake package as a consumer uses it (package/package_test.sh): the main
 # build installed (static), a shared build of the libraries installed, and
-# examples/downstream built against each, writing the CLI's bytes. Not in
-# sanitizer or fuzzing builds, whose static libraries need those flags at
-# the consumer's link too.
+# examples/downstream built against each, writing the CLI's bytes
+# (package_consumer); the core alone configured and built with the packages
+# of the program, the extras, the tests and the optional parts hidden, and
+# the downstream built against it (package_core_only). The two share the
+# shared build folder, and so run one at a time. Not in sanitizer or fuzzing
+# builds, whose static libraries need those flags at the consumer's link too.
 if(NOT LITBAKE_SANITIZE AND NOT LITBAKE_FUZZ)
   if(CMAKE_BUILD_TYPE)
     set(_litbake_package_config ${CMAKE_BUILD_TYPE})
   else()
     set(_litbake_package_config Release)
   endif()
-  add_test(NAME package_consumer
-    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/package/package_test.sh
-      ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_BINARY_DIR}/package_consumer
-      $<TARGET_FILE:litbake_cli> ${CMAKE_COMMAND} ${_litbake_package_config} ${CMAKE_GENERATOR}
-      ${CMAKE_C_COMPILER} ${CMAKE_CXX_COMPILER} "${CMAKE_CXX_COMPILER_LAUNCHER}"
-      ${PROJECT_SOURCE_DIR}/meshes/torus.ply)
-  set_tests_properties(package_consumer PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
+  function(litbake_package_test name mode)
+    add_test(NAME ${name}
+      COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/package/package_test.sh ${mode}
+        ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_BINARY_DIR}/package
+        $<TARGET_FILE:litbake_cli> ${CMAKE_COMMAND} ${_litbake_package_config} ${CMAKE_GENERATOR}
+        ${CMAKE_C_COMPILER} ${CMAKE_CXX_COMPILER} "${CMAKE_CXX_COMPILER_LAUNCHER}"
+        ${PROJECT_SOURCE_DIR}/meshes/torus.ply)
+    set_tests_properties(${name} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900 RESOURCE_LOCK litbake_package_build)
+  endfunction()
+  litbake_package_test(package_consumer consumer)
+  litbake_package_test(package_core_only core)
 endif()
 
 # examples/openmesh_bake.cpp (built at the top level) on a mesh with polygons.
@@ -62,9 +69,70 @@ if(TARGET litbake_openmesh_bake)
     COMMAND litbake_openmesh_bake ${PROJECT_SOURCE_DIR}/meshes/ngons.obj ${CMAKE_CURRENT_BINARY_DIR}/openmesh_example.om)
 endif()
 
-if(LITBAKE_WITH_OSMESA AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/oracle/CMakeLists.txt)
-  add_subdirectory(oracle)
+# The conformance suite against Mesa (oracle/, LITBAKE_WITH_OSMESA: AUTO, ON or OFF).
+if(LITBAKE_WITH_OSMESA STREQUAL "OFF")
+  litbake_part(conformance OFF off "LITBAKE_WITH_OSMESA=OFF")
+else()
+  if(LITBAKE_WITH_OSMESA STREQUAL "ON")
+    find_package(PkgConfig REQUIRED)
+    pkg_check_modules(LITBAKE_OSMESA REQUIRED osmesa)
+  else()
+    find_package(PkgConfig QUIET)
+    if(PkgConfig_FOUND)
+      pkg_check_modules(LITBAKE_OSMESA QUIET osmesa)
+    endif()
+  endif()
+  if(LITBAKE_OSMESA_FOUND)
+    add_subdirectory(oracle)
+    litbake_part(conformance ON built "Mesa's OSMesa (osmesa.pc ${LITBAKE_OSMESA_VERSION})")
+  else()
+    if(PkgConfig_FOUND)
+      litbake_missing(_litbake_missing osmesa libosmesa6-dev)
+    else()
+      litbake_missing(_litbake_missing PkgConfig pkg-config)
+    endif()
+    litbake_part(conformance OFF missing "${_litbake_missing}")
+  endif()
 endif()
 
-# Independent readers (assimp, three.js in Chromium, Blender) on litbake's outputs.
+# Independent readers (assimp, three.js in Chromium, Blender) on litbake's
+# outputs. Each test skips where its reader is missing; the table of parts
+# says which readers were found.
 add_subdirectory(viewers)
+if(TARGET litbake_assimp_check)
+  litbake_part(assimp ON built "assimp (${assimp_DIR})")
+else()
+  litbake_missing(_litbake_missing assimp libassimp-dev)
+  litbake_part(assimp OFF missing "${_litbake_missing}")
+endif()
+# What viewers/three/check.sh looks for when it runs: node and npm on PATH,
+# Chromium at $CHROMIUM or /usr/bin/chromium.
+find_program(LITBAKE_NODE node)
+find_program(LITBAKE_NPM npm)
+if(DEFINED ENV{CHROMIUM})
+  set(_litbake_chromium $ENV{CHROMIUM})
+else()
+  set(_litbake_chromium /usr/bin/chromium)
+endif()
+if(LITBAKE_NODE AND LITBAKE_NPM AND EXISTS ${_litbake_chromium})
+  litbake_part(three.js ON built "${LITBAKE_NODE}, ${LITBAKE_NPM}, ${_litbake_chromium}")
+else()
+  set(_litbake_missing)
+  if(NOT LITBAKE_NODE)
+    list(APPEND _litbake_missing node nodejs)
+  endif()
+  if(NOT LITBAKE_NPM)
+    list(APPEND _litbake_missing npm npm)
+  endif()
+  if(NOT EXISTS ${_litbake_chromium})
+    list(APPEND _litbake_missing ${_litbake_chromium} chromium)
+  endif()
+  litbake_missing(_litbake_missing ${_litbake_missing})
+  litbake_part(three.js OFF missing "${_litbake_missing}")
+endif()
+if(LITBAKE_BLENDER)
+  litbake_part(blender ON built "${LITBAKE_BLENDER}")
+else()
+  litbake_missing(_litbake_missing blender blender)
+  litbake_part(blender OFF missing "${_litbake_missing}")
+endif()

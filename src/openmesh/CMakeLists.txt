@@ -1,10 +1,10 @@
 # openmesh: litbake::openmesh, OpenMesh meshes baked in place (bake_openmesh,
 # on bake_polygons) and OpenMesh's .om format (load_om, write_om, and the
 # *_any functions the CLI calls). Optional: without OpenMesh (or with
-# -DLITBAKE_WITH_OPENMESH=OFF) the target is not built. The core never
-# depends on OpenMesh; this target depends on the core.
-if(NOT LITBAKE_WITH_OPENMESH OR NOT TARGET OpenMeshCore)
-  message(STATUS "litbake::openmesh: skipped (OpenMesh not found or LITBAKE_WITH_OPENMESH=OFF)")
+# -DLITBAKE_WITH_OPENMESH=OFF) the target is not built, which the table of
+# parts at the end of configure says. The core never depends on OpenMesh;
+# this target depends on the core.
+if(LITBAKE_WITH_OPENMESH STREQUAL "OFF" OR NOT TARGET OpenMeshCore)
   return()
 endif()
 

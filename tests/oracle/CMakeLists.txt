@@ -1,5 +1,5 @@
 # Mesa (OSMesa) oracle and the OpenGL conformance suite.
-# Included from tests/CMakeLists.txt when LITBAKE_WITH_OSMESA is ON.
+# Included from tests/CMakeLists.txt where OSMesa is found (LITBAKE_WITH_OSMESA AUTO or ON).
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 
