@@ -10,9 +10,9 @@
 # `check` (run by `make test` after configuring) prints the table of optional
 # parts that configure wrote to BUILD_DIR/litbake-parts.txt
 # (cmake/LitbakeParts.cmake) and exits 1 if a part is off because configure
-# did not find its packages although they are installed (below, PART_*): a
-# stale cache, a package hidden with CMAKE_DISABLE_FIND_PACKAGE_<name>, or
-# another interpreter than Debian's.
+# did not find its packages although they are installed (below, PART_*),
+# as when a package is hidden with CMAKE_DISABLE_FIND_PACKAGE_<name> or
+# Python3_EXECUTABLE names another interpreter than Debian's.
 set -euo pipefail
 
 # What building litbake and running `make demo` need: the library, the CLI
@@ -37,7 +37,7 @@ PART_openmesh=(libopenmesh-dev)   # litbake::openmesh (.om); also the tests' and
 PART_conformance=(libosmesa6-dev) # real OpenGL (Mesa) as test oracle and benchmark peer
 PART_assimp=(libassimp-dev)       # viewer check: assimp reads litbake's PLY, OBJ, glTF (tests/viewers)
 PART_threejs=(chromium)           # viewer check: three.js's loaders in headless Chromium (tests/viewers/three), with node and npm
-PART_blender=(blender)            # viewer check: Blender's importers, blender -b (tests/viewers/blender_check.py)
+PART_blender=(blender)            # viewer check: Blender's importers, blender -b (tests/viewers/blender_check.py); its glTF importer needs python3-numpy too
 # What the tests, benchmarks and fuzzers need on top (`make test`, CI).
 TEST_PACKAGES=(
   "${PART_python[@]}" "${PART_openmesh[@]}" "${PART_conformance[@]}"
