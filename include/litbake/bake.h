@@ -1,6 +1,11 @@
 // litbake/bake.h: the whole pipeline, top to bottom:
-//   load -> normals -> rays (shadows, AO; optional) -> shade -> export.
-// The CLI's `bake` is bake_file plus argument parsing and printing.
+//   load -> normals -> rays (shadows, AO; optional) -> shade -> fit, error
+//   (optional) -> write,
+// with refinement (BakeOptions::max_error) repeating normals to error on a
+// refined mesh. bake_mesh bakes a mesh in memory, bake_file a file (or a mesh
+// in memory) to a file; OpenMesh meshes have bake_openmesh (openmesh.h). All
+// run the one engine (src/bake/engine.h; docs/pipeline.md). The CLI's `bake`
+// is bake_file plus argument parsing and printing.
 #pragma once
 
 #include <litbake/export.h>
@@ -42,14 +47,17 @@ enum class LightSource { scene, automatic };
 
 // How the vertex colours are chosen: `point` lights each vertex (OpenGL's
 // per-vertex lighting); `least_squares` fits them to per-pixel lighting over
-// the surface (fit_least_squares in surface_error.h).
+// the surface (surface_error.h; docs/surface-error.md).
 enum class ColorFit { point, least_squares };
 
 // The stages of a bake, in pipeline order.
 enum class Stage { load, normals, rays, shade, fit, fit_solve, error, refine, write };
 
 // How far a stage is. `pass`: the refinement pass (1, 2, ...; 0 without
-// refinement); `done` of `total` work items (rays, samples, triangles).
+// refinement); `done` of `total` work items: rays traced (Stage::rays),
+// surface samples lit (Stage::fit; Stage::error when no fit lit them),
+// colour channels solved of 3 (Stage::fit_solve), triangles within
+// max_error of the pass's triangles (Stage::refine).
 struct BakeProgress {
   Stage stage = Stage::rays;
   std::size_t pass = 0;
@@ -85,7 +93,7 @@ struct BakeOptions {
   double error_density = 4.0;   // also the least-squares fit's quadrature
   ColorFit fit = ColorFit::point;
   // The least-squares fit's penalty on gradient jumps across edges (Mach
-  // bands), weight W >= 0 (surface_error.h, solve_least_squares); 0: none.
+  // bands), weight W >= 0 (docs/surface-error.md, "Regularization"); 0: none.
   double fit_smoothing = 0.0;
   // Adaptive refinement (docs/surface-error.md): with max_error > 0, split
   // triangles whose error (the RMS over the triangle's surface-error
@@ -105,9 +113,14 @@ struct BakeOptions {
   LightSource lights = LightSource::scene;
   std::optional<Camera> camera;
   std::optional<glm::vec3> up;
-  // Progress of the stages that can take long (rays, error, fit, each
-  // refinement pass): called from a worker thread, never concurrently, about
-  // 10 times a second and once when a stage ends (done == total).
+  // Progress of the stages that can take long: rays (RayOptions::progress's
+  // reports; rays.progress is still called too), fit (the samples lit),
+  // fit_solve, error (the samples lit, where no fit lit them, then the
+  // comparison) and refine (after each pass's measurement); with refinement
+  // each pass's stages report with their pass. Called from worker threads,
+  // never two calls at once, about 10 times a second at most and once when a
+  // stage ends (done == total; 0 of 0 where there was no work, as rays
+  // without a ray to trace).
   std::function<void(const BakeProgress&)> progress;
 };
 
@@ -140,7 +153,8 @@ struct BakeCounts {
 };
 
 // Wall seconds per stage; empty where the stage did not run (bake_mesh runs
-// normals, rays only with shadows or AO, and shade; bake_file adds load and write).
+// normals, rays only with shadows or AO, shade, and fit, error and refine
+// where asked for; bake_file adds load and write).
 struct BakeStages {
   std::optional<double> load, normals, rays, shade, write;
   std::optional<double> fit;    // the least-squares fit (ColorFit::least_squares)
@@ -200,15 +214,18 @@ struct BakeResult {
 };
 
 // The scene a bake lights, the one rule every driver (bake_mesh,
-// bake_polygons, bake_file) applies, so that no path drops a key of the
-// scene or an option: `scene` with options.camera as its modelview (a
+// bake_polygons, bake_file: the engine's setup) applies, so that no path
+// drops a key of the scene or an option: `scene` with options.camera as its modelview (a
 // viewer, as the scene's "camera"); with LightSource::automatic its lights
 // replaced by the rig; options.up as the rig's up axis; and a rig (the
 // scene's "rig" or the automatic one) turned into lights that frame the mesh
 // at `positions` (3 floats per vertex; apply_light_rig in rig.h).
 Status scene_for_bake(const Scene& scene, const BakeOptions& options, std::span<const float> positions, Scene& out);
 
-// Lights an already loaded mesh. `mesh` is in the file's space.
+// Lights an already loaded mesh. `mesh` is in the file's space. The options
+// are checked first (validate in options.h) and the scene is
+// scene_for_bake's; its lighting is prepared once for the whole bake (every
+// stage, every refinement pass). Warnings already in out.report stay first.
 Status bake_mesh(const Mesh& mesh, const Scene& scene, const BakeOptions& options, BakeResult& out);
 // The same, taking the mesh's arrays where the output can use them as they
 // are (positions, triangles and normals of a one-material mesh with shared
@@ -217,28 +234,17 @@ Status bake_mesh(Mesh&& mesh, const Scene& scene, const BakeOptions& options, Ba
 
 // load_mesh + bake_mesh + write_mesh, timing each stage. Error messages do not
 // repeat the paths; `failed_path` says which file an error is about. The
-// output's format (.ply, .obj, .gltf, .glb) is checked before any work, and
-// the input is never overwritten unless options.force.
+// output's format (.ply, .obj, .gltf, .glb) and validate(options, output)
+// are checked before any work, and the input is never overwritten unless
+// options.force.
 Status bake_file(const std::string& input, const std::string& output, const Scene& scene,
                  const BakeOptions& options, BakeReport& report, std::string& failed_path);
 
 // bake_mesh + write_mesh for a mesh already in memory (a generated one, say):
-// bake_file's steps after the load, with its messages and its atomic write.
+// bake_file's checks and its steps after the load, with its messages and its
+// atomic write. `mesh` is left valid but unspecified.
 Status bake_file(Mesh&& mesh, const std::string& output, const Scene& scene, const BakeOptions& options,
                  BakeReport& report, std::string& failed_path);
-
-// The steps of bake_file that a caller may replace: how the mesh is read and
-// written, and what is done to the scene once the mesh is known (a light rig,
-// which frames the mesh: apply_light_rig, <litbake/rig.h>). Empty members are
-// bake_file's own: load_mesh, write_mesh, the scene as given.
-struct FileSteps {
-  std::function<Status(const std::string& path, Mesh& out, Warnings& warnings)> load;
-  std::function<Status(const std::string& path, const BakedMesh& mesh, const WriteOptions& options)> write;
-  std::function<Status(const Mesh& mesh, Scene& scene)> prepare_scene;
-};
-// bake_file with those steps; the output's format is the writer's to check.
-Status bake_file(const std::string& input, const std::string& output, const Scene& scene,
-                 const BakeOptions& options, const FileSteps& steps, BakeReport& report, std::string& failed_path);
 
 #pragma GCC visibility pop
 }  // namespace litbake

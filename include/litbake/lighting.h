@@ -45,16 +45,23 @@ struct EyeLight {
 };
 
 struct PreparedLighting {
-  Scene scene;                       // the scene as given
+  // The scene it was prepared from, not a copy: the kernels and the rays read
+  // its materials' defaults, light model and lights through it, so that scene
+  // must outlive this object (and stay unchanged while it is used).
+  const Scene* scene = nullptr;
   glm::mat4 modelview{1.0f};
   glm::mat3 normal_matrix{1.0f};     // inverse transpose of the modelview's upper 3x3
   bool modelview_identity = true;
   std::vector<EyeLight> lights;
 };
 
-// Builds the eye-space lighting state. Fails with a message for a modelview
-// (scene or per light) whose upper 3x3 is singular or non-finite.
+// Builds the eye-space lighting state for `scene`, which `out` refers to
+// (PreparedLighting::scene): the scene must outlive `out`. Fails with a
+// message for a modelview (scene or per light) whose upper 3x3 is singular or
+// non-finite. A temporary scene would not outlive it, so it is refused at
+// compile time.
 Status prepare_lighting(const Scene& scene, PreparedLighting& out);
+Status prepare_lighting(const Scene&& scene, PreparedLighting& out) = delete;
 
 enum class Side { front, back, facing };
 

@@ -34,6 +34,13 @@
 // the surface (area-weighted over samples and the three channels); the 99th
 // percentile (area-weighted) and the maximum of the largest channel error of
 // each sample.
+//
+// bake_mesh measures its output so with BakeOptions::measure_error, and with
+// ColorFit::least_squares fits the vertex colours to the same truth at the
+// same samples (Kavan, Bargteil and Sloan, section 3; the solve is
+// src/surface/least_squares.h, the method docs/surface-error.md). Both light
+// the samples once, with the bake's prepared lighting. measure_surface_error
+// is that measurement on any baked surface.
 #pragma once
 
 #include <litbake/lighting.h>
@@ -43,7 +50,6 @@
 
 #include <cstddef>
 #include <cstdint>
-#include <vector>
 
 namespace litbake {
 #pragma GCC visibility push(default)  // exported by a shared litbake (docs/library.md)
@@ -79,15 +85,6 @@ struct SurfaceErrorOptions {
   bool quantized = true;     // the baked colours are shown as 8-bit values
   ShadeOptions shade;        // the bake's kernel options (clamp, variant)
   RayOptions rays;           // the bake's rays (shadows, AO); progress is not called
-  double fit_smoothing = 0.0; // the least-squares fit's gradient-jump weight W (below); 0: none
-};
-
-// A subdivision of each triangle into k^2 sub-triangles, 3 samples each.
-struct SurfaceSamples {
-  std::vector<std::uint32_t> triangle;  // per sample: its triangle
-  std::vector<float> bary;              // 2 per sample: (b1, b2); b0 = 1 - b1 - b2
-  std::vector<double> weight;           // per sample: the area it stands for
-  std::vector<std::uint32_t> k;         // per triangle: its grid's k (>= 1)
 };
 
 struct SurfaceError {
@@ -97,66 +94,9 @@ struct SurfaceError {
   double seconds = 0.0;    // wall time of the measurement
 };
 
-// The stratified sample points of the triangles (positions 3 per vertex).
-SurfaceSamples surface_samples(const float* positions, const std::uint32_t* triangles, std::size_t triangle_count,
-                               double density);
-
 // Measures `surface` against per-pixel lighting of `scene`.
 [[nodiscard]] Status measure_surface_error(const BakedSurface& surface, const Scene& scene,
                                            const SurfaceErrorOptions& options, SurfaceError& out);
-
-// ---------------------------------------------------------------------------
-// Least-squares vertex colours (Kavan, Bargteil and Sloan 2011, section 3):
-// the vertex colours c whose linear interpolation minimizes the integral of
-// |truth - interpolation|^2 over the surface. With the linear (hat) basis
-// phi_i this is M c = b, M the linear-FEM mass matrix (per triangle of area
-// A: A/6 on the diagonal, A/12 off it; triangle_mass_matrix) and
-// b_i = integral of phi_i * truth, by the surface-error samples above
-// (b_i = sum_s w_s phi_i(s) truth(s)). M is symmetric positive definite on
-// the vertices with area and well conditioned (with its diagonal D, the
-// eigenvalues of D^-1 M lie in [1/2, 2]): Eigen's ConjugateGradient with the
-// Jacobi preconditioner solves it to a relative residual of 1e-10 in about
-// 20 iterations, the three channels (one matrix, three right-hand sides) in
-// parallel. Split output vertices (flat
-// faces, creases, materials) are separate unknowns, so a colour may jump
-// there as the point bake's does.
-// The paper's regularization against Mach bands (section 4), with weight
-// W = `smoothing` (0: none, the default): (M + W R) c = b, where R adds, for
-// every edge two triangles T1, T2 share, w_e |grad c|T1 - grad c|T2|^2 with
-// w_e = h^2 (A1 + A2) / 3 (h: the mean edge length, so that W has no unit;
-// grad on a triangle of the hat functions: n x e_i / (2 A), e_i the edge
-// opposite corner i). A field linear over a flat region has no jump there,
-// so it is still reproduced exactly; R is positive semidefinite, so the
-// system stays symmetric positive definite (more iterations as W grows).
-// The solution may leave [0, 1]; with ShadeOptions::clamp it is clamped
-// after the solve (LeastSquaresStats::clamped counts the values that moved).
-// Vertices no triangle with an area uses keep their point colour; alpha
-// stays the point bake's.
-
-// M's entries for one triangle of area `area`, corners in order.
-void triangle_mass_matrix(double area, double out[3][3]);
-
-struct LeastSquaresStats {
-  std::size_t clamped = 0;   // R, G, B values clamped after the solve
-  std::size_t samples = 0;   // quadrature samples
-  double truth_s = 0.0, solve_s = 0.0;  // wall seconds: lighting the samples; assembling and solving
-};
-
-// The solve alone, for truth values given at the samples: `truth` holds R,
-// G, B per sample, `fallback` RGBA per vertex (the alpha, and the colour of
-// vertices without area); `rgba` gets 4 floats per vertex, clamped to
-// [0, 1] if `clamp`.
-[[nodiscard]] Status solve_least_squares(const float* positions, const std::uint32_t* triangles,
-                                         std::size_t triangle_count, std::size_t vertex_count,
-                                         const SurfaceSamples& samples, const float* truth, const float* fallback,
-                                         bool clamp, std::vector<float>& rgba, LeastSquaresStats* stats = nullptr,
-                                         double smoothing = 0.0);
-
-// Fits `surface` (its baked colours are the starting point and the alpha) to
-// the truth; `rgba` gets 4 floats per vertex.
-[[nodiscard]] Status fit_least_squares(const BakedSurface& surface, const Scene& scene,
-                                       const SurfaceErrorOptions& options, std::vector<float>& rgba,
-                                       LeastSquaresStats* stats = nullptr);
 
 #pragma GCC visibility pop
 }  // namespace litbake

@@ -1,4 +1,8 @@
-# bake: the pipeline (load -> normals -> rays -> shade -> write) and its report.
+# bake: the engine (the stages every driver runs: engine, layout), its drivers
+# (bake_mesh, bake_file), its options and its report.
 target_sources(litbake PRIVATE
+  engine.cpp
+  layout.cpp
   bake.cpp
-  options.cpp)
+  options.cpp
+  report.cpp)

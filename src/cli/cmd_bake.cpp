@@ -6,6 +6,7 @@
 #include "progress_bar.h"
 #include "view_args.h"
 
+#include "bake/bake_file.h"
 #include "base/path_ext.h"
 
 #include <litbake/bake.h>
@@ -195,22 +196,12 @@ std::vector<std::string> ignored_option_warnings(const BakeParams& p, const litb
 }
 
 // Bakes p.input to p.output: bake_file (with .om where litbake::openmesh is
-// built) for a plain file and scene; for a generated mesh or a scene with a
-// light rig, bake_file's steps with the program's own reader (load_input)
-// and the rig applied once the mesh is loaded.
+// built) for a file; for a generated mesh, bake_file's steps with the
+// program's own reader (load_input). bake_mesh applies a light rig.
 litbake::Status bake_one(const BakeParams& p, const litbake::Scene& scene, const litbake::BakeOptions& opt,
                          litbake::BakeReport& report, std::string& failed) {
-  if (!scene.rig && !litbake::is_generated_spec(p.input))
-    return bake_any_file(p.input, p.output, scene, opt, report, failed);
-  std::optional<glm::mat4> camera;
-  if (!p.camera.empty()) parse_camera(p.camera, camera);  // checked in run_bake
-  litbake::FileSteps steps;
-  steps.load = load_input;
-  steps.write = write_any_mesh;
-  steps.prepare_scene = [&camera](const litbake::Mesh& mesh, litbake::Scene& lit) {
-    return litbake::apply_light_rig(mesh.positions, camera, lit);
-  };
-  return litbake::bake_file(p.input, p.output, scene, opt, steps, report, failed);
+  if (!litbake::is_generated_spec(p.input)) return bake_any_file(p.input, p.output, scene, opt, report, failed);
+  return litbake::detail::bake_file_with(p.input, p.output, scene, opt, load_input, write_any_mesh, report, failed);
 }
 
 // The scene with --camera, --lights and --up applied; "" or an error message.
@@ -222,6 +213,9 @@ std::string prepare_scene(const BakeParams& p, litbake::Scene& scene) {
     scene.modelview = *camera;
   }
   apply_light_args(p.light, scene);
+  // A rig is placed from --camera: bake_mesh applies it from the scene's
+  // modelview, which is the camera (apply_light_rig, rig.h).
+  if (!p.camera.empty() && scene.rig) scene.rig->scene_camera = true;
   return "";
 }
 

@@ -127,11 +127,17 @@ CornerNormals sum_fans(const std::vector<std::uint32_t>& tris, std::vector<std::
 
 CornerNormals compute_crease_normals(const std::vector<float>& positions, const std::vector<std::uint32_t>& tris,
                                      NormalWeighting w, double crease_degrees, NormalStats& stats) {
+  return detail::compute_crease_normals(positions.data(), positions.size() / 3, tris, w, crease_degrees, stats);
+}
+
+CornerNormals detail::compute_crease_normals(const float* positions, std::size_t vertex_count,
+                                             const std::vector<std::uint32_t>& tris, NormalWeighting w,
+                                             double crease_degrees, NormalStats& stats) {
   // One per-triangle pass, shared with the smooth normals: they are the
   // fallback for fans of degenerate faces only (and give the degenerate /
   // fallback / unused counts).
-  const FaceWeights fw = compute_face_weights(positions.data(), tris, w);
-  const std::vector<float> smooth = vertex_normals_from_weights(positions.size() / 3, tris, fw, stats);
+  const FaceWeights fw = compute_face_weights(positions, tris, w);
+  const std::vector<float> smooth = vertex_normals_from_weights(vertex_count, tris, fw, stats);
   const double crease = std::clamp(crease_degrees, 0.0, 180.0) * std::numbers::pi / 180.0;
   std::vector<std::uint32_t> parent = join_across_smooth_edges(tris, sorted_half_edges(tris), fw, crease);
   return sum_fans(tris, parent, fw, smooth);

@@ -72,6 +72,11 @@ namespace detail {
                                                                         NormalWeighting w, NormalStats& stats);
 [[gnu::visibility("default")]] std::size_t count_degenerate_triangles(const float* positions,
                                                                      const std::vector<std::uint32_t>& tris);
+// compute_crease_normals (normals.h) on borrowed positions likewise, for the
+// bake, which lights borrowed arrays (src/bake/engine.h).
+CornerNormals compute_crease_normals(const float* positions, std::size_t vertex_count,
+                                     const std::vector<std::uint32_t>& tris, NormalWeighting w, double crease_degrees,
+                                     NormalStats& stats);
 
 }  // namespace detail
 }  // namespace litbake

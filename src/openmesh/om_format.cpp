@@ -7,6 +7,7 @@
 #include <litbake/lighting.h>
 #include <litbake/normals.h>
 
+#include "bake/bake_file.h"
 #include "base/path_ext.h"
 #include "base/file_data.h"
 #include "io/load_shared.h"
@@ -254,10 +255,10 @@ Status bake_file_any(const std::string& input, const std::string& output, const 
   OutputFormat fmt;
   if (!is_om_path(output) && !output_format_from_path(output, fmt))
     return Status::error("unknown output format (expected .ply, .obj, .gltf, .glb or .om)");
-  FileSteps steps;
-  steps.load = [](const std::string& path, Mesh& out, Warnings& warnings) { return load_mesh_any(path, out, warnings); };
-  steps.write = write_mesh_any;
-  return bake_file(input, output, scene, opt, steps, report, failed_path);
+  const detail::MeshReader read = [](const std::string& path, Mesh& out, Warnings& warnings) {
+    return load_mesh_any(path, out, warnings);
+  };
+  return detail::bake_file_with(input, output, scene, opt, read, write_mesh_any, report, failed_path);
 }
 
 }  // namespace litbake

@@ -295,7 +295,7 @@ void order_receivers(Context& c, const glm::vec3& lo, const glm::vec3& hi) {
 // show (it casts none, its diffuse and specular are black, its spot factor is
 // 0 everywhere, or it is a directional light with direction (0, 0, 0)).
 std::optional<ShadowLight> shadow_light(const Context& c, std::size_t i) {
-  const Scene& s = c.lighting.scene;
+  const Scene& s = *c.lighting.scene;
   const Light& l = s.lights[i];
   const EyeLight& e = c.lighting.lights[i];
   if (!l.cast_shadows) return std::nullopt;
@@ -343,7 +343,7 @@ std::optional<ShadowLight> shadow_light(const Context& c, std::size_t i) {
 
 void prepare_lights(Context& c) {
   if (!c.opt.shadows) return;
-  for (std::size_t i = 0; i < c.lighting.scene.lights.size() && i < c.lighting.lights.size(); ++i)
+  for (std::size_t i = 0; i < c.lighting.scene->lights.size() && i < c.lighting.lights.size(); ++i)
     if (std::optional<ShadowLight> light = shadow_light(c, i)) c.lights.push_back(*light);
 }
 
@@ -669,7 +669,7 @@ Status prepare_context(Context& c) {
   }
   c.diag = g.vertex_count ? glm::length(hi - lo) : 0.0f;
   c.ao_distance = c.opt.ao_distance > 0.0 ? float(c.opt.ao_distance) : 0.1f * c.diag;
-  c.two_side = c.lighting.scene.light_model.two_side;
+  c.two_side = c.lighting.scene->light_model.two_side;
   c.modelview_identity = c.lighting.modelview_identity;
   c.modelview = c.lighting.modelview;
   weld_positions(c);

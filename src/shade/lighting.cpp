@@ -22,12 +22,14 @@
 
 #include "base/float_env.h"
 #include "shade/lighting_plan.h"
+#include "shade/preparations.h"
 #include "shade/simd_targets.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -117,7 +119,7 @@ struct Kernel {
       apply_color_material(m, cm, c);
     }
     const bool mat_spec = rgb_nonzero(m.specular);
-    glm::vec3 c = glm::vec3(m.emission) + ao * glm::vec3(m.ambient) * glm::vec3(lighting.scene.light_model.ambient);
+    glm::vec3 c = glm::vec3(m.emission) + ao * glm::vec3(m.ambient) * glm::vec3(lighting.scene->light_model.ambient);
     glm::vec3 s(0.0f);
     const glm::vec3 eye_dir = local_viewer ? safe_normalize(-pos) : glm::vec3(0, 0, 1);
 
@@ -208,11 +210,17 @@ EyeLight eye_light(const Light& l, const glm::mat4& mv) {
   return e;
 }
 
+// prepare_lighting's calls (shade/preparations.h).
+std::atomic<std::uint64_t> preparations{0};
+
 }  // namespace
 
+std::uint64_t detail::lighting_preparations() { return preparations.load(std::memory_order_relaxed); }
+
 Status prepare_lighting(const Scene& scene, PreparedLighting& out) {
+  preparations.fetch_add(1, std::memory_order_relaxed);
   PreparedLighting p;
-  p.scene = scene;
+  p.scene = &scene;
   p.modelview = scene.modelview;
   if (singular(scene.modelview))
     return Status::error("modelview: the upper 3x3 is singular or not finite, so normals cannot be transformed");
@@ -245,9 +253,9 @@ struct ScalarShader {
   ScalarShader(const PreparedLighting& lighting_, const Material& front, const Material& back,
                const VertexArrays& in_, const ShadeOptions& opt_, float* o, float* o2)
       : lighting(lighting_), in(in_), opt(opt_),
-        k{lighting_, front, back, lighting_.scene.light_model.two_side, lighting_.scene.light_model.local_viewer,
-          lighting_.scene.light_model.color_control == ColorControl::separate_specular_color,
-          lighting_.scene.color_material},
+        k{lighting_, front, back, lighting_.scene->light_model.two_side, lighting_.scene->light_model.local_viewer,
+          lighting_.scene->light_model.color_control == ColorControl::separate_specular_color,
+          lighting_.scene->color_material},
         out_rgba(o), out_secondary(o2) {}
 
   void operator()(std::size_t i) const {
@@ -258,7 +266,7 @@ struct ScalarShader {
       pos = pe.w == 1.0f ? glm::vec3(pe) : glm::vec3(pe) / pe.w;
       normal = lighting.normal_matrix * normal;
     }
-    if (lighting.scene.normalize) normal = safe_normalize(normal);
+    if (lighting.scene->normalize) normal = safe_normalize(normal);
     bool back_side = false;
     if (opt.side == Side::back) {
       back_side = true;
@@ -338,7 +346,7 @@ void plan_arrays(detail::Plan<T>& p, const VertexArrays& in, std::size_t nlights
 // GL_NORMALIZE, the viewer and the side rule.
 template <typename T>
 void plan_geometry(detail::Plan<T>& p, const PreparedLighting& lighting, const ShadeOptions& opt) {
-  const Scene& sc = lighting.scene;
+  const Scene& sc = *lighting.scene;
   p.transform = !lighting.modelview_identity;
   const glm::mat4& mvf = lighting.modelview;
   p.projective = mvf[0][3] != 0.0f || mvf[1][3] != 0.0f || mvf[2][3] != 0.0f || mvf[3][3] != 1.0f;
@@ -505,7 +513,7 @@ bool constant_ambient_only(const detail::LightPlan<T>& lp) {
 template <typename T>
 void build_plan(detail::Plan<T>& p, const PreparedLighting& lighting, const Material& front, const Material& back,
                 const VertexArrays& in, const ShadeOptions& opt, float* out, float* out2) {
-  const Scene& sc = lighting.scene;
+  const Scene& sc = *lighting.scene;
   plan_arrays(p, in, lighting.lights.size(), out, out2);
   plan_geometry(p, lighting, opt);
   const MaterialTerms terms = plan_materials(p, sc, front, back, in, opt, out2);

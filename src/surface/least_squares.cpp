@@ -1,11 +1,10 @@
-// surface/least_squares.cpp: least-squares vertex colours (surface_error.h;
+// surface/least_squares.cpp: least-squares vertex colours (least_squares.h;
 // Kavan, Bargteil and Sloan, "Least Squares Vertex Baking", EGSR 2011):
 // assemble the linear-FEM mass matrix and the projections of the truth onto
 // the hat functions, then solve by Jacobi-preconditioned conjugate gradients,
 // the three channels in parallel.
-#include <litbake/surface_error.h>
+#include "surface/least_squares.h"
 
-#include "surface/surface_truth.h"
 #include "base/timing.h"
 
 #include <Eigen/IterativeLinearSolvers>
@@ -16,6 +15,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <mutex>
 
 namespace litbake {
 namespace {
@@ -42,10 +42,13 @@ constexpr double kTolerance = 1e-10;
 constexpr int kMaxIterations = 1000;
 
 // Solves M x = b column by column, the columns in parallel; false if a
-// column did not converge.
-bool solve_columns(const Eigen::SparseMatrix<double>& mass, const Eigen::MatrixXd& b, Eigen::MatrixXd& x) {
+// column did not converge. `solved` hears of each column done.
+bool solve_columns(const Eigen::SparseMatrix<double>& mass, const Eigen::MatrixXd& b, Eigen::MatrixXd& x,
+                   const ChannelsSolved& solved) {
   x.resize(b.rows(), b.cols());
   bool ok[3] = {true, true, true};
+  std::uint64_t done = 0;
+  std::mutex report;
   tbb::parallel_for(0, int(b.cols()), [&](int c) {
     Eigen::ConjugateGradient<Eigen::SparseMatrix<double>, Eigen::Lower | Eigen::Upper> cg;
     cg.setTolerance(kTolerance);
@@ -53,6 +56,8 @@ bool solve_columns(const Eigen::SparseMatrix<double>& mass, const Eigen::MatrixX
     cg.compute(mass);
     x.col(c) = cg.solve(b.col(c));
     ok[c] = cg.info() == Eigen::Success;
+    const std::lock_guard<std::mutex> lock(report);
+    if (solved) solved(++done);
   });
   return ok[0] && ok[1] && ok[2];
 }
@@ -139,7 +144,7 @@ void triangle_mass_matrix(double area, double out[3][3]) {
 Status solve_least_squares(const float* positions, const std::uint32_t* triangles, std::size_t triangle_count,
                            std::size_t vertex_count, const SurfaceSamples& samples, const float* truth,
                            const float* fallback, bool clamp, std::vector<float>& rgba, LeastSquaresStats* stats,
-                           double smoothing) {
+                           double smoothing, const ChannelsSolved& solved) {
   if (!(smoothing >= 0.0) || !std::isfinite(smoothing))
     return Status::error("least squares: the smoothing weight must be a finite number >= 0");
   const auto t0 = detail::Clock::now();
@@ -177,7 +182,7 @@ Status solve_least_squares(const float* positions, const std::uint32_t* triangle
   Eigen::SparseMatrix<double> mass(static_cast<Eigen::Index>(nv), static_cast<Eigen::Index>(nv));
   mass.setFromTriplets(entries.begin(), entries.end());
   Eigen::MatrixXd x;
-  if (!solve_columns(mass, b, x)) return Status::error("least squares: the solve did not converge");
+  if (!solve_columns(mass, b, x, solved)) return Status::error("least squares: the solve did not converge");
   std::size_t clamped = 0;
   for (std::size_t v = 0; v < nv; ++v) {
     for (int c = 0; c < 3; ++c) {
@@ -195,25 +200,6 @@ Status solve_least_squares(const float* positions, const std::uint32_t* triangle
     stats->samples = samples.triangle.size();
     stats->solve_s = seconds_since(t0);
   }
-  return Status::success();
-}
-
-Status fit_least_squares(const BakedSurface& surf, const Scene& scene, const SurfaceErrorOptions& opt,
-                         std::vector<float>& rgba, LeastSquaresStats* stats) {
-  if (!(opt.density > 0.0) || !std::isfinite(opt.density)) return Status::error("error density must be a positive number");
-  const std::size_t nt = surf.triangle_count;
-  if (nt > 0 && (!surf.positions || !surf.normals || !surf.baked || !surf.triangles))
-    return Status::error("least squares: surface without arrays");
-  const auto t0 = detail::Clock::now();
-  const SurfaceSamples samples = surface_samples(surf.positions, surf.triangles, nt, opt.density);
-  std::vector<float> truth;
-  if (Status s = surface_truth(surf, scene, opt, samples, truth); !s) return s;
-  const double truth_s = seconds_since(t0);
-  if (Status s = solve_least_squares(surf.positions, surf.triangles, nt, surf.vertex_count, samples, truth.data(),
-                                     surf.baked, opt.shade.clamp, rgba, stats, opt.fit_smoothing);
-      !s)
-    return s;
-  if (stats) stats->truth_s = truth_s;
   return Status::success();
 }
 

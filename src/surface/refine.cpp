@@ -1,10 +1,14 @@
 // surface/refine.cpp: conforming longest-edge bisection of the triangles whose
-// bake error is over the limit (refine.h).
+// bake error is over the limit, and the refinement driver (refine.h).
 #include "surface/refine.h"
+
+#include "bake/engine.h"
+#include "base/timing.h"
 
 #include <glm/glm.hpp>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <numeric>
@@ -279,6 +283,70 @@ RefinePass refine_pass(RefineState& state, const std::vector<float>& triangle_er
   for (std::size_t t = 0; t < nt; ++t) split_triangle(state, t, edges, longest, marked, midpoint, faces);
   store_faces(state, faces);
   return pass;
+}
+
+namespace {
+
+// The report of a refined bake: the last pass's, counted against the input mesh.
+void report_refinement(const Mesh& mesh, const NormalStats& stats, bool file_normals_used, const RefineState& state,
+                       const std::vector<float>& errors, double max_error, RefineReport refine, BakeReport& report) {
+  BakeCounts& c = report.counts;
+  c.input_vertices = mesh.vertex_count();
+  c.input_triangles = mesh.triangle_count();
+  c.degenerate_faces = stats.degenerate_faces;
+  c.unused_vertices = stats.unused_vertices;
+  c.fallback_normals = stats.fallback_vertices;
+  c.file_normals_used = file_normals_used;
+  refine.vertices_added = state.mesh.vertex_count() - mesh.vertex_count();
+  refine.triangles_added = state.mesh.triangle_count() - mesh.triangle_count();
+  refine.max_triangle_error = errors.empty() ? 0.0 : *std::max_element(errors.begin(), errors.end());
+  refine.triangles_over = std::size_t(std::count_if(errors.begin(), errors.end(), [&](float e) { return e > max_error; }));
+  report.refine = refine;
+}
+
+}  // namespace
+
+Status refine_and_bake(const Mesh& mesh, const PreparedLighting& lighting, const BakeOptions& opt, BakeResult& out) {
+  // Output triangle t is refined triangle t, except where every face is written twice.
+  if (lighting.scene->light_model.two_side && !lighting.scene->viewer)
+    return Status::error("refinement needs one face per triangle: two-sided lighting without a viewer writes every "
+                         "face twice (give the scene a \"camera\" or \"modelview\")");
+  const auto t0 = detail::Clock::now();
+  NormalStats stats;
+  Warnings warnings = std::move(out.report.warnings);
+  bool file_normals_used = false;
+  RefineState state = start_refinement(
+      mesh, detail::lit_corner_normals(detail::input_of(mesh), opt, stats, warnings, file_normals_used));
+  BakeOptions inner = opt;
+  inner.max_error = 0.0;
+  inner.shading = Shading::smooth;
+  inner.normals = NormalSource::file;
+  detail::EngineOptions engine;
+  RefineReport refine;
+  std::vector<float> errors;
+  double last_bake_s = 0.0;
+  for (;;) {
+    const auto t1 = detail::Clock::now();
+    engine.pass = refine.passes + 1;
+    detail::StageProgress progress(opt, Stage::refine, engine.pass, state.mesh.triangle_count());
+    out = BakeResult{};
+    if (Status s = detail::bake_pass(detail::input_of(state.mesh), lighting, inner, engine, out, &errors); !s) return s;
+    last_bake_s = detail::seconds_since(t1);
+    ++refine.passes;
+    progress.at(std::uint64_t(std::count_if(errors.begin(), errors.end(), [&](float e) { return e <= opt.max_error; })));
+    const RefinePass pass = refine_pass(state, errors, opt.max_error, opt.max_vertices);
+    refine.budget_hit = pass.budget_hit;
+    if (pass.vertices_added == 0) {
+      progress.end();
+      break;
+    }
+  }
+  // refine_pass left the mesh as the last pass had it (it added nothing).
+  out.input_triangle = state.input_triangle;
+  out.report.warnings.insert(out.report.warnings.begin(), warnings.begin(), warnings.end());
+  report_refinement(mesh, stats, file_normals_used, state, errors, opt.max_error, refine, out.report);
+  out.report.stages.refine = detail::seconds_since(t0) - last_bake_s;
+  return Status::success();
 }
 
 }  // namespace litbake

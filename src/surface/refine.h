@@ -1,6 +1,8 @@
 // surface/refine.h: adaptive refinement of a mesh where its bake is too far
-// from per-pixel lighting (BakeOptions::max_error; the refine stage of
-// src/bake/bake.cpp).
+// from per-pixel lighting (BakeOptions::max_error): the passes that split
+// triangles, and the driver that bakes, measures and splits until the error
+// bound or the vertex budget is reached (the refine stage, on the bake
+// engine's passes: src/bake/engine.h).
 //
 // A pass marks, for every triangle whose error is over the limit, its
 // longest edge, and closes the marking: every triangle with a marked edge
@@ -20,6 +22,8 @@
 // both are equal (flat faces keep their face normal bit for bit).
 #pragma once
 
+#include <litbake/bake.h>
+#include <litbake/lighting.h>
 #include <litbake/mesh.h>
 
 #include <cstddef>
@@ -52,5 +56,20 @@ struct RefinePass {
 // mesh keeps at most `max_vertices` vertices.
 RefinePass refine_pass(RefineState& state, const std::vector<float>& triangle_error, double max_error,
                        std::size_t max_vertices);
+
+// The refinement driver (docs/surface-error.md, "Adaptive refinement"): bakes
+// `mesh` (one pass of the engine, detail::bake_pass, with `lighting`, the
+// bake's prepared lighting), measures each triangle's error, splits the
+// triangles over options.max_error, and again, until none is over or the
+// vertex budget is spent; `out` is the last pass's bake with
+// BakeResult::input_triangle and BakeReport::refine. The refined mesh carries
+// the normals of the input's layout per corner (as file normals), so new
+// vertices get interpolated normals and flat faces keep their face normal.
+// Every pass's stages report their progress with BakeProgress::pass = 1,
+// 2, ...; after each pass's measurement Stage::refine reports the triangles
+// within max_error of the pass's triangles. Warnings already in `out` stay
+// first.
+Status refine_and_bake(const Mesh& mesh, const PreparedLighting& lighting, const BakeOptions& options,
+                       BakeResult& out);
 
 }  // namespace litbake

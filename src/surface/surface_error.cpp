@@ -1,11 +1,12 @@
 // surface/surface_error.cpp: the error of a bake against per-pixel lighting
-// (surface_error.h): stratified samples inside every triangle, lit in batches
-// by the bake's own kernel, compared with the interpolated vertex colours.
+// (surface_error.h, surface/surface_truth.h): stratified samples inside every
+// triangle, lit in blocks by the bake's own kernel, compared with the
+// interpolated vertex colours.
 #include <litbake/surface_error.h>
 
+#include "base/timing.h"
 #include "shade/shade_groups.h"
 #include "surface/surface_truth.h"
-#include "base/timing.h"
 
 #include <glm/glm.hpp>
 
@@ -36,7 +37,9 @@ constexpr std::size_t kBlock = std::size_t(1) << 20;
 // The samples of one block, gathered for the kernel.
 struct SampleBlock {
   std::vector<float> positions, normals, colors, visibility, ao, truth;
-  std::vector<std::uint32_t> faces;
+  std::vector<std::uint32_t> faces;       // per sample: the front copy of its triangle
+  std::vector<std::int32_t> material;     // per sample: its triangle's material, with materials
+  std::vector<std::uint8_t> back;         // per sample: 1 where its triangle shows the back, with sides
 };
 
 // Linear interpolation of the 4-float attribute `a` of triangle `tri` at (b1, b2).
@@ -66,11 +69,35 @@ std::uint32_t front_copy(const BakedSurface& surf, std::uint32_t t) {
   return t < half ? t : std::uint32_t(t - half);
 }
 
+// The samples' rays (shadows, AO) for block b, receivers inside their
+// triangles; `lit` hears of the block's progress as samples, s0 + the share
+// of the block's rays traced.
+Status trace_block(const BakedSurface& surf, const PreparedLighting& lighting, const SurfaceErrorOptions& opt,
+                   std::size_t s0, SampleBlock& b, const SamplesLit& lit) {
+  b.visibility.clear();
+  b.ao.clear();
+  if (!opt.rays.shadows && opt.rays.ao_samples <= 0) return Status::success();
+  const std::size_t n = b.faces.size();
+  RayOptions rays = opt.rays;
+  rays.progress = nullptr;
+  if (lit)
+    rays.progress = [&](const RayProgress& p) {
+      if (p.rays_total > 0) lit(s0 + std::uint64_t(double(n) * double(p.rays_done) / double(p.rays_total)));
+    };
+  const RayGeometry geometry{surf.positions, surf.vertex_count, surf.triangles, front_count(surf)};
+  RayReceivers receivers;
+  receivers.normals = b.normals.data();
+  receivers.count = n;
+  receivers.positions = b.positions.data();
+  receivers.faces = b.faces.data();
+  return compute_visibility(geometry, receivers, lighting, rays, b.visibility, b.ao);
+}
+
 // Lights samples [s0, s1) into block.truth (4 per sample), one kernel call
 // per (material, side) over the samples that use it.
-Status light_block(const BakedSurface& surf, const Scene& scene, const PreparedLighting& lighting,
-                   const SurfaceErrorOptions& opt, const SurfaceSamples& samples, std::size_t s0, std::size_t s1,
-                   SampleBlock& b) {
+Status light_block(const BakedSurface& surf, const PreparedLighting& lighting, const SurfaceErrorOptions& opt,
+                   const SurfaceSamples& samples, std::size_t s0, std::size_t s1, SampleBlock& b,
+                   const SamplesLit& lit) {
   const std::size_t n = s1 - s0;
   b.positions.resize(3 * n);
   b.normals.resize(3 * n);
@@ -93,38 +120,44 @@ Status light_block(const BakedSurface& surf, const Scene& scene, const PreparedL
       std::copy_n(&c[0], 4, &b.colors[4 * j]);
     }
   }
-  b.visibility.clear();
-  b.ao.clear();
-  if (opt.rays.shadows || opt.rays.ao_samples > 0) {
-    RayOptions rays = opt.rays;
-    rays.progress = nullptr;
-    const RayGeometry geometry{surf.positions, surf.vertex_count, surf.triangles, front_count(surf)};
-    RayReceivers receivers;
-    receivers.normals = b.normals.data();
-    receivers.count = n;
-    receivers.positions = b.positions.data();
-    receivers.faces = b.faces.data();
-    if (Status s = compute_visibility(geometry, receivers, lighting, rays, b.visibility, b.ao); !s) return s;
-  }
-  b.truth.resize(4 * n);
-  // Group the samples by material (index + 1; 0 is the scene's) and side, as
-  // bake's shade stage groups the vertices (bake.cpp, shade_groups).
-  const detail::ShadeGroups groups = detail::material_side_groups(
-      scene, surf.triangle_material ? surf.material_count : 0,
-      [&](std::size_t k) -> const Material& { return surf.materials[k]; }, surf.back != nullptr);
-  std::vector<std::uint32_t> group_of(n);
+  if (Status s = trace_block(surf, lighting, opt, s0, b, lit); !s) return s;
+  // Each sample with its triangle's material and side, as the bake's shade
+  // stage lights its vertices (shade/shade_groups.h).
+  b.material.assign(surf.triangle_material ? n : 0, -1);
+  b.back.assign(surf.back ? n : 0, 0);
   for (std::size_t j = 0; j < n; ++j) {
-    const std::uint32_t t = samples.triangle[s0 + j];
-    const std::int32_t m = surf.triangle_material ? surf.triangle_material[b.faces[j]] : -1;
-    group_of[j] = detail::material_side_group(m, surf.back ? surf.back[surf.triangles[3 * std::size_t(t)]] : 0);
+    if (surf.triangle_material) b.material[j] = surf.triangle_material[b.faces[j]];
+    if (surf.back) b.back[j] = surf.back[surf.triangles[3 * std::size_t(samples.triangle[s0 + j])]];
   }
+  detail::VertexMaterials materials;
+  materials.materials = std::span<const Material>(surf.materials, surf.triangle_material ? surf.material_count : 0);
+  materials.material = surf.triangle_material ? b.material.data() : nullptr;
+  materials.back = surf.back ? b.back.data() : nullptr;
   const VertexArrays in{b.positions.data(),
                         b.normals.data(),
                         surf.input_colors ? b.colors.data() : nullptr,
                         n,
                         b.visibility.empty() ? nullptr : b.visibility.data(),
                         b.ao.empty() ? nullptr : b.ao.data()};
-  detail::shade_grouped(lighting, in, group_of, groups, opt.shade, b.truth.data());
+  b.truth.resize(4 * n);
+  detail::shade_by_material(lighting, in, materials, opt.shade, b.truth.data());
+  return Status::success();
+}
+
+// Lights the samples in blocks (bounded memory) and calls fn(s0, s1, truth)
+// for samples [s0, s1) in order, truth holding 4 floats (RGBA, as the kernel
+// returns them) per sample.
+Status for_each_truth_block(const BakedSurface& surf, const PreparedLighting& lighting, const SurfaceErrorOptions& opt,
+                            const SurfaceSamples& samples, const SamplesLit& lit,
+                            const std::function<void(std::size_t, std::size_t, const float*)>& fn) {
+  SampleBlock block;
+  const std::size_t n = samples.triangle.size();
+  for (std::size_t s0 = 0; s0 < n; s0 += kBlock) {
+    const std::size_t s1 = std::min(n, s0 + kBlock);
+    if (Status s = light_block(surf, lighting, opt, samples, s0, s1, block, lit); !s) return s;
+    fn(s0, s1, block.truth.data());
+    if (lit) lit(s1);
+  }
   return Status::success();
 }
 
@@ -134,21 +167,6 @@ Status light_block(const BakedSurface& surf, const Scene& scene, const PreparedL
 float displayed(float c, bool quantized) {
   if (quantized) return float(quantize_unorm8(c)) / 255.0f;
   return c > 0.0f ? (c < 1.0f ? c : 1.0f) : 0.0f;  // also maps NaN to 0
-}
-
-Status for_each_truth_block(const BakedSurface& surf, const Scene& scene, const SurfaceErrorOptions& opt,
-                            const SurfaceSamples& samples,
-                            const std::function<void(std::size_t, std::size_t, const float*)>& fn) {
-  PreparedLighting lighting;
-  if (Status s = prepare_lighting(scene, lighting); !s) return s;
-  SampleBlock block;
-  const std::size_t n = samples.triangle.size();
-  for (std::size_t s0 = 0; s0 < n; s0 += kBlock) {
-    const std::size_t s1 = std::min(n, s0 + kBlock);
-    if (Status s = light_block(surf, scene, lighting, opt, samples, s0, s1, block); !s) return s;
-    fn(s0, s1, block.truth.data());
-  }
-  return Status::success();
 }
 
 SurfaceSamples surface_samples(const float* positions, const std::uint32_t* triangles, std::size_t triangle_count,
@@ -212,11 +230,11 @@ SurfaceSamples surface_samples(const float* positions, const std::uint32_t* tria
   return out;
 }
 
-Status surface_truth(const BakedSurface& surf, const Scene& scene, const SurfaceErrorOptions& opt,
-                     const SurfaceSamples& samples, std::vector<float>& truth) {
+Status surface_truth(const BakedSurface& surf, const PreparedLighting& lighting, const SurfaceErrorOptions& opt,
+                     const SurfaceSamples& samples, std::vector<float>& truth, const SamplesLit& lit) {
   truth.resize(3 * samples.triangle.size());
   const bool clamp = opt.shade.clamp;
-  return for_each_truth_block(surf, scene, opt, samples, [&](std::size_t s0, std::size_t s1, const float* t) {
+  return for_each_truth_block(surf, lighting, opt, samples, lit, [&](std::size_t s0, std::size_t s1, const float* t) {
     for (std::size_t s = s0; s < s1; ++s)
       for (int c = 0; c < 3; ++c) {
         const float v = t[4 * (s - s0) + c];
@@ -282,9 +300,11 @@ Status measure_surface_error(const BakedSurface& surf, const Scene& scene, const
   if (!(opt.density > 0.0) || !std::isfinite(opt.density)) return Status::error("error density must be a positive number");
   if (surf.triangle_count > 0 && (!surf.positions || !surf.normals || !surf.baked || !surf.triangles))
     return Status::error("surface error: surface without arrays");
+  PreparedLighting lighting;
+  if (Status s = prepare_lighting(scene, lighting); !s) return s;
   const SurfaceSamples samples = surface_samples(surf.positions, surf.triangles, surf.triangle_count, opt.density);
   std::vector<float> truth;
-  if (Status s = surface_truth(surf, scene, opt, samples, truth); !s) return s;
+  if (Status s = surface_truth(surf, lighting, opt, samples, truth); !s) return s;
   measure_against(surf, opt, samples, truth.data(), out);
   out.seconds = detail::seconds_since(t0);
   return Status::success();

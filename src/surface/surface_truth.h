@@ -1,31 +1,48 @@
-// surface/surface_truth.h: the per-pixel truth at the surface-error samples,
-// shared by the error measurement and the least-squares fit (surface_error.h).
+// surface/surface_truth.h: the samples of a baked surface and the per-pixel
+// truth at them (surface_error.h describes both), and the comparison of the
+// bake with that truth. The error measurement (measure_surface_error, and the
+// bake's error stage) and the least-squares fit (the bake's fit stage,
+// surface/least_squares.h) share them: a bake lights its samples once, with
+// its own prepared lighting, for both. Internal.
 #pragma once
 
+#include <litbake/lighting.h>
 #include <litbake/surface_error.h>
 
 #include <cstddef>
+#include <cstdint>
 #include <functional>
 #include <vector>
 
 namespace litbake {
 
-// Lights the samples in blocks (bounded memory) and calls fn(s0, s1, truth)
-// for samples [s0, s1) in order, truth holding 4 floats (RGBA, as the kernel
-// returns them) per sample.
-Status for_each_truth_block(const BakedSurface& surface, const Scene& scene, const SurfaceErrorOptions& options,
-                            const SurfaceSamples& samples,
-                            const std::function<void(std::size_t, std::size_t, const float*)>& fn);
+// A subdivision of each triangle into k^2 sub-triangles, 3 samples each.
+struct SurfaceSamples {
+  std::vector<std::uint32_t> triangle;  // per sample: its triangle
+  std::vector<float> bary;              // 2 per sample: (b1, b2); b0 = 1 - b1 - b2
+  std::vector<double> weight;           // per sample: the area it stands for
+  std::vector<std::uint32_t> k;         // per triangle: its grid's k (>= 1)
+};
 
-// The truth as displayed, R, G, B per sample: clamped to [0, 1] unless
-// options.shade.clamp is off (HDR), then as the kernel returns it.
-Status surface_truth(const BakedSurface& surface, const Scene& scene, const SurfaceErrorOptions& options,
-                     const SurfaceSamples& samples, std::vector<float>& truth);
+// The stratified sample points of the triangles (positions 3 per vertex).
+SurfaceSamples surface_samples(const float* positions, const std::uint32_t* triangles, std::size_t triangle_count,
+                               double density);
 
-// measure_surface_error with the samples and their truth given (the
-// surface's baked colours are compared with `truth`). With `triangle_rms`:
-// per triangle, the RMS error over its samples (area-weighted, R, G and B),
-// in steps.
+// How many samples are lit so far, a growing count; called from worker
+// threads, never two calls at once.
+using SamplesLit = std::function<void(std::uint64_t done)>;
+
+// The truth as displayed, R, G, B per sample, lit with `lighting` (its scene,
+// PreparedLighting::scene, gives the materials and the light model): clamped
+// to [0, 1] unless options.shade.clamp is off (HDR), then as the kernel
+// returns it. The samples are lit in blocks of bounded memory; `lit` (if
+// set) hears of their progress, through the rays of each block.
+Status surface_truth(const BakedSurface& surface, const PreparedLighting& lighting, const SurfaceErrorOptions& options,
+                     const SurfaceSamples& samples, std::vector<float>& truth, const SamplesLit& lit = {});
+
+// The surface's baked colours against `truth` at the samples. With
+// `triangle_rms`: per triangle, the RMS error over its samples
+// (area-weighted, R, G and B), in steps. out.seconds is the caller's.
 void measure_against(const BakedSurface& surface, const SurfaceErrorOptions& options, const SurfaceSamples& samples,
                      const float* truth, SurfaceError& out, std::vector<float>* triangle_rms = nullptr);
 

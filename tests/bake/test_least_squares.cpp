@@ -1,11 +1,13 @@
-// bake/test_least_squares.cpp: least-squares vertex colours (surface_error.h;
-// Kavan, Bargteil and Sloan 2011): the mass matrix, exact reproduction of a
+// bake/test_least_squares.cpp: least-squares vertex colours (internals:
+// surface/least_squares.h; Kavan, Bargteil and Sloan 2011): the mass matrix, exact reproduction of a
 // linear field, the optimum for a quadratic on one triangle, a lower error
 // than the point bake on a sphere with a tight highlight, and the smoothing
 // penalty's trade between data error and gradient jumps.
 #include <litbake/bake.h>
 #include <litbake/generate.h>
 #include <litbake/surface_error.h>
+
+#include "surface/least_squares.h"
 
 #include "support/surface_scenes.h"
 

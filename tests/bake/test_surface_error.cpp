@@ -6,6 +6,8 @@
 #include <litbake/generate.h>
 #include <litbake/surface_error.h>
 
+#include "surface/surface_truth.h"
+
 #include "support/surface_scenes.h"
 
 #include <gtest/gtest.h>

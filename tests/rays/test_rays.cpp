@@ -185,8 +185,9 @@ TEST(Rays, CoarseSphereNoTerminatorArtefacts) {
           if (!flat)
             for (std::size_t v = 0; v < m.vertex_count(); ++v) r2.push_back(std::uint32_t(v));
           for (std::size_t k = 0; k < r2.size(); ++k) rn.insert(rn.end(), &n[3 * (flat ? k : r2[k])], &n[3 * (flat ? k : r2[k])] + 3);
+          const Scene scene = one_light(lp);
           PreparedLighting lighting;
-          ASSERT_TRUE(prepare_lighting(one_light(lp), lighting).ok);
+          ASSERT_TRUE(prepare_lighting(scene, lighting).ok);
           const RayGeometry geo{m.positions.data(), m.vertex_count(), m.triangles.data(), m.triangle_count()};
           const RayReceivers rcv{r2.data(), rn.data(), r2.size()};
           std::vector<float> vis, ao;

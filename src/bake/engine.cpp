@@ -1,0 +1,448 @@
+// bake/engine.cpp: the bake engine (engine.h): the setup, then the stages of
+// a pass (normals, rays, shade, outputs, fit, error), and the whole bake.
+#include "bake/engine.h"
+
+#include <litbake/options.h>
+#include <litbake/rays.h>
+#include <litbake/surface_error.h>
+
+#include "bake/layout.h"
+#include "base/timing.h"
+#include "shade/shade_groups.h"
+#include "surface/least_squares.h"
+#include "surface/refine.h"
+#include "surface/surface_truth.h"
+
+#include <tbb/global_control.h>
+
+#include <algorithm>
+#include <memory>
+#include <numeric>
+
+namespace litbake::detail {
+
+BakeInput input_of(const Mesh& mesh, Mesh* owned) {
+  BakeInput in(mesh.positions.data(), mesh.vertex_count(), mesh.triangles);
+  in.normals = mesh.normals;
+  in.corner_normals = mesh.corner_normals;
+  in.colors = mesh.has_colors() ? mesh.colors.data() : nullptr;
+  in.triangle_material = mesh.triangle_material;
+  in.materials = mesh.materials;
+  in.counts = mesh.counts;
+  in.mesh = &mesh;
+  in.owned = owned;
+  return in;
+}
+
+StageProgress::StageProgress(const BakeOptions& options, Stage stage, std::size_t pass, std::uint64_t total)
+    : progress_(options.progress ? ThrottledProgress::Report([&options, stage, pass](std::uint64_t done, std::uint64_t all,
+                                                                                    double elapsed_s) {
+                                     options.progress(BakeProgress{stage, pass, done, all, elapsed_s});
+                                   })
+                                 : ThrottledProgress::Report(),
+                ThrottledProgress::Clock::now(), total) {}
+
+void StageProgress::at(std::uint64_t done) {
+  std::uint64_t seen = done_.load();
+  while (done > seen && !done_.compare_exchange_weak(seen, done)) {
+  }
+  if (done <= seen) return;
+  progress_.add(done - seen);
+  progress_.report(false);
+}
+
+void StageProgress::end() {
+  if (!ended_.exchange(true)) progress_.report(true);
+}
+
+namespace {
+
+// A TBB limit of `threads` while the returned object lives; none for 0 (all cores).
+std::unique_ptr<tbb::global_control> limit_threads(int threads) {
+  if (threads <= 0) return nullptr;
+  return std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, threads);
+}
+
+// ---------------------------------------------------------------------------
+// AO that cannot be seen.
+
+// True if material `m`'s ambient term is not black on some channel under
+// the scene's ambient light: a_cm times the light model's a_cs plus every
+// light's a_cli (OpenGL 2.1 equation 2.1). With GL_COLOR_MATERIAL on the
+// ambient, a_cm is the tracked colour, taken as visible.
+bool ambient_shows(const Scene& scene, const Material& m) {
+  glm::vec3 light(scene.light_model.ambient);
+  for (const Light& l : scene.lights) light += glm::vec3(l.ambient);
+  if (light == glm::vec3(0.0f)) return false;
+  const ColorMaterial cm = scene.color_material;
+  if (cm == ColorMaterial::ambient || cm == ColorMaterial::ambient_and_diffuse) return true;
+  return glm::vec3(m.ambient) * light != glm::vec3(0.0f);
+}
+
+// True if some material the bake uses shows an ambient term: the scene's
+// own (the front one, and the back one when two-sided) where a triangle
+// uses it, and the input's where one does.
+bool ambient_visible(const BakeInput& in, const Scene& scene, bool file_materials) {
+  const auto scene_shows = [&] {
+    return ambient_shows(scene, scene.material) || (scene.light_model.two_side && ambient_shows(scene, scene.back()));
+  };
+  if (!file_materials) return scene_shows();
+  std::vector<char> used(in.materials.size() + 1, 0);  // [0]: the scene's material (-1)
+  for (std::int32_t m : in.triangle_material)
+    if (m >= -1 && std::size_t(m + 1) < used.size()) used[std::size_t(m + 1)] = 1;
+  if (used[0] && scene_shows()) return true;
+  for (std::size_t m = 0; m < in.materials.size(); ++m)
+    if (used[m + 1] && ambient_shows(scene, in.materials[m].material)) return true;
+  return false;
+}
+
+// AoMode::ambient scales only the ambient terms: where none shows, AO changes
+// nothing, and the report says so (the triangles are scanned only when AO is
+// on in ambient mode).
+void warn_if_ao_unseen(const BakeInput& in, const Scene& scene, const BakeOptions& opt, bool file_materials,
+                       Warnings& warnings) {
+  if (opt.rays.ao_samples > 0 && opt.ao_mode == AoMode::ambient && !ambient_visible(in, scene, file_materials))
+    warnings.emplace_back(
+        "ambient occlusion has no visible effect: it scales only the ambient terms, and every one is black "
+        "(the light model's and the lights' ambient times the materials' ambient, MTL Ka); "
+        "AO mode full (--ao-mode full) scales the whole colour");
+}
+
+// ---------------------------------------------------------------------------
+// A pass: what its stages hand on.
+
+struct Visibility {  // per output vertex; empty where not traced
+  std::vector<float> light;  // lights per vertex
+  std::vector<float> ao;     // 1 per vertex
+  RayStats stats;
+};
+
+// Positions and colours per output vertex, gathered from the input's; empty
+// for the identity layout, which shades the input's own arrays.
+struct GatheredVertices {
+  std::vector<float> positions;  // 3 per vertex
+  std::vector<float> colors;     // 4 per vertex, when the scene's colour material uses them
+};
+
+struct Pass {
+  Pass(const BakeInput& in_, const PreparedLighting& lighting_, const BakeOptions& opt_, const EngineOptions& engine_)
+      : in(in_), lighting(lighting_), opt(opt_), engine(engine_) {}
+
+  const BakeInput& in;
+  const PreparedLighting& lighting;
+  const BakeOptions& opt;
+  const EngineOptions& engine;
+  bool file_materials = false;
+  bool colors = false;  // the input's colours feed the colour material
+  NormalStats normal_stats;
+  Layout layout;
+  Visibility visibility;
+  GatheredVertices gathered;
+  ShadeOptions shade_options;
+  std::vector<float> rgba;
+
+  const Scene& scene() const { return *lighting.scene; }
+  // The colour-material input per output vertex, or null.
+  const float* input_colors() const {
+    return !colors ? nullptr : layout.identity ? in.colors : gathered.colors.data();
+  }
+};
+
+// Stage::normals: the layout and the sides.
+void normals_stage(Pass& p, BakeReport& report) {
+  const auto t0 = Clock::now();
+  p.layout = choose_layout(p.in, p.opt, p.normal_stats, report.warnings);
+  choose_sides(p.in, p.scene(), p.engine.side_copies, p.layout, report.warnings);
+  report.stages.normals = seconds_since(t0);
+}
+
+// Stage::rays: options.rays, its progress reported as BakeProgress too (a
+// last call where no ray was traced, which compute_visibility does not report).
+Status rays_stage(Pass& p, BakeReport& report) {
+  if (!p.opt.rays.shadows && p.opt.rays.ao_samples <= 0) return Status::success();
+  const auto t0 = Clock::now();
+  const Layout& layout = p.layout;
+  const std::size_t nv = p.in.vertex_count;
+  std::vector<std::uint32_t> identity_source;  // the identity layout's receivers are the input's vertices
+  if (layout.identity) {
+    identity_source.resize(nv);
+    std::iota(identity_source.begin(), identity_source.end(), 0u);
+  }
+  const RayGeometry geometry{p.in.positions, nv, p.in.triangles.data(), p.in.triangle_count()};
+  const RayReceivers receivers{layout.identity ? identity_source.data() : layout.source.data(),
+                               output_normals(layout, p.in), layout.vertex_count};
+  RayOptions rays = p.opt.rays;
+  bool ended = false;
+  if (p.opt.progress)
+    rays.progress = [&](const RayProgress& r) {
+      if (p.opt.rays.progress) p.opt.rays.progress(r);
+      p.opt.progress(BakeProgress{Stage::rays, p.engine.pass, r.rays_done, r.rays_total, r.elapsed_s});
+      ended = r.rays_done == r.rays_total;
+    };
+  Visibility& v = p.visibility;
+  if (Status s = compute_visibility(geometry, receivers, p.lighting, rays, v.light, v.ao, &v.stats); !s) return s;
+  if (p.opt.progress && !ended) p.opt.progress(BakeProgress{Stage::rays, p.engine.pass, 0, 0, seconds_since(t0)});
+  report.stages.rays = seconds_since(t0);
+  report.counts.shadow_rays = v.stats.shadow_rays;
+  report.counts.ao_rays = v.stats.ao_rays;
+  return Status::success();
+}
+
+GatheredVertices gather_vertices(const BakeInput& in, const Layout& layout, bool colors) {
+  GatheredVertices out;
+  if (layout.identity) return out;
+  const std::size_t count = layout.vertex_count;
+  out.positions.resize(3 * count);
+  for (std::size_t i = 0; i < count; ++i) std::copy_n(&in.positions[3 * std::size_t(layout.source[i])], 3, &out.positions[3 * i]);
+  if (colors) {
+    out.colors.resize(4 * count);
+    for (std::size_t i = 0; i < count; ++i) std::copy_n(&in.colors[4 * std::size_t(layout.source[i])], 4, &out.colors[4 * i]);
+  }
+  return out;
+}
+
+// Stage::shade: RGBA per output vertex, each with its material and side
+// (shade/shade_groups.h); the AO factor as alpha with ao_to_alpha.
+void shade_stage(Pass& p, BakeReport& report) {
+  const auto t0 = Clock::now();
+  const Layout& layout = p.layout;
+  p.gathered = gather_vertices(p.in, layout, p.colors);
+  p.shade_options.clamp = p.opt.clamp;
+  p.shade_options.variant = p.opt.kernel;
+  p.shade_options.ao_mode = p.opt.ao_mode;
+  VertexArrays vertices;
+  vertices.positions = layout.identity ? p.in.positions : p.gathered.positions.data();
+  vertices.normals = output_normals(layout, p.in);
+  vertices.colors = p.input_colors();
+  vertices.count = layout.vertex_count;
+  vertices.light_visibility = p.visibility.light.empty() ? nullptr : p.visibility.light.data();
+  vertices.ambient_occlusion = p.visibility.ao.empty() ? nullptr : p.visibility.ao.data();
+  std::vector<Material> materials;
+  VertexMaterials by;
+  if (p.file_materials) {
+    for (const NamedMaterial& m : p.in.materials) materials.push_back(m.material);
+    by.materials = materials;
+    by.material = layout.material.data();
+  }
+  if (!layout.back.empty()) by.back = layout.back.data();
+  p.rgba.resize(4 * layout.vertex_count);
+  shade_by_material(p.lighting, vertices, by, p.shade_options, p.rgba.data());
+  if (p.opt.ao_to_alpha)
+    for (std::size_t v = 0; v < p.visibility.ao.size(); ++v) p.rgba[4 * v + 3] = p.visibility.ao[v];
+  report.stages.shade = seconds_since(t0);
+}
+
+// How many input vertices the output vertices come from.
+std::size_t distinct_sources(const Layout& layout, std::size_t input_vertices) {
+  if (layout.identity) return input_vertices;
+  std::size_t distinct = 0;
+  std::vector<char> seen(input_vertices, 0);
+  for (std::uint32_t v : layout.source) {
+    distinct += seen[v] ? 0 : 1;
+    seen[v] = 1;
+  }
+  return distinct;
+}
+
+// The report's counts but the rays' (set by the rays stage). Before
+// take_outputs: it reads the layout.
+void count_bake(const Pass& p, BakeCounts& counts) {
+  const LoadCounts& loaded = p.in.counts;
+  const NormalStats& normals = p.normal_stats;
+  counts.input_faces = loaded.file_faces;
+  counts.input_vertices = p.in.vertex_count;
+  counts.input_triangles = p.in.triangle_count();
+  counts.output_faces = output_triangles(p.layout, p.in).size() / 3;
+  counts.output_vertices = p.layout.vertex_count;
+  counts.degenerate_faces = normals.degenerate_faces;
+  counts.repeated_index_faces = loaded.repeated_index_faces;
+  counts.polygons_triangulated = loaded.polygons_triangulated;
+  counts.skipped_points_lines = loaded.skipped_elements;
+  counts.unused_vertices = normals.unused_vertices;
+  counts.fallback_normals = normals.fallback_vertices;
+  counts.lights = p.scene().lights.size();
+  counts.duplicated_vertices = p.layout.vertex_count - distinct_sources(p.layout, p.in.vertex_count);
+  counts.invalid_file_normals = loaded.invalid_normals;
+  counts.materials = p.file_materials ? p.in.materials.size() : 0;
+  counts.file_normals_used = p.layout.file_normals_used;
+}
+
+// One of the input's arrays, `count` values at `data`: moved out of `owned`'s
+// `member` where there is an owner, else copied.
+template <class T>
+std::vector<T> take(const T* data, std::size_t count, Mesh* owned, std::vector<T> Mesh::*member) {
+  return owned ? std::vector<T>(std::move(owned->*member)) : std::vector<T>(data, data + count);
+}
+
+// The output arrays: the layout's and the shade's, or the input's own where
+// the layout uses them as they are. Last, as the rays and the kernel read the
+// input. Without EngineOptions::geometry, no positions or normals.
+void take_outputs(Pass& p, BakedMesh& out) {
+  const BakeInput& in = p.in;
+  Layout& layout = p.layout;
+  if (p.engine.geometry) {
+    out.positions = layout.identity ? take(in.positions, 3 * in.vertex_count, in.owned, &Mesh::positions)
+                                    : std::move(p.gathered.positions);
+    out.normals = layout.input_normals ? take(in.normals.data(), in.normals.size(), in.owned, &Mesh::normals)
+                                       : std::move(layout.normals);
+    out.triangles = layout.identity ? take(in.triangles.data(), in.triangles.size(), in.owned, &Mesh::triangles)
+                                    : std::move(layout.triangles);
+  } else if (!layout.identity) {
+    out.triangles = std::move(layout.triangles);
+  }
+  out.colors = std::move(p.rgba);
+  if (p.opt.write_ao && !p.visibility.ao.empty()) out.ao = std::move(p.visibility.ao);
+  out.faces_per_side = layout.faces_per_side;
+  out.back = std::move(layout.back);
+}
+
+// ---------------------------------------------------------------------------
+// Fit and error (surface_error.h): the finished outputs against per-pixel
+// lighting, the samples lit once for both. Output triangle t is input
+// triangle t in every layout (with faces written twice, t and its back copy
+// t + n), so its material is the input triangle's.
+
+struct SurfaceStages {
+  std::vector<Material> materials;
+  BakedSurface surface;
+  SurfaceErrorOptions options;
+  SurfaceSamples samples;
+  std::vector<float> truth;  // R, G, B per sample
+  double truth_s = 0.0;
+};
+
+// The baked surface as surface_error.h takes it, and the samples.
+void start_surface(const Pass& p, const BakedMesh& baked, SurfaceStages& s) {
+  if (p.file_materials)
+    for (const NamedMaterial& m : p.in.materials) s.materials.push_back(m.material);
+  BakedSurface& surface = s.surface;
+  surface.positions = baked.positions.data();
+  surface.normals = baked.normals.data();
+  surface.baked = baked.colors.data();
+  surface.input_colors = p.input_colors();
+  surface.vertex_count = baked.vertex_count();
+  surface.triangles = baked.triangles.data();
+  surface.triangle_count = baked.triangle_count();
+  surface.triangle_material = p.file_materials ? p.in.triangle_material.data() : nullptr;
+  surface.materials = s.materials.data();
+  surface.material_count = s.materials.size();
+  surface.back = baked.back.empty() ? nullptr : baked.back.data();
+  surface.faces_per_side = baked.faces_per_side;
+  s.options.density = p.opt.error_density;
+  s.options.quantized = p.opt.write.colors == ColorType::uchar;
+  s.options.shade = p.shade_options;
+  s.options.rays = p.opt.rays;
+  s.samples = surface_samples(surface.positions, surface.triangles, surface.triangle_count, s.options.density);
+}
+
+// The truth at the samples, its progress reported to `progress`.
+Status light_truth(const Pass& p, SurfaceStages& s, StageProgress& progress) {
+  const auto t0 = Clock::now();
+  const SamplesLit lit = [&progress](std::uint64_t done) { progress.at(done); };
+  if (Status st = surface_truth(s.surface, p.lighting, s.options, s.samples, s.truth, lit); !st) return st;
+  s.truth_s = seconds_since(t0);
+  return Status::success();
+}
+
+// Stage::fit (the truth lit) and Stage::fit_solve: the least-squares colours
+// replace the point bake's.
+Status fit_stage(const Pass& p, SurfaceStages& s, BakeResult& out) {
+  StageProgress lit(p.opt, Stage::fit, p.engine.pass, s.samples.triangle.size());
+  if (Status st = light_truth(p, s, lit); !st) return st;
+  lit.end();
+  const auto t0 = Clock::now();
+  StageProgress solved(p.opt, Stage::fit_solve, p.engine.pass, 3);
+  std::vector<float> fitted;
+  LeastSquaresStats stats;
+  const BakedSurface& f = s.surface;
+  if (Status st = solve_least_squares(f.positions, f.triangles, f.triangle_count, f.vertex_count, s.samples,
+                                      s.truth.data(), f.baked, s.options.shade.clamp, fitted, &stats,
+                                      p.opt.fit_smoothing, [&solved](std::uint64_t done) { solved.at(done); });
+      !st)
+    return st;
+  solved.end();
+  out.mesh.colors = std::move(fitted);
+  s.surface.baked = out.mesh.colors.data();
+  out.report.counts.fit_clamped = stats.clamped;
+  out.report.stages.fit_solve = stats.solve_s;
+  out.report.stages.fit = s.truth_s + seconds_since(t0);  // the truth's time goes to the fit
+  return Status::success();
+}
+
+// Stage::error: the (fitted) colours against the truth, lit here unless the
+// fit lit it; with `triangle_error`, each triangle's RMS error too.
+Status error_stage(const Pass& p, SurfaceStages& s, bool fitted, BakeResult& out,
+                   std::vector<float>* triangle_error) {
+  StageProgress progress(p.opt, Stage::error, p.engine.pass, s.samples.triangle.size());
+  if (!fitted) {
+    if (Status st = light_truth(p, s, progress); !st) return st;
+  }
+  const auto t0 = Clock::now();
+  SurfaceError error;
+  measure_against(s.surface, s.options, s.samples, s.truth.data(), error, triangle_error);
+  progress.end();
+  error.seconds = seconds_since(t0) + (fitted ? 0.0 : s.truth_s);
+  out.report.stages.error = error.seconds;
+  out.report.error = error;
+  out.report.error_density = p.opt.error_density;
+  return Status::success();
+}
+
+Status fit_and_error_stages(const Pass& p, BakeResult& out, std::vector<float>* triangle_error) {
+  const bool fit = p.opt.fit == ColorFit::least_squares;
+  if (!p.opt.measure_error && !fit && !triangle_error) return Status::success();
+  if (!p.engine.geometry) return Status::error("the fit and the error measurement need the output's geometry");
+  SurfaceStages s;
+  start_surface(p, out.mesh, s);
+  if (fit) {
+    if (Status st = fit_stage(p, s, out); !st) return st;
+  }
+  if (p.opt.measure_error || triangle_error) return error_stage(p, s, fit, out, triangle_error);
+  return Status::success();
+}
+
+}  // namespace
+
+Status light_scene(const Scene& scene, const BakeOptions& opt, std::span<const float> positions, LitScene& out) {
+  if (OptionError e = validate(opt)) return Status::error(option_text(e, OptionStyle::keyword));
+  if (Status s = scene_for_bake(scene, opt, positions, out.scene); !s) return s;
+  return prepare_lighting(out.scene, out.lighting);
+}
+
+Status bake_pass(const BakeInput& in, const PreparedLighting& lighting, const BakeOptions& opt,
+                 const EngineOptions& engine, BakeResult& out, std::vector<float>* triangle_error) {
+  Pass p(in, lighting, opt, engine);
+  p.file_materials = uses_file_materials(in, opt);
+  p.colors = in.colors && p.scene().color_material != ColorMaterial::none;
+  BakeReport& report = out.report;
+  warn_if_ao_unseen(in, p.scene(), opt, p.file_materials, report.warnings);
+  normals_stage(p, report);
+  if (Status s = rays_stage(p, report); !s) return s;
+  shade_stage(p, report);
+  count_bake(p, report.counts);
+  take_outputs(p, out.mesh);
+  return fit_and_error_stages(p, out, triangle_error);
+}
+
+std::vector<float> lit_corner_normals(const BakeInput& in, const BakeOptions& opt, NormalStats& stats,
+                                      Warnings& warnings, bool& file_normals_used) {
+  const Layout layout = choose_layout(in, opt, stats, warnings);
+  file_normals_used = layout.file_normals_used;
+  const float* normals = output_normals(layout, in);
+  const std::vector<std::uint32_t>& corners = output_triangles(layout, in);
+  std::vector<float> out(3 * corners.size());
+  for (std::size_t c = 0; c < corners.size(); ++c) std::copy_n(&normals[3 * std::size_t(corners[c])], 3, &out[3 * c]);
+  return out;
+}
+
+Status bake(const BakeInput& in, const Scene& scene, const BakeOptions& opt, const EngineOptions& engine,
+            BakeResult& out) {
+  LitScene lit;
+  if (Status s = light_scene(scene, opt, std::span<const float>(in.positions, 3 * in.vertex_count), lit); !s) return s;
+  const std::unique_ptr<tbb::global_control> threads = limit_threads(opt.threads);
+  if (opt.max_error == 0.0) return bake_pass(in, lit.lighting, opt, engine, out);
+  if (!in.mesh) return Status::error("refinement needs a mesh to refine");
+  return refine_and_bake(*in.mesh, lit.lighting, opt, out);
+}
+
+}  // namespace litbake::detail

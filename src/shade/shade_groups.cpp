@@ -1,0 +1,98 @@
+// shade/shade_groups.cpp: vertices lit in (material, side) groups
+// (shade_groups.h).
+#include "shade/shade_groups.h"
+
+#include <algorithm>
+#include <cstddef>
+#include <vector>
+
+namespace litbake::detail {
+namespace {
+
+// The two materials one group is lit with.
+struct ShadeGroup {
+  const Material* front = nullptr;
+  const Material* back = nullptr;
+};
+
+// Group 2 (m + 1) + side for material index m (-1: the scene's) and side (1:
+// back). With the sides decided per vertex, a group is lit as a front side
+// with the material it shows, the scene's back material for side 1;
+// otherwise the kernel picks the side and group 2 (m + 1) + 1 stays empty.
+std::uint32_t group_of(std::int32_t material, std::uint8_t side) {
+  return std::uint32_t(2 * std::size_t(material + 1) + side);
+}
+
+std::vector<ShadeGroup> material_side_groups(const Scene& scene, std::span<const Material> materials,
+                                             bool sides_decided) {
+  std::vector<ShadeGroup> groups(2 * (materials.size() + 1));
+  for (std::size_t m = 0; m <= materials.size(); ++m) {
+    const Material& front = m == 0 ? scene.material : materials[m - 1];
+    const Material& back = m == 0 ? scene.back() : materials[m - 1];
+    groups[2 * m] = sides_decided ? ShadeGroup{&front, &front} : ShadeGroup{&front, &back};
+    groups[2 * m + 1] = {&back, &back};
+  }
+  return groups;
+}
+
+// The arrays of the vertices `ids` of `all`, gathered contiguously.
+struct GatheredGroup {
+  std::vector<float> positions, normals, colors, visibility, ao;
+
+  VertexArrays gather(const VertexArrays& all, const std::vector<std::uint32_t>& ids, std::size_t lights) {
+    const std::size_t n = ids.size();
+    positions.resize(3 * n);
+    normals.resize(3 * n);
+    if (all.colors) colors.resize(4 * n);
+    if (all.light_visibility) visibility.resize(lights * n);
+    if (all.ambient_occlusion) ao.resize(n);
+    for (std::size_t j = 0; j < n; ++j) {
+      const std::size_t i = ids[j];
+      std::copy_n(&all.positions[3 * i], 3, &positions[3 * j]);
+      std::copy_n(&all.normals[3 * i], 3, &normals[3 * j]);
+      if (all.colors) std::copy_n(&all.colors[4 * i], 4, &colors[4 * j]);
+      if (all.light_visibility) std::copy_n(&all.light_visibility[lights * i], lights, &visibility[lights * j]);
+      if (all.ambient_occlusion) ao[j] = all.ambient_occlusion[i];
+    }
+    return VertexArrays{positions.data(),
+                        normals.data(),
+                        all.colors ? colors.data() : nullptr,
+                        n,
+                        all.light_visibility ? visibility.data() : nullptr,
+                        all.ambient_occlusion ? ao.data() : nullptr};
+  }
+};
+
+}  // namespace
+
+void shade_by_material(const PreparedLighting& lighting, const VertexArrays& all, const VertexMaterials& m,
+                       const ShadeOptions& options, float* rgba) {
+  const Scene& scene = *lighting.scene;
+  if (!m.material && !m.back) {
+    shade_vertices(lighting, scene.material, scene.back(), all, options, rgba);
+    return;
+  }
+  const std::span<const Material> materials = m.material ? m.materials : std::span<const Material>();
+  const std::vector<ShadeGroup> groups = material_side_groups(scene, materials, m.back != nullptr);
+  ShadeOptions so = options;
+  if (m.back) so.side = Side::front;
+  std::vector<std::vector<std::uint32_t>> members(groups.size());
+  for (std::size_t i = 0; i < all.count; ++i)
+    members[group_of(m.material ? m.material[i] : -1, m.back ? m.back[i] : 0)].push_back(std::uint32_t(i));
+  GatheredGroup gathered;
+  std::vector<float> out;
+  for (std::size_t g = 0; g < groups.size(); ++g) {
+    const std::vector<std::uint32_t>& ids = members[g];
+    if (ids.empty()) continue;
+    if (ids.size() == all.count) {  // one group holds every vertex: lit in place
+      shade_vertices(lighting, *groups[g].front, *groups[g].back, all, so, rgba);
+      continue;
+    }
+    out.resize(4 * ids.size());
+    shade_vertices(lighting, *groups[g].front, *groups[g].back, gathered.gather(all, ids, lighting.lights.size()), so,
+                   out.data());
+    for (std::size_t j = 0; j < ids.size(); ++j) std::copy_n(&out[4 * j], 4, &rgba[4 * std::size_t(ids[j])]);
+  }
+}
+
+}  // namespace litbake::detail
