@@ -1,14 +1,14 @@
 # The library's parts, one folder each, in pipeline order. Each folder's
 # CMakeLists.txt adds its sources to the target it belongs to:
 #   litbake         the core: everything `bake` needs
-#     base/         file mapping, atomic writes, path and weld rules, threads, progress
+#     base/         file mapping, atomic writes, path and weld rules, progress, timing
 #     io/           the formats: readers, writers, triangulation
 #     normals/      face, vertex and crease normals
 #     scene/        the scene format (OpenGL's lighting state) and the light rig
 #     shade/        the lighting plan, the scalar and SIMD kernels
 #     rays/         Embree: shadows, soft shadows, ambient occlusion
-#     surface/      the error over the surface, the least-squares fit, refinement
-#     bake/         the pipeline and its report
+#     surface/      the error over the surface, the least-squares fit, refinement and its driver
+#     bake/         the engine (the pipeline), its drivers, its options and its report
 #   litbake_extras  what only looking at a bake needs (PNG lives here)
 #     extras/       render, images, compare, info, generated meshes
 #   litbake_openmesh  OpenMesh meshes baked in place, .om files (only with OpenMesh)

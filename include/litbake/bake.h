@@ -215,11 +215,11 @@ struct BakeResult {
 
 // The scene a bake lights, the one rule every driver (bake_mesh,
 // bake_polygons, bake_file: the engine's setup) applies, so that no path
-// drops a key of the scene or an option: `scene` with options.camera as its modelview (a
-// viewer, as the scene's "camera"); with LightSource::automatic its lights
-// replaced by the rig; options.up as the rig's up axis; and a rig (the
-// scene's "rig" or the automatic one) turned into lights that frame the mesh
-// at `positions` (3 floats per vertex; apply_light_rig in rig.h).
+// drops a key of the scene or an option: `scene` with options.camera as its
+// modelview (a viewer, as the scene's "camera"); with LightSource::automatic
+// its lights replaced by the rig; options.up as the rig's up axis; and a rig
+// (the scene's "rig" or the automatic one) turned into lights that frame the
+// mesh at `positions` (3 floats per vertex; apply_light_rig in rig.h).
 Status scene_for_bake(const Scene& scene, const BakeOptions& options, std::span<const float> positions, Scene& out);
 
 // Lights an already loaded mesh. `mesh` is in the file's space. The options

@@ -15,9 +15,10 @@
 //
 // Flat shading: the colour of a face is the mean of the lit colours at its
 // corners, each corner lit at its own position with the face's normal (and
-// its own shadow and AO rays); with directional lights and an infinite
-// viewer the corners agree, and the face colour is that colour exactly. For a
-// triangle the corners are bake_mesh's flat output vertices.
+// its own shadow and AO rays; a vertex the face repeats is one point, lit
+// once); with directional lights and an infinite viewer the corners agree,
+// and the face colour is that colour exactly. For a triangle the corners are
+// bake_mesh's flat output vertices.
 #pragma once
 
 #include <litbake/bake.h>
@@ -58,11 +59,15 @@ struct PolygonBake {
   BakeReport report;          // counts and stages as bake_mesh's, where they apply
 };
 
-// Lights the polygon mesh `mesh` as bake_mesh lights a loaded one. Uses
-// BakeOptions' shading (smooth or flat; crease splits vertices, which per
-// vertex and per face colours cannot hold, and is refused), normals, clamp,
-// threads, kernel and rays; `write`, `file_materials` and `force` do not
-// apply, and ColorFit::least_squares and measure_error are refused.
+// Lights the polygon mesh `mesh` as bake_mesh lights a loaded one: it runs
+// bake_mesh's engine (src/bake/engine.h) on the triangulated polygons, so the
+// options are checked by validate (options.h), the scene is scene_for_bake's
+// (camera, lights, up, the scene's rig) and BakeOptions::progress hears of
+// the rays. Uses BakeOptions' shading (smooth or flat; crease splits
+// vertices, which per vertex and per face colours cannot hold, and is
+// refused), normals, clamp, threads, kernel, rays and the AO options;
+// `write`, `file_materials` and `force` do not apply, and
+// ColorFit::least_squares, measure_error and max_error are refused.
 // Two-sided lighting: with a viewer (Scene::viewer) a face shows the side its
 // first triangle's screen winding selects, and a vertex (smooth) the side of
 // the first triangle that uses it: bake_mesh's colour for that vertex, where

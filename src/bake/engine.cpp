@@ -40,7 +40,8 @@ StageProgress::StageProgress(const BakeOptions& options, Stage stage, std::size_
                                      options.progress(BakeProgress{stage, pass, done, all, elapsed_s});
                                    })
                                  : ThrottledProgress::Report(),
-                ThrottledProgress::Clock::now(), total) {}
+                ThrottledProgress::Clock::now(), total),
+      total_(total) {}
 
 void StageProgress::at(std::uint64_t done) {
   std::uint64_t seen = done_.load();
@@ -48,7 +49,7 @@ void StageProgress::at(std::uint64_t done) {
   }
   if (done <= seen) return;
   progress_.add(done - seen);
-  progress_.report(false);
+  if (done < total_) progress_.report(false);  // the end reports done == total, once
 }
 
 void StageProgress::end() {

@@ -140,6 +140,7 @@ class StageProgress {
 
  private:
   ThrottledProgress progress_;
+  std::uint64_t total_;
   std::atomic<std::uint64_t> done_{0};
   std::atomic<bool> ended_{false};
 };

@@ -1,6 +1,6 @@
 # base: what every other part may use: mapped and regular-file reading
 # (file_data.h), atomic writes, the path and weld rules, the floating-point
-# environment, thread limits, progress reporting, timing and warnings as
+# environment, progress reporting, timing and warnings as
 # JSON. It depends on no other part of litbake.
 target_sources(litbake PRIVATE
   atomic_file.cpp

@@ -16,7 +16,8 @@ if(BUILD_SHARED_LIBS AND NOT LITBAKE_SANITIZE AND NOT LITBAKE_FUZZ)
   target_link_options(litbake_openmesh PRIVATE LINKER:--no-undefined)
 endif()
 # src/ for the core's internal headers: io/load_shared.h (the readers' face
-# rule, triangulation), base/file_data.h, normals/normals_internal.h.
+# rule, triangulation), base/file_data.h, base/path_ext.h, bake/engine.h
+# (the bake engine bake_polygons runs) and bake/bake_file.h.
 target_include_directories(litbake_openmesh PRIVATE ${PROJECT_SOURCE_DIR}/src)
 # OpenMeshCore is public: <litbake/openmesh.h> templates on OpenMesh's meshes.
 target_link_libraries(litbake_openmesh

@@ -1,5 +1,5 @@
 // bake_mesh(Mesh&&) takes the mesh's arrays where the output uses them as
-// they are (src/bake/bake.cpp, the identity layout) and must give exactly what
+// they are (src/bake/layout.cpp, the identity layout) and must give exactly what
 // bake_mesh(const Mesh&) gives, for every layout: shared vertices with file
 // normals (usable or partly not), computed normals, flat, crease, several
 // materials, colour material, shadows and AO (the rays need the identity
