@@ -34,14 +34,21 @@ BakeInput input_of(const Mesh& mesh, Mesh* owned) {
   return in;
 }
 
+namespace {
+
+// BakeOptions::progress as the report of a ThrottledProgress for `stage`;
+// empty without a callback.
+ThrottledProgress::Report stage_report(const BakeOptions& options, Stage stage, std::size_t pass) {
+  if (!options.progress) return {};
+  return [&options, stage, pass](std::uint64_t done, std::uint64_t total, double elapsed_s) {
+    options.progress(BakeProgress{stage, pass, done, total, elapsed_s});
+  };
+}
+
+}  // namespace
+
 StageProgress::StageProgress(const BakeOptions& options, Stage stage, std::size_t pass, std::uint64_t total)
-    : progress_(options.progress ? ThrottledProgress::Report([&options, stage, pass](std::uint64_t done, std::uint64_t all,
-                                                                                    double elapsed_s) {
-                                     options.progress(BakeProgress{stage, pass, done, all, elapsed_s});
-                                   })
-                                 : ThrottledProgress::Report(),
-                ThrottledProgress::Clock::now(), total),
-      total_(total) {}
+    : progress_(stage_report(options, stage, pass), ThrottledProgress::Clock::now(), total), total_(total) {}
 
 void StageProgress::at(std::uint64_t done) {
   std::uint64_t seen = done_.load();
