@@ -53,6 +53,7 @@ target_sources(fuzz_cli${_suffix} PRIVATE cli_main.cpp
   ${PROJECT_SOURCE_DIR}/src/cli/outputs.cpp ${PROJECT_SOURCE_DIR}/src/cli/om_format.cpp
   ${PROJECT_SOURCE_DIR}/src/cli/cmd_bake.cpp ${PROJECT_SOURCE_DIR}/src/cli/cmd_info.cpp
   ${PROJECT_SOURCE_DIR}/src/cli/cmd_render.cpp ${PROJECT_SOURCE_DIR}/src/cli/cmd_compare.cpp)
+target_sources(fuzz_cli${_suffix} PRIVATE ${PROJECT_SOURCE_DIR}/src/cli/bake_args.cpp)
 target_link_libraries(fuzz_cli${_suffix} PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json)
 if(TARGET litbake_openmesh)
   target_link_libraries(fuzz_cli${_suffix} PRIVATE litbake_openmesh)

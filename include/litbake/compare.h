@@ -10,7 +10,7 @@
 //     variant is 0 by construction), and, when the mesh's normals are exact
 //     (generated meshes, CompareOptions::analytic), the angle to those: mean,
 //     95th percentile (nearest rank) and max over the output vertices;
-//   * with CompareOptions::measure_error, the surface error of its bake
+//   * with CompareOptions::bake.measure_error, the surface error of its bake
 //     against per-pixel lighting (surface_error.h): RMS, 99th percentile and
 //     max in 8-bit steps;
 //   * a picture from the scene's camera (render.h), every variant the same
@@ -46,15 +46,19 @@ struct CompareProgress {
 };
 
 struct CompareOptions {
-  double crease_angle = 30.0;            // degrees, for the crease variant
+  // What every variant is baked with: its shading, normals and weighting are
+  // the variant's, the rest these (crease_angle for the crease variant,
+  // threads, kernel, shadows and AO, measure_error and error_density, the
+  // least-squares fit, hdr). compare_mesh checks them (validate, options.h)
+  // and lights the scene once as scene_for_bake gives it (camera, lights,
+  // up, a rig); that scene's modelview is the pictures' camera.
+  // Refinement (max_error) would change the triangles the variants are
+  // compared by: refused.
+  BakeOptions bake;
   bool analytic = false;                 // the mesh's (per-vertex) normals are exact: also measure against them
-  RenderOptions render{480, 360};        // every variant's picture
-  std::optional<glm::mat4> camera;       // view matrix; default: the scene's modelview
+  RenderOptions render{480, 360};        // every variant's picture (its threads: bake.threads)
   int diff_gain = 8;                     // difference images show |a - b| * gain
-  int threads = 0;                       // 0 = all cores
   std::string title;                     // heads the sheets (e.g. the input's file name)
-  bool measure_error = false;            // also measure each variant's surface error (BakeOptions::measure_error)
-  double error_density = 4.0;           // its density (BakeOptions::error_density)
   // Called on the calling thread before the first variant, after each one
   // (variants_done == variants_total after the last).
   std::function<void(const CompareProgress&)> progress{};

@@ -100,6 +100,22 @@ struct OptionError {
 enum class OptionStyle { cli, keyword };
 std::string option_text(const OptionError& error, OptionStyle style);
 
+// One number a front end was given for the option named `option` (its
+// name, "max-error"), checked by that option's rule before the front end
+// stores it: the same ranges validate() applies to the fields, for a value
+// that a field could not hold as it is (4294967297 for --threads, an int,
+// 1e-300 for --ao-distance, 0 given for --ao-distance, whose field takes 0
+// as the default length). A count must be a whole number. The numbers:
+// crease-angle, threads, shadow-samples, ao, ao-distance, error-density,
+// fit-smoothing, max-error, max-vertices and seed (0 to 2^32 - 1); any other
+// name is refused ("not a number option").
+OptionError check_number(std::string_view option, double value);
+
+// A camera's eye, target and up: finite, the eye apart from the target and
+// up not along the view (what gluLookAt needs). `option` names it in the
+// message ("camera").
+OptionError check_camera(const Camera& camera, const char* option = "camera");
+
 // Every range and every dependency of BakeOptions (the first problem found,
 // in the order of the fields). A value that is not a finite number where one
 // is needed, a count out of range (threads 0 to 1024, shadow-samples and ao
@@ -113,10 +129,20 @@ OptionError validate(const BakeOptions& options, const std::string& output = "")
 // The options among `given` (names, as a front end saw them on its command
 // line or keyword list) that cannot change what a bake of `scene` written to
 // `output` gives (its format from the name; "" for a bake kept in memory),
-// one each: {"up", "has no effect without lights auto"}. A front end prints
-// the option its own way ("--up ...", "up ...").
+// one each: {"up", "has no effect without --lights auto"}. The rules:
+// crease-angle without crease shading; shadow-samples without shadows or
+// without a light with an area; ao-mode full without AO; fit-smoothing
+// without the least-squares fit; max-vertices without max-error;
+// error-density with neither measure-error, the least-squares fit nor
+// max-error; up with neither automatic lights nor a scene "rig"; write-ao
+// and ao-to-alpha to a format without an AO attribute or alpha (OBJ, .om).
+// idle_text() words one for a front end.
 std::vector<OptionError> idle_options(const BakeOptions& options, const std::vector<std::string>& given,
                                       const Scene& scene, const std::string& output);
+
+// OptionStyle::cli: "--up has no effect without --lights auto";
+// OptionStyle::keyword: "up has no effect without lights auto".
+std::string idle_text(const OptionError& idle, OptionStyle style);
 
 #pragma GCC visibility pop
 }  // namespace litbake

@@ -33,6 +33,7 @@
 namespace litbake {
 #pragma GCC visibility push(default)  // exported by a shared litbake (docs/library.md)
 
+// Named "auto", "ortho" and "perspective" (option_values<Projection>, options.h).
 enum class Projection { automatic, orthographic, perspective };
 
 // A fitted camera: eye space from `view`, and the window on the image plane.

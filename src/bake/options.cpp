@@ -13,6 +13,8 @@
 #include <cfloat>
 #include <cmath>
 #include <cstdio>
+#include <iterator>
+#include <limits>
 
 namespace litbake {
 
@@ -110,69 +112,76 @@ std::string option_keyword(std::string_view option) {
 
 namespace {
 
-// A number as messages show it: "0.5", "1e-300", "nan", "inf".
+// A number as messages show it: "0.5", "1e-300", "nan", "inf", and a whole
+// number in full ("4294967297").
 std::string number_text(double v) {
   char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", v);
+  if (std::fabs(v) < 1e18 && v == std::floor(v)) std::snprintf(buf, sizeof buf, "%.0f", v);
+  else std::snprintf(buf, sizeof buf, "%g", v);
   return buf;
 }
 
 OptionError problem(const char* option, const std::string& message) { return OptionError{option, message}; }
 
-// v in [lo, hi] (NaN is not).
-bool within(double v, double lo, double hi) { return v >= lo && v <= hi; }
+// The rule of one number option: [lo, hi] (NaN is never in it), whole
+// numbers only for a count, and the message's words before ", got ...".
+struct NumberRule {
+  const char* option;
+  double lo, hi;
+  bool whole;
+  const char* must;
+};
 
-OptionError check_normals_and_threads(const BakeOptions& o) {
-  if (!within(o.crease_angle, 0.0, 180.0))
-    return problem("crease-angle", "must be a number of degrees from 0 to 180, got " + number_text(o.crease_angle));
-  if (!within(o.threads, 0, 1024))
-    return problem("threads", "must be from 0 (all cores) to 1024, got " + std::to_string(o.threads));
+constexpr double kMaxRays = double(1 << 20);
+
+// Every number option's rule, in the order of BakeOptions' fields.
+constexpr NumberRule kNumberRules[] = {
+    {"crease-angle", 0.0, 180.0, false, "must be a number of degrees from 0 to 180"},
+    {"threads", 0.0, 1024.0, true, "must be from 0 (all cores) to 1024"},
+    {"shadow-samples", 1.0, kMaxRays, true, "must be from 1 to 1048576 rays"},
+    {"ao", 0.0, kMaxRays, true, "must be from 0 (off) to 1048576 rays"},
+    // A length is a float, so a positive double that rounds to 0 in float
+    // would silently mean the default.
+    {"ao-distance", double(FLT_MIN), std::numeric_limits<double>::infinity(), false,
+     "must be a positive number of at least 1.2e-38 (FLT_MIN), or inf"},
+    {"seed", 0.0, 4294967295.0, true, "must be from 0 to 4294967295"},
+    {"error-density", std::numeric_limits<double>::denorm_min(), 1e6, false,
+     "must be a positive number up to 1e6 (sub-triangles per triangle)"},
+    {"fit-smoothing", 0.0, 1e6, false, "must be a number from 0 to 1e6"},
+    {"max-error", 0.0, 255.0, false, "must be 0 (off) or a positive number of 8-bit steps up to 255"},
+    {"max-vertices", 1.0, double(std::size_t(1) << 31), true, "must be from 1 to 2147483648"},
+};
+
+OptionError check_rule(const NumberRule& r, double v) {
+  if (v >= r.lo && v <= r.hi && (!r.whole || v == std::floor(v))) return {};
+  return problem(r.option, std::string(r.must) + ", got " + number_text(v));
+}
+
+OptionError check_numbers(const BakeOptions& o) {
+  const double values[] = {o.crease_angle,       double(o.threads),    double(o.rays.shadow_samples),
+                           double(o.rays.ao_samples), o.rays.ao_distance, double(o.rays.seed),
+                           o.error_density,      o.fit_smoothing,      o.max_error,
+                           double(o.max_vertices)};
+  static_assert(std::size(values) == std::size(kNumberRules));
+  for (std::size_t i = 0; i < std::size(values); ++i) {
+    // An AO distance of 0 is the default length (rays.h).
+    if (values[i] == 0.0 && kNumberRules[i].option == std::string_view("ao-distance")) continue;
+    if (OptionError e = check_rule(kNumberRules[i], values[i])) return e;
+  }
   return {};
 }
 
-OptionError check_rays(const BakeOptions& o) {
-  constexpr int kMaxRays = 1 << 20;
-  if (!within(o.rays.shadow_samples, 1, kMaxRays))
-    return problem("shadow-samples", "must be from 1 to 1048576 rays, got " + std::to_string(o.rays.shadow_samples));
-  if (!within(o.rays.ao_samples, 0, kMaxRays))
-    return problem("ao", "must be from 0 (off) to 1048576 rays, got " + std::to_string(o.rays.ao_samples));
-  // 0 is the default length; a length is a float, so a positive double that
-  // rounds to 0 in float would silently mean the default.
-  const double d = o.rays.ao_distance;
-  if (d != 0.0 && !(d >= double(FLT_MIN)))
-    return problem("ao-distance",
-                   "must be a positive number of at least 1.2e-38 (FLT_MIN), or inf, got " + number_text(d));
+OptionError check_dependencies(const BakeOptions& o) {
   if (o.write_ao && o.rays.ao_samples == 0) return problem("write-ao", "needs --ao > 0");
   if (o.ao_to_alpha && o.rays.ao_samples == 0) return problem("ao-to-alpha", "needs --ao > 0");
-  return {};
-}
-
-OptionError check_error_options(const BakeOptions& o) {
-  if (!(o.error_density > 0.0 && o.error_density <= 1e6))
-    return problem("error-density",
-                   "must be a positive number up to 1e6 (sub-triangles per triangle), got " + number_text(o.error_density));
-  if (!within(o.fit_smoothing, 0.0, 1e6))
-    return problem("fit-smoothing", "must be a number from 0 to 1e6, got " + number_text(o.fit_smoothing));
-  if (!within(o.max_error, 0.0, 255.0))
-    return problem("max-error",
-                   "must be 0 (off) or a positive number of 8-bit steps up to 255, got " + number_text(o.max_error));
-  if (!within(double(o.max_vertices), 1.0, double(std::size_t(1) << 31)))
-    return problem("max-vertices", "must be from 1 to 2147483648, got " + std::to_string(o.max_vertices));
   return {};
 }
 
 bool finite3(const glm::vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
 
 OptionError check_view(const BakeOptions& o) {
-  if (o.camera) {
-    const Camera& c = *o.camera;
-    if (!finite3(c.eye) || !finite3(c.target) || !finite3(c.up))
-      return problem("camera", "eye, target and up must be finite numbers");
-    const glm::vec3 dir = c.target - c.eye, side = glm::cross(dir, c.up);
-    if (!(glm::length(dir) > 0.0f) || !(glm::length(side) > 0.0f) || !std::isfinite(glm::length(dir)) ||
-        !std::isfinite(glm::length(side)))
-      return problem("camera", "eye and target must differ and up must not be parallel to the view direction");
-  }
+  if (o.camera)
+    if (OptionError e = check_camera(*o.camera)) return e;
   if (o.up) {
     const glm::vec3 u = *o.up;
     const int axes = (u.x != 0.0f) + (u.y != 0.0f) + (u.z != 0.0f);
@@ -198,18 +207,36 @@ const char* plain_format(const std::string& output) {
 
 }  // namespace
 
+OptionError check_number(std::string_view option, double value) {
+  for (const NumberRule& r : kNumberRules)
+    if (option == r.option) return check_rule(r, value);
+  return OptionError{std::string(option), "not a number option"};
+}
+
+OptionError check_camera(const Camera& c, const char* option) {
+  if (!finite3(c.eye) || !finite3(c.target) || !finite3(c.up))
+    return problem(option, "eye, target and up must be finite numbers");
+  const glm::vec3 dir = c.target - c.eye, side = glm::cross(dir, c.up);
+  if (!(glm::length(dir) > 0.0f) || !(glm::length(side) > 0.0f) || !std::isfinite(glm::length(dir)) ||
+      !std::isfinite(glm::length(side)))
+    return problem(option, "eye and target must differ and up must not be parallel to the view direction");
+  return {};
+}
+
 OptionError validate(const BakeOptions& options, const std::string& output) {
-  for (OptionError (*check)(const BakeOptions&) : {check_normals_and_threads, check_rays, check_error_options, check_view})
+  for (OptionError (*check)(const BakeOptions&) : {check_numbers, check_dependencies, check_view})
     if (OptionError e = check(options)) return e;
   if (!output.empty() && !options.clamp && options.write.colors != ColorType::float32)
     return problem("hdr", "keeps values outside [0, 1], which needs --colors float");
   return {};
 }
 
-std::string option_text(const OptionError& error, OptionStyle style) {
-  if (style == OptionStyle::cli) return "--" + error.option + ": " + error.message;
-  std::string text = option_keyword(error.option) + ": ";
-  const std::string& m = error.message;
+namespace {
+
+// `m` with every "--name" turned into its keyword ("needs --ao > 0" ->
+// "needs ao > 0").
+std::string keyword_message(const std::string& m) {
+  std::string text;
   for (std::size_t i = 0; i < m.size();) {
     if (m.compare(i, 2, "--") == 0 && i + 2 < m.size() && std::islower(static_cast<unsigned char>(m[i + 2]))) {
       std::size_t end = i + 2;
@@ -222,6 +249,18 @@ std::string option_text(const OptionError& error, OptionStyle style) {
   }
   return text;
 }
+
+// The option as the style spells it, then `separator`, then the message.
+std::string styled(const OptionError& e, OptionStyle style, const char* separator) {
+  if (style == OptionStyle::cli) return "--" + e.option + separator + e.message;
+  return option_keyword(e.option) + separator + keyword_message(e.message);
+}
+
+}  // namespace
+
+std::string option_text(const OptionError& error, OptionStyle style) { return styled(error, style, ": "); }
+
+std::string idle_text(const OptionError& idle, OptionStyle style) { return styled(idle, style, " "); }
 
 std::vector<OptionError> idle_options(const BakeOptions& o, const std::vector<std::string>& given, const Scene& scene,
                                       const std::string& output) {
@@ -242,6 +281,11 @@ std::vector<OptionError> idle_options(const BakeOptions& o, const std::vector<st
   if (o.ao_mode == AoMode::full && o.rays.ao_samples == 0) add("ao-mode", "full has no effect without --ao N");
   if (o.fit_smoothing > 0.0 && o.fit != ColorFit::least_squares)
     add("fit-smoothing", "has no effect without --fit least-squares");
+  if (was_given("max-vertices") && o.max_error == 0.0) add("max-vertices", "has no effect without --max-error");
+  if (was_given("error-density") && !o.measure_error && o.fit != ColorFit::least_squares && o.max_error == 0.0)
+    add("error-density", "has no effect without --measure-error, --fit least-squares or --max-error");
+  if (was_given("up") && o.lights != LightSource::automatic && !scene.rig)
+    add("up", "has no effect without --lights auto");
   if (const char* plain = plain_format(output)) {
     if (o.write_ao)
       add("write-ao", std::string("has no effect on ") + plain +

@@ -1,8 +1,6 @@
 // cli/cmd_info.cpp: `litbake info`, counts, bounds, materials and defects of a mesh.
 #include "commands.h"
 
-#include "base/warning_json.h"
-
 #include <litbake/info.h>
 #include <litbake/mesh.h>
 
@@ -45,7 +43,8 @@ int run_info(const InfoParams& p) {
     j["unused_vertices"] = i.unused_vertices;
     j["polygons_triangulated"] = i.polygons_triangulated;
     j["skipped_points_lines"] = i.skipped_elements;
-    j["warnings"] = warnings;
+    j["warnings"] = nlohmann::json::array();
+    for (const litbake::Warning& w : warnings) j["warnings"].push_back(litbake::warning_text(w));
     // Material names and warnings may hold bytes that are not UTF-8 (Latin-1 MTL files): replaced, not thrown.
     std::printf("%s\n", j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace).c_str());
     return 0;

@@ -5,8 +5,6 @@
 #include "progress_bar.h"
 #include "view_args.h"
 
-#include "base/path_ext.h"
-
 #include <litbake/render.h>
 #include <litbake/scene.h>
 
@@ -22,32 +20,45 @@ namespace {
 struct RenderParams {
   std::string input, output, scene;
   ViewArgs view;
-  int threads = 0;
+  double threads = 0;  // checked by its option's rule (check_number) before it is narrowed
   bool quiet = false;
   bool force = false;
   RunArgs run;
 };
 
+// render writes PNG only: a picture named x.jpg would be a PNG under a JPEG name.
+bool png_name(const std::string& path) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+  return ext == ".png";
+}
+
 int run_render(const RenderParams& p) {
   const auto t0 = std::chrono::steady_clock::now();
   litbake::RenderOptions ro;
-  std::optional<glm::mat4> camera;
-  if (std::string e = apply_view_args(p.view, ro, camera); !e.empty()) return usage_error("render", e);
-  if (litbake::detail::lower_extension(p.output) != ".png")
+  if (std::string e = apply_view_args(p.view, ro); !e.empty()) return usage_error("render", e);
+  std::optional<litbake::Camera> camera;
+  if (!p.view.camera.empty()) {
+    camera.emplace();
+    if (litbake::OptionError e = parse_camera(p.view.camera, *camera))
+      return usage_error("render", option_text(e, litbake::OptionStyle::cli));
+  }
+  if (OptionError e = check_number("threads", p.threads)) return usage_error("render", option_text(e, OptionStyle::cli));
+  ro.threads = int(p.threads);
+  if (!png_name(p.output))
     return usage_error("render", "-o: render writes PNG pictures; the name must end in .png, got '" + p.output + "'");
   std::vector<std::string> inputs = {p.input};
   if (!p.scene.empty()) inputs.push_back(p.scene);
   if (OutputProblem o = check_outputs(inputs, {{p.output, "-o"}}, p.force)) return error(o.path, o.reason);
-  ro.threads = p.threads;
+  // The view: --camera, else the scene's modelview (its "camera"), else the identity.
   glm::mat4 view(1.0f);
   if (!p.scene.empty()) {
     litbake::Scene scene;
     if (litbake::Status s = litbake::load_scene(p.scene, scene); !s) return error(p.scene, s.message);
     view = scene.modelview;
-    ro.explicit_camera = true;
   }
-  if (camera) view = *camera;
-  if (camera) ro.explicit_camera = true;
+  if (camera) view = litbake::look_at(*camera);
+  ro.explicit_camera = camera.has_value() || !p.scene.empty();
 
   litbake::BakedMesh mesh;
   litbake::Warnings warnings;
@@ -57,9 +68,8 @@ int run_render(const RenderParams& p) {
   if (litbake::Status s = litbake::fit_view(mesh.positions, view, ro, v); !s)
     return error(view_error_subject(s.message, camera.has_value(), p.scene, p.input), s.message);
   litbake::Image img;
-  ProgressBar bar;
-  bar.label = "render:";
-  if (progress_wanted(p.quiet, p.run))
+  ProgressBar bar{"render:"};
+  if (progress_wanted(p.quiet, p.run.no_progress))
     ro.progress = [&bar](const litbake::RenderProgress& r) { bar.update(r.rows_done, r.rows_total, r.elapsed_s); };
   const litbake::Status rendered = litbake::render_mesh(mesh, v, ro, img);
   bar.finish();
@@ -84,8 +94,9 @@ Command add_render_command(CLI::App& app) {
       ->required();
   cmd->add_option("-o,--output", rp.output, "Output picture (.png)")->required();
   cmd->add_option("--scene", rp.scene, "Scene JSON whose modelview (or camera) is the view")->group("Picture");
-  add_view_options(cmd, rp.view, "800x600");
-  cmd->add_option("--threads", rp.threads, "Worker threads (0 = all cores)")->check(CLI::Range(0, 1024))->group("Run");
+  add_view_options(cmd, rp.view, "800x600",
+                   "eye,target,up as 9 numbers (mesh space): the view (default: the scene's modelview)");
+  cmd->add_option("--threads", rp.threads, "Worker threads (0 = all cores)")->type_name("N")->group("Run");
   cmd->add_flag("--force", rp.force, "Allow the picture to overwrite an input file")->group("Picture");
   cmd->add_flag("-q,--quiet", rp.quiet, "Print nothing but errors")->group("Run");
   add_run_options(cmd, rp.run);

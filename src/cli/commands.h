@@ -2,6 +2,7 @@
 // registers itself on the root CLI11 app; main.cpp only lists them.
 #pragma once
 
+#include <litbake/options.h>
 #include <litbake/status.h>
 
 #include <CLI/CLI.hpp>
@@ -29,6 +30,10 @@ int usage_error(const std::string& command, const std::string& reason);
 // one the warning names (an OBJ's MTL) or else `file`, at most `limit` of
 // them, then one line saying how many more there were.
 void print_warnings(const std::string& file, const litbake::Warnings& warnings, std::size_t limit = 5);
+
+// Prints each option that cannot change the output (idle_options) as
+// "litbake: warning: --up has no effect without --lights auto".
+void print_idle(const std::vector<OptionError>& idle);
 
 struct Command {
   CLI::App* app = nullptr;       // the subcommand, to test whether it was chosen

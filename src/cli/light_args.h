@@ -1,11 +1,13 @@
 // cli/light_args.h: options shared by `bake`, `render` and `compare`: the
-// automatic light rig (--lights auto, --up), generated inputs (gen:...) and
-// how much the run prints (--max-warnings, --no-progress).
+// lights (--lights auto, --up), generated inputs (gen:...) and how much the
+// run prints (--max-warnings, --no-progress).
 #pragma once
 
+#include <litbake/bake.h>
 #include <litbake/generate.h>
 #include <litbake/lighting.h>
 #include <litbake/mesh.h>
+#include <litbake/options.h>
 #include <litbake/rig.h>
 #include <litbake/scene.h>
 
@@ -18,8 +20,8 @@
 namespace litbake::cli {
 
 struct LightArgs {
-  std::string lights = "scene";  // "scene" or "auto"
-  std::string up;                // "" = the scene rig's, else y
+  std::string lights = "scene";  // a LightSource's name
+  std::string up;                // "" = the rig's own (y)
 };
 
 // Reads a --scene file and checks that the lighting can use it (a singular
@@ -35,29 +37,21 @@ inline void add_light_options(CLI::App* app, LightArgs& a) {
   app->add_option("--lights", a.lights,
                   "scene (the scene's lights, default) or auto: a key, fill and rim rig that frames the mesh "
                   "(replaces the scene's lights; docs/scene-format.md)")
-      ->check(CLI::IsMember({"scene", "auto"}))
+      ->check(CLI::IsMember(option_names<LightSource>()))
       ->group("Lighting");
   app->add_option("--up", a.up, "The mesh's up axis for the light rig: x, y (default), z, -x, -y or -z")
-      ->check([](const std::string& s) {
-        glm::vec3 u;
-        return parse_up_axis(s, u) ? std::string() : std::string("must be x, y, z, -x, -y or -z");
-      })
       ->group("Lighting");
 }
 
-// --lights auto replaces the scene's lights by the rig (the scene's material,
-// light model and camera stay; a scene whose modelview is not the identity,
-// from its "camera", "modelview" or --camera, places the rig from that view);
-// --up sets the rig's up axis (also for a rig the scene file asked for).
-inline void apply_light_args(const LightArgs& a, Scene& scene) {
-  if (a.lights == "auto") {
-    scene.lights.clear();
-    if (!scene.rig) {
-      scene.rig = LightRig{};
-      scene.rig->scene_camera = scene.modelview != glm::mat4(1.0f);
-    }
-  }
-  if (scene.rig && !a.up.empty()) parse_up_axis(a.up, scene.rig->up);  // checked by add_light_options
+// BakeOptions::lights and ::up (the bake applies them: scene_for_bake). An
+// axis parse_up_axis does not know is stored as the zero vector, which
+// validate() refuses with the one message of the `up` option.
+inline void light_options(const LightArgs& a, BakeOptions& o) {
+  parse_option(a.lights, o.lights);  // checked by add_light_options
+  if (a.up.empty()) return;
+  glm::vec3 up(0.0f);
+  if (!parse_up_axis(a.up, up)) up = glm::vec3(0.0f);
+  o.up = up;
 }
 
 struct RunArgs {

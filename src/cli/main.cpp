@@ -31,6 +31,11 @@ void print_warnings(const std::string& file, const litbake::Warnings& warnings, 
     std::fprintf(stderr, "litbake: warning: %s: ... and %zu more warnings\n", file.c_str(), warnings.size() - limit);
 }
 
+void print_idle(const std::vector<OptionError>& idle) {
+  for (const OptionError& i : idle)
+    std::fprintf(stderr, "litbake: warning: %s\n", idle_text(i, OptionStyle::cli).c_str());
+}
+
 }  // namespace litbake::cli
 
 int main(int argc, char** argv) {

@@ -1,6 +1,7 @@
-// cli/outputs.cpp: check_outputs (outputs.h).
+// cli/outputs.cpp: check_outputs and OutputRestorePoint (outputs.h).
 #include "outputs.h"
 
+#include <cerrno>
 #include <filesystem>
 #include <optional>
 
@@ -80,6 +81,35 @@ OutputProblem check_outputs(const std::vector<std::string>& inputs, const std::v
     out.push_back(id);
   }
   return {};
+}
+
+OutputRestorePoint::OutputRestorePoint(const std::string& path) : path_(path) {
+  struct stat st {};
+  if (::lstat(path.c_str(), &st) != 0) return;  // new output: removing it restores the state
+  existed_ = true;
+  if (!S_ISREG(st.st_mode)) return;             // a device, a pipe or a link: written in place, nothing to keep
+  for (int attempt = 0; attempt < 100 && backup_.empty(); ++attempt) {
+    const std::string candidate = sibling(".litbake-old-" + std::to_string(::getpid()) + "-" + std::to_string(attempt));
+    if (::link(path.c_str(), candidate.c_str()) == 0) backup_ = candidate;
+    else if (errno != EEXIST) break;
+  }
+  if (!backup_.empty()) guard_ = std::make_unique<RemoveOnSignal>(backup_);
+}
+
+OutputRestorePoint::~OutputRestorePoint() {
+  if (!backup_.empty()) ::unlink(backup_.c_str());
+}
+
+void OutputRestorePoint::restore() {
+  if (!existed_) ::unlink(path_.c_str());
+  else if (!backup_.empty() && ::rename(backup_.c_str(), path_.c_str()) == 0) backup_.clear();
+}
+
+std::string OutputRestorePoint::sibling(const std::string& suffix) const {
+  const std::size_t slash = path_.rfind('/');
+  const std::string dir = slash == std::string::npos ? "" : path_.substr(0, slash + 1);
+  const std::string name = slash == std::string::npos ? path_ : path_.substr(slash + 1);
+  return dir + "." + name + suffix;
 }
 
 }  // namespace litbake::cli

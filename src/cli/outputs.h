@@ -12,6 +12,9 @@
 // Paths that do not exist yet are compared by their resolved absolute path.
 #pragma once
 
+#include <litbake/export.h>
+
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -31,5 +34,28 @@ struct NamedPath {
 
 OutputProblem check_outputs(const std::vector<std::string>& inputs, const std::vector<NamedPath>& outputs,
                             bool force);
+
+// What a failed run leaves: nothing it changed (docs/robustness.md). The
+// mesh is written first (atomically, by bake_file), then --stats; if the
+// stats cannot be written, the mesh output is put back as it was: removed if
+// it is new, or its old content restored from a hard link made before the
+// bake (`.NAME.litbake-old-XXXXXX` beside it, deleted when the run ends and
+// by the signal handlers while it exists).
+class OutputRestorePoint {
+ public:
+  explicit OutputRestorePoint(const std::string& path);
+  ~OutputRestorePoint();
+  OutputRestorePoint(const OutputRestorePoint&) = delete;
+  OutputRestorePoint& operator=(const OutputRestorePoint&) = delete;
+
+  // Puts the output back as it was before the run.
+  void restore();
+
+ private:
+  std::string sibling(const std::string& suffix) const;
+  std::string path_, backup_;
+  bool existed_ = false;
+  std::unique_ptr<RemoveOnSignal> guard_;
+};
 
 }  // namespace litbake::cli

@@ -1,6 +1,8 @@
-// cli/view_args.h: camera and picture options shared by `render` and `compare`.
+// cli/view_args.h: the camera (`bake`, `render`, `compare`) and the picture
+// options (`render`, `compare`).
 #pragma once
 
+#include <litbake/options.h>
 #include <litbake/render.h>
 #include <litbake/scene.h>
 
@@ -63,14 +65,20 @@ inline std::string view_error_subject(const std::string& message, bool camera, c
   return scene.empty() ? input : scene;
 }
 
-inline void add_view_options(CLI::App* app, ViewArgs& v, const std::string& default_size) {
+inline CLI::Option* add_camera_option(CLI::App* app, std::string& camera, const std::string& help,
+                                      const std::string& group) {
+  return app->add_option("--camera", camera, help)->type_name("ex,ey,ez,tx,ty,tz,ux,uy,uz")->group(group);
+}
+
+// The picture options and --camera (its help: `camera_help`).
+inline void add_view_options(CLI::App* app, ViewArgs& v, const std::string& default_size,
+                             const std::string& camera_help) {
   v.size = default_size;
-  app->add_option("--camera", v.camera, "eye,target,up as 9 numbers (mesh space; default: the scene's modelview)")
-      ->group("Picture");
+  add_camera_option(app, v.camera, camera_help, "Picture");
   app->add_option("--size", v.size, "Picture size WxH (default " + default_size + ")")->group("Picture");
   app->add_option("--projection", v.projection,
                   "auto (perspective when the whole mesh is in front of the camera), ortho or perspective")
-      ->check(CLI::IsMember({"auto", "ortho", "perspective"}))
+      ->check(CLI::IsMember(option_names<Projection>()))
       ->group("Picture");
   app->add_option("--samples", v.samples, "N x N antialiasing rays per pixel (default 4)")
       ->check(CLI::Range(1, 16))
@@ -79,34 +87,28 @@ inline void add_view_options(CLI::App* app, ViewArgs& v, const std::string& defa
       ->group("Picture");
 }
 
-// --camera "ex,ey,ez,tx,ty,tz,ux,uy,uz" -> gluLookAt's matrix; returns an error message or "".
-inline std::string parse_camera(const std::string& text, std::optional<glm::mat4>& camera) {
+// --camera "ex,ey,ez,tx,ty,tz,ux,uy,uz": 9 finite numbers within float's
+// range, and a camera gluLookAt can use (check_camera).
+inline OptionError parse_camera(const std::string& text, Camera& camera) {
   std::vector<double> f;
   if (!parse_floats(text, f) || f.size() != 9)
-    return "--camera: expected 9 finite numbers eye,target,up, got '" + text + "'";
+    return {"camera", "expected 9 finite numbers eye,target,up, got '" + text + "'"};
   for (double c : f)
     if (!(std::fabs(c) <= double(std::numeric_limits<float>::max())))
-      return "--camera: " + std::to_string(c) + " is beyond float range";
-  const glm::vec3 eye(f[0], f[1], f[2]), target(f[3], f[4], f[5]), up(f[6], f[7], f[8]);
-  const glm::vec3 dir = target - eye, side = glm::cross(dir, up);
-  if (!(glm::length(dir) > 0.0f) || !(glm::length(side) > 0.0f) || !std::isfinite(glm::length(dir)) ||
-      !std::isfinite(glm::length(side)))
-    return "--camera: eye and target must differ and up must not be parallel to the view direction";
-  camera = look_at(eye, target, up);
-  return "";
+      return {"camera", std::to_string(c) + " is beyond float range"};
+  camera = Camera{glm::vec3(f[0], f[1], f[2]), glm::vec3(f[3], f[4], f[5]), glm::vec3(f[6], f[7], f[8])};
+  return check_camera(camera);
 }
 
-// Fills `ro` and `camera`; returns an error message or "".
-inline std::string apply_view_args(const ViewArgs& v, RenderOptions& ro, std::optional<glm::mat4>& camera) {
+// The picture options into `ro`; an error message or "".
+inline std::string apply_view_args(const ViewArgs& v, RenderOptions& ro) {
   int w = 0, h = 0;
   if (!parse_size(v.size, w, h))
     return "--size: expected WxH with W and H from 1 to 16384, e.g. 800x600, got '" + v.size + "'";
   ro.width = w;
   ro.height = h;
   ro.samples = v.samples;
-  ro.projection = v.projection == "ortho"         ? Projection::orthographic
-                  : v.projection == "perspective" ? Projection::perspective
-                                                  : Projection::automatic;
+  parse_option(v.projection, ro.projection);  // checked by add_view_options
   std::vector<double> f;
   if (!v.background.empty()) {
     if (!parse_floats(v.background, f) || (f.size() != 3 && f.size() != 4))
@@ -114,9 +116,6 @@ inline std::string apply_view_args(const ViewArgs& v, RenderOptions& ro, std::op
     for (double c : f)
       if (!(c >= 0.0 && c <= 1.0)) return "--background: values must be in [0, 1]";
     ro.background = glm::vec4(float(f[0]), float(f[1]), float(f[2]), f.size() == 4 ? float(f[3]) : 1.0f);
-  }
-  if (!v.camera.empty()) {
-    if (std::string e = parse_camera(v.camera, camera); !e.empty()) return e;
   }
   return "";
 }

@@ -152,7 +152,7 @@ std::vector<VariantSpec> variant_specs(const Mesh& mesh, const CompareOptions& o
   if (mesh.has_normals())
     specs.push_back({"file", opt.analytic ? "FILE (ANALYTIC)" : "FILE NORMALS", Shading::smooth, NormalSource::file});
   char crease_label[64];
-  std::snprintf(crease_label, sizeof crease_label, "CREASE %g", opt.crease_angle);
+  std::snprintf(crease_label, sizeof crease_label, "CREASE %g", opt.bake.crease_angle);
   specs.push_back({"crease", crease_label, Shading::crease, NormalSource::computed});
   return specs;
 }
@@ -170,13 +170,15 @@ Status bake_variant(const Mesh& mesh, const Scene& scene, const VariantSpec& spe
                     Warnings& warnings) {
   v.name = spec.name;
   v.label = spec.label;
+  v.options = opt.bake;
   v.options.shading = spec.shading;
   v.options.normals = spec.normals;
   v.options.weighting = spec.weighting;
-  v.options.crease_angle = opt.crease_angle;
-  v.options.threads = opt.threads;
-  v.options.measure_error = opt.measure_error;
-  v.options.error_density = opt.error_density;
+  // `scene` is lit already (compare_mesh: scene_for_bake).
+  v.options.lights = LightSource::scene;
+  v.options.camera.reset();
+  v.options.up.reset();
+  v.options.progress = nullptr;
   BakeResult br;
   if (Status s = bake_mesh(mesh, scene, v.options, br); !s) return Status::error(v.name + ": " + s.message);
   v.mesh = std::move(br.mesh);
@@ -215,6 +217,14 @@ void make_sheets(const CompareOptions& opt, CompareResult& out) {
   out.diff_sheet = make_sheet(dpics, dlabels, opt.title + (opt.title.empty() ? "" : ": ") + "DIFFERENCES FROM SMOOTH ANGLE");
 }
 
+// The options checked and the scene every variant is lit with.
+Status lit_scene(const Mesh& mesh, const Scene& scene, const BakeOptions& bake, Scene& lit) {
+  if (OptionError e = validate(bake)) return Status::error(option_text(e, OptionStyle::keyword));
+  if (bake.max_error != 0.0)
+    return Status::error("max_error: compare does not refine (the variants are compared triangle by triangle)");
+  return scene_for_bake(scene, bake, mesh.positions, lit);
+}
+
 }  // namespace
 
 Status compare_mesh(const Mesh& mesh, const Scene& scene, const CompareOptions& opt, CompareResult& out) {
@@ -230,10 +240,11 @@ Status compare_mesh(const Mesh& mesh, const Scene& scene, const CompareOptions& 
   if (opt.analytic && !ref.analytic)
     out.warnings.push_back("--analytic needs one normal per vertex in the file: not measured against true normals");
 
-  const glm::mat4 camera = opt.camera ? *opt.camera : scene.modelview;
+  Scene lit;
+  if (Status s = lit_scene(mesh, scene, opt.bake, lit); !s) return s;
   RenderOptions ro = opt.render;
-  ro.threads = opt.threads;
-  if (Status s = fit_view(mesh.positions, camera, ro, out.view); !s) return s;
+  ro.threads = opt.bake.threads;
+  if (Status s = fit_view(mesh.positions, lit.modelview, ro, out.view); !s) return s;
 
   const auto report = [&](std::size_t done) {
     if (opt.progress) opt.progress(CompareProgress{done, specs.size(), seconds_since(start)});
@@ -241,7 +252,7 @@ Status compare_mesh(const Mesh& mesh, const Scene& scene, const CompareOptions& 
   report(0);
   for (const VariantSpec& spec : specs) {
     CompareVariant v;
-    if (Status s = bake_variant(mesh, scene, spec, opt, ref, out.view, ro, v, out.warnings); !s) return s;
+    if (Status s = bake_variant(mesh, lit, spec, opt, ref, out.view, ro, v, out.warnings); !s) return s;
     if (v.name == "angle") out.reference = out.variants.size();
     out.variants.push_back(std::move(v));
     report(out.variants.size());
@@ -256,7 +267,7 @@ std::string compare_to_json(const CompareResult& r, const CompareOptions& opt, c
   using nlohmann::json;
   json j;
   j["input"] = title;
-  j["crease_angle"] = opt.crease_angle;
+  j["crease_angle"] = opt.bake.crease_angle;
   j["image"] = {{"width", opt.render.width}, {"height", opt.render.height}, {"samples", opt.render.samples},
                 {"projection", r.view.perspective ? "perspective" : "orthographic"}};
   j["reference"] = r.variants.empty() ? "" : r.variants[r.reference].name;
@@ -304,7 +315,7 @@ std::string report_markdown(const CompareResult& r, const CompareOptions& opt, c
      << (std::any_of(r.variants.begin(), r.variants.end(), [](const CompareVariant& v) { return v.name == "file"; })
              ? ", the file's normals"
              : "")
-     << " and crease-angle smoothing at " << opt.crease_angle << " degrees, baked with the same scene. Pictures: "
+     << " and crease-angle smoothing at " << opt.bake.crease_angle << " degrees, baked with the same scene. Pictures: "
      << opt.render.width << "x" << opt.render.height << ", " << (r.view.perspective ? "perspective" : "orthographic")
      << " view from the scene's camera, " << opt.render.samples << "x" << opt.render.samples
      << " samples per pixel, vertex colours unlit.\n\n";
@@ -317,7 +328,7 @@ std::string report_markdown(const CompareResult& r, const CompareOptions& opt, c
   const bool errors = !r.variants.empty() && r.variants[0].report.error.has_value();
   if (errors)
     md << "Surface error: the bake against per-pixel lighting at " << r.variants[0].report.error->samples
-       << " sample points (density " << opt.error_density
+       << " sample points (density " << opt.bake.error_density
        << "), in 8-bit steps: RMS / 99th percentile / max.\n\n";
   md << "| variant | vertices | faces | vs angle-weighted |" << (analytic ? " vs true normals |" : "")
      << (errors ? " surface error |" : "") << "\n";

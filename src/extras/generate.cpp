@@ -4,10 +4,12 @@
 #include <glm/glm.hpp>
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
-#include <cstdio>
 #include <map>
 #include <numbers>
+#include <string_view>
+#include <system_error>
 #include <utility>
 
 namespace litbake {
@@ -140,22 +142,47 @@ Mesh make_plane(int n, float size) {
 
 bool is_generated_spec(const std::string& spec) { return spec.rfind("gen:", 0) == 0; }
 
+namespace {
+
+// The sizes after a generator's name: "RxS" (two) or "L" (one), each a
+// decimal number from lo to hi, read without narrowing (std::from_chars
+// refuses a number an int cannot hold, so 4294967298 is not 2). False for
+// anything else: a sign, a missing or extra part, trailing text.
+bool parse_sizes(std::string_view text, int count, int lo, int hi, int (&sizes)[2]) {
+  for (int i = 0; i < count; ++i) {
+    const char* first = text.data();
+    const char* last = text.data() + text.size();
+    if (first == last || *first < '0' || *first > '9') return false;
+    const auto [ptr, ec] = std::from_chars(first, last, sizes[i]);
+    if (ec != std::errc() || sizes[i] < lo || sizes[i] > hi) return false;
+    text.remove_prefix(std::size_t(ptr - first));
+    if (i + 1 < count) {
+      if (text.empty() || text.front() != 'x') return false;
+      text.remove_prefix(1);
+    }
+  }
+  return text.empty();
+}
+
+}  // namespace
+
 Status make_generated(const std::string& spec, Mesh& out) {
-  int a = 0, b = 0;
-  char x = 0, extra = 0;
-  // The trailing %c catches text after the numbers ("gen:icosphere:2abc").
-  if (std::sscanf(spec.c_str(), "gen:uvsphere:%d%c%d%c", &a, &x, &b, &extra) == 3 && x == 'x' && a >= 2 && b >= 3 &&
-      a <= 4096 && b <= 4096) {
-    out = make_uv_sphere(a, b);
+  const std::string_view s = spec;
+  int n[2] = {0, 0};
+  const auto sizes = [&](std::string_view prefix, int count, int lo, int hi) {
+    return s.substr(0, prefix.size()) == prefix && parse_sizes(s.substr(prefix.size()), count, lo, hi, n);
+  };
+  // gen:uvsphere's rings from 2 and segments from 3; the other bounds alike.
+  if (sizes("gen:uvsphere:", 2, 2, 4096) && n[1] >= 3) {
+    out = make_uv_sphere(n[0], n[1]);
     return Status::success();
   }
-  if (std::sscanf(spec.c_str(), "gen:icosphere:%d%c", &a, &extra) == 1 && a >= 0 && a <= 8) {
-    out = make_icosphere(a);
+  if (sizes("gen:icosphere:", 1, 0, 8)) {
+    out = make_icosphere(n[0]);
     return Status::success();
   }
-  if (std::sscanf(spec.c_str(), "gen:torus:%d%c%d%c", &a, &x, &b, &extra) == 3 && x == 'x' && a >= 3 && b >= 3 &&
-      a <= 4096 && b <= 4096) {
-    out = make_torus(a, b);
+  if (sizes("gen:torus:", 2, 3, 4096)) {
+    out = make_torus(n[0], n[1]);
     return Status::success();
   }
   return Status::error("unknown generated mesh (expected gen:uvsphere:RxS, gen:icosphere:LEVEL or gen:torus:NUxNV)");

@@ -3,6 +3,7 @@
 // The Embree device and scene are rays/embree_scene.h's.
 #include <litbake/gltf.h>
 #include <litbake/mesh.h>
+#include <litbake/options.h>
 #include <litbake/render.h>
 
 #include "base/path_ext.h"
@@ -21,6 +22,16 @@
 #include <limits>
 
 namespace litbake {
+
+// The names of --projection and Python's `projection` (options.h).
+template <>
+std::span<const OptionValue<Projection>> option_values<Projection>() {
+  static constexpr OptionValue<Projection> v[] = {{Projection::automatic, "auto"},
+                                                  {Projection::orthographic, "ortho"},
+                                                  {Projection::perspective, "perspective"}};
+  return v;
+}
+
 namespace {
 
 // Fits [lo, hi] x [lo, hi] into a window of the given aspect with a margin.

@@ -205,7 +205,7 @@ TEST(SurfaceError, CompareReportsEachVariant) {
   CompareResult plain;
   ASSERT_TRUE(compare_mesh(mesh, highlight_scene(), opt, plain));
   EXPECT_EQ(compare_to_json(plain, opt, "t").find("surface_error"), std::string::npos);
-  opt.measure_error = true;
+  opt.bake.measure_error = true;
   CompareResult r;
   ASSERT_TRUE(compare_mesh(mesh, highlight_scene(), opt, r));
   for (const CompareVariant& v : r.variants) {

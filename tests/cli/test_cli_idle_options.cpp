@@ -121,7 +121,7 @@ TEST(CliIdleOptions, AoModeAndAlphaNeedAo) {
   EXPECT_EQ(warning_lines(r.err, "--ao-mode full has no effect without --ao N"), 1u) << r.err;
   r = bake(d, {"-o", d / "t.ply", "--ao-to-alpha"});
   EXPECT_EQ(r.exit_code, 2) << r.err;
-  EXPECT_NE(r.err.find("--ao-to-alpha needs --ao N"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--ao-to-alpha: needs --ao > 0"), std::string::npos) << r.err;
   r = bake(d, {"-o", d / "t.ply", "--ao-mode", "half", "--ao", "4"});
   EXPECT_EQ(r.exit_code, 2) << r.err;
 }

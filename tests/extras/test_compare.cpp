@@ -136,7 +136,7 @@ TEST_F(CompareSphere, ReportFiles) {
   const litbake::test::TestDir scratch("compare");
   const std::filesystem::path dir = scratch.path / "report";  // made by write_compare_report
   litbake::CompareOptions opt;
-  opt.crease_angle = 30.0;
+  opt.bake.crease_angle = 30.0;
   opt.render = {64, 48};
   ASSERT_TRUE(litbake::write_compare_report(*result_, opt, dir.string(), "uvsphere"));
   for (const char* f : {"report.md", "report.json", "sheet.png", "diff-sheet.png", "flat.png", "crease.png",

@@ -675,7 +675,7 @@ TEST(Rays, CliShadowsAndAo) {
   EXPECT_EQ(run_cli("bake " + in + " -o " + out + " --ao 8 --ao-distance inf -q", text), 0) << text;
   EXPECT_TRUE(text.empty()) << text;
   EXPECT_NE(run_cli("bake " + in + " -o " + out + " --write-ao", text), 0);
-  EXPECT_NE(text.find("--write-ao needs --ao"), std::string::npos) << text;
+  EXPECT_NE(text.find("--write-ao: needs --ao > 0"), std::string::npos) << text;
   EXPECT_NE(run_cli("bake " + in + " -o " + out + " --ao-distance -1 --ao 4", text), 0);
   EXPECT_NE(run_cli("bake " + in + " -o " + out + " --shadow-samples 0 --shadows", text), 0);
   fs::remove_all(dir);
