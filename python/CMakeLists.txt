@@ -31,7 +31,7 @@ message(STATUS "litbake Python module: ${Python3_EXECUTABLE} (Python ${Python3_V
 
 # The module file is litbake.<abi>.so in <build>/python, the folder to put on PYTHONPATH.
 # NO_EXTRAS: no LTO or stripping (the work is in the static libraries, built without LTO).
-pybind11_add_module(litbake_python NO_EXTRAS litbake_module.cpp)
+pybind11_add_module(litbake_python NO_EXTRAS litbake_module.cpp bake_keywords.cpp)
 set_target_properties(litbake_python PROPERTIES
   OUTPUT_NAME litbake
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})

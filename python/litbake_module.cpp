@@ -3,12 +3,16 @@
 // and Scene, the lighting state. docs/python.md describes the API, which
 // arrays are copied and which are not, the errors and the threading.
 //
-// Arrays in: float32 / uint32, C-contiguous, aligned, native byte order, of
-// the documented shape; anything else raises litbake.Error naming the
-// argument and the fix (nothing is converted behind the caller's back).
-// The library's Mesh and BakedMesh own std::vector arrays, so an input array
-// is copied once into them; outputs are the library's vectors themselves,
-// handed to numpy without a copy (a capsule owns each vector).
+// Arrays in: any real dtype, layout and byte order, of the documented shape
+// (arrays.h: converted by numpy where they are not C-contiguous native
+// float32 / uint32). The library's Mesh and BakedMesh own std::vector
+// arrays, so an input array is copied once into them; outputs are the
+// library's vectors themselves, handed to numpy without a copy (a capsule
+// owns each vector). bake's keywords are the CLI's bake options
+// (bake_keywords.h).
+#include "arrays.h"
+#include "bake_keywords.h"
+
 #include <litbake/bake.h>
 #include <litbake/export.h>
 #include <litbake/image.h>
@@ -43,12 +47,12 @@ using namespace pybind11::literals;
 
 namespace {
 
-// Raised to Python as litbake.Error (registered in the module below).
-struct Error : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
-
-[[noreturn]] void fail(const std::string& message) { throw Error(message); }
+using litbake_python::ArrayView;
+using litbake_python::Error;
+using litbake_python::fail;
+using litbake_python::optional_view;
+using litbake_python::type_name;
+using litbake_python::view_of;
 
 // A library failure as litbake.Error: "<path>: <message>" when it is about a
 // file (the CLI's "litbake: error: <path>: <message>" without the prefix).
@@ -69,60 +73,7 @@ std::string path_of(const py::handle& obj, const char* name) {
     if (py::isinstance<py::str>(p)) return p.cast<std::string>();
   }
   fail(std::string(name) + ": expected a path (str or os.PathLike), got " +
-       py::str(py::type::handle_of(obj).attr("__name__")).cast<std::string>());
-}
-
-std::string shape_text(const py::array& a) {
-  std::string s = "(";
-  for (py::ssize_t d = 0; d < a.ndim(); ++d) s += (d ? ", " : "") + std::to_string(a.shape(d));
-  return s + (a.ndim() == 1 ? ",)" : ")");
-}
-
-// A read-only view of an (rows, cols) input array: its data is used in place.
-// `rows` < 0 accepts any number of rows; cols == 0 means a 1-D array.
-template <class T>
-struct ArrayView {
-  py::array_t<T, py::array::c_style> array;  // keeps the data alive
-  const T* data = nullptr;
-  std::size_t rows = 0;
-  std::size_t size() const { return array.size(); }
-};
-
-template <class T>
-ArrayView<T> view_of(const py::handle& obj, const char* name, py::ssize_t cols, py::ssize_t rows = -1) {
-  static_assert(std::is_same_v<T, float> || std::is_same_v<T, std::uint32_t>);
-  const char* dtype = std::is_same_v<T, float> ? "float32" : "uint32";
-  const std::string want = cols ? "(n, " + std::to_string(cols) + ")" : std::string("(n,)");
-  if (!py::isinstance<py::array>(obj))
-    fail(std::string(name) + ": expected a numpy array of shape " + want + " and dtype " + dtype + ", got " +
-         py::str(py::type::handle_of(obj).attr("__name__")).cast<std::string>());
-  const auto a = py::reinterpret_borrow<py::array>(obj);
-  if (!py::isinstance<py::array_t<T>>(obj))
-    fail(std::string(name) + ": expected dtype " + dtype + ", got " + py::str(a.dtype()).cast<std::string>() +
-         " (convert with " + name + ".astype(numpy." + dtype + "))");
-  const bool shape_ok = cols ? a.ndim() == 2 && a.shape(1) == cols : a.ndim() == 1;
-  if (!shape_ok) fail(std::string(name) + ": expected shape " + want + ", got " + shape_text(a));
-  if (rows >= 0 && a.shape(0) != rows)
-    fail(std::string(name) + ": expected " + std::to_string(rows) + " rows (one per vertex), got " +
-         std::to_string(a.shape(0)));
-  const int flags = a.flags();
-  if (!(flags & py::array::c_style))
-    fail(std::string(name) + ": the array is not C-contiguous (a slice or a transpose?); pass "
-         "numpy.ascontiguousarray(" + name + ")");
-  if (!(flags & py::detail::npy_api::NPY_ARRAY_ALIGNED_))
-    fail(std::string(name) + ": the array's data is not aligned; pass a copy (" + name + ".copy())");
-  ArrayView<T> v;
-  v.array = py::reinterpret_borrow<py::array_t<T, py::array::c_style>>(obj);
-  v.data = v.array.data();
-  v.rows = std::size_t(a.shape(0));
-  return v;
-}
-
-template <class T>
-std::optional<ArrayView<T>> optional_view(const py::handle& obj, const char* name, py::ssize_t cols,
-                                          py::ssize_t rows) {
-  if (obj.is_none()) return std::nullopt;
-  return view_of<T>(obj, name, cols, rows);
+       type_name(obj));
 }
 
 // Asks for transparent huge pages on the 2 MiB-aligned part of a fresh
@@ -249,7 +200,7 @@ litbake::Scene scene_from(const py::handle& obj) {
     return scene;
   }
   fail("scene: expected a litbake.Scene, a dict, JSON text or a path, got " +
-       py::str(py::type::handle_of(obj).attr("__name__")).cast<std::string>());
+       type_name(obj));
 }
 
 py::object scene_dict(const litbake::Scene& s) {
@@ -325,99 +276,90 @@ py::dict load_file(const py::object& path_obj) {
 
 // --- bake --------------------------------------------------------------------
 
-litbake::Shading shading_of(const std::string& s) {
-  if (s == "smooth") return litbake::Shading::smooth;
-  if (s == "flat") return litbake::Shading::flat;
-  if (s == "crease") return litbake::Shading::crease;
-  fail("shading: expected 'smooth', 'flat' or 'crease', got '" + s + "'");
+// The mesh bake_mesh reads: the one copy of the input arrays (a Mesh owns
+// std::vectors), checked in place first (InputChecks) with the counts a
+// loader gathers for the report. Normals are copied only where the bake
+// reads them (smooth shading from the given normals), colours only where
+// the scene's color_material does. Runs without the GIL.
+litbake::Status mesh_of(const ArrayView<float>& P, const ArrayView<std::uint32_t>& T,
+                        const std::optional<ArrayView<float>>& N, const std::optional<ArrayView<float>>& C,
+                        const litbake::Scene& scene, const litbake::BakeOptions& opt, litbake::Mesh& mesh) {
+  const bool reads_normals = opt.shading == litbake::Shading::smooth &&
+                             (opt.normals == litbake::NormalSource::automatic ||
+                              opt.normals == litbake::NormalSource::file);
+  InputChecks checks;
+  check_positions(P.data, 0, P.size(), checks);
+  check_triangles(T.data, 0, T.size(), P.rows, checks);
+  if (N) check_normals(N->data, 0, N->size(), checks);
+  copy_into(mesh.positions, P);
+  copy_into(mesh.triangles, T);
+  if (N && reads_normals) copy_into(mesh.normals, *N);
+  if (C && scene.color_material != litbake::ColorMaterial::none) copy_into(mesh.colors, *C);
+  // Where a check fails, validate_mesh itself gives the message.
+  if (checks.non_finite || checks.out_of_range)
+    if (litbake::Status s = litbake::validate_mesh(mesh); !s) return s;
+  mesh.counts.file_vertices = P.rows;
+  mesh.counts.file_faces = T.rows;
+  mesh.counts.repeated_index_faces = checks.repeated_index_faces;
+  mesh.counts.invalid_normals = checks.unusable_normals;
+  return litbake::Status::success();
 }
 
-void normals_of(const std::string& s, litbake::BakeOptions& opt) {
-  if (!litbake::parse_normals(s, opt.normals, opt.weighting))
-    fail("normals_from: expected " + litbake::quoted_choices(litbake::normals_names()) + ", got '" + s + "'");
-}
-
-py::dict bake_arrays(const py::object& positions_obj, const py::object& triangles_obj,
-                     const py::object& normals_obj, const py::object& colors_obj, const py::object& scene_obj,
-                     const std::string& shading, const std::string& normals_from, double crease_angle,
-                     bool shadows, int shadow_samples, int ao, const py::object& ao_distance,
-                     const std::string& ao_mode, std::uint32_t seed, int threads, const std::string& kernel,
-                     bool clamp) {
-  const auto P = view_of<float>(positions_obj, "positions", 3);
-  const auto T = view_of<std::uint32_t>(triangles_obj, "triangles", 3);
-  if (P.rows >= std::size_t(litbake::kNoNormal)) fail("positions: more vertices than 32-bit indices can address");
-  const auto N = optional_view<float>(normals_obj, "normals", 3, py::ssize_t(P.rows));
-  const auto C = optional_view<float>(colors_obj, "colors", 4, py::ssize_t(P.rows));
-
-  litbake::BakeOptions opt;
-  opt.shading = shading_of(shading);
-  normals_of(normals_from, opt);
-  if (!(crease_angle >= 0.0 && crease_angle <= 180.0))
-    fail("crease_angle: must be in [0, 180] degrees, got " + std::to_string(crease_angle));
-  opt.crease_angle = crease_angle;
-  opt.rays.shadows = shadows;
-  if (shadow_samples < 1) fail("shadow_samples: must be >= 1, got " + std::to_string(shadow_samples));
-  opt.rays.shadow_samples = shadow_samples;
-  if (ao < 0) fail("ao: must be >= 0 (rays per vertex; 0 = off), got " + std::to_string(ao));
-  opt.rays.ao_samples = ao;
-  opt.write_ao = ao > 0;
-  if (ao_mode != "ambient" && ao_mode != "full") fail("ao_mode: expected 'ambient' or 'full', got '" + ao_mode + "'");
-  opt.ao_mode = ao_mode == "full" ? litbake::AoMode::full : litbake::AoMode::ambient;
-  if (!ao_distance.is_none()) {
-    double d = 0.0;
-    try {
-      d = ao_distance.cast<double>();
-    } catch (const py::cast_error&) {
-      fail("ao_distance: must be a positive number or inf");
-    }
-    if (!(d > 0.0)) fail("ao_distance: must be a positive number or inf");
-    opt.rays.ao_distance = d;
-  }
-  opt.rays.seed = seed;
-  if (threads < 0) fail("threads: must be >= 0 (0 = all cores), got " + std::to_string(threads));
-  opt.threads = threads;
-  if (!litbake::parse_kernel_variant(kernel, opt.kernel))
-    fail("kernel: expected 'exact', 'double', 'fast' or 'scalar', got '" + kernel + "'");
-  opt.clamp = clamp;
-  const litbake::Scene scene = scene_from(scene_obj);
-
-  litbake::BakeResult result;
-  {
-    py::gil_scoped_release release;
-    // bake_mesh reads a Mesh of std::vectors: the one copy of the inputs.
-    // The rvalue overload then moves them into the result where the output
-    // can use them as they are (smooth shading), so there is no second copy.
-    // Normals are copied only where the bake reads them (smooth shading from
-    // the given normals), colours only where the scene's color_material does.
-    const bool reads_normals = opt.shading == litbake::Shading::smooth &&
-                               (opt.normals == litbake::NormalSource::automatic ||
-                                opt.normals == litbake::NormalSource::file);
-    InputChecks checks;
-    check_positions(P.data, 0, P.size(), checks);
-    check_triangles(T.data, 0, T.size(), P.rows, checks);
-    if (N) check_normals(N->data, 0, N->size(), checks);
-    litbake::Mesh mesh;
-    copy_into(mesh.positions, P);
-    copy_into(mesh.triangles, T);
-    if (N && reads_normals) copy_into(mesh.normals, *N);
-    if (C && scene.color_material != litbake::ColorMaterial::none) copy_into(mesh.colors, *C);
-    // Where a check fails, validate_mesh itself gives the message.
-    if (checks.non_finite || checks.out_of_range) check(litbake::validate_mesh(mesh));
-    mesh.counts.file_vertices = P.rows;
-    mesh.counts.file_faces = T.rows;
-    mesh.counts.repeated_index_faces = checks.repeated_index_faces;
-    mesh.counts.invalid_normals = checks.unusable_normals;
-    check(litbake::bake_mesh(std::move(mesh), scene, opt, result));
-  }
+// The bake's arrays and report as a dict; `warnings`: the options that
+// changed nothing (idle_options), then the bake's own.
+py::dict result_dict(litbake::BakeResult& result, const std::vector<litbake::OptionError>& idle) {
   litbake::BakedMesh& out = result.mesh;
   py::dict d;
   d["positions"] = to_numpy(std::move(out.positions), 3);
   d["triangles"] = to_numpy(std::move(out.triangles), 3);
   d["colors"] = to_numpy(std::move(out.colors), 4);
   d["normals"] = to_numpy(std::move(out.normals), 3);
-  if (ao > 0) d["ao"] = to_numpy(std::move(out.ao), 0);
+  if (!out.ao.empty()) d["ao"] = to_numpy(std::move(out.ao), 0);
   d["report"] = report_dict(result.report);
+  py::list warnings;
+  for (const litbake::OptionError& i : idle) warnings.append(litbake::idle_text(i, litbake::OptionStyle::keyword));
+  for (const litbake::Warning& w : result.report.warnings) warnings.append(litbake::warning_text(w));
+  d["warnings"] = warnings;
   return d;
+}
+
+py::dict bake_arrays(const py::object& positions_obj, const py::object& triangles_obj,
+                     const py::object& normals_obj, const py::object& colors_obj, const py::object& scene_obj,
+                     const py::kwargs& kwargs) {
+  const auto P = view_of<float>(positions_obj, "positions", 3);
+  const auto T = view_of<std::uint32_t>(triangles_obj, "triangles", 3);
+  if (P.rows >= std::size_t(litbake::kNoNormal)) fail("positions: more vertices than 32-bit indices can address");
+  const auto N = optional_view<float>(normals_obj, "normals", 3, py::ssize_t(P.rows));
+  const auto C = optional_view<float>(colors_obj, "colors", 4, py::ssize_t(P.rows));
+  litbake_python::BakeKeywords kw = litbake_python::bake_keywords(kwargs);
+  const litbake::Scene scene = scene_from(scene_obj);
+  const std::vector<litbake::OptionError> idle = litbake::idle_options(kw.options, kw.given, scene, "");
+  litbake_python::ProgressRelay relay(kw.progress);
+  relay.attach(kw.options);
+
+  litbake::BakeResult result;
+  litbake::Status baked;
+  {
+    py::gil_scoped_release release;
+    // The rvalue bake_mesh moves the copy into the result where the output
+    // can use it as it is (smooth shading), so there is no second copy.
+    litbake::Mesh mesh;
+    baked = mesh_of(P, T, N, C, scene, kw.options, mesh);
+    if (baked) baked = litbake::bake_mesh(std::move(mesh), scene, kw.options, result);
+  }
+  relay.rethrow();
+  check(baked);
+  return result_dict(result, idle);
+}
+
+// The vocabulary's value named `text` for the argument `name`.
+template <class E>
+E choice_of(const char* name, const std::string& text) {
+  E value{};
+  if (!litbake::parse_option(text, value))
+    fail(std::string(name) + ": expected " + litbake::quoted_choices(litbake::option_names<E>()) + ", got '" + text +
+         "'");
+  return value;
 }
 
 // --- write -------------------------------------------------------------------
@@ -433,9 +375,7 @@ void write_arrays(const py::object& path_obj, const py::object& positions_obj, c
   const auto A = optional_view<float>(ao_obj, "ao", 0, py::ssize_t(P.rows));
   litbake::WriteOptions wo;
   wo.ascii = ascii;
-  if (color_type == "uchar") wo.colors = litbake::ColorType::uchar;
-  else if (color_type == "float") wo.colors = litbake::ColorType::float32;
-  else fail("color_type: expected 'uchar' or 'float', got '" + color_type + "'");
+  wo.colors = choice_of<litbake::ColorType>("color_type", color_type);
   wo.normals = N.has_value();
   py::gil_scoped_release release;
   check_indices(T, P.rows);
@@ -484,7 +424,7 @@ py::array_t<std::uint8_t> render_arrays(const py::object& positions_obj, const p
                                         const py::object& colors_obj, const py::object& path_obj,
                                         const py::object& size, const py::object& camera, int samples,
                                         const py::object& background, const std::string& projection,
-                                        double margin, int threads) {
+                                        double margin, std::int64_t threads) {
   const auto P = view_of<float>(positions_obj, "positions", 3);
   const auto T = view_of<std::uint32_t>(triangles_obj, "triangles", 3);
   const auto C = optional_view<float>(colors_obj, "colors", 4, py::ssize_t(P.rows));
@@ -514,14 +454,12 @@ py::array_t<std::uint8_t> render_arrays(const py::object& positions_obj, const p
   for (double c : bg)
     if (!(c >= 0.0 && c <= 1.0)) fail("background: values must be in [0, 1]");
   ro.background = glm::vec4(float(bg[0]), float(bg[1]), float(bg[2]), bg.size() == 4 ? float(bg[3]) : 1.0f);
-  if (projection == "auto") ro.projection = litbake::Projection::automatic;
-  else if (projection == "ortho") ro.projection = litbake::Projection::orthographic;
-  else if (projection == "perspective") ro.projection = litbake::Projection::perspective;
-  else fail("projection: expected 'auto', 'ortho' or 'perspective', got '" + projection + "'");
+  ro.projection = choice_of<litbake::Projection>("projection", projection);
   if (!(margin >= 0.0 && margin < 0.5)) fail("margin: must be in [0, 0.5), got " + std::to_string(margin));
   ro.margin = float(margin);
-  if (threads < 0) fail("threads: must be >= 0 (0 = all cores), got " + std::to_string(threads));
-  ro.threads = threads;
+  if (litbake::OptionError e = litbake::check_number("threads", double(threads)))
+    fail(litbake::option_text(e, litbake::OptionStyle::keyword));
+  ro.threads = int(threads);
   const glm::mat4 view = camera_of(camera);
 
   litbake::Image image;
@@ -550,9 +488,10 @@ py::array_t<std::uint8_t> render_arrays(const py::object& positions_obj, const p
 PYBIND11_MODULE(litbake, m) {
   m.doc() =
       "litbake: bakes OpenGL 2.1 fixed-function lighting into mesh vertex colours.\n\n"
-      "Arrays are numpy: positions (n, 3) float32, triangles (m, 3) uint32, normals (n, 3) float32,\n"
-      "colors (n, 4) float32 RGBA. Inputs must be C-contiguous with exactly these dtypes (litbake.Error\n"
-      "otherwise). Failures raise litbake.Error with the library's message. See docs/python.md.";
+      "Arrays are numpy: positions (n, 3), triangles (m, 3), normals (n, 3), colors (n, 4) RGBA, of any\n"
+      "real dtype (triangles: any integer dtype), layout and byte order; C-contiguous float32 (triangles\n"
+      "uint32) is read in place, anything else converted. Failures raise litbake.Error with the library's\n"
+      "message. See docs/python.md.";
   m.attr("__version__") = LITBAKE_VERSION_STRING;
   py::register_exception<Error>(m, "Error", PyExc_Exception);
   m.attr("Error").attr("__doc__") =
@@ -599,33 +538,30 @@ PYBIND11_MODULE(litbake, m) {
         "The arrays are the loader's own buffers (no copy). Raises litbake.Error ('<path>: <message>').");
 
   m.def("bake", &bake_arrays, "positions"_a, "triangles"_a, "normals"_a = py::none(), "colors"_a = py::none(),
-        "scene"_a = py::none(), py::kw_only(), "shading"_a = "smooth", "normals_from"_a = "auto",
-        "crease_angle"_a = 30.0, "shadows"_a = false, "shadow_samples"_a = 16, "ao"_a = 0,
-        "ao_distance"_a = py::none(), "ao_mode"_a = "ambient", "seed"_a = 0, "threads"_a = 0, "kernel"_a = "exact", "clamp"_a = true,
-        "bake(positions, triangles, normals=None, colors=None, scene=None, *, shading='smooth',\n"
-        "     normals_from='auto', crease_angle=30, shadows=False, shadow_samples=16, ao=0, ao_distance=None,\n"
-        "     ao_mode='ambient', seed=0, threads=0, kernel='exact', clamp=True) -> dict\n\n"
-        "Lights the mesh as `litbake bake` does (the library's bake_mesh).\n"
-        "  positions (n, 3) float32, triangles (m, 3) uint32 (counter-clockwise = front),\n"
-        "  normals (n, 3) float32 or None, colors (n, 4) float32 or None (used with the scene's\n"
-        "    color_material), all C-contiguous;\n"
-        "  scene: a Scene, a dict, JSON text, a path, or None (OpenGL's default with light 0);\n"
-        "  shading: 'smooth' (shared vertices), 'flat' (3 vertices per triangle), 'crease' (vertices split\n"
-        "    along edges sharper than crease_angle degrees);\n"
-        "  normals_from: 'auto' (the given normals, else angle-weighted), 'file' (the given normals),\n"
-        "    'uniform', 'area', 'angle', 'max' (computed with that weighting);\n"
-        "  shadows: ray-traced shadows (shadow_samples rays for lights with an area);\n"
-        "  ao: ambient-occlusion rays per vertex (0 = off), ao_distance their length (None: 10% of the\n"
-        "    bounding-box diagonal; float('inf') allowed); ao_mode 'ambient' (AO scales the ambient terms)\n"
-        "    or 'full' (the whole colour); seed fixes the sample patterns;\n"
-        "  threads: worker threads (0 = all cores; a process-wide TBB limit while the bake runs);\n"
-        "  kernel: 'exact', 'double', 'fast' or 'scalar'; clamp=False keeps values outside [0, 1].\n"
-        "Returns a dict: positions, triangles, colors (k, 4) float32, normals (k, 3) float32 (the normals\n"
-        "lit), ao (k,) float32 when ao > 0, and report (dict: counts, stages in seconds, warnings; the\n"
-        "CLI's --stats JSON without the load and write stages). Flat and crease shading give split\n"
-        "vertices, so k may exceed n. The inputs are copied once (the library's Mesh owns std::vectors);\n"
-        "the outputs are the library's own buffers. The GIL is released while baking.\n"
-        "Raises litbake.Error for bad arrays or options, non-finite positions, out-of-range indices.");
+        "scene"_a = py::none(),
+        ("bake(positions, triangles, normals=None, colors=None, scene=None, **options) -> dict\n\n"
+         "Lights the mesh as `litbake bake` does (the library's bake_mesh).\n"
+         "  positions (n, 3) floats, triangles (m, 3) integers (counter-clockwise = front), normals (n, 3)\n"
+         "    or None, colors (n, 4) or None (used with the scene's color_material);\n"
+         "  scene: a Scene, a dict, JSON text, a path, or None (OpenGL's default with light 0).\n"
+         "Options: the CLI's bake options in snake_case, with its defaults and its checks (the library's\n"
+         "validate; docs/python.md has the table): " +
+         litbake_python::bake_keyword_names() +
+         ".\n"
+         "  normals_from is the CLI's --normals ('auto', 'file' or a weighting; `normals` is the array);\n"
+         "  hdr=True keeps values outside [0, 1]; colors ('uchar', 'float') is what the error measurement\n"
+         "  quantizes to; camera: 9 numbers eye, target, up, a dict {'eye', 'target', 'up'} or None;\n"
+         "  up: 'x', 'y', 'z', '-x', '-y', '-z'; write_ao defaults to ao > 0; seed fixes the sample\n"
+         "  patterns; progress: a callable(stage, pass, done, total, elapsed), called with the GIL held.\n"
+         "Returns a dict: positions, triangles, colors (k, 4) float32, normals (k, 3) float32 (the normals\n"
+         "lit), ao (k,) float32 with write_ao, report (dict: the library's report JSON: counts, stages in\n"
+         "seconds, warnings, error, refine), and warnings (list of str: the options that changed nothing,\n"
+         "then the bake's warnings). The inputs are copied once; the outputs are the library's own buffers.\n"
+         "The GIL is released while baking. Raises litbake.Error for bad arrays or options, non-finite\n"
+         "positions, out-of-range indices; TypeError for an unknown keyword.")
+            .c_str());
+
+  m.attr("bake_keywords") = py::tuple(py::cast(litbake_python::bake_keyword_list()));
 
   m.def("write", &write_arrays, "path"_a, "positions"_a, "triangles"_a, "colors"_a, "normals"_a = py::none(),
         "ao"_a = py::none(), py::kw_only(), "ascii"_a = false, "color_type"_a = "uchar",
@@ -633,7 +569,7 @@ PYBIND11_MODULE(litbake, m) {
         "Writes a baked mesh with the library's writers, chosen by extension: .ply, .obj, .gltf, .glb;\n"
         "atomically (a temporary file renamed into place). The same arrays give the same bytes as\n"
         "`litbake bake` with the matching options (--write-normals for normals, --write-ao for ao,\n"
-        "--ascii, --colors float). colors (n, 4) float32; normals (n, 3) float32; ao (n,) float32.\n"
+        "--ascii, --colors float). colors (n, 4); normals (n, 3); ao (n,) (any real dtype).\n"
         "The arrays are copied once (the writers take the library's BakedMesh). The GIL is released.\n"
         "Raises litbake.Error ('<path>: <message>' for I/O errors).");
 
@@ -644,7 +580,7 @@ PYBIND11_MODULE(litbake, m) {
         "render(positions, triangles, colors, path=None, size=(800, 600), camera=None, *, samples=4,\n"
         "       background=(1, 1, 1, 1), projection='auto', margin=0.05, threads=0) -> numpy.ndarray\n\n"
         "Draws the mesh's vertex colours, unlit, with Embree rays (as `litbake render`), framed to fit.\n"
-        "colors (n, 4) float32, or None for light grey. path: a .png file to write, or None.\n"
+        "colors (n, 4), or None for light grey. path: a .png file to write, or None.\n"
         "camera: None (identity view: looking down -z), a Scene (its modelview), a dict\n"
         "{'eye', 'target', 'up'} (the scene format's camera) or a 4x4 view matrix (row-major, as maths\n"
         "writes it). projection: 'auto' (perspective when the whole mesh is in front of the camera),\n"

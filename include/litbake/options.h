@@ -80,6 +80,11 @@ bool parse_normals(std::string_view name, NormalSource& source, NormalWeighting&
 std::string normals_name(NormalSource source, NormalWeighting weighting);
 std::vector<std::string> normals_names();  // "auto", "file", then the weightings
 
+// The `up` option's value from its name: the axis parse_up_axis (rig.h)
+// names ("z", "-y"), or the zero vector for any other text, which
+// validate() refuses with the option's one message.
+glm::vec3 up_option(const std::string& name);
+
 // "max-error" -> "max_error" (Python's keyword for an option).
 std::string option_keyword(std::string_view option);
 

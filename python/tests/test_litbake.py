@@ -8,8 +8,10 @@
 # ctest runs it (python/CMakeLists.txt) with PYTHONPATH at the module's build
 # folder, LITBAKE_CLI the `litbake` program and LITBAKE_SOURCE_DIR the
 # repository; without them it looks in <repo>/build.
+import json
 import os
 import pathlib
+import re
 import subprocess
 import threading
 import time
@@ -58,7 +60,8 @@ def colored_torus(tmp_path):
     return path
 
 
-# (mesh, scene, CLI options, bake keywords, write keywords)
+# (mesh, scene, CLI options, bake keywords, write keywords); a scene that is
+# a dict is written to a file for the CLI and given to Python as it is.
 CASES = {
     "smooth-default": ("torus.ply", "default.json", [], {}, {}),
     "flat-shiny": ("torus.ply", "shiny.json", ["--shading", "flat"], {"shading": "flat"}, {}),
@@ -69,13 +72,42 @@ CASES = {
                                  {"normals_from": "area"}, {"color_type": "float", "ascii": True, "normals": True}),
     "vertex-colors": (None, "vertex-colors.json", [], {}, {}),
     "hdr-double": ("torus.ply", "shiny.json", ["--hdr", "--colors", "float", "--kernel", "double"],
-                   {"clamp": False, "kernel": "double"}, {"color_type": "float"}),
+                   {"hdr": True, "color_type": "float", "kernel": "double"}, {"color_type": "float"}),
     "shadows-ao": ("sphere-over-plane.obj", "shadow-showcase.json",
                    ["--shadows", "--shadow-samples", "4", "--ao", "4", "--write-ao", "--seed", "0"],
                    {"shadows": True, "shadow_samples": 4, "ao": 4}, {"ao": True}),
     "ao-full": ("torus.ply", "default.json", ["--ao", "8", "--ao-mode", "full", "--write-ao", "--seed", "0"],
                 {"ao": 8, "ao_mode": "full"}, {"ao": True}),
+    "ao-alpha-distance": ("sphere-over-plane.obj", "default.json",
+                          ["--ao", "8", "--ao-distance", "0.5", "--ao-to-alpha", "--seed", "0"],
+                          {"ao": 8, "ao_distance": 0.5, "ao_to_alpha": True, "write_ao": False}, {}),
+    # The scene's rig: lit by the library for every front end (three lights framing the mesh).
+    "scene-rig": ("torus.ply", {"rig": "auto"}, [], {}, {}),
+    "lights-auto-up-camera": ("torus.ply", "shiny.json",
+                              ["--lights", "auto", "--up", "z", "--camera", "3,2,1,0,0,0,0,0,1"],
+                              {"lights": "auto", "up": "z", "camera": [3, 2, 1, 0, 0, 0, 0, 0, 1]}, {}),
+    # A camera places a viewer: two-sided faces show one side each.
+    "camera-two-sided": ("plane.ply", "two-sided.json", ["--camera", "0,1,3,0,0,0,0,1,0"],
+                         {"camera": {"eye": [0, 1, 3], "target": [0, 0, 0], "up": [0, 1, 0]}}, {}),
+    "least-squares-refined": ("torus.ply", "shiny.json", ["--fit", "least-squares", "--max-error", "1"],
+                              {"fit": "least-squares", "max_error": 1}, {}),
+    "least-squares-smoothing-measured": ("icosphere.ply", "shiny.json",
+                                         ["--fit", "least-squares", "--fit-smoothing", "0.5", "--measure-error",
+                                          "--error-density", "2"],
+                                         {"fit": "least-squares", "fit_smoothing": 0.5, "measure_error": True,
+                                          "error_density": 2}, {}),
+    "refined-budget": ("uvsphere.ply", "shiny.json", ["--max-error", "0.5", "--max-vertices", "1500"],
+                       {"max_error": 0.5, "max_vertices": 1500}, {}),
 }
+
+
+def scene_for(scene, tmp_path):
+    """(the CLI's --scene file, Python's scene argument)."""
+    if isinstance(scene, dict):
+        path = tmp_path / "scene.json"
+        path.write_text(json.dumps(scene))
+        return path, scene
+    return SCENES / scene, SCENES / scene
 
 
 @pytest.mark.parametrize("case", CASES)
@@ -85,12 +117,13 @@ def test_bake_equals_cli(case, tmp_path):
     if "--seed" in cli_opts:  # the CLI has no --seed: its seed is 0, the module's default
         i = cli_opts.index("--seed")
         cli_opts = cli_opts[:i] + cli_opts[i + 2:]
-    cli_out = tmp_path / "cli.ply"
-    status, err = cli("bake", mesh_path, "-o", cli_out, "--scene", SCENES / scene, "-q", *cli_opts)
+    scene_file, scene_arg = scene_for(scene, tmp_path)
+    cli_out, stats = tmp_path / "cli.ply", tmp_path / "stats.json"
+    status, err = cli("bake", mesh_path, "-o", cli_out, "--scene", scene_file, "-q", "--stats", stats, *cli_opts)
     assert status == 0, err
 
     m = litbake.load(mesh_path)
-    out = litbake.bake(m["positions"], m["triangles"], m["normals"], m["colors"], scene=SCENES / scene, **bake_kw)
+    out = litbake.bake(m["positions"], m["triangles"], m["normals"], m["colors"], scene=scene_arg, **bake_kw)
     py_out = tmp_path / "py.ply"
     litbake.write(py_out, out["positions"], out["triangles"], out["colors"],
                   normals=out["normals"] if write_kw.get("normals") else None,
@@ -108,6 +141,30 @@ def test_bake_equals_cli(case, tmp_path):
         np.testing.assert_array_equal(back["colors"], quantized(out["colors"]))
     if write_kw.get("normals"):
         np.testing.assert_array_equal(back["normals"], out["normals"])
+    # The report is --stats' (but for the load and write stages and the
+    # timings, and what the CLI's loader counted of an OBJ's polygons).
+    want = json.loads(stats.read_text())
+    if str(mesh_path).endswith(".obj"):
+        for counts in (want["counts"], out["report"]["counts"]):
+            del counts["input_faces"], counts["polygons_triangulated"]
+    assert out["report"]["counts"] == want["counts"]
+    assert set(out["report"]["stages"]) == set(want["stages"]) - {"load", "write"}
+    for key in ("error", "refine"):
+        assert out["report"].get(key) == want.get(key)
+
+
+def test_scene_rig_lights_the_mesh():
+    # {"rig": "auto"} gives three lights framing the mesh, in Python as on the
+    # command line: the torus is brighter than with no lights at all (the
+    # global ambient 0.2 times the material's 0.2 alone: 0.04).
+    m = litbake.load(MESHES / "torus.ply")
+    rig = litbake.bake(m["positions"], m["triangles"], m["normals"], scene={"rig": "auto"})
+    assert rig["report"]["counts"]["lights"] == 3
+    dark = litbake.bake(m["positions"], m["triangles"], m["normals"], scene={"lights": []})
+    np.testing.assert_allclose(dark["colors"][:, :3], 0.04, atol=1e-6)
+    assert rig["colors"][:, :3].mean() > 0.2
+    auto = litbake.bake(m["positions"], m["triangles"], m["normals"], scene={"lights": []}, lights="auto")
+    np.testing.assert_array_equal(auto["colors"], rig["colors"])
 
 
 @pytest.mark.parametrize("shading", ["smooth", "flat", "crease"])
@@ -120,7 +177,6 @@ def test_report_equals_cli_stats(shading, tmp_path):
     stats = tmp_path / "stats.json"
     status, err = cli("bake", mesh, "-o", tmp_path / "o.ply", "-q", "--shading", shading, "--stats", stats)
     assert status == 0, err
-    import json
     want = json.loads(stats.read_text())
     assert want["counts"]["invalid_file_normals"] == 1
     got = litbake.bake(m["positions"], m["triangles"], m["normals"], shading=shading)["report"]
@@ -209,22 +265,106 @@ def test_bad_arrays_raise():
     p, t = cube()
     assert error_of(litbake.bake, p[:, :2].copy(), t) == "positions: expected shape (n, 3), got (8, 2)"
     assert error_of(litbake.bake, p.ravel(), t) == "positions: expected shape (n, 3), got (24,)"
-    assert error_of(litbake.bake, p.astype(np.float64), t) == \
-        "positions: expected dtype float32, got float64 (convert with positions.astype(numpy.float32))"
-    assert error_of(litbake.bake, p, t.astype(np.int64)) == \
-        "triangles: expected dtype uint32, got int64 (convert with triangles.astype(numpy.uint32))"
-    assert error_of(litbake.bake, p.tolist(), t) == \
-        "positions: expected a numpy array of shape (n, 3) and dtype float32, got list"
-    assert error_of(litbake.bake, p.astype(">f4"), t).startswith("positions: expected dtype float32, got >f4")
-    wide = np.zeros((8, 6), np.float32)
-    wide[:, ::2] = p
-    assert error_of(litbake.bake, wide[:, ::2], t) == \
-        "positions: the array is not C-contiguous (a slice or a transpose?); pass numpy.ascontiguousarray(positions)"
-    assert error_of(litbake.bake, np.ascontiguousarray(p.T).T, t).startswith("positions: the array is not C-contiguous")
+    assert error_of(litbake.bake, p.tolist(), t) == "positions: expected a numpy array of shape (n, 3), got list"
     assert error_of(litbake.bake, p, t, normals=np.zeros((7, 3), np.float32)) == \
         "normals: expected 8 rows (one per vertex), got 7"
     assert error_of(litbake.bake, p, t, colors=np.zeros((8, 3), np.float32)) == \
         "colors: expected shape (n, 4), got (8, 3)"
+
+
+def test_bad_dtypes_raise():
+    p, t = cube()
+    for dtype in (np.complex64, np.complex128, object, bool, "U3", "datetime64[s]"):
+        assert error_of(litbake.bake, p.astype(dtype), t) == \
+            f"positions: expected a real dtype (float or integer), got {np.dtype(dtype)}"
+    for dtype in (np.float32, np.float64, np.complex64, bool, object):
+        assert error_of(litbake.bake, p, t.astype(dtype)) == \
+            f"triangles: expected an integer dtype, got {np.dtype(dtype)}"
+    assert error_of(litbake.bake, p, t, normals=p.astype(np.complex64)) == \
+        "normals: expected a real dtype (float or integer), got complex64"
+    c = np.ones((8, 4), np.float32)
+    assert error_of(litbake.write, "/tmp/never.ply", p, t, c.astype(bool)) == \
+        "colors: expected a real dtype (float or integer), got bool"
+    assert error_of(litbake.render, p, t.astype(np.float64), c) == "triangles: expected an integer dtype, got float64"
+
+
+def test_indices_beyond_32_bits_raise_naming_the_face():
+    p, t = cube()
+    for dtype, value in ((np.int64, -1), (np.int32, -7), (np.int8, -128), (np.int64, 2**32), (np.uint64, 2**32),
+                         (np.uint64, 2**64 - 1)):
+        bad = t.astype(dtype)
+        bad[5, 1] = value
+        assert error_of(litbake.bake, p, bad) == \
+            f"triangles: face 5 has vertex index {value}, outside 0 to 4294967295 (32-bit indices)"
+        assert error_of(litbake.write, "/tmp/never.ply", p, bad, np.ones((8, 4), np.float32)).startswith(
+            "triangles: face 5 has vertex index")
+    # In 32 bits, an index past the last vertex is the library's message.
+    big = t.astype(np.int64)
+    big[2, 0] = 2**32 - 1
+    assert error_of(litbake.bake, p, big) == "face 2 uses vertex index 4294967295, but there are 8 vertices"
+
+
+def unaligned(a):
+    """A copy of `a` whose data starts one byte past an aligned address."""
+    buf = np.zeros(a.nbytes + 1, np.uint8)
+    out = buf[1:].view(a.dtype).reshape(a.shape)
+    out[...] = a
+    assert not out.flags.aligned
+    return out
+
+
+def test_any_real_dtype_and_layout_bakes_as_float32_and_uint32(tmp_path):
+    m = litbake.load(MESHES / "torus.ply")
+    p, t, n = m["positions"], m["triangles"], m["normals"]
+    want = litbake.bake(p, t, n, shading="crease", crease_angle=20)
+    wide = np.zeros((len(p), 6), np.float64)
+    wide[:, ::2] = p
+    variants = {
+        "float64": (p.astype(np.float64), t.astype(np.int64), n.astype(np.float64)),
+        "int32 indices, float16-exact normals": (p, t.astype(np.int32), n),
+        "uint16 indices": (p, t.astype(np.uint16), n),
+        "uint64 indices": (p, t.astype(np.uint64), n),
+        "Fortran order": (np.asfortranarray(p), np.asfortranarray(t), np.asfortranarray(n)),
+        "sliced": (wide[:, ::2], np.repeat(t, 2, axis=0)[::2], np.repeat(n, 3, axis=1)[:, ::3]),
+        "byte-swapped": (p.astype(">f4"), t.astype(">u4"), n.astype(">f8")),
+        "unaligned": (unaligned(p), unaligned(t), unaligned(n)),
+        "read-only": tuple(np.frombuffer(a.tobytes(), a.dtype).reshape(a.shape) for a in (p, t, n)),
+    }
+    for name, (vp, vt, vn) in variants.items():
+        got = litbake.bake(vp, vt, vn, shading="crease", crease_angle=20)
+        for key in ("positions", "triangles", "colors", "normals"):
+            np.testing.assert_array_equal(got[key], want[key], err_msg=f"{name}: {key}")
+    # Integer positions (exact in float32).
+    q, tq = cube()
+    np.testing.assert_array_equal(litbake.bake(q.astype(np.int64), tq)["colors"], litbake.bake(q, tq)["colors"])
+    # write and render take the same arrays.
+    wp, wt, wc = want["positions"], want["triangles"], want["colors"]
+    picture = litbake.render(wp, wt, wc, size=(32, 24))
+    np.testing.assert_array_equal(
+        litbake.render(wp.astype(np.float64), wt.astype(np.int64), np.asfortranarray(wc.astype(">f8")),
+                       size=(32, 24)), picture)
+    litbake.write(tmp_path / "f32.ply", wp, wt, wc)
+    litbake.write(tmp_path / "f64.ply", wp.astype(np.float64), wt.astype(np.int32), wc.astype(np.float64))
+    assert (tmp_path / "f32.ply").read_bytes() == (tmp_path / "f64.ply").read_bytes()
+
+
+def test_float32_and_uint32_inputs_are_not_copied_by_numpy():
+    # numpy reports its buffers to tracemalloc; the library's own copy (into
+    # its Mesh) and the outputs (its vectors) are not numpy's. Arrays already
+    # C-contiguous float32 / uint32 are read in place: no numpy buffer is
+    # made. float64 ones are converted: a float32 buffer of the same shape.
+    import tracemalloc
+    p, t = grid(200)  # 40,000 vertices: 480,000 bytes of float32 positions
+    litbake.bake(p, t)
+    p64 = p.astype(np.float64)
+    peaks = []
+    for positions in (p, p64):
+        tracemalloc.start()
+        litbake.bake(positions, t)
+        peaks.append(tracemalloc.get_traced_memory()[1])
+        tracemalloc.stop()
+    assert peaks[0] < 100_000, peaks
+    assert peaks[1] >= p.nbytes, peaks
 
 
 def test_bad_values_raise_with_the_library_messages():
@@ -258,12 +398,212 @@ def test_bad_options_raise():
         "shading: expected 'smooth', 'flat' or 'crease', got 'gouraud'"
     assert error_of(litbake.bake, p, t, normals_from="x").startswith("normals_from: expected 'auto'")
     assert error_of(litbake.bake, p, t, kernel="x").startswith("kernel: expected 'exact'")
-    assert error_of(litbake.bake, p, t, ao=-1).startswith("ao: must be >= 0")
-    assert error_of(litbake.bake, p, t, ao=4, ao_distance=0) == "ao_distance: must be a positive number or inf"
-    assert error_of(litbake.bake, p, t, crease_angle=200).startswith("crease_angle: must be in [0, 180]")
+    assert error_of(litbake.bake, p, t, ao=-1) == "ao: must be from 0 (off) to 1048576 rays, got -1"
+    assert error_of(litbake.bake, p, t, crease_angle=200) == \
+        "crease_angle: must be a number of degrees from 0 to 180, got 200"
     assert error_of(litbake.write, "/tmp/x.ply", p, t, np.ones((8, 4), np.float32), color_type="half") == \
         "color_type: expected 'uchar' or 'float', got 'half'"
     assert error_of(litbake.render, p, t, None, size=(0, 10)).startswith("size: expected (width, height)")
+    assert error_of(litbake.render, p, t, None, threads=-1) == \
+        "threads: must be from 0 (all cores) to 1024, got -1"
+    with pytest.raises(TypeError, match="unexpected keyword argument 'clamp'"):
+        litbake.bake(p, t, clamp=False)
+
+
+# The CLI's rules, with its messages in keyword style: each is what
+# `litbake bake` says for the same value (checked against the program).
+CLI_REFUSALS = [
+    ({"ao": 4, "ao_distance": 1e-300}, ["--ao", "4", "--ao-distance", "1e-300"]),
+    ({"ao": 4, "ao_distance": 0}, ["--ao", "4", "--ao-distance", "0"]),
+    ({"ao": 4, "ao_distance": float("nan")}, ["--ao", "4", "--ao-distance", "nan"]),
+    ({"max_error": float("nan")}, ["--max-error", "nan"]),
+    ({"max_error": 256}, ["--max-error", "256"]),
+    ({"error_density": float("nan")}, ["--error-density", "nan"]),
+    ({"error_density": 0}, ["--error-density", "0"]),
+    ({"fit_smoothing": -1}, ["--fit-smoothing", "-1"]),
+    ({"threads": 2**32 + 1}, ["--threads", "4294967297"]),
+    ({"shadow_samples": 0}, ["--shadow-samples", "0"]),
+    ({"ao": 2**20 + 1}, ["--ao", "1048577"]),
+    ({"max_vertices": 0, "max_error": 1}, ["--max-vertices", "0", "--max-error", "1"]),
+    ({"max_vertices": 2**31 + 1, "max_error": 1}, ["--max-vertices", "2147483649", "--max-error", "1"]),
+    ({"write_ao": True}, ["--write-ao"]),
+    ({"ao_to_alpha": True}, ["--ao-to-alpha"]),
+    ({"camera": [0, 0, 1, 0, 0, 1, 0, 1, 0]}, ["--camera", "0,0,1,0,0,1,0,1,0"]),
+    ({"camera": [0, 0, 1, 0, 0, -1, 0, 0, 1]}, ["--camera", "0,0,1,0,0,-1,0,0,1"]),
+    ({"up": "w", "lights": "auto"}, ["--up", "w", "--lights", "auto"]),
+]
+
+
+@pytest.mark.parametrize("i", range(len(CLI_REFUSALS)))
+def test_option_refusals_are_the_clis(i, tmp_path):
+    keywords, args = CLI_REFUSALS[i]
+    status, err = cli("bake", MESHES / "cube.obj", "-o", tmp_path / "o.ply", "-q", *args)
+    assert status == 2, err
+    prefix, suffix = "litbake: error: --", " (see litbake bake --help)"
+    assert err.startswith(prefix) and err.rstrip("\n").endswith(suffix), err
+    option, message = err.rstrip("\n")[len(prefix):-len(suffix)].split(": ", 1)
+    p, t = cube()
+    got = error_of(litbake.bake, p, t, **keywords)
+    # The keyword style: every --name in the message is its keyword.
+    keyword_style = re.sub(r"--([a-z][a-z-]*)", lambda m: m.group(1).replace("-", "_"), message)
+    assert got == option.replace("-", "_") + ": " + keyword_style, (got, err)
+
+
+def test_option_types_raise():
+    p, t = cube()
+    assert error_of(litbake.bake, p, t, ao=2.5) == "ao: expected an integer, got float"
+    assert error_of(litbake.bake, p, t, ao=True) == "ao: expected an integer, got bool"
+    assert error_of(litbake.bake, p, t, shadows=1) == "shadows: expected True or False, got int"
+    assert error_of(litbake.bake, p, t, crease_angle="30") == "crease_angle: expected a number, got str"
+    assert error_of(litbake.bake, p, t, max_error=10**400) == \
+        "max_error: must be 0 (off) or a positive number of 8-bit steps up to 255, got inf"
+    assert error_of(litbake.bake, p, t, seed=-1) == "seed: must be from 0 to 4294967295, got -1"
+    assert error_of(litbake.bake, p, t, camera="front") == \
+        "camera: expected 9 numbers (eye, target, up), a dict {'eye', 'target', 'up'} or None"
+    assert error_of(litbake.bake, p, t, camera={"eye": [0, 0, 1], "at": [0, 0, 0]}) == \
+        "camera: unknown key 'at' (expected 'eye', 'target' and 'up')"
+    assert error_of(litbake.bake, p, t, camera={"eye": [0, 0]}) == "camera.eye: expected 3 numbers"
+    assert error_of(litbake.bake, p, t, camera=[0, 0, 1e39, 0, 0, 0, 0, 1, 0]) == \
+        "camera: eye, target and up must be finite numbers"
+    assert error_of(litbake.bake, p, t, up=1) == "up: expected 'x', 'y', 'z', '-x', '-y' or '-z', got int"
+    assert error_of(litbake.bake, p, t, lights="rig") == "lights: expected 'scene' or 'auto', got 'rig'"
+    assert error_of(litbake.bake, p, t, progress=3) == \
+        "progress: expected a callable(stage, pass, done, total, elapsed) or None, got int"
+    # numpy scalars are numbers and integers.
+    out = litbake.bake(p, t, ao=np.int64(2), ao_distance=np.float32(0.5), crease_angle=np.float64(10))
+    assert out["ao"].shape == (8,)
+
+
+def test_idle_options_are_warnings():
+    p, t = cube()
+    out = litbake.bake(p, t, up="z", max_vertices=10, error_density=2, crease_angle=10, shadow_samples=4,
+                       ao_mode="full", fit_smoothing=1)
+    assert out["warnings"] == [
+        "crease_angle has no effect without shading crease",
+        "shadow_samples has no effect without shadows",
+        "ao_mode full has no effect without ao N",
+        "fit_smoothing has no effect without fit least-squares",
+        "max_vertices has no effect without max_error",
+        "error_density has no effect without measure_error, fit least-squares or max_error",
+        "up has no effect without lights auto",
+    ]
+    used = litbake.bake(p, t, up="z", lights="auto", max_vertices=10, max_error=50, error_density=2,
+                        shading="crease", crease_angle=10)
+    assert used["warnings"] == []
+    # The rig a scene asks for takes `up` too.
+    assert litbake.bake(p, t, scene={"rig": "auto"}, up="z")["warnings"] == []
+    assert litbake.bake(p, t, up=None)["warnings"] == []
+
+
+# The options of `litbake bake` that are not bake options: files, what is
+# printed, the writer's (litbake.write's) and the materials of a file.
+CLI_ONLY = {"help", "output", "output-dir", "format", "scene", "materials", "ascii", "write-normals", "force",
+            "quiet", "stats", "max-warnings", "no-progress"}
+
+
+def test_every_bake_option_of_the_cli_is_a_keyword():
+    r = subprocess.run([CLI, "bake", "--help"], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    options = set(re.findall(r"^ +(?:-\w,)?--([a-z][a-z-]*)", r.stdout, re.MULTILINE))
+    assert {"shading", "max-error", "camera", "up"} <= options
+    keywords = set(litbake.bake_keywords)
+    assert {"progress", "seed", "normals_from", "color_type"} <= keywords  # seed: the CLI's is 0
+    renamed = {"normals_from": "normals", "color_type": "colors"}  # the option names of arrays
+    as_options = {renamed.get(k, k.replace("_", "-")) for k in keywords - {"progress", "seed"}}
+    assert as_options == options - CLI_ONLY
+    for k in keywords:
+        assert k in litbake.bake.__doc__
+
+
+BRIGHT = {"lights": [{"position": [0, 0, 1, 0], "diffuse": [3, 3, 3, 1]}]}
+AREA = {"lights": [{"position": [0, 3, 0, 1], "diffuse": [1, 1, 1, 1], "area": {"shape": "sphere", "radius": 0.5}}]}
+
+
+def differs(key):
+    return lambda a, b: not np.array_equal(a[key], b[key])
+
+
+# keyword: (mesh, keywords of the plain bake, the keywords added, what tells the two apart).
+EFFECTS = {
+    "shading": ("cube.obj", {}, {"shading": "flat"}, lambda a, b: b["positions"].shape == (36, 3)),
+    "crease_angle": ("torus.ply", {"shading": "crease"}, {"crease_angle": 5},
+                     lambda a, b: b["positions"].shape[0] > a["positions"].shape[0]),
+    "normals_from": ("torus.ply", {}, {"normals_from": "uniform"}, differs("normals")),
+    "fit": ("torus.ply", {}, {"fit": "least-squares"}, lambda a, b: "fit_clamped" in b["report"]["counts"]),
+    "fit_smoothing": ("torus.ply", {"fit": "least-squares"}, {"fit_smoothing": 0.5}, differs("colors")),
+    "hdr": ("torus.ply", {"scene": BRIGHT}, {"hdr": True},
+            lambda a, b: a["colors"].max() == 1 and b["colors"].max() > 1.5),
+    "camera": ("plane.ply", {"scene": SCENES / "two-sided.json"}, {"camera": [0, 1, 3, 0, 0, 0, 0, 1, 0]},
+               lambda a, b: 2 * len(b["triangles"]) == len(a["triangles"])),
+    "lights": ("torus.ply", {}, {"lights": "auto"}, lambda a, b: b["report"]["counts"]["lights"] == 3),
+    "up": ("torus.ply", {"lights": "auto"}, {"up": "z"}, differs("colors")),
+    "shadows": ("sphere-over-plane.obj", {}, {"shadows": True}, lambda a, b: "shadow_rays" in b["report"]["counts"]),
+    "shadow_samples": ("sphere-over-plane.obj", {"scene": AREA, "shadows": True}, {"shadow_samples": 4},
+                       lambda a, b: b["report"]["counts"]["shadow_rays"] * 4 == a["report"]["counts"]["shadow_rays"]),
+    "ao": ("sphere-over-plane.obj", {}, {"ao": 4}, lambda a, b: "ao" not in a and b["ao"].min() < 1),
+    "ao_distance": ("sphere-over-plane.obj", {"ao": 8}, {"ao_distance": float("inf")}, differs("ao")),
+    "ao_mode": ("sphere-over-plane.obj", {"ao": 8}, {"ao_mode": "full"}, differs("colors")),
+    "write_ao": ("sphere-over-plane.obj", {"ao": 4}, {"write_ao": False}, lambda a, b: "ao" in a and "ao" not in b),
+    "ao_to_alpha": ("sphere-over-plane.obj", {"ao": 8}, {"ao_to_alpha": True},
+                    lambda a, b: np.array_equal(b["colors"][:, 3], a["ao"]) and a["colors"][:, 3].min() == 1),
+    "measure_error": ("torus.ply", {}, {"measure_error": True}, lambda a, b: "error" in b["report"]),
+    "error_density": ("torus.ply", {"measure_error": True}, {"error_density": 2},
+                      lambda a, b: b["report"]["error"]["density"] == 2 and a["report"]["error"]["density"] == 4),
+    "max_error": ("torus.ply", {"scene": SCENES / "shiny.json"}, {"max_error": 1}, lambda a, b: "refine" in b["report"]),
+    "max_vertices": ("torus.ply", {"scene": SCENES / "shiny.json", "max_error": 0.5}, {"max_vertices": 1300},
+                     lambda a, b: b["report"]["refine"]["budget_hit"] == 1 and len(b["positions"]) < len(a["positions"])),
+    "color_type": ("torus.ply", {"scene": SCENES / "shiny.json", "measure_error": True}, {"color_type": "float"},
+               lambda a, b: b["report"]["error"]["rms"] < a["report"]["error"]["rms"]),
+    "threads": ("torus.ply", {}, {"threads": 1}, lambda a, b: np.array_equal(a["colors"], b["colors"])),
+    "kernel": ("torus.ply", {"scene": SCENES / "shiny.json"}, {"kernel": "fast"}, differs("colors")),
+    "seed": ("sphere-over-plane.obj", {"ao": 8}, {"seed": 7}, differs("ao")),
+}
+
+
+@pytest.mark.parametrize("keyword", EFFECTS)
+def test_every_keyword_changes_what_it_names(keyword):
+    mesh, plain_kw, added, tell = EFFECTS[keyword]
+    m = litbake.load(MESHES / mesh)
+    plain = litbake.bake(m["positions"], m["triangles"], m["normals"], **plain_kw)
+    given = litbake.bake(m["positions"], m["triangles"], m["normals"], **plain_kw, **added)
+    assert tell(plain, given), keyword
+
+
+def test_every_keyword_has_an_effect_test():
+    assert set(EFFECTS) == set(litbake.bake_keywords) - {"progress"}
+
+
+def test_progress_reports_each_stage_to_its_end():
+    m = litbake.load(MESHES / "torus.ply")
+    calls = []
+    out = litbake.bake(m["positions"], m["triangles"], m["normals"], scene=SCENES / "shiny.json", ao=16,
+                       fit="least-squares", max_error=1, progress=lambda *a: calls.append(a))
+    assert out["report"]["refine"]["passes"] >= 2
+    stage_names = {"load", "normals", "rays", "shade", "fit", "fit_solve", "error", "refine", "write"}
+    runs = {}
+    for stage, pass_, done, total, elapsed in calls:
+        assert stage in stage_names and isinstance(pass_, int) and elapsed >= 0
+        runs.setdefault((stage, pass_), []).append((done, total))
+    assert any(stage == "rays" for stage, _ in runs), calls
+    assert any(pass_ > 0 for _, pass_ in runs), calls  # the refinement passes
+    for key, seq in runs.items():
+        dones = [d for d, _ in seq]
+        assert dones == sorted(dones), key
+        assert len({t for _, t in seq}) == 1, key
+        assert seq[-1][0] == seq[-1][1], key
+
+
+def test_progress_exception_is_raised_after_the_bake():
+    m = litbake.load(MESHES / "torus.ply")
+    calls = []
+
+    def stop(*args):
+        calls.append(args)
+        raise ValueError("stop here")
+
+    with pytest.raises(ValueError, match="stop here"):
+        litbake.bake(m["positions"], m["triangles"], m["normals"], ao=16, progress=stop)
+    assert len(calls) == 1  # not called again once it raised
 
 
 def test_file_errors_equal_the_cli(tmp_path):
@@ -291,7 +631,6 @@ BAD_SCENES = [
 
 @pytest.mark.parametrize("i", range(len(BAD_SCENES)))
 def test_scene_messages_equal_the_cli(i, tmp_path):
-    import json
     path = tmp_path / "bad.json"
     path.write_text(json.dumps(BAD_SCENES[i]))
     status, err = cli("bake", MESHES / "cube.obj", "-o", tmp_path / "o.ply", "--scene", path, "-q")

@@ -103,6 +103,12 @@ std::vector<std::string> normals_names() {
   return names;
 }
 
+glm::vec3 up_option(const std::string& name) {
+  glm::vec3 up(0.0f);
+  if (!parse_up_axis(name, up)) up = glm::vec3(0.0f);
+  return up;
+}
+
 std::string option_keyword(std::string_view option) {
   std::string k(option);
   for (char& c : k)

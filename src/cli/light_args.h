@@ -43,15 +43,11 @@ inline void add_light_options(CLI::App* app, LightArgs& a) {
       ->group("Lighting");
 }
 
-// BakeOptions::lights and ::up (the bake applies them: scene_for_bake). An
-// axis parse_up_axis does not know is stored as the zero vector, which
-// validate() refuses with the one message of the `up` option.
+// BakeOptions::lights and ::up (the bake applies them: scene_for_bake; an
+// unknown axis is validate()'s to refuse: up_option).
 inline void light_options(const LightArgs& a, BakeOptions& o) {
   parse_option(a.lights, o.lights);  // checked by add_light_options
-  if (a.up.empty()) return;
-  glm::vec3 up(0.0f);
-  if (!parse_up_axis(a.up, up)) up = glm::vec3(0.0f);
-  o.up = up;
+  if (!a.up.empty()) o.up = up_option(a.up);
 }
 
 struct RunArgs {

@@ -185,7 +185,9 @@ Status make_generated(const std::string& spec, Mesh& out) {
     out = make_torus(n[0], n[1]);
     return Status::success();
   }
-  return Status::error("unknown generated mesh (expected gen:uvsphere:RxS, gen:icosphere:LEVEL or gen:torus:NUxNV)");
+  return Status::error(
+      "unknown generated mesh (expected gen:uvsphere:RxS with R from 2 and S from 3 to 4096, gen:icosphere:LEVEL "
+      "with LEVEL from 0 to 8, or gen:torus:NUxNV with NU and NV from 3 to 4096)");
 }
 
 }  // namespace litbake
