@@ -165,3 +165,53 @@ TEST(CliIdleOptions, FitSmoothingWithoutTheFit) {
     EXPECT_EQ(r.exit_code, 2) << bad << " " << r.err;
   }
 }
+
+TEST(CliIdleOptions, MaxVerticesWithoutMaxError) {
+  Dir d;
+  ChildResult r = bake(d, {"-o", d / "t.ply", "--max-vertices", "5000"});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(warning_lines(r.err, "--max-vertices has no effect without --max-error"), 1u) << r.err;
+  r = bake(d, {"-o", d / "t.ply", "--max-vertices", "5000", "--max-error", "50"});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(warning_lines(r.err, "--max-vertices"), 0u) << r.err;
+}
+
+TEST(CliIdleOptions, ErrorDensityWithoutAMeasureOrAFit) {
+  Dir d;
+  ChildResult r = bake(d, {"-o", d / "t.ply", "--error-density", "2"});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(warning_lines(r.err, "--error-density has no effect without --measure-error, --fit least-squares or "
+                                 "--max-error"),
+            1u)
+      << r.err;
+  // Each of the three uses it.
+  for (const std::vector<std::string>& uses : {std::vector<std::string>{"--measure-error"},
+                                               {"--fit", "least-squares"},
+                                               {"--max-error", "50"}}) {
+    std::vector<std::string> args = {"-o", d / "t.ply", "--error-density", "2"};
+    args.insert(args.end(), uses.begin(), uses.end());
+    r = bake(d, args);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_EQ(warning_lines(r.err, "--error-density"), 0u) << uses[0] << ": " << r.err;
+  }
+}
+
+TEST(CliIdleOptions, UpWithoutTheRig) {
+  Dir d;
+  ChildResult r = bake(d, {"-o", d / "t.ply", "--up", "z"});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(warning_lines(r.err, "--up has no effect without --lights auto"), 1u) << r.err;
+  r = bake(d, {"-o", d / "t.ply", "--up", "z", "--lights", "auto"});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(warning_lines(r.err, "--up"), 0u) << r.err;
+  // A scene's rig takes --up too.
+  std::ofstream(d / "rig.json") << R"({"rig": "auto"})";
+  r = bake(d, {"-o", d / "t.ply", "--up", "z", "--scene", d / "rig.json"});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(warning_lines(r.err, "--up"), 0u) << r.err;
+  // compare says it too.
+  r = litbake::test::run_cli(d, {"compare", "gen:icosphere:1", "-o", d / "cmp", "--size", "32x24", "--up", "z",
+                                 "--no-progress"});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(warning_lines(r.err, "--up has no effect without --lights auto"), 1u) << r.err;
+}
