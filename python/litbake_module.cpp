@@ -483,21 +483,8 @@ py::array_t<std::uint8_t> render_arrays(const py::object& positions_obj, const p
   return py::array_t<std::uint8_t>({h, w, py::ssize_t(4)}, owned->data(), owner);
 }
 
-}  // namespace
-
-PYBIND11_MODULE(litbake, m) {
-  m.doc() =
-      "litbake: bakes OpenGL 2.1 fixed-function lighting into mesh vertex colours.\n\n"
-      "Arrays are numpy: positions (n, 3), triangles (m, 3), normals (n, 3), colors (n, 4) RGBA, of any\n"
-      "real dtype (triangles: any integer dtype), layout and byte order; C-contiguous float32 (triangles\n"
-      "uint32) is read in place, anything else converted. Failures raise litbake.Error with the library's\n"
-      "message. See docs/python.md.";
-  m.attr("__version__") = LITBAKE_VERSION_STRING;
-  py::register_exception<Error>(m, "Error", PyExc_Exception);
-  m.attr("Error").attr("__doc__") =
-      "A litbake failure: a bad argument or array, a scene that does not validate, a file that cannot be\n"
-      "read or written. str(e) is the library's message (prefixed by the file name for file errors).";
-
+// litbake.Scene: the lighting state, from the sources scene_from takes.
+void bind_scene(py::module_& m) {
   py::class_<litbake::Scene>(m, "Scene",
                              "The lighting state (OpenGL 2.1 fixed-function lighting), as in a scene JSON file\n"
                              "(docs/scene-format.md). Validated by the library's scene parser, with the CLI's\n"
@@ -525,6 +512,24 @@ PYBIND11_MODULE(litbake, m) {
       })
       .def_property_readonly("light_count", [](const litbake::Scene& s) { return s.lights.size(); },
                              "The number of enabled lights.");
+}
+
+}  // namespace
+
+PYBIND11_MODULE(litbake, m) {
+  m.doc() =
+      "litbake: bakes OpenGL 2.1 fixed-function lighting into mesh vertex colours.\n\n"
+      "Arrays are numpy: positions (n, 3), triangles (m, 3), normals (n, 3), colors (n, 4) RGBA, of any\n"
+      "real dtype (triangles: any integer dtype), layout and byte order; C-contiguous float32 (triangles\n"
+      "uint32) is read in place, anything else converted. Failures raise litbake.Error with the library's\n"
+      "message. See docs/python.md.";
+  m.attr("__version__") = LITBAKE_VERSION_STRING;
+  py::register_exception<Error>(m, "Error", PyExc_Exception);
+  m.attr("Error").attr("__doc__") =
+      "A litbake failure: a bad argument or array, a scene that does not validate, a file that cannot be\n"
+      "read or written. str(e) is the library's message (prefixed by the file name for file errors).";
+
+  bind_scene(m);
 
   m.def("load", &load_file, "path"_a,
         "load(path) -> dict\n\n"

@@ -42,6 +42,24 @@ std::size_t warning_lines(const std::string& err, const std::string& needle) {
   return n;
 }
 
+// Baking with `given` warns `warning` once (and still bakes); with any one of
+// `uses` added, nothing is said about the option.
+void expect_idle_unless(const Dir& d, const std::vector<std::string>& given, const std::string& warning,
+                        const std::vector<std::vector<std::string>>& uses) {
+  std::vector<std::string> args = {"-o", d / "t.ply"};
+  args.insert(args.end(), given.begin(), given.end());
+  ChildResult r = bake(d, args);
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(warning_lines(r.err, warning), 1u) << r.err;
+  for (const std::vector<std::string>& use : uses) {
+    std::vector<std::string> used = args;
+    used.insert(used.end(), use.begin(), use.end());
+    r = bake(d, used);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_EQ(warning_lines(r.err, given[0]), 0u) << use[0] << ": " << r.err;
+  }
+}
+
 }  // namespace
 
 TEST(CliIdleOptions, CreaseAngleWithoutCreaseShading) {
@@ -168,49 +186,25 @@ TEST(CliIdleOptions, FitSmoothingWithoutTheFit) {
 
 TEST(CliIdleOptions, MaxVerticesWithoutMaxError) {
   Dir d;
-  ChildResult r = bake(d, {"-o", d / "t.ply", "--max-vertices", "5000"});
-  EXPECT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_EQ(warning_lines(r.err, "--max-vertices has no effect without --max-error"), 1u) << r.err;
-  r = bake(d, {"-o", d / "t.ply", "--max-vertices", "5000", "--max-error", "50"});
-  EXPECT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_EQ(warning_lines(r.err, "--max-vertices"), 0u) << r.err;
+  expect_idle_unless(d, {"--max-vertices", "5000"}, "--max-vertices has no effect without --max-error",
+                     {{"--max-error", "50"}});
 }
 
 TEST(CliIdleOptions, ErrorDensityWithoutAMeasureOrAFit) {
   Dir d;
-  ChildResult r = bake(d, {"-o", d / "t.ply", "--error-density", "2"});
-  EXPECT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_EQ(warning_lines(r.err, "--error-density has no effect without --measure-error, --fit least-squares or "
-                                 "--max-error"),
-            1u)
-      << r.err;
-  // Each of the three uses it.
-  for (const std::vector<std::string>& uses : {std::vector<std::string>{"--measure-error"},
-                                               {"--fit", "least-squares"},
-                                               {"--max-error", "50"}}) {
-    std::vector<std::string> args = {"-o", d / "t.ply", "--error-density", "2"};
-    args.insert(args.end(), uses.begin(), uses.end());
-    r = bake(d, args);
-    EXPECT_EQ(r.exit_code, 0) << r.err;
-    EXPECT_EQ(warning_lines(r.err, "--error-density"), 0u) << uses[0] << ": " << r.err;
-  }
+  expect_idle_unless(d, {"--error-density", "2"},
+                     "--error-density has no effect without --measure-error, --fit least-squares or --max-error",
+                     {{"--measure-error"}, {"--fit", "least-squares"}, {"--max-error", "50"}});
 }
 
 TEST(CliIdleOptions, UpWithoutTheRig) {
   Dir d;
-  ChildResult r = bake(d, {"-o", d / "t.ply", "--up", "z"});
-  EXPECT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_EQ(warning_lines(r.err, "--up has no effect without --lights auto"), 1u) << r.err;
-  r = bake(d, {"-o", d / "t.ply", "--up", "z", "--lights", "auto"});
-  EXPECT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_EQ(warning_lines(r.err, "--up"), 0u) << r.err;
   // A scene's rig takes --up too.
   std::ofstream(d / "rig.json") << R"({"rig": "auto"})";
-  r = bake(d, {"-o", d / "t.ply", "--up", "z", "--scene", d / "rig.json"});
-  EXPECT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_EQ(warning_lines(r.err, "--up"), 0u) << r.err;
+  expect_idle_unless(d, {"--up", "z"}, "--up has no effect without --lights auto",
+                     {{"--lights", "auto"}, {"--scene", d / "rig.json"}});
   // compare says it too.
-  r = litbake::test::run_cli(d, {"compare", "gen:icosphere:1", "-o", d / "cmp", "--size", "32x24", "--up", "z",
+  const ChildResult r = litbake::test::run_cli(d, {"compare", "gen:icosphere:1", "-o", d / "cmp", "--size", "32x24", "--up", "z",
                                  "--no-progress"});
   EXPECT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(warning_lines(r.err, "--up has no effect without --lights auto"), 1u) << r.err;
