@@ -42,6 +42,24 @@ std::size_t warning_lines(const std::string& err, const std::string& needle) {
   return n;
 }
 
+// Baking with `given` warns `warning` once (and still bakes); with any one of
+// `uses` added, nothing is said about the option.
+void expect_idle_unless(const Dir& d, const std::vector<std::string>& given, const std::string& warning,
+                        const std::vector<std::vector<std::string>>& uses) {
+  std::vector<std::string> args = {"-o", d / "t.ply"};
+  args.insert(args.end(), given.begin(), given.end());
+  ChildResult r = bake(d, args);
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(warning_lines(r.err, warning), 1u) << r.err;
+  for (const std::vector<std::string>& use : uses) {
+    std::vector<std::string> used = args;
+    used.insert(used.end(), use.begin(), use.end());
+    r = bake(d, used);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_EQ(warning_lines(r.err, given[0]), 0u) << use[0] << ": " << r.err;
+  }
+}
+
 }  // namespace
 
 TEST(CliIdleOptions, CreaseAngleWithoutCreaseShading) {
@@ -121,7 +139,7 @@ TEST(CliIdleOptions, AoModeAndAlphaNeedAo) {
   EXPECT_EQ(warning_lines(r.err, "--ao-mode full has no effect without --ao N"), 1u) << r.err;
   r = bake(d, {"-o", d / "t.ply", "--ao-to-alpha"});
   EXPECT_EQ(r.exit_code, 2) << r.err;
-  EXPECT_NE(r.err.find("--ao-to-alpha needs --ao N"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--ao-to-alpha: needs --ao > 0"), std::string::npos) << r.err;
   r = bake(d, {"-o", d / "t.ply", "--ao-mode", "half", "--ao", "4"});
   EXPECT_EQ(r.exit_code, 2) << r.err;
 }
@@ -164,4 +182,30 @@ TEST(CliIdleOptions, FitSmoothingWithoutTheFit) {
     r = bake(d, {"-o", d / "t.ply", "--fit", "least-squares", "--fit-smoothing", bad});
     EXPECT_EQ(r.exit_code, 2) << bad << " " << r.err;
   }
+}
+
+TEST(CliIdleOptions, MaxVerticesWithoutMaxError) {
+  Dir d;
+  expect_idle_unless(d, {"--max-vertices", "5000"}, "--max-vertices has no effect without --max-error",
+                     {{"--max-error", "50"}});
+}
+
+TEST(CliIdleOptions, ErrorDensityWithoutAMeasureOrAFit) {
+  Dir d;
+  expect_idle_unless(d, {"--error-density", "2"},
+                     "--error-density has no effect without --measure-error, --fit least-squares or --max-error",
+                     {{"--measure-error"}, {"--fit", "least-squares"}, {"--max-error", "50"}});
+}
+
+TEST(CliIdleOptions, UpWithoutTheRig) {
+  Dir d;
+  // A scene's rig takes --up too.
+  std::ofstream(d / "rig.json") << R"({"rig": "auto"})";
+  expect_idle_unless(d, {"--up", "z"}, "--up has no effect without --lights auto",
+                     {{"--lights", "auto"}, {"--scene", d / "rig.json"}});
+  // compare says it too.
+  const ChildResult r = litbake::test::run_cli(d, {"compare", "gen:icosphere:1", "-o", d / "cmp", "--size", "32x24", "--up", "z",
+                                 "--no-progress"});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(warning_lines(r.err, "--up has no effect without --lights auto"), 1u) << r.err;
 }
