@@ -3,12 +3,12 @@
 # the PLY / OBJ / glTF writers, and the face rules every reader shares
 # (load_shared).
 target_sources(litbake PRIVATE
-  load_mesh.cpp
+  formats.cpp
   load_shared.cpp
-  load_obj.cpp
-  load_ply.cpp
-  load_off.cpp
-  load_stl.cpp
+  obj_read.cpp
+  ply_read.cpp
+  off_read.cpp
+  stl_read.cpp
   triangulate.cpp
-  export.cpp
-  gltf.cpp)
+  ply_write.cpp
+  gltf_read.cpp)
