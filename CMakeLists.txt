@@ -35,7 +35,7 @@ find_package(nlohmann_json REQUIRED CONFIG)
 find_package(CLI11 REQUIRED CONFIG)
 find_package(Threads REQUIRED)
 find_package(hwy REQUIRED CONFIG)  # SIMD kernels with runtime dispatch (src/shade/lighting_simd.cpp)
-find_package(TinyGLTF REQUIRED CONFIG)  # glTF output and input (src/io/gltf.cpp); Debian ships it as a shared library
+find_package(TinyGLTF REQUIRED CONFIG)  # glTF output and input (src/io/gltf_write.cpp, gltf_read.cpp); Debian ships it as a shared library
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)  # sparse conjugate gradients for the least-squares fit (src/surface/least_squares.cpp)
 find_package(PNG REQUIRED)              # PNG pictures (src/extras/image.cpp, litbake_extras only)
 # OpenMesh: the tests' and benchmarks' independent reader, and what

@@ -6,7 +6,7 @@
 #    as its main(), and the ctest test fuzz_replay.<name> that gives it every
 #    kept find, tests/regressions/fuzz_<name>-*, so that the suite (the
 #    sanitizer build included) runs each find through the checks that found it.
-set(LITBAKE_FUZZ_TARGETS scene obj ply bake off stl mtl gltf cli)
+set(LITBAKE_FUZZ_TARGETS scene obj ply bake off stl mtl gltf om cli)
 if(LITBAKE_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
     message(FATAL_ERROR "LITBAKE_FUZZ needs clang (-DCMAKE_CXX_COMPILER=clang++ -DCMAKE_C_COMPILER=clang)")
@@ -50,11 +50,7 @@ endif()
 
 # The CLI: its sources with main() renamed (fuzz/cli_main.cpp includes main.cpp).
 target_sources(fuzz_cli${_suffix} PRIVATE cli_main.cpp
-  ${PROJECT_SOURCE_DIR}/src/cli/outputs.cpp ${PROJECT_SOURCE_DIR}/src/cli/om_format.cpp
+  ${PROJECT_SOURCE_DIR}/src/cli/outputs.cpp
   ${PROJECT_SOURCE_DIR}/src/cli/cmd_bake.cpp ${PROJECT_SOURCE_DIR}/src/cli/cmd_info.cpp
   ${PROJECT_SOURCE_DIR}/src/cli/cmd_render.cpp ${PROJECT_SOURCE_DIR}/src/cli/cmd_compare.cpp)
 target_link_libraries(fuzz_cli${_suffix} PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json)
-if(TARGET litbake_openmesh)
-  target_link_libraries(fuzz_cli${_suffix} PRIVATE litbake_openmesh)
-  target_compile_definitions(fuzz_cli${_suffix} PRIVATE LITBAKE_WITH_OPENMESH=1)  # only om_format.cpp reads it
-endif()

@@ -1,11 +1,12 @@
 #!/usr/bin/env bash
 # Builds the libFuzzer targets (fuzz/, LITBAKE_FUZZ=ON, clang) and runs each
 # one for SECONDS, two at a time, from seed corpora made of the shared meshes,
-# the example scenes, assimp's test models and litbake's own glTF output (plus
-# whatever earlier runs added to the corpus).
+# the example scenes, assimp's test models, litbake's own glTF and .om output,
+# OpenMesh's .om output and the kept finds (plus whatever earlier runs added
+# to the corpus).
 #
 #   scripts/fuzz.sh SECONDS [TARGET...]
-#     TARGET: scene obj ply bake off stl mtl gltf cli (default: all)
+#     TARGET: scene obj ply bake off stl mtl gltf om cli (default: all)
 #
 # Environment: FUZZ_BUILD (build folder, default build-fuzz), FUZZ_WORK
 # (corpora, logs and crash artifacts, default $FUZZ_BUILD/work), FUZZ_JOBS
@@ -20,7 +21,7 @@ cd "$(dirname "$0")/.."
 SECONDS_PER_TARGET=${1:?usage: scripts/fuzz.sh SECONDS [TARGET...]}
 shift
 TARGETS=("$@")
-[ ${#TARGETS[@]} -eq 0 ] && TARGETS=(scene obj ply bake off stl mtl gltf cli)
+[ ${#TARGETS[@]} -eq 0 ] && TARGETS=(scene obj ply bake off stl mtl gltf om cli)
 BUILD=${FUZZ_BUILD:-build-fuzz}
 JOBS=${FUZZ_JOBS:-2}
 SHARED=${SHARED_MESHES:-../shared/meshes}
@@ -30,9 +31,13 @@ if [ ! -f "$BUILD/CMakeCache.txt" ]; then
   CC=clang CXX=clang++ cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DLITBAKE_FUZZ=ON \
     -DLITBAKE_BUILD_TESTS=OFF -DLITBAKE_BUILD_BENCH=OFF -DLITBAKE_WITH_OSMESA=OFF >/dev/null
 fi
-# The glTF seeds are litbake's own output: the program is built too.
+# The glTF and .om seeds are litbake's own output: the program is built too,
+# and for .om OpenMesh's example program where OpenMesh is found.
 extra=()
-[[ " ${TARGETS[*]} " == *" gltf "* ]] && extra=(litbake_cli)
+[[ " ${TARGETS[*]} " == *" gltf "* || " ${TARGETS[*]} " == *" om "* ]] && extra=(litbake_cli)
+if [[ " ${TARGETS[*]} " == *" om "* ]] && cmake --build "$BUILD" --target help | grep -q litbake_openmesh_bake; then
+  extra+=(litbake_openmesh_bake)
+fi
 [ -n "${FUZZ_NO_BUILD:-}" ] || cmake --build "$BUILD" -j"${FUZZ_BUILD_JOBS:-$(nproc)}" \
   --target $(printf 'fuzz_%s ' "${TARGETS[@]}") "${extra[@]}" >/dev/null
 # Absolute paths: fuzz_cli changes directory while it runs a command, and a
@@ -147,6 +152,25 @@ seed() {  # seed TARGET: fills $WORK/seeds/TARGET once
         done
       done
       gltf_seeds "$d" ;;
+    om)
+      # litbake's .om output (triangles, with and without normals) and
+      # OpenMesh's (polygons, vertex or face colours) of small meshes, and the
+      # kept finds and hand-made files (tests/regressions/fuzz_om-*).
+      local f i=0 flat
+      for f in $( { [ -d "$SHARED" ] && find "$SHARED" \( -iname "*.obj" -o -iname "*.ply" -o -iname "*.off" \) -size -8k; } 2>/dev/null | head -24); do
+        if [ $((i % 2)) = 1 ]; then
+          "$BUILD/litbake" bake -q --write-normals -o "$d/litbake-$i.om" "$f" >/dev/null 2>&1 || true
+        else
+          "$BUILD/litbake" bake -q -o "$d/litbake-$i.om" "$f" >/dev/null 2>&1 || true
+        fi
+        if [ -x "$BUILD/litbake_openmesh_bake" ]; then
+          flat=()
+          [ $((i % 2)) = 1 ] && flat=(--flat)
+          "$BUILD/litbake_openmesh_bake" "$f" "$d/openmesh-$i.om" "${flat[@]}" >/dev/null 2>&1 || true
+        fi
+        i=$((i + 1))
+      done
+      cp tests/regressions/fuzz_om-* "$d/" 2>/dev/null || true ;;
     cli)
       # Arguments, NUL-separated (fuzz/fuzz_cli.cpp); the files are mesh.obj,
       # mesh.mtl and scene.json in the command's own directory.

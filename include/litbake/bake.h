@@ -217,7 +217,7 @@ Status bake_mesh(Mesh&& mesh, const Scene& scene, const BakeOptions& options, Ba
 
 // load_mesh + bake_mesh + write_mesh, timing each stage. Error messages do not
 // repeat the paths; `failed_path` says which file an error is about. The
-// output's format (.ply, .obj, .gltf, .glb) is checked before any work, and
+// output's format (one write_mesh writes: formats.h) is checked before any work, and
 // the input is never overwritten unless options.force.
 Status bake_file(const std::string& input, const std::string& output, const Scene& scene,
                  const BakeOptions& options, BakeReport& report, std::string& failed_path);

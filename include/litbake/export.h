@@ -13,6 +13,7 @@
 // /dev/full) are written directly, and their write errors still reported.
 #pragma once
 
+#include <litbake/formats.h>
 #include <litbake/status.h>
 
 #include <cstddef>
@@ -43,16 +44,12 @@ struct BakedMesh {
 };
 
 enum class ColorType { uchar, float32 };
-enum class OutputFormat { ply, obj, gltf, glb };
 
 struct WriteOptions {
   bool ascii = false;                  // PLY: ascii instead of binary_little_endian
   ColorType colors = ColorType::uchar; // PLY: `uchar red green blue alpha` or `float`; glTF: COLOR_0 type
   bool normals = false;                // write normals (PLY nx ny nz, OBJ vn)
 };
-
-// Output format from the extension (.ply / .obj / .gltf / .glb); false if none.
-bool output_format_from_path(const std::string& path, OutputFormat& out);
 
 Status write_ply(const std::string& path, const BakedMesh& mesh, const WriteOptions& options);
 // OBJ with the `v x y z r g b` vertex-colour extension (MeshLab, Blender,
@@ -61,7 +58,7 @@ Status write_ply(const std::string& path, const BakedMesh& mesh, const WriteOpti
 // (exact for every 8-bit value after re-quantization). The AO array is not
 // written either: OBJ has no place for it.
 Status write_obj(const std::string& path, const BakedMesh& mesh, const WriteOptions& options);
-// glTF 2.0 (tinygltf; src/io/gltf.cpp): .glb binary, or .gltf with the
+// glTF 2.0 (tinygltf; src/io/gltf_write.cpp): .glb binary, or .gltf with the
 // buffer embedded as a data URI. COLOR_0 is linear (see gltf.h): normalized
 // unsigned bytes (ColorType::uchar) or floats; the material is
 // KHR_materials_unlit with a white base colour. A mesh with an AO array gets
@@ -69,6 +66,14 @@ Status write_obj(const std::string& path, const BakedMesh& mesh, const WriteOpti
 // of such attributes start with an underscore), a FLOAT SCALAR accessor with
 // min and max. `binary` picks .glb.
 Status write_gltf(const std::string& path, const BakedMesh& mesh, const WriteOptions& options, bool binary);
+// Writes any format litbake writes (formats.h), chosen by the extension
+// (output_format_from_path); "unknown output format (expected ...)" for
+// another. OpenMesh's .om is written by litbake's own writer: the bytes
+// OpenMesh 9's writer writes for the same triangles (positions, 8-bit RGB
+// vertex colours, with options.normals the vertex normals, and OpenMesh's
+// half-edge topology); a triangle OpenMesh's half-edge structure cannot take
+// as it is gets copies of its vertices, so every triangle is written. .om
+// keeps neither alpha nor float colours: ColorType::float32 is refused.
 Status write_mesh(const std::string& path, const BakedMesh& mesh, const WriteOptions& options);
 
 // Writes `text` to `path` the same atomic way (a report, --stats JSON).

@@ -44,7 +44,7 @@ int gltf_unorm8_roundtrip_error();
 
 // Reading glTF 2.0 (.gltf or .glb, told apart by content): load_gltf
 // (mesh.h) for bake and info, read_gltf for render; both read through the
-// same code (src/io/gltf.cpp, docs/pipeline.md "glTF"):
+// same code (src/io/gltf_read.cpp, docs/pipeline.md "glTF"):
 // - every triangle primitive (TRIANGLES, TRIANGLE_STRIP, TRIANGLE_FAN;
 //   indexed or not) of every mesh that the nodes of the default scene place
 //   (without `scene`: the nodes of every scene, each once; without scenes:

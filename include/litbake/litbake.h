@@ -9,11 +9,12 @@
 #include <litbake/version.h>
 #include <litbake/status.h>
 
+#include <litbake/formats.h>  // load and write: the format table
 #include <litbake/mesh.h>     // load: the Mesh and its readers
 #include <litbake/normals.h>  // normals: face, vertex and crease normals
 #include <litbake/scene.h>    // shade: OpenGL state as a scene
 #include <litbake/lighting.h> // shade: the lighting kernels
 #include <litbake/rays.h>     // rays: shadows and ambient occlusion
 #include <litbake/bake.h>     // bake: the whole pipeline
-#include <litbake/export.h>   // write: PLY and OBJ
+#include <litbake/export.h>   // write: PLY, OBJ, .om (write_mesh)
 #include <litbake/gltf.h>     // write: glTF 2.0

@@ -12,6 +12,7 @@
 // Colours are RGBA in [0, 1] as stored in the file (uchar c -> c / 255).
 #pragma once
 
+#include <litbake/formats.h>
 #include <litbake/scene.h>
 #include <litbake/status.h>
 
@@ -66,12 +67,6 @@ struct Mesh {
   bool has_colors() const { return !colors.empty(); }
 };
 
-enum class MeshFormat { unknown, obj, ply, off, stl, gltf, glb };
-
-// Format from the file extension (case-insensitive): .obj .ply .off .stl
-// .gltf .glb
-MeshFormat format_from_path(const std::string& path);
-
 // Limits that protect against hostile headers: a file may not claim more
 // elements than its size can hold, and never more than these.
 struct LoadLimits {
@@ -79,8 +74,8 @@ struct LoadLimits {
   std::size_t max_faces = std::size_t(1) << 31;
 };
 
-// Loads any supported format (chosen by extension, then by content).
-// On failure `out` is left empty and the status message says why, e.g.
+// Loads any format litbake reads (formats.h), chosen by the extension, else
+// by the content (FormatInfo::matches_content). On failure `out` is left empty and the status message says why, e.g.
 // "truncated binary PLY: 120 of 5000 vertices read",
 // "face 17 uses vertex index 912, but the file has 800 vertices" or, for the
 // line-based text formats (OBJ, MTL, ascii PLY), with the line:
@@ -88,6 +83,13 @@ struct LoadLimits {
 // Non-fatal problems (missing MTL, ignored lines, points) go to `warnings`.
 Status load_mesh(const std::string& path, Mesh& out, Warnings& warnings,
                  const LoadLimits& limits = {});
+// load_mesh with the format given: the file is read as `format` whatever its
+// name (MeshFormat::unknown: as load_mesh). OpenMesh's .om (format
+// MeshFormat::om) is read by litbake's own reader (docs/robustness.md, ".om"):
+// positions, polygons (triangulated), vertex normals and 8-bit RGB vertex
+// colours, the whole structure checked before any count is trusted.
+Status load_mesh_as(const std::string& path, MeshFormat format, Mesh& out, Warnings& warnings,
+                    const LoadLimits& limits = {});
 
 // Format-specific loaders behind load_mesh; same contract.
 Status load_obj(const std::string& path, Mesh& out, Warnings& warnings, const LoadLimits& limits = {});
@@ -99,6 +101,10 @@ Status load_gltf(const std::string& path, Mesh& out, Warnings& warnings, const L
 
 // Checks a loaded mesh: indices in range, coordinates finite. Loaders call it.
 Status validate_mesh(const Mesh& mesh);
+
+// An 8-bit colour channel as the readers of 8-bit colours (PLY, .om) and the
+// OpenMesh adapter read it: c / 255, computed in double.
+inline float unorm8_to_float(unsigned char c) { return float(double(c) * (1.0 / 255.0)); }
 
 #pragma GCC visibility pop
 }  // namespace litbake

@@ -1,6 +1,7 @@
-// litbake/openmesh.h: OpenMesh meshes baked in place, and OpenMesh's own .om
-// format as one more input and output (target litbake::openmesh, built when
-// OpenMesh is found; docs/library.md, "OpenMesh").
+// litbake/openmesh.h: OpenMesh meshes baked in place (target
+// litbake::openmesh, built when OpenMesh is found; docs/library.md,
+// "OpenMesh"). OpenMesh's .om files are read and written by the core itself
+// (load_mesh, write_mesh: formats.h), without OpenMesh.
 //
 // bake_openmesh lights an OpenMesh::TriMesh_ArrayKernelT<> or
 // PolyMesh_ArrayKernelT<> (any traits) where it is and writes the colours into
@@ -84,38 +85,6 @@ struct OpenMeshOptions {
   bool update_normals = false;
 };
 
-// The conversions bake_openmesh and the .om reader use: an 8-bit colour
-// channel c reads as c / 255 (computed as litbake's PLY reader does), and a
-// lit colour is written to 8 bits as quantize_unorm8 (lighting.h).
-inline float unorm8_to_float(unsigned char c) { return float(double(c) * (1.0 / 255.0)); }
-
-// OpenMesh's .om format through OpenMesh's IO. load_om reads positions,
-// faces (polygons triangulated as by load_mesh), vertex normals and vertex
-// colours where the file has them, with load_mesh's contract (validated,
-// `out` empty on failure); the header's counts are checked against the
-// file's size and `limits` before OpenMesh reads, and against what it read
-// after (OpenMesh's reader takes a truncated stream for a smaller mesh). write_om writes the vertices, triangles, the
-// colours as OpenMesh's vertex colour property (8-bit RGB: the .om format
-// keeps neither alpha nor float colours, so ColorType::float32 is refused)
-// and, with options.normals, the vertex normals; atomically, as write_mesh.
-// A triangle OpenMesh's half-edge structure cannot take as it is (a repeated
-// vertex, or one that would make an edge or vertex non-manifold) gets copies
-// of its vertices, so every triangle is written. OpenMesh's own messages
-// (omerr, omlog) are off during both calls.
-Status load_om(const std::string& path, Mesh& out, Warnings& warnings, const LoadLimits& limits = {});
-Status write_om(const std::string& path, const BakedMesh& mesh, const WriteOptions& options);
-
-// True if `path` ends in .om (case-insensitive).
-bool is_om_path(const std::string& path);
-
-// load_mesh, write_mesh and bake_file with .om as one more format: a path
-// ending in .om goes through load_om / write_om, any other through litbake's
-// own functions unchanged (bake_file_any is bake_file when neither is .om).
-Status load_mesh_any(const std::string& path, Mesh& out, Warnings& warnings, const LoadLimits& limits = {});
-Status write_mesh_any(const std::string& path, const BakedMesh& mesh, const WriteOptions& options);
-Status bake_file_any(const std::string& input, const std::string& output, const Scene& scene,
-                     const BakeOptions& options, BakeReport& report, std::string& failed_path);
-
 #pragma GCC visibility pop
 
 namespace openmesh_detail {
@@ -146,7 +115,9 @@ const float* float3_array(const V* data, std::size_t n, std::vector<float>& copy
   }
 }
 
-// An OpenMesh colour (3 or 4 channels, unsigned char or floating point) as RGBA floats.
+// An OpenMesh colour (3 or 4 channels, unsigned char or floating point) as
+// RGBA floats: 8-bit channels as the readers read them (unorm8_to_float,
+// mesh.h).
 template <class C>
 void color_to_rgba(const C& c, float* rgba) {
   using S = typename C::value_type;
@@ -160,8 +131,9 @@ void color_to_rgba(const C& c, float* rgba) {
   if constexpr (C::size() == 3) rgba[3] = 1.0f;
 }
 
-// RGBA floats as an OpenMesh colour: 8-bit channels quantized, floating-point
-// ones as they are; a 3-channel colour drops alpha.
+// RGBA floats as an OpenMesh colour: 8-bit channels quantized as every 8-bit
+// writer does (quantize_unorm8, lighting.h), floating-point ones as they are;
+// a 3-channel colour drops alpha.
 template <class C>
 C rgba_to_color(const float* rgba) {
   using S = typename C::value_type;

@@ -770,8 +770,8 @@ Status bake_file(Mesh&& mesh, const std::string& output, const Scene& scene, con
 Status bake_file(const std::string& input, const std::string& output, const Scene& scene, const BakeOptions& opt,
                  BakeReport& report, std::string& failed_path) {
   failed_path = output;
-  OutputFormat fmt;
-  if (!output_format_from_path(output, fmt)) return Status::error("unknown output format (expected .ply, .obj, .gltf or .glb)");
+  MeshFormat fmt;
+  if (!output_format_from_path(output, fmt)) return Status::error(unknown_format_message(FormatUse::write));
   return bake_file(input, output, scene, opt, FileSteps{}, report, failed_path);
 }
 

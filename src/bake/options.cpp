@@ -4,9 +4,8 @@
 // a bake lights (scene_for_bake).
 #include <litbake/options.h>
 
+#include <litbake/formats.h>
 #include <litbake/rig.h>
-
-#include "base/path_ext.h"
 
 #include <array>
 #include <cctype>
@@ -187,13 +186,15 @@ bool has_area_light(const Scene& scene) {
   return false;
 }
 
-// "OBJ" or ".om" for an output whose format carries neither an AO attribute
-// nor alpha; null otherwise.
-const char* plain_format(const std::string& output) {
-  const std::string ext = detail::lower_extension(output);
-  if (ext == ".obj") return "OBJ";
-  if (ext == ".om") return ".om";
-  return nullptr;
+// The name of the output's format ("OBJ") where that format does not carry
+// `what` (FormatCarries::ao, FormatCarries::alpha), and the formats litbake
+// writes that do ("PLY, glTF and GLB"); "" where the output's format carries
+// it or is none litbake writes.
+std::string_view plain_format(const std::string& output, bool FormatCarries::*what, std::string& carriers) {
+  const FormatInfo* f = format_for_path(output);
+  if (!f || !f->write || f->carries.*what) return {};
+  carriers = format_list([what](const FormatInfo& g) { return g.write && g.carries.*what; }, FormatWord::name, "and");
+  return f->name;
 }
 
 }  // namespace
@@ -242,14 +243,14 @@ std::vector<OptionError> idle_options(const BakeOptions& o, const std::vector<st
   if (o.ao_mode == AoMode::full && o.rays.ao_samples == 0) add("ao-mode", "full has no effect without --ao N");
   if (o.fit_smoothing > 0.0 && o.fit != ColorFit::least_squares)
     add("fit-smoothing", "has no effect without --fit least-squares");
-  if (const char* plain = plain_format(output)) {
-    if (o.write_ao)
-      add("write-ao", std::string("has no effect on ") + plain +
-                          " output, which has no place for the AO factor (PLY writes `float ao`, glTF `_AO`)");
-    if (o.ao_to_alpha)
-      add("ao-to-alpha",
-          std::string("has no effect on ") + plain + " output, whose colours have no alpha (PLY and glTF carry it)");
-  }
+  std::string carriers;
+  if (const std::string_view plain = plain_format(output, &FormatCarries::ao, carriers); o.write_ao && !plain.empty())
+    add("write-ao", "has no effect on " + std::string(plain) + " output, which has no place for the AO factor (" +
+                        carriers + " carry it)");
+  if (const std::string_view plain = plain_format(output, &FormatCarries::alpha, carriers);
+      o.ao_to_alpha && !plain.empty())
+    add("ao-to-alpha", "has no effect on " + std::string(plain) + " output, whose colours have no alpha (" + carriers +
+                           " carry it)");
   return idle;
 }
 

@@ -1,13 +1,8 @@
 # cli: the `litbake` program. Each subcommand in its own cmd_*.cpp.
-add_executable(litbake_cli main.cpp outputs.cpp cmd_bake.cpp cmd_info.cpp cmd_render.cpp cmd_compare.cpp om_format.cpp)
+add_executable(litbake_cli main.cpp outputs.cpp cmd_bake.cpp cmd_info.cpp cmd_render.cpp cmd_compare.cpp)
 set_target_properties(litbake_cli PROPERTIES OUTPUT_NAME litbake RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 target_link_libraries(litbake_cli PRIVATE litbake litbake_extras litbake_internal litbake_warnings CLI11::CLI11
   nlohmann_json::nlohmann_json)
-# OpenMesh's .om as one more format of `bake` (om_format.cpp), where litbake::openmesh is built.
-if(TARGET litbake_openmesh)
-  target_link_libraries(litbake_cli PRIVATE litbake_openmesh)
-  set_source_files_properties(om_format.cpp PROPERTIES COMPILE_DEFINITIONS LITBAKE_WITH_OPENMESH=1)
-endif()
 if(LITBAKE_WITH_JEMALLOC AND NOT LITBAKE_SANITIZE AND NOT LITBAKE_FUZZ)
   find_package(PkgConfig REQUIRED)
   pkg_check_modules(JEMALLOC REQUIRED IMPORTED_TARGET jemalloc)

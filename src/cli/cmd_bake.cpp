@@ -1,15 +1,13 @@
 // cli/cmd_bake.cpp: `litbake bake`, light a mesh and write it with vertex colours.
 #include "commands.h"
 #include "light_args.h"
-#include "om_format.h"
 #include "outputs.h"
 #include "progress_bar.h"
 #include "view_args.h"
 
-#include "base/path_ext.h"
-
 #include <litbake/bake.h>
 #include <litbake/export.h>
+#include <litbake/formats.h>
 #include <litbake/options.h>
 #include <litbake/rig.h>
 #include <litbake/scene.h>
@@ -179,34 +177,29 @@ std::vector<std::string> ignored_option_warnings(const BakeParams& p, const litb
   if (p.ao_mode == "full" && p.ao == 0) w.push_back("--ao-mode full has no effect without --ao N");
   if (p.fit_smoothing > 0.0 && p.fit != "least-squares")
     w.push_back("--fit-smoothing has no effect without --fit least-squares");
-  // OBJ and OpenMesh's .om (8-bit RGB) carry neither an AO attribute nor alpha.
-  litbake::OutputFormat fmt = litbake::OutputFormat::ply;
-  const char* plain = nullptr;  // the output format without AO or alpha, if it is one
-  if (!p.output_dir.empty()) plain = p.format == "obj" ? "OBJ" : nullptr;
-  else if (litbake::output_format_from_path(p.output, fmt) && fmt == litbake::OutputFormat::obj) plain = "OBJ";
-  else if (litbake::detail::lower_extension(p.output) == ".om") plain = ".om";
-  if (p.write_ao && plain)
-    w.push_back(std::string("--write-ao has no effect on ") + plain +
-                " output, which has no place for the AO factor (PLY writes `float ao`, glTF `_AO`)");
-  if (p.ao_to_alpha && plain)
-    w.push_back(std::string("--ao-to-alpha has no effect on ") + plain +
-                " output, whose colours have no alpha (PLY and glTF carry it)");
+  // What the output's format cannot carry (an AO attribute, alpha): the
+  // library's idle_options, from the format table.
+  litbake::BakeOptions carried;
+  carried.write_ao = p.write_ao;
+  carried.ao_to_alpha = p.ao_to_alpha;
+  const std::string output = p.output_dir.empty() ? p.output : "out." + p.format;
+  for (const litbake::OptionError& e : litbake::idle_options(carried, {}, scene, output))
+    if (e.option == "write-ao" || e.option == "ao-to-alpha") w.push_back("--" + e.option + " " + e.message);
   return w;
 }
 
-// Bakes p.input to p.output: bake_file (with .om where litbake::openmesh is
-// built) for a plain file and scene; for a generated mesh or a scene with a
+// Bakes p.input to p.output: bake_file for a plain file and scene; for a
+// generated mesh or a scene with a
 // light rig, bake_file's steps with the program's own reader (load_input)
 // and the rig applied once the mesh is loaded.
 litbake::Status bake_one(const BakeParams& p, const litbake::Scene& scene, const litbake::BakeOptions& opt,
                          litbake::BakeReport& report, std::string& failed) {
   if (!scene.rig && !litbake::is_generated_spec(p.input))
-    return bake_any_file(p.input, p.output, scene, opt, report, failed);
+    return litbake::bake_file(p.input, p.output, scene, opt, report, failed);
   std::optional<glm::mat4> camera;
   if (!p.camera.empty()) parse_camera(p.camera, camera);  // checked in run_bake
   litbake::FileSteps steps;
   steps.load = load_input;
-  steps.write = write_any_mesh;
   steps.prepare_scene = [&camera](const litbake::Mesh& mesh, litbake::Scene& lit) {
     return litbake::apply_light_rig(mesh.positions, camera, lit);
   };
@@ -357,8 +350,16 @@ int run_bake(const BakeParams& params) {
 void add_many_files_options(CLI::App* bake, BakeParams& bp) {
   bake->add_option("--output-dir", bp.output_dir, "Bake every input to DIR/<stem>.<format> (instead of -o)")
       ->group("Output");
-  bake->add_option("--format", bp.format, "With --output-dir: ply (default), obj or glb")
-      ->check(CLI::IsMember({"ply", "obj", "glb"}))
+  std::vector<std::string> formats;  // the extensions of the formats litbake writes, without the dot
+  for (const litbake::FormatInfo& f : litbake::mesh_formats())
+    if (f.write)
+      for (std::string_view ext : f.extensions) formats.emplace_back(ext.substr(1));
+  bake->add_option("--format", bp.format,
+                   "With --output-dir: " +
+                       litbake::format_list([](const litbake::FormatInfo& f) { return f.write; },
+                                            litbake::FormatWord::extension) +
+                       " without the dot (default ply)")
+      ->check(CLI::IsMember(formats))
       ->group("Output");
   bake->add_option("--camera", bp.camera,
                    "eye,target,up as 9 numbers: the scene's modelview, and where --lights auto places its rig")
@@ -372,9 +373,11 @@ Command add_bake_command(CLI::App& app) {
   BakeParams& bp = *params;
   CLI::App* bake = app.add_subcommand("bake", "Light a mesh and write it with vertex colours");
   bake->add_option("INPUT", bp.inputs,
-                   "Input meshes (.obj, .ply, .off, .stl, .gltf, .glb, .om), or generated: gen:uvsphere:RxS, gen:icosphere:L, gen:torus:UxV")
+                   "Input meshes (" + litbake::format_extensions(litbake::FormatUse::read) +
+                       "), or generated: gen:uvsphere:RxS, gen:icosphere:L, gen:torus:UxV")
       ->required();
-  bake->add_option("-o,--output", bp.output, "Output mesh (.ply, .obj, .gltf or .glb), for one input");
+  bake->add_option("-o,--output", bp.output,
+                   "Output mesh (" + litbake::format_extensions(litbake::FormatUse::write) + "), for one input");
   add_many_files_options(bake, bp);
   bake->add_option("--scene", bp.scene, "Scene JSON (default: OpenGL's default state with light 0)")->group("Lighting");
   bake->add_option("--shading", bp.shading,

@@ -7,6 +7,7 @@
 #include "view_args.h"
 
 #include <litbake/compare.h>
+#include <litbake/formats.h>
 #include <litbake/generate.h>
 
 #include <chrono>
@@ -116,7 +117,8 @@ Command add_compare_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "compare", "Bake flat, every smooth weighting and crease shading; write numbers and pictures to a report");
   cmd->add_option("INPUT", cp.input,
-                  "Input mesh, or a generated one with exact normals: gen:uvsphere:RxS, gen:icosphere:L, gen:torus:UxV")
+                  "Input mesh (" + litbake::format_extensions(litbake::FormatUse::read) +
+                      "), or a generated one with exact normals: gen:uvsphere:RxS, gen:icosphere:L, gen:torus:UxV")
       ->required();
   cmd->add_option("-o,--output", cp.output, "Report directory (report.md, report.json, PNGs)")->required();
   cmd->add_option("--scene", cp.scene, "Scene JSON: lighting and camera (default: OpenGL's default state)")

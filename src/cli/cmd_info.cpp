@@ -3,6 +3,7 @@
 
 #include "base/warning_json.h"
 
+#include <litbake/formats.h>
 #include <litbake/info.h>
 #include <litbake/mesh.h>
 
@@ -81,7 +82,8 @@ Command add_info_command(CLI::App& app) {
   auto params = std::make_shared<InfoParams>();
   InfoParams& ip = *params;
   CLI::App* info = app.add_subcommand("info", "Print counts, bounds, materials and defects of a mesh");
-  info->add_option("INPUT", ip.input, "Input mesh")->required();
+  info->add_option("INPUT", ip.input, "Input mesh (" + litbake::format_extensions(litbake::FormatUse::read) + ")")
+      ->required();
   info->add_flag("--json", ip.json, "Print JSON");
 
   return Command{info, [params] { return run_info(*params); }, &params->input};

@@ -7,6 +7,7 @@
 
 #include "base/path_ext.h"
 
+#include <litbake/formats.h>
 #include <litbake/render.h>
 #include <litbake/scene.h>
 
@@ -80,7 +81,11 @@ Command add_render_command(CLI::App& app) {
   auto params = std::make_shared<RenderParams>();
   RenderParams& rp = *params;
   CLI::App* cmd = app.add_subcommand("render", "Draw a mesh's vertex colours (unlit) to a PNG with Embree rays");
-  cmd->add_option("MESH", rp.input, "Mesh with vertex colours (.ply, .obj, .gltf, .glb; .off, .stl drawn grey)")
+  const auto colored = [](const litbake::FormatInfo& f) { return f.read && f.carries.colors; };
+  const auto grey = [](const litbake::FormatInfo& f) { return f.read && !f.carries.colors; };
+  cmd->add_option("MESH", rp.input,
+                  "Mesh with vertex colours (" + litbake::format_list(colored, litbake::FormatWord::extension) + "; " +
+                      litbake::format_list(grey, litbake::FormatWord::extension) + " drawn grey)")
       ->required();
   cmd->add_option("-o,--output", rp.output, "Output picture (.png)")->required();
   cmd->add_option("--scene", rp.scene, "Scene JSON whose modelview (or camera) is the view")->group("Picture");

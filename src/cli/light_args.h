@@ -9,8 +9,6 @@
 #include <litbake/rig.h>
 #include <litbake/scene.h>
 
-#include "om_format.h"
-
 #include <CLI/CLI.hpp>
 
 #include <string>
@@ -73,11 +71,11 @@ inline void add_run_options(CLI::App* app, RunArgs& r) {
       ->group("Run");
 }
 
-// A mesh file (.om too, where the program has litbake::openmesh: om_format.h),
-// or a generated mesh (make_generated) when the name starts with "gen:".
+// A mesh file (load_mesh: any format litbake reads), or a generated mesh
+// (make_generated) when the name starts with "gen:".
 inline Status load_input(const std::string& input, Mesh& mesh, Warnings& warnings) {
   if (is_generated_spec(input)) return make_generated(input, mesh);
-  return load_any_mesh(input, mesh, warnings);
+  return load_mesh(input, mesh, warnings);
 }
 
 }  // namespace litbake::cli

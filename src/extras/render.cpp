@@ -1,11 +1,11 @@
 // extras/render.cpp: pictures of baked meshes (render.h): one Embree primary
 // ray per subpixel sample, the hit triangle's vertex colours interpolated.
 // The Embree device and scene are rays/embree_scene.h's.
+#include <litbake/formats.h>
 #include <litbake/gltf.h>
 #include <litbake/mesh.h>
 #include <litbake/render.h>
 
-#include "base/path_ext.h"
 #include "rays/embree_scene.h"
 #include "base/progress.h"
 
@@ -268,8 +268,11 @@ Status render_mesh(const BakedMesh& mesh, const View& view, const RenderOptions&
 
 Status load_for_render(const std::string& path, BakedMesh& out, Warnings& warnings) {
   out = BakedMesh{};
-  const std::string ext = detail::lower_extension(path);
-  if (ext == ".gltf" || ext == ".glb") return read_gltf(path, out, warnings);
+  // glTF through read_gltf, which keeps its colours as they are (no grey);
+  // every other format litbake reads through load_mesh.
+  const FormatInfo* format = format_for_path(path);
+  if (format && (format->format == MeshFormat::gltf || format->format == MeshFormat::glb))
+    return read_gltf(path, out, warnings);
   Mesh m;
   if (Status s = load_mesh(path, m, warnings); !s) return s;
   out.positions = std::move(m.positions);

@@ -1,14 +1,9 @@
-# io: getting meshes in and out. Readers (OBJ + MTL through tinyobjloader;
-# PLY, OFF, STL by hand, see docs/hand-written.md), polygon triangulation,
-# the PLY / OBJ / glTF writers, and the face rules every reader shares
-# (load_shared).
-target_sources(litbake PRIVATE
-  formats.cpp
-  load_shared.cpp
-  obj_read.cpp
-  ply_read.cpp
-  off_read.cpp
-  stl_read.cpp
-  triangulate.cpp
-  ply_write.cpp
-  gltf_read.cpp)
+# io: getting meshes in and out, one file per format and direction
+# (<format>_read.cpp, <format>_write.cpp; OBJ + MTL through tinyobjloader,
+# glTF through tinygltf, PLY, OFF, STL and OpenMesh's .om by hand, see
+# docs/hand-written.md), the format table with load_mesh and write_mesh
+# (formats.cpp), polygon triangulation, and what the readers and writers
+# share (load_shared, write_shared). Every .cpp here is built, so a new
+# format's files need no line here.
+file(GLOB LITBAKE_IO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+target_sources(litbake PRIVATE ${LITBAKE_IO_SOURCES})

@@ -1,82 +1,141 @@
-// io/load_mesh.cpp: load_mesh (the format from the extension or the content,
-// then the format's reader) and validate_mesh, the check every reader ends
-// with.
+// io/formats.cpp: the format table (litbake/formats.h) with each format's
+// reader and writer, and what goes through it: load_mesh (the format from
+// the extension, else from the content), write_mesh, and validate_mesh, the
+// check every reader ends with.
+//
+// Adding a format: its reader (io/<name>_read.cpp) and writer
+// (io/<name>_write.cpp), declared below, and its row in kRows. Nothing else
+// names formats: io/CMakeLists.txt builds every io/*.cpp, and the messages,
+// the CLI's help and the idle-option warnings come from the table.
+#include <litbake/formats.h>
+
+#include <litbake/export.h>
+#include <litbake/gltf.h>
 #include <litbake/mesh.h>
 
-#include "base/path_ext.h"
 #include "base/file_data.h"
+#include "base/path_ext.h"
 
 #include <algorithm>
+#include <array>
 #include <cctype>
 #include <cmath>
-#include <filesystem>
 #include <new>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include <unistd.h>
 
 namespace litbake {
+namespace detail {
 
-MeshFormat format_from_path(const std::string& path) {
-  const std::string ext = detail::lower_extension(path);
-  if (ext == ".obj") return MeshFormat::obj;
-  if (ext == ".ply") return MeshFormat::ply;
-  if (ext == ".off") return MeshFormat::off;
-  if (ext == ".stl") return MeshFormat::stl;
-  if (ext == ".gltf") return MeshFormat::gltf;
-  if (ext == ".glb") return MeshFormat::glb;
-  return MeshFormat::unknown;
-}
+// The readers and writers without a public declaration of their own.
+Status load_om(const std::string& path, Mesh& out, Warnings& warnings, const LoadLimits& limits);  // om_read.cpp
+Status write_om(const std::string& path, const BakedMesh& mesh, const WriteOptions& options);     // om_write.cpp
+
+}  // namespace detail
 
 namespace {
 
-// Content sniffing for files with an unknown extension: the first bytes of
-// the open file, after a UTF-8 byte order mark. pread on a regular file
-// (pipes are refused before), so the reader still gets every byte. "solid"
-// is matched as the STL reader reads it: in any case, after blanks.
-MeshFormat sniff(int fd) {
+using Reader = Status (*)(const std::string&, Mesh&, Warnings&, const LoadLimits&);
+using Writer = Status (*)(const std::string&, const BakedMesh&, const WriteOptions&);
+
+Status write_gltf_text(const std::string& path, const BakedMesh& mesh, const WriteOptions& options) {
+  return write_gltf(path, mesh, options, false);
+}
+Status write_glb(const std::string& path, const BakedMesh& mesh, const WriteOptions& options) {
+  return write_gltf(path, mesh, options, true);
+}
+
+bool starts_with_ply(std::string_view head) { return head.substr(0, 3) == "ply"; }
+
+// "solid" as the STL reader reads it: in any case, after blanks.
+bool starts_with_solid(std::string_view head) {
+  const std::size_t word = head.find_first_not_of(" \t\r\n");
+  if (word == std::string_view::npos || head.size() - word < 5) return false;
+  std::string w(head.substr(word, 5));
+  std::transform(w.begin(), w.end(), w.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+  return w == "solid";
+}
+
+bool has_off_keyword(std::string_view head) { return head.substr(0, 8).find("OFF") != std::string_view::npos; }
+
+// glTF 2.0 spec, "Binary glTF Layout": the magic 0x46546C67, "glTF".
+bool starts_with_gltf_magic(std::string_view head) { return head.substr(0, 4) == "glTF"; }
+
+// OpenMesh's .om header: "OM", then the mesh kind (OMFormat.hh, Header).
+bool starts_with_om(std::string_view head) {
+  return head.size() >= 3 && head.substr(0, 2) == "OM" && (head[2] == 'T' || head[2] == 'Q' || head[2] == 'P');
+}
+
+constexpr std::string_view kObj[] = {".obj"}, kPly[] = {".ply"}, kOff[] = {".off"}, kStl[] = {".stl"},
+                           kGltf[] = {".gltf"}, kGlb[] = {".glb"}, kOm[] = {".om"};
+
+// A row of the table: what formats.h shows, and the functions behind it.
+struct Row {
+  MeshFormat format;
+  std::string_view name;
+  std::span<const std::string_view> extensions;
+  bool (*matches_content)(std::string_view);
+  std::string_view content_rule;
+  FormatCarries carries;  // colors, alpha, float_colors, ao, normals, texcoords, hierarchy, materials
+  Reader read;
+  Writer write;
+};
+
+const Row kRows[] = {
+    {MeshFormat::obj, "OBJ", kObj, nullptr, "", {true, false, false, false, true, false, false, false}, load_obj,
+     write_obj},
+    {MeshFormat::ply, "PLY", kPly, starts_with_ply, "starts with \"ply\"",
+     {true, true, true, true, true, false, false, false}, load_ply, write_ply},
+    {MeshFormat::off, "OFF", kOff, has_off_keyword, "\"OFF\" among the first 8 bytes",
+     {true, true, true, false, true, false, false, false}, load_off, nullptr},
+    {MeshFormat::stl, "STL", kStl, starts_with_solid, "the first word is \"solid\", in any case",
+     {false, false, false, false, false, false, false, false}, load_stl, nullptr},
+    {MeshFormat::gltf, "glTF", kGltf, nullptr, "", {true, true, true, true, true, false, false, false}, load_gltf,
+     write_gltf_text},
+    {MeshFormat::glb, "GLB", kGlb, starts_with_gltf_magic, "starts with \"glTF\"",
+     {true, true, true, true, true, false, false, false}, load_gltf, write_glb},
+    {MeshFormat::om, ".om", kOm, starts_with_om, "starts with \"OM\" and T, Q or P",
+     {true, false, false, false, true, false, false, false}, detail::load_om, detail::write_om},
+};
+
+const std::array<FormatInfo, std::size(kRows)>& infos() {
+  static const std::array<FormatInfo, std::size(kRows)> table = [] {
+    std::array<FormatInfo, std::size(kRows)> t{};
+    for (std::size_t i = 0; i < t.size(); ++i) {
+      const Row& r = kRows[i];
+      t[i] = FormatInfo{r.format, r.name, r.extensions, r.read != nullptr, r.write != nullptr, r.matches_content,
+                        r.content_rule, r.carries};
+    }
+    return t;
+  }();
+  return table;
+}
+
+const Row* row_of(MeshFormat format) {
+  for (const Row& r : kRows)
+    if (r.format == format) return &r;
+  return nullptr;
+}
+
+// The first 64 bytes of the open regular file, after a UTF-8 byte order
+// mark: pread, so the reader still gets every byte.
+const FormatInfo* sniff(int fd) {
   char buf[64] = {};
   const ssize_t n = ::pread(fd, buf, sizeof buf, 0);
   std::string_view head(buf, n > 0 ? std::size_t(n) : 0);
   if (head.substr(0, 3) == "\xEF\xBB\xBF") head.remove_prefix(3);
-  if (head.substr(0, 3) == "ply") return MeshFormat::ply;
-  const std::size_t word = head.find_first_not_of(" \t\r\n");
-  if (word != std::string_view::npos && head.size() - word >= 5) {
-    std::string w(head.substr(word, 5));
-    std::transform(w.begin(), w.end(), w.begin(), [](unsigned char c) { return char(std::tolower(c)); });
-    if (w == "solid") return MeshFormat::stl;
-  }
-  if (head.substr(0, 8).find("OFF") != std::string_view::npos) return MeshFormat::off;
-  return MeshFormat::unknown;
+  return format_for_content(head);
 }
 
-}  // namespace
-
-Status load_mesh(const std::string& path, Mesh& out, Warnings& warnings, const LoadLimits& limits) {
-  out = Mesh{};
-  // Only regular files (file_data.h): a directory, FIFO, pipe or device is
-  // refused here with its reason, before any byte is read; the reader opens
-  // the file again and checks once more on its descriptor.
-  int fd = -1;
-  std::size_t size = 0;
-  if (Status s = detail::open_regular_file(path, fd, size); !s) return s;
-  MeshFormat f = format_from_path(path);
-  if (f == MeshFormat::unknown && size > 0) f = sniff(fd);
-  ::close(fd);
-  if (size == 0) return Status::error("empty file");
+// The reader's load, with load_mesh's contract: `out` empty on failure,
+// exceptions as messages, no mesh without faces.
+Status run_reader(Reader read, const std::string& path, Mesh& out, Warnings& warnings, const LoadLimits& limits) {
   Status s;
   try {
-    switch (f) {
-      case MeshFormat::obj: s = load_obj(path, out, warnings, limits); break;
-      case MeshFormat::ply: s = load_ply(path, out, warnings, limits); break;
-      case MeshFormat::off: s = load_off(path, out, warnings, limits); break;
-      case MeshFormat::stl: s = load_stl(path, out, warnings, limits); break;
-      case MeshFormat::gltf:
-      case MeshFormat::glb: s = load_gltf(path, out, warnings, limits); break;
-      case MeshFormat::unknown:
-        return Status::error("unknown mesh format (expected .obj, .ply, .off, .stl, .gltf or .glb)");
-    }
+    s = read(path, out, warnings, limits);
   } catch (const std::bad_alloc&) {
     s = Status::error("out of memory while loading");
   } catch (const std::exception& e) {
@@ -91,6 +150,111 @@ Status load_mesh(const std::string& path, Mesh& out, Warnings& warnings, const L
     return Status::error("no faces to bake (the file has no polygons)");
   }
   return Status::success();
+}
+
+// Opens `path` (regular files only, refused here with the reason before any
+// byte is read; the reader opens it again and checks once more), and picks
+// the format: `format`, else the extension's, else the content's.
+Status pick_format(const std::string& path, MeshFormat format, const Row*& row) {
+  int fd = -1;
+  std::size_t size = 0;
+  if (Status s = detail::open_regular_file(path, fd, size); !s) return s;
+  const FormatInfo* info = format != MeshFormat::unknown ? format_info(format) : format_for_path(path);
+  if (!info && size > 0) info = sniff(fd);
+  ::close(fd);
+  if (size == 0) return Status::error("empty file");
+  row = info ? row_of(info->format) : nullptr;
+  if (!row || !row->read) return Status::error(unknown_format_message(FormatUse::read));
+  return Status::success();
+}
+
+std::string join(const std::vector<std::string_view>& words, std::string_view last) {
+  std::string s;
+  for (std::size_t i = 0; i < words.size(); ++i) {
+    if (i + 1 == words.size() && i > 0) {
+      s += ' ';
+      s += last;
+      s += ' ';
+    } else if (i > 0) {
+      s += ", ";
+    }
+    s += words[i];
+  }
+  return s;
+}
+
+}  // namespace
+
+std::span<const FormatInfo> mesh_formats() { return infos(); }
+
+const FormatInfo* format_info(MeshFormat format) {
+  for (const FormatInfo& f : infos())
+    if (f.format == format) return &f;
+  return nullptr;
+}
+
+const FormatInfo* format_for_path(const std::string& path) {
+  const std::string ext = detail::lower_extension(path);
+  for (const FormatInfo& f : infos())
+    if (std::find(f.extensions.begin(), f.extensions.end(), ext) != f.extensions.end()) return &f;
+  return nullptr;
+}
+
+const FormatInfo* format_for_content(std::string_view head) {
+  for (const FormatInfo& f : infos())
+    if (f.matches_content && f.matches_content(head)) return &f;
+  return nullptr;
+}
+
+MeshFormat format_from_path(const std::string& path) {
+  const FormatInfo* f = format_for_path(path);
+  return f ? f->format : MeshFormat::unknown;
+}
+
+bool output_format_from_path(const std::string& path, MeshFormat& out) {
+  const FormatInfo* f = format_for_path(path);
+  if (!f || !f->write) return false;
+  out = f->format;
+  return true;
+}
+
+std::string format_list(const std::function<bool(const FormatInfo&)>& keep, FormatWord word, std::string_view last) {
+  std::vector<std::string_view> words;
+  for (const FormatInfo& f : infos()) {
+    if (!keep(f)) continue;
+    if (word == FormatWord::name) words.push_back(f.name);
+    else words.insert(words.end(), f.extensions.begin(), f.extensions.end());
+  }
+  return join(words, last);
+}
+
+std::string format_extensions(FormatUse use) {
+  return format_list([use](const FormatInfo& f) { return use == FormatUse::read ? f.read : f.write; },
+                     FormatWord::extension);
+}
+
+std::string unknown_format_message(FormatUse use) {
+  return std::string(use == FormatUse::read ? "unknown mesh format" : "unknown output format") + " (expected " +
+         format_extensions(use) + ")";
+}
+
+Status load_mesh(const std::string& path, Mesh& out, Warnings& warnings, const LoadLimits& limits) {
+  return load_mesh_as(path, MeshFormat::unknown, out, warnings, limits);
+}
+
+Status load_mesh_as(const std::string& path, MeshFormat format, Mesh& out, Warnings& warnings,
+                    const LoadLimits& limits) {
+  out = Mesh{};
+  const Row* row = nullptr;
+  if (Status s = pick_format(path, format, row); !s) return s;
+  return run_reader(row->read, path, out, warnings, limits);
+}
+
+Status write_mesh(const std::string& path, const BakedMesh& mesh, const WriteOptions& options) {
+  const FormatInfo* f = format_for_path(path);
+  const Row* row = f ? row_of(f->format) : nullptr;
+  if (!row || !row->write) return Status::error(unknown_format_message(FormatUse::write));
+  return row->write(path, mesh, options);
 }
 
 Status validate_mesh(const Mesh& m) {

@@ -1,15 +1,7 @@
-// io/gltf.cpp: glTF 2.0 through tinygltf (linked as a shared library, so no
-// TINYGLTF_IMPLEMENTATION here): the writer for baked meshes, the colour-space
-// conversions of gltf.h, and the reader behind load_gltf (mesh.h) and
-// read_gltf (gltf.h), one path for `bake`, `info` and `render`.
-//
-// Layout written: one buffer, one mesh with one triangle primitive
-// (POSITION float VEC3 with min/max, NORMAL when asked, COLOR_0 VEC4 linear as
-// normalized UNSIGNED_BYTE or FLOAT, _AO float SCALAR with min/max where the
-// mesh has AO, indices UNSIGNED_INT), one node without
-// a transform, one scene, and one material: white base colour, metallic 0,
-// roughness 1, KHR_materials_unlit, double-sided (the bake lit both sides).
-// The file is built in memory and written through detail::write_atomically.
+// io/gltf_read.cpp: the glTF 2.0 reader through tinygltf (linked as a shared
+// library, so no TINYGLTF_IMPLEMENTATION here), behind load_gltf (mesh.h) and
+// read_gltf (gltf.h), one path for `bake`, `info` and `render`. The writer is
+// io/gltf_write.cpp.
 //
 // What is read, and the checks, are described where the reader begins
 // ("Reading", below) and in docs/pipeline.md and docs/robustness.md.
@@ -17,12 +9,9 @@
 #include <litbake/lighting.h>
 #include <litbake/mesh.h>
 #include <litbake/normals.h>
-#include <litbake/version.h>
 
-#include "base/atomic_file.h"
 #include "base/file_data.h"
 #include "io/load_shared.h"
-#include "io/write_shared.h"
 
 #include <nlohmann/json.hpp>
 #include <tiny_gltf.h>
@@ -54,210 +43,6 @@
 
 namespace litbake {
 
-float srgb_to_linear(float c) {
-  // IEC 61966-2-1 sRGB EOTF, evaluated in double.
-  const double x = std::clamp(double(c), 0.0, 1.0);
-  return float(x <= 0.04045 ? x / 12.92 : std::pow((x + 0.055) / 1.055, 2.4));
-}
-
-float linear_to_srgb(float c) {
-  const double x = std::clamp(double(c), 0.0, 1.0);
-  return float(x <= 0.0031308 ? 12.92 * x : 1.055 * std::pow(x, 1.0 / 2.4) - 0.055);
-}
-
-std::uint8_t gltf_unorm8(float display) {
-  static const std::array<std::uint8_t, 256> table = [] {
-    std::array<std::uint8_t, 256> t{};
-    for (int b = 0; b < 256; ++b) t[std::size_t(b)] = quantize_unorm8(srgb_to_linear(float(b) / 255.0f));
-    return t;
-  }();
-  return table[quantize_unorm8(display)];
-}
-
-float gltf_float(float display) { return srgb_to_linear(display); }
-
-int gltf_unorm8_roundtrip_error() {
-  int worst = 0;
-  for (int b = 0; b < 256; ++b) {
-    const int back = quantize_unorm8(linear_to_srgb(float(gltf_unorm8(float(b) / 255.0f)) / 255.0f));
-    worst = std::max(worst, std::abs(back - b));
-  }
-  return worst;
-}
-
-namespace {
-
-using detail::finite_value;
-
-// Appends `bytes` bytes at `p` to the model's one buffer, 4-byte aligned, as a
-// new buffer view; returns its index.
-int add_view(tinygltf::Model& m, const void* p, std::size_t bytes, int target) {
-  std::vector<unsigned char>& data = m.buffers[0].data;
-  while (data.size() % 4) data.push_back(0);  // every accessor 4-byte aligned
-  tinygltf::BufferView v;
-  v.buffer = 0;
-  v.byteOffset = data.size();
-  v.byteLength = bytes;
-  v.target = target;
-  const auto* c = static_cast<const unsigned char*>(p);
-  data.insert(data.end(), c, c + bytes);
-  m.bufferViews.push_back(v);
-  return int(m.bufferViews.size() - 1);
-}
-
-int add_accessor(tinygltf::Model& m, int view, int component, int type, std::size_t count, bool normalized) {
-  tinygltf::Accessor a;
-  a.bufferView = view;
-  a.byteOffset = 0;
-  a.componentType = component;
-  a.type = type;
-  a.count = count;
-  a.normalized = normalized;
-  m.accessors.push_back(a);
-  return int(m.accessors.size() - 1);
-}
-
-// POSITION: finite floats, with the min/max glTF requires.
-void add_positions(tinygltf::Model& m, const BakedMesh& mesh, tinygltf::Primitive& prim) {
-  const std::size_t nv = mesh.vertex_count();
-  std::vector<float> pos(3 * nv);
-  std::vector<double> lo(3, std::numeric_limits<double>::infinity()), hi(3, -std::numeric_limits<double>::infinity());
-  for (std::size_t i = 0; i < 3 * nv; ++i) {
-    pos[i] = finite_value(mesh.positions[i]);
-    lo[i % 3] = std::min(lo[i % 3], double(pos[i]));
-    hi[i % 3] = std::max(hi[i % 3], double(pos[i]));
-  }
-  const int v = add_view(m, pos.data(), 4 * pos.size(), TINYGLTF_TARGET_ARRAY_BUFFER);
-  const int a = add_accessor(m, v, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, nv, false);
-  m.accessors[std::size_t(a)].minValues = lo;
-  m.accessors[std::size_t(a)].maxValues = hi;
-  prim.attributes["POSITION"] = a;
-}
-
-// NORMAL: glTF requires unit normals; one that cannot be normalized is (0, 0, 1).
-void add_normals(tinygltf::Model& m, const BakedMesh& mesh, tinygltf::Primitive& prim) {
-  const std::size_t nv = mesh.vertex_count();
-  std::vector<float> n(3 * nv);
-  for (std::size_t i = 0; i < nv; ++i) {
-    glm::vec3 v(finite_value(mesh.normals[3 * i]), finite_value(mesh.normals[3 * i + 1]),
-                finite_value(mesh.normals[3 * i + 2]));
-    const float l = glm::length(v);
-    v = l > 0.0f && std::isfinite(l) ? v / l : glm::vec3(0, 0, 1);
-    std::memcpy(&n[3 * i], &v[0], 12);
-  }
-  const int v = add_view(m, n.data(), 4 * n.size(), TINYGLTF_TARGET_ARRAY_BUFFER);
-  prim.attributes["NORMAL"] = add_accessor(m, v, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, nv, false);
-}
-
-// COLOR_0, linear (gltf.h): floats (gltf_float) or normalized bytes
-// (gltf_unorm8); alpha passed through.
-void add_colors(tinygltf::Model& m, const BakedMesh& mesh, ColorType type, tinygltf::Primitive& prim) {
-  const std::size_t nv = mesh.vertex_count();
-  if (type == ColorType::float32) {
-    std::vector<float> c(4 * nv);
-    for (std::size_t i = 0; i < nv; ++i) {
-      for (int k = 0; k < 3; ++k) c[4 * i + std::size_t(k)] = gltf_float(mesh.colors[4 * i + std::size_t(k)]);
-      c[4 * i + 3] = std::clamp(finite_value(mesh.colors[4 * i + 3]), 0.0f, 1.0f);
-    }
-    const int v = add_view(m, c.data(), 4 * c.size(), TINYGLTF_TARGET_ARRAY_BUFFER);
-    prim.attributes["COLOR_0"] = add_accessor(m, v, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC4, nv, false);
-    return;
-  }
-  std::vector<std::uint8_t> c(4 * nv);
-  for (std::size_t i = 0; i < nv; ++i) {
-    for (int k = 0; k < 3; ++k) c[4 * i + std::size_t(k)] = gltf_unorm8(mesh.colors[4 * i + std::size_t(k)]);
-    c[4 * i + 3] = quantize_unorm8(mesh.colors[4 * i + 3]);
-  }
-  const int v = add_view(m, c.data(), c.size(), TINYGLTF_TARGET_ARRAY_BUFFER);
-  prim.attributes["COLOR_0"] = add_accessor(m, v, TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, TINYGLTF_TYPE_VEC4, nv, true);
-}
-
-// _AO: the AO factor per vertex, FLOAT SCALAR with min/max (glTF 2.0
-// section 3.7.2.1: application-specific attribute names start with "_").
-void add_ao(tinygltf::Model& m, const BakedMesh& mesh, tinygltf::Primitive& prim) {
-  std::vector<float> ao(mesh.ao.size());
-  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-  for (std::size_t i = 0; i < ao.size(); ++i) {
-    ao[i] = finite_value(mesh.ao[i]);
-    lo = std::min(lo, double(ao[i]));
-    hi = std::max(hi, double(ao[i]));
-  }
-  const int v = add_view(m, ao.data(), 4 * ao.size(), TINYGLTF_TARGET_ARRAY_BUFFER);
-  const int a = add_accessor(m, v, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_SCALAR, ao.size(), false);
-  m.accessors[std::size_t(a)].minValues = {lo};
-  m.accessors[std::size_t(a)].maxValues = {hi};
-  prim.attributes["_AO"] = a;
-}
-
-void add_indices(tinygltf::Model& m, const BakedMesh& mesh, tinygltf::Primitive& prim) {
-  const int v = add_view(m, mesh.triangles.data(), 4 * mesh.triangles.size(), TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
-  prim.indices =
-      add_accessor(m, v, TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_TYPE_SCALAR, 3 * mesh.triangle_count(), false);
-}
-
-// Material 0: white, metallic 0, roughness 1, unlit, double-sided unless the
-// mesh has a face per side (BakedMesh::faces_per_side).
-void add_unlit_material(tinygltf::Model& m, bool double_sided) {
-  tinygltf::Material mat;
-  mat.name = "litbake_baked_unlit";
-  mat.pbrMetallicRoughness.baseColorFactor = {1.0, 1.0, 1.0, 1.0};
-  mat.pbrMetallicRoughness.metallicFactor = 0.0;
-  mat.pbrMetallicRoughness.roughnessFactor = 1.0;
-  mat.doubleSided = double_sided;
-  mat.extensions["KHR_materials_unlit"] = tinygltf::Value(tinygltf::Value::Object());
-  m.materials.push_back(mat);
-  m.extensionsUsed.push_back("KHR_materials_unlit");
-}
-
-// The primitive as mesh 0, placed by node 0 (no transform) in scene 0.
-void add_scene(tinygltf::Model& m, const tinygltf::Primitive& prim) {
-  tinygltf::Mesh gm;
-  gm.name = "baked";
-  gm.primitives.push_back(prim);
-  m.meshes.push_back(gm);
-  tinygltf::Node node;
-  node.mesh = 0;
-  m.nodes.push_back(node);
-  tinygltf::Scene scene;
-  scene.nodes.push_back(0);
-  m.scenes.push_back(scene);
-  m.defaultScene = 0;
-}
-
-}  // namespace
-
-Status write_gltf(const std::string& path, const BakedMesh& mesh, const WriteOptions& opt, bool binary) {
-  if (Status s = detail::check_baked_arrays(mesh); !s) return s;
-  if (mesh.vertex_count() == 0 || mesh.triangle_count() == 0) return Status::error("glTF needs at least one triangle");
-  if (mesh.vertex_count() > std::numeric_limits<std::uint32_t>::max())
-    return Status::error("too many vertices for glTF indices");
-
-  tinygltf::Model m;
-  m.asset.version = "2.0";
-  m.asset.generator = "litbake " LITBAKE_VERSION_STRING;
-  m.buffers.resize(1);
-  tinygltf::Primitive prim;
-  prim.mode = TINYGLTF_MODE_TRIANGLES;
-  add_positions(m, mesh, prim);
-  if (opt.normals && !mesh.normals.empty()) add_normals(m, mesh, prim);
-  add_colors(m, mesh, opt.colors, prim);
-  if (!mesh.ao.empty()) add_ao(m, mesh, prim);
-  add_indices(m, mesh, prim);
-  add_unlit_material(m, !mesh.faces_per_side);
-  prim.material = 0;
-  add_scene(m, prim);
-
-  std::ostringstream os;
-  tinygltf::TinyGLTF writer;
-  // To a stream, tinygltf embeds the buffer (base64 data URI in .gltf).
-  if (!writer.WriteGltfSceneToStream(&m, os, !binary, binary)) return Status::error("tinygltf could not encode the model");
-  const std::string bytes = os.str();
-  return detail::write_atomically(path, [&](std::FILE* f) {
-    return std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size();
-  });
-}
-
-// ---------------------------------------------------------------------------
 // Reading: load_gltf (mesh.h), and read_gltf on top of it.
 //
 // tinygltf turns the JSON into a Model and decodes the buffers, but on its

@@ -36,9 +36,8 @@ bool count_face(const std::uint32_t* face, std::size_t count, LoadCounts& counts
                                                           std::vector<std::uint32_t>& triangles);
 
 // append_face_triangles on the mesh's arrays, each triangle with `record` in
-// mesh.triangle_source. Exported by a shared litbake for litbake_openmesh's
-// .om reader.
-[[gnu::visibility("default")]] void add_face(Mesh& mesh, const std::uint32_t* face, std::size_t count, std::uint32_t record);
+// mesh.triangle_source.
+void add_face(Mesh& mesh, const std::uint32_t* face, std::size_t count, std::uint32_t record);
 
 // Runs `read()` (a reader's whole load, returning Status) with `out` emptied
 // first and left empty on an exception: "out of memory while reading

@@ -1,4 +1,4 @@
-// io/load_obj.cpp: the OBJ + MTL reader, through tinyobjloader (its float
+// io/obj_read.cpp: the OBJ + MTL reader, through tinyobjloader (its float
 // build, target tinyobjloader::tinyobjloader).
 //
 // tinyobjloader gives positions, normals, per-`v` colours and per-face

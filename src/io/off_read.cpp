@@ -1,4 +1,4 @@
-// io/load_off.cpp: the OFF reader ([ST][C][N]OFF: OFF, COFF, NOFF, CNOFF...),
+// io/off_read.cpp: the OFF reader ([ST][C][N]OFF: OFF, COFF, NOFF, CNOFF...),
 // written by hand (docs/hand-written.md).
 //
 // OFF is read line by line: face lines may carry a colour after their

@@ -1,4 +1,4 @@
-// io/load_ply.cpp: the PLY reader (ascii, binary little- and big-endian;
+// io/ply_read.cpp: the PLY reader (ascii, binary little- and big-endian;
 // face and tristrips elements).
 //
 // Written by hand (docs/hand-written.md): OpenMesh 9.0's reader mis-reads

@@ -1,91 +1,26 @@
-// io/export.cpp: the PLY and OBJ writers for baked meshes, and the format
-// dispatch (write_mesh).
+// io/ply_write.cpp: the PLY writer for baked meshes (ascii and
+// binary_little_endian).
 //
 // Written by hand rather than with OpenMesh's writers (docs/hand-written.md):
 // those need an OpenMesh mesh, whose half-edge structure cannot hold the
 // non-manifold and degenerate faces litbake keeps (building one would re-add
-// or drop faces), and OpenMesh 9's OBJ writer cannot write vertex colours. Both formats are
-// a few dozen lines; numbers are formatted with std::to_chars (shortest
+// or drop faces). Numbers are formatted with std::to_chars (shortest
 // round-trip form), so ASCII files read back to the same floats.
 #include <litbake/export.h>
 #include <litbake/version.h>
 #include <litbake/lighting.h>
 
-#include "base/path_ext.h"
 #include "base/atomic_file.h"
 #include "io/write_shared.h"
 
-#include <algorithm>
-#include <cctype>
-#include <charconv>
 #include <cstdio>
 #include <cstring>
-#include <filesystem>
 #include <string>
-#include <vector>
 
 namespace litbake {
-namespace {
-
-// Append-only text/binary buffer flushed to the FILE in large blocks.
-class Out {
- public:
-  explicit Out(std::FILE* f) : f_(f) { buf_.reserve(kBlock + 256); }
-  bool ok() const { return ok_; }
-  void bytes(const void* p, std::size_t n) {
-    const char* c = static_cast<const char*>(p);
-    buf_.insert(buf_.end(), c, c + n);
-    maybe_flush();
-  }
-  void str(const char* s) { bytes(s, std::strlen(s)); }
-  void str(const std::string& s) { bytes(s.data(), s.size()); }
-  void ch(char c) { buf_.push_back(c); }
-  void num(float v) {
-    char tmp[32];
-    auto r = std::to_chars(tmp, tmp + sizeof tmp, v);
-    buf_.insert(buf_.end(), tmp, r.ptr);
-  }
-  void num(unsigned long long v) {
-    char tmp[32];
-    auto r = std::to_chars(tmp, tmp + sizeof tmp, v);
-    buf_.insert(buf_.end(), tmp, r.ptr);
-  }
-  // Fixed 6-decimal form for OBJ colours (what MeshLab and Blender expect).
-  void fixed6(float v) {
-    char tmp[48];
-    auto r = std::to_chars(tmp, tmp + sizeof tmp, v, std::chars_format::fixed, 6);
-    buf_.insert(buf_.end(), tmp, r.ptr);
-  }
-  void maybe_flush() {
-    if (buf_.size() >= kBlock) flush();
-  }
-  bool flush() {
-    if (!buf_.empty() && ok_) ok_ = std::fwrite(buf_.data(), 1, buf_.size(), f_) == buf_.size();
-    buf_.clear();
-    return ok_;
-  }
-
- private:
-  static constexpr std::size_t kBlock = 1 << 20;
-  std::FILE* f_;
-  std::vector<char> buf_;
-  bool ok_ = true;
-};
 
 using detail::finite_value;
-
-Status check_mesh(const BakedMesh& m) { return detail::check_baked_arrays(m); }
-
-}  // namespace
-
-bool output_format_from_path(const std::string& path, OutputFormat& out) {
-  const std::string ext = detail::lower_extension(path);
-  if (ext == ".ply") { out = OutputFormat::ply; return true; }
-  if (ext == ".obj") { out = OutputFormat::obj; return true; }
-  if (ext == ".gltf") { out = OutputFormat::gltf; return true; }
-  if (ext == ".glb") { out = OutputFormat::glb; return true; }
-  return false;
-}
+using detail::Out;
 
 namespace {
 
@@ -165,7 +100,7 @@ void write_ply_binary(Out& o, const PlyLayout& l, const BakedMesh& m) {
 }  // namespace
 
 Status write_ply(const std::string& path, const BakedMesh& m, const WriteOptions& opt) {
-  if (Status s = check_mesh(m); !s) return s;
+  if (Status s = detail::check_baked_arrays(m); !s) return s;
   PlyLayout layout;
   layout.ascii = opt.ascii;
   layout.normals = opt.normals && !m.normals.empty();
@@ -179,67 +114,5 @@ Status write_ply(const std::string& path, const BakedMesh& m, const WriteOptions
     return o.flush();
   });
 }
-
-Status write_obj(const std::string& path, const BakedMesh& m, const WriteOptions& opt) {
-  if (Status s = check_mesh(m); !s) return s;
-  const std::size_t nv = m.vertex_count(), nt = m.triangle_count();
-  const bool normals = opt.normals && !m.normals.empty();
-  return detail::write_atomically(path, [&](std::FILE* f) {
-    Out o(f);
-    o.str("# made by litbake " LITBAKE_VERSION_STRING ": v x y z r g b (vertex colours, display values in [0, 1])\n");
-    for (std::size_t v = 0; v < nv; ++v) {
-      o.str("v ");
-      for (int c = 0; c < 3; ++c) { o.num(finite_value(m.positions[3 * v + c])); o.ch(' '); }
-      for (int c = 0; c < 3; ++c) {
-        // The value that re-quantizes to the same byte the PLY writer writes.
-        o.fixed6(float(quantize_unorm8(m.colors[4 * v + c])) / 255.0f);
-        o.ch(c < 2 ? ' ' : '\n');
-      }
-      o.maybe_flush();
-    }
-    if (normals) {
-      for (std::size_t v = 0; v < nv; ++v) {
-        o.str("vn ");
-        for (int c = 0; c < 3; ++c) { o.num(finite_value(m.normals[3 * v + c])); o.ch(c < 2 ? ' ' : '\n'); }
-        o.maybe_flush();
-      }
-    }
-    for (std::size_t t = 0; t < nt; ++t) {
-      o.str("f ");
-      for (int c = 0; c < 3; ++c) {
-        const unsigned long long i = (unsigned long long)m.triangles[3 * t + c] + 1;
-        o.num(i);
-        if (normals) { o.str("//"); o.num(i); }
-        o.ch(c < 2 ? ' ' : '\n');
-      }
-      o.maybe_flush();
-    }
-    return o.flush();
-  });
-}
-
-Status write_mesh(const std::string& path, const BakedMesh& mesh, const WriteOptions& options) {
-  OutputFormat f;
-  if (!output_format_from_path(path, f))
-    return Status::error("unknown output format (expected .ply, .obj, .gltf or .glb)");
-  switch (f) {
-    case OutputFormat::ply: return write_ply(path, mesh, options);
-    case OutputFormat::obj: return write_obj(path, mesh, options);
-    case OutputFormat::gltf: return write_gltf(path, mesh, options, false);
-    case OutputFormat::glb: return write_gltf(path, mesh, options, true);
-  }
-  return Status::error("unknown output format");
-}
-
-Status write_text_file(const std::string& path, const std::string& text) {
-  return detail::write_atomically(path, [&](std::FILE* f) {
-    return std::fwrite(text.data(), 1, text.size(), f) == text.size();
-  });
-}
-
-void remove_partial_outputs_on_signals() { detail::remove_temporaries_on_signals(); }
-
-RemoveOnSignal::RemoveOnSignal(const std::string& path) : slot_(detail::track_temporary(path)) {}
-RemoveOnSignal::~RemoveOnSignal() { detail::untrack_temporary(slot_); }
 
 }  // namespace litbake

@@ -1,4 +1,4 @@
-// io/load_stl.cpp: the STL reader (ascii and binary), written by hand
+// io/stl_read.cpp: the STL reader (ascii and binary), written by hand
 // (docs/hand-written.md).
 //
 // STL stores three positions per facet and no connectivity; vertices with

@@ -1,22 +1,22 @@
 # openmesh: litbake::openmesh, OpenMesh meshes baked in place (bake_openmesh,
-# on bake_polygons) and OpenMesh's .om format (load_om, write_om, and the
-# *_any functions the CLI calls). Optional: without OpenMesh (or with
+# on bake_polygons). Optional: without OpenMesh (or with
 # -DLITBAKE_WITH_OPENMESH=OFF) the target is not built. The core never
-# depends on OpenMesh; this target depends on the core.
+# depends on OpenMesh (it reads and writes .om files itself, src/io); this
+# target depends on the core.
 if(NOT LITBAKE_WITH_OPENMESH OR NOT TARGET OpenMeshCore)
   message(STATUS "litbake::openmesh: skipped (OpenMesh not found or LITBAKE_WITH_OPENMESH=OFF)")
   return()
 endif()
 
-add_library(litbake_openmesh bake_polygons.cpp om_format.cpp)
+add_library(litbake_openmesh bake_polygons.cpp)
 add_library(litbake::openmesh ALIAS litbake_openmesh)
 set_target_properties(litbake_openmesh PROPERTIES EXPORT_NAME openmesh
   CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
 if(BUILD_SHARED_LIBS AND NOT LITBAKE_SANITIZE AND NOT LITBAKE_FUZZ)
   target_link_options(litbake_openmesh PRIVATE LINKER:--no-undefined)
 endif()
-# src/ for the core's internal headers: io/load_shared.h (the readers' face
-# rule, triangulation), base/file_data.h, normals/normals_internal.h.
+# src/ for the core's internal headers bake_polygons.cpp uses: io/load_shared.h
+# (the readers' face rule, triangulation), bake/, shade/, normals/ and base/.
 target_include_directories(litbake_openmesh PRIVATE ${PROJECT_SOURCE_DIR}/src)
 # OpenMeshCore is public: <litbake/openmesh.h> templates on OpenMesh's meshes.
 target_link_libraries(litbake_openmesh

@@ -19,6 +19,7 @@
 //   - holds at most 1 GiB resident (not measured under ASan).
 #include <litbake/mesh.h>
 
+#include "io/om_files.h"
 #include "support/test_support.h"
 
 #include <gtest/gtest.h>
@@ -166,8 +167,9 @@ class HostileFiles {
     ply();
     off_and_stl();
     gltf();
+    om();
     not_regular();
-    for (const char* ext : {".obj", ".ply", ".off", ".stl", ".gltf", ".glb"}) {
+    for (const char* ext : {".obj", ".ply", ".off", ".stl", ".gltf", ".glb", ".om"}) {
       add(std::string("empty") + ext, "");
       add(std::string("one-newline") + ext, "\n");
     }
@@ -334,6 +336,41 @@ class HostileFiles {
     add("glb-length-2pow32-1.glb", glb_head + u32(0xffffffffu) + u32(4) + "JSON" + "{}  ");
   }
 
+  // OpenMesh's .om: the classes that crash OpenMesh's own reader (a header
+  // vertex count lower than the data, a face count of 0, corrupted
+  // half-edges), truncations, huge counts, a version from the future, a
+  // custom property claiming 4 GiB; and the valid triangle they come from.
+  void om() {
+    namespace om = litbake::test::om;
+    const std::string tri = om::triangle_file();
+    const auto with = [&](std::size_t at, const std::string& bytes) {
+      return tri.substr(0, at) + bytes + tri.substr(at + bytes.size());
+    };
+    const auto bytes = [&](std::vector<std::pair<std::size_t, unsigned>> changes) {
+      std::string s = tri;
+      for (const auto& [at, value] : changes) s[at] = char(value);
+      return s;
+    };
+    add("om-triangle.om", tri);
+    add("om-vertex-count-low.om", with(4, u32(2)));
+    add("om-vertex-count-zero.om", with(4, u32(0)));
+    add("om-face-count-zero.om", with(8, u32(0)));
+    add("om-vertex-count-huge.om", with(4, u32(0xffffffffu)));
+    add("om-face-count-huge.om", with(8, u32(0xffffffffu)));
+    add("om-edge-count-huge.om", with(12, u32(0xffffffffu)));
+    add("om-truncated-colours.om", tri.substr(0, 60));
+    add("om-no-end-marker.om", tri.substr(0, 93));
+    add("om-header-only.om", tri.substr(0, 16));
+    add("om-to-vertex-out-of-range.om", bytes({{68, 9}}));
+    add("om-face-half-edge-out-of-range.om", bytes({{92, 200}}));
+    add("om-open-cycle.om", bytes({{73, 2}}));
+    add("om-two-corner-face.om", bytes({{92, 0}, {67, 1}, {70, 0}, {72, 0}}));
+    add("om-version-3.om", bytes({{3, 3 << 5}}));
+    om::Bytes custom;  // a named custom vertex property of type "float" claiming 4 GiB
+    custom.text(tri.substr(0, 93)).chunk(0, 6, false, false, 0, 0, true).u8(1).text("q").u8(5).text("float");
+    add("om-custom-property-4gib.om", custom.u32(0xffffffffu).end().s);
+  }
+
   // Not regular files: FIFOs, links to /dev/zero and /dev/null, a directory,
   // a dangling link.
   void not_regular() {
@@ -341,7 +378,7 @@ class HostileFiles {
       ::mkfifo((dir_ / name).c_str(), 0600);
       files_.push_back(dir_ / name);
     }
-    for (const char* name : {"zero.ply", "zero.obj", "zero.stl", "zero.gltf"}) {
+    for (const char* name : {"zero.ply", "zero.obj", "zero.stl", "zero.gltf", "zero.om"}) {
       fs::create_symlink("/dev/zero", dir_ / name);
       files_.push_back(dir_ / name);
     }

@@ -148,11 +148,11 @@ TEST(Gltf, FailedWriteLeavesNothing) {
   m.triangles = {0, 1, 2};
   EXPECT_FALSE(litbake::write_mesh((dir / "x.glb").string(), m, {}));
   EXPECT_FALSE(std::filesystem::exists(dir));
-  litbake::OutputFormat f;
+  litbake::MeshFormat f;
   ASSERT_TRUE(litbake::output_format_from_path("a/B.GLB", f));
-  EXPECT_EQ(f, litbake::OutputFormat::glb);
+  EXPECT_EQ(f, litbake::MeshFormat::glb);
   ASSERT_TRUE(litbake::output_format_from_path("b.gltf", f));
-  EXPECT_EQ(f, litbake::OutputFormat::gltf);
+  EXPECT_EQ(f, litbake::MeshFormat::gltf);
 }
 
 }  // namespace

@@ -252,7 +252,7 @@ TEST(LoadMeshHostile, SniffedFormatsKeepEveryByte) {
   Mesh m;
   Warnings w;
   EXPECT_EQ(load(dir.write("what", "hello world\n"), m, w).message,
-            "unknown mesh format (expected .obj, .ply, .off, .stl, .gltf or .glb)");
+            "unknown mesh format (expected .obj, .ply, .off, .stl, .gltf, .glb or .om)");
 }
 
 // ---- OFF messages ----------------------------------------------------------
