@@ -35,7 +35,7 @@ fi
 # and for .om OpenMesh's example program where OpenMesh is found.
 extra=()
 [[ " ${TARGETS[*]} " == *" gltf "* || " ${TARGETS[*]} " == *" om "* ]] && extra=(litbake_cli)
-if [[ " ${TARGETS[*]} " == *" om "* ]] && cmake --build "$BUILD" --target help | grep -q litbake_openmesh_bake; then
+if [[ " ${TARGETS[*]} " == *" om "* ]] && cmake --build "$BUILD" --target help | grep litbake_openmesh_bake >/dev/null; then
   extra+=(litbake_openmesh_bake)
 fi
 [ -n "${FUZZ_NO_BUILD:-}" ] || cmake --build "$BUILD" -j"${FUZZ_BUILD_JOBS:-$(nproc)}" \

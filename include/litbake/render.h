@@ -83,9 +83,10 @@ Status fit_view(const std::vector<float>& positions, const glm::mat4& view, cons
 // composited over the background.
 Status render_mesh(const BakedMesh& mesh, const View& view, const RenderOptions& options, Image& out);
 
-// Reads a mesh for rendering: PLY/OBJ/OFF/STL through load_mesh (colours as
-// stored; meshes without colours are drawn light grey), .gltf/.glb through
-// read_gltf (linear COLOR_0 turned back into display values).
+// Reads a mesh for rendering, any format load_mesh reads (formats.h):
+// .gltf/.glb through read_gltf (linear COLOR_0 turned back into display
+// values), every other format through load_mesh (colours as stored; meshes
+// without colours are drawn light grey).
 Status load_for_render(const std::string& path, BakedMesh& out, Warnings& warnings);
 
 #pragma GCC visibility pop

@@ -31,6 +31,7 @@
 #include <cstdio>
 #include <cstring>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace litbake::detail {
@@ -89,8 +90,9 @@ class HalfEdges {
     }
     return int(to.size() - 2);
   }
-  void setup_corner(const int (&v)[3], const int (&he)[3], const bool (&is_new)[3], int i, int fh,
-                    std::vector<std::pair<int, int>>& links, bool (&adjust)[3]);
+  void setup_corner(const int (&v)[3], const int (&he)[3], const bool (&is_new)[3], int i, int fh, bool (&adjust)[3]);
+
+  std::vector<std::pair<int, int>> links_;  // OpenMesh's next_cache: add_face's links, applied in order at its end
 };
 
 // OpenMesh's add_face accepts the triangle when its vertices and existing
@@ -126,7 +128,7 @@ bool HalfEdges::can_add(const int (&v)[3]) const {
 // vertex between edge i and edge i + 1): the outer links it queues, the
 // vertex's half-edge, the face of edge i.
 void HalfEdges::setup_corner(const int (&v)[3], const int (&he)[3], const bool (&is_new)[3], int i, int fh,
-                             std::vector<std::pair<int, int>>& links, bool (&adjust)[3]) {
+                             bool (&adjust)[3]) {
   const int ii = (i + 1) % 3, vh = v[ii];
   const int inner_prev = he[i], inner_next = he[ii];
   const int id = (is_new[i] ? 1 : 0) | (is_new[ii] ? 2 : 0);
@@ -134,21 +136,21 @@ void HalfEdges::setup_corner(const int (&v)[3], const int (&he)[3], const bool (
     const int outer_prev = opposite(inner_next), outer_next = opposite(inner_prev);
     int& vertex_he = vertex_halfedge[std::size_t(vh)];
     if (id == 1) {  // prev is new, next is old
-      links.push_back({prev[std::size_t(inner_next)], outer_next});
+      links_.push_back({prev[std::size_t(inner_next)], outer_next});
       vertex_he = outer_next;
     } else if (id == 2) {  // next is new, prev is old
       const int boundary_next = next[std::size_t(inner_prev)];
-      links.push_back({outer_prev, boundary_next});
+      links_.push_back({outer_prev, boundary_next});
       vertex_he = boundary_next;
     } else if (vertex_he < 0) {  // both are new, the vertex is isolated
       vertex_he = outer_next;
-      links.push_back({outer_prev, outer_next});
+      links_.push_back({outer_prev, outer_next});
     } else {  // both are new
       const int boundary_next = vertex_he, boundary_prev = prev[std::size_t(boundary_next)];
-      links.push_back({boundary_prev, outer_next});
-      links.push_back({outer_prev, boundary_next});
+      links_.push_back({boundary_prev, outer_next});
+      links_.push_back({outer_prev, boundary_next});
     }
-    links.push_back({inner_prev, inner_next});
+    links_.push_back({inner_prev, inner_next});
   } else {
     adjust[ii] = vertex_halfedge[std::size_t(vh)] == inner_next;
   }
@@ -163,7 +165,7 @@ void HalfEdges::add_face(const int (&v)[3]) {
     he[i] = find_halfedge(v[i], v[(i + 1) % 3]);
     is_new[i] = he[i] < 0;
   }
-  std::vector<std::pair<int, int>> links;  // OpenMesh's next_cache: applied in order at the end
+  links_.clear();
   for (int i = 0; i < 3; ++i) {  // re-link patches
     const int ii = (i + 1) % 3;
     if (is_new[i] || is_new[ii]) continue;
@@ -173,16 +175,16 @@ void HalfEdges::add_face(const int (&v)[3]) {
     do boundary_prev = opposite(next[std::size_t(boundary_prev)]);
     while (!boundary(boundary_prev));
     const int boundary_next = next[std::size_t(boundary_prev)];
-    links.push_back({boundary_prev, next[std::size_t(inner_prev)]});
-    links.push_back({prev[std::size_t(inner_next)], boundary_next});
-    links.push_back({inner_prev, inner_next});
+    links_.push_back({boundary_prev, next[std::size_t(inner_prev)]});
+    links_.push_back({prev[std::size_t(inner_next)], boundary_next});
+    links_.push_back({inner_prev, inner_next});
   }
   for (int i = 0; i < 3; ++i)
     if (is_new[i]) he[i] = new_edge(v[i], v[(i + 1) % 3]);
   const int fh = int(face_halfedge.size());
   face_halfedge.push_back(he[2]);
-  for (int i = 0; i < 3; ++i) setup_corner(v, he, is_new, i, fh, links, adjust);
-  for (const auto& [h, n] : links) set_next(h, n);
+  for (int i = 0; i < 3; ++i) setup_corner(v, he, is_new, i, fh, adjust);
+  for (const auto& [h, n] : links_) set_next(h, n);
   for (int i = 0; i < 3; ++i)  // adjust_outgoing_halfedge: the first boundary half-edge
     if (adjust[i]) {
       const int b = find_outgoing(v[i], [&](int h) { return boundary(h); });

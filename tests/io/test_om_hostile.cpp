@@ -89,18 +89,25 @@ TEST(OmHostile, TheHandMadeTriangleIsWhatOpenMeshReads) {
   EXPECT_TRUE(litbake::test::slurp(d / "written.om") == triangle_file());
 }
 
-// OpenMesh's crash classes, on its own file of the torus.
-std::string torus_file(const litbake::test::TestDir& d) {
+// The .om file litbake writes for a bundled mesh (the bytes OpenMesh's
+// writer writes, test_om_write.cpp), with grey colours and, where asked,
+// constant normals.
+std::string om_file_of(const litbake::test::TestDir& d, const std::string& mesh, bool normals) {
   Mesh m;
   Warnings w;
-  EXPECT_TRUE(load_mesh(litbake::test::project_path("meshes/torus.ply"), m, w));
+  EXPECT_TRUE(load_mesh(litbake::test::project_path("meshes/" + mesh), m, w));
   BakedMesh b;
   b.positions = m.positions;
   b.triangles = m.triangles;
   b.colors.assign(4 * m.vertex_count(), 0.5f);
-  EXPECT_TRUE(write_mesh(d / "torus.om", b, WriteOptions{}));
-  return litbake::test::slurp(d / "torus.om");
+  if (normals) b.normals.assign(3 * m.vertex_count(), 0.5f);
+  WriteOptions wo;
+  wo.normals = normals;
+  EXPECT_TRUE(write_mesh(d / (mesh + ".om"), b, wo));
+  return litbake::test::slurp(d / (mesh + ".om"));
 }
+
+std::string torus_file(const litbake::test::TestDir& d) { return om_file_of(d, "torus.ply", false); }
 
 TEST(OmHostile, HeaderVertexCountLowerThanTheData) {
   litbake::test::TestDir d("om-hostile");
@@ -126,25 +133,11 @@ TEST(OmHostile, HeaderFaceCountZero) {
 
 // Seeded corruptions of 1 to 4 bytes (random positions; a random byte, or
 // one bit flipped) of three valid files: the hand-made triangle, the cube
-// with its vertex copies as litbake writes it, and a polygon mesh as
-// OpenMesh writes it with normals, colours, face data and a custom property.
+// with vertex normals as litbake writes it, and a polygon mesh as OpenMesh
+// writes it with normals, colours, face colours and a custom property.
 TEST(OmHostile, SeededCorruptionsNeverCrash) {
   litbake::test::TestDir d("om-hostile");
-  std::vector<std::string> files = {triangle_file()};
-  {
-    Mesh m;
-    Warnings w;
-    ASSERT_TRUE(load_mesh(litbake::test::project_path("meshes/cube.obj"), m, w));
-    BakedMesh b;
-    b.positions = m.positions;
-    b.triangles = m.triangles;
-    b.colors.assign(4 * m.vertex_count(), 0.25f);
-    b.normals.assign(3 * m.vertex_count(), 0.5f);
-    WriteOptions wo;
-    wo.normals = true;
-    ASSERT_TRUE(write_mesh(d / "cube.om", b, wo));
-    files.push_back(litbake::test::slurp(d / "cube.om"));
-  }
+  std::vector<std::string> files = {triangle_file(), om_file_of(d, "cube.obj", true)};
   {
     om::Quiet quiet;
     om::Poly m;
@@ -225,27 +218,32 @@ TEST(OmHostile, EveryStructureCheck) {
   const std::string tri = triangle_file();
   const auto message = [&](const std::string& bytes) { return load_bytes(d, bytes).status.message; };
   EXPECT_EQ(message("OFF\n"), "not an OpenMesh .om file (no \"OM\" header)");
-  EXPECT_EQ(message(with_byte(tri, 2, 'X')), "not an OpenMesh .om file (unknown mesh kind)");
-  EXPECT_EQ(message(with_byte(tri, 3, 3 << 5)),
-            "the .om file has version 3.0; litbake reads versions up to 2.2 (OpenMesh 9's)");
-  EXPECT_EQ(message(with_byte(tri, 16, 0xa0)), "chunk 0 (at byte 16): unknown chunk type 5 for vertex data");
-  EXPECT_EQ(message(with_byte(tri, 16, 0x0c)), "chunk 0 (at byte 16): unknown chunk entity 3");
-  EXPECT_EQ(message(with_byte(tri, 17, 0x0e)), "chunk 0 (at byte 16): vertex positions that are not 3 floats or doubles");
-  EXPECT_EQ(message(with_byte(tri, 55, 0x18)),
-            "chunk 1 (at byte 54): colours that are not 3 bytes (OpenMesh writes 8-bit RGB)");
-  EXPECT_EQ(message(with_byte(tri, 68, 9)), "half-edge 0 ends at vertex 9, but the file has 3 vertices");
-  EXPECT_EQ(message(with_byte(tri, 67, 6)), "half-edge 0 is followed by half-edge 6, but the file has 6 half-edges");
-  EXPECT_EQ(message(with_byte(tri, 69, 1)), "half-edge 0 names face 1, but the file has 1 faces");
-  EXPECT_EQ(message(with_byte(tri, 87, 7)), "vertex 0 names half-edge 7, but the file has 6 half-edges");
-  EXPECT_EQ(message(with_byte(tri, 92, 6)), "face 0 names half-edge 6, but the file has 6 half-edges");
-  EXPECT_EQ(message(with_byte(tri, 92, 1)),
-            "face 0: its half-edges do not close into a cycle of its own (half-edge 1)");
-  EXPECT_EQ(message(with_byte(tri, 73, 2)), "face 0: half-edge 2 is not followed by one that starts where it ends");
+  struct OneByte {
+    std::size_t at;
+    unsigned value;
+    const char* message;
+  };
+  for (const OneByte& c : std::vector<OneByte>{
+           {2, 'X', "not an OpenMesh .om file (unknown mesh kind)"},
+           {3, 3 << 5, "the .om file has version 3.0; litbake reads versions up to 2.2 (OpenMesh 9's)"},
+           {16, 0xa0, "chunk 0 (at byte 16): unknown chunk type 5 for vertex data"},
+           {16, 0x0c, "chunk 0 (at byte 16): unknown chunk entity 3"},
+           {17, 0x0e, "chunk 0 (at byte 16): vertex positions that are not 3 floats or doubles"},
+           {55, 0x18, "chunk 1 (at byte 54): colours that are not 3 bytes (OpenMesh writes 8-bit RGB)"},
+           {68, 9, "half-edge 0 ends at vertex 9, but the file has 3 vertices"},
+           {67, 6, "half-edge 0 is followed by half-edge 6, but the file has 6 half-edges"},
+           {69, 1, "half-edge 0 names face 1, but the file has 1 faces"},
+           {87, 7, "vertex 0 names half-edge 7, but the file has 6 half-edges"},
+           {92, 6, "face 0 names half-edge 6, but the file has 6 half-edges"},
+           {92, 1, "face 0: its half-edges do not close into a cycle of its own (half-edge 1)"},
+           {73, 2, "face 0: half-edge 2 is not followed by one that starts where it ends"},
+           // Boundary half-edge 1 naming the face, whose cycle (4, 0, 2) does not hold it.
+           {72, 0, "half-edge 1 names face 0, but that face's cycle does not hold it"},
+       })
+    EXPECT_EQ(message(with_byte(tri, c.at, c.value)), c.message) << "byte " << c.at;
   // A face of two half-edges: the two of edge 0-1, each the other's next.
   std::string two = with_byte(with_byte(with_byte(with_byte(tri, 92, 0), 67, 1), 70, 0), 72, 0);
   EXPECT_EQ(message(two), "face 0 has 2 corners (a face has at least 3)");
-  // Boundary half-edge 1 naming the face, whose cycle (4, 0, 2) does not hold it.
-  EXPECT_EQ(message(with_byte(tri, 72, 0)), "half-edge 1 names face 0, but that face's cycle does not hold it");
   EXPECT_EQ(message(tri.substr(0, 65) + tri.substr(85)), "the .om file has 1 faces but no half-edge topology");
   EXPECT_EQ(message(tri.substr(0, 16) + tri.substr(54)), "the .om file has 3 vertices but no positions");
   EXPECT_EQ(message(tri.substr(0, 54) + tri.substr(16)), "chunk 1 (at byte 54): a second chunk of vertex positions");
