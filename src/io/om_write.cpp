@@ -7,8 +7,8 @@
 //
 // Version 2.2 files hold OpenMesh's half-edge topology, so the writer builds
 // the half-edge structure as OpenMesh builds it: HalfEdges below transcribes
-// PolyConnectivity::add_face of OpenMesh 9 (src/OpenMesh/Core/Mesh/
-// PolyConnectivity.cc) for triangles, with the ArrayKernel's element order
+// PolyConnectivity::add_face of OpenMesh 9 (PolyConnectivity.cc in
+// OpenMesh's sources) for triangles, with the ArrayKernel's element order
 // (edge e holds half-edges 2e and 2e + 1) and its stored previous half-edges.
 // A triangle OpenMesh's add_face would refuse, or link wrongly, gets copies
 // of its three vertices (appended after the others, in order), so every

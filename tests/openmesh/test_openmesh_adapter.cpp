@@ -9,10 +9,8 @@
 #include <litbake/openmesh.h>
 #include <litbake/scene.h>
 
-#include <OpenMesh/Core/IO/MeshIO.hh>
 #include <OpenMesh/Core/Mesh/PolyMesh_ArrayKernelT.hh>
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
-#include <OpenMesh/Core/System/omstream.hh>
 
 #include "support/test_support.h"
 
@@ -30,11 +28,8 @@
 #include <string>
 #include <vector>
 
-#include <unistd.h>
-
 namespace {
 
-namespace fs = std::filesystem;
 using namespace litbake;
 
 // RGBA float colours: the lit values exactly, to compare bit for bit.
