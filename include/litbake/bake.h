@@ -57,7 +57,8 @@ enum class Stage { load, normals, rays, shade, fit, fit_solve, error, refine, wr
 // refinement); `done` of `total` work items: rays traced (Stage::rays),
 // surface samples lit (Stage::fit; Stage::error when no fit lit them),
 // colour channels solved of 3 (Stage::fit_solve), triangles within
-// max_error of the pass's triangles (Stage::refine).
+// max_error of the pass's triangles (Stage::refine, reported once the pass
+// has measured them; the pass's end then reports done == total).
 struct BakeProgress {
   Stage stage = Stage::rays;
   std::size_t pass = 0;
@@ -234,9 +235,9 @@ Status bake_mesh(Mesh&& mesh, const Scene& scene, const BakeOptions& options, Ba
 
 // load_mesh + bake_mesh + write_mesh, timing each stage. Error messages do not
 // repeat the paths; `failed_path` says which file an error is about. The
-// output's format (.ply, .obj, .gltf, .glb) and validate(options, output)
-// are checked before any work, and the input is never overwritten unless
-// options.force.
+// output's format (one write_mesh writes: formats.h) and validate(options,
+// output) are checked before any work, and the input is never overwritten
+// unless options.force.
 Status bake_file(const std::string& input, const std::string& output, const Scene& scene,
                  const BakeOptions& options, BakeReport& report, std::string& failed_path);
 

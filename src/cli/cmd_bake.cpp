@@ -6,12 +6,12 @@
 #include "bake_args.h"
 #include "commands.h"
 #include "light_args.h"
-#include "om_format.h"
 #include "outputs.h"
 #include "progress_bar.h"
 
 #include <litbake/bake.h>
 #include <litbake/export.h>
+#include <litbake/formats.h>
 #include <litbake/generate.h>
 #include <litbake/options.h>
 #include <litbake/scene.h>
@@ -84,12 +84,11 @@ void print_summary(const std::string& input, const std::string& output, const Ba
                  r->budget_hit ? " (the vertex budget stopped it)" : "");
 }
 
-// One input to one output: bake_file (with .om where litbake::openmesh is
-// built: om_format.h) for a file, bake_file of the mesh in memory for a
-// generated one.
+// One input to one output: bake_file for a file, bake_file of the mesh in
+// memory for a generated one.
 Status bake_one(const std::string& input, const std::string& output, const Scene& scene, const BakeOptions& opt,
                 BakeReport& report, std::string& failed) {
-  if (!is_generated_spec(input)) return bake_any_file(input, output, scene, opt, report, failed);
+  if (!is_generated_spec(input)) return bake_file(input, output, scene, opt, report, failed);
   Mesh mesh;
   if (Status s = make_generated(input, mesh); !s) {
     failed = input;
@@ -246,13 +245,23 @@ Command add_bake_command(CLI::App& app) {
   CLI::App* bake = app.add_subcommand("bake", "Light a mesh and write it with vertex colours");
   bp.app = bake;
   bake->add_option("INPUT", bp.inputs,
-                   "Input meshes (.obj, .ply, .off, .stl, .gltf, .glb, .om), or generated: gen:uvsphere:RxS, gen:icosphere:L, gen:torus:UxV")
+                   "Input meshes (" + litbake::format_extensions(litbake::FormatUse::read) +
+                       "), or generated: gen:uvsphere:RxS, gen:icosphere:L, gen:torus:UxV")
       ->required();
-  bake->add_option("-o,--output", bp.output, "Output mesh (.ply, .obj, .gltf or .glb), for one input");
+  bake->add_option("-o,--output", bp.output,
+                   "Output mesh (" + litbake::format_extensions(litbake::FormatUse::write) + "), for one input");
   bake->add_option("--output-dir", bp.output_dir, "Bake every input to DIR/<stem>.<format> (instead of -o)")
       ->group("Output");
-  bake->add_option("--format", bp.format, "With --output-dir: ply (default), obj or glb")
-      ->check(CLI::IsMember({"ply", "obj", "glb"}))
+  std::vector<std::string> formats;  // the extensions of the formats litbake writes, without the dot
+  for (const litbake::FormatInfo& f : litbake::mesh_formats())
+    if (f.write)
+      for (std::string_view ext : f.extensions) formats.emplace_back(ext.substr(1));
+  bake->add_option("--format", bp.format,
+                   "With --output-dir: " +
+                       litbake::format_list([](const litbake::FormatInfo& f) { return f.write; },
+                                            litbake::FormatWord::extension) +
+                       " without the dot (default ply)")
+      ->check(CLI::IsMember(formats))
       ->group("Output");
   bake->add_option("--scene", bp.scene, "Scene JSON (default: OpenGL's default state with light 0)")->group("Lighting");
   add_bake_options(bake, bp.args);

@@ -8,6 +8,7 @@
 #include "view_args.h"
 
 #include <litbake/compare.h>
+#include <litbake/formats.h>
 #include <litbake/generate.h>
 
 #include <chrono>
@@ -138,7 +139,8 @@ Command add_compare_command(CLI::App& app) {
       "compare", "Bake flat, every smooth weighting and crease shading; write numbers and pictures to a report");
   cp.app = cmd;
   cmd->add_option("INPUT", cp.input,
-                  "Input mesh, or a generated one with exact normals: gen:uvsphere:RxS, gen:icosphere:L, gen:torus:UxV")
+                  "Input mesh (" + litbake::format_extensions(litbake::FormatUse::read) +
+                      "), or a generated one with exact normals: gen:uvsphere:RxS, gen:icosphere:L, gen:torus:UxV")
       ->required();
   cmd->add_option("-o,--output", cp.output, "Report directory (report.md, report.json, PNGs)")->required();
   cmd->add_option("--scene", cp.scene, "Scene JSON: lighting and camera (default: OpenGL's default state)")

@@ -335,11 +335,9 @@ Status refine_and_bake(const Mesh& mesh, const PreparedLighting& lighting, const
     ++refine.passes;
     progress.at(std::uint64_t(std::count_if(errors.begin(), errors.end(), [&](float e) { return e <= opt.max_error; })));
     const RefinePass pass = refine_pass(state, errors, opt.max_error, opt.max_vertices);
+    progress.end();  // the pass is over, whether or not every triangle is within the bound
     refine.budget_hit = pass.budget_hit;
-    if (pass.vertices_added == 0) {
-      progress.end();
-      break;
-    }
+    if (pass.vertices_added == 0) break;
   }
   // refine_pass left the mesh as the last pass had it (it added nothing).
   out.input_triangle = state.input_triangle;

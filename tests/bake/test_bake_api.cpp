@@ -176,7 +176,7 @@ TEST(BakeFile, ChecksBeforeAnyWork) {
   BakeReport report;
   std::string failed;
   Status s = bake_file(make_torus(6, 4), d / "a.stl", default_scene(), BakeOptions{}, report, failed);
-  EXPECT_EQ(s.message, "unknown output format (expected .ply, .obj, .gltf or .glb)");
+  EXPECT_EQ(s.message, "unknown output format (expected .obj, .ply, .gltf, .glb or .om)");
   EXPECT_EQ(failed, d / "a.stl");
   BakeOptions hdr;
   hdr.clamp = false;  // HDR values need float colours

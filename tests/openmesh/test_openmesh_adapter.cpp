@@ -1,18 +1,16 @@
 // tests/openmesh/test_openmesh_adapter.cpp: litbake::openmesh (litbake/openmesh.h).
 // bake_openmesh against bake_mesh on the same arrays (bit-for-bit colours on
 // shared meshes, with shadows and AO), flat face colours, polygon meshes by
-// hand against closed-form colours and against litbake's OBJ reader, the .om
-// round trip (also through the CLI), and OpenMesh kept quiet.
+// hand against closed-form colours and against litbake's OBJ reader. The .om
+// files are litbake's own (tests/io/test_om_*.cpp).
 #include <litbake/bake.h>
 #include <litbake/mesh.h>
 #include <litbake/normals.h>
 #include <litbake/openmesh.h>
 #include <litbake/scene.h>
 
-#include <OpenMesh/Core/IO/MeshIO.hh>
 #include <OpenMesh/Core/Mesh/PolyMesh_ArrayKernelT.hh>
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
-#include <OpenMesh/Core/System/omstream.hh>
 
 #include "support/test_support.h"
 
@@ -30,11 +28,8 @@
 #include <string>
 #include <vector>
 
-#include <unistd.h>
-
 namespace {
 
-namespace fs = std::filesystem;
 using namespace litbake;
 
 // RGBA float colours: the lit values exactly, to compare bit for bit.
@@ -531,170 +526,6 @@ TEST(OpenMeshAdapter, BadArraysAreErrors) {
   a.face_vertices = bad;
   s = bake_polygons(a, default_scene(), BakeOptions{}, out);
   EXPECT_EQ(s.message, "face 0 uses vertex index 5, but there are 3 vertices");
-}
-
-// --- .om ------------------------------------------------------------------
-
-struct TempDir : litbake::test::TestDir {
-  TempDir() : TestDir("openmesh") {}
-};
-
-// write_om then load_om: the same positions and triangles, vertex normals,
-// and the colours as 8 bits (quantize_unorm8, read back as c / 255; .om keeps no alpha).
-TEST(OpenMeshOm, RoundTrip) {
-  LITBAKE_REQUIRE_SHARED(path, "common3d/fandisk.obj");
-  const Mesh mesh = load_plain(path);
-  BakeResult baked;
-  ASSERT_TRUE(bake_mesh(mesh, scene_around(mesh.positions), BakeOptions{}, baked));
-  const BakedMesh& b = baked.mesh;
-  TempDir dir;
-  WriteOptions wo;
-  wo.normals = true;
-  ASSERT_TRUE(write_om(dir / "fandisk.om", b, wo));
-  Mesh back;
-  Warnings w;
-  ASSERT_TRUE(load_om(dir / "fandisk.om", back, w));
-  ASSERT_EQ(back.vertex_count(), b.vertex_count());
-  for (std::size_t i = 0; i < b.positions.size(); ++i) ASSERT_TRUE(same_bits(back.positions[i], b.positions[i]));
-  EXPECT_EQ(back.triangles, b.triangles);
-  ASSERT_EQ(back.normals.size(), b.normals.size());
-  for (std::size_t i = 0; i < b.normals.size(); ++i) ASSERT_TRUE(same_bits(back.normals[i], b.normals[i]));
-  EXPECT_TRUE(back.corner_normals.empty());  // per-vertex normals
-  ASSERT_EQ(back.colors.size(), b.colors.size());
-  std::size_t diff = 0;
-  for (std::size_t v = 0; v < b.vertex_count(); ++v) {
-    for (int k = 0; k < 3; ++k) diff += !same_bits(back.colors[4 * v + k], unorm8_to_float(quantize_unorm8(b.colors[4 * v + k])));
-    diff += back.colors[4 * v + 3] != 1.0f;
-  }
-  EXPECT_EQ(diff, 0u);
-  EXPECT_EQ(back.counts.file_faces, b.triangle_count());
-
-  // load_mesh_any / write_mesh_any dispatch on the extension.
-  ASSERT_TRUE(write_mesh_any(dir / "again.OM", b, wo));
-  Mesh any;
-  ASSERT_TRUE(load_mesh_any(dir / "again.OM", any, w));
-  EXPECT_EQ(any.positions, back.positions);
-  ASSERT_TRUE(write_mesh_any(dir / "fandisk.ply", b, wo));
-  ASSERT_TRUE(load_mesh_any(dir / "fandisk.ply", any, w));
-  EXPECT_EQ(any.triangles, b.triangles);
-
-  wo.colors = ColorType::float32;
-  const Status s = write_om(dir / "float.om", b, wo);
-  EXPECT_FALSE(s);
-  EXPECT_FALSE(fs::exists(dir / "float.om"));
-}
-
-// A quad written as a PolyMesh by OpenMesh reads back as two triangles (the
-// readers' triangulation) from one face record.
-TEST(OpenMeshOm, PolygonsAreTriangulatedOnLoad) {
-  TempDir dir;
-  Poly8 m;
-  const Poly8::VertexHandle v[4] = {m.add_vertex({0, 0, 0}), m.add_vertex({1, 0, 0}), m.add_vertex({1, 1, 0}),
-                                    m.add_vertex({0, 1, 0})};
-  m.add_face(std::vector<Poly8::VertexHandle>(v, v + 4));
-  omlog().disable();  // OpenMesh's writer logs the bytes it wrote
-  const bool written = OpenMesh::IO::write_mesh(m, dir / "quad.om");
-  omlog().enable();
-  ASSERT_TRUE(written);
-  Mesh back;
-  Warnings w;
-  ASSERT_TRUE(load_om(dir / "quad.om", back, w));
-  EXPECT_EQ(back.triangle_count(), 2u);
-  EXPECT_EQ(back.counts.file_faces, 1u);
-  EXPECT_EQ(back.counts.polygons_triangulated, 1u);
-  EXPECT_EQ(back.triangle_source, (std::vector<std::uint32_t>{0, 0}));
-  EXPECT_FALSE(back.has_colors());
-}
-
-// Triangles OpenMesh's half-edge structure cannot hold as they are (a third
-// face on an edge, a repeated vertex) get their own vertex copies: every
-// triangle is written, and OpenMesh prints nothing.
-TEST(OpenMeshOm, NonManifoldTrianglesAreKeptQuietly) {
-  BakedMesh b;
-  b.positions = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, -1, 0, 0, 0, 1};
-  b.colors.assign(4 * 5, 0.5f);
-  b.triangles = {0, 1, 2,  1, 0, 3,  0, 1, 4,  2, 2, 3};  // edge 0-1 in three faces; 2, 2, 3 repeats 2
-  TempDir dir;
-  testing::internal::CaptureStderr();
-  testing::internal::CaptureStdout();
-  const Status ws = write_om(dir / "nm.om", b, WriteOptions{});
-  Mesh back;
-  Warnings w;
-  const Status rs = load_om(dir / "nm.om", back, w);
-  const std::string out = testing::internal::GetCapturedStdout();
-  const std::string err = testing::internal::GetCapturedStderr();
-  ASSERT_TRUE(ws) << ws.message;
-  ASSERT_TRUE(rs) << rs.message;
-  EXPECT_EQ(out, "");
-  EXPECT_EQ(err, "");
-  ASSERT_EQ(back.triangle_count(), 4u);
-  EXPECT_EQ(back.vertex_count(), 5u + 3u + 3u);  // two triangles with copies of their vertices
-  // Each triangle's corners are at the positions it was written with.
-  for (std::size_t t = 0; t < 4; ++t)
-    for (int c = 0; c < 3; ++c)
-      for (int k = 0; k < 3; ++k)
-        EXPECT_EQ(back.positions[3 * back.triangles[3 * t + c] + k], b.positions[3 * b.triangles[3 * t + c] + k]);
-}
-
-TEST(OpenMeshOm, UnreadableFilesAreErrors) {
-  TempDir dir;
-  // OpenMesh's stream reader takes the first two as smaller meshes.
-  { std::ofstream(dir / "junk.om") << "not an OpenMesh file"; }
-  BakedMesh b;  // one triangle, 8 bytes of its vertex data cut off the end
-  b.positions = {0, 0, 0, 1, 0, 0, 0, 1, 0};
-  b.colors.assign(12, 1.0f);
-  b.triangles = {0, 1, 2};
-  ASSERT_TRUE(write_om(dir / "whole.om", b, WriteOptions{}));
-  const std::string whole = test::slurp(dir / "whole.om");
-  { std::ofstream(dir / "cut.om", std::ios::binary) << whole.substr(0, whole.size() - 8); }
-  { std::ofstream(dir / "header.om", std::ios::binary) << whole.substr(0, 10); }
-  // A header claiming 2^32 - 1 vertices in a 16-byte file.
-  { std::ofstream(dir / "huge.om", std::ios::binary) << std::string("OMTB\xff\xff\xff\xff\0\0\0\0\0\0\0\0", 16); }
-  Mesh m;
-  Warnings w;
-  testing::internal::CaptureStderr();
-  const Status junk = load_om(dir / "junk.om", m, w);
-  const Status cut = load_om(dir / "cut.om", m, w);
-  const Status header = load_om(dir / "header.om", m, w);
-  const Status huge = load_om(dir / "huge.om", m, w);
-  const Status missing = load_om(dir / "missing.om", m, w);
-  const std::string err = testing::internal::GetCapturedStderr();
-  EXPECT_EQ(junk.message, "not an OpenMesh .om file (no \"OM\" header)");
-  EXPECT_FALSE(cut);
-  EXPECT_EQ(cut.message.rfind("truncated .om file", 0), 0u) << cut.message;
-  EXPECT_EQ(header.message, "truncated .om file: the header is cut short");
-  EXPECT_EQ(huge.message, "the .om header claims 4294967295 vertices and 0 faces, more than the file's 16 bytes can hold");
-  EXPECT_FALSE(missing);
-  Mesh good;
-  EXPECT_TRUE(load_om(dir / "whole.om", good, w));
-  EXPECT_EQ(good.triangle_count(), 1u);
-  EXPECT_EQ(err, "");
-  EXPECT_EQ(m.vertex_count(), 0u);
-}
-
-// The CLI: `bake x.ply -o y.om` and `bake y.om -o z.ply`. With the normals
-// written into the .om, baking it again gives the PLY that baking the
-// original gives, byte for byte.
-TEST(OpenMeshOm, CliReadsAndWritesOm) {
-  TempDir dir;
-  const std::string torus = test::project_path("meshes/torus.ply");
-  const auto bake = [&](const std::vector<std::string>& args) {
-    std::vector<std::string> argv = {LITBAKE_CLI, "bake"};
-    argv.insert(argv.end(), args.begin(), args.end());
-    return test::run_child(argv, dir / "out.txt", dir / "err.txt");
-  };
-  auto r = bake({torus, "-o", dir / "torus.om", "--write-normals", "-q"});
-  ASSERT_EQ(r.exit_code, 0) << r.err;
-  r = bake({dir / "torus.om", "-o", dir / "from-om.ply", "--write-normals", "-q"});
-  ASSERT_EQ(r.exit_code, 0) << r.err;
-  r = bake({torus, "-o", dir / "direct.ply", "--write-normals", "-q"});
-  ASSERT_EQ(r.exit_code, 0) << r.err;
-  const std::string direct = test::slurp(dir / "direct.ply");
-  EXPECT_FALSE(direct.empty());
-  EXPECT_TRUE(test::slurp(dir / "from-om.ply") == direct);
-  r = bake({torus, "-o", dir / "float.om", "--colors", "float", "-q"});
-  EXPECT_EQ(r.exit_code, 1);
-  EXPECT_NE(r.err.find("8-bit"), std::string::npos) << r.err;
 }
 
 }  // namespace
