@@ -42,20 +42,14 @@ struct SampleBlock {
   std::vector<std::uint8_t> back;         // per sample: 1 where its triangle shows the back, with sides
 };
 
-// Linear interpolation of the 4-float attribute `a` of triangle `tri` at (b1, b2).
-glm::vec4 lerp4(const float* a, const std::uint32_t* tri, float b1, float b2) {
+// Linear interpolation of the N-float attribute `a` (N floats per vertex) of
+// triangle `tri` at barycentrics (b1, b2).
+template <int N>
+glm::vec<N, float> lerp(const float* a, const std::uint32_t* tri, float b1, float b2) {
   const float b0 = 1.0f - b1 - b2;
-  glm::vec4 r(0.0f);
-  for (int c = 0; c < 4; ++c)
-    r[c] = b0 * a[4 * std::size_t(tri[0]) + c] + b1 * a[4 * std::size_t(tri[1]) + c] + b2 * a[4 * std::size_t(tri[2]) + c];
-  return r;
-}
-
-glm::vec3 lerp3(const float* a, const std::uint32_t* tri, float b1, float b2) {
-  const float b0 = 1.0f - b1 - b2;
-  glm::vec3 r(0.0f);
-  for (int c = 0; c < 3; ++c)
-    r[c] = b0 * a[3 * std::size_t(tri[0]) + c] + b1 * a[3 * std::size_t(tri[1]) + c] + b2 * a[3 * std::size_t(tri[2]) + c];
+  glm::vec<N, float> r(0.0f);
+  for (int c = 0; c < N; ++c)
+    r[c] = b0 * a[N * std::size_t(tri[0]) + c] + b1 * a[N * std::size_t(tri[1]) + c] + b2 * a[N * std::size_t(tri[2]) + c];
   return r;
 }
 
@@ -108,15 +102,15 @@ Status light_block(const BakedSurface& surf, const PreparedLighting& lighting, c
     const std::uint32_t t = samples.triangle[s];
     const std::uint32_t* tri = surf.triangles + 3 * std::size_t(t);
     const float b1 = samples.bary[2 * s], b2 = samples.bary[2 * s + 1];
-    const glm::vec3 p = lerp3(surf.positions, tri, b1, b2);
-    glm::vec3 nrm = lerp3(surf.normals, tri, b1, b2);
+    const glm::vec3 p = lerp<3>(surf.positions, tri, b1, b2);
+    glm::vec3 nrm = lerp<3>(surf.normals, tri, b1, b2);
     const float len = glm::length(nrm);
     if (len > 0.0f && std::isfinite(len)) nrm /= len;  // else left as is: the kernel's own fallback
     std::copy_n(&p[0], 3, &b.positions[3 * j]);
     std::copy_n(&nrm[0], 3, &b.normals[3 * j]);
     b.faces[j] = front_copy(surf, t);
     if (surf.input_colors) {
-      const glm::vec4 c = lerp4(surf.input_colors, tri, b1, b2);
+      const glm::vec4 c = lerp<4>(surf.input_colors, tri, b1, b2);
       std::copy_n(&c[0], 4, &b.colors[4 * j]);
     }
   }
