@@ -9,7 +9,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   fuzz::MemFile f(data, size);
   Mesh m;
   Warnings w;
-  const Status s = load_mesh_as(f.path(), MeshFormat::om, m, w);
+  const Status s = load_mesh_as(f.path(), "om", m, w);
   fuzz::check_loaded(s, m);
   return 0;
 }

@@ -67,7 +67,7 @@ Status write_obj(const std::string& path, const BakedMesh& mesh, const WriteOpti
 // min and max. `binary` picks .glb.
 Status write_gltf(const std::string& path, const BakedMesh& mesh, const WriteOptions& options, bool binary);
 // Writes any format litbake writes (formats.h), chosen by the extension
-// (output_format_from_path); "unknown output format (expected ...)" for
+// (format_for_path, formats.h); "unknown output format (expected ...)" for
 // another. OpenMesh's .om is written by litbake's own writer: the bytes
 // OpenMesh 9's writer writes for the same triangles (positions, 8-bit RGB
 // vertex colours, with options.normals the vertex normals, and OpenMesh's

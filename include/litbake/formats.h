@@ -18,9 +18,6 @@
 namespace litbake {
 #pragma GCC visibility push(default)  // exported by a shared litbake (docs/library.md)
 
-// The formats, in the table's order (mesh_formats()).
-enum class MeshFormat { unknown, obj, ply, off, stl, gltf, glb, om };
-
 // What a file of the format holds, as litbake uses it: for a format litbake
 // writes, what its writer writes (and its reader reads back); for a format it
 // only reads, what its reader reads.
@@ -36,7 +33,7 @@ struct FormatCarries {
 };
 
 struct FormatInfo {
-  MeshFormat format = MeshFormat::unknown;
+  std::string_view id;                        // the format's short name: "obj", "ply", ..., "om" (format_named)
   std::string_view name;                      // the word messages use: "PLY", "glTF", ".om" (OpenMesh's)
   std::span<const std::string_view> extensions;  // lower case, with the dot: ".ply"
   bool read = false;                          // load_mesh reads it
@@ -52,8 +49,8 @@ struct FormatInfo {
 // Every row, in table order: obj, ply, off, stl, gltf, glb, om.
 std::span<const FormatInfo> mesh_formats();
 
-// The row of `format`; null for MeshFormat::unknown.
-const FormatInfo* format_info(MeshFormat format);
+// The row whose id is `id` ("ply"); null if none is.
+const FormatInfo* format_named(std::string_view id);
 
 // The row whose extensions hold the path's extension, compared in lower
 // case ("M.PLY" is PLY); null if none does.
@@ -62,13 +59,6 @@ const FormatInfo* format_for_path(const std::string& path);
 // The row whose matches_content accepts `head` (the first bytes of a file,
 // a UTF-8 byte order mark already removed); null if none does.
 const FormatInfo* format_for_content(std::string_view head);
-
-// The format of a path's extension (MeshFormat::unknown if none): as
-// format_for_path.
-MeshFormat format_from_path(const std::string& path);
-
-// The format of a path's extension where litbake writes it; false otherwise.
-bool output_format_from_path(const std::string& path, MeshFormat& out);
 
 // The formats litbake reads or writes.
 enum class FormatUse { read, write };

@@ -19,6 +19,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace litbake {
@@ -83,12 +84,13 @@ struct LoadLimits {
 // Non-fatal problems (missing MTL, ignored lines, points) go to `warnings`.
 Status load_mesh(const std::string& path, Mesh& out, Warnings& warnings,
                  const LoadLimits& limits = {});
-// load_mesh with the format given: the file is read as `format` whatever its
-// name (MeshFormat::unknown: as load_mesh). OpenMesh's .om (format
-// MeshFormat::om) is read by litbake's own reader (docs/robustness.md, ".om"):
-// positions, polygons (triangulated), vertex normals and 8-bit RGB vertex
-// colours, the whole structure checked before any count is trusted.
-Status load_mesh_as(const std::string& path, MeshFormat format, Mesh& out, Warnings& warnings,
+// load_mesh with the format given: the file is read as the format whose id
+// is `format` ("ply", "om": FormatInfo::id in formats.h) whatever its name;
+// "" is load_mesh. OpenMesh's .om is read by litbake's own reader
+// (docs/robustness.md, ".om"): positions, polygons (triangulated), vertex
+// normals and 8-bit RGB vertex colours, the whole structure checked before
+// any count is trusted.
+Status load_mesh_as(const std::string& path, std::string_view format, Mesh& out, Warnings& warnings,
                     const LoadLimits& limits = {});
 
 // Format-specific loaders behind load_mesh; same contract.

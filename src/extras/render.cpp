@@ -282,7 +282,7 @@ Status load_for_render(const std::string& path, BakedMesh& out, Warnings& warnin
   // glTF through read_gltf, which keeps its colours as they are (no grey);
   // every other format litbake reads through load_mesh.
   const FormatInfo* format = format_for_path(path);
-  if (format && (format->format == MeshFormat::gltf || format->format == MeshFormat::glb))
+  if (format && (format->id == "gltf" || format->id == "glb"))
     return read_gltf(path, out, warnings);
   Mesh m;
   if (Status s = load_mesh(path, m, warnings); !s) return s;

@@ -74,7 +74,7 @@ constexpr std::string_view kObj[] = {".obj"}, kPly[] = {".ply"}, kOff[] = {".off
 
 // A row of the table: what formats.h shows, and the functions behind it.
 struct Row {
-  MeshFormat format;
+  std::string_view id;
   std::string_view name;
   std::span<const std::string_view> extensions;
   bool (*matches_content)(std::string_view);
@@ -85,19 +85,19 @@ struct Row {
 };
 
 const Row kRows[] = {
-    {MeshFormat::obj, "OBJ", kObj, nullptr, "", {true, false, false, false, true, false, false, false}, load_obj,
+    {"obj", "OBJ", kObj, nullptr, "", {true, false, false, false, true, false, false, false}, load_obj,
      write_obj},
-    {MeshFormat::ply, "PLY", kPly, starts_with_ply, "starts with \"ply\"",
+    {"ply", "PLY", kPly, starts_with_ply, "starts with \"ply\"",
      {true, true, true, true, true, false, false, false}, load_ply, write_ply},
-    {MeshFormat::off, "OFF", kOff, has_off_keyword, "\"OFF\" among the first 8 bytes",
+    {"off", "OFF", kOff, has_off_keyword, "\"OFF\" among the first 8 bytes",
      {true, true, true, false, true, false, false, false}, load_off, nullptr},
-    {MeshFormat::stl, "STL", kStl, starts_with_solid, "the first word is \"solid\", in any case",
+    {"stl", "STL", kStl, starts_with_solid, "the first word is \"solid\", in any case",
      {false, false, false, false, false, false, false, false}, load_stl, nullptr},
-    {MeshFormat::gltf, "glTF", kGltf, nullptr, "", {true, true, true, true, true, false, false, false}, load_gltf,
+    {"gltf", "glTF", kGltf, nullptr, "", {true, true, true, true, true, false, false, false}, load_gltf,
      write_gltf_text},
-    {MeshFormat::glb, "GLB", kGlb, starts_with_gltf_magic, "starts with \"glTF\"",
+    {"glb", "GLB", kGlb, starts_with_gltf_magic, "starts with \"glTF\"",
      {true, true, true, true, true, false, false, false}, load_gltf, write_glb},
-    {MeshFormat::om, ".om", kOm, starts_with_om, "starts with \"OM\" and T, Q or P",
+    {"om", ".om", kOm, starts_with_om, "starts with \"OM\" and T, Q or P",
      {true, false, false, false, true, false, false, false}, detail::load_om, detail::write_om},
 };
 
@@ -106,7 +106,7 @@ const std::array<FormatInfo, std::size(kRows)>& infos() {
     std::array<FormatInfo, std::size(kRows)> t{};
     for (std::size_t i = 0; i < t.size(); ++i) {
       const Row& r = kRows[i];
-      t[i] = FormatInfo{r.format, r.name, r.extensions, r.read != nullptr, r.write != nullptr, r.matches_content,
+      t[i] = FormatInfo{r.id, r.name, r.extensions, r.read != nullptr, r.write != nullptr, r.matches_content,
                         r.content_rule, r.carries};
     }
     return t;
@@ -114,11 +114,7 @@ const std::array<FormatInfo, std::size(kRows)>& infos() {
   return table;
 }
 
-const Row* row_of(MeshFormat format) {
-  for (const Row& r : kRows)
-    if (r.format == format) return &r;
-  return nullptr;
-}
+const Row* row_of(const FormatInfo& info) { return &kRows[&info - infos().data()]; }
 
 // The first 64 bytes of the open regular file, after a UTF-8 byte order
 // mark: pread, so the reader still gets every byte.
@@ -155,15 +151,15 @@ Status run_reader(Reader read, const std::string& path, Mesh& out, Warnings& war
 // Opens `path` (regular files only, refused here with the reason before any
 // byte is read; the reader opens it again and checks once more), and picks
 // the format: `format`, else the extension's, else the content's.
-Status pick_format(const std::string& path, MeshFormat format, const Row*& row) {
+Status pick_format(const std::string& path, std::string_view format, const Row*& row) {
   int fd = -1;
   std::size_t size = 0;
   if (Status s = detail::open_regular_file(path, fd, size); !s) return s;
-  const FormatInfo* info = format != MeshFormat::unknown ? format_info(format) : format_for_path(path);
+  const FormatInfo* info = !format.empty() ? format_named(format) : format_for_path(path);
   if (!info && size > 0) info = sniff(fd);
   ::close(fd);
   if (size == 0) return Status::error("empty file");
-  row = info ? row_of(info->format) : nullptr;
+  row = info ? row_of(*info) : nullptr;
   if (!row || !row->read) return Status::error(unknown_format_message(FormatUse::read));
   return Status::success();
 }
@@ -187,9 +183,9 @@ std::string join(const std::vector<std::string_view>& words, std::string_view la
 
 std::span<const FormatInfo> mesh_formats() { return infos(); }
 
-const FormatInfo* format_info(MeshFormat format) {
+const FormatInfo* format_named(std::string_view id) {
   for (const FormatInfo& f : infos())
-    if (f.format == format) return &f;
+    if (f.id == id) return &f;
   return nullptr;
 }
 
@@ -204,18 +200,6 @@ const FormatInfo* format_for_content(std::string_view head) {
   for (const FormatInfo& f : infos())
     if (f.matches_content && f.matches_content(head)) return &f;
   return nullptr;
-}
-
-MeshFormat format_from_path(const std::string& path) {
-  const FormatInfo* f = format_for_path(path);
-  return f ? f->format : MeshFormat::unknown;
-}
-
-bool output_format_from_path(const std::string& path, MeshFormat& out) {
-  const FormatInfo* f = format_for_path(path);
-  if (!f || !f->write) return false;
-  out = f->format;
-  return true;
 }
 
 std::string format_list(const std::function<bool(const FormatInfo&)>& keep, FormatWord word, std::string_view last) {
@@ -239,10 +223,10 @@ std::string unknown_format_message(FormatUse use) {
 }
 
 Status load_mesh(const std::string& path, Mesh& out, Warnings& warnings, const LoadLimits& limits) {
-  return load_mesh_as(path, MeshFormat::unknown, out, warnings, limits);
+  return load_mesh_as(path, "", out, warnings, limits);
 }
 
-Status load_mesh_as(const std::string& path, MeshFormat format, Mesh& out, Warnings& warnings,
+Status load_mesh_as(const std::string& path, std::string_view format, Mesh& out, Warnings& warnings,
                     const LoadLimits& limits) {
   out = Mesh{};
   const Row* row = nullptr;
@@ -252,7 +236,7 @@ Status load_mesh_as(const std::string& path, MeshFormat format, Mesh& out, Warni
 
 Status write_mesh(const std::string& path, const BakedMesh& mesh, const WriteOptions& options) {
   const FormatInfo* f = format_for_path(path);
-  const Row* row = f ? row_of(f->format) : nullptr;
+  const Row* row = f ? row_of(*f) : nullptr;
   if (!row || !row->write) return Status::error(unknown_format_message(FormatUse::write));
   return row->write(path, mesh, options);
 }

@@ -148,11 +148,12 @@ TEST(Gltf, FailedWriteLeavesNothing) {
   m.triangles = {0, 1, 2};
   EXPECT_FALSE(litbake::write_mesh((dir / "x.glb").string(), m, {}));
   EXPECT_FALSE(std::filesystem::exists(dir));
-  litbake::MeshFormat f;
-  ASSERT_TRUE(litbake::output_format_from_path("a/B.GLB", f));
-  EXPECT_EQ(f, litbake::MeshFormat::glb);
-  ASSERT_TRUE(litbake::output_format_from_path("b.gltf", f));
-  EXPECT_EQ(f, litbake::MeshFormat::gltf);
+  const litbake::FormatInfo* f = litbake::format_for_path("a/B.GLB");
+  ASSERT_TRUE(f && f->write);
+  EXPECT_EQ(f->id, "glb");
+  f = litbake::format_for_path("b.gltf");
+  ASSERT_TRUE(f && f->write);
+  EXPECT_EQ(f->id, "gltf");
 }
 
 }  // namespace

@@ -361,8 +361,8 @@ TEST(GltfInput, ContainerFromContent) {
   EXPECT_EQ(load_ok(d.file("text.glb")).triangle_count(), 1u);
   write_file(d.file("T.GLB"), b.glb_bytes());  // extensions in any case
   EXPECT_EQ(load_ok(d.file("T.GLB")).triangle_count(), 1u);
-  EXPECT_EQ(litbake::format_from_path("a/b.GlTf"), litbake::MeshFormat::gltf);
-  EXPECT_EQ(litbake::format_from_path("b.glb"), litbake::MeshFormat::glb);
+  EXPECT_EQ(litbake::format_for_path("a/b.GlTf")->id, "gltf");
+  EXPECT_EQ(litbake::format_for_path("b.glb")->id, "glb");
 }
 
 // ---------------------------------------------------------------------------

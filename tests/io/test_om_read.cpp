@@ -223,7 +223,7 @@ TEST(OmRead, RecognizedByContent) {
   ASSERT_TRUE(load_mesh(d / "cube.mesh", by_content, w));
   EXPECT_EQ(by_content.positions, by_name.positions);
   EXPECT_EQ(by_content.triangles, by_name.triangles);
-  EXPECT_EQ(format_for_content("OMT\x42")->format, MeshFormat::om);
+  EXPECT_EQ(format_for_content("OMT\x42")->id, "om");
   EXPECT_EQ(format_for_content("OMX\x42"), nullptr);
 }
 
