@@ -14,10 +14,12 @@
 #pragma once
 
 #include <litbake/formats.h>
+#include <litbake/mesh.h>
 #include <litbake/status.h>
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -38,6 +40,17 @@ struct BakedMesh {
   // Two-sided lighting: empty, or 1 per vertex, 1 where the vertex shows the
   // back (lit with the back material; its normal, as written, is negated).
   std::vector<std::uint8_t> back;
+  // Output vertex i is mesh vertex source[i] (empty: vertex i itself), and
+  // output triangle t is the mesh's triangle t (with faces_per_side, t and
+  // t + n/2 are triangle t's front and back): how a writer finds what the
+  // input's asset keeps for a vertex or a face.
+  std::vector<std::uint32_t> source;
+  std::vector<float> texcoords;  // empty, or 2 per vertex (Mesh::texcoords, per output vertex)
+  // The input's materials (the writers of formats that carry materials write
+  // them back) and what its file held beyond the arrays (Mesh::asset).
+  std::vector<NamedMaterial> materials;
+  std::vector<std::int32_t> triangle_material;  // empty, or per triangle: index into materials, -1 = none
+  std::shared_ptr<const SourceAsset> asset;
 
   std::size_t vertex_count() const { return positions.size() / 3; }
   std::size_t triangle_count() const { return triangles.size() / 3; }

@@ -16,8 +16,12 @@
 #include <litbake/scene.h>
 #include <litbake/status.h>
 
+#include <glm/glm.hpp>
+
 #include <cstddef>
 #include <cstdint>
+#include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -40,9 +44,44 @@ struct LoadCounts {
 //  Ns -> shininess clamped to [0, 128], d -> alpha of every term). A colour
 // term of one value is grey (r = g = b, the MTL rule); values that are not
 // finite floats fail the load (docs/robustness.md).
+// How a texture is repeated beyond [0, 1] (glTF's sampler wrapS / wrapT,
+// OpenGL's GL_TEXTURE_WRAP_S / T).
+enum class TextureWrap { repeat, clamp_to_edge, mirrored_repeat };
+
+// A texture that a material's diffuse (glTF: base) colour is multiplied by,
+// as OpenGL's GL_MODULATE multiplies the lit colour by the texel: where its
+// image is and how it is sampled. Readers fill it; the bake keeps it, samples
+// it (--texture bake) or drops it as asked.
+struct MaterialTexture {
+  std::string image;  // the image file, resolved against the mesh's folder; empty when `embedded` holds it
+  std::shared_ptr<const std::vector<std::uint8_t>> embedded;  // the encoded image (PNG, JPEG) inside the mesh file
+  std::string mime;   // "image/png", "image/jpeg"; "" where the file does not say
+  TextureWrap wrap_s = TextureWrap::repeat, wrap_t = TextureWrap::repeat;
+  bool nearest = false;  // magnification NEAREST instead of LINEAR (bilinear)
+  int texcoord = 0;      // the texture coordinate set it reads (glTF texCoord)
+  // KHR_texture_transform: uv' = translation(offset) * rotation(rotation) *
+  // scale(scale) * uv, rotation in radians.
+  glm::vec2 offset{0.0f, 0.0f}, scale{1.0f, 1.0f};
+  float rotation = 0.0f;
+};
+
 struct NamedMaterial {
   std::string name;
   Material material;
+  std::optional<MaterialTexture> diffuse_texture;  // MTL map_Kd, glTF baseColorTexture
+};
+
+// What a file holds beyond the arrays a bake reads (an OBJ's groups and
+// materials, a PLY's other properties and comments, a glTF's whole asset:
+// scenes, nodes, materials, textures, animations, skins), kept by the
+// format's reader for its writer, which writes it back around the baked
+// colours: a bake adds light and takes nothing away. Each format derives its
+// own (src/io); `format` is the reader's row (FormatInfo::id). A writer of
+// another format ignores it, and says what it could not keep.
+struct SourceAsset {
+  explicit SourceAsset(std::string format_id) : format(std::move(format_id)) {}
+  virtual ~SourceAsset() = default;
+  std::string format;
 };
 
 inline constexpr std::uint32_t kNoNormal = 0xffffffffu;
@@ -60,6 +99,18 @@ struct Mesh {
   std::vector<std::uint32_t> triangle_source;  // triangle -> index of the input face it came from
   std::vector<std::int32_t> triangle_material; // empty, or per triangle: index into materials, -1 = none
   std::vector<NamedMaterial> materials;
+  // Texture coordinates (u, v; v = 0 at the image's bottom row, OpenGL's
+  // convention): empty, or 2 per record; `corner_texcoords` gives each
+  // triangle corner's record (3 per triangle, kNoNormal where the file gave
+  // none); empty corner_texcoords: record i belongs to vertex i.
+  std::vector<float> texcoords;
+  std::vector<std::uint32_t> corner_texcoords;
+  // Every file the load read, the mesh file first, then its side files (MTL
+  // libraries, glTF buffers, images), as the paths it opened: no output of
+  // the run may replace one of them (docs/robustness.md).
+  std::vector<std::string> read_files;
+  // What the file holds beyond these arrays, for its format's writer (null: nothing kept).
+  std::shared_ptr<const SourceAsset> asset;
   LoadCounts counts;
 
   std::size_t vertex_count() const { return positions.size() / 3; }

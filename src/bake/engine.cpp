@@ -29,6 +29,9 @@ BakeInput input_of(const Mesh& mesh, Mesh* owned) {
   in.triangle_material = mesh.triangle_material;
   in.materials = mesh.materials;
   in.counts = mesh.counts;
+  in.texcoords = mesh.texcoords;
+  in.corner_texcoords = mesh.corner_texcoords;
+  in.asset = mesh.asset;
   in.mesh = &mesh;
   in.owned = owned;
   return in;
@@ -282,6 +285,25 @@ std::vector<T> take(const T* data, std::size_t count, Mesh* owned, std::vector<T
   return owned ? std::vector<T>(std::move(owned->*member)) : std::vector<T>(data, data + count);
 }
 
+// What the writer needs to keep the input's asset: each output vertex's
+// mesh vertex, its texture coordinates (per-vertex records), the materials
+// and the asset itself.
+void take_asset(const BakeInput& in, const Layout& layout, BakedMesh& out) {
+  if (!layout.identity) out.source = layout.source;
+  if (in.corner_texcoords.empty() && in.texcoords.size() == 2 * in.vertex_count && in.vertex_count > 0) {
+    if (layout.identity) {
+      out.texcoords.assign(in.texcoords.begin(), in.texcoords.end());
+    } else {
+      out.texcoords.resize(2 * layout.source.size());
+      for (std::size_t i = 0; i < layout.source.size(); ++i)
+        std::copy_n(&in.texcoords[2 * std::size_t(layout.source[i])], 2, &out.texcoords[2 * i]);
+    }
+  }
+  out.materials.assign(in.materials.begin(), in.materials.end());
+  out.triangle_material.assign(in.triangle_material.begin(), in.triangle_material.end());
+  out.asset = in.asset;
+}
+
 // The output arrays: the layout's and the shade's, or the input's own where
 // the layout uses them as they are. Last, as the rays and the kernel read the
 // input. Without EngineOptions::geometry, no positions or normals.
@@ -302,6 +324,7 @@ void take_outputs(Pass& p, BakedMesh& out) {
   if (p.opt.write_ao && !p.visibility.ao.empty()) out.ao = std::move(p.visibility.ao);
   out.faces_per_side = layout.faces_per_side;
   out.back = std::move(layout.back);
+  take_asset(in, layout, out);
 }
 
 // ---------------------------------------------------------------------------

@@ -63,6 +63,13 @@ struct BakeInput {
   // Flat shading's normal per face, 3 floats each, used where usable_normal;
   // empty: every face's normal is computed (layout.h).
   std::span<const float> face_normals;
+  // Texture coordinates, as Mesh::texcoords and Mesh::corner_texcoords: the
+  // outputs carry them per output vertex (per-vertex records; corner records
+  // are not gathered yet).
+  std::span<const float> texcoords;
+  std::span<const std::uint32_t> corner_texcoords;
+  // What the outputs hand on to the writer: the file's asset.
+  std::shared_ptr<const SourceAsset> asset;
   // The Mesh these arrays are, where they are one: refinement starts from it.
   const Mesh* mesh = nullptr;
   // The Mesh whose arrays the outputs may take instead of copying them
