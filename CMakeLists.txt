@@ -62,6 +62,7 @@ find_package(Threads REQUIRED)
 find_package(hwy REQUIRED CONFIG)  # SIMD kernels with runtime dispatch (src/shade/lighting_simd.cpp)
 find_package(TinyGLTF REQUIRED CONFIG)  # glTF output and input (src/io/gltf_read.cpp, gltf_write.cpp); Debian ships it as a shared library
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)  # sparse conjugate gradients for the least-squares fit (src/surface/least_squares.cpp)
+find_package(FastFloat REQUIRED CONFIG)  # exact number parsing of the OBJ reader (src/io/obj_parse.cpp), header-only
 # litbake::extras: PNG pictures (src/extras/image.cpp).
 if(LITBAKE_BUILD_EXTRAS)
   find_package(PNG REQUIRED)

@@ -19,7 +19,8 @@ set -euo pipefail
 # and the picture extras.
 DEMO_PACKAGES=(
   build-essential cmake pkg-config
-  libtinyobjloader-dev     # OBJ + MTL
+  libtinyobjloader-dev     # MTL (and the tests' OBJ oracle)
+  libfast-float-dev        # exact number parsing of the OBJ reader
   libglm-dev               # vector maths
   libeigen3-dev            # sparse solver for the least-squares fit (src/surface/least_squares.cpp)
   libembree-dev            # rays (shadows, AO, render)

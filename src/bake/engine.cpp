@@ -286,11 +286,17 @@ std::vector<T> take(const T* data, std::size_t count, Mesh* owned, std::vector<T
 }
 
 // What the writer needs to keep the input's asset: each output vertex's
-// mesh vertex, its texture coordinates (per-vertex records), the materials
-// and the asset itself.
+// mesh vertex, its texture coordinates, the materials and the asset itself.
 void take_asset(const BakeInput& in, const Layout& layout, BakedMesh& out) {
   if (!layout.identity) out.source = layout.source;
-  if (in.corner_texcoords.empty() && in.texcoords.size() == 2 * in.vertex_count && in.vertex_count > 0) {
+  if (!layout.texcoord.empty()) {
+    // Per corner: each output vertex's record (its corners share it); (0, 0)
+    // for a vertex whose corners have none.
+    out.texcoords.assign(2 * layout.texcoord.size(), 0.0f);
+    for (std::size_t i = 0; i < layout.texcoord.size(); ++i)
+      if (const std::size_t r = layout.texcoord[i]; r != kNoNormal && 2 * r + 1 < in.texcoords.size())
+        std::copy_n(&in.texcoords[2 * r], 2, &out.texcoords[2 * i]);
+  } else if (in.corner_texcoords.empty() && in.texcoords.size() == 2 * in.vertex_count && in.vertex_count > 0) {
     if (layout.identity) {
       out.texcoords.assign(in.texcoords.begin(), in.texcoords.end());
     } else {

@@ -64,8 +64,8 @@ struct BakeInput {
   // empty: every face's normal is computed (layout.h).
   std::span<const float> face_normals;
   // Texture coordinates, as Mesh::texcoords and Mesh::corner_texcoords: the
-  // outputs carry them per output vertex (per-vertex records; corner records
-  // are not gathered yet).
+  // outputs carry them per output vertex (the layout splits a vertex whose
+  // corners name different records).
   std::span<const float> texcoords;
   std::span<const std::uint32_t> corner_texcoords;
   // What the outputs hand on to the writer: the file's asset.

@@ -27,6 +27,10 @@ const std::vector<std::uint32_t>& output_triangles(const Layout& layout, const B
   return layout.identity ? in.triangles : layout.triangles;
 }
 
+bool corner_texcoords(const BakeInput& in) {
+  return !in.texcoords.empty() && !in.triangles.empty() && in.corner_texcoords.size() == in.triangles.size();
+}
+
 namespace {
 
 constexpr std::uint32_t kNone = 0xFFFFFFFFu;
@@ -93,14 +97,17 @@ Layout corner_layout(const BakeInput& in, bool file_materials, const std::vector
       layout.triangles[3 * t + c] = std::uint32_t(3 * t + c);
     }
   }
+  if (corner_texcoords(in)) layout.texcoord.assign(in.corner_texcoords.begin(), in.corner_texcoords.end());
   layout.vertex_count = layout.source.size();
   return layout;
 }
 
 // Faces of several triangles: one output vertex per (face, vertex), in the
-// order the triangles first use them.
+// order the triangles first use them (with the texture coordinate record of
+// that first corner).
 Layout face_layout(const BakeInput& in, bool file_materials, const std::vector<float>& face_normals) {
   const std::size_t nt = in.triangle_count();
+  const bool texcoords = corner_texcoords(in);
   Layout layout;
   layout.triangles.resize(3 * nt);
   std::vector<std::uint32_t> face_of(in.vertex_count, kNone), id_of(in.vertex_count, 0);
@@ -114,6 +121,7 @@ Layout face_layout(const BakeInput& in, bool file_materials, const std::vector<f
         layout.source.push_back(v);
         layout.normals.insert(layout.normals.end(), &face_normals[3 * std::size_t(f)], &face_normals[3 * std::size_t(f)] + 3);
         layout.material.push_back(triangle_material(in, file_materials, t));
+        if (texcoords) layout.texcoord.push_back(in.corner_texcoords[corner]);
       }
       layout.triangles[corner] = id_of[v];
     }
@@ -208,59 +216,69 @@ const float* normal_for(const BakeInput& in, const NormalSources& src, std::uint
   return &in.normals[3 * std::size_t(normal_id)];
 }
 
-std::uint64_t key3(std::uint32_t a, std::uint32_t b, std::int32_t m) {
-  // Vertex and normal ids fit in 32 bits each; the material id is mixed in by
-  // the caller's map only when there is more than one material.
-  return (std::uint64_t(a) << 32) ^ (std::uint64_t(b) * 0x9E3779B97F4A7C15ull) ^ std::uint64_t(std::uint32_t(m)) << 7;
+// The hash map's key of a (vertex, normal, material, texture coordinate)
+// combination; SplitVertices compares the combination itself.
+std::uint64_t split_key(std::uint32_t v, std::uint32_t n, std::int32_t m, std::uint32_t x) {
+  return (std::uint64_t(v) << 32) ^ (std::uint64_t(n) * 0x9E3779B97F4A7C15ull) ^ std::uint64_t(std::uint32_t(m)) << 7 ^
+         (std::uint64_t(x) * 0xC2B2AE3D27D4EB4Full);
 }
 
 // The split layout under construction. Most vertices keep one (normal,
-// material) combination: the first one seen is remembered per vertex
-// (`first`), and only the others go through the hash map.
+// material, texture coordinate) combination: the first one seen is
+// remembered per vertex (`first`), and only the others go through the hash
+// map.
 struct SplitVertices {
   const BakeInput& in;
   const NormalSources& src;
+  bool texcoords;  // corner_texcoords(in): the layout's `texcoord` is filled
   Layout layout;
   std::vector<std::uint32_t> first;                     // per input vertex; kNoNormal: none yet
-  std::unordered_map<std::uint64_t, std::uint32_t> map; // key3 (probed on collision) -> output vertex
+  std::unordered_map<std::uint64_t, std::uint32_t> map; // split_key (probed on collision) -> output vertex
   std::vector<std::uint32_t> normal_id;                 // per output vertex, for collision checks
 
-  std::uint32_t add(std::uint32_t v, std::uint32_t nid, std::int32_t m) {
+  std::uint32_t add(std::uint32_t v, std::uint32_t nid, std::int32_t m, std::uint32_t x) {
     const std::uint32_t id = std::uint32_t(layout.source.size());
     layout.source.push_back(v);
     normal_id.push_back(nid);
     layout.material.push_back(m);
+    if (texcoords) layout.texcoord.push_back(x);
     const float* n = normal_for(in, src, v, nid);
     layout.normals.insert(layout.normals.end(), n, n + 3);
     return id;
   }
 
-  // The output vertex for (v, nid, m), added if new.
-  std::uint32_t find_or_add(std::uint32_t v, std::uint32_t nid, std::int32_t m) {
+  bool same(std::uint32_t id, std::uint32_t v, std::uint32_t nid, std::int32_t m, std::uint32_t x) const {
+    return layout.source[id] == v && normal_id[id] == nid && layout.material[id] == m &&
+           (!texcoords || layout.texcoord[id] == x);
+  }
+
+  // The output vertex for (v, nid, m, x), added if new.
+  std::uint32_t find_or_add(std::uint32_t v, std::uint32_t nid, std::int32_t m, std::uint32_t x) {
     std::uint32_t& f = first[v];
     if (f == kNoNormal) {
-      f = add(v, nid, m);
+      f = add(v, nid, m, x);
       return f;
     }
-    if (normal_id[f] == nid && layout.material[f] == m) return f;
-    const std::uint64_t k = key3(v, nid, m);
+    if (same(f, v, nid, m, x)) return f;
+    const std::uint64_t k = split_key(v, nid, m, x);
     auto [it, inserted] = map.try_emplace(k, std::uint32_t(layout.source.size()));
-    // Guard against key collisions: verify the triple, probe on mismatch.
+    // Guard against key collisions: verify the combination, probe on mismatch.
     std::uint64_t probe = k;
-    while (!inserted &&
-           (layout.source[it->second] != v || normal_id[it->second] != nid || layout.material[it->second] != m)) {
+    while (!inserted && !same(it->second, v, nid, m, x)) {
       probe = probe * 0x100000001B3ull + 1;
       std::tie(it, inserted) = map.try_emplace(probe, std::uint32_t(layout.source.size()));
     }
-    if (inserted) add(v, nid, m);
+    if (inserted) add(v, nid, m, x);
     return it->second;
   }
 };
 
-// A vertex splits where its corners disagree on normal or material.
+// A vertex splits where its corners disagree on normal, material or texture
+// coordinate record.
 Layout split_layout(const BakeInput& in, bool file_materials, const NormalSources& src) {
   const std::size_t nt = in.triangle_count(), nv = in.vertex_count;
-  SplitVertices split{in, src, Layout{}, std::vector<std::uint32_t>(nv, kNoNormal), {}, {}};
+  const bool texcoords = corner_texcoords(in);
+  SplitVertices split{in, src, texcoords, Layout{}, std::vector<std::uint32_t>(nv, kNoNormal), {}, {}};
   Layout& layout = split.layout;
   layout.triangles.resize(3 * nt);
   layout.source.reserve(nv);
@@ -270,7 +288,8 @@ Layout split_layout(const BakeInput& in, bool file_materials, const NormalSource
   for (std::size_t t = 0; t < nt; ++t) {
     const std::int32_t m = triangle_material(in, file_materials, t);
     for (std::size_t corner = 3 * t; corner < 3 * t + 3; ++corner)
-      layout.triangles[corner] = split.find_or_add(in.triangles[corner], corner_normal_id(in, src, corner), m);
+      layout.triangles[corner] = split.find_or_add(in.triangles[corner], corner_normal_id(in, src, corner), m,
+                                                   texcoords ? in.corner_texcoords[corner] : kNoNormal);
   }
   layout.vertex_count = layout.source.size();
   return std::move(split.layout);
@@ -284,8 +303,9 @@ Layout choose_layout(const BakeInput& in, const BakeOptions& opt, NormalStats& s
   NormalSources src = choose_normal_sources(in, opt, stats, warnings);
   // Per-vertex file normals (PLY, OFF) split nothing either: one normal per vertex.
   const bool one_normal_per_vertex = !src.file || src.per_vertex_file;
-  Layout layout = one_normal_per_vertex && !file_materials && !src.crease ? identity_layout(in, src)
-                                                                          : split_layout(in, file_materials, src);
+  Layout layout = one_normal_per_vertex && !file_materials && !src.crease && !corner_texcoords(in)
+                      ? identity_layout(in, src)
+                      : split_layout(in, file_materials, src);
   layout.file_normals_used = src.file;
   return layout;
 }
@@ -353,6 +373,7 @@ std::uint32_t copy_vertex(Layout& layout, std::uint32_t v, std::uint8_t back) {
   const std::uint32_t id = std::uint32_t(layout.source.size());
   layout.source.push_back(layout.source[v]);
   layout.material.push_back(layout.material[v]);
+  if (!layout.texcoord.empty()) layout.texcoord.push_back(layout.texcoord[v]);
   const float n[3] = {layout.normals[3 * std::size_t(v)], layout.normals[3 * std::size_t(v) + 1],
                       layout.normals[3 * std::size_t(v) + 2]};
   layout.normals.insert(layout.normals.end(), n, n + 3);

@@ -1,6 +1,6 @@
 // bake/layout.h: the engine's normals stage (bake/engine.h): the output
-// vertices, each a (source vertex, normal, material) combination that one
-// or more triangle corners use, their normals, and with two-sided lighting
+// vertices, each a (source vertex, normal, material, texture coordinate)
+// combination that one or more triangle corners use, their normals, and with two-sided lighting
 // the side each shows. Internal.
 #pragma once
 
@@ -28,6 +28,10 @@ struct Layout {
   std::vector<std::uint32_t> source;    // output vertex -> input vertex
   std::vector<float> normals;           // 3 per output vertex
   std::vector<std::int32_t> material;   // per output vertex (-1: scene material)
+  // Per output vertex, its texture coordinate record (Mesh::corner_texcoords;
+  // kNoNormal: none) where the input has texture coordinates per corner;
+  // empty otherwise.
+  std::vector<std::uint32_t> texcoord;
   std::vector<std::uint32_t> triangles; // 3 per triangle, into output vertices
   // Two-sided lighting (the sides): 1 where the output vertex shows the back
   // (its normal in `normals` already negated), 0 for the front; empty: every
@@ -45,10 +49,15 @@ const float* output_normals(const Layout& layout, const BakeInput& in);
 // The output triangles, 3 per triangle.
 const std::vector<std::uint32_t>& output_triangles(const Layout& layout, const BakeInput& in);
 
+// True if the input's texture coordinates are per corner
+// (BakeInput::corner_texcoords, one record per triangle corner).
+bool corner_texcoords(const BakeInput& in);
+
 // The layout for `options`' shading, and the normals it uses: flat (one
 // vertex per face corner, the face's normal), identity (shared vertices:
-// one material, per-vertex normals) or split (a vertex splits where its
-// corners disagree on normal or material).
+// one material, per-vertex normals and texture coordinates) or split (a
+// vertex splits where its corners disagree on normal, material or texture
+// coordinate record).
 Layout choose_layout(const BakeInput& in, const BakeOptions& options, NormalStats& stats, Warnings& warnings);
 
 // The side each output vertex shows with two-sided lighting (nothing

@@ -5,55 +5,245 @@
 // write vertex colours. Positions and normals are formatted with
 // std::to_chars (shortest round-trip form), so they read back to the same
 // floats; colours as 6 decimals of the 8-bit value.
+//
+// A bake of an OBJ keeps what the reader kept of it (io/obj_asset.h): its
+// `vt` and `vn` records and each face corner's, its g, o, s and usemtl lines
+// in their places, and its material libraries, written as one MTL beside the
+// output (obj_library_path) with every texture name made to name the same
+// image from the output's folder (the images are referenced, not copied).
+// docs/pipeline.md ("OBJ") says what is written for which input.
 #include <litbake/export.h>
 #include <litbake/version.h>
 #include <litbake/lighting.h>
 
 #include "base/atomic_file.h"
+#include "base/file_data.h"
+#include "io/obj_asset.h"
+#include "io/obj_parse.h"
 #include "io/write_shared.h"
 
+#include <tiny_obj_loader.h>
+
+#include <sys/stat.h>
+
 #include <cstdio>
+#include <filesystem>
 #include <string>
+#include <string_view>
 
 namespace litbake {
 
 using detail::finite_value;
 using detail::Out;
 
+namespace detail {
+
+const ObjAsset* fits_obj_asset(const BakedMesh& m) {
+  const auto* a = dynamic_cast<const ObjAsset*>(m.asset.get());
+  return a && bakes_mesh_of(m, a->vertex_count, a->triangle_count) ? a : nullptr;
+}
+
+std::string obj_library_path(const std::string& output) {
+  std::filesystem::path p(output);
+  p.replace_extension(".mtl");
+  return p.string();
+}
+
+}  // namespace detail
+
+namespace {
+
+using detail::ObjAsset;
+
+// ---- The material library ------------------------------------------------
+
+// Whether `line` (leading blanks removed) is a texture statement: map_*,
+// bump, disp, decal, refl or norm, then a separator. `rest` is what follows
+// the keyword and its separator.
+bool texture_statement(std::string_view line, std::string_view& rest) {
+  std::size_t k = 0;
+  while (k < line.size() && !detail::obj_space(line[k])) ++k;
+  const std::string_view key = line.substr(0, k);
+  const bool texture = key.rfind("map_", 0) == 0 || key == "bump" || key == "disp" || key == "decal" ||
+                       key == "refl" || key == "norm";
+  if (!texture || k == line.size()) return false;
+  rest = line.substr(k + 1);
+  return true;
+}
+
+// The name that makes `name` (a texture of the library at `library`) name
+// the same image from the folder of `output`: unchanged where the folders
+// are the same or the name is absolute, else relative to the output's
+// folder (absolute where no relative path leads there).
+std::string texture_from(const std::string& library, const std::string& output, const std::string& name) {
+  namespace fs = std::filesystem;
+  if (name.empty() || name[0] == '/') return name;
+  std::error_code ec;
+  const fs::path from = fs::absolute(fs::path(library).parent_path(), ec).lexically_normal();
+  const fs::path to = fs::absolute(fs::path(output).parent_path(), ec).lexically_normal();
+  if (ec || from == to) return name;
+  const fs::path image = (from / name).lexically_normal();
+  const fs::path relative = image.lexically_relative(to);
+  return relative.empty() ? image.string() : relative.generic_string();
+}
+
+// One line of a library, its texture name (tinyobjloader's
+// ParseTextureNameAndOption: the options, then the rest of the line) made
+// to name the same image from the output's folder.
+std::string library_line(std::string_view line, const std::string& library, const std::string& output) {
+  std::size_t i = 0;
+  while (i < line.size() && detail::obj_space(line[i])) ++i;
+  while (!line.empty() && detail::obj_space(line.back())) line.remove_suffix(1);  // as LoadMtl trims
+  std::string_view rest;
+  if (i >= line.size() || !texture_statement(line.substr(i), rest)) return std::string(line);
+  std::string name;
+  tinyobj::texture_option_t options;
+  const std::string text(rest);
+  if (!tinyobj::ParseTextureNameAndOption(&name, &options, text.c_str()) || name.size() > rest.size())
+    return std::string(line);
+  const std::size_t at = line.size() - name.size();
+  return std::string(line.substr(0, at)) + texture_from(library, output, name);
+}
+
+// The libraries of `a` as one MTL: each library's lines in order, texture
+// names rewritten (library_line).
+std::string library_text(const ObjAsset& a, const std::string& output) {
+  std::string out = "# made by litbake " LITBAKE_VERSION_STRING " from the material libraries of the input\n";
+  for (const ObjAsset::Library& l : a.libraries) {
+    out += "# " + detail::printable(l.name) + "\n";
+    detail::ObjLines lines(l.text);
+    std::string_view line;
+    while (lines.next(line)) {
+      out += library_line(line, l.path, output);
+      out += '\n';
+    }
+  }
+  return out;
+}
+
+// The same file (device and inode, links followed): for the rule that the
+// library beside the output never replaces a file the bake read.
+bool same_file(const std::string& a, const std::string& b) {
+  struct stat sa {}, sb {};
+  return ::stat(a.c_str(), &sa) == 0 && ::stat(b.c_str(), &sb) == 0 && sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
+}
+
+Status write_library(const ObjAsset& a, const std::string& output, const std::string& mtl) {
+  for (const ObjAsset::Library& l : a.libraries)
+    if (same_file(mtl, l.path) || same_file(mtl, a.path))
+      return Status::error("the material library written beside the output, " + mtl +
+                           ", would replace a file the bake reads (choose another output name)");
+  return write_text_file(mtl, library_text(a, output));
+}
+
+// ---- The OBJ ----------------------------------------------------------------
+
+// What each face corner names besides its vertex.
+struct FaceRefs {
+  const ObjAsset* asset = nullptr;  // its corners' vt (and vn, without baked normals)
+  bool baked_normals = false;       // vn per output vertex
+  bool vertex_texcoords = false;    // vt per output vertex (BakedMesh::texcoords, without an asset)
+};
+
+void write_vertices(Out& o, const BakedMesh& m) {
+  for (std::size_t v = 0; v < m.vertex_count(); ++v) {
+    o.str("v ");
+    for (int c = 0; c < 3; ++c) { o.num(finite_value(m.positions[3 * v + c])); o.ch(' '); }
+    for (int c = 0; c < 3; ++c) {
+      // The value that re-quantizes to the same byte the PLY writer writes.
+      o.fixed6(float(quantize_unorm8(m.colors[4 * v + c])) / 255.0f);
+      o.ch(c < 2 ? ' ' : '\n');
+    }
+    o.maybe_flush();
+  }
+}
+
+// `count` records of `per` floats as "<tag> a b [c]" lines.
+void write_records(Out& o, const char* tag, const float* r, std::size_t count, int per) {
+  for (std::size_t i = 0; i < count; ++i) {
+    o.str(tag);
+    for (int c = 0; c < per; ++c) { o.ch(' '); o.num(finite_value(r[per * i + std::size_t(c)])); }
+    o.ch('\n');
+    o.maybe_flush();
+  }
+}
+
+// Corner c of output triangle t: v, v/vt, v//vn or v/vt/vn (1-based).
+void write_corner(Out& o, const BakedMesh& m, const FaceRefs& r, std::size_t t, int c) {
+  const unsigned long long v = (unsigned long long)m.triangles[3 * t + std::size_t(c)] + 1;
+  unsigned long long vt = r.vertex_texcoords ? v : 0, vn = r.baked_normals ? v : 0;
+  if (r.asset) {
+    const detail::SourceCorner s = detail::source_corner(m, t, c);
+    const std::size_t k = 3 * s.triangle + std::size_t(s.corner);
+    const auto& ct = r.asset->corner_texcoords;
+    const auto& cn = r.asset->corner_normals;
+    if (!ct.empty() && ct[k] != kNoNormal) vt = (unsigned long long)ct[k] + 1;
+    // A back copy faces the other way: its corners name no file normal.
+    if (!r.baked_normals && !s.back && !cn.empty() && cn[k] != kNoNormal) vn = (unsigned long long)cn[k] + 1;
+  }
+  o.num(v);
+  if (vt == 0 && vn == 0) return;
+  o.ch('/');
+  if (vt) o.num(vt);
+  if (vn) { o.ch('/'); o.num(vn); }
+}
+
+void write_face(Out& o, const BakedMesh& m, const FaceRefs& r, std::size_t t) {
+  o.str("f ");
+  for (int c = 0; c < 3; ++c) {
+    write_corner(o, m, r, t, c);
+    o.ch(c < 2 ? ' ' : '\n');
+  }
+  o.maybe_flush();
+}
+
+// The faces in output order; with an asset, its statements before the
+// triangles they came before, and each back copy (faces_per_side) right
+// after its front, so that both are in the front's group and material.
+void write_faces(Out& o, const BakedMesh& m, const FaceRefs& r) {
+  const std::size_t nt = m.triangle_count();
+  if (!r.asset) {
+    for (std::size_t t = 0; t < nt; ++t) write_face(o, m, r, t);
+    return;
+  }
+  const std::size_t front = m.faces_per_side ? nt / 2 : nt;
+  const auto& statements = r.asset->statements;
+  std::size_t s = 0;
+  for (std::size_t t = 0; t <= front; ++t) {
+    for (; s < statements.size() && statements[s].triangle <= t; ++s) {
+      o.str(statements[s].text);
+      o.ch('\n');
+    }
+    if (t == front) break;
+    write_face(o, m, r, t);
+    if (m.faces_per_side) write_face(o, m, r, t + front);
+  }
+}
+
+}  // namespace
+
 Status write_obj(const std::string& path, const BakedMesh& m, const WriteOptions& opt) {
   if (Status s = detail::check_baked_arrays(m); !s) return s;
-  const std::size_t nv = m.vertex_count(), nt = m.triangle_count();
-  const bool normals = opt.normals && !m.normals.empty();
+  if (!m.texcoords.empty() && m.texcoords.size() != 2 * m.vertex_count())
+    return Status::error("internal: texture coordinate array does not match the vertices");
+  FaceRefs refs;
+  refs.asset = detail::fits_obj_asset(m);
+  refs.baked_normals = opt.normals && !m.normals.empty();
+  refs.vertex_texcoords = !refs.asset && !m.texcoords.empty();
+  const ObjAsset* a = refs.asset;
+  const std::string mtl = detail::obj_library_path(path);
+  if (a && !a->libraries.empty())
+    if (Status s = write_library(*a, path, mtl); !s) return s;
   return detail::write_atomically(path, [&](std::FILE* f) {
     Out o(f);
     o.str("# made by litbake " LITBAKE_VERSION_STRING ": v x y z r g b (vertex colours, display values in [0, 1])\n");
-    for (std::size_t v = 0; v < nv; ++v) {
-      o.str("v ");
-      for (int c = 0; c < 3; ++c) { o.num(finite_value(m.positions[3 * v + c])); o.ch(' '); }
-      for (int c = 0; c < 3; ++c) {
-        // The value that re-quantizes to the same byte the PLY writer writes.
-        o.fixed6(float(quantize_unorm8(m.colors[4 * v + c])) / 255.0f);
-        o.ch(c < 2 ? ' ' : '\n');
-      }
-      o.maybe_flush();
-    }
-    if (normals) {
-      for (std::size_t v = 0; v < nv; ++v) {
-        o.str("vn ");
-        for (int c = 0; c < 3; ++c) { o.num(finite_value(m.normals[3 * v + c])); o.ch(c < 2 ? ' ' : '\n'); }
-        o.maybe_flush();
-      }
-    }
-    for (std::size_t t = 0; t < nt; ++t) {
-      o.str("f ");
-      for (int c = 0; c < 3; ++c) {
-        const unsigned long long i = (unsigned long long)m.triangles[3 * t + c] + 1;
-        o.num(i);
-        if (normals) { o.str("//"); o.num(i); }
-        o.ch(c < 2 ? ' ' : '\n');
-      }
-      o.maybe_flush();
-    }
+    if (a && !a->libraries.empty()) o.str("mtllib " + std::filesystem::path(mtl).filename().string() + "\n");
+    write_vertices(o, m);
+    if (a) write_records(o, "vt", a->texcoords.data(), a->texcoords.size() / 2, 2);
+    else if (refs.vertex_texcoords) write_records(o, "vt", m.texcoords.data(), m.vertex_count(), 2);
+    if (refs.baked_normals) write_records(o, "vn", m.normals.data(), m.vertex_count(), 3);
+    else if (a) write_records(o, "vn", a->normals.data(), a->normals.size() / 3, 3);
+    write_faces(o, m, refs);
     return o.flush();
   });
 }

@@ -15,13 +15,19 @@
 
 #include "base/file_data.h"
 #include "io/load_shared.h"
+#include "io/ply_asset.h"
+
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
 
 #include <algorithm>
+#include <atomic>
 #include <bit>
 #include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <memory>
 #include <string>
 #include <string_view>
 #include <system_error>
@@ -38,17 +44,11 @@ using detail::parse_number;
 // For messages: PLY quotes up to 60 characters of the file.
 std::string shorten(std::string_view s) { return detail::shorten(s, 60); }
 
-enum class Type : std::uint8_t { i8, u8, i16, u16, i32, u32, f32, f64 };
+using Type = detail::PlyType;
+using detail::PlyAsset;
+using detail::PlyColumn;
 
-std::size_t type_size(Type t) {
-  switch (t) {
-    case Type::i8: case Type::u8: return 1;
-    case Type::i16: case Type::u16: return 2;
-    case Type::i32: case Type::u32: case Type::f32: return 4;
-    case Type::f64: return 8;
-  }
-  return 1;
-}
+std::size_t type_size(Type t) { return detail::ply_type_size(t); }
 
 bool is_integer(Type t) { return t != Type::f32 && t != Type::f64; }
 
@@ -67,7 +67,7 @@ bool parse_type(std::string_view s, Type& t) {
 }
 
 // Vertex attributes a vertex property can feed.
-enum Slot { kX, kY, kZ, kNX, kNY, kNZ, kR, kG, kB, kA, kSlots };
+enum Slot { kX, kY, kZ, kNX, kNY, kNZ, kR, kG, kB, kA, kS, kT, kSlots };
 constexpr int kNoTarget = -1;
 constexpr int kIndexList = 100;  // face / tristrips vertex_indices
 
@@ -82,16 +82,21 @@ int vertex_slot(std::string_view n) {
   if (n == "green" || n == "g" || n == "diffuse_green") return kG;
   if (n == "blue" || n == "b" || n == "diffuse_blue") return kB;
   if (n == "alpha" || n == "a" || n == "diffuse_alpha") return kA;
+  // Texture coordinates, as MeshLab, Blender and Open3D name them.
+  if (n == "s" || n == "u" || n == "texture_u" || n == "texture_s") return kS;
+  if (n == "t" || n == "v" || n == "texture_v" || n == "texture_t") return kT;
   return kNoTarget;
 }
 
 struct Property {
   std::string name;
+  std::string type_name, count_type_name;  // as the header spells them
   bool is_list = false;
   Type type = Type::f32;        // scalar type, or a list's item type
   Type count_type = Type::u8;   // list only
   int target = kNoTarget;
   double scale = 1.0;           // colours: integer c -> c / max
+  int keep = -1;                // the asset's column it is kept in (PlyAsset::vertex or face), -1: none
 };
 
 enum class Kind { vertex, face, tristrips, other };
@@ -125,6 +130,7 @@ struct Header {
   Format format = Format::ascii;
   std::vector<Element> elements;
   std::size_t data_offset = 0;
+  std::vector<std::string> comments;  // "comment ..." and "obj_info ..." lines, trimmed
 };
 
 // Header lines are trimmed of spaces, tabs and '\r' and split into words at
@@ -177,10 +183,13 @@ Status parse_property(const std::vector<std::string_view>& tok, std::string_view
     if (!is_integer(prop.count_type))
       return Status::error("PLY list '" + shorten(tok[4]) + "' has a non-integer count type");
     prop.name = std::string(tok[4]);
+    prop.count_type_name = std::string(tok[2]);
+    prop.type_name = std::string(tok[3]);
   } else {
     if (tok.size() < 3) return Status::error("PLY property needs a type and a name: '" + shorten(line) + "'");
     if (!parse_type(tok[1], prop.type)) return Status::error("unknown PLY property type '" + shorten(tok[1]) + "'");
     prop.name = std::string(tok[2]);
+    prop.type_name = std::string(tok[1]);
   }
   e.props.push_back(std::move(prop));
   return Status::success();
@@ -209,7 +218,10 @@ Status parse_header_lines(std::string_view data, Header& h, Warnings& warnings) 
     const std::vector<std::string_view> tok = split(line);
     const std::string_view key = tok[0];
     if (key == "end_header") break;
-    if (key == "comment" || key == "obj_info") continue;
+    if (key == "comment" || key == "obj_info") {
+      h.comments.emplace_back(line);
+      continue;
+    }
     if (key == "format") {
       if (tok.size() < 2) return Status::error("PLY format line has no format");
       if (tok[1] == "ascii") h.format = Format::ascii;
@@ -270,6 +282,87 @@ Status parse_header(std::string_view data, Header& h, Warnings& warnings) {
   return bind_properties(h);
 }
 
+// ---- what the writer keeps (PlyAsset) -------------------------------------
+
+PlyColumn column_of(const Property& p, std::size_t records) {
+  PlyColumn c;
+  c.name = p.name;
+  c.type_name = p.type_name;
+  c.count_type_name = p.count_type_name;
+  c.type = p.type;
+  c.count_type = p.count_type;
+  c.is_list = p.is_list;
+  c.role = p.target >= kNX && p.target <= kNZ ? PlyColumn::normal
+           : p.target == kS || p.target == kT ? PlyColumn::texcoord
+                                               : PlyColumn::other;
+  if (c.is_list) {
+    c.offsets.reserve(std::size_t(records) + 1);
+    c.offsets.push_back(0);
+  } else {
+    c.data.resize(std::size_t(records) * type_size(c.type));
+  }
+  return c;
+}
+
+// The properties the writer does not replace, each given a column of
+// `asset` (Property::keep): of the first vertex element every one but x, y,
+// z and the colours; of the face element, where it is the file's only one
+// with faces (no second face element, no tristrips), every one but its
+// vertex index list. check_counts has bounded the counts by the data.
+void choose_kept(Header& h, PlyAsset& asset) {
+  Element* vertex = nullptr;
+  Element* face = nullptr;
+  std::size_t face_elements = 0;
+  for (Element& e : h.elements) {
+    if (e.kind == Kind::vertex && !vertex) vertex = &e;
+    if (e.kind == Kind::face || (e.kind == Kind::tristrips && e.count > 0)) ++face_elements;
+    if (e.kind == Kind::face && !face) face = &e;
+  }
+  for (Property& p : vertex->props) {
+    if ((p.target >= kX && p.target <= kZ) || (p.target >= kR && p.target <= kA)) continue;
+    p.keep = int(asset.vertex.size());
+    asset.vertex.push_back(column_of(p, std::size_t(vertex->count)));
+  }
+  if (!face || face_elements != 1) return;
+  for (Property& p : face->props) {
+    if (p.target == kIndexList) continue;
+    p.keep = int(asset.face.size());
+    asset.face.push_back(column_of(p, std::size_t(face->count)));
+  }
+}
+
+// A value's bytes (host order) as a double.
+double decode(Type t, const unsigned char* b) {
+  switch (t) {
+    case Type::i8: { std::int8_t v; std::memcpy(&v, b, 1); return v; }
+    case Type::u8: return b[0];
+    case Type::i16: { std::int16_t v; std::memcpy(&v, b, 2); return v; }
+    case Type::u16: { std::uint16_t v; std::memcpy(&v, b, 2); return v; }
+    case Type::i32: { std::int32_t v; std::memcpy(&v, b, 4); return v; }
+    case Type::u32: { std::uint32_t v; std::memcpy(&v, b, 4); return v; }
+    case Type::f32: { float v; std::memcpy(&v, b, 4); return v; }
+    case Type::f64: { double v; std::memcpy(&v, b, 8); return v; }
+  }
+  return 0.0;
+}
+
+// `v` (read from ascii) in the bytes of type `t`: false where it is not a
+// value of the type (an integer out of its range, or not an integer).
+bool encode(Type t, double v, unsigned char* out) {
+  const auto fits = [&](double lo, double hi) { return v == std::floor(v) && v >= lo && v <= hi; };
+  switch (t) {
+    case Type::i8: { if (!fits(-128, 127)) return false; const std::int8_t x = std::int8_t(v); std::memcpy(out, &x, 1); return true; }
+    case Type::u8: { if (!fits(0, 255)) return false; out[0] = std::uint8_t(v); return true; }
+    case Type::i16: { if (!fits(-32768, 32767)) return false; const std::int16_t x = std::int16_t(v); std::memcpy(out, &x, 2); return true; }
+    case Type::u16: { if (!fits(0, 65535)) return false; const std::uint16_t x = std::uint16_t(v); std::memcpy(out, &x, 2); return true; }
+    case Type::i32: { if (!fits(-2147483648.0, 2147483647.0)) return false; const std::int32_t x = std::int32_t(v); std::memcpy(out, &x, 4); return true; }
+    case Type::u32: { if (!fits(0, 4294967295.0)) return false; const std::uint32_t x = std::uint32_t(v); std::memcpy(out, &x, 4); return true; }
+    case Type::f32: { const float x = float(v); std::memcpy(out, &x, 4); return true; }
+    case Type::f64: std::memcpy(out, &v, 8); return true;
+  }
+  return false;
+}
+
 // ---- value readers -------------------------------------------------------
 
 // What reading a value gave: ok; eof, the data ends (a truncated file);
@@ -326,6 +419,17 @@ class BinaryReader {
   }
   // Most a list of n items could hold; used to reject absurd list counts.
   bool can_hold(Type t, std::uint64_t n) const { return n <= remaining() / type_size(t); }
+  // A value's bytes in the host's order (big-endian data swapped).
+  Got raw(Type t, unsigned char* out) {
+    const std::size_t n = type_size(t);
+    if (remaining() < n) return Got::eof;
+    std::memcpy(out, p_, n);
+    if constexpr (Swap) std::reverse(out, out + n);
+    p_ += n;
+    return Got::ok;
+  }
+  const char* position() const { return p_; }
+  void advance(std::size_t n) { p_ += n; }
   std::size_t unread() const { return remaining(); }
   std::string_view last_token() const { return {}; }
   // Binary records have no boundaries to check.
@@ -401,6 +505,20 @@ class AsciiReader {
     for (std::uint64_t i = 0; i < n; ++i)
       if (const Got g = next_token(); g != Got::ok) return g;
     return Got::ok;
+  }
+  // The next value as the bytes of type `t` (encode): bad where it is not a
+  // value of the type.
+  Got raw(Type t, unsigned char* out) {
+    if (const Got g = next_token(); g != Got::ok) return g;
+    double v = 0.0;
+    if (t == Type::f32 || t == Type::f64) {
+      if (!parse_number(last_token(), v)) return Got::bad;
+    } else {
+      std::int64_t i = 0;
+      if (!parse_integer(last_token(), i)) return Got::bad;
+      v = double(i);
+    }
+    return encode(t, v, out) ? Got::ok : Got::bad;
   }
   // An ascii value takes at least 2 bytes ("0 "), so a list count above half
   // the bytes left on the record's line cannot be real.
@@ -480,8 +598,9 @@ class AsciiReader {
 // What the element readers fill, and how faces wait for the vertices.
 struct Loaded {
   std::uint64_t vertex_count = 0;  // from the header, known before any element is read
-  bool have_normals = false, have_colors = false;
+  bool have_normals = false, have_colors = false, have_texcoords = false;
   Mesh mesh;
+  PlyAsset* asset = nullptr;  // the kept properties' columns (Property::keep)
   bool positions_ready = false;   // the vertex element has been read
   // Faces seen before the vertex element (any element order is legal) wait
   // here until positions exist, and so do all faces after them, which keeps
@@ -494,6 +613,11 @@ struct Loaded {
 
   // Whether faces go straight into the mesh (so reserving room is worth it).
   bool adding_directly() const { return positions_ready && deferred_sizes.empty(); }
+
+  // The column property `p` of element `e` is kept in.
+  PlyColumn& column(const Element& e, const Property& p) {
+    return (e.kind == Kind::vertex ? asset->vertex : asset->face)[std::size_t(p.keep)];
+  }
 
   // Face record number mesh.counts.file_faces (then counted) with `k`
   // indices: added now, or deferred until flush_deferred.
@@ -651,8 +775,21 @@ Status read_strips(R& r, const Element& e, const Property& p, std::int64_t n, st
   return Status::success();
 }
 
+// A kept list of `n` items (record `rec`) into its column.
+template <class R>
+Status keep_list(R& r, const Element& e, const Property& p, std::uint64_t rec, std::int64_t n, Loaded& loaded) {
+  PlyColumn& c = loaded.column(e, p);
+  const std::size_t size = type_size(p.type), at = c.data.size();
+  c.data.resize(at + std::size_t(n) * size);
+  for (std::size_t i = 0; i < std::size_t(n); ++i)
+    if (const Got g = r.raw(p.type, c.data.data() + at + i * size); g != Got::ok) return read_failure(g, r, e, rec);
+  c.offsets.push_back(c.offsets.back() + std::size_t(n));
+  return Status::success();
+}
+
 // A list property of record `rec`: its length, then the index list read
-// (face or tristrips) or any other list skipped.
+// (face or tristrips), a kept list into its column, or any other list
+// skipped.
 template <class R>
 Status read_list(R& r, const Element& e, const Property& p, std::uint64_t rec, Loaded& loaded) {
   std::int64_t n;
@@ -665,6 +802,7 @@ Status read_list(R& r, const Element& e, const Property& p, std::uint64_t rec, L
   }
   // A count the rest of the data (binary) or of the line (ascii) cannot hold.
   if (!r.can_hold(p.type, std::uint64_t(n))) return read_failure(R::binary ? Got::eof : Got::eol, r, e, rec);
+  if (p.target != kIndexList && p.keep >= 0) return keep_list(r, e, p, rec, n, loaded);
   if (p.target != kIndexList) {
     g = r.skip(p.type, std::uint64_t(n));
     if (g != Got::ok) return read_failure(g, r, e, rec);
@@ -675,12 +813,19 @@ Status read_list(R& r, const Element& e, const Property& p, std::uint64_t rec, L
 }
 
 // Record `rec` of `e`, property by property: scalars that feed a vertex slot
-// into `slot` (scaled), lists through read_list, the rest skipped.
+// into `slot` (scaled), kept ones into their columns too, lists through
+// read_list, the rest skipped.
 template <class R>
 Status read_record(R& r, const Element& e, std::uint64_t rec, Loaded& loaded, double (&slot)[kSlots]) {
   for (const Property& p : e.props) {
     if (p.is_list) {
       if (Status s = read_list(r, e, p, rec, loaded); !s) return s;
+      continue;
+    }
+    if (p.keep >= 0) {
+      unsigned char* raw = loaded.column(e, p).data.data() + std::size_t(rec) * type_size(p.type);
+      if (const Got g = r.raw(p.type, raw); g != Got::ok) return read_failure(g, r, e, rec);
+      if (p.target >= 0) slot[p.target] = decode(p.type, raw) * p.scale;
       continue;
     }
     double v = 0;
@@ -712,6 +857,10 @@ Status store_vertex(const double (&slot)[kSlots], std::size_t v, Loaded& loaded)
   if (loaded.have_colors) {
     float* c = &m.colors[4 * v];
     for (int k = 0; k < 4; ++k) c[k] = float(slot[kR + k]);
+  }
+  if (loaded.have_texcoords) {
+    m.texcoords[2 * v] = float(slot[kS]);
+    m.texcoords[2 * v + 1] = float(slot[kT]);
   }
   return Status::success();
 }
@@ -807,7 +956,9 @@ Status check_counts(const Header& h, std::size_t data_size, const LoadLimits& li
 }
 
 // The mesh's vertex arrays sized for `vertex`'s records, with normals when
-// it has nx, ny and nz and colours when it has any of red, green, blue.
+// it has nx, ny and nz, colours when it has any of red, green, blue, and
+// texture coordinates when it has both of s and t (or u and v, texture_u
+// and texture_v).
 void prepare_vertices(const Element& vertex, Loaded& loaded) {
   loaded.vertex_count = vertex.count;
   Mesh& m = loaded.mesh;
@@ -815,8 +966,10 @@ void prepare_vertices(const Element& vertex, Loaded& loaded) {
   m.positions.resize(3 * nv);
   loaded.have_normals = has_slot(vertex, kNX) && has_slot(vertex, kNY) && has_slot(vertex, kNZ);
   loaded.have_colors = has_slot(vertex, kR) || has_slot(vertex, kG) || has_slot(vertex, kB);
+  loaded.have_texcoords = has_slot(vertex, kS) && has_slot(vertex, kT);
   if (loaded.have_normals) m.normals.resize(3 * nv);
   if (loaded.have_colors) m.colors.resize(4 * nv);
+  if (loaded.have_texcoords) m.texcoords.resize(2 * nv);
   m.counts.file_vertices = nv;
 }
 
@@ -870,6 +1023,16 @@ Status read_data(std::string_view data, const Header& h, Loaded& loaded, Element
   return read_elements(r, h, loaded, read);
 }
 
+// The asset, where it keeps anything, on the mesh it was read with.
+void keep_asset(std::shared_ptr<PlyAsset> asset, std::vector<std::string> comments, Mesh& m) {
+  asset->comments = std::move(comments);
+  if (asset->vertex.empty() && asset->face.empty() && asset->comments.empty()) return;
+  asset->vertex_count = m.vertex_count();
+  asset->triangle_count = m.triangle_count();
+  if (!asset->face.empty()) asset->triangle_face = m.triangle_source;
+  m.asset = std::move(asset);
+}
+
 Status load(const std::string& path, Mesh& out, Warnings& warnings, const LoadLimits& limits) {
   FileData file;
   if (Status s = file.open(path); !s) return s;
@@ -879,7 +1042,10 @@ Status load(const std::string& path, Mesh& out, Warnings& warnings, const LoadLi
   const Element* vertex = nullptr;
   if (Status s = check_counts(h, data.size() - h.data_offset, limits, vertex); !s) return s;
 
+  auto asset = std::make_shared<PlyAsset>();
+  choose_kept(h, *asset);
   Loaded loaded;
+  loaded.asset = asset.get();
   prepare_vertices(*vertex, loaded);
   ElementsRead read;
   if (Status s = read_data(data, h, loaded, read); !s) return s;
@@ -901,6 +1067,8 @@ Status load(const std::string& path, Mesh& out, Warnings& warnings, const LoadLi
                        " PLY faces with fewer than 3 vertices (points or lines) were skipped");
   if (m.counts.file_faces == 0) warnings.push_back("PLY file has no faces");
   if (Status v = validate_mesh(m); !v) return v;
+  m.read_files.push_back(path);
+  keep_asset(std::move(asset), std::move(h.comments), m);
   out = std::move(m);
   return Status::success();
 }

@@ -6,11 +6,19 @@
 // non-manifold and degenerate faces litbake keeps (building one would re-add
 // or drop faces). Numbers are formatted with std::to_chars (shortest
 // round-trip form), so ASCII files read back to the same floats.
+//
+// A bake of a PLY keeps what the reader kept of it (io/ply_asset.h): after
+// the properties the writer writes (x y z, the normals it is asked for, the
+// baked colours, the AO), every other vertex property of the input, in its
+// type, for each output vertex from its source vertex; every face property
+// but the index list, for each output triangle from its face record; and
+// the header's comment and obj_info lines (docs/pipeline.md, "PLY").
 #include <litbake/export.h>
 #include <litbake/version.h>
 #include <litbake/lighting.h>
 
 #include "base/atomic_file.h"
+#include "io/ply_asset.h"
 #include "io/write_shared.h"
 
 #include <cstdio>
@@ -21,6 +29,9 @@ namespace litbake {
 
 using detail::finite_value;
 using detail::Out;
+using detail::PlyAsset;
+using detail::PlyColumn;
+using detail::PlyType;
 
 namespace {
 
@@ -30,12 +41,27 @@ struct PlyLayout {
   bool normals = false;       // nx ny nz
   bool float_colors = false;  // float red..alpha instead of uchar
   bool ao = false;            // float ao
+  bool texcoords = false;     // float s t (BakedMesh::texcoords, without an asset)
+  const PlyAsset* asset = nullptr;  // the input's other properties and comments
 };
+
+// The asset's vertex columns written: all but the input's normals where the
+// writer writes its own.
+bool written(const PlyLayout& l, const PlyColumn& c) { return !(l.normals && c.role == PlyColumn::normal); }
+
+void write_property(Out& o, const PlyColumn& c) {
+  o.str("property ");
+  if (c.is_list) o.str("list " + c.count_type_name + " ");
+  o.str(c.type_name + " " + c.name + "\n");
+}
 
 void write_ply_header(Out& o, const PlyLayout& l, std::size_t nv, std::size_t nt) {
   o.str("ply\n");
   o.str(l.ascii ? "format ascii 1.0\n" : "format binary_little_endian 1.0\n");
   o.str("comment made by litbake " LITBAKE_VERSION_STRING "\n");
+  if (l.asset)
+    for (const std::string& c : l.asset->comments)
+      if (c.rfind("comment made by litbake ", 0) != 0) o.str(c + "\n");  // the writer's own comment is new
   o.str("element vertex ");
   o.num((unsigned long long)nv);
   o.str("\nproperty float x\nproperty float y\nproperty float z\n");
@@ -43,13 +69,95 @@ void write_ply_header(Out& o, const PlyLayout& l, std::size_t nv, std::size_t nt
   o.str(l.float_colors ? "property float red\nproperty float green\nproperty float blue\nproperty float alpha\n"
                        : "property uchar red\nproperty uchar green\nproperty uchar blue\nproperty uchar alpha\n");
   if (l.ao) o.str("property float ao\n");
+  if (l.texcoords) o.str("property float s\nproperty float t\n");
+  if (l.asset)
+    for (const PlyColumn& c : l.asset->vertex)
+      if (written(l, c)) write_property(o, c);
   o.str("element face ");
   o.num((unsigned long long)nt);
-  o.str("\nproperty list uchar uint vertex_indices\nend_header\n");
+  o.str("\nproperty list uchar uint vertex_indices\n");
+  if (l.asset)
+    for (const PlyColumn& c : l.asset->face) write_property(o, c);
+  o.str("end_header\n");
 }
+
+// ---- The kept columns ---------------------------------------------------
+
+// One value of type `t` at `b` (host order): ascii as a number, binary as
+// its bytes; float values made finite (finite_value).
+void write_value(Out& o, bool ascii, PlyType t, const unsigned char* b) {
+  if (t == PlyType::f32 || t == PlyType::f64) {
+    float f = 0.0f;
+    double d = 0.0;
+    if (t == PlyType::f32) std::memcpy(&f, b, 4);
+    else std::memcpy(&d, b, 8);
+    f = finite_value(f);
+    d = finite_value(d);
+    if (ascii) t == PlyType::f32 ? o.num(f) : o.num(d);
+    else t == PlyType::f32 ? o.bytes(&f, 4) : o.bytes(&d, 8);
+    return;
+  }
+  if (!ascii) {
+    o.bytes(b, detail::ply_type_size(t));
+    return;
+  }
+  switch (t) {
+    case PlyType::i8: { std::int8_t v; std::memcpy(&v, b, 1); o.num((long long)v); break; }
+    case PlyType::i16: { std::int16_t v; std::memcpy(&v, b, 2); o.num((long long)v); break; }
+    case PlyType::i32: { std::int32_t v; std::memcpy(&v, b, 4); o.num((long long)v); break; }
+    case PlyType::u8: o.num((unsigned long long)b[0]); break;
+    case PlyType::u16: { std::uint16_t v; std::memcpy(&v, b, 2); o.num((unsigned long long)v); break; }
+    case PlyType::u32: { std::uint32_t v; std::memcpy(&v, b, 4); o.num((unsigned long long)v); break; }
+    default: break;
+  }
+}
+
+// A list's count in its count type (it was read in that type, so it fits).
+void write_count(Out& o, bool ascii, PlyType t, std::size_t n) {
+  if (ascii) {
+    o.num((unsigned long long)n);
+    return;
+  }
+  unsigned char b[8];
+  const auto v = std::uint32_t(n);
+  if (detail::ply_type_size(t) == 1) b[0] = std::uint8_t(v);
+  else if (detail::ply_type_size(t) == 2) { const auto w = std::uint16_t(v); std::memcpy(b, &w, 2); }
+  else std::memcpy(b, &v, 4);
+  o.bytes(b, detail::ply_type_size(t));
+}
+
+// Record `r` of each column in `cols` (those `keep` says), ascii values
+// each after a space.
+template <class Keep>
+void write_columns(Out& o, bool ascii, const std::vector<PlyColumn>& cols, std::size_t r, Keep&& keep) {
+  for (const PlyColumn& c : cols) {
+    if (!keep(c)) continue;
+    const std::size_t size = detail::ply_type_size(c.type);
+    std::size_t first = r, count = 1;
+    if (c.is_list) {
+      first = c.offsets[r];
+      count = c.offsets[r + 1] - first;
+      if (ascii) o.ch(' ');
+      write_count(o, ascii, c.count_type, count);
+    }
+    for (std::size_t i = 0; i < count; ++i) {
+      if (ascii) o.ch(' ');
+      write_value(o, ascii, c.type, c.data.data() + (first + i) * size);
+    }
+  }
+}
+
+// The mesh vertex and face record output vertex v and triangle t come from.
+std::size_t source_vertex(const BakedMesh& m, std::size_t v) { return m.source.empty() ? v : m.source[v]; }
+std::size_t source_face(const BakedMesh& m, const PlyAsset& a, std::size_t t) {
+  return a.triangle_face[detail::source_corner(m, t, 0).triangle];
+}
+
+// ---- The records ------------------------------------------------------------
 
 void write_ply_ascii(Out& o, const PlyLayout& l, const BakedMesh& m) {
   const std::size_t nv = m.vertex_count(), nt = m.triangle_count();
+  const auto kept = [&](const PlyColumn& c) { return written(l, c); };
   for (std::size_t v = 0; v < nv; ++v) {
     for (int c = 0; c < 3; ++c) { o.num(finite_value(m.positions[3 * v + c])); o.ch(' '); }
     if (l.normals)
@@ -57,16 +165,23 @@ void write_ply_ascii(Out& o, const PlyLayout& l, const BakedMesh& m) {
     for (int c = 0; c < 4; ++c) {
       if (l.float_colors) o.num(finite_value(m.colors[4 * v + c]));
       else o.num((unsigned long long)quantize_unorm8(m.colors[4 * v + c]));
-      o.ch(c < 3 || l.ao ? ' ' : '\n');
+      if (c < 3) o.ch(' ');
     }
-    if (l.ao) { o.num(finite_value(m.ao[v])); o.ch('\n'); }
+    if (l.ao) { o.ch(' '); o.num(finite_value(m.ao[v])); }
+    if (l.texcoords)
+      for (int c = 0; c < 2; ++c) { o.ch(' '); o.num(finite_value(m.texcoords[2 * v + c])); }
+    if (l.asset) write_columns(o, true, l.asset->vertex, source_vertex(m, v), kept);
+    o.ch('\n');
     o.maybe_flush();
   }
   for (std::size_t t = 0; t < nt; ++t) {
     o.str("3 ");
     o.num((unsigned long long)m.triangles[3 * t]); o.ch(' ');
     o.num((unsigned long long)m.triangles[3 * t + 1]); o.ch(' ');
-    o.num((unsigned long long)m.triangles[3 * t + 2]); o.ch('\n');
+    o.num((unsigned long long)m.triangles[3 * t + 2]);
+    if (l.asset && !l.asset->face.empty())
+      write_columns(o, true, l.asset->face, source_face(m, *l.asset, t), [](const PlyColumn&) { return true; });
+    o.ch('\n');
     o.maybe_flush();
   }
 }
@@ -76,36 +191,53 @@ void write_ply_ascii(Out& o, const PlyLayout& l, const BakedMesh& m) {
 void write_ply_binary(Out& o, const PlyLayout& l, const BakedMesh& m) {
   static_assert(sizeof(float) == 4);
   const std::size_t nv = m.vertex_count(), nt = m.triangle_count();
+  const auto kept = [&](const PlyColumn& c) { return written(l, c); };
   unsigned char rec[64];
   for (std::size_t v = 0; v < nv; ++v) {
     std::size_t k = 0;
-    for (int c = 0; c < 3; ++c) { const float x = finite_value(m.positions[3 * v + c]); std::memcpy(rec + k, &x, 4); k += 4; }
+    const auto put = [&](float x) { x = finite_value(x); std::memcpy(rec + k, &x, 4); k += 4; };
+    for (int c = 0; c < 3; ++c) put(m.positions[3 * v + c]);
     if (l.normals)
-      for (int c = 0; c < 3; ++c) { const float x = finite_value(m.normals[3 * v + c]); std::memcpy(rec + k, &x, 4); k += 4; }
+      for (int c = 0; c < 3; ++c) put(m.normals[3 * v + c]);
     if (l.float_colors) {
-      for (int c = 0; c < 4; ++c) { const float x = finite_value(m.colors[4 * v + c]); std::memcpy(rec + k, &x, 4); k += 4; }
+      for (int c = 0; c < 4; ++c) put(m.colors[4 * v + c]);
     } else {
       for (int c = 0; c < 4; ++c) rec[k++] = quantize_unorm8(m.colors[4 * v + c]);
     }
-    if (l.ao) { const float x = finite_value(m.ao[v]); std::memcpy(rec + k, &x, 4); k += 4; }
+    if (l.ao) put(m.ao[v]);
+    if (l.texcoords)
+      for (int c = 0; c < 2; ++c) put(m.texcoords[2 * v + c]);
     o.bytes(rec, k);
+    if (l.asset) write_columns(o, false, l.asset->vertex, source_vertex(m, v), kept);
   }
   for (std::size_t t = 0; t < nt; ++t) {
     rec[0] = 3;
     std::memcpy(rec + 1, &m.triangles[3 * t], 12);
     o.bytes(rec, 13);
+    if (l.asset && !l.asset->face.empty())
+      write_columns(o, false, l.asset->face, source_face(m, *l.asset, t), [](const PlyColumn&) { return true; });
   }
+}
+
+// The PlyAsset of `m` when it is a bake of the mesh the asset was read with.
+const PlyAsset* fitting_asset(const BakedMesh& m) {
+  const auto* a = dynamic_cast<const PlyAsset*>(m.asset.get());
+  return a && detail::bakes_mesh_of(m, a->vertex_count, a->triangle_count) ? a : nullptr;
 }
 
 }  // namespace
 
 Status write_ply(const std::string& path, const BakedMesh& m, const WriteOptions& opt) {
   if (Status s = detail::check_baked_arrays(m); !s) return s;
+  if (!m.texcoords.empty() && m.texcoords.size() != 2 * m.vertex_count())
+    return Status::error("internal: texture coordinate array does not match the vertices");
   PlyLayout layout;
   layout.ascii = opt.ascii;
   layout.normals = opt.normals && !m.normals.empty();
   layout.float_colors = opt.colors == ColorType::float32;
   layout.ao = !m.ao.empty();
+  layout.asset = fitting_asset(m);
+  layout.texcoords = !layout.asset && !m.texcoords.empty();
   return detail::write_atomically(path, [&](std::FILE* f) {
     Out o(f);
     write_ply_header(o, layout, m.vertex_count(), m.triangle_count());

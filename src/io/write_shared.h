@@ -10,6 +10,7 @@
 #include <charconv>
 #include <cstddef>
 #include <cstdio>
+#include <cstdint>
 #include <cstring>
 #include <string>
 #include <vector>
@@ -25,10 +26,44 @@ inline Status check_baked_arrays(const BakedMesh& m) {
   return Status::success();
 }
 
-// Non-finite floats never reach a file: NaN -> 0, +-Inf -> +-FLT_MAX.
+// Whether `m` is a bake of a mesh of `vertices` vertices and `triangles`
+// triangles, so that a format's asset read with that mesh (SourceAsset)
+// describes it: output vertex i is mesh vertex source[i] (i itself for an
+// empty source), and output triangle t is mesh triangle t (with
+// faces_per_side, t and t + n/2 are its front and back). A refined mesh, or
+// another mesh, is not.
+inline bool bakes_mesh_of(const BakedMesh& m, std::size_t vertices, std::size_t triangles) {
+  if (m.triangle_count() != (m.faces_per_side ? 2 * triangles : triangles)) return false;
+  if (m.source.empty()) return m.vertex_count() == vertices;
+  return m.source.size() == m.vertex_count() &&
+         std::all_of(m.source.begin(), m.source.end(), [&](std::uint32_t v) { return v < vertices; });
+}
+
+// The mesh triangle and corner that corner `c` of output triangle `t` is
+// (bakes_mesh_of): the same for a front triangle; for the back copy of
+// triangle t - n (faces_per_side, reversed winding: corners 0, 2, 1) that
+// triangle's corner. `back` says which.
+struct SourceCorner {
+  std::size_t triangle;
+  int corner;
+  bool back;
+};
+inline SourceCorner source_corner(const BakedMesh& m, std::size_t t, int c) {
+  const std::size_t n = m.faces_per_side ? m.triangle_count() / 2 : m.triangle_count();
+  if (t < n) return {t, c, false};
+  static constexpr int kBack[3] = {0, 2, 1};
+  return {t - n, kBack[c], true};
+}
+
+// Non-finite floats never reach a file: NaN -> 0, +-Inf -> +-FLT_MAX
+// (+-DBL_MAX for a double).
 inline float finite_value(float v) {
   if (v != v) return 0.0f;
   return std::clamp(v, -3.402823466e38f, 3.402823466e38f);
+}
+inline double finite_value(double v) {
+  if (v != v) return 0.0;
+  return std::clamp(v, -1.7976931348623157e308, 1.7976931348623157e308);
 }
 
 // Append-only text/binary buffer flushed to the FILE in large blocks.
@@ -50,6 +85,16 @@ class Out {
     buf_.insert(buf_.end(), tmp, r.ptr);
   }
   void num(unsigned long long v) {
+    char tmp[32];
+    auto r = std::to_chars(tmp, tmp + sizeof tmp, v);
+    buf_.insert(buf_.end(), tmp, r.ptr);
+  }
+  void num(long long v) {
+    char tmp[32];
+    auto r = std::to_chars(tmp, tmp + sizeof tmp, v);
+    buf_.insert(buf_.end(), tmp, r.ptr);
+  }
+  void num(double v) {
     char tmp[32];
     auto r = std::to_chars(tmp, tmp + sizeof tmp, v);
     buf_.insert(buf_.end(), tmp, r.ptr);

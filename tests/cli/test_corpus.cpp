@@ -105,25 +105,66 @@ long long ply_faces(const std::string& ply) {
   return p == std::string::npos ? -1 : std::atoll(ply.c_str() + p + 14);
 }
 
+// The record layout of a binary PLY written by litbake: each element's
+// fixed-size scalar properties and the face element's index list, from the
+// header (a bake keeps the input's other properties after its own).
+struct PlyRecords {
+  std::size_t vertex_size = 0, red = 0;      // bytes per vertex; offset of `red`
+  std::size_t face_size = 0, face_list = 0;  // bytes per face (3 indices); offset of the list
+  std::string error;
+};
+
+std::size_t scalar_size(const std::string& type) {
+  if (type == "char" || type == "uchar" || type == "int8" || type == "uint8") return 1;
+  if (type == "short" || type == "ushort" || type == "int16" || type == "uint16") return 2;
+  if (type == "double" || type == "float64") return 8;
+  return 4;
+}
+
+PlyRecords ply_records(const std::string& header) {
+  PlyRecords r;
+  std::istringstream in(header);
+  std::string line, element;
+  while (std::getline(in, line)) {
+    std::istringstream ls(line);
+    std::string key, a, b, c, d;
+    ls >> key >> a >> b >> c >> d;
+    if (key == "element") element = a;
+    if (key != "property") continue;
+    std::size_t& size = element == "vertex" ? r.vertex_size : r.face_size;
+    if (a == "list") {
+      if (element != "face" || d != "vertex_indices" || b != "uchar" || c != "uint") r.error = "a list other than uchar uint vertex_indices";
+      r.face_list = size;
+      size += 13;
+    } else {
+      if (element == "vertex" && b == "red") r.red = size;
+      size += scalar_size(a);
+    }
+  }
+  return r;
+}
+
 // Checks the colours of a binary PLY written by litbake with the default
-// options (x y z float, uchar rgba, list uchar uint): every corner of every
-// face is lit (rgb >= 10, alpha 255). Returns "" or what is wrong.
+// options (uchar rgba, list uchar uint): every corner of every face is lit
+// (rgb >= 10, alpha 255). Returns "" or what is wrong.
 std::string check_baked_colours(const std::string& ply) {
   const auto end = ply.find("end_header\n");
   if (end == std::string::npos) return "no end_header";
+  const PlyRecords layout = ply_records(ply.substr(0, end));
+  if (!layout.error.empty()) return layout.error;
   const auto vp = ply.find("element vertex ");
   const std::size_t nv = std::strtoull(ply.c_str() + vp + 15, nullptr, 10);
   const long long nf = ply_faces(ply);
-  const std::size_t rec = 16, data = end + 11;
-  if (ply.size() != data + nv * rec + std::size_t(nf) * 13) return "unexpected PLY size (options changed?)";
+  const std::size_t rec = layout.vertex_size, frec = layout.face_size, data = end + 11;
+  if (ply.size() != data + nv * rec + std::size_t(nf) * frec) return "unexpected PLY size (options changed?)";
   for (long long f = 0; f < nf; ++f) {
-    const char* face = ply.data() + data + nv * rec + std::size_t(f) * 13;
+    const char* face = ply.data() + data + nv * rec + std::size_t(f) * frec + layout.face_list;
     if (face[0] != 3) return "face " + std::to_string(f) + " is not a triangle";
     for (int k = 0; k < 3; ++k) {
       std::uint32_t v;
       std::memcpy(&v, face + 1 + 4 * k, 4);
       if (v >= nv) return "face " + std::to_string(f) + " has an out-of-range index";
-      const unsigned char* c = reinterpret_cast<const unsigned char*>(ply.data() + data + v * rec + 12);
+      const unsigned char* c = reinterpret_cast<const unsigned char*>(ply.data() + data + v * rec + layout.red);
       if (c[0] < 10 || c[1] < 10 || c[2] < 10 || c[3] != 255)
         return "face " + std::to_string(f) + " corner " + std::to_string(k) + " has colour " + std::to_string(c[0]) +
                "," + std::to_string(c[1]) + "," + std::to_string(c[2]) + "," + std::to_string(c[3]);
