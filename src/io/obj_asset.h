@@ -45,9 +45,13 @@ struct ObjAsset final : SourceAsset {
 };
 
 // The image a texture statement (map_Kd, bump, ...) of the library at
-// `library_path` names with `name`: an absolute name as it is, a relative one
-// in the library's folder.
-inline std::string mtl_texture_image(const std::string& library_path, const std::string& name) {
+// `library_path` names with `name`: a backslash read as a folder separator
+// (MTL files written on Windows: assimp's spider.mtl names
+// ".\SpiderTex.jpg"), an absolute name as it is, a relative one in the
+// library's folder.
+inline std::string mtl_texture_image(const std::string& library_path, std::string name) {
+  for (char& c : name)
+    if (c == '\\') c = '/';
   if (!name.empty() && name[0] == '/') return name;
   const auto slash = library_path.find_last_of('/');
   return slash == std::string::npos ? name : library_path.substr(0, slash + 1) + name;

@@ -72,19 +72,19 @@ bool texture_statement(std::string_view line, std::string_view& rest) {
 }
 
 // The name that makes `name` (a texture of the library at `library`) name
-// the same image from the folder of `output`: unchanged where the folders
-// are the same or the name is absolute, else relative to the output's
-// folder (absolute where no relative path leads there).
+// the same image (mtl_texture_image) from the folder of `output`: unchanged
+// where the folders are the same or the name is absolute, else relative to
+// the output's folder (absolute where no relative path leads there).
 std::string texture_from(const std::string& library, const std::string& output, const std::string& name) {
   namespace fs = std::filesystem;
-  if (name.empty() || name[0] == '/') return name;
   std::error_code ec;
   const fs::path from = fs::absolute(fs::path(library).parent_path(), ec).lexically_normal();
   const fs::path to = fs::absolute(fs::path(output).parent_path(), ec).lexically_normal();
-  if (ec || from == to) return name;
-  const fs::path image = (from / name).lexically_normal();
-  const fs::path relative = image.lexically_relative(to);
-  return relative.empty() ? image.string() : relative.generic_string();
+  const bool absolute_name = detail::mtl_texture_image(std::string(), name).rfind('/', 0) == 0;
+  if (ec || from == to || name.empty() || absolute_name) return name;
+  const fs::path absolute = fs::absolute(detail::mtl_texture_image(library, name), ec).lexically_normal();
+  const fs::path relative = absolute.lexically_relative(to);
+  return relative.empty() ? absolute.string() : relative.generic_string();
 }
 
 // One line of a library, its texture name (tinyobjloader's

@@ -586,6 +586,20 @@ std::vector<std::string> files_under(const fs::path& dir) {
   return names;
 }
 
+// The material libraries an OBJ output names (its `mtllib` lines): the
+// writer's side files beside it, each of which must exist.
+std::size_t side_files(const fs::path& output, std::ostringstream& problem) {
+  if (output.extension() != ".obj") return 0;
+  std::ifstream in(output);
+  std::size_t n = 0;
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("mtllib ", 0) != 0) continue;
+    ++n;
+    if (!fs::exists(output.parent_path() / line.substr(7))) problem << output.filename().string() << " names a missing " << line << "; ";
+  }
+  return n;
+}
+
 struct Job {
   fs::path input;
   const Command* command = nullptr;
@@ -660,6 +674,7 @@ JobResult run_job(const Job& job, const fs::path& scratch) {
       const fs::path p = out / replace_all(rel, "{stem}", job.input.stem().string());
       if (const std::string w = check_output(p, kind); !w.empty()) problem << w << "; ";
       expected_files += kind == Output::report ? (fs::is_directory(p) ? files_under(p).size() : 0) : 1;
+      if (kind == Output::mesh) expected_files += side_files(p, problem);
     }
     if (left.size() != expected_files) problem << left.size() << " files in the output folder, " << expected_files << " expected; ";
     if (job.command->stdout_kind == Output::json && nlohmann::json::parse(r.out, nullptr, false).is_discarded())

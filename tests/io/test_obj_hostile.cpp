@@ -376,3 +376,144 @@ TEST(ObjHostileRegressions, InputsFailWithTheirLineOrLoadExactly) {
   EXPECT_EQ(m.triangle_material, (std::vector<std::int32_t>{0}));
   EXPECT_TRUE(w.empty());
 }
+
+// ---- texture coordinates, short faces, points and lines ----------------
+
+TEST_F(ObjHostile, TextureCoordinateRecords) {
+  // Texture coordinates are read now: a value that is not a finite number
+  // would reach the output, so it is an error naming the record.
+  EXPECT_EQ(error_of(kTri + "vt nan 0\nf 1/1 2/1 3/1\n"), "line 4: texture coordinate 1 has a non-finite value ('nan')");
+  EXPECT_EQ(error_of(kTri + "vt 0 0\nvt 0 1e39\nf 1/1 2/1 3/1\n"),
+            "line 5: texture coordinate 2 has a value beyond float range ('1e39')");
+  EXPECT_EQ(error_of(kTri + "vt 0 x\nf 1/1 2/1 3/1\n"), "line 4: texture coordinate 1 has a value that is not a number ('x')");
+  EXPECT_EQ(error_of(kTri + "vt 0 0 0 0\nf 1/1 2/1 3/1\n"), "line 4: texture coordinate 1 has 4 values (u, u v or u v w)");
+  EXPECT_EQ(error_of(kTri + "vt\t\nf 1/1 2/1 3/1\n"), "line 4: texture coordinate 1 has 0 values (u, u v or u v w)");
+  // u, u v and u v w read as (u, 0), (u, v), (u, v); each corner its record.
+  const Mesh m = load_ok(kTri + "vt 0.25\nvt 0.5 0.75\nvt 1 0 9 # w\nf 1/1 2/2 3/3\n");
+  EXPECT_EQ(m.texcoords, (std::vector<float>{0.25f, 0, 0.5f, 0.75f, 1, 0}));
+  EXPECT_EQ(m.corner_texcoords, (std::vector<std::uint32_t>{0, 1, 2}));
+  // A quad's triangles take the records of the corners they are.
+  const Mesh q = load_ok("v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nf 1/1 2/2 3/3 4/4\n");
+  ASSERT_EQ(q.triangle_count(), 2u);
+  for (std::size_t c = 0; c < 6; ++c) EXPECT_EQ(q.corner_texcoords[c], q.triangles[c]);
+}
+
+TEST_F(ObjHostile, TextureIndicesThatNameNoRecordLeaveTheCornerWithout) {
+  Warnings w;
+  const Mesh m = load_ok(kTri + "vt 0 0\nf 1/1 2/-2 3/5\n", &w);
+  EXPECT_EQ(m.corner_texcoords, (std::vector<std::uint32_t>{0, kNoNormal, kNoNormal}));
+  ASSERT_EQ(w.size(), 2u) << ::testing::PrintToString(w);
+  EXPECT_EQ(w[0], "line 5: relative texture index -2 is before the first texture coordinate (the file has 1 texture "
+                  "coordinate before this line): the corner has none");
+  EXPECT_EQ(w[1], "line 5: a face uses texture index 5, but the file has 1 texture coordinate: corners naming none "
+                  "have no texture coordinates");
+  // A normal index beyond the normals: one warning, the normal computed.
+  const Mesh n = load_ok(kTri + "vn 0 0 1\nf 1//1 2//1 3//7\n", &w);
+  EXPECT_EQ(n.corner_normals, (std::vector<std::uint32_t>{0, 0, kNoNormal}));
+  ASSERT_EQ(w.size(), 1u) << ::testing::PrintToString(w);
+  EXPECT_EQ(w[0], "line 5: a face uses normal index 7, but the file has 1 normal: corners naming none get computed normals");
+}
+
+TEST_F(ObjHostile, FacesOfFewerThanThreeCornersPointsAndLinesAreCounted) {
+  Warnings w;
+  const Mesh m = load_ok(kTri + "f 1 2\nf 1 2 3\np 1 2 3\nl 1 2 3\nl 2 3\n", &w);
+  EXPECT_EQ(m.triangle_count(), 1u);
+  EXPECT_EQ(m.counts.file_faces, 2u);             // the short face is a record
+  EXPECT_EQ(m.triangle_source, (std::vector<std::uint32_t>{1}));
+  EXPECT_EQ(m.counts.skipped_elements, 1u + 3u + 2u);  // the short face, 3 points, 2 line elements
+  ASSERT_FALSE(w.empty());
+  EXPECT_EQ(w.back(), "6 points/lines ignored (they have no area to light)");
+}
+
+// ---- the parallel chunks -------------------------------------------------
+
+namespace {
+
+// An OBJ of `n` rows of quads over a grid, every face with relative indices
+// and every vertex with a colour from row `colour_from` on, "\r\n" line ends
+// from row `crlf_from` on, so that the chunks the parser splits a file of
+// some MB into see each of them.
+std::string grid_obj(int n, int colour_from, int crlf_from) {
+  std::string s = "# a grid\n";
+  for (int r = 0; r <= n; ++r) {
+    const char* end = r >= crlf_from ? "\r\n" : "\n";
+    for (int c = 0; c <= n; ++c) {
+      s += "v " + std::to_string(c) + " " + std::to_string(r) + " 0.125";
+      if (r >= colour_from) s += " 0.5 0.25 1";
+      s += end;
+    }
+    if (r == 0) continue;
+    s += "vt 0.5 0.5";
+    s += end;
+    for (int c = 0; c < n; ++c) {
+      // Corners of the quad between rows r - 1 and r, counted back from the
+      // last vertex written.
+      const int a = -(2 * (n + 1) - c), b = a + 1, d = -(n + 1 - c), e = d + 1;
+      s += "f " + std::to_string(a) + "/-1 " + std::to_string(b) + " " + std::to_string(e) + " " + std::to_string(d) + end;
+    }
+    if (r % 50 == 0) s += std::string("g row") + std::to_string(r) + end;
+  }
+  return s;
+}
+
+}  // namespace
+
+TEST_F(ObjHostile, ChunksGiveTheSameMeshAsOneReadWould) {
+  const int n = 300;  // 90,601 vertices, 90,000 quads: about 4.5 MB, several chunks
+  const std::string text = grid_obj(n, 200, 150);
+  ASSERT_GT(text.size(), 3u << 20);
+  const Mesh m = load_ok(text);
+  ASSERT_EQ(m.vertex_count(), std::size_t(n + 1) * (n + 1));
+  ASSERT_EQ(m.triangle_count(), std::size_t(2) * n * n);
+  // Every quad (r, c) by hand: vertices (r - 1) (n + 1) + c, +1, r (n + 1) + c + 1, r (n + 1) + c.
+  std::size_t wrong = 0;
+  for (int r = 1; r <= n; ++r)
+    for (int c = 0; c < n; ++c) {
+      const std::size_t q = std::size_t(r - 1) * n + c;
+      const std::uint32_t a = std::uint32_t((r - 1) * (n + 1) + c), b = a + 1, d = std::uint32_t(r * (n + 1) + c), e = d + 1;
+      const std::vector<std::uint32_t> got(m.triangles.begin() + std::ptrdiff_t(6 * q), m.triangles.begin() + std::ptrdiff_t(6 * q + 6));
+      wrong += got != std::vector<std::uint32_t>{a, b, e, a, e, d};
+      wrong += m.triangle_source[2 * q] != q || m.triangle_source[2 * q + 1] != q;
+      wrong += m.corner_texcoords[6 * q] != std::uint32_t(r - 1) || m.corner_texcoords[6 * q + 1] != kNoNormal;
+    }
+  EXPECT_EQ(wrong, 0u);
+  // Colours from row 200 on; white before it.
+  ASSERT_TRUE(m.has_colors());
+  EXPECT_EQ(m.colors[0], 1.0f);
+  const std::size_t v = std::size_t(200) * (n + 1);
+  EXPECT_EQ(glm::vec4(m.colors[4 * v], m.colors[4 * v + 1], m.colors[4 * v + 2], m.colors[4 * v + 3]),
+            glm::vec4(0.5f, 0.25f, 1.0f, 1.0f));
+  EXPECT_EQ(m.positions[3 * (m.vertex_count() - 1)], float(n));
+}
+
+TEST_F(ObjHostile, TheFirstErrorInTheFileWinsWhateverChunkHoldsIt) {
+  const int n = 300;
+  std::string text = grid_obj(n, 1000, 1000);
+  // Lines: 1 comment, then per row r >= 1 (n + 1) v, 1 vt, n f (+1 g every
+  // 50 rows); row 0 has (n + 1) v.
+  const auto line_of_row = [&](int r) {
+    std::size_t line = 1 + std::size_t(n + 1);
+    for (int k = 1; k < r; ++k) line += std::size_t(n + 1) + 1 + std::size_t(n) + (k % 50 == 0 ? 1 : 0);
+    return line;
+  };
+  // A word in row 280's first vertex and a relative index before the first
+  // vertex in row 250's last face: row 250 comes first.
+  const auto row_start = [&](int r) {
+    std::size_t at = 0;
+    for (std::size_t l = 1; l < line_of_row(r) + 1; ++l) at = text.find('\n', at) + 1;
+    return at;
+  };
+  const std::size_t word = row_start(280);
+  text.replace(text.find(' ', word) + 1, 1, "x");
+  const std::size_t face_line = line_of_row(250) + std::size_t(n + 1) + 1 + std::size_t(n);
+  std::size_t at = 0;
+  for (std::size_t l = 1; l < face_line; ++l) at = text.find('\n', at) + 1;
+  text.replace(at, text.find('\n', at) - at, "f -99999999 1 2");
+  EXPECT_EQ(error_of(text), "line " + std::to_string(face_line) +
+                                ": relative vertex index -99999999 is before the first vertex (the file has " +
+                                std::to_string(251 * (n + 1)) + " vertices before this line)");
+  // Without it, the word: its vertex counted over the chunks before.
+  text.replace(at, text.find('\n', at) - at, "f 1 2 3");
+  EXPECT_EQ(error_of(text), "line " + std::to_string(line_of_row(280) + 1) + ": vertex " +
+                                std::to_string(280 * (n + 1) + 1) + " has a coordinate that is not a number ('x')");
+}

@@ -218,7 +218,8 @@ TEST(OmWrite, FloatColoursAreRefused) {
 
 // The CLI: `bake x.ply -o y.om` and `bake y.om -o z.ply`. With the normals
 // written into the .om, baking it again gives the PLY that baking the
-// original gives, byte for byte.
+// original gives, byte for byte, but for the PLY's comment that only the
+// direct bake keeps (.om has no comments).
 TEST(OmWrite, CliBakesToAndFromOm) {
   litbake::test::TestDir d("om-write");
   const std::string torus = litbake::test::project_path("meshes/torus.ply");
@@ -228,8 +229,12 @@ TEST(OmWrite, CliBakesToAndFromOm) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   r = litbake::test::run_cli(d, {"bake", torus, "-o", d / "direct.ply", "--write-normals", "-q"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  const std::string direct = litbake::test::slurp(d / "direct.ply");
+  std::string direct = litbake::test::slurp(d / "direct.ply");
   EXPECT_FALSE(direct.empty());
+  const std::string kept = "comment made by litbake_genmesh (analytic normals)\n";
+  const std::size_t at = direct.find(kept);
+  ASSERT_NE(at, std::string::npos);
+  direct.erase(at, kept.size());
   EXPECT_TRUE(litbake::test::slurp(d / "from-om.ply") == direct);
   r = litbake::test::run_cli(d, {"bake", torus, "-o", d / "float.om", "--colors", "float", "-q"});
   EXPECT_EQ(r.exit_code, 1);

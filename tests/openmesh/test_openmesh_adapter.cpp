@@ -129,13 +129,17 @@ std::vector<float> face_colors_of(const M& m) {
 }
 
 // Loads a shared mesh with litbake's reader; it must have neither normals
-// nor materials, so that bake_mesh keeps its vertices as they are.
+// nor materials, so that bake_mesh keeps its vertices as they are, and its
+// texture coordinates are dropped (an OpenMesh mesh here has none, and
+// bake_mesh would split vertices at their seams).
 Mesh load_plain(const std::string& path) {
   Mesh m;
   Warnings w;
   EXPECT_TRUE(load_mesh(path, m, w)) << path;
   EXPECT_FALSE(m.has_normals()) << path;
   EXPECT_TRUE(m.triangle_material.empty() || m.materials.empty()) << path;
+  m.texcoords.clear();
+  m.corner_texcoords.clear();
   return m;
 }
 

@@ -1,0 +1,424 @@
+// A bake keeps the input's asset: OBJ in, OBJ out keeps vt, vn, g, o, s,
+// usemtl and the materials (an MTL beside the output, texture names made to
+// name the same images from the output's folder); PLY in, PLY out keeps
+// every vertex and face property it does not write itself, in its type, and
+// the comments. Each test reads input and output independently (line
+// counts, litbake's reader, a PLY text reader written here) and finds
+// everything equal but the colours the bake adds.
+#include <litbake/bake.h>
+#include <litbake/export.h>
+#include <litbake/mesh.h>
+
+#include "support/test_support.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+using namespace litbake;
+namespace fs = std::filesystem;
+
+namespace {
+
+Mesh load_ok(const std::string& path) {
+  Mesh m;
+  Warnings w;
+  const Status s = load_mesh(path, m, w);
+  EXPECT_TRUE(s.ok) << path << ": " << s.message;
+  return m;
+}
+
+void bake_ok(const std::string& in, const std::string& out, const BakeOptions& opt = {}, const Scene& scene = default_scene()) {
+  BakeReport report;
+  std::string failed;
+  const Status s = bake_file(in, out, scene, opt, report, failed);
+  ASSERT_TRUE(s.ok) << failed << ": " << s.message;
+}
+
+// The lines of a text file (line ends "\r\n", "\r" or "\n"), leading blanks
+// removed.
+std::vector<std::string> lines_of(const std::string& path) {
+  std::string text = test::slurp(path);
+  std::vector<std::string> out;
+  std::string line;
+  for (std::size_t i = 0; i <= text.size(); ++i) {
+    if (i == text.size() || text[i] == '\n' || text[i] == '\r') {
+      if (i < text.size() && text[i] == '\r' && i + 1 < text.size() && text[i + 1] == '\n') ++i;
+      const std::size_t b = line.find_first_not_of(" \t");
+      out.push_back(b == std::string::npos ? std::string() : line.substr(b));
+      line.clear();
+    } else {
+      line += text[i];
+    }
+  }
+  return out;
+}
+
+// The statements of an OBJ with keyword `k`, as written.
+std::vector<std::string> statements(const std::string& path, const std::string& k) {
+  std::vector<std::string> out;
+  for (const std::string& l : lines_of(path))
+    if (l.size() >= k.size() && l.compare(0, k.size(), k) == 0 && (l.size() == k.size() || l[k.size()] == ' ' || l[k.size()] == '\t'))
+      out.push_back(l);
+  return out;
+}
+
+glm::vec3 corner_position(const Mesh& m, std::size_t corner) {
+  const std::uint32_t v = m.triangles[corner];
+  return {m.positions[3 * v], m.positions[3 * v + 1], m.positions[3 * v + 2]};
+}
+
+glm::vec2 corner_texcoord(const Mesh& m, std::size_t corner) {
+  const std::uint32_t r = m.corner_texcoords[corner];
+  if (r == kNoNormal) return {-1.0f, -1.0f};
+  return {m.texcoords[2 * r], m.texcoords[2 * r + 1]};
+}
+
+std::string material_name(const Mesh& m, std::size_t t) {
+  if (m.triangle_material.empty() || m.triangle_material[t] < 0) return "";
+  return m.materials[std::size_t(m.triangle_material[t])].name;
+}
+
+// Input and output the same mesh, triangle by triangle: positions, texture
+// coordinates and materials of every corner; the output has colours.
+void expect_same_obj_mesh(const Mesh& in, const Mesh& out) {
+  ASSERT_EQ(out.triangle_count(), in.triangle_count());
+  ASSERT_EQ(out.corner_texcoords.size(), in.corner_texcoords.size());
+  ASSERT_EQ(out.materials.size(), in.materials.size());
+  for (std::size_t i = 0; i < in.materials.size(); ++i) EXPECT_EQ(out.materials[i].name, in.materials[i].name);
+  std::size_t differ = 0;
+  for (std::size_t c = 0; c < in.triangles.size(); ++c) {
+    differ += corner_position(out, c) != corner_position(in, c);
+    if (!in.corner_texcoords.empty()) differ += corner_texcoord(out, c) != corner_texcoord(in, c);
+  }
+  for (std::size_t t = 0; t < in.triangle_count(); ++t) differ += material_name(out, t) != material_name(in, t);
+  EXPECT_EQ(differ, 0u);
+  EXPECT_TRUE(out.has_colors());
+}
+
+// Every statement the OBJ writer keeps, counted and compared line by line.
+void expect_same_statements(const std::string& in, const std::string& out) {
+  for (const char* k : {"vt", "vn", "g", "o", "s", "usemtl"}) {
+    SCOPED_TRACE(k);
+    if (std::string(k) == "vt" || std::string(k) == "vn") {
+      EXPECT_EQ(statements(out, k).size(), statements(in, k).size());
+    } else {
+      EXPECT_EQ(statements(out, k), statements(in, k));
+    }
+  }
+  EXPECT_EQ(statements(out, "mtllib").size(), 1u);
+  EXPECT_EQ(statements(out, "v").size(), load_ok(out).vertex_count());
+}
+
+}  // namespace
+
+// Issue 21's example: regr01.obj's 688 vt, 111 groups and 38 usemtl, and
+// its material library.
+TEST(AssetRoundTrip, Regr01KeepsItsTextureCoordinatesGroupsAndMaterials) {
+  LITBAKE_REQUIRE_SHARED(in, "assimp/OBJ/regr01.obj");
+  test::TestDir d("asset-regr01");
+  const std::string out = d / "out.obj";
+  bake_ok(in, out);
+  EXPECT_EQ(statements(out, "vt").size(), 688u);
+  EXPECT_EQ(statements(out, "usemtl").size(), 38u);
+  EXPECT_EQ(statements(out, "g").size(), 111u);
+  expect_same_statements(in, out);
+  EXPECT_EQ(statements(out, "mtllib"), (std::vector<std::string>{"mtllib out.mtl"}));
+  ASSERT_TRUE(fs::exists(d / "out.mtl"));
+  // The library's statements, all of them, in order (comments aside).
+  const auto stripped = [](const std::string& path) {
+    std::vector<std::string> l;
+    for (const std::string& s : lines_of(path))
+      if (!s.empty() && s[0] != '#') l.push_back(s);
+    return l;
+  };
+  EXPECT_EQ(stripped(d / "out.mtl"), stripped(fs::path(in).replace_extension(".mtl").string()));
+  expect_same_obj_mesh(load_ok(in), load_ok(out));
+}
+
+// McGuire's holodeck: vt, vn, smoothing groups, 17 usemtl and map_Kd
+// textures; the output in another folder names the same images.
+TEST(AssetRoundTrip, HolodeckKeepsItsNormalsAndTexturesFromAnotherFolder) {
+  LITBAKE_REQUIRE_SHARED(in, "mcguire/holodeck/holodeck.obj");
+  test::TestDir d("asset-holodeck");
+  const std::string out = d / "baked.obj";
+  bake_ok(in, out);
+  expect_same_statements(in, out);
+  const Mesh a = load_ok(in), b = load_ok(out);
+  expect_same_obj_mesh(a, b);
+  // The file's normal records, each corner's.
+  ASSERT_EQ(b.corner_normals.size(), a.corner_normals.size());
+  std::size_t differ = 0;
+  for (std::size_t c = 0; c < a.corner_normals.size(); ++c) {
+    const std::uint32_t na = a.corner_normals[c], nb = b.corner_normals[c];
+    differ += (na == kNoNormal) != (nb == kNoNormal);
+    if (na != kNoNormal && nb != kNoNormal)
+      for (int k = 0; k < 3; ++k) differ += a.normals[3 * na + k] != b.normals[3 * nb + k];
+  }
+  EXPECT_EQ(differ, 0u);
+  std::size_t textures = 0;
+  for (std::size_t i = 0; i < a.materials.size(); ++i) {
+    ASSERT_EQ(b.materials[i].diffuse_texture.has_value(), a.materials[i].diffuse_texture.has_value());
+    if (!a.materials[i].diffuse_texture) continue;
+    ++textures;
+    EXPECT_EQ(fs::weakly_canonical(b.materials[i].diffuse_texture->image),
+              fs::weakly_canonical(a.materials[i].diffuse_texture->image));
+    EXPECT_TRUE(fs::exists(b.materials[i].diffuse_texture->image)) << b.materials[i].diffuse_texture->image;
+  }
+  EXPECT_GT(textures, 0u);
+}
+
+// Written on Windows: ".\SpiderTex.jpg" names SpiderTex.jpg beside the MTL,
+// and the output's library names it as a relative path with '/'.
+TEST(AssetRoundTrip, BackslashesInTextureNamesAreFolderSeparators) {
+  // Debian's assimp-testmodels has the images (../shared/meshes's copy not).
+  const std::string in = "/usr/share/assimp/models/OBJ/spider.obj";
+  if (!fs::exists(in)) GTEST_SKIP() << "assimp-testmodels is absent";
+  const Mesh a = load_ok(in);
+  std::size_t found = 0;
+  for (const NamedMaterial& m : a.materials)
+    if (m.diffuse_texture && fs::path(m.diffuse_texture->image).filename() == "SpiderTex.jpg") {
+      ++found;
+      EXPECT_TRUE(fs::exists(m.diffuse_texture->image)) << m.diffuse_texture->image;
+    }
+  EXPECT_EQ(found, 1u);
+  test::TestDir d("asset-spider");
+  bake_ok(in, d / "spider.obj");
+  expect_same_statements(in, d / "spider.obj");
+  const Mesh b = load_ok(d / "spider.obj");
+  for (const NamedMaterial& m : b.materials) {
+    if (m.diffuse_texture) {
+      EXPECT_TRUE(fs::exists(m.diffuse_texture->image)) << m.diffuse_texture->image;
+    }
+  }
+  const std::string mtl = test::slurp(d / "spider.mtl");
+  EXPECT_EQ(mtl.find('\\'), std::string::npos);
+}
+
+// Two-sided lighting without a viewer writes every face twice: the back
+// copy right after its front, in its group and material, with no file
+// normal (it faces the other way).
+TEST(AssetRoundTrip, BothSidesOfAFaceStayInItsGroup) {
+  test::TestDir d("asset-two-sided");
+  std::ofstream(d / "m.mtl") << "newmtl red\nKd 1 0 0\nnewmtl blue\nKd 0 0 1\n";
+  std::ofstream(d / "in.obj") << "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nvt 0 0\nvt 1 1\nvn 0 0 1\n"
+                                 "g first\nusemtl red\nf 1/1/1 2/1/1 3/2/1\ng second\nusemtl blue\nf 2/2/1 4/2/1 3/1/1\n";
+  Scene scene = default_scene();
+  scene.light_model.two_side = true;
+  bake_ok(d / "in.obj", d / "out.obj", BakeOptions{}, scene);
+  std::vector<std::string> body;
+  for (const std::string& l : lines_of(d / "out.obj"))
+    if (!l.empty() && (l[0] == 'f' || l[0] == 'g' || l.rfind("usemtl", 0) == 0)) body.push_back(l);
+  ASSERT_EQ(body.size(), 8u) << ::testing::PrintToString(body);
+  EXPECT_EQ(body[0], "g first");
+  EXPECT_EQ(body[1], "usemtl red");
+  EXPECT_EQ(body[4], "g second");
+  EXPECT_EQ(body[5], "usemtl blue");
+  for (std::size_t i : {2u, 6u}) EXPECT_NE(body[i].find("/1"), std::string::npos) << body[i];  // front: vn 1
+  for (std::size_t i : {3u, 7u}) EXPECT_EQ(std::count(body[i].begin(), body[i].end(), '/'), 3) << body[i];  // back: v/vt only
+}
+
+// The library beside the output never replaces one the bake reads.
+TEST(AssetRoundTrip, TheLibraryBesideTheOutputNeverReplacesAnInput) {
+  test::TestDir d("asset-mtl-input");
+  std::ofstream(d / "out.mtl") << "newmtl red\nKd 1 0 0\n";
+  std::ofstream(d / "in.obj") << "mtllib out.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl red\nf 1 2 3\n";
+  BakeReport report;
+  std::string failed;
+  const Status s = bake_file(d / "in.obj", d / "out.obj", default_scene(), BakeOptions{}, report, failed);
+  EXPECT_FALSE(s.ok);
+  EXPECT_EQ(s.message, "the material library written beside the output, " + (d / "out.mtl") +
+                           ", would replace a file the bake reads (choose another output name)");
+  EXPECT_EQ(test::slurp(d / "out.mtl"), "newmtl red\nKd 1 0 0\n");
+  EXPECT_FALSE(fs::exists(d / "out.obj"));
+}
+
+// ---- PLY --------------------------------------------------------------------
+
+namespace {
+
+// A PLY's header and records read as text (an ascii PLY), independently of
+// litbake's reader: the comments, each element's properties ("type name" or
+// "list count item name") and each record's values.
+struct PlyText {
+  std::vector<std::string> comments;
+  std::map<std::string, std::vector<std::string>> properties;
+  std::map<std::string, std::vector<std::vector<std::string>>> records;
+};
+
+PlyText read_ply_text(const std::string& path) {
+  std::istringstream in(test::slurp(path));
+  PlyText p;
+  std::string line, element;
+  std::vector<std::pair<std::string, std::size_t>> elements;
+  while (std::getline(in, line) && line != "end_header") {
+    std::istringstream ls(line);
+    std::string key;
+    ls >> key;
+    if (key == "comment" || key == "obj_info") p.comments.push_back(line);
+    if (key == "element") {
+      std::size_t n = 0;
+      ls >> element >> n;
+      elements.emplace_back(element, n);
+    }
+    if (key == "property") p.properties[element].push_back(line.substr(9));
+  }
+  for (const auto& [name, n] : elements)
+    for (std::size_t i = 0; i < n && std::getline(in, line); ++i) {
+      std::istringstream ls(line);
+      std::vector<std::string> values;
+      for (std::string v; ls >> v;) values.push_back(v);
+      p.records[name].push_back(values);
+    }
+  return p;
+}
+
+// The values of record `r` after the first `skip` (the writer's own).
+std::vector<std::string> tail(const std::vector<std::string>& r, std::size_t skip) {
+  return std::vector<std::string>(r.begin() + std::ptrdiff_t(skip), r.end());
+}
+
+const char* kPlyIn =
+    "ply\nformat ascii 1.0\ncomment written by hand for litbake's tests\nobj_info scanner 7\n"
+    "element vertex 4\nproperty float x\nproperty float y\nproperty float z\nproperty float s\nproperty float t\n"
+    "property int flags\nproperty double weight\nproperty uchar quality\nproperty list uchar short ids\n"
+    "element face 2\nproperty uchar intensity\nproperty list uchar int vertex_indices\nproperty list uchar float texcoord\n"
+    "end_header\n"
+    "0 0 0 0 0 -3 0.125 200 0\n"
+    "1 0 0 1 0 5 0.25 201 2 -7 8\n"
+    "1 1 0 1 1 70000 1e-300 202 1 32767\n"
+    "0 1 0 0 1 -2147483648 -2.5 203 0\n"
+    "7 4 0 1 2 3 8 0 0 1 0 1 1 0 1\n"
+    "9 3 0 2 3 6 0.5 0.5 0.5 0.5 0.5 0.5\n";
+
+}  // namespace
+
+// Every vertex and face property and every comment of the input, in its
+// type, after the writer's own (x y z and the colours): per output vertex
+// from its input vertex, per output triangle from its face (a quad's two
+// triangles both get the quad's).
+TEST(AssetRoundTrip, PlyKeepsEveryPropertyAndComment) {
+  test::TestDir d("asset-ply");
+  std::ofstream(d / "in.ply") << kPlyIn;
+  BakeOptions ascii;
+  ascii.write.ascii = true;
+  bake_ok(d / "in.ply", d / "out.ply", ascii);
+  const PlyText in = read_ply_text(d / "in.ply"), out = read_ply_text(d / "out.ply");
+  ASSERT_EQ(out.comments.size(), 3u);
+  EXPECT_EQ(out.comments[1], in.comments[0]);
+  EXPECT_EQ(out.comments[2], in.comments[1]);
+  const std::vector<std::string> own = {"float x", "float y", "float z", "uchar red", "uchar green", "uchar blue", "uchar alpha"};
+  std::vector<std::string> want = own;
+  want.insert(want.end(), in.properties.at("vertex").begin() + 3, in.properties.at("vertex").end());
+  EXPECT_EQ(out.properties.at("vertex"), want);
+  EXPECT_EQ(out.properties.at("face"),
+            (std::vector<std::string>{"list uchar uint vertex_indices", "uchar intensity", "list uchar float texcoord"}));
+  ASSERT_EQ(out.records.at("vertex").size(), 4u);
+  for (std::size_t v = 0; v < 4; ++v) {
+    const auto& r = out.records.at("vertex")[v];
+    const auto& i = in.records.at("vertex")[v];
+    EXPECT_EQ(std::vector<std::string>(r.begin(), r.begin() + 3), std::vector<std::string>(i.begin(), i.begin() + 3));
+    EXPECT_EQ(tail(r, 7), tail(i, 3)) << "vertex " << v;
+  }
+  const auto& faces = out.records.at("face");
+  ASSERT_EQ(faces.size(), 3u);
+  const std::vector<std::string> quad_rest = {"7", "8", "0", "0", "1", "0", "1", "1", "0", "1"};
+  EXPECT_EQ(tail(faces[0], 4), quad_rest);
+  EXPECT_EQ(tail(faces[1], 4), quad_rest);
+  EXPECT_EQ(tail(faces[2], 4), (std::vector<std::string>{"9", "6", "0.5", "0.5", "0.5", "0.5", "0.5", "0.5"}));
+  // The texture coordinates are read as such too.
+  const Mesh m = load_ok(d / "in.ply");
+  EXPECT_EQ(m.texcoords, (std::vector<float>{0, 0, 1, 0, 1, 1, 0, 1}));
+}
+
+// Binary out and back: the same values as the ascii input, the colours
+// aside.
+TEST(AssetRoundTrip, PlyPropertiesSurviveBinary) {
+  test::TestDir d("asset-ply-binary");
+  std::ofstream(d / "in.ply") << kPlyIn;
+  BakeOptions ascii;
+  ascii.write.ascii = true;
+  bake_ok(d / "in.ply", d / "direct.ply", ascii);
+  bake_ok(d / "in.ply", d / "le.ply");
+  bake_ok(d / "le.ply", d / "back.ply", ascii);
+  const PlyText direct = read_ply_text(d / "direct.ply"), back = read_ply_text(d / "back.ply");
+  EXPECT_EQ(back.comments, direct.comments);
+  EXPECT_EQ(back.properties, direct.properties);
+  ASSERT_EQ(back.records.at("vertex").size(), direct.records.at("vertex").size());
+  for (std::size_t v = 0; v < direct.records.at("vertex").size(); ++v)
+    EXPECT_EQ(tail(back.records.at("vertex")[v], 7), tail(direct.records.at("vertex")[v], 7));
+  EXPECT_EQ(back.records.at("face"), direct.records.at("face"));
+}
+
+namespace {
+
+template <class T>
+void put_be(std::string& s, T v) {
+  char b[sizeof(T)];
+  std::memcpy(b, &v, sizeof(T));
+  std::reverse(b, b + sizeof(T));
+  s.append(b, sizeof(T));
+}
+
+}  // namespace
+
+// A big-endian input's properties in the host's order, then in the output.
+TEST(AssetRoundTrip, BigEndianPropertiesAreSwapped) {
+  test::TestDir d("asset-ply-be");
+  std::string ply =
+      "ply\nformat binary_big_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+      "property short label\nproperty double w\nelement face 1\nproperty uchar intensity\n"
+      "property list uchar int vertex_indices\nend_header\n";
+  const float xyz[3][3] = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+  for (int v = 0; v < 3; ++v) {
+    for (float c : xyz[v]) put_be(ply, c);
+    put_be(ply, std::int16_t(-300 + v));
+    put_be(ply, 0.1 * (v + 1));
+  }
+  ply += char(42);
+  ply += char(3);
+  for (std::int32_t i : {0, 1, 2}) put_be(ply, i);
+  std::ofstream(d / "in.ply", std::ios::binary) << ply;
+  BakeOptions ascii;
+  ascii.write.ascii = true;
+  bake_ok(d / "in.ply", d / "out.ply", ascii);
+  const PlyText out = read_ply_text(d / "out.ply");
+  ASSERT_EQ(out.records.at("vertex").size(), 3u);
+  EXPECT_EQ(tail(out.records.at("vertex")[0], 7), (std::vector<std::string>{"-300", "0.1"}));
+  EXPECT_EQ(tail(out.records.at("vertex")[1], 7), (std::vector<std::string>{"-299", "0.2"}));
+  EXPECT_EQ(tail(out.records.at("vertex")[2], 7), (std::vector<std::string>{"-298", "0.30000000000000004"}));
+  EXPECT_EQ(out.records.at("face")[0], (std::vector<std::string>{"3", "0", "1", "2", "42"}));
+}
+
+// The input's normals are kept as its property, unless the writer writes
+// the normals the bake lit with (--write-normals), which replace them.
+TEST(AssetRoundTrip, PlyNormalsAreTheInputsOrTheBakes) {
+  test::TestDir d("asset-ply-normals");
+  std::ofstream(d / "in.ply") << "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                                 "property float z\nproperty float nx\nproperty float ny\nproperty float nz\n"
+                                 "element face 1\nproperty list uchar int vertex_indices\nend_header\n"
+                                 "0 0 0 0 0.6 0.8\n1 0 0 0 0.6 0.8\n0 1 0 0 0.6 0.8\n3 0 1 2\n";
+  BakeOptions opt;
+  opt.write.ascii = true;
+  opt.normals = NormalSource::computed;
+  bake_ok(d / "in.ply", d / "kept.ply", opt);
+  const PlyText kept = read_ply_text(d / "kept.ply");
+  EXPECT_EQ(kept.properties.at("vertex").back(), "float nz");
+  EXPECT_EQ(tail(kept.records.at("vertex")[0], 7), (std::vector<std::string>{"0", "0.6", "0.8"}));
+  opt.write.normals = true;
+  bake_ok(d / "in.ply", d / "baked.ply", opt);
+  const PlyText baked = read_ply_text(d / "baked.ply");
+  EXPECT_EQ(baked.properties.at("vertex"), (std::vector<std::string>{"float x", "float y", "float z", "float nx",
+                                                                     "float ny", "float nz", "uchar red", "uchar green",
+                                                                     "uchar blue", "uchar alpha"}));
+  const auto& r = baked.records.at("vertex")[0];
+  EXPECT_EQ(std::vector<std::string>(r.begin() + 3, r.begin() + 6), (std::vector<std::string>{"0", "0", "1"}));
+}
