@@ -15,6 +15,8 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <cstdlib>
+#include <iomanip>
 #include <limits>
 #include <string>
 #include <utility>
@@ -672,4 +674,55 @@ TEST(IdleOptions, EveryRuleAtOnceInTheirOrder) {
   const char* order[] = {"crease-angle", "shadow-samples", "ao-mode", "fit-smoothing", "max-vertices",
                          "error-density", "up",            "write-ao", "ao-to-alpha"};
   for (std::size_t i = 0; i < all.size(); ++i) EXPECT_EQ(all[i].rfind(std::string(order[i]) + ": ", 0), 0u) << all[i];
+}
+
+// ---------------------------------------------------------------------------
+// Two promises of options.h that the code does not keep (failing tests for
+// the lead): a message shows "the value given", and check_number refuses
+// "any other name".
+
+namespace {
+
+// The number after ", got " in a message, read back; false where there is none.
+bool shown_value(const std::string& message, double& value) {
+  const std::size_t at = message.rfind(", got ");
+  if (at == std::string::npos) return false;
+  const std::string text = message.substr(at + 6);
+  char* end = nullptr;
+  value = std::strtod(text.c_str(), &end);
+  return end != text.c_str() && *end == '\0';
+}
+
+}  // namespace
+
+TEST(CheckNumber, MessagesShowTheValueGivenToItsLastDigit) {
+  // "--crease-angle 180.0000001" is refused with "..., got 180", a value
+  // the same rule accepts; "--max-vertices 18446744073709551615" with
+  // "got 1.84467e+19". The number shown should read back as the number
+  // refused.
+  const std::pair<const char*, double> refused[] = {
+      {"crease-angle", 180.0000001},
+      {"crease-angle", std::nextafter(180.0, kInf)},
+      {"max-error", 255.000001},
+      {"fit-smoothing", 1000000.5},
+      {"ao-distance", std::nextafter(double(FLT_MIN), 0.0)},
+      {"max-vertices", 18446744073709551615.0},
+      {"threads", 1024.25},
+      {"error-density", 1e6 * (1 + 1e-12)},
+  };
+  for (const auto& [option, v] : refused) {
+    const OptionError e = check_number(option, v);
+    ASSERT_TRUE(bool(e)) << option << " " << v;
+    double shown = 0.0;
+    ASSERT_TRUE(shown_value(e.message, shown)) << e.message;
+    EXPECT_EQ(shown, v) << option << " " << std::setprecision(17) << v << ": \"" << e.message << "\"";
+  }
+}
+
+TEST(CheckNumber, AnEmptyNameIsRefusedToo) {
+  // OptionError's bool is "option not empty", so the refusal of the name ""
+  // reads as no problem.
+  const OptionError e = check_number("", 1.0);
+  EXPECT_TRUE(bool(e)) << "check_number(\"\", 1) accepted, message \"" << e.message << "\"";
+  EXPECT_EQ(e.message, "not a number option");
 }
