@@ -90,13 +90,14 @@ std::string option_keyword(std::string_view option);
 
 // A problem with one option: `option` is its name ("max-error"), `message`
 // the reason in one line, with the value given ("must be a positive number
-// of 8-bit steps, got nan"). Empty when there is none. A message names other
+// of 8-bit steps, got nan"). No message when there is no problem (a problem
+// always has one, even about a name that is no option). A message names other
 // options as the CLI spells them ("needs --ao > 0"); option_text() words
 // the whole for a front end.
 struct OptionError {
   std::string option;
   std::string message;
-  explicit operator bool() const { return !option.empty(); }
+  explicit operator bool() const { return !message.empty(); }
 };
 
 // OptionStyle::cli: "--ao-to-alpha: needs --ao > 0"; OptionStyle::keyword,

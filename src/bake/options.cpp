@@ -9,6 +9,7 @@
 
 #include <array>
 #include <cctype>
+#include <charconv>
 #include <cfloat>
 #include <cmath>
 #include <cstdio>
@@ -117,13 +118,21 @@ std::string option_keyword(std::string_view option) {
 
 namespace {
 
-// A number as messages show it: "0.5", "1e-300", "nan", "inf", and a whole
-// number in full ("4294967297").
+// A number as messages show it, to its last digit: the shortest text that
+// reads back as the same double ("0.5", "180.0000001", "1e-300", "nan",
+// "inf"), a whole number below 2^53 in full ("4294967297") and a larger one
+// in scientific form ("1.8446744073709552e+19"), since its digits past the
+// 17th are not the ones given.
 std::string number_text(double v) {
-  char buf[32];
-  if (std::fabs(v) < 1e18 && v == std::floor(v)) std::snprintf(buf, sizeof buf, "%.0f", v);
-  else std::snprintf(buf, sizeof buf, "%g", v);
-  return buf;
+  char buf[64];
+  if (std::fabs(v) < 0x1p53 && v == std::floor(v)) {
+    std::snprintf(buf, sizeof buf, "%.0f", v);
+    return buf;
+  }
+  const auto [end, ec] = std::fabs(v) >= 0x1p53 && std::isfinite(v)
+                             ? std::to_chars(buf, buf + sizeof buf, v, std::chars_format::scientific)
+                             : std::to_chars(buf, buf + sizeof buf, v);
+  return ec == std::errc() ? std::string(buf, end) : std::string("?");
 }
 
 OptionError problem(const char* option, const std::string& message) { return OptionError{option, message}; }

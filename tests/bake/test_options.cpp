@@ -423,7 +423,7 @@ TEST(Validate, CountFieldsAtAndBeyondTheirBounds) {
   }
   BakeOptions o;
   o.max_vertices = std::numeric_limits<std::size_t>::max();
-  expect_problem(validate(o), "max-vertices", "must be from 1 to 2147483648, got 1.84467e+19");
+  expect_problem(validate(o), "max-vertices", "must be from 1 to 2147483648, got 1.8446744073709552e+19");
   o = {};
   o.threads = -5;
   expect_problem(validate(o), "threads", "must be from 0 (all cores) to 1024, got -5");
@@ -439,11 +439,11 @@ TEST(Validate, AoDistanceZeroIsTheDefaultLength) {
   }
   const std::string must = "must be a positive number of at least 1.2e-38 (FLT_MIN), or inf, got ";
   const std::pair<double, const char*> bad[] = {{1e-300, "1e-300"},
-                                                {std::nextafter(double(FLT_MIN), 0.0), "1.17549e-38"},
+                                                {std::nextafter(double(FLT_MIN), 0.0), "1.1754943508222874e-38"},
                                                 {-1.0, "-1"},
                                                 {-kInf, "-inf"},
                                                 {kNaN, "nan"},
-                                                {-std::numeric_limits<double>::denorm_min(), "-4.94066e-324"}};
+                                                {-std::numeric_limits<double>::denorm_min(), "-5e-324"}};
   for (const auto& [v, text] : bad) {
     BakeOptions o;
     o.rays.ao_distance = v;

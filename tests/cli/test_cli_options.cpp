@@ -66,7 +66,7 @@ TEST(CliOptions, BakeNumbersAreCheckedByTheirRuleBeforeNarrowing) {
       {{"--max-error", "1", "--max-vertices", "0"}, "--max-vertices", "must be from 1 to 2147483648, got 0"},
       {{"--max-error", "1", "--max-vertices", "-1"}, "--max-vertices", "must be from 1 to 2147483648, got -1"},
       {{"--max-error", "1", "--max-vertices", "18446744073709551617"}, "--max-vertices",
-       "must be from 1 to 2147483648, got 1.84467e+19"},
+       "must be from 1 to 2147483648, got 1.8446744073709552e+19"},
       {{"--lights", "auto", "--up", "w"}, "--up", "must be x, y, z, -x, -y or -z"},
       {{"--camera", "0,0,1,0,0,1,0,1,0"}, "--camera",
        "eye and target must differ and up must not be parallel to the view direction"},
