@@ -61,6 +61,8 @@ find_package(nlohmann_json REQUIRED CONFIG)
 find_package(Threads REQUIRED)
 find_package(hwy REQUIRED CONFIG)  # SIMD kernels with runtime dispatch (src/shade/lighting_simd.cpp)
 find_package(TinyGLTF REQUIRED CONFIG)  # glTF output and input (src/io/gltf_read.cpp, gltf_write.cpp); Debian ships it as a shared library
+find_package(draco 1.5 REQUIRED CONFIG)  # KHR_draco_mesh_compression in glTF input (src/io/gltf_decompress.cpp)
+find_package(meshoptimizer REQUIRED CONFIG)  # EXT_meshopt_compression in glTF input (src/io/gltf_decompress.cpp)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)  # sparse conjugate gradients for the least-squares fit (src/surface/least_squares.cpp)
 # litbake::extras: PNG pictures (src/extras/image.cpp).
 if(LITBAKE_BUILD_EXTRAS)

@@ -30,6 +30,8 @@ DEMO_PACKAGES=(
   libhwy-dev               # SIMD with runtime dispatch
   libpng-dev               # PNG output of render (litbake_extras)
   libtinygltf-dev          # glTF output (.gltf / .glb)
+  libdraco-dev             # glTF input: KHR_draco_mesh_compression
+  libmeshoptimizer-dev     # glTF input: EXT_meshopt_compression
 )
 # The optional parts of a test build, by the names of cmake/LitbakeParts.cmake.
 PART_python=(python3-dev python3-numpy python3-pybind11 pybind11-dev python3-pytest) # the Python module (python/) and its pytest suite, for Debian's /usr/bin/python3

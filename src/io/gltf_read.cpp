@@ -11,6 +11,7 @@
 #include <litbake/normals.h>
 
 #include "base/file_data.h"
+#include "io/gltf_decompress.h"
 #include "io/load_shared.h"
 
 #include <nlohmann/json.hpp>
@@ -68,7 +69,9 @@ namespace litbake {
 //      beside the glTF file, at least byteLength bytes), then handed to
 //      tinygltf through FsCallbacks that serve only those bytes (images are
 //      never opened, and the image loader decodes nothing);
-//   6. parse_model: tinygltf, then a check that it kept everything;
+//   6. parse_model: tinygltf, then a check that it kept everything; Draco
+//      and meshopt compression checked, parsed and decoded around it
+//      (io/gltf_decompress.h);
 //   7. check_forest and place_nodes: the node hierarchy must be disjoint
 //      trees (glTF 2.0 spec, "Nodes and Hierarchy"); each mesh node's world transform;
 //   8. plan: every accessor a placed primitive uses is checked (types, the
@@ -349,9 +352,11 @@ bool starts_with(const std::string& s, const char* prefix) { return s.rfind(pref
 
 // Required extensions litbake can honour: those about appearance (it lights
 // the mesh itself, so material, texture and light extensions change nothing
-// it reads) and KHR_mesh_quantization (integer positions and normals, read).
+// it reads), KHR_mesh_quantization (integer positions and normals, read) and
+// the two compressions (decoded: io/gltf_decompress.h).
 bool readable_extension(const std::string& name) {
-  return name == "KHR_mesh_quantization" || name == "KHR_lights_punctual" || starts_with(name, "KHR_materials_") ||
+  return name == "KHR_mesh_quantization" || name == "KHR_draco_mesh_compression" ||
+         name == "EXT_meshopt_compression" || name == "KHR_lights_punctual" || starts_with(name, "KHR_materials_") ||
          starts_with(name, "KHR_texture_") || starts_with(name, "EXT_texture_");
 }
 
@@ -412,8 +417,8 @@ void check_buffers(const json& root, const Input& in, Facts& facts) {
                  " bytes)");
         continue;
       }
-      for (const char* ext : {"EXT_meshopt_compression", "KHR_meshopt_compression"})
-        if (has_extension(b, ext)) reject(std::string("uses ") + ext + ", which litbake does not read");
+      if (detail::meshopt_placeholder(root, i, in.glb)) continue;
+      if (has_extension(b, "KHR_meshopt_compression")) reject("uses KHR_meshopt_compression, which litbake does not read");
       reject(where + ": no uri" + (in.glb ? " (only buffers[0] may be the GLB's BIN chunk)" : ""));
     }
     const std::string& u = uri->get_ref<const std::string&>();
@@ -526,7 +531,8 @@ void check_meshes(const json& root, std::size_t accessors, std::size_t materials
       for (const auto& [name, value] : attributes->items())
         index(value, pw + ".attributes." + detail::shorten(name), "accessors", accessors);
       const std::size_t indices = index_or_none(p, "indices", pw, "accessors", accessors);
-      if (indices != kNone && !accessor_list[indices].contains("bufferView"))
+      if (indices != kNone && !accessor_list[indices].contains("bufferView") &&
+          !has_extension(p, "KHR_draco_mesh_compression"))
         reject(pw + ".indices: accessors[" + num(indices) +
                "] has no bufferView (tinygltf reads no indices without one)");
       index_or_none(p, "material", pw, "materials", materials);
@@ -1191,16 +1197,8 @@ PrimitivePlan plan_primitive(const tinygltf::Model& m, std::size_t mesh, std::si
     check_role(m.accessors[pp.indices], Role::indices, false,
                where + ".indices (" + item("accessors", pp.indices) + ")");
   }
-  const bool draco = p.extensions.count("KHR_draco_mesh_compression") != 0;
-  for (std::size_t ai : {pp.position, pp.normal, pp.color, pp.indices}) {
-    if (ai == kNone) continue;
-    const tinygltf::Accessor& a = m.accessors[ai];
-    // Draco-compressed accessors have no bufferView (their data is in the
-    // extension); without Draco, the spec reads such an accessor as zeros.
-    if (draco && a.bufferView < 0 && !a.sparse.isSparse)
-      reject(where + " uses KHR_draco_mesh_compression, which litbake does not read");
-    layout(m, ai);  // rejects what does not fit
-  }
+  for (std::size_t ai : {pp.position, pp.normal, pp.color, pp.indices})
+    if (ai != kNone) layout(m, ai);  // rejects what does not fit
   pp.vertices = m.accessors[pp.position].count;
   for (std::size_t ai : {pp.normal, pp.color})
     if (ai != kNone && m.accessors[ai].count != pp.vertices)
@@ -1405,10 +1403,23 @@ void read_mesh(const std::string& path, Mesh& out, Warnings& warnings, const Loa
   const json root = parse_json(in);
   Facts facts;
   check_json(root, in, facts);
+  detail::Compressed compressed;
+  if (std::string why = detail::check_compressed(root, in.glb, compressed); !why.empty()) reject(why);
   BufferFiles files;
   read_buffer_files(root, path, facts, files);
   tinygltf::Model model;
-  parse_model(in, root, files, model);
+  if (compressed.stand_in.is_null()) {
+    parse_model(in, root, files, model);
+  } else {
+    Input stand_in;
+    stand_in.file = detail::stand_in_file(compressed.stand_in, in.file, in.glb, in.json_size);
+    split_glb(stand_in);
+    parse_model(stand_in, compressed.stand_in, files, model);
+  }
+  const std::uint64_t input_bytes = in.file.size() + files.total;
+  if (std::string why = detail::decompress_gltf(compressed, {input_bytes, kElementsPerByte * input_bytes, limits}, model);
+      !why.empty())
+    reject(why);
 
   const std::vector<std::size_t> parent = check_forest(model);
   const std::vector<Placement> placed = place_nodes(model, roots(model, parent));
