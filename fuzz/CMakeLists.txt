@@ -6,7 +6,7 @@
 #    as its main(), and the ctest test fuzz_replay.<name> that gives it every
 #    kept find, tests/regressions/fuzz_<name>-*, so that the suite (the
 #    sanitizer build included) runs each find through the checks that found it.
-set(LITBAKE_FUZZ_TARGETS scene obj ply bake off stl mtl gltf om cli)
+set(LITBAKE_FUZZ_TARGETS scene obj ply bake off stl mtl gltf gltf_compressed om cli)
 if(LITBAKE_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
     message(FATAL_ERROR "LITBAKE_FUZZ needs clang (-DCMAKE_CXX_COMPILER=clang++ -DCMAKE_C_COMPILER=clang)")
@@ -42,11 +42,13 @@ foreach(t ${LITBAKE_FUZZ_TARGETS})
 endforeach()
 
 if(LITBAKE_FUZZ)
-  foreach(t gltf cli)
+  foreach(t gltf gltf_compressed cli)
     target_sources(fuzz_${t} PRIVATE $<TARGET_OBJECTS:litbake_fuzz_tinygltf>)
     target_link_libraries(fuzz_${t} PRIVATE ${LITBAKE_FUZZ_STB})
   endforeach()
 endif()
+
+target_link_libraries(fuzz_gltf_compressed${_suffix} PRIVATE nlohmann_json::nlohmann_json)
 
 # The CLI: its sources with main() renamed (fuzz/cli_main.cpp includes main.cpp).
 target_sources(fuzz_cli${_suffix} PRIVATE cli_main.cpp

@@ -6,7 +6,7 @@
 # to the corpus).
 #
 #   scripts/fuzz.sh SECONDS [TARGET...]
-#     TARGET: scene obj ply bake off stl mtl gltf om cli (default: all)
+#     TARGET: scene obj ply bake off stl mtl gltf gltf_compressed om cli (default: all)
 #
 # Environment: FUZZ_BUILD (build folder, default build-fuzz), FUZZ_WORK
 # (corpora, logs and crash artifacts, default $FUZZ_BUILD/work), FUZZ_JOBS
@@ -21,7 +21,7 @@ cd "$(dirname "$0")/.."
 SECONDS_PER_TARGET=${1:?usage: scripts/fuzz.sh SECONDS [TARGET...]}
 shift
 TARGETS=("$@")
-[ ${#TARGETS[@]} -eq 0 ] && TARGETS=(scene obj ply bake off stl mtl gltf om cli)
+[ ${#TARGETS[@]} -eq 0 ] && TARGETS=(scene obj ply bake off stl mtl gltf gltf_compressed om cli)
 BUILD=${FUZZ_BUILD:-build-fuzz}
 JOBS=${FUZZ_JOBS:-2}
 SHARED=${SHARED_MESHES:-../shared/meshes}
@@ -152,6 +152,12 @@ seed() {  # seed TARGET: fills $WORK/seeds/TARGET once
         done
       done
       gltf_seeds "$d" ;;
+    gltf_compressed)
+      # The compressed streams of tests/io/compressed/*.glb behind the
+      # target's 6-byte header (fuzz/fuzz_gltf_compressed.cpp), and the kept
+      # finds (tests/regressions/fuzz_gltf_compressed-*).
+      python3 scripts/fuzz_compressed_seeds.py tests/io/compressed "$d" || true
+      cp tests/regressions/fuzz_gltf_compressed-* "$d/" 2>/dev/null || true ;;
     om)
       # litbake's .om output (triangles, with and without normals) and
       # OpenMesh's (polygons, vertex or face colours) of small meshes, and the

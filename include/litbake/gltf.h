@@ -61,11 +61,15 @@ int gltf_unorm8_roundtrip_error();
 // - each material: diffuse = ambient = baseColorFactor in display values,
 //   emission = emissiveFactor, no specular (textures, metallic-roughness and
 //   KHR_materials_unlit ignored); a primitive without one gets the scene's.
+// - compressed data decoded first: KHR_draco_mesh_compression primitives
+//   (Draco bitstream 2.2, TRIANGLES with indices) and EXT_meshopt_compression
+//   buffer views (every mode and filter, fallback buffers without data),
+//   checked as docs/robustness.md ("Compressed glTF") says.
 // Files that break glTF 2.0's rules, or need what litbake does not read
-// (Draco, meshopt, GPU instancing), fail with a message naming the property,
-// e.g. "accessors[2]: 4611686018427387904 elements of 12 bytes, 12 apart from
-// byte 0, do not fit bufferViews[0] (36 bytes)" or "uses
-// KHR_draco_mesh_compression, which litbake does not read".
+// (KHR_meshopt_compression, GPU instancing), fail with a message naming the
+// property, e.g. "accessors[2]: 4611686018427387904 elements of 12 bytes, 12
+// apart from byte 0, do not fit bufferViews[0] (36 bytes)" or "uses
+// EXT_mesh_gpu_instancing, which litbake does not read".
 Status read_gltf(const std::string& path, BakedMesh& out, Warnings& warnings);
 
 #pragma GCC visibility pop

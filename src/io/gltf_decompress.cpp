@@ -80,8 +80,8 @@ const json* extension(const json& o, const char* name) {
 // A JSON integer in [lo, hi] (nlohmann holds integers exactly in 64 bits).
 std::uint64_t whole(const json& v, const std::string& where, std::uint64_t lo, std::uint64_t hi) {
   if (!v.is_number_unsigned() || v.get<std::uint64_t>() < lo || v.get<std::uint64_t>() > hi)
-    fail(where + ": " + shorten(v.dump(-1, ' ', false, json::error_handler_t::replace)) +
-         " is not a whole number in [" + num(lo) + ", " + num(hi) + "]");
+    fail(where + ": " + shorten(v.dump(-1, ' ', false, json::error_handler_t::replace)) + " is not a whole number " +
+         (hi == UINT64_MAX ? ">= " + num(lo) : "in [" + num(lo) + ", " + num(hi) + "]"));
   return v.get<std::uint64_t>();
 }
 
@@ -145,7 +145,8 @@ void check_layout(const MeshoptView& m, const json& view, const std::string& whe
          num(kMeshoptBytesPerByte) + " per byte meshoptimizer's codecs can encode");
 }
 
-MeshoptView meshopt_view(const json& root, std::size_t i, const json& ext) {
+MeshoptView meshopt_view(const json& root, std::size_t i, const json& ext,
+                         const std::vector<Compressed::Placeholder>& placeholders) {
   const std::string where = item("bufferViews", i) + ".extensions." + kMeshopt;
   if (!ext.is_object()) fail(where + ": must be an object");
   const json& buffers = array_of(root, "buffers");
@@ -160,6 +161,10 @@ MeshoptView meshopt_view(const json& root, std::size_t i, const json& ext) {
   m.count = required(ext, "count", where, 1, std::uint64_t(1) << 53);
   m.mode = mode_named(member(ext, "mode"), where);
   m.filter = filter_named(member(ext, "filter"), where);
+  // EXT_meshopt_compression, "Fallback buffers": no references to a fallback buffer from the extension.
+  if (std::any_of(placeholders.begin(), placeholders.end(),
+                  [&](const Compressed::Placeholder& p) { return p.buffer == m.source; }))
+    fail(where + ".buffer: buffers[" + num(m.source) + "] is a fallback buffer, which holds no compressed data");
   const std::uint64_t have = buffers[m.source]["byteLength"].get<std::uint64_t>();
   if (m.length > have || m.offset > have - m.length)
     fail(where + ": byteOffset " + num(m.offset) + " + byteLength " + num(m.length) + " runs past buffers[" +
@@ -195,8 +200,8 @@ DracoPrimitive draco_primitive(const json& root, std::size_t mesh, std::size_t k
   for (const auto& [name, id] : attributes->items()) {
     const std::string aw = ew + ".attributes." + shorten(name);
     // "The attributes defined in the extension must be a subset of the attributes of the primitive."
-    const json* accessor = member(p["attributes"], name.c_str());
-    if (!accessor) fail(aw + ": the primitive has no such attribute");
+    const auto accessor = p["attributes"].find(name);
+    if (accessor == p["attributes"].end()) fail(aw + ": the primitive has no such attribute");
     d.attributes.push_back({name, std::uint32_t(whole(id, aw, 0, UINT32_MAX)),
                             std::size_t(accessor->get<std::uint64_t>())});
   }
@@ -227,15 +232,7 @@ void check_all(const json& root, bool glb, Compressed& out) {
     if (meshopt_placeholder(root, b, glb)) out.placeholders.push_back({b, buffers[b]["byteLength"].get<std::uint64_t>()});
   const json& views = array_of(root, "bufferViews");
   for (std::size_t i = 0; i < views.size(); ++i)
-    if (const json* ext = extension(views[i], kMeshopt)) {
-      out.views.push_back(meshopt_view(root, i, *ext));
-      // EXT_meshopt_compression, "Fallback buffers": no references to a fallback buffer from the extension.
-      const std::size_t source = out.views.back().source;
-      if (std::any_of(out.placeholders.begin(), out.placeholders.end(),
-                      [&](const Compressed::Placeholder& p) { return p.buffer == source; }))
-        fail(item("bufferViews", i) + ".extensions." + kMeshopt + ".buffer: buffers[" + num(source) +
-             "] is a fallback buffer, which holds no compressed data");
-    }
+    if (const json* ext = extension(views[i], kMeshopt)) out.views.push_back(meshopt_view(root, i, *ext, out.placeholders));
   const json& meshes = array_of(root, "meshes");
   for (std::size_t m = 0; m < meshes.size(); ++m)
     for (std::size_t k = 0; k < meshes[m]["primitives"].size(); ++k)
@@ -248,9 +245,10 @@ void check_all(const json& root, bool glb, Compressed& out) {
 
 std::string meshopt_error(int code) {
   // meshoptimizer 0.18 (vertexcodec.cpp, indexcodec.cpp): -1 a header
-  // byte of another codec or version, -2 data that runs out or decodes to
-  // the wrong length, -3 bytes left over.
-  return code == -1 ? "not this mode's stream (wrong header byte)" : code == -3 ? "bytes left over" : "malformed or cut short";
+  // byte of another codec or version; -2 and -3 data that runs out, or
+  // does not end where the stream's tail says (a stream cut short shows
+  // either way).
+  return code == -1 ? "is not this mode's stream (wrong header byte)" : "is malformed, cut short or too long";
 }
 
 void decode_view(const MeshoptView& m, tinygltf::Model& model) {
@@ -263,7 +261,7 @@ void decode_view(const MeshoptView& m, tinygltf::Model& model) {
   const int rc = m.mode == Mode::attributes  ? meshopt_decodeVertexBuffer(out.data(), n, s, in, len)
                  : m.mode == Mode::triangles ? meshopt_decodeIndexBuffer(out.data(), n, s, in, len)
                                              : meshopt_decodeIndexSequence(out.data(), n, s, in, len);
-  if (rc != 0) fail(where + ": the compressed data is " + meshopt_error(rc));
+  if (rc != 0) fail(where + ": the compressed data " + meshopt_error(rc));
   if (m.filter == Filter::octahedral) meshopt_decodeFilterOct(out.data(), n, s);
   if (m.filter == Filter::quaternion) meshopt_decodeFilterQuat(out.data(), n, s);
   if (m.filter == Filter::exponential) meshopt_decodeFilterExp(out.data(), n, s);

@@ -11,8 +11,9 @@
 //   resources: buffer URIs naming FIFOs, devices, directories, absolute
 //     paths, other schemes, missing or short files, malformed data URIs;
 //     images (never opened or decoded); the main file itself;
-//   unsupported: required extensions (Draco, meshopt), Draco without
-//     fallback data, GPU instancing, glTF 1.0.
+//   unsupported: required extensions (KHR_meshopt_compression, unknown
+//     ones), GPU instancing, glTF 1.0 (compressed data:
+//     test_gltf_compressed.cpp).
 #include <gtest/gtest.h>
 #include <litbake/gltf.h>
 #include <litbake/mesh.h>
@@ -683,43 +684,37 @@ TEST(GltfHostileResources, TheFileItself) {
 
 TEST(GltfHostileUnsupported, RequiredExtensions) {
   TempDir d;
-  for (const char* ext : {"KHR_draco_mesh_compression", "EXT_meshopt_compression", "KHR_meshopt_compression",
-                          "EXT_mesh_gpu_instancing", "KHR_technique_webgl", "EXT_foo"}) {
+  for (const char* ext : {"KHR_meshopt_compression", "EXT_mesh_gpu_instancing", "KHR_technique_webgl", "EXT_foo"}) {
     Builder b = triangle();
     b.j["extensionsUsed"] = {ext};
     b.j["extensionsRequired"] = {ext};
     EXPECT_EQ(gltf_error(b, d), std::string("uses ") + ext + ", which litbake does not read");
   }
-  // Appearance extensions change nothing litbake reads.
+  // Appearance extensions change nothing litbake reads; the compressions
+  // are decoded (test_gltf_compressed.cpp).
   Builder b = triangle();
   b.j["extensionsRequired"] = {"KHR_materials_unlit", "KHR_texture_transform", "EXT_texture_webp",
-                               "KHR_lights_punctual"};
+                               "KHR_lights_punctual", "KHR_draco_mesh_compression", "EXT_meshopt_compression"};
   write_file(d.file("ok.gltf"), b.gltf_text());
   Mesh m;
   Warnings w;
   EXPECT_TRUE(litbake::load_mesh(d.file("ok.gltf"), m, w).ok);
 }
 
-// Draco used but not required: the primitive's accessors must carry the
-// uncompressed data; without a bufferView they are Draco's.
-TEST(GltfHostileUnsupported, DracoWithoutFallbackData) {
+// Draco is decoded whether or not fallback data is there
+// (KHR_draco_mesh_compression, "Conformance"): a bufferView that holds no
+// Draco data fails either way.
+TEST(GltfHostileUnsupported, DracoWithoutDracoData) {
   TempDir d;
-  Builder b = triangle();
-  b.j["extensionsUsed"] = {"KHR_draco_mesh_compression"};
-  b.j["meshes"][0]["primitives"][0]["extensions"]["KHR_draco_mesh_compression"] = {{"bufferView", 1},
-                                                                                   {"attributes", {{"POSITION", 0}}}};
-  b.j["accessors"][0].erase("bufferView");
-  EXPECT_EQ(gltf_error(b, d), "meshes[0].primitives[0] uses KHR_draco_mesh_compression, which litbake does not read");
-  // With the fallback data it is read.
-  Builder c = triangle();
-  c.j["extensionsUsed"] = {"KHR_draco_mesh_compression"};
-  c.j["meshes"][0]["primitives"][0]["extensions"]["KHR_draco_mesh_compression"] = {{"bufferView", 1},
-                                                                                   {"attributes", {{"POSITION", 0}}}};
-  write_file(d.file("ok.gltf"), c.gltf_text());
-  Mesh m;
-  Warnings w;
-  ASSERT_TRUE(litbake::load_mesh(d.file("ok.gltf"), m, w).ok);
-  EXPECT_EQ(m.triangle_count(), 1u);
+  for (bool fallback : {false, true}) {
+    Builder b = triangle();
+    b.j["extensionsUsed"] = {"KHR_draco_mesh_compression"};
+    b.j["meshes"][0]["primitives"][0]["extensions"]["KHR_draco_mesh_compression"] = {
+        {"bufferView", 1}, {"attributes", {{"POSITION", 0}}}};
+    if (!fallback) b.j["accessors"][0].erase("bufferView");
+    EXPECT_EQ(gltf_error(b, d),
+              "meshes[0].primitives[0] (KHR_draco_mesh_compression, bufferViews[1]): not Draco data (no DRACO header)");
+  }
 }
 
 TEST(GltfHostileUnsupported, MeshoptFallbackBufferAndGpuInstancing) {
@@ -730,7 +725,12 @@ TEST(GltfHostileUnsupported, MeshoptFallbackBufferAndGpuInstancing) {
                         {"uri", "data:application/octet-stream;base64," + base64(b.bin + std::string(2, '\0'))}},
                    json{{"byteLength", 44}, {"extensions", {{"EXT_meshopt_compression", {{"fallback", true}}}}}}});
   b.j["extensionsUsed"] = {"EXT_meshopt_compression"};
-  EXPECT_EQ(gltf_error(b, d), "uses EXT_meshopt_compression, which litbake does not read");
+  // A fallback buffer no bufferView uses: read as zeros, and the triangle as it is.
+  write_file(d.file("fallback.gltf"), b.gltf_text());
+  Mesh m;
+  Warnings w;
+  ASSERT_TRUE(litbake::load_mesh(d.file("fallback.gltf"), m, w).ok);
+  EXPECT_EQ(m.triangle_count(), 1u);
   Builder c = triangle();
   c.j["extensionsUsed"] = {"EXT_mesh_gpu_instancing"};
   c.j["nodes"][0]["extensions"]["EXT_mesh_gpu_instancing"] = {{"attributes", {{"TRANSLATION", 0}}}};

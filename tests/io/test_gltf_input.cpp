@@ -599,7 +599,6 @@ TEST(GltfInput, AssimpGltf2Models) {
       {"SchemaFailures/sceneWrongType.gltf", "scene: \"hello\" is not an index into scenes"},
       {"TestNoRootNode/NoScene.gltf", "scene: 0 is not an index into scenes (0 in the file)"},
       {"TestNoRootNode/SceneWithoutNodes.gltf", "no faces to bake"},
-      {"draco/2CylinderEngine.gltf", "uses KHR_draco_mesh_compression, which litbake does not read"},
       {"wrongTypes/badArray.gltf", "meshes[0].primitives: must be a non-empty array"},
       {"wrongTypes/badObject.gltf", "materials[0].pbrMetallicRoughness: must be an object"},
   };
