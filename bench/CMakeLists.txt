@@ -24,6 +24,10 @@ if(TARGET litbake_bench_bake)
   target_compile_definitions(litbake_bench_bake PRIVATE LITBAKE_CLI="$<TARGET_FILE:litbake_cli>")
   add_dependencies(litbake_bench_bake litbake_cli)
 endif()
+# bench_load: litbake's readers against the floor (the file's bytes read), and tinyobjloader's OBJ parse.
+if(TARGET litbake_bench_load)
+  target_link_libraries(litbake_bench_load PRIVATE tinyobjloader::tinyobjloader)
+endif()
 # bench_error: the surface error of point and least-squares bakes (meshes from ../shared/meshes).
 if(TARGET litbake_bench_error)
   target_compile_definitions(litbake_bench_error PRIVATE LITBAKE_SOURCE_DIR_BENCH="${PROJECT_SOURCE_DIR}")

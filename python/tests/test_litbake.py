@@ -60,6 +60,17 @@ def colored_torus(tmp_path):
     return path
 
 
+def without_kept_comments(ply, source):
+    """A PLY the CLI baked from `source` without the comment and obj_info
+    lines it keeps from that file's header (arrays carry none to Python)."""
+    header = source.read_bytes().split(b"end_header", 1)[0]
+    for line in header.split(b"\n"):
+        line = line.rstrip(b"\r")
+        if line.startswith((b"comment ", b"obj_info ")) and not line.startswith(b"comment made by litbake "):
+            ply = ply.replace(line + b"\n", b"", 1)
+    return ply
+
+
 # (mesh, scene, CLI options, bake keywords, write keywords); a scene that is
 # a dict is written to a file for the CLI and given to Python as it is.
 CASES = {
@@ -129,7 +140,7 @@ def test_bake_equals_cli(case, tmp_path):
                   normals=out["normals"] if write_kw.get("normals") else None,
                   ao=out["ao"] if write_kw.get("ao") else None,
                   ascii=write_kw.get("ascii", False), color_type=write_kw.get("color_type", "uchar"))
-    assert py_out.read_bytes() == cli_out.read_bytes()
+    assert py_out.read_bytes() == without_kept_comments(cli_out.read_bytes(), mesh_path)
 
     # The CLI's file read back holds the Python bake's arrays.
     back = litbake.load(cli_out)

@@ -290,6 +290,8 @@ class ChunkParser {
       while (p < e && obj_space(*p)) ++p;
       if (p == e || *p == '#') continue;
       token_offset_ = at(p);
+      line_bytes_ = text.size() + 1;
+      rest_bytes_ = d.size() - at(text.data());
       if (control && std::find_if(p, e, [](char c) { return c == '\v' || c == '\f'; }) != e) {
         fail("vertical tab or form feed (OBJ separates tokens with spaces and tabs only)");
         return;
@@ -300,6 +302,16 @@ class ChunkParser {
   }
 
  private:
+  // Room in `v` for `per` values a line for as many lines as the rest of
+  // the chunk holds were each as long as this one: one reservation for an
+  // array where a vector's doublings would copy it over and over (and pages
+  // reserved but never written are never touched). Made once, when `v`
+  // gets its first values.
+  template <class T>
+  void make_room(std::vector<T>& v, std::size_t per) const {
+    if (v.capacity() == 0) v.reserve(per * (rest_bytes_ / line_bytes_ + 1));
+  }
+
   bool fail(std::string text, int kind = -1, std::size_t record = 0) {
     c_.error = ChunkError{true, line_, token_offset_, kind, record, std::move(text)};
     return false;
@@ -361,8 +373,12 @@ class ChunkParser {
       return fail("has " + std::to_string(n) + " coordinate" + (n == 1 ? "" : "s") + " (3 needed)", kVertex, record);
     if (n == 5 || n > 6)
       return fail("has " + std::to_string(n) + " values (x y z, x y z w or x y z r g b)", kVertex, record);
+    make_room(c_.positions, 3);
     c_.positions.insert(c_.positions.end(), v, v + 3);
-    if (n == 6 && c_.colors.empty()) c_.colors.assign(3 * (record - 1), 1.0f);
+    if (n == 6 && c_.colors.empty()) {
+      c_.colors.reserve(c_.positions.capacity());
+      c_.colors.assign(3 * (record - 1), 1.0f);
+    }
     if (n == 6) c_.colors.insert(c_.colors.end(), v + 3, v + 6);
     else if (!c_.colors.empty()) c_.colors.insert(c_.colors.end(), 3, 1.0f);
     return true;
@@ -381,6 +397,7 @@ class ChunkParser {
     if (!ok) return false;
     if (n != 3) return fail("has " + std::to_string(n) + " value" + (n == 1 ? "" : "s") + " (3 needed)", kNormal, record);
     if (nonfinite) v[0] = v[1] = v[2] = std::numeric_limits<float>::quiet_NaN();
+    make_room(c_.normals, 3);
     c_.normals.insert(c_.normals.end(), v, v + 3);
     return true;
   }
@@ -395,6 +412,7 @@ class ChunkParser {
     if (!ok) return false;
     if (n < 1 || n > 3)
       return fail("has " + std::to_string(n) + " value" + (n == 1 ? "" : "s") + " (u, u v or u v w)", kTexture, record);
+    make_room(c_.texcoords, 2);
     c_.texcoords.insert(c_.texcoords.end(), v, v + 2);
     return true;
   }
@@ -440,6 +458,7 @@ class ChunkParser {
   ObjChunk& c_;
   std::size_t line_ = 0;
   std::size_t token_offset_ = 0;
+  std::size_t line_bytes_ = 1, rest_bytes_ = 0;  // of the line being read (with its end), and from it to the chunk's end
   bool texture_column_ = false, normal_column_ = false;  // c_.ct, c_.cn are filled
 };
 
@@ -452,10 +471,12 @@ bool ChunkParser::face(const char* p, const char* e) {
     if (!corner(std::string_view(b, std::size_t(p - b)), ix)) return false;
     const bool texture = ix[kTexture] != -1, normal = ix[kNormal] != -1;
     if (texture && !texture_column_) {
+      c_.ct.reserve(c_.cv.capacity());
       c_.ct.assign(c_.cv.size(), -1);
       texture_column_ = true;
     }
     if (normal && !normal_column_) {
+      c_.cn.reserve(c_.cv.capacity());
       c_.cn.assign(c_.cv.size(), -1);
       normal_column_ = true;
     }
@@ -463,6 +484,15 @@ bool ChunkParser::face(const char* p, const char* e) {
     if (texture_column_) c_.ct.push_back(ix[kTexture]);
     if (normal_column_) c_.cn.push_back(ix[kNormal]);
     ++corners;
+  }
+  if (c_.face_sizes.empty()) {
+    // The first face: room for faces as long as it (make_room), each of
+    // its corner count.
+    make_room(c_.face_sizes, 1);
+    const std::size_t room = std::max<std::size_t>(corners, 1) * c_.face_sizes.capacity();
+    c_.cv.reserve(room);
+    if (texture_column_) c_.ct.reserve(room);
+    if (normal_column_) c_.cn.reserve(room);
   }
   c_.face_sizes.push_back(corners);
   if (corners >= 3) c_.triangles += corners - 2;
@@ -703,20 +733,14 @@ Status parse_obj_text(std::string_view bytes, ObjParse& out, Warnings& warnings)
 namespace {
 
 // Copies each chunk's `field` (`per` floats per record, records counted by
-// `first[kind]`) into `out`, in parallel; chunks without it (colours) give
-// `fill`.
-void gather_records(const ObjParse& p, std::vector<float> ObjChunk::*field, int kind, std::size_t per, float fill,
+// `first[kind]`) into `out`, in parallel.
+void gather_records(const ObjParse& p, std::vector<float> ObjChunk::*field, int kind, std::size_t per,
                     std::vector<float>& out) {
   const std::size_t total = kind == kVertex ? p.vertices : kind == kNormal ? p.normals : p.texcoords;
   out.resize(per * total);
   tbb::parallel_for(std::size_t(0), p.chunks.size(), [&](std::size_t i) {
     const ObjChunk& c = p.chunks[i];
-    const std::vector<float>& v = c.*field;
-    const std::size_t n = kind == kVertex ? c.positions.size() / 3 : kind == kNormal ? c.normals.size() / 3
-                                                                                   : c.texcoords.size() / 2;
-    float* dst = out.data() + per * c.first[kind];
-    if (v.empty()) std::fill(dst, dst + per * n, fill);
-    else std::copy(v.begin(), v.end(), dst);
+    std::copy((c.*field).begin(), (c.*field).end(), out.data() + per * c.first[kind]);
   });
 }
 
@@ -724,17 +748,23 @@ void gather_records(const ObjParse& p, std::vector<float> ObjChunk::*field, int 
 // colours (tinyobjloader's default 1 1 1 for the others: OpenGL's default
 // current colour, so all-white colours are no colours).
 void build_vertices(const ObjParse& p, Mesh& m) {
-  gather_records(p, &ObjChunk::positions, kVertex, 3, 0.0f, m.positions);
+  gather_records(p, &ObjChunk::positions, kVertex, 3, m.positions);
   m.counts.file_vertices = p.vertices;
-  if (!p.colors) return;
-  std::vector<float> rgb;
-  gather_records(p, &ObjChunk::colors, kVertex, 3, 1.0f, rgb);
-  if (std::all_of(rgb.begin(), rgb.end(), [](float c) { return c == 1.0f; })) return;
+  const auto white = [](const ObjChunk& c) {
+    return std::all_of(c.colors.begin(), c.colors.end(), [](float x) { return x == 1.0f; });
+  };
+  if (!p.colors || std::all_of(p.chunks.begin(), p.chunks.end(), white)) return;
   m.colors.resize(4 * p.vertices);
-  for (std::size_t v = 0; v < p.vertices; ++v) {
-    std::copy_n(&rgb[3 * v], 3, &m.colors[4 * v]);
-    m.colors[4 * v + 3] = 1.0f;
-  }
+  tbb::parallel_for(std::size_t(0), p.chunks.size(), [&](std::size_t i) {
+    const ObjChunk& c = p.chunks[i];
+    const std::size_t n = c.positions.size() / 3;
+    float* dst = m.colors.data() + 4 * c.first[kVertex];
+    for (std::size_t v = 0; v < n; ++v) {
+      if (c.colors.empty()) std::fill_n(dst + 4 * v, 3, 1.0f);
+      else std::copy_n(&c.colors[3 * v], 3, dst + 4 * v);
+      dst[4 * v + 3] = 1.0f;
+    }
+  });
 }
 
 // What one chunk's faces add: the counts, and whether a corner names a
@@ -775,17 +805,18 @@ void build_chunk_faces(const ObjChunk& c, const FaceOutput& o, FaceStats& st) {
   Mesh& m = o.m;
   std::size_t next = 0;
   std::int32_t material = -1;
-  std::vector<std::uint32_t> poly, tri;
+  std::vector<std::uint32_t> tri;
   std::size_t corner = 0, t = c.first_triangle;
   for (std::size_t f = 0; f < c.face_sizes.size(); ++f) {
     const std::size_t k = c.face_sizes[f], first = corner;
     corner += k;
-    poly.assign(c.cv.begin() + std::ptrdiff_t(first), c.cv.begin() + std::ptrdiff_t(first + k));
+    // (The corner indices are records of the file by now: non-negative.)
+    const std::uint32_t* face = reinterpret_cast<const std::uint32_t*>(c.cv.data() + first);
     const std::int32_t mat = material_of(o.changes, next, material, c.first_face + f);
-    if (!count_face(poly.data(), k, st.counts)) continue;
+    if (!count_face(face, k, st.counts)) continue;
     tri.clear();
-    if (k == 3) tri.assign(poly.begin(), poly.end());
-    else triangulate_polygon(m.positions.data(), poly.data(), k, tri);
+    if (k == 3) tri.assign(face, face + 3);
+    else triangulate_polygon(m.positions.data(), face, k, tri);
     for (std::size_t j = 0; j < tri.size(); ++j) {
       std::size_t at = first;
       if (k > 3)
@@ -841,8 +872,8 @@ void build_faces(const ObjParse& p, const std::vector<ObjMaterialChange>& change
 void build_obj_mesh(const ObjParse& p, const std::vector<ObjMaterialChange>& materials, Mesh& m,
                     std::vector<float>& normals, std::vector<float>& texcoords) {
   build_vertices(p, m);
-  gather_records(p, &ObjChunk::normals, kNormal, 3, 0.0f, normals);
-  gather_records(p, &ObjChunk::texcoords, kTexture, 2, 0.0f, texcoords);
+  gather_records(p, &ObjChunk::normals, kNormal, 3, normals);
+  gather_records(p, &ObjChunk::texcoords, kTexture, 2, texcoords);
   FaceStats st;
   build_faces(p, materials, m, st);
   m.counts.file_faces = p.faces;

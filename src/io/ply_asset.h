@@ -40,7 +40,7 @@ struct PlyColumn {
   PlyType type = PlyType::f32;             // a scalar's type, a list's item type
   PlyType count_type = PlyType::u8;        // lists only
   bool is_list = false;
-  Role role = other;  // nx/ny/nz (dropped where the writer writes its own normals), a texture coordinate
+  Role role = other;  // nx/ny/nz (not written back: the writer writes the bake's normals when asked), a texture coordinate
   std::vector<unsigned char> data;      // scalars: one value per record; lists: the items
   std::vector<std::size_t> offsets;     // lists: record i's items are [offsets[i], offsets[i + 1]) (in items)
 };

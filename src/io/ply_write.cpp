@@ -10,7 +10,9 @@
 // A bake of a PLY keeps what the reader kept of it (io/ply_asset.h): after
 // the properties the writer writes (x y z, the normals it is asked for, the
 // baked colours, the AO), every other vertex property of the input, in its
-// type, for each output vertex from its source vertex; every face property
+// type, for each output vertex from its source vertex (the input's nx ny nz
+// are the writer's own: the normals are written only when asked for, and
+// then they are the bake's); every face property
 // but the index list, for each output triangle from its face record; and
 // the header's comment and obj_info lines (docs/pipeline.md, "PLY").
 #include <litbake/export.h>
@@ -45,9 +47,9 @@ struct PlyLayout {
   const PlyAsset* asset = nullptr;  // the input's other properties and comments
 };
 
-// The asset's vertex columns written: all but the input's normals where the
-// writer writes its own.
-bool written(const PlyLayout& l, const PlyColumn& c) { return !(l.normals && c.role == PlyColumn::normal); }
+// The asset's vertex columns written: all but the input's normals (the
+// writer's own property: PlyLayout::normals writes the bake's).
+bool written(const PlyLayout&, const PlyColumn& c) { return c.role != PlyColumn::normal; }
 
 void write_property(Out& o, const PlyColumn& c) {
   o.str("property ");

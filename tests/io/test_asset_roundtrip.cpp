@@ -398,27 +398,31 @@ TEST(AssetRoundTrip, BigEndianPropertiesAreSwapped) {
   EXPECT_EQ(out.records.at("face")[0], (std::vector<std::string>{"3", "0", "1", "2", "42"}));
 }
 
-// The input's normals are kept as its property, unless the writer writes
-// the normals the bake lit with (--write-normals), which replace them.
-TEST(AssetRoundTrip, PlyNormalsAreTheInputsOrTheBakes) {
+// The input's normals are the writer's own property: not written back
+// (they need not be the normals the bake lit with), and with
+// --write-normals replaced by the bake's.
+TEST(AssetRoundTrip, PlyNormalsAreTheBakesOrNone) {
   test::TestDir d("asset-ply-normals");
   std::ofstream(d / "in.ply") << "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
                                  "property float z\nproperty float nx\nproperty float ny\nproperty float nz\n"
-                                 "element face 1\nproperty list uchar int vertex_indices\nend_header\n"
-                                 "0 0 0 0 0.6 0.8\n1 0 0 0 0.6 0.8\n0 1 0 0 0.6 0.8\n3 0 1 2\n";
+                                 "property int label\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"
+                                 "0 0 0 0 0.6 0.8 7\n1 0 0 0 0.6 0.8 8\n0 1 0 0 0.6 0.8 9\n3 0 1 2\n";
   BakeOptions opt;
   opt.write.ascii = true;
   opt.normals = NormalSource::computed;
-  bake_ok(d / "in.ply", d / "kept.ply", opt);
-  const PlyText kept = read_ply_text(d / "kept.ply");
-  EXPECT_EQ(kept.properties.at("vertex").back(), "float nz");
-  EXPECT_EQ(tail(kept.records.at("vertex")[0], 7), (std::vector<std::string>{"0", "0.6", "0.8"}));
+  bake_ok(d / "in.ply", d / "plain.ply", opt);
+  const PlyText plain = read_ply_text(d / "plain.ply");
+  EXPECT_EQ(plain.properties.at("vertex"), (std::vector<std::string>{"float x", "float y", "float z", "uchar red",
+                                                                     "uchar green", "uchar blue", "uchar alpha",
+                                                                     "int label"}));
+  EXPECT_EQ(tail(plain.records.at("vertex")[0], 7), (std::vector<std::string>{"7"}));
   opt.write.normals = true;
   bake_ok(d / "in.ply", d / "baked.ply", opt);
   const PlyText baked = read_ply_text(d / "baked.ply");
   EXPECT_EQ(baked.properties.at("vertex"), (std::vector<std::string>{"float x", "float y", "float z", "float nx",
                                                                      "float ny", "float nz", "uchar red", "uchar green",
-                                                                     "uchar blue", "uchar alpha"}));
+                                                                     "uchar blue", "uchar alpha", "int label"}));
   const auto& r = baked.records.at("vertex")[0];
   EXPECT_EQ(std::vector<std::string>(r.begin() + 3, r.begin() + 6), (std::vector<std::string>{"0", "0", "1"}));
+  EXPECT_EQ(tail(r, 10), (std::vector<std::string>{"7"}));
 }
