@@ -85,10 +85,10 @@ struct Row {
 };
 
 const Row kRows[] = {
-    {"obj", "OBJ", kObj, nullptr, "", {true, false, false, false, true, false, false, false}, load_obj,
+    {"obj", "OBJ", kObj, nullptr, "", {true, false, false, false, true, true, false, true}, load_obj,
      write_obj},
     {"ply", "PLY", kPly, starts_with_ply, "starts with \"ply\"",
-     {true, true, true, true, true, false, false, false}, load_ply, write_ply},
+     {true, true, true, true, true, true, false, false}, load_ply, write_ply},
     {"off", "OFF", kOff, has_off_keyword, "\"OFF\" among the first 8 bytes",
      {true, true, true, false, true, false, false, false}, load_off, nullptr},
     {"stl", "STL", kStl, starts_with_solid, "the first word is \"solid\", in any case",

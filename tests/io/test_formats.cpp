@@ -28,17 +28,17 @@ struct DocRow {
   const char* name;
   const char* extension;
   bool read, write, by_content;
-  bool colors, alpha, float_colors, ao, normals;
+  bool colors, alpha, float_colors, ao, normals, texcoords, materials;
 };
 
 const DocRow kDocTable[] = {
-    {"obj", "OBJ", ".obj", true, true, false, true, false, false, false, true},
-    {"ply", "PLY", ".ply", true, true, true, true, true, true, true, true},
-    {"off", "OFF", ".off", true, false, true, true, true, true, false, true},
-    {"stl", "STL", ".stl", true, false, true, false, false, false, false, false},
-    {"gltf", "glTF", ".gltf", true, true, false, true, true, true, true, true},
-    {"glb", "GLB", ".glb", true, true, true, true, true, true, true, true},
-    {"om", ".om", ".om", true, true, true, true, false, false, false, true},
+    {"obj", "OBJ", ".obj", true, true, false, true, false, false, false, true, true, true},
+    {"ply", "PLY", ".ply", true, true, true, true, true, true, true, true, true, false},
+    {"off", "OFF", ".off", true, false, true, true, true, true, false, true, false, false},
+    {"stl", "STL", ".stl", true, false, true, false, false, false, false, false, false, false},
+    {"gltf", "glTF", ".gltf", true, true, false, true, true, true, true, true, false, false},
+    {"glb", "GLB", ".glb", true, true, true, true, true, true, true, true, false, false},
+    {"om", ".om", ".om", true, true, true, true, false, false, false, true, false, false},
 };
 
 std::string id_of(const FormatInfo* f) { return f ? std::string(f->id) : "(none)"; }
@@ -65,6 +65,8 @@ TEST(Formats, RowsAreTheDocumentedTableInOrder) {
     EXPECT_EQ(f.carries.float_colors, d.float_colors);
     EXPECT_EQ(f.carries.ao, d.ao);
     EXPECT_EQ(f.carries.normals, d.normals);
+    EXPECT_EQ(f.carries.texcoords, d.texcoords);
+    EXPECT_EQ(f.carries.materials, d.materials);
     // Each row is the one its id and its extension find.
     EXPECT_EQ(format_named(d.id), &f);
     EXPECT_EQ(format_for_path(std::string("mesh") + d.extension), &f);
