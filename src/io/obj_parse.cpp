@@ -646,20 +646,23 @@ void place_chunks(ObjParse& p) {
   p.faces = face;
 }
 
+// The largest positive index of `kind` over the chunks, its line counted
+// in the file (the first that uses it).
+Greatest greatest_in_file(const ObjParse& p, int kind) {
+  Greatest g;
+  for (const ObjChunk& c : p.chunks)
+    if (c.greatest[kind].index > g.index) g = Greatest{c.greatest[kind].index, c.first_line + c.greatest[kind].line};
+  return g;
+}
+
 // A face's texture or normal index beyond the file's records: one warning
 // for each kind, naming the first line with the largest.
 void add_range_warnings(const ObjParse& p, Warnings& warnings) {
   for (int kind : {kTexture, kNormal}) {
-    Greatest g;
-    std::size_t line = 0;
-    for (const ObjChunk& c : p.chunks)
-      if (c.greatest[kind].index > g.index) {
-        g = c.greatest[kind];
-        line = c.first_line + g.line;
-      }
+    const Greatest g = greatest_in_file(p, kind);
     const std::size_t have = kind == kNormal ? p.normals : p.texcoords;
     if (g.index > 0 && std::size_t(g.index) > have)
-      warnings.push_back(line_prefix(line) + "a face uses " + kNames[kind].index + " index " + std::to_string(g.index) +
+      warnings.push_back(line_prefix(g.line) + "a face uses " + kNames[kind].index + " index " + std::to_string(g.index) +
                          ", but the file has " + records(kind, have) +
                          (kind == kNormal ? ": corners naming none get computed normals"
                                           : ": corners naming none have no texture coordinates"));
@@ -690,15 +693,9 @@ Status first_error(std::string_view bytes, ObjParse& p, Warnings& warnings) {
     for (int k : {kTexture, kNormal})
       if (warned.warning[k].empty()) warned.warning[k] = r.warning[k];
   }
-  Greatest g;
-  std::size_t line = 0;
-  for (const ObjChunk& c : p.chunks)
-    if (c.greatest[kVertex].index > g.index) {
-      g = c.greatest[kVertex];
-      line = c.first_line + g.line;
-    }
+  const Greatest g = greatest_in_file(p, kVertex);
   if (g.index > 0 && std::size_t(g.index) > p.vertices)
-    return Status::error(line_prefix(line) + "a face uses vertex index " + std::to_string(g.index) +
+    return Status::error(line_prefix(g.line) + "a face uses vertex index " + std::to_string(g.index) +
                          ", but the file has " + records(kVertex, p.vertices));
   for (int k : {kNormal, kTexture})
     if (!warned.warning[k].empty()) warnings.push_back(warned.warning[k]);
