@@ -62,10 +62,9 @@ find_package(Threads REQUIRED)
 find_package(hwy REQUIRED CONFIG)  # SIMD kernels with runtime dispatch (src/shade/lighting_simd.cpp)
 find_package(TinyGLTF REQUIRED CONFIG)  # glTF output and input (src/io/gltf_read.cpp, gltf_write.cpp); Debian ships it as a shared library
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)  # sparse conjugate gradients for the least-squares fit (src/surface/least_squares.cpp)
-# litbake::extras: PNG pictures (src/extras/image.cpp).
-if(LITBAKE_BUILD_EXTRAS)
-  find_package(PNG REQUIRED)
-endif()
+# PNG: textures sampled by --texture bake (src/shade/texture.cpp) and
+# litbake::extras' pictures (src/extras/image.cpp).
+find_package(PNG REQUIRED)
 # The program's command line (src/cli/), also in the fuzz targets' copy of it.
 if(LITBAKE_BUILD_CLI OR LITBAKE_FUZZ)
   find_package(CLI11 REQUIRED CONFIG)

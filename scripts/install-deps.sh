@@ -28,7 +28,7 @@ DEMO_PACKAGES=(
   nlohmann-json3-dev       # scene files, --stats
   libcli11-dev             # command line
   libhwy-dev               # SIMD with runtime dispatch
-  libpng-dev               # PNG output of render (litbake_extras)
+  libpng-dev               # PNG textures (--texture bake) and the PNG output of render (litbake_extras)
   libtinygltf-dev          # glTF output (.gltf / .glb)
 )
 # The optional parts of a test build, by the names of cmake/LitbakeParts.cmake.

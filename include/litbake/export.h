@@ -58,10 +58,19 @@ struct BakedMesh {
 
 enum class ColorType { uchar, float32 };
 
+// What a bake does with a material's diffuse (glTF: base colour) texture
+// (docs/textures.md). `keep`: the output keeps it and the lit colour, so a
+// viewer multiplies the two as OpenGL's GL_MODULATE does (glTF: the material
+// keeps its baseColorTexture); `ignore`: neither used nor kept; `bake`: the
+// texel at each vertex is multiplied into its colour (sample_textures,
+// texture.h) and the output keeps no texture.
+enum class TextureMode { keep, ignore, bake };
+
 struct WriteOptions {
   bool ascii = false;                  // PLY: ascii instead of binary_little_endian
   ColorType colors = ColorType::uchar; // PLY: `uchar red green blue alpha` or `float`; glTF: COLOR_0 type
   bool normals = false;                // write normals (PLY nx ny nz, OBJ vn)
+  TextureMode texture = TextureMode::keep;  // the diffuse texture (BakeOptions::write.texture)
 };
 
 Status write_ply(const std::string& path, const BakedMesh& mesh, const WriteOptions& options);

@@ -81,6 +81,10 @@ struct NamedMaterial {
 struct SourceAsset {
   explicit SourceAsset(std::string format_id) : format(std::move(format_id)) {}
   virtual ~SourceAsset() = default;
+  // What a file of the format `format_id` (FormatInfo::id) cannot keep of
+  // this asset, in words for one warning ("the node hierarchy (3 nodes),
+  // texture coordinates"); "" where it keeps it all.
+  virtual std::string lost_in(std::string_view /*format_id*/) const { return {}; }
   std::string format;
 };
 

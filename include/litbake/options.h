@@ -38,7 +38,8 @@ struct OptionValue {
 
 // The values of an option enum with their names, in the order help texts
 // list them. Defined for Shading, NormalWeighting, ColorFit, KernelVariant,
-// AoMode, ColorType and LightSource (the extras add Projection, render.h).
+// AoMode, ColorType, TextureMode and LightSource (the extras add Projection,
+// render.h).
 template <class E>
 std::span<const OptionValue<E>> option_values();
 

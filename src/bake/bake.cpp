@@ -44,6 +44,43 @@ Status check_bake_file(const std::string& input, const std::string& output, cons
   return Status::success();
 }
 
+// The names of the materials the bake's triangles use that have a diffuse texture.
+std::string textured_materials(const BakedMesh& mesh) {
+  std::vector<char> used(mesh.materials.size(), 0);
+  for (std::int32_t m : mesh.triangle_material)
+    if (m >= 0 && std::size_t(m) < used.size()) used[std::size_t(m)] = 1;
+  std::string names;
+  for (std::size_t m = 0; m < used.size(); ++m)
+    if (used[m] && mesh.materials[m].diffuse_texture)
+      names += (names.empty() ? "'" : ", '") + mesh.materials[m].name + "'";
+  return names;
+}
+
+// What writing `output` drops of the input, one warning each: the input
+// asset's parts its format cannot keep (SourceAsset::lost_in), a texture
+// neither kept nor baked (TextureMode), and what a kept texture cannot show
+// as OpenGL does (docs/textures.md).
+void warn_dropped(const BakedMesh& mesh, const std::string& output, const Scene& scene, const BakeOptions& opt,
+                  Warnings& warnings) {
+  const FormatInfo* format = format_for_path(output);
+  const std::string lost = mesh.asset && format ? mesh.asset->lost_in(format->id) : "";
+  if (!lost.empty()) warnings.push_back(std::string(format->name) + " output does not keep the input's " + lost);
+  const std::string textured = textured_materials(mesh);
+  if (textured.empty()) return;
+  const bool kept = opt.write.texture == TextureMode::bake ||
+                    (opt.write.texture == TextureMode::keep && mesh.asset && format && format->carries.materials &&
+                     lost.empty());
+  if (!kept)
+    warnings.push_back("the diffuse textures of " + textured + " are neither kept (" +
+                       (opt.write.texture == TextureMode::ignore ? std::string("--texture ignore")
+                                                                 : std::string(format ? format->name : "") +
+                                                                       " output has none") +
+                       ") nor baked (--texture bake multiplies them into the vertex colours)");
+  else if (scene.light_model.color_control == ColorControl::separate_specular_color)
+    warnings.push_back("separate_specular_color: the specular colour is part of the lit colour that the texture "
+                       "multiplies; OpenGL adds it after texturing (docs/textures.md)");
+}
+
 // bake_mesh and the atomic write of its result, each timed; `load_s` is the
 // load's time (none for a mesh that was not read from a file).
 Status bake_and_write(Mesh&& mesh, std::optional<double> load_s, const std::string& output, const Scene& scene,
@@ -53,6 +90,7 @@ Status bake_and_write(Mesh&& mesh, std::optional<double> load_s, const std::stri
   failed_path = output;
   const auto t0 = Clock::now();
   mesh = Mesh{};  // free what is left of the input before writing
+  warn_dropped(result.mesh, output, scene, opt, result.report.warnings);
   if (Status s = write_mesh(output, result.mesh, opt.write); !s) return s;
   result.report.stages.write = seconds_since(t0);
   report = std::move(result.report);

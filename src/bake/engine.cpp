@@ -5,6 +5,7 @@
 #include <litbake/options.h>
 #include <litbake/rays.h>
 #include <litbake/surface_error.h>
+#include <litbake/texture.h>
 
 #include "bake/layout.h"
 #include "base/timing.h"
@@ -419,6 +420,20 @@ Status error_stage(const Pass& p, SurfaceStages& s, bool fitted, BakeResult& out
   return Status::success();
 }
 
+// TextureMode::bake: each output vertex's colour times its diffuse texture
+// at its texture coordinates (sample_textures, texture.h), as OpenGL's
+// GL_MODULATE multiplies the lit colour by the texel; after the fit and the
+// error, which compare lighting with lighting.
+Status texture_stage(const Pass& p, BakedMesh& out) {
+  if (p.opt.write.texture != TextureMode::bake || !p.file_materials) return Status::success();
+  std::vector<std::int32_t> material = out.triangle_material;  // per output triangle: a face's copies share it
+  if (out.faces_per_side) material.insert(material.end(), out.triangle_material.begin(), out.triangle_material.end());
+  std::vector<float> scale;
+  if (Status s = sample_textures(out.materials, material, out, scale); !s) return s;
+  for (std::size_t i = 0; i < out.colors.size(); ++i) out.colors[i] *= scale[i];
+  return Status::success();
+}
+
 Status fit_and_error_stages(const Pass& p, BakeResult& out, std::vector<float>* triangle_error) {
   const bool fit = p.opt.fit == ColorFit::least_squares;
   if (!p.opt.measure_error && !fit && !triangle_error) return Status::success();
@@ -452,7 +467,8 @@ Status bake_pass(const BakeInput& in, const PreparedLighting& lighting, const Ba
   shade_stage(p, report);
   count_bake(p, report.counts);
   take_outputs(p, out.mesh);
-  return fit_and_error_stages(p, out, triangle_error);
+  if (Status s = fit_and_error_stages(p, out, triangle_error); !s) return s;
+  return texture_stage(p, out.mesh);
 }
 
 std::vector<float> lit_corner_normals(const BakeInput& in, const BakeOptions& opt, NormalStats& stats,

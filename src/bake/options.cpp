@@ -62,6 +62,13 @@ std::span<const OptionValue<ColorType>> option_values<ColorType>() {
 }
 
 template <>
+std::span<const OptionValue<TextureMode>> option_values<TextureMode>() {
+  static constexpr OptionValue<TextureMode> v[] = {
+      {TextureMode::keep, "keep"}, {TextureMode::ignore, "ignore"}, {TextureMode::bake, "bake"}};
+  return v;
+}
+
+template <>
 std::span<const OptionValue<LightSource>> option_values<LightSource>() {
   static constexpr OptionValue<LightSource> v[] = {{LightSource::scene, "scene"}, {LightSource::automatic, "auto"}};
   return v;

@@ -97,6 +97,10 @@ void add_refinement(CLI::App* bake, BakeArgs& a) {
 
 void add_output_and_run(CLI::App* bake, BakeArgs& a) {
   add_choice<ColorType>(bake, "--colors", a.colors, "PLY / glTF colour type: uchar (default) or float", "Output");
+  add_choice<TextureMode>(bake, "--texture", a.texture,
+                          "The diffuse (glTF base colour) texture: keep (default: kept, the viewer multiplies it by "
+                          "the lit colour as GL_MODULATE), ignore, or bake (multiplied into the vertex colours)",
+                          "Output");
   bake->add_flag("--ascii", a.ascii, "Write ASCII PLY instead of binary")->group("Output");
   bake->add_flag("--write-normals", a.write_normals, "Also write the normals used")->group("Output");
   bake->add_flag("--force", a.force, "Allow the output to overwrite the input")->group("Output");
@@ -138,6 +142,7 @@ void choices_and_flags(const BakeArgs& a, BakeOptions& o) {
   o.file_materials = a.materials == "file";
   parse_option(a.fit, o.fit);
   parse_option(a.colors, o.write.colors);
+  parse_option(a.texture, o.write.texture);
   parse_option(a.kernel, o.kernel);
   parse_option(a.ao_mode, o.ao_mode);
   o.clamp = !a.hdr;

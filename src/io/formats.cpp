@@ -93,10 +93,10 @@ const Row kRows[] = {
      {true, true, true, false, true, false, false, false}, load_off, nullptr},
     {"stl", "STL", kStl, starts_with_solid, "the first word is \"solid\", in any case",
      {false, false, false, false, false, false, false, false}, load_stl, nullptr},
-    {"gltf", "glTF", kGltf, nullptr, "", {true, true, true, true, true, false, false, false}, load_gltf,
+    {"gltf", "glTF", kGltf, nullptr, "", {true, true, true, true, true, true, true, true}, load_gltf,
      write_gltf_text},
     {"glb", "GLB", kGlb, starts_with_gltf_magic, "starts with \"glTF\"",
-     {true, true, true, true, true, false, false, false}, load_gltf, write_glb},
+     {true, true, true, true, true, true, true, true}, load_gltf, write_glb},
     {"om", ".om", kOm, starts_with_om, "starts with \"OM\" and T, Q or P",
      {true, false, false, false, true, false, false, false}, detail::load_om, detail::write_om},
 };

@@ -11,6 +11,7 @@
 #include <litbake/normals.h>
 
 #include "base/file_data.h"
+#include "io/gltf_asset.h"
 #include "io/load_shared.h"
 
 #include <nlohmann/json.hpp>
@@ -79,6 +80,11 @@ namespace litbake {
 // Status.
 namespace {
 
+using detail::GltfAsset;
+using detail::GltfImage;
+using detail::GltfPlacement;
+using detail::gltf_materials;
+using detail::warn_unapplied;
 using json = nlohmann::json;
 
 // Deeper JSON than this is refused before tinygltf's recursive conversion
@@ -531,7 +537,19 @@ void check_meshes(const json& root, std::size_t accessors, std::size_t materials
                "] has no bufferView (tinygltf reads no indices without one)");
       index_or_none(p, "material", pw, "materials", materials);
       whole_or(p, "mode", pw, TINYGLTF_MODE_TRIANGLES, 0, 6);
+      const json* targets = find(p, "targets");
+      if (!targets) continue;
+      if (!targets->is_array()) reject(pw + ".targets: must be an array");
+      for (std::size_t t = 0; t < targets->size(); ++t) {
+        const json& target = (*targets)[t];
+        const std::string tw = item(pw + ".targets", t);
+        if (!target.is_object()) reject(tw + ": must be an object");
+        for (const auto& [name, value] : target.items())
+          index(value, tw + "." + detail::shorten(name), "accessors", accessors);
+      }
     }
+    if (const json* w = find(meshes[i], "weights"); w && w->is_array()) numbers(meshes[i], "weights", where, w->size());
+    else if (w) reject(where + ".weights: must be an array of numbers");
   }
 }
 
@@ -548,7 +566,67 @@ void check_nodes(const json& root, std::size_t meshes) {
     numbers(n, "scale", where, 3);
     if (find(n, "matrix") && (find(n, "translation") || find(n, "rotation") || find(n, "scale")))
       reject(where + ": has both a matrix and translation/rotation/scale");
+    if (const json* w = find(n, "weights"); w && w->is_array()) numbers(n, "weights", where, w->size());
+    else if (w) reject(where + ".weights: must be an array of numbers");
   }
+}
+
+// A texture reference (glTF 2.0 spec, "textureInfo"): index into textures,
+// texCoord a whole number; with KHR_texture_transform, its offset, rotation,
+// scale and texCoord.
+void check_texture_info(const json& o, const char* key, const std::string& where, std::size_t textures) {
+  const json* info = optional_object(o, key, where);
+  if (!info) return;
+  const std::string iw = where + "." + key;
+  const json* i = find(*info, "index");
+  if (!i) reject(iw + ".index: missing");
+  index(*i, iw + ".index", "textures", textures);
+  whole_or(*info, "texCoord", iw, 0, 0, 255);
+  const json* ext = optional_object(*info, "extensions", iw);
+  const json* tt = ext ? optional_object(*ext, "KHR_texture_transform", iw + ".extensions") : nullptr;
+  if (!tt) return;
+  const std::string tw = iw + ".extensions.KHR_texture_transform";
+  numbers(*tt, "offset", tw, 2);
+  numbers(*tt, "scale", tw, 2);
+  if (const json* r = find(*tt, "rotation"); r && !r->is_number()) reject(tw + ".rotation: must be a number");
+  whole_or(*tt, "texCoord", tw, 0, 0, 255);
+}
+
+// Materials as litbake reads them (convert_materials): the colour factors
+// and the base colour texture, the textures' sources and samplers.
+void check_materials(const json& root) {
+  const json& textures = objects(root, "textures");
+  const std::size_t images = objects(root, "images").size(), samplers = objects(root, "samplers").size();
+  const json& material_list = objects(root, "materials");
+  for (std::size_t i = 0; i < material_list.size(); ++i) {
+    const json& mat = material_list[i];
+    const std::string where = item("materials", i);
+    optional_string(mat, "name", where);
+    numbers(mat, "emissiveFactor", where, 3, 0.0, 1.0);
+    if (const json* pbr = optional_object(mat, "pbrMetallicRoughness", where)) {
+      numbers(*pbr, "baseColorFactor", where + ".pbrMetallicRoughness", 4, 0.0, 1.0);
+      check_texture_info(*pbr, "baseColorTexture", where + ".pbrMetallicRoughness", textures.size());
+    }
+    const json* ext = optional_object(mat, "extensions", where);
+    if (!ext) continue;
+    if (const json* sg = optional_object(*ext, "KHR_materials_pbrSpecularGlossiness", where + ".extensions")) {
+      numbers(*sg, "diffuseFactor", where + ".extensions.KHR_materials_pbrSpecularGlossiness", 4, 0.0, 1.0);
+      check_texture_info(*sg, "diffuseTexture", where + ".extensions.KHR_materials_pbrSpecularGlossiness",
+                         textures.size());
+    }
+    if (const json* es = optional_object(*ext, "KHR_materials_emissive_strength", where + ".extensions")) {
+      const json* s = find(*es, "emissiveStrength");
+      if (s && (!s->is_number() || s->get<double>() < 0.0))
+        reject(where + ".extensions.KHR_materials_emissive_strength.emissiveStrength: must be a number >= 0");
+    }
+  }
+  for (std::size_t i = 0; i < textures.size(); ++i) {
+    index_or_none(textures[i], "source", item("textures", i), "images", images);
+    index_or_none(textures[i], "sampler", item("textures", i), "samplers", samplers);
+  }
+  const json& sampler_list = objects(root, "samplers");
+  for (std::size_t i = 0; i < sampler_list.size(); ++i)
+    for (const char* key : {"wrapS", "wrapT", "magFilter", "minFilter"}) whole_or(sampler_list[i], key, item("samplers", i), 0);
 }
 
 void check_json(const json& root, const Input& in, Facts& facts) {
@@ -559,6 +637,13 @@ void check_json(const json& root, const Input& in, Facts& facts) {
   if (!version || !version->is_string()) reject("asset.version: missing");
   const std::string& v = version->get_ref<const std::string&>();
   if (!starts_with(v, "2.")) reject("glTF " + detail::shorten(v) + " is not supported (litbake reads glTF 2.0)");
+  // glTF 2.0 spec, "Asset": a client that does not support minVersion must not load the asset.
+  if (const json* min = find(*asset, "minVersion")) {
+    if (!min->is_string()) reject("asset.minVersion: must be a string");
+    if (min->get_ref<const std::string&>() != "2.0")
+      reject("asset.minVersion " + detail::shorten(min->get_ref<const std::string&>()) +
+             ": the file needs a glTF version litbake does not read (it reads 2.0)");
+  }
 
   for (const char* key : {"extensionsUsed", "extensionsRequired"}) {
     const json* list = find(root, key);
@@ -586,14 +671,7 @@ void check_json(const json& root, const Input& in, Facts& facts) {
     index_array(scene_list[i], "nodes", item("scenes", i), "nodes", nodes);
   if (const json* s = find(root, "scene")) index(*s, "scene", "scenes", scenes);
 
-  const json& material_list = objects(root, "materials");
-  for (std::size_t i = 0; i < material_list.size(); ++i) {
-    const std::string where = item("materials", i);
-    optional_string(material_list[i], "name", where);
-    numbers(material_list[i], "emissiveFactor", where, 3, 0.0, 1.0);
-    if (const json* pbr = optional_object(material_list[i], "pbrMetallicRoughness", where))
-      numbers(*pbr, "baseColorFactor", where + ".pbrMetallicRoughness", 4, 0.0, 1.0);
-  }
+  check_materials(root);
   // tinygltf hands an image's bufferView bytes to the image loader: they must exist.
   const json& images = objects(root, "images");
   for (std::size_t i = 0; i < images.size(); ++i) {
@@ -611,6 +689,7 @@ struct BufferFiles {
   std::map<std::string, std::string> uri;  // name -> the uri it came from
   std::map<std::string, int> readers;      // buffers still to read it
   std::uint64_t total = 0;
+  std::vector<std::string> paths;          // the files read, as opened
 };
 
 // tinygltf 2.7.0 looks an external buffer up under dlib::urldecode(uri)
@@ -699,6 +778,57 @@ void read_buffer_files(const json& root, const std::string& path, const Facts& f
     files.uri[name] = uri;
     files.readers[name] = 1;
     files.total += bytes;
+    files.paths.push_back(file);
+  }
+}
+
+// Image files (glTF 2.0 spec, "Images": a URI relative to the glTF file, or
+// a data URI, or a buffer view), read by the same rules as buffers, for the
+// writer to embed or copy them and for --texture bake to sample them; an
+// image that cannot be read is named in a warning and left as the file
+// names it. Each read file is served to tinygltf by the callbacks below,
+// which hand its bytes to keep_image.
+void read_image_files(const json& root, const std::string& path, BufferFiles& files, std::vector<GltfImage>& images,
+                      Warnings& warnings) {
+  const std::filesystem::path dir = std::filesystem::path(path).parent_path();
+  const json& list = objects(root, "images");
+  images.assign(list.size(), GltfImage{});
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    if (const json* mime = find(list[i], "mimeType"); mime && mime->is_string()) images[i].mime = *mime;
+    const json* u = find(list[i], "uri");
+    if (!u || is_data_uri(u->get_ref<const std::string&>())) continue;
+    const std::string& uri = u->get_ref<const std::string&>();
+    const std::string where = item("images", i) + ".uri '" + detail::shorten(uri) + "'";
+    std::string why;
+    std::string name_in_dir;
+    if (uri.empty() || has_scheme(uri) || uri[0] == '/') {
+      why = "not a relative file path";
+    } else {
+      try {
+        name_in_dir = file_name(uri, where);
+      } catch (const Reject& r) {
+        why = r.message.substr(where.size() + 2);
+      }
+      if (why.empty() && name_in_dir[0] == '/') why = "not a relative file path";
+    }
+    const std::string file = dir.empty() ? name_in_dir : dir.string() + "/" + name_in_dir;
+    Fd f;
+    std::uint64_t size = 0;
+    std::vector<unsigned char> data;
+    if (why.empty()) why = open_regular(file, f, size);
+    if (why.empty() && size > std::numeric_limits<std::uint32_t>::max()) why = "4 GiB or larger";
+    if (why.empty()) why = read_bytes(f, size, data);
+    if (!why.empty()) {
+      warnings.push_back(where + ": " + why + " (the image is not read; the output names it as the input does)");
+      continue;
+    }
+    images[i].file = file;
+    files.paths.push_back(file);
+    const std::string name = tinygltf_name(uri);
+    files.total += data.size();
+    files.readers[name] += 1;
+    files.uri.emplace(name, uri);
+    files.bytes.emplace(name, std::move(data));
   }
 }
 
@@ -727,17 +857,23 @@ bool fs_write(std::string* err, const std::string&, const std::vector<unsigned c
   return false;
 }
 
-// litbake ignores textures: images are neither decoded nor kept.
-bool skip_image(tinygltf::Image*, const int, std::string*, std::string*, int, int, const unsigned char*, int, void*) {
+// tinygltf's image loader: keeps the image's encoded bytes (never decoded
+// here) in the images read_image_files set up.
+bool keep_image(tinygltf::Image*, const int index, std::string*, std::string*, int, int, const unsigned char* bytes,
+                int size, void* user) {
+  auto& images = *static_cast<std::vector<GltfImage>*>(user);
+  if (index < 0 || std::size_t(index) >= images.size() || !bytes || size <= 0) return true;
+  images[std::size_t(index)].bytes = std::make_shared<const std::vector<std::uint8_t>>(bytes, bytes + size);
   return true;
 }
 
 // ---- Stage 6: tinygltf ----
 
-void parse_model(const Input& in, const json& root, BufferFiles& files, tinygltf::Model& model) {
+void parse_model(const Input& in, const json& root, BufferFiles& files, std::vector<GltfImage>& images,
+                 tinygltf::Model& model) {
   tinygltf::TinyGLTF loader;
   loader.SetFsCallbacks(tinygltf::FsCallbacks{&fs_exists, &fs_expand, &fs_read, &fs_write, &files});
-  loader.SetImageLoader(&skip_image, nullptr);
+  loader.SetImageLoader(&keep_image, &images);
   std::string err, warn;  // tinygltf's warnings concern only images, which litbake does not read
   const bool ok =
       in.glb ? loader.LoadBinaryFromMemory(&model, &err, &warn, in.file.data(),
@@ -1110,10 +1246,11 @@ std::vector<std::uint32_t> read_uints(const Layout& l) {
   return out;
 }
 
-enum class Role { position, normal, color, indices };
+enum class Role { position, normal, color, indices, texcoord, displacement };
 
-// glTF 2.0 spec, "Meshes": the types of POSITION, NORMAL, COLOR_0 and indices; with
-// KHR_mesh_quantization, also its integer POSITION and NORMAL types.
+// glTF 2.0 spec, "Meshes": the types of POSITION, NORMAL, COLOR_0,
+// TEXCOORD_n, indices and morph targets' POSITION and NORMAL; with
+// KHR_mesh_quantization, also its integer types of them.
 void check_role(const tinygltf::Accessor& a, Role role, bool quantization, const std::string& where) {
   const int c = a.componentType;
   const bool f = c == TINYGLTF_COMPONENT_TYPE_FLOAT, n = a.normalized;
@@ -1142,6 +1279,17 @@ void check_role(const tinygltf::Accessor& a, Role role, bool quantization, const
       comp_ok = !n && (ub || us || c == TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT);
       want = "SCALAR of UNSIGNED_BYTE, UNSIGNED_SHORT or UNSIGNED_INT, not normalized";
       break;
+    case Role::texcoord:
+      type_ok = a.type == TINYGLTF_TYPE_VEC2;
+      comp_ok = f || (n && (ub || us)) || (quantization && (b || ub || s || us));
+      want = quantization ? "VEC2 of FLOAT, BYTE, UNSIGNED_BYTE, SHORT or UNSIGNED_SHORT"
+                          : "VEC2 of FLOAT or normalized UNSIGNED_BYTE or UNSIGNED_SHORT";
+      break;
+    case Role::displacement:
+      type_ok = a.type == TINYGLTF_TYPE_VEC3;
+      comp_ok = f || (quantization && (b || s));
+      want = quantization ? "VEC3 of FLOAT, BYTE or SHORT" : "VEC3 of FLOAT";
+      break;
   }
   if (!type_ok || !comp_ok)
     reject(where + " is " + type_name(a.type) + " of " + (n ? "normalized " : "") + component_name(c) + ", not " +
@@ -1150,6 +1298,9 @@ void check_role(const tinygltf::Accessor& a, Role role, bool quantization, const
 
 struct PrimitivePlan {
   std::size_t position = kNone, normal = kNone, color = kNone, indices = kNone;  // accessors
+  std::size_t texcoord = kNone;  // TEXCOORD_n of its material's base colour texture
+  // Morph targets' POSITION and NORMAL accessors (kNone where a target has none).
+  std::vector<std::size_t> target_position, target_normal;
   int mode = TINYGLTF_MODE_TRIANGLES;
   std::size_t vertices = 0, elements = 0;  // POSITION count; indices (or vertices) the mode reads
   std::size_t triangles = 0, skipped = 0;  // triangles made; points or lines skipped
@@ -1162,37 +1313,51 @@ struct MeshPlan {
   std::vector<PrimitivePlan> primitives;
   std::size_t vertex_sets = 0;
   std::uint64_t vertices = 0, triangles = 0, skipped = 0;
-  bool colors = false, normals = false;
+  bool colors = false, normals = false, texcoords = false;
 };
 
 std::string primitive_name(std::size_t mesh, std::size_t k) { return item(item("meshes", mesh) + ".primitives", k); }
 
-// A primitive's accessors checked and its counts (glTF 2.0 spec, "Meshes",
-// topology types: p_i for each mode).
-PrimitivePlan plan_primitive(const tinygltf::Model& m, std::size_t mesh, std::size_t k, bool quantization) {
-  const tinygltf::Primitive& p = m.meshes[mesh].primitives[k];
-  const std::string where = primitive_name(mesh, k);
-  PrimitivePlan pp;
-  pp.mode = p.mode;
-  pp.material = p.material;
-  auto attribute = [&](const char* name, Role role) {
-    const auto it = p.attributes.find(name);
-    if (it == p.attributes.end()) return kNone;
-    const std::size_t ai = std::size_t(it->second);
-    check_role(m.accessors[ai], role, quantization, where + ".attributes." + name + " (" + item("accessors", ai) + ")");
-    return ai;
-  };
-  pp.position = attribute("POSITION", Role::position);
+// The accessor of attribute `name` of primitive `p` (kNone if absent),
+// checked for `role`.
+std::size_t attribute_of(const tinygltf::Model& m, const std::map<std::string, int>& attributes, const std::string& name,
+                         Role role, bool quantization, const std::string& where) {
+  const auto it = attributes.find(name);
+  if (it == attributes.end()) return kNone;
+  const std::size_t ai = std::size_t(it->second);
+  check_role(m.accessors[ai], role, quantization, where + "." + name + " (" + item("accessors", ai) + ")");
+  return ai;
+}
+
+// The accessors a primitive's vertices and triangles are read from, checked:
+// POSITION, NORMAL, COLOR_0, the TEXCOORD_n its material's base colour
+// texture reads (`texcoord_set`, -1 for none), the morph targets' POSITION
+// and NORMAL, the indices; every one of them fits its buffer view.
+void plan_accessors(const tinygltf::Model& m, const tinygltf::Primitive& p, int texcoord_set, bool quantization,
+                    const std::string& where, PrimitivePlan& pp) {
+  const std::string aw = where + ".attributes";
+  pp.position = attribute_of(m, p.attributes, "POSITION", Role::position, quantization, aw);
   if (pp.position == kNone) reject(where + ": no POSITION");
-  pp.normal = attribute("NORMAL", Role::normal);
-  pp.color = attribute("COLOR_0", Role::color);
+  pp.normal = attribute_of(m, p.attributes, "NORMAL", Role::normal, quantization, aw);
+  pp.color = attribute_of(m, p.attributes, "COLOR_0", Role::color, quantization, aw);
+  if (texcoord_set >= 0)
+    pp.texcoord = attribute_of(m, p.attributes, "TEXCOORD_" + std::to_string(texcoord_set), Role::texcoord,
+                               quantization, aw);
+  for (std::size_t t = 0; t < p.targets.size(); ++t) {
+    const std::string tw = item(where + ".targets", t);
+    pp.target_position.push_back(attribute_of(m, p.targets[t], "POSITION", Role::displacement, quantization, tw));
+    pp.target_normal.push_back(attribute_of(m, p.targets[t], "NORMAL", Role::displacement, quantization, tw));
+  }
   if (p.indices >= 0) {
     pp.indices = std::size_t(p.indices);
     check_role(m.accessors[pp.indices], Role::indices, false,
                where + ".indices (" + item("accessors", pp.indices) + ")");
   }
   const bool draco = p.extensions.count("KHR_draco_mesh_compression") != 0;
-  for (std::size_t ai : {pp.position, pp.normal, pp.color, pp.indices}) {
+  std::vector<std::size_t> used{pp.position, pp.normal, pp.color, pp.texcoord, pp.indices};
+  used.insert(used.end(), pp.target_position.begin(), pp.target_position.end());
+  used.insert(used.end(), pp.target_normal.begin(), pp.target_normal.end());
+  for (std::size_t ai : used) {
     if (ai == kNone) continue;
     const tinygltf::Accessor& a = m.accessors[ai];
     // Draco-compressed accessors have no bufferView (their data is in the
@@ -1200,12 +1365,29 @@ PrimitivePlan plan_primitive(const tinygltf::Model& m, std::size_t mesh, std::si
     if (draco && a.bufferView < 0 && !a.sparse.isSparse)
       reject(where + " uses KHR_draco_mesh_compression, which litbake does not read");
     layout(m, ai);  // rejects what does not fit
+    if (ai != pp.indices && a.count != m.accessors[pp.position].count)
+      reject(where + ": " + item("accessors", ai) + " has " + num(a.count) + " elements, POSITION has " +
+             num(m.accessors[pp.position].count));
   }
+}
+
+// A primitive's accessors checked and its counts (glTF 2.0 spec, "Meshes",
+// topology types: p_i for each mode).
+PrimitivePlan plan_primitive(const tinygltf::Model& m, std::size_t mesh, std::size_t k, bool quantization,
+                             const std::vector<NamedMaterial>& materials) {
+  const tinygltf::Primitive& p = m.meshes[mesh].primitives[k];
+  const std::string where = primitive_name(mesh, k);
+  PrimitivePlan pp;
+  pp.mode = p.mode;
+  pp.material = p.material;
+  const bool textured = p.material >= 0 && materials[std::size_t(p.material)].diffuse_texture;
+  plan_accessors(m, p, textured ? materials[std::size_t(p.material)].diffuse_texture->texcoord : -1, quantization,
+                 where, pp);
+  const std::size_t targets = p.targets.size(), weights = m.meshes[mesh].weights.size();
+  if (weights != 0 && weights != targets)
+    reject(item("meshes", mesh) + ".weights: " + num(weights) + " weights, " + where + " has " + num(targets) +
+           " morph targets");
   pp.vertices = m.accessors[pp.position].count;
-  for (std::size_t ai : {pp.normal, pp.color})
-    if (ai != kNone && m.accessors[ai].count != pp.vertices)
-      reject(where + ": " + item("accessors", ai) + " has " + num(m.accessors[ai].count) + " elements, POSITION has " +
-             num(pp.vertices));
   const std::size_t n = pp.elements = pp.indices == kNone ? pp.vertices : m.accessors[pp.indices].count;
   const char* mode_names[] = {"POINTS",    "LINES",          "LINE_LOOP",   "LINE_STRIP",
                               "TRIANGLES", "TRIANGLE_STRIP", "TRIANGLE_FAN"};
@@ -1247,18 +1429,23 @@ std::uint64_t add_sat(std::uint64_t a, std::uint64_t b) {
 }
 
 // Plans each placed mesh once; primitives of a mesh that share POSITION,
-// NORMAL and COLOR_0 share their vertices.
-void plan_mesh(const tinygltf::Model& m, std::size_t mesh, bool quantization, MeshPlan& mp) {
-  std::map<std::array<std::size_t, 3>, std::size_t> sets;
+// NORMAL, COLOR_0 and the TEXCOORD_n they read, without morph targets,
+// share their vertices.
+void plan_mesh(const tinygltf::Model& m, std::size_t mesh, bool quantization, const std::vector<NamedMaterial>& materials,
+               MeshPlan& mp) {
+  std::map<std::array<std::size_t, 5>, std::size_t> sets;
   for (std::size_t k = 0; k < m.meshes[mesh].primitives.size(); ++k) {
-    PrimitivePlan pp = plan_primitive(m, mesh, k, quantization);
-    const auto [it, added] = sets.emplace(std::array<std::size_t, 3>{pp.position, pp.normal, pp.color}, sets.size());
+    PrimitivePlan pp = plan_primitive(m, mesh, k, quantization, materials);
+    const std::size_t own = pp.target_position.empty() ? kNone : k;
+    const auto [it, added] =
+        sets.emplace(std::array<std::size_t, 5>{pp.position, pp.normal, pp.color, pp.texcoord, own}, sets.size());
     pp.vertex_set = it->second;
     if (added) mp.vertices = add_sat(mp.vertices, pp.vertices);
     mp.triangles = add_sat(mp.triangles, pp.triangles);
     mp.skipped = add_sat(mp.skipped, pp.skipped);
     mp.colors |= pp.color != kNone;
     mp.normals |= pp.normal != kNone;
+    mp.texcoords |= pp.texcoord != kNone;
     mp.primitives.push_back(pp);
   }
   mp.vertex_sets = sets.size();
@@ -1268,7 +1455,7 @@ void plan_mesh(const tinygltf::Model& m, std::size_t mesh, bool quantization, Me
 // ---- Stage 9: into the Mesh ----
 
 struct Emit {
-  bool colors = false, normals = false, materials = false;
+  bool colors = false, normals = false, materials = false, texcoords = false;
   std::vector<std::uint32_t> vertex_normal;  // normal record of each vertex, or kNoNormal
   std::uint32_t record = 0;                  // the next face record (triangle) number
 };
@@ -1281,56 +1468,105 @@ std::array<std::uint32_t, 3> corners(int mode, const std::vector<std::uint32_t>&
   return {v[3 * i], v[3 * i + 1], v[3 * i + 2]};
 }
 
-// One vertex set's vertices: positions placed by `world`, normals by its
-// inverse transpose (as det * inverse transpose, the cofactor matrix, times
-// the sign of det, which is defined for singular transforms too) and
-// renormalized, COLOR_0 from linear to display values.
-void emit_vertices(const tinygltf::Model& m, const PrimitivePlan& pp, const glm::dmat4& world, Emit& st, Mesh& out,
-                   const std::string& where) {
-  const Layout pl = layout(m, pp.position);
-  const std::vector<float> pos = read_floats(pl, 3, 0.0f);
+// An attribute's elements with the morph targets' displacements added at
+// `weights` (glTF 2.0 spec, "Morph Targets": the base plus the weighted sum
+// of the targets; a target without the attribute displaces nothing), in
+// double: 3 per vertex.
+std::vector<double> morphed(const tinygltf::Model& m, std::size_t base, const std::vector<std::size_t>& targets,
+                            const std::vector<double>& weights, const std::string& where) {
+  const std::vector<float> b = read_floats(layout(m, base), 3, 0.0f);
+  std::vector<double> out(b.begin(), b.end());
+  for (std::size_t i = 0; i < out.size(); ++i)
+    if (!std::isfinite(out[i]))
+      reject(where + " (" + item("accessors", base) + "): element " + num(i / 3) + " is not finite");
+  for (std::size_t t = 0; t < targets.size() && t < weights.size(); ++t) {
+    if (targets[t] == kNone || weights[t] == 0.0) continue;
+    const std::vector<float> d = read_floats(layout(m, targets[t]), 3, 0.0f);
+    for (std::size_t i = 0; i < out.size(); ++i) {
+      if (!std::isfinite(d[i]))
+        reject(item("accessors", targets[t]) + " (a morph target of " + where + "): element " + num(i / 3) +
+               " is not finite");
+      out[i] += weights[t] * double(d[i]);
+    }
+  }
+  return out;
+}
+
+// Positions placed by `world`, the morph targets applied first.
+void emit_positions(const tinygltf::Model& m, const PrimitivePlan& pp, const glm::dmat4& world,
+                    const std::vector<double>& weights, Mesh& out, const std::string& where) {
+  const std::vector<double> pos = morphed(m, pp.position, pp.target_position, weights, where + ".attributes.POSITION");
   for (std::size_t i = 0; i < pp.vertices; ++i) {
-    const glm::dvec3 p(pos[3 * i], pos[3 * i + 1], pos[3 * i + 2]);
-    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
-      reject(where + ".attributes.POSITION (" + item("accessors", pp.position) + "): element " + num(i) +
-             " is not finite");
-    const glm::dvec4 q = world * glm::dvec4(p, 1.0);
+    const glm::dvec4 q = world * glm::dvec4(pos[3 * i], pos[3 * i + 1], pos[3 * i + 2], 1.0);
     const float x = float(q.x), y = float(q.y), z = float(q.z);
     if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z))
-      reject(where + ": its node transform puts vertex " + num(i) + " outside float range");
+      reject(where + ": its node transform or morph targets put vertex " + num(i) + " outside float range");
     out.positions.insert(out.positions.end(), {x, y, z});
   }
-  if (st.normals) {
-    if (pp.normal == kNone) {
-      st.vertex_normal.insert(st.vertex_normal.end(), pp.vertices, kNoNormal);
-    } else {
-      const glm::dmat3 a(world);
-      const double sign = glm::determinant(a) < 0.0 ? -1.0 : 1.0;
-      const glm::dmat3 cof(glm::cross(a[1], a[2]), glm::cross(a[2], a[0]), glm::cross(a[0], a[1]));
-      const std::vector<float> nrm = read_floats(layout(m, pp.normal), 3, 0.0f);
-      for (std::size_t i = 0; i < pp.vertices; ++i) {
-        glm::dvec3 n = sign * (cof * glm::dvec3(nrm[3 * i], nrm[3 * i + 1], nrm[3 * i + 2]));
-        const double len = glm::length(n);
-        if (len > 0.0 && std::isfinite(len)) n /= len;  // otherwise kept: an unusable normal, counted
-        st.vertex_normal.push_back(std::uint32_t(out.normals.size() / 3));
-        out.normals.insert(out.normals.end(), {float(n.x), float(n.y), float(n.z)});
-      }
-    }
+}
+
+// Normals, morphed, placed by the inverse transpose of `world` (as det *
+// inverse transpose, the cofactor matrix, times the sign of det, which is
+// defined for singular transforms too) and renormalized.
+void emit_normals(const tinygltf::Model& m, const PrimitivePlan& pp, const glm::dmat4& world,
+                  const std::vector<double>& weights, Emit& st, Mesh& out, const std::string& where) {
+  if (pp.normal == kNone) {
+    st.vertex_normal.insert(st.vertex_normal.end(), pp.vertices, kNoNormal);
+    return;
   }
-  if (st.colors) {
-    if (pp.color == kNone) {
-      out.colors.insert(out.colors.end(), 4 * pp.vertices, 1.0f);  // glTF: no COLOR_0 is white
-    } else {
-      const std::vector<float> c = read_floats(layout(m, pp.color), 4, 1.0f);
-      for (std::size_t i = 0; i < 4 * pp.vertices; ++i)
-        if (!std::isfinite(c[i]))
-          reject(where + ".attributes.COLOR_0 (" + item("accessors", pp.color) + "): element " + num(i / 4) +
-                 " is not finite");
-      for (std::size_t i = 0; i < pp.vertices; ++i)
-        out.colors.insert(out.colors.end(), {linear_to_srgb(c[4 * i]), linear_to_srgb(c[4 * i + 1]),
-                                             linear_to_srgb(c[4 * i + 2]), std::clamp(c[4 * i + 3], 0.0f, 1.0f)});
-    }
+  const glm::dmat3 a(world);
+  const double sign = glm::determinant(a) < 0.0 ? -1.0 : 1.0;
+  const glm::dmat3 cof(glm::cross(a[1], a[2]), glm::cross(a[2], a[0]), glm::cross(a[0], a[1]));
+  const std::vector<double> nrm = morphed(m, pp.normal, pp.target_normal, weights, where + ".attributes.NORMAL");
+  for (std::size_t i = 0; i < pp.vertices; ++i) {
+    glm::dvec3 n = sign * (cof * glm::dvec3(nrm[3 * i], nrm[3 * i + 1], nrm[3 * i + 2]));
+    const double len = glm::length(n);
+    if (len > 0.0 && std::isfinite(len)) n /= len;  // otherwise kept: an unusable normal, counted
+    st.vertex_normal.push_back(std::uint32_t(out.normals.size() / 3));
+    out.normals.insert(out.normals.end(), {float(n.x), float(n.y), float(n.z)});
   }
+}
+
+// COLOR_0 from linear to display values; white where the primitive has none.
+void emit_colors(const tinygltf::Model& m, const PrimitivePlan& pp, Mesh& out, const std::string& where) {
+  if (pp.color == kNone) {
+    out.colors.insert(out.colors.end(), 4 * pp.vertices, 1.0f);  // glTF: no COLOR_0 is white
+    return;
+  }
+  const std::vector<float> c = read_floats(layout(m, pp.color), 4, 1.0f);
+  for (std::size_t i = 0; i < 4 * pp.vertices; ++i)
+    if (!std::isfinite(c[i]))
+      reject(where + ".attributes.COLOR_0 (" + item("accessors", pp.color) + "): element " + num(i / 4) +
+             " is not finite");
+  for (std::size_t i = 0; i < pp.vertices; ++i)
+    out.colors.insert(out.colors.end(), {linear_to_srgb(c[4 * i]), linear_to_srgb(c[4 * i + 1]),
+                                         linear_to_srgb(c[4 * i + 2]), std::clamp(c[4 * i + 3], 0.0f, 1.0f)});
+}
+
+// The TEXCOORD_n the primitive's base colour texture reads, as Mesh::texcoords
+// holds them (gltf_to_texcoord); (0, 0) where it has none.
+void emit_texcoords(const tinygltf::Model& m, const PrimitivePlan& pp, Mesh& out, const std::string& where) {
+  if (pp.texcoord == kNone) {
+    out.texcoords.insert(out.texcoords.end(), 2 * pp.vertices, 0.0f);
+    return;
+  }
+  const std::vector<float> uv = read_floats(layout(m, pp.texcoord), 2, 0.0f);
+  for (std::size_t i = 0; i < pp.vertices; ++i) {
+    if (!std::isfinite(uv[2 * i]) || !std::isfinite(uv[2 * i + 1]))
+      reject(where + ": texture coordinates (" + item("accessors", pp.texcoord) + ") element " + num(i) +
+             " are not finite");
+    const glm::vec2 t = gltf_to_texcoord(glm::vec2(uv[2 * i], uv[2 * i + 1]));
+    out.texcoords.insert(out.texcoords.end(), {t.x, t.y});
+  }
+}
+
+// One vertex set's vertices at a node's `world` transform and morph `weights`.
+void emit_vertices(const tinygltf::Model& m, const PrimitivePlan& pp, const glm::dmat4& world,
+                   const std::vector<double>& weights, Emit& st, Mesh& out, const std::string& where) {
+  emit_positions(m, pp, world, weights, out, where);
+  if (st.normals) emit_normals(m, pp, world, weights, st, out, where);
+  if (st.colors) emit_colors(m, pp, out, where);
+  if (st.texcoords) emit_texcoords(m, pp, out, where);
 }
 
 // A primitive's triangles over its vertices at `base`; a mirroring transform
@@ -1372,91 +1608,90 @@ void emit_triangles(const tinygltf::Model& m, const PrimitivePlan& pp, std::size
   }
 }
 
-// glTF materials in OpenGL terms: baseColorFactor (linear) as the diffuse
-// and ambient colour in display values, its alpha as every term's alpha,
-// emissiveFactor as the emission, no specular (metallic-roughness has no
-// OpenGL counterpart; KHR_materials_unlit and textures are ignored).
-std::vector<NamedMaterial> convert_materials(const tinygltf::Model& m) {
-  std::vector<NamedMaterial> out;
-  for (const tinygltf::Material& gm : m.materials) {
-    NamedMaterial nm;
-    nm.name = gm.name;
-    const std::vector<double>& b = gm.pbrMetallicRoughness.baseColorFactor;  // tinygltf: [1, 1, 1, 1] when absent
-    const float alpha = b.size() == 4 ? float(b[3]) : 1.0f;
-    const glm::vec4 base = b.size() == 4 ? glm::vec4(linear_to_srgb(float(b[0])), linear_to_srgb(float(b[1])),
-                                                     linear_to_srgb(float(b[2])), alpha)
-                                         : glm::vec4(1.0f);
-    nm.material.diffuse = nm.material.ambient = base;
-    nm.material.specular = glm::vec4(0.0f, 0.0f, 0.0f, alpha);
-    const std::vector<double>& e = gm.emissiveFactor;  // tinygltf: [0, 0, 0] when absent
-    nm.material.emission = e.size() == 3 ? glm::vec4(linear_to_srgb(float(e[0])), linear_to_srgb(float(e[1])),
-                                                     linear_to_srgb(float(e[2])), alpha)
-                                         : glm::vec4(0.0f, 0.0f, 0.0f, alpha);
-    nm.material.shininess = 0.0f;
-    out.push_back(nm);
-  }
-  return out;
+// The file's JSON, buffers and images, checked and parsed (stages 1 to 6).
+struct Parsed {
+  Input in;
+  json root;
+  Facts facts;
+  BufferFiles files;
+  std::vector<GltfImage> images;
+  tinygltf::Model model;
+};
+
+void parse_file(const std::string& path, Parsed& p, Warnings& warnings) {
+  read_input(path, p.in);
+  split_glb(p.in);
+  p.root = parse_json(p.in);
+  check_json(p.root, p.in, p.facts);
+  read_buffer_files(p.root, path, p.facts, p.files);
+  read_image_files(p.root, path, p.files, p.images, warnings);
+  parse_model(p.in, p.root, p.files, p.images, p.model);
 }
 
-void read_mesh(const std::string& path, Mesh& out, Warnings& warnings, const LoadLimits& limits) {
-  Input in;
-  read_input(path, in);
-  split_glb(in);
-  const json root = parse_json(in);
-  Facts facts;
-  check_json(root, in, facts);
-  BufferFiles files;
-  read_buffer_files(root, path, facts, files);
-  tinygltf::Model model;
-  parse_model(in, root, files, model);
-
-  const std::vector<std::size_t> parent = check_forest(model);
-  const std::vector<Placement> placed = place_nodes(model, roots(model, parent));
-
-  std::vector<MeshPlan> plans(model.meshes.size());
+// Plans the placed meshes and refuses more than the limits allow; sets
+// which arrays the Mesh has. Returns {vertices, triangles}.
+std::array<std::uint64_t, 2> plan_placements(const Parsed& p, const std::vector<Placement>& placed,
+                                             const std::vector<NamedMaterial>& materials, const LoadLimits& limits,
+                                             std::vector<MeshPlan>& plans, Emit& st) {
   std::uint64_t vertices = 0, triangles = 0;
-  Emit st;
   for (const Placement& pl : placed) {
     MeshPlan& mp = plans[pl.mesh];
-    if (!mp.planned) plan_mesh(model, pl.mesh, facts.quantization, mp);
+    if (!mp.planned) plan_mesh(p.model, pl.mesh, p.facts.quantization, materials, mp);
+    if (!p.model.nodes[pl.node].weights.empty() &&
+        p.model.nodes[pl.node].weights.size() != mp.primitives[0].target_position.size())
+      reject(item("nodes", pl.node) + ".weights: " + num(p.model.nodes[pl.node].weights.size()) + " weights, " +
+             item("meshes", pl.mesh) + " has " + num(mp.primitives[0].target_position.size()) + " morph targets");
     vertices = add_sat(vertices, mp.vertices);
     triangles = add_sat(triangles, mp.triangles);
     st.colors |= mp.colors;
     st.normals |= mp.normals;
+    st.texcoords |= mp.texcoords;
   }
   if (vertices > limits.max_vertices || vertices > std::numeric_limits<std::uint32_t>::max())
     reject("too many vertices (" + num(vertices) + ")");
   if (triangles > limits.max_faces) reject("too many faces (" + num(triangles) + ")");
-  const std::uint64_t input = in.file.size() + files.total;
+  const std::uint64_t input = p.in.file.size() + p.files.total;
   if (add_sat(vertices, triangles) / kElementsPerByte > input)
     reject("the nodes place " + num(vertices) + " vertices and " + num(triangles) + " triangles, more than " +
            num(kElementsPerByte) + " per byte of the file and its buffers (" + num(input) + " bytes)");
+  return {vertices, triangles};
+}
 
-  Mesh m;
-  m.materials = convert_materials(model);
-  st.materials = !m.materials.empty();
-  m.positions.reserve(std::size_t(3 * vertices));
-  if (st.colors) m.colors.reserve(std::size_t(4 * vertices));
-  if (st.normals) m.normals.reserve(std::size_t(3 * vertices)), st.vertex_normal.reserve(std::size_t(vertices));
-  m.triangles.reserve(std::size_t(3 * triangles));
-  m.triangle_source.reserve(std::size_t(triangles));
-  if (st.materials) m.triangle_material.reserve(std::size_t(triangles));
+// Stage 9 for every placement, in order, each lit primitive noted in `asset`
+// (gltf_asset.h: where its vertices and triangles lie).
+void emit_placements(const tinygltf::Model& model, const std::vector<Placement>& placed,
+                     const std::vector<MeshPlan>& plans, Emit& st, Mesh& m, GltfAsset& asset) {
   for (const Placement& pl : placed) {
     const MeshPlan& mp = plans[pl.mesh];
-    const bool mirror = glm::determinant(glm::dmat3(pl.world)) < 0.0;
+    GltfPlacement gp;
+    gp.node = pl.node;
+    gp.mesh = pl.mesh;
+    gp.linear = glm::dmat3(pl.world);
+    gp.mirror = glm::determinant(gp.linear) < 0.0;
+    const std::vector<double>& node_weights = model.nodes[pl.node].weights;
+    const std::vector<double>& weights = node_weights.empty() ? model.meshes[pl.mesh].weights : node_weights;
     std::vector<std::size_t> base(mp.vertex_sets, kNone);
     for (std::size_t k = 0; k < mp.primitives.size(); ++k) {
       const PrimitivePlan& pp = mp.primitives[k];
       const std::string where = primitive_name(pl.mesh, k);
       if (base[pp.vertex_set] == kNone) {
         base[pp.vertex_set] = m.vertex_count();
-        emit_vertices(model, pp, pl.world, st, m, where);
+        emit_vertices(model, pp, pl.world, weights, st, m, where);
       }
-      emit_triangles(model, pp, base[pp.vertex_set], mirror, st, m, where);
+      const std::size_t first = m.triangle_count();
+      emit_triangles(model, pp, base[pp.vertex_set], gp.mirror, st, m, where);
+      if (pp.triangles > 0)
+        gp.primitives.push_back(
+            {k, std::uint32_t(base[pp.vertex_set]), std::uint32_t(pp.vertices), first, m.triangle_count() - first});
     }
+    asset.placements.push_back(std::move(gp));
   }
+}
+
+// The Mesh's normals as the bake takes them (per vertex when every vertex
+// has one, else per corner), the counts and the load's warnings.
+void finish_mesh(const Emit& st, Mesh& m, Warnings& warnings) {
   m.counts.file_vertices = m.vertex_count();
-  // File normals per vertex when every vertex has one, else per corner.
   if (st.normals && m.normals.size() != m.positions.size()) {
     m.corner_normals.resize(m.triangles.size());
     for (std::size_t c = 0; c < m.triangles.size(); ++c) m.corner_normals[c] = st.vertex_normal[m.triangles[c]];
@@ -1466,7 +1701,42 @@ void read_mesh(const std::string& path, Mesh& out, Warnings& warnings, const Loa
   if (m.counts.skipped_elements > 0)
     warnings.push_back(std::to_string(m.counts.skipped_elements) +
                        " points/lines ignored (they have no area to light)");
+}
+
+void read_mesh(const std::string& path, Mesh& out, Warnings& warnings, const LoadLimits& limits) {
+  Parsed p;
+  parse_file(path, p, warnings);
+  const tinygltf::Model& model = p.model;
+  const std::vector<std::size_t> parent = check_forest(model);
+  const std::vector<Placement> placed = place_nodes(model, roots(model, parent));
+
+  Mesh m;
+  m.materials = gltf_materials(p.root, p.images);
+  std::vector<MeshPlan> plans(model.meshes.size());
+  Emit st;
+  const auto [vertices, triangles] = plan_placements(p, placed, m.materials, limits, plans, st);
+  st.materials = !m.materials.empty();
+  m.positions.reserve(std::size_t(3 * vertices));
+  if (st.colors) m.colors.reserve(std::size_t(4 * vertices));
+  if (st.normals) m.normals.reserve(std::size_t(3 * vertices)), st.vertex_normal.reserve(std::size_t(vertices));
+  if (st.texcoords) m.texcoords.reserve(std::size_t(2 * vertices));
+  m.triangles.reserve(std::size_t(3 * triangles));
+  m.triangle_source.reserve(std::size_t(triangles));
+  if (st.materials) m.triangle_material.reserve(std::size_t(triangles));
+  auto asset = std::make_shared<GltfAsset>();
+  emit_placements(model, placed, plans, st, m, *asset);
+  finish_mesh(st, m, warnings);
   if (Status s = validate_mesh(m); !s) reject(s.message);
+  warn_unapplied(p.root, asset->placements, warnings);
+
+  m.read_files.push_back(path);
+  m.read_files.insert(m.read_files.end(), p.files.paths.begin(), p.files.paths.end());
+  asset->read_files = m.read_files;
+  asset->buffers.resize(model.buffers.size());
+  for (std::size_t i = 0; i < model.buffers.size(); ++i) asset->buffers[i] = std::move(p.model.buffers[i].data);
+  asset->images = std::move(p.images);
+  asset->document = std::move(p.root);
+  m.asset = std::move(asset);
   out = std::move(m);
 }
 

@@ -15,6 +15,8 @@
 #include <litbake/version.h>
 
 #include "base/atomic_file.h"
+#include "io/gltf_asset.h"
+#include "io/gltf_encode.h"
 #include "io/write_shared.h"
 
 #include <tiny_gltf.h>
@@ -68,6 +70,10 @@ int gltf_unorm8_roundtrip_error() {
 
 namespace {
 
+using detail::encode_ao;
+using detail::encode_colors;
+using detail::EncodedAo;
+using detail::EncodedColors;
 using detail::finite_value;
 
 // Appends `bytes` bytes at `p` to the model's one buffer, 4-byte aligned, as a
@@ -130,43 +136,22 @@ void add_normals(tinygltf::Model& m, const BakedMesh& mesh, tinygltf::Primitive&
   prim.attributes["NORMAL"] = add_accessor(m, v, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, nv, false);
 }
 
-// COLOR_0, linear (gltf.h): floats (gltf_float) or normalized bytes
-// (gltf_unorm8); alpha passed through.
+// COLOR_0 (io/gltf_encode.h).
 void add_colors(tinygltf::Model& m, const BakedMesh& mesh, ColorType type, tinygltf::Primitive& prim) {
   const std::size_t nv = mesh.vertex_count();
-  if (type == ColorType::float32) {
-    std::vector<float> c(4 * nv);
-    for (std::size_t i = 0; i < nv; ++i) {
-      for (int k = 0; k < 3; ++k) c[4 * i + std::size_t(k)] = gltf_float(mesh.colors[4 * i + std::size_t(k)]);
-      c[4 * i + 3] = std::clamp(finite_value(mesh.colors[4 * i + 3]), 0.0f, 1.0f);
-    }
-    const int v = add_view(m, c.data(), 4 * c.size(), TINYGLTF_TARGET_ARRAY_BUFFER);
-    prim.attributes["COLOR_0"] = add_accessor(m, v, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC4, nv, false);
-    return;
-  }
-  std::vector<std::uint8_t> c(4 * nv);
-  for (std::size_t i = 0; i < nv; ++i) {
-    for (int k = 0; k < 3; ++k) c[4 * i + std::size_t(k)] = gltf_unorm8(mesh.colors[4 * i + std::size_t(k)]);
-    c[4 * i + 3] = quantize_unorm8(mesh.colors[4 * i + 3]);
-  }
-  const int v = add_view(m, c.data(), c.size(), TINYGLTF_TARGET_ARRAY_BUFFER);
-  prim.attributes["COLOR_0"] = add_accessor(m, v, TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, TINYGLTF_TYPE_VEC4, nv, true);
+  const EncodedColors c = encode_colors(mesh, nv, [](std::size_t i) { return i; }, type);
+  const int v = add_view(m, c.bytes.data(), c.bytes.size(), TINYGLTF_TARGET_ARRAY_BUFFER);
+  prim.attributes["COLOR_0"] = add_accessor(m, v, c.component, TINYGLTF_TYPE_VEC4, nv, c.normalized);
 }
 
 // _AO: the AO factor per vertex, FLOAT SCALAR with min/max (glTF 2.0
 // section 3.7.2.1: application-specific attribute names start with "_").
 void add_ao(tinygltf::Model& m, const BakedMesh& mesh, tinygltf::Primitive& prim) {
-  std::vector<float> ao(mesh.ao.size());
-  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-  for (std::size_t i = 0; i < ao.size(); ++i) {
-    ao[i] = finite_value(mesh.ao[i]);
-    lo = std::min(lo, double(ao[i]));
-    hi = std::max(hi, double(ao[i]));
-  }
-  const int v = add_view(m, ao.data(), 4 * ao.size(), TINYGLTF_TARGET_ARRAY_BUFFER);
-  const int a = add_accessor(m, v, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_SCALAR, ao.size(), false);
-  m.accessors[std::size_t(a)].minValues = {lo};
-  m.accessors[std::size_t(a)].maxValues = {hi};
+  const EncodedAo ao = encode_ao(mesh, mesh.ao.size(), [](std::size_t i) { return i; });
+  const int v = add_view(m, ao.values.data(), 4 * ao.values.size(), TINYGLTF_TARGET_ARRAY_BUFFER);
+  const int a = add_accessor(m, v, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_SCALAR, ao.values.size(), false);
+  m.accessors[std::size_t(a)].minValues = {ao.lo};
+  m.accessors[std::size_t(a)].maxValues = {ao.hi};
   prim.attributes["_AO"] = a;
 }
 
@@ -212,6 +197,8 @@ Status write_gltf(const std::string& path, const BakedMesh& mesh, const WriteOpt
   if (mesh.vertex_count() == 0 || mesh.triangle_count() == 0) return Status::error("glTF needs at least one triangle");
   if (mesh.vertex_count() > std::numeric_limits<std::uint32_t>::max())
     return Status::error("too many vertices for glTF indices");
+  if (const auto* asset = dynamic_cast<const detail::GltfAsset*>(mesh.asset.get()))
+    return detail::write_gltf_asset(path, mesh, *asset, opt, binary);
 
   tinygltf::Model m;
   m.asset.version = "2.0";

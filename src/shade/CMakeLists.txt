@@ -3,7 +3,8 @@
 target_sources(litbake PRIVATE
   lighting.cpp
   lighting_simd.cpp
-  shade_groups.cpp)
+  shade_groups.cpp
+  texture.cpp)
 # Sanitizer and fuzz builds compile the SIMD kernel for the baseline target
 # only: instrumenting every Highway target (SSE4, AVX2, AVX-512) multiplies the
 # compile time of lighting_simd.cpp several times over, and CI has 90

@@ -49,3 +49,10 @@ else()
   add_test(NAME viewers.blender COMMAND sh -c "echo 'SKIP: blender is not installed'; exit 77")
   set_tests_properties(viewers.blender PROPERTIES SKIP_RETURN_CODE 77)
 endif()
+
+# The Khronos glTF-Validator (npm gltf-validator) over every glTF file that
+# bakes of glTF assets and of litbake's own meshes write (validator/check.sh).
+add_test(NAME gltf.validator
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/validator/check.sh ${CMAKE_CURRENT_SOURCE_DIR}/validator
+          ${CMAKE_CURRENT_BINARY_DIR}/validator $<TARGET_FILE:litbake_cli> ${PROJECT_SOURCE_DIR})
+set_tests_properties(gltf.validator PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)

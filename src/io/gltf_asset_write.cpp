@@ -1,0 +1,569 @@
+// io/gltf_asset_write.cpp: a glTF input written back whole with the bake's
+// colours (write_gltf_asset, gltf_asset.h; docs/pipeline.md, "glTF").
+//
+// The output is the input's document with, in order:
+//   1. its buffers merged into one (the GLB's BIN chunk, or a .gltf's
+//      base64 data URI), every buffer view moved onto it;
+//   2. images named by files: embedded as buffer views in a .glb, copied
+//      beside a .gltf as "<output stem>_<file name>" (a file the bake reads
+//      is never replaced); data URIs and buffer-view images stay as they are;
+//   3. each lit primitive (gltf_asset.h) rewritten as TRIANGLES over the
+//      output vertices of its triangles: its attributes and morph targets
+//      kept (the same accessors where the output vertices are its own
+//      vertices in order, else gathered into new accessors), COLOR_0 the
+//      lit colour, _AO the AO factor where the bake wrote it, NORMAL the
+//      lit normal in the node's space only where it had none and normals
+//      are asked for; a mesh placed by several nodes is written once per
+//      placement, each node naming its own copy;
+//   4. the materials of lit primitives unlit (KHR_materials_unlit) with
+//      baseColorFactor 1: COLOR_0 holds the lit colour, the material's
+//      colour included, so the viewer's COLOR_0 x baseColorFactor x texture
+//      is OpenGL's lit colour x texel (GL_MODULATE; docs/textures.md); the
+//      base colour texture kept (TextureMode::keep) or removed; single-sided
+//      where every face is written once per side (BakedMesh::faces_per_side).
+// Everything else (scenes, nodes, cameras, skins, animations, samplers,
+// textures, extensions and extras) is written as the input holds it.
+#include <litbake/gltf.h>
+#include <litbake/version.h>
+
+#include "base/atomic_file.h"
+#include "io/gltf_asset.h"
+#include "io/gltf_encode.h"
+
+#include <glm/glm.hpp>
+
+#include <algorithm>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <limits>
+#include <map>
+#include <set>
+#include <string>
+#include <vector>
+
+namespace litbake::detail {
+namespace {
+
+using json = nlohmann::json;
+
+struct Failure {
+  std::string message;
+};
+
+[[noreturn]] void fail(std::string message) { throw Failure{std::move(message)}; }
+
+// The output being built: its document and its one buffer.
+struct Output {
+  json doc;
+  std::vector<unsigned char> bin;
+  const GltfAsset& asset;
+  const BakedMesh& mesh;
+  const WriteOptions& options;
+  int default_material = -1;  // the unlit material added for primitives without one
+  std::set<std::size_t> lit_materials;  // the materials of lit primitives
+};
+
+void align4(std::vector<unsigned char>& bin) {
+  while (bin.size() % 4) bin.push_back(0);
+}
+
+// A new buffer view over `bytes` appended to the buffer; its index.
+std::size_t add_view(Output& out, const void* bytes, std::size_t n, int target) {
+  align4(out.bin);
+  json view = {{"buffer", 0}, {"byteOffset", out.bin.size()}, {"byteLength", n}};
+  if (target) view["target"] = target;
+  const auto* c = static_cast<const unsigned char*>(bytes);
+  out.bin.insert(out.bin.end(), c, c + n);
+  out.doc["bufferViews"].push_back(view);
+  return out.doc["bufferViews"].size() - 1;
+}
+
+std::size_t add_accessor(Output& out, json accessor) {
+  out.doc["accessors"].push_back(std::move(accessor));
+  return out.doc["accessors"].size() - 1;
+}
+
+// ---- 1. buffers ----
+
+void merge_buffers(Output& out) {
+  std::vector<std::size_t> base;
+  for (const std::vector<unsigned char>& b : out.asset.buffers) {
+    align4(out.bin);
+    base.push_back(out.bin.size());
+    out.bin.insert(out.bin.end(), b.begin(), b.end());
+  }
+  if (!out.doc.contains("bufferViews")) out.doc["bufferViews"] = json::array();
+  for (json& v : out.doc["bufferViews"]) {
+    const std::size_t b = v["buffer"].get<std::size_t>();
+    v["buffer"] = 0;
+    v["byteOffset"] = base[b] + v.value("byteOffset", std::size_t(0));
+  }
+  if (!out.doc.contains("accessors")) out.doc["accessors"] = json::array();
+}
+
+// ---- 2. images ----
+
+std::string sniff_mime(const std::vector<std::uint8_t>& b) {
+  if (b.size() >= 8 && std::memcmp(b.data(), "\x89PNG\r\n\x1a\n", 8) == 0) return "image/png";
+  if (b.size() >= 3 && b[0] == 0xFF && b[1] == 0xD8 && b[2] == 0xFF) return "image/jpeg";
+  return "";
+}
+
+// RFC 3986: a relative reference to the file `name` (unreserved characters
+// as they are, every other byte percent-encoded).
+std::string uri_of(const std::string& name) {
+  std::string r;
+  for (unsigned char c : name) {
+    if (std::isalnum(c) || c == '-' || c == '.' || c == '_' || c == '~') {
+      r += char(c);
+    } else {
+      char hex[4];
+      std::snprintf(hex, sizeof hex, "%%%02X", c);
+      r += hex;
+    }
+  }
+  return r;
+}
+
+bool same_file(const std::string& a, const std::string& b) {
+  std::error_code ec;
+  return std::filesystem::exists(a, ec) && std::filesystem::equivalent(a, b, ec);
+}
+
+// Copies image `i` beside the .gltf at `path`; its new URI.
+std::string copy_image(const Output& out, const std::string& path, std::size_t i) {
+  namespace fs = std::filesystem;
+  const GltfImage& image = out.asset.images[i];
+  const fs::path target_path = fs::path(path).parent_path() /
+                               (fs::path(path).stem().string() + "_" + fs::path(image.file).filename().string());
+  const std::string target = target_path.string();
+  for (const std::string& read : out.asset.read_files)
+    if (same_file(target, read))
+      fail("images[" + std::to_string(i) + "]: its copy '" + target + "' would replace a file the bake reads");
+  const std::vector<std::uint8_t>& bytes = *image.bytes;
+  if (Status s = write_atomically(target, [&](std::FILE* f) {
+        return std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size();
+      });
+      !s)
+    fail("images[" + std::to_string(i) + "]: cannot write its copy '" + target + "': " + s.message);
+  return uri_of(target_path.filename().string());
+}
+
+void place_images(Output& out, const std::string& path, bool binary) {
+  if (!out.doc.contains("images")) return;
+  json& images = out.doc["images"];
+  for (std::size_t i = 0; i < images.size() && i < out.asset.images.size(); ++i) {
+    const GltfImage& image = out.asset.images[i];
+    if (image.file.empty() || !image.bytes) continue;  // data URIs and buffer views stay; unread files stay named
+    if (!binary) {
+      images[i]["uri"] = copy_image(out, path, i);
+      continue;
+    }
+    const std::string mime = !image.mime.empty() ? image.mime : sniff_mime(*image.bytes);
+    if (mime.empty()) continue;  // a buffer-view image needs a mimeType: left named by its file
+    images[i].erase("uri");
+    images[i]["bufferView"] = add_view(out, image.bytes->data(), image.bytes->size(), 0);
+    images[i]["mimeType"] = mime;
+  }
+}
+
+// ---- 3. primitives ----
+
+int component_bytes(int c) { return c == 5120 || c == 5121 ? 1 : c == 5122 || c == 5123 ? 2 : 4; }
+
+int type_components(const std::string& t) {
+  if (t == "SCALAR") return 1;
+  if (t == "VEC2") return 2;
+  if (t == "VEC3") return 3;
+  if (t == "VEC4" || t == "MAT2") return 4;
+  return t == "MAT3" ? 9 : 16;
+}
+
+// The bytes of `n` elements of `size` bytes, `stride` apart, at `offset` in
+// buffer view `view` of the input (offsets and lengths as the input has
+// them; the reader checked that every view lies in its buffer).
+const unsigned char* view_bytes(const Output& out, std::size_t view, std::uint64_t offset, std::uint64_t stride,
+                                std::uint64_t n, std::uint64_t size, const std::string& where) {
+  const json& v = out.asset.document["bufferViews"][view];
+  const std::uint64_t length = v["byteLength"].get<std::uint64_t>();
+  if (size > length || offset > length - size || (n > 1 && (n - 1) > (length - size - offset) / stride))
+    fail(where + ": its elements do not fit bufferViews[" + std::to_string(view) + "]");
+  const std::vector<unsigned char>& buffer = out.asset.buffers[v["buffer"].get<std::size_t>()];
+  return buffer.data() + v.value("byteOffset", std::uint64_t(0)) + offset;
+}
+
+std::uint32_t read_index(const unsigned char* p, int c) {
+  if (c == 5121) return *p;
+  if (c == 5123) {
+    std::uint16_t v;
+    std::memcpy(&v, p, 2);
+    return v;
+  }
+  std::uint32_t v;
+  std::memcpy(&v, p, 4);
+  return v;
+}
+
+// Accessor `index`'s elements, tightly packed, sparse values substituted
+// (glTF 2.0 spec, "Sparse Accessors"; zeros without a buffer view).
+std::vector<unsigned char> dense_elements(const Output& out, std::size_t index, std::size_t& element) {
+  const json& a = out.asset.document["accessors"][index];
+  const std::string where = "accessors[" + std::to_string(index) + "]";
+  const int c = a["componentType"].get<int>();
+  element = std::size_t(component_bytes(c) * type_components(a["type"].get<std::string>()));
+  const std::size_t count = a["count"].get<std::size_t>();
+  std::vector<unsigned char> dense(count * element, 0);
+  if (const auto bv = a.find("bufferView"); bv != a.end()) {
+    const json& v = out.asset.document["bufferViews"][bv->get<std::size_t>()];
+    const std::size_t stride = v.value("byteStride", element);
+    const unsigned char* p = view_bytes(out, bv->get<std::size_t>(), a.value("byteOffset", std::uint64_t(0)), stride,
+                                        count, element, where);
+    for (std::size_t i = 0; i < count; ++i) std::memcpy(&dense[i * element], p + i * stride, element);
+  }
+  if (const auto sp = a.find("sparse"); sp != a.end()) {
+    const std::size_t n = (*sp)["count"].get<std::size_t>();
+    const json& si = (*sp)["indices"];
+    const json& sv = (*sp)["values"];
+    const int ic = si["componentType"].get<int>();
+    const unsigned char* ip = view_bytes(out, si["bufferView"].get<std::size_t>(), si.value("byteOffset", 0u),
+                                         std::size_t(component_bytes(ic)), n, std::size_t(component_bytes(ic)), where);
+    const unsigned char* vp =
+        view_bytes(out, sv["bufferView"].get<std::size_t>(), sv.value("byteOffset", 0u), element, n, element, where);
+    for (std::size_t j = 0; j < n; ++j) {
+      const std::uint32_t e = read_index(ip + j * std::size_t(component_bytes(ic)), ic);
+      if (e >= count) fail(where + ".sparse.indices: index " + std::to_string(e) + " is not below its count");
+      std::memcpy(&dense[e * element], vp + j * element, element);
+    }
+  }
+  return dense;
+}
+
+double component_value(const unsigned char* p, int c) {
+  switch (c) {
+    case 5120: return double(static_cast<std::int8_t>(*p));
+    case 5121: return double(*p);
+    case 5122: { std::int16_t v; std::memcpy(&v, p, 2); return v; }
+    case 5123: { std::uint16_t v; std::memcpy(&v, p, 2); return v; }
+    case 5125: { std::uint32_t v; std::memcpy(&v, p, 4); return v; }
+    default: { float v; std::memcpy(&v, p, 4); return v; }
+  }
+}
+
+// min and max per component of packed elements (glTF 2.0 spec, "Accessors":
+// the values as stored, whatever `normalized` says).
+void set_bounds(json& accessor, const std::vector<unsigned char>& bytes, std::size_t element) {
+  const int c = accessor["componentType"].get<int>();
+  const std::size_t size = std::size_t(component_bytes(c)), comps = element / size;
+  std::vector<double> lo(comps, HUGE_VAL), hi(comps, -HUGE_VAL);
+  for (std::size_t e = 0; e * element < bytes.size(); ++e)
+    for (std::size_t k = 0; k < comps; ++k) {
+      const double v = component_value(&bytes[e * element + k * size], c);
+      lo[k] = std::min(lo[k], v);
+      hi[k] = std::max(hi[k], v);
+    }
+  json jlo = json::array(), jhi = json::array();
+  for (std::size_t k = 0; k < comps; ++k) {
+    if (c == 5126) {
+      jlo.push_back(lo[k]);
+      jhi.push_back(hi[k]);
+    } else {
+      jlo.push_back(std::int64_t(lo[k]));
+      jhi.push_back(std::int64_t(hi[k]));
+    }
+  }
+  accessor["min"] = jlo;
+  accessor["max"] = jhi;
+}
+
+// Accessor `index`'s elements at `sources` (indices into its elements) as a
+// new accessor: the same type, component type, normalization and name,
+// min and max recomputed where it had them.
+std::size_t gather(Output& out, std::size_t index, const std::vector<std::uint32_t>& sources) {
+  std::size_t element = 0;
+  const std::vector<unsigned char> dense = dense_elements(out, index, element);
+  std::vector<unsigned char> bytes(sources.size() * element);
+  for (std::size_t i = 0; i < sources.size(); ++i) std::memcpy(&bytes[i * element], &dense[sources[i] * element], element);
+  const json& a = out.asset.document["accessors"][index];
+  json g = {{"componentType", a["componentType"]}, {"type", a["type"]}, {"count", sources.size()}};
+  for (const char* key : {"normalized", "name"})
+    if (a.contains(key)) g[key] = a[key];
+  g["bufferView"] = add_view(out, bytes.data(), bytes.size(), 34962);
+  if (a.contains("min") || a.contains("max")) set_bounds(g, bytes, element);
+  return add_accessor(out, std::move(g));
+}
+
+// The output vertices of one lit primitive: the triangles over them (in the
+// node's space, so a mirroring node's second and third corners swapped back),
+// and the primitive vertex each one is.
+struct PrimitiveVertices {
+  std::vector<std::uint32_t> vertices;   // output vertices, in first use
+  std::vector<std::uint32_t> sources;    // per local vertex: its element of the primitive's POSITION
+  std::vector<std::uint32_t> triangles;  // 3 per triangle, local indices
+  bool identity = false;                 // local vertex i is the primitive's vertex i, every one of them
+};
+
+PrimitiveVertices primitive_vertices(const BakedMesh& mesh, const GltfPlacement& pl, const GltfLitPrimitive& lp,
+                                     std::vector<std::uint32_t>& local) {
+  PrimitiveVertices pv;
+  const std::size_t per_side = mesh.faces_per_side ? mesh.triangle_count() / 2 : mesh.triangle_count();
+  auto take = [&](std::size_t t) {
+    std::uint32_t c[3];
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t v = mesh.triangles[3 * t + std::size_t(k)];
+      if (local[v] == ~0u) {
+        const std::uint32_t source = mesh.source.empty() ? v : mesh.source[v];
+        if (source < lp.first_vertex || source - lp.first_vertex >= lp.vertices)
+          fail("internal: an output vertex of a primitive is not one of its vertices");
+        local[v] = std::uint32_t(pv.vertices.size());
+        pv.vertices.push_back(v);
+        pv.sources.push_back(source - lp.first_vertex);
+      }
+      c[k] = local[v];
+    }
+    if (pl.mirror) std::swap(c[1], c[2]);
+    pv.triangles.insert(pv.triangles.end(), c, c + 3);
+  };
+  for (std::size_t t = lp.first_triangle; t < lp.first_triangle + lp.triangles && t < per_side; ++t) take(t);
+  if (mesh.faces_per_side)
+    for (std::size_t t = lp.first_triangle; t < lp.first_triangle + lp.triangles; ++t) take(t + per_side);
+  for (std::uint32_t v : pv.vertices) local[v] = ~0u;
+  pv.identity = pv.sources.size() == lp.vertices;
+  for (std::size_t i = 0; pv.identity && i < pv.sources.size(); ++i) pv.identity = pv.sources[i] == i;
+  return pv;
+}
+
+std::size_t add_indices(Output& out, const std::vector<std::uint32_t>& triangles, std::size_t vertices) {
+  json a = {{"type", "SCALAR"}, {"count", triangles.size()}};
+  if (vertices < 0xFFFF) {
+    std::vector<std::uint16_t> i16(triangles.begin(), triangles.end());
+    a["componentType"] = kGltfUnsignedShort;
+    a["bufferView"] = add_view(out, i16.data(), 2 * i16.size(), 34963);
+  } else {
+    a["componentType"] = kGltfUnsignedInt;
+    a["bufferView"] = add_view(out, triangles.data(), 4 * triangles.size(), 34963);
+  }
+  return add_accessor(out, std::move(a));
+}
+
+std::size_t add_colors(Output& out, const PrimitiveVertices& pv) {
+  const EncodedColors c =
+      encode_colors(out.mesh, pv.vertices.size(), [&](std::size_t i) { return pv.vertices[i]; }, out.options.colors);
+  json a = {{"componentType", c.component}, {"type", "VEC4"}, {"count", pv.vertices.size()}};
+  if (c.normalized) a["normalized"] = true;
+  a["bufferView"] = add_view(out, c.bytes.data(), c.bytes.size(), 34962);
+  return add_accessor(out, std::move(a));
+}
+
+std::size_t add_ao(Output& out, const PrimitiveVertices& pv) {
+  const EncodedAo ao = encode_ao(out.mesh, pv.vertices.size(), [&](std::size_t i) { return pv.vertices[i]; });
+  json a = {{"componentType", kGltfFloat}, {"type", "SCALAR"}, {"count", pv.vertices.size()}};
+  a["bufferView"] = add_view(out, ao.values.data(), 4 * ao.values.size(), 34962);
+  a["min"] = {ao.lo};
+  a["max"] = {ao.hi};
+  return add_accessor(out, std::move(a));
+}
+
+// The lit normals in the node's space: a world normal n is M^-T n_local up
+// to scale, so n_local is M^T n up to scale (M the world transform's linear
+// part), renormalized; (0, 0, 1) where that is not possible.
+std::size_t add_local_normals(Output& out, const GltfPlacement& pl, const PrimitiveVertices& pv) {
+  std::vector<float> n(3 * pv.vertices.size());
+  const glm::dmat3 mt = glm::transpose(pl.linear);
+  for (std::size_t i = 0; i < pv.vertices.size(); ++i) {
+    const float* w = &out.mesh.normals[3 * std::size_t(pv.vertices[i])];
+    glm::dvec3 l = mt * glm::dvec3(finite_value(w[0]), finite_value(w[1]), finite_value(w[2]));
+    const double len = glm::length(l);
+    l = len > 0.0 && std::isfinite(len) ? l / len : glm::dvec3(0, 0, 1);
+    n[3 * i] = float(l.x), n[3 * i + 1] = float(l.y), n[3 * i + 2] = float(l.z);
+  }
+  json a = {{"componentType", kGltfFloat}, {"type", "VEC3"}, {"count", pv.vertices.size()}};
+  a["bufferView"] = add_view(out, n.data(), 4 * n.size(), 34962);
+  return add_accessor(out, std::move(a));
+}
+
+// Attributes kept: the same accessors for the identity, else gathered;
+// COLOR_0 is the bake's.
+json kept_attributes(Output& out, const json& attributes, const PrimitiveVertices& pv) {
+  json kept = json::object();
+  for (const auto& [name, accessor] : attributes.items()) {
+    if (name == "COLOR_0") continue;
+    kept[name] = pv.identity ? accessor : json(gather(out, accessor.get<std::size_t>(), pv.sources));
+  }
+  return kept;
+}
+
+void write_primitive(Output& out, const GltfPlacement& pl, const GltfLitPrimitive& lp, json& prim,
+                     std::vector<std::uint32_t>& local) {
+  const PrimitiveVertices pv = primitive_vertices(out.mesh, pl, lp, local);
+  json attributes = kept_attributes(out, prim["attributes"], pv);
+  attributes["COLOR_0"] = add_colors(out, pv);
+  if (!out.mesh.ao.empty()) attributes["_AO"] = add_ao(out, pv);
+  if (!attributes.contains("NORMAL") && out.options.normals && !out.mesh.normals.empty())
+    attributes["NORMAL"] = add_local_normals(out, pl, pv);
+  prim["attributes"] = std::move(attributes);
+  if (prim.contains("targets"))
+    for (json& target : prim["targets"]) target = kept_attributes(out, target, pv);
+  prim["indices"] = add_indices(out, pv.triangles, pv.vertices.size());
+  prim.erase("mode");  // TRIANGLES
+  if (prim.contains("extensions")) {
+    json kept = json::object();
+    if (prim["extensions"].contains("KHR_materials_variants"))
+      kept["KHR_materials_variants"] = prim["extensions"]["KHR_materials_variants"];
+    if (kept.empty()) prim.erase("extensions");
+    else prim["extensions"] = kept;
+  }
+  if (!prim.contains("material")) {
+    if (out.default_material < 0) {
+      out.doc["materials"].push_back({{"name", "litbake_baked_unlit"}});
+      out.default_material = int(out.doc["materials"].size() - 1);
+    }
+    prim["material"] = out.default_material;
+  }
+  out.lit_materials.insert(prim["material"].get<std::size_t>());
+}
+
+// Every placement's lit primitives; a mesh's second and later placements
+// write a copy of the input's mesh, which their node then names.
+void write_placements(Output& out) {
+  if (!out.doc.contains("materials")) out.doc["materials"] = json::array();
+  std::vector<char> written(out.doc["meshes"].size(), 0);
+  std::vector<std::uint32_t> local(out.mesh.vertex_count(), ~0u);
+  for (const GltfPlacement& pl : out.asset.placements) {
+    std::size_t mesh = pl.mesh;
+    if (written[mesh]) {
+      out.doc["meshes"].push_back(out.asset.document["meshes"][pl.mesh]);
+      mesh = out.doc["meshes"].size() - 1;
+      out.doc["nodes"][pl.node]["mesh"] = mesh;
+    }
+    written[pl.mesh] = 1;
+    for (const GltfLitPrimitive& lp : pl.primitives)
+      write_primitive(out, pl, lp, out.doc["meshes"][mesh]["primitives"][lp.primitive], local);
+  }
+}
+
+// ---- 4. materials ----
+
+void add_used_extension(json& doc, const char* name) {
+  json& used = doc["extensionsUsed"];
+  if (std::find(used.begin(), used.end(), json(name)) == used.end()) used.push_back(name);
+}
+
+// Drops `name` from extensionsUsed and extensionsRequired where no material uses it any more.
+void drop_unused_extension(json& doc, const char* name) {
+  for (const json& m : doc["materials"])
+    if (m.contains("extensions") && m["extensions"].contains(name)) return;
+  for (const char* key : {"extensionsUsed", "extensionsRequired"}) {
+    if (!doc.contains(key)) continue;
+    json& list = doc[key];
+    list.erase(std::remove(list.begin(), list.end(), json(name)), list.end());
+    if (list.empty()) doc.erase(key);
+  }
+}
+
+// A lit material: unlit, white factors (the lit colour in COLOR_0 holds the
+// material's colours and emission), the base colour texture kept or not.
+void unlit_material(json& mat, TextureMode texture, bool double_sided) {
+  json& ext = mat["extensions"];
+  if (!ext.is_object()) ext = json::object();
+  json base_texture;
+  if (mat.contains("pbrMetallicRoughness") && mat["pbrMetallicRoughness"].contains("baseColorTexture"))
+    base_texture = mat["pbrMetallicRoughness"]["baseColorTexture"];
+  if (ext.contains("KHR_materials_pbrSpecularGlossiness")) {
+    const json& sg = ext["KHR_materials_pbrSpecularGlossiness"];
+    base_texture = sg.contains("diffuseTexture") ? sg["diffuseTexture"] : json();
+    ext.erase("KHR_materials_pbrSpecularGlossiness");
+  }
+  ext.erase("KHR_materials_emissive_strength");
+  ext["KHR_materials_unlit"] = json::object();
+  json& pbr = mat["pbrMetallicRoughness"];
+  pbr["baseColorFactor"] = {1.0, 1.0, 1.0, 1.0};
+  if (texture == TextureMode::keep && !base_texture.is_null()) pbr["baseColorTexture"] = base_texture;
+  else pbr.erase("baseColorTexture");
+  mat.erase("emissiveFactor");
+  mat["doubleSided"] = double_sided;
+}
+
+void write_materials(Output& out) {
+  const std::set<std::size_t>& lit = out.lit_materials;
+  for (std::size_t m : lit) unlit_material(out.doc["materials"][m], out.options.texture, !out.mesh.faces_per_side);
+  if (!lit.empty()) add_used_extension(out.doc, "KHR_materials_unlit");
+  drop_unused_extension(out.doc, "KHR_materials_pbrSpecularGlossiness");
+  drop_unused_extension(out.doc, "KHR_materials_emissive_strength");
+}
+
+// ---- the file ----
+
+std::string base64(const std::vector<unsigned char>& b) {
+  static const char* k = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string s;
+  s.reserve((b.size() + 2) / 3 * 4);
+  for (std::size_t i = 0; i < b.size(); i += 3) {
+    const std::uint32_t n = std::uint32_t(b[i]) << 16 | (i + 1 < b.size() ? std::uint32_t(b[i + 1]) << 8 : 0) |
+                            (i + 2 < b.size() ? b[i + 2] : 0);
+    s += k[n >> 18 & 63];
+    s += k[n >> 12 & 63];
+    s += i + 1 < b.size() ? k[n >> 6 & 63] : '=';
+    s += i + 2 < b.size() ? k[n & 63] : '=';
+  }
+  return s;
+}
+
+void put32(std::string& s, std::uint32_t v) {
+  for (int k = 0; k < 4; ++k) s += char(v >> (8 * k) & 0xFF);
+}
+
+// glTF 2.0 spec, "Binary glTF Layout": the header, the JSON chunk padded
+// with spaces, the BIN chunk padded with zeros.
+std::string glb_bytes(const std::string& text, std::vector<unsigned char>& bin) {
+  std::string j = text;
+  while (j.size() % 4) j += ' ';
+  align4(bin);
+  std::string s;
+  put32(s, 0x46546C67u);
+  put32(s, 2);
+  put32(s, std::uint32_t(12 + 8 + j.size() + 8 + bin.size()));
+  put32(s, std::uint32_t(j.size()));
+  put32(s, 0x4E4F534Au);
+  s += j;
+  put32(s, std::uint32_t(bin.size()));
+  put32(s, 0x004E4942u);
+  s.append(reinterpret_cast<const char*>(bin.data()), bin.size());
+  return s;
+}
+
+std::string file_bytes(Output& out, bool binary) {
+  json& doc = out.doc;
+  doc["asset"]["generator"] = "litbake " LITBAKE_VERSION_STRING;
+  align4(out.bin);
+  json buffer = {{"byteLength", out.bin.size()}};
+  if (!binary) buffer["uri"] = "data:application/octet-stream;base64," + base64(out.bin);
+  doc["buffers"] = json::array({buffer});
+  const std::string text = doc.dump(-1, ' ', false, json::error_handler_t::replace);
+  if (!binary) return text;
+  if (12 + 8 + text.size() + 8 + out.bin.size() + 8 > std::numeric_limits<std::uint32_t>::max())
+    fail("the GLB would be 4 GiB or larger");
+  return glb_bytes(text, out.bin);
+}
+
+}  // namespace
+
+Status write_gltf_asset(const std::string& path, const BakedMesh& mesh, const GltfAsset& asset,
+                        const WriteOptions& options, bool binary) {
+  std::string bytes;
+  try {
+    Output out{asset.document, {}, asset, mesh, options};
+    merge_buffers(out);
+    place_images(out, path, binary);
+    write_placements(out);
+    write_materials(out);
+    bytes = file_bytes(out, binary);
+  } catch (const Failure& f) {
+    return Status::error(f.message);
+  } catch (const json::exception& e) {
+    return Status::error(std::string("internal: the glTF writer met a document it did not expect (") + e.what() + ")");
+  }
+  return write_atomically(path, [&](std::FILE* f) { return std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size(); });
+}
+
+}  // namespace litbake::detail
