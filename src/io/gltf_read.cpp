@@ -1354,9 +1354,11 @@ void plan_accessors(const tinygltf::Model& m, const tinygltf::Primitive& p, int 
                where + ".indices (" + item("accessors", pp.indices) + ")");
   }
   const bool draco = p.extensions.count("KHR_draco_mesh_compression") != 0;
-  std::vector<std::size_t> used{pp.position, pp.normal, pp.color, pp.texcoord, pp.indices};
-  used.insert(used.end(), pp.target_position.begin(), pp.target_position.end());
-  used.insert(used.end(), pp.target_normal.begin(), pp.target_normal.end());
+  // Every attribute, for the writer that copies them (gltf_asset_write.cpp).
+  std::vector<std::size_t> used{pp.indices};
+  for (const auto& [name, ai] : p.attributes) used.push_back(std::size_t(ai));
+  for (const auto& target : p.targets)
+    for (const auto& [name, ai] : target) used.push_back(std::size_t(ai));
   for (std::size_t ai : used) {
     if (ai == kNone) continue;
     const tinygltf::Accessor& a = m.accessors[ai];
@@ -1500,7 +1502,9 @@ void emit_positions(const tinygltf::Model& m, const PrimitivePlan& pp, const glm
     const glm::dvec4 q = world * glm::dvec4(pos[3 * i], pos[3 * i + 1], pos[3 * i + 2], 1.0);
     const float x = float(q.x), y = float(q.y), z = float(q.z);
     if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z))
-      reject(where + ": its node transform or morph targets put vertex " + num(i) + " outside float range");
+      reject(where + (pp.target_position.empty() ? ": its node transform puts vertex "
+                                                 : ": its node transform and morph targets put vertex ") +
+             num(i) + " outside float range");
     out.positions.insert(out.positions.end(), {x, y, z});
   }
 }
@@ -1632,7 +1636,7 @@ void parse_file(const std::string& path, Parsed& p, Warnings& warnings) {
 // which arrays the Mesh has. Returns {vertices, triangles}.
 std::array<std::uint64_t, 2> plan_placements(const Parsed& p, const std::vector<Placement>& placed,
                                              const std::vector<NamedMaterial>& materials, const LoadLimits& limits,
-                                             std::vector<MeshPlan>& plans, Emit& st) {
+                                             std::vector<MeshPlan>& plans, Emit& st, Warnings& warnings) {
   std::uint64_t vertices = 0, triangles = 0;
   for (const Placement& pl : placed) {
     MeshPlan& mp = plans[pl.mesh];
@@ -1654,6 +1658,19 @@ std::array<std::uint64_t, 2> plan_placements(const Parsed& p, const std::vector<
   if (add_sat(vertices, triangles) / kElementsPerByte > input)
     reject("the nodes place " + num(vertices) + " vertices and " + num(triangles) + " triangles, more than " +
            num(kElementsPerByte) + " per byte of the file and its buffers (" + num(input) + " bytes)");
+  std::map<std::size_t, std::vector<std::size_t>> nodes_of;
+  for (const Placement& pl : placed) nodes_of[pl.mesh].push_back(pl.node);
+  std::string shared;
+  std::size_t copies = 0;
+  for (const auto& [mesh, nodes] : nodes_of) {
+    if (nodes.size() < 2) continue;
+    shared += (shared.empty() ? "" : ", ") + item("meshes", mesh) + " by " + num(nodes.size());
+    copies += nodes.size() - 1;
+  }
+  if (!shared.empty())
+    warnings.push_back("meshes placed by several nodes (" + shared +
+                       "): each placement is lit where it stands, and a glTF output writes " + num(copies) +
+                       " more meshes, one per node");
   return {vertices, triangles};
 }
 
@@ -1714,7 +1731,7 @@ void read_mesh(const std::string& path, Mesh& out, Warnings& warnings, const Loa
   m.materials = gltf_materials(p.root, p.images);
   std::vector<MeshPlan> plans(model.meshes.size());
   Emit st;
-  const auto [vertices, triangles] = plan_placements(p, placed, m.materials, limits, plans, st);
+  const auto [vertices, triangles] = plan_placements(p, placed, m.materials, limits, plans, st, warnings);
   st.materials = !m.materials.empty();
   m.positions.reserve(std::size_t(3 * vertices));
   if (st.colors) m.colors.reserve(std::size_t(4 * vertices));

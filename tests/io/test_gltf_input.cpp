@@ -601,6 +601,10 @@ TEST(GltfInput, AssimpGltf2Models) {
       {"TestNoRootNode/SceneWithoutNodes.gltf", "no faces to bake"},
       {"draco/2CylinderEngine.gltf", "uses KHR_draco_mesh_compression, which litbake does not read"},
       {"wrongTypes/badArray.gltf", "meshes[0].primitives: must be a non-empty array"},
+      // The base colour texture's transform is read (KHR_texture_transform).
+      {"wrongTypes/badExtension.gltf",
+       "materials[0].pbrMetallicRoughness.baseColorTexture.extensions.KHR_texture_transform: must be an object"},
+      {"wrongTypes/badUint.gltf", "baseColorTexture.index: -1 is not an index into textures"},
       {"wrongTypes/badObject.gltf", "materials[0].pbrMetallicRoughness: must be an object"},
   };
   std::size_t loaded = 0, failed = 0, triangles = 0;

@@ -1,0 +1,442 @@
+// A glTF asset through a bake (bake_file, glTF in and out): the output read
+// back by tinygltf, independently of litbake's reader, against the input
+// read by tinygltf too: every count and name kept (scenes, nodes, meshes,
+// primitives, attributes, materials, textures, images, animations, skins),
+// each triangle corner's POSITION and TEXCOORD_0 equal to the input's, only
+// COLOR_0 (and _AO) added; a mesh placed by two nodes written once per node;
+// the material unlit with baseColorFactor 1 and its texture kept, so that a
+// viewer's COLOR_0 x baseColorFactor x texel is OpenGL's lit colour x texel
+// (GL_MODULATE), with the lit colour worked out by hand; --texture ignore
+// and bake; morph targets at their default weights; asset.minVersion;
+// faces written per side marked single-sided. Real assets: Debian's assimp
+// test models (BoxTextured in its three forms, 2CylinderEngine, simple_skin,
+// AnimatedMorphCube).
+#include <gtest/gtest.h>
+#include <litbake/bake.h>
+#include <litbake/gltf.h>
+#include <litbake/lighting.h>
+#include <litbake/mesh.h>
+
+#include <tiny_gltf.h>
+
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <map>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "io/gltf_files.h"
+#include "support/test_support.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using litbake::test::TestDir;
+using namespace litbake::test::gltf;
+
+const std::string kModels = "/usr/share/assimp/models/glTF2/";
+
+bool no_image(tinygltf::Image*, const int, std::string*, std::string*, int, int, const unsigned char*, int, void*) {
+  return true;
+}
+
+tinygltf::Model read_model(const std::string& path) {
+  tinygltf::TinyGLTF loader;
+  loader.SetImageLoader(&no_image, nullptr);
+  tinygltf::Model m;
+  std::string err, warn;
+  const bool ok = path.size() > 4 && path.substr(path.size() - 4) == ".glb"
+                      ? loader.LoadBinaryFromFile(&m, &err, &warn, path)
+                      : loader.LoadASCIIFromFile(&m, &err, &warn, path);
+  EXPECT_TRUE(ok) << path << ": " << err;
+  return m;
+}
+
+// Element i of an accessor as bytes (byteStride and sparse substitution applied).
+std::vector<unsigned char> element(const tinygltf::Model& m, int accessor, std::size_t i) {
+  const tinygltf::Accessor& a = m.accessors[std::size_t(accessor)];
+  const std::size_t size = std::size_t(tinygltf::GetComponentSizeInBytes(std::uint32_t(a.componentType)) *
+                                       tinygltf::GetNumComponentsInType(std::uint32_t(a.type)));
+  std::vector<unsigned char> out(size, 0);
+  if (a.bufferView >= 0) {
+    const tinygltf::BufferView& v = m.bufferViews[std::size_t(a.bufferView)];
+    const std::size_t stride = v.byteStride ? v.byteStride : size;
+    std::memcpy(out.data(), &m.buffers[std::size_t(v.buffer)].data[v.byteOffset + a.byteOffset + stride * i], size);
+  }
+  if (a.sparse.isSparse) {
+    const auto& si = a.sparse.indices;
+    const auto& sv = a.sparse.values;
+    const tinygltf::BufferView& iv = m.bufferViews[std::size_t(si.bufferView)];
+    const tinygltf::BufferView& vv = m.bufferViews[std::size_t(sv.bufferView)];
+    const std::size_t isize = std::size_t(tinygltf::GetComponentSizeInBytes(std::uint32_t(si.componentType)));
+    for (int j = 0; j < a.sparse.count; ++j) {
+      std::uint32_t e = 0;
+      std::memcpy(&e, &m.buffers[std::size_t(iv.buffer)].data[iv.byteOffset + std::size_t(si.byteOffset) + isize * std::size_t(j)],
+                  isize);
+      if (e == i)
+        std::memcpy(out.data(), &m.buffers[std::size_t(vv.buffer)].data[vv.byteOffset + std::size_t(sv.byteOffset) + size * std::size_t(j)],
+                    size);
+    }
+  }
+  return out;
+}
+
+std::vector<std::uint32_t> corners(const tinygltf::Model& m, const tinygltf::Primitive& p) {
+  std::vector<std::uint32_t> c;
+  const std::size_t n = p.indices >= 0 ? m.accessors[std::size_t(p.indices)].count
+                                       : m.accessors[std::size_t(p.attributes.at("POSITION"))].count;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (p.indices < 0) {
+      c.push_back(std::uint32_t(i));
+      continue;
+    }
+    const std::vector<unsigned char> e = element(m, p.indices, i);
+    std::uint32_t v = 0;
+    std::memcpy(&v, e.data(), e.size());
+    c.push_back(v);
+  }
+  return c;
+}
+
+// Checks every count and name, and per primitive the attributes and each
+// triangle corner's values of every input attribute (the default bake keeps
+// the triangles in order, each corner's vertex its input vertex).
+void expect_kept(const tinygltf::Model& in, const tinygltf::Model& out, std::size_t extra_meshes) {
+  EXPECT_EQ(out.scenes.size(), in.scenes.size());
+  EXPECT_EQ(out.nodes.size(), in.nodes.size());
+  EXPECT_EQ(out.meshes.size(), in.meshes.size() + extra_meshes);
+  EXPECT_EQ(out.textures.size(), in.textures.size());
+  EXPECT_EQ(out.images.size(), in.images.size());
+  EXPECT_EQ(out.samplers.size(), in.samplers.size());
+  EXPECT_EQ(out.animations.size(), in.animations.size());
+  EXPECT_EQ(out.skins.size(), in.skins.size());
+  EXPECT_EQ(out.cameras.size(), in.cameras.size());
+  ASSERT_GE(out.materials.size(), in.materials.size());
+  for (std::size_t i = 0; i < in.materials.size(); ++i) EXPECT_EQ(out.materials[i].name, in.materials[i].name);
+  for (std::size_t i = 0; i < in.nodes.size(); ++i) {
+    const tinygltf::Node &a = in.nodes[i], &b = out.nodes[i];
+    EXPECT_EQ(b.name, a.name);
+    EXPECT_EQ(b.children, a.children);
+    EXPECT_EQ(b.matrix, a.matrix);
+    EXPECT_EQ(b.translation, a.translation);
+    EXPECT_EQ(b.rotation, a.rotation);
+    EXPECT_EQ(b.scale, a.scale);
+    EXPECT_EQ(b.skin, a.skin);
+    ASSERT_EQ(b.mesh >= 0, a.mesh >= 0);
+    if (a.mesh < 0) continue;
+    const tinygltf::Mesh &ma = in.meshes[std::size_t(a.mesh)], &mb = out.meshes[std::size_t(b.mesh)];
+    EXPECT_EQ(mb.name, ma.name);
+    EXPECT_EQ(mb.weights, ma.weights);
+    ASSERT_EQ(mb.primitives.size(), ma.primitives.size());
+    for (std::size_t k = 0; k < ma.primitives.size(); ++k) {
+      const tinygltf::Primitive &pa = ma.primitives[k], &pb = mb.primitives[k];
+      std::set<std::string> want{"COLOR_0"}, got;
+      for (const auto& [name, ai] : pa.attributes) want.insert(name);
+      for (const auto& [name, ai] : pb.attributes) got.insert(name);
+      EXPECT_EQ(got, want) << "node " << i << " primitive " << k;
+      EXPECT_EQ(pb.targets.size(), pa.targets.size());
+      if (pa.material >= 0) EXPECT_EQ(pb.material, pa.material);
+      else EXPECT_EQ(out.materials[std::size_t(pb.material)].name, "litbake_baked_unlit");
+      const std::vector<std::uint32_t> ca = corners(in, pa), cb = corners(out, pb);
+      ASSERT_EQ(cb.size(), ca.size());
+      for (const auto& [name, ai] : pa.attributes) {
+        if (name == "COLOR_0") continue;
+        std::size_t differ = 0;
+        for (std::size_t c = 0; c < ca.size(); ++c)
+          differ += element(in, ai, ca[c]) != element(out, pb.attributes.at(name), cb[c]);
+        EXPECT_EQ(differ, 0u) << "node " << i << " primitive " << k << " " << name;
+      }
+      for (std::size_t t = 0; t < pa.targets.size(); ++t)
+        for (const auto& [name, ai] : pa.targets[t]) {
+          std::size_t differ = 0;
+          for (std::size_t c = 0; c < ca.size(); ++c)
+            differ += element(in, ai, ca[c]) != element(out, pb.targets[t].at(name), cb[c]);
+          EXPECT_EQ(differ, 0u) << "target " << t << " " << name;
+        }
+    }
+  }
+}
+
+litbake::Status bake(const std::string& in, const std::string& out, litbake::BakeReport& report,
+                     litbake::BakeOptions opt = {}, const litbake::Scene& scene = {}) {
+  std::string failed;
+  return litbake::bake_file(in, out, scene, opt, report, failed);
+}
+
+// How many more meshes the output has: a mesh placed by k nodes of the
+// default scene gets k - 1 copies (the placements counted here from the
+// input's scene, walking its trees).
+std::size_t extra_meshes(const tinygltf::Model& m) {
+  std::map<int, std::size_t> placed;
+  std::vector<int> stack = m.scenes[std::size_t(std::max(m.defaultScene, 0))].nodes;
+  while (!stack.empty()) {
+    const tinygltf::Node& n = m.nodes[std::size_t(stack.back())];
+    stack.pop_back();
+    if (n.mesh >= 0) ++placed[n.mesh];
+    stack.insert(stack.end(), n.children.begin(), n.children.end());
+  }
+  std::size_t extra = 0;
+  for (const auto& [mesh, k] : placed) extra += k - 1;
+  return extra;
+}
+
+struct Asset {
+  const char* file;
+  std::size_t extra_meshes;  // extra_meshes() of the asset, from its JSON by hand
+};
+
+class AssetRoundTrip : public ::testing::TestWithParam<Asset> {};
+
+TEST_P(AssetRoundTrip, KeepsEveryCountNameAndAttribute) {
+  const std::string input = kModels + GetParam().file;
+  if (!fs::exists(input)) GTEST_SKIP() << "Debian's assimp test models are not installed: " << input;
+  TestDir d("gltf-asset");
+  const tinygltf::Model in = read_model(input);
+  for (const char* name : {"out.glb", "out.gltf"}) {
+    litbake::BakeReport report;
+    const litbake::Status s = bake(input, d / name, report);
+    ASSERT_TRUE(s.ok) << s.message;
+    const tinygltf::Model out = read_model(d / name);
+    SCOPED_TRACE(name);
+    EXPECT_EQ(extra_meshes(in), GetParam().extra_meshes);
+    expect_kept(in, out, GetParam().extra_meshes);
+    EXPECT_NE(std::find(out.extensionsUsed.begin(), out.extensionsUsed.end(), "KHR_materials_unlit"),
+              out.extensionsUsed.end());
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Assets, AssetRoundTrip,
+    ::testing::Values(Asset{"BoxTextured-glTF-Binary/BoxTextured.glb", 0}, Asset{"BoxTextured-glTF/BoxTextured.gltf", 0},
+                      Asset{"BoxTextured-glTF-Embedded/BoxTextured.gltf", 0},
+                      // 14 meshes placed by 2 to 20 nodes (counted from its JSON with Python)
+                      Asset{"2CylinderEngine-glTF-Binary/2CylinderEngine.glb", 38},
+                      Asset{"simple_skin/simple_skin.gltf", 0},
+                      Asset{"glTF-Sample-Models/AnimatedMorphCube-glTF/AnimatedMorphCube.gltf", 0}));
+
+// The .gltf output beside its copied image; the .glb output embeds it.
+TEST(GltfAsset, ImagesCopiedBesideGltfAndEmbeddedInGlb) {
+  const std::string input = kModels + "BoxTextured-glTF/BoxTextured.gltf";
+  if (!fs::exists(input)) GTEST_SKIP() << "no " << input;
+  TestDir d("gltf-asset");
+  litbake::BakeReport report;
+  ASSERT_TRUE(bake(input, d / "box.gltf", report).ok);
+  const tinygltf::Model g = read_model(d / "box.gltf");
+  ASSERT_EQ(g.images.size(), 1u);
+  EXPECT_EQ(g.images[0].uri, "box_CesiumLogoFlat.png");
+  EXPECT_EQ(litbake::test::slurp(d / "box_CesiumLogoFlat.png"),
+            litbake::test::slurp(kModels + "BoxTextured-glTF/CesiumLogoFlat.png"));
+  ASSERT_TRUE(bake(input, d / "box.glb", report).ok);
+  const tinygltf::Model b = read_model(d / "box.glb");
+  ASSERT_EQ(b.images.size(), 1u);
+  EXPECT_TRUE(b.images[0].uri.empty());
+  EXPECT_EQ(b.images[0].mimeType, "image/png");
+  ASSERT_GE(b.images[0].bufferView, 0);
+  EXPECT_EQ(b.bufferViews[std::size_t(b.images[0].bufferView)].byteLength, 2433u);  // the PNG's size
+}
+
+// One textured triangle facing +z, base colour factor `factor` (linear),
+// texture a data-URI PNG.
+void textured_triangle(Builder& b, double factor) {
+  const std::size_t pos = b.positions({0, 0, 0, 1, 0, 0, 0, 1, 0});
+  const std::size_t nrm = b.positions({0, 0, 1, 0, 0, 1, 0, 0, 1});
+  const std::size_t uv = b.data(std::vector<float>{0, 0, 1, 0, 0, 1}, kFloat, "VEC2", 2);
+  b.j["meshes"] = json::array({{{"primitives", json::array({{{"attributes",
+                                                              {{"POSITION", pos}, {"NORMAL", nrm}, {"TEXCOORD_0", uv}}},
+                                                             {"material", 0}}})}}});
+  b.j["materials"] = json::array({{{"name", "tex"},
+                                   {"pbrMetallicRoughness",
+                                    {{"baseColorFactor", {factor, factor, factor, 1.0}},
+                                     {"baseColorTexture", {{"index", 0}}}}}}});
+  b.j["textures"] = json::array({{{"source", 0}}});
+  // A 1 x 1 PNG, RGBA (255, 128, 64, 255): signature, IHDR, IDAT (zlib of
+  // the filter byte 0 and the texel, from Python's zlib), IEND.
+  static const unsigned char png[] = {
+      0x89, 0x50, 0x4E, 0x47, 0x0D, 0x0A, 0x1A, 0x0A, 0x00, 0x00, 0x00, 0x0D, 0x49, 0x48, 0x44, 0x52, 0x00, 0x00,
+      0x00, 0x01, 0x00, 0x00, 0x00, 0x01, 0x08, 0x06, 0x00, 0x00, 0x00, 0x1F, 0x15, 0xC4, 0x89, 0x00, 0x00, 0x00,
+      0x0D, 0x49, 0x44, 0x41, 0x54, 0x78, 0xDA, 0x63, 0xF8, 0xDF, 0xE0, 0xF0, 0x1F, 0x00, 0x07, 0x00, 0x02, 0xBF,
+      0xF4, 0x89, 0xD5, 0xF2, 0x00, 0x00, 0x00, 0x00, 0x49, 0x45, 0x4E, 0x44, 0xAE, 0x42, 0x60, 0x82};
+  b.j["images"] = json::array(
+      {{{"uri", "data:image/png;base64," + base64(std::string(reinterpret_cast<const char*>(png), sizeof png))}}});
+}
+
+// The builder's file, with its mesh in node 0 of scene 0 unless it has nodes.
+std::string write_gltf(Builder& b, const TestDir& d, const std::string& name) {
+  if (!b.j.contains("nodes")) {
+    b.node(json{{"mesh", 0}});
+    b.scene({0});
+  }
+  write_file(d / name, b.gltf_text());
+  return d / name;
+}
+
+// The scene of the modulation tests: light 0 along +z with diffuse 0.5,
+// the light model's ambient 0.2, no specular: a face facing +z is lit
+// 0.2 a + 0.5 d (OpenGL 2.1 equation 2.1), a = d = the base colour.
+litbake::Scene dim_scene() {
+  litbake::Scene s;
+  litbake::Light l;
+  l.position = glm::vec4(0, 0, 1, 0);
+  l.diffuse = glm::vec4(0.5f, 0.5f, 0.5f, 1.0f);
+  s.lights = {l};
+  return s;
+}
+
+double srgb_to_linear_by_hand(double c) { return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4); }
+double linear_to_srgb_by_hand(double l) {
+  return l <= 0.0031308 ? 12.92 * l : 1.055 * std::pow(l, 1.0 / 2.4) - 0.055;
+}
+
+// The textured triangle of base colour 0.5 as d/tri.gltf, and float colours.
+std::string textured_input(const TestDir& d, litbake::BakeOptions& opt) {
+  Builder b;
+  textured_triangle(b, 0.5);
+  opt.write.colors = litbake::ColorType::float32;
+  return write_gltf(b, d, "tri.gltf");
+}
+
+TEST(GltfAsset, KeptTextureModulatesTheLitColourOnce) {
+  TestDir d("gltf-asset");
+  litbake::BakeOptions opt;
+  const std::string input = textured_input(d, opt);
+  litbake::BakeReport report;
+  ASSERT_TRUE(bake(input, d / "out.gltf", report, opt, dim_scene()).ok);
+  const tinygltf::Model out = read_model(d / "out.gltf");
+  const tinygltf::Material& mat = out.materials[0];
+  EXPECT_EQ(mat.pbrMetallicRoughness.baseColorFactor, (std::vector<double>{1, 1, 1, 1}));
+  EXPECT_EQ(mat.pbrMetallicRoughness.baseColorTexture.index, 0);
+  EXPECT_TRUE(mat.extensions.count("KHR_materials_unlit"));
+  // d = display(0.5 linear); lit = 0.7 d; COLOR_0 = linear(lit): the viewer
+  // shows display(COLOR_0 x 1 x linear(texel)).
+  const double dcol = linear_to_srgb_by_hand(0.5), lit = 0.2 * dcol + 0.5 * dcol;
+  const tinygltf::Primitive& p = out.meshes[0].primitives[0];
+  for (std::size_t v = 0; v < 3; ++v) {
+    float c[4];
+    std::memcpy(c, element(out, p.attributes.at("COLOR_0"), v).data(), 16);
+    EXPECT_NEAR(c[0], srgb_to_linear_by_hand(lit), 2e-6);
+    EXPECT_NEAR(c[3], 1.0, 0.0);
+  }
+}
+
+TEST(GltfAsset, TextureIgnoreAndBake) {
+  TestDir d("gltf-asset");
+  litbake::BakeOptions opt;
+  const std::string input = textured_input(d, opt);
+  litbake::BakeReport report;
+  opt.write.texture = litbake::TextureMode::ignore;
+  ASSERT_TRUE(bake(input, d / "ignore.glb", report, opt, dim_scene()).ok);
+  EXPECT_EQ(read_model(d / "ignore.glb").materials[0].pbrMetallicRoughness.baseColorTexture.index, -1);
+  opt.write.texture = litbake::TextureMode::bake;
+  ASSERT_TRUE(bake(input, d / "bake.glb", report, opt, dim_scene()).ok);
+  const tinygltf::Model out = read_model(d / "bake.glb");
+  EXPECT_EQ(out.materials[0].pbrMetallicRoughness.baseColorTexture.index, -1);
+  // GL_MODULATE on display values: lit x texel/255 (texel 255, 128, 64).
+  const double dcol = linear_to_srgb_by_hand(0.5), lit = 0.7 * dcol;
+  float c[4];
+  std::memcpy(c, element(out, out.meshes[0].primitives[0].attributes.at("COLOR_0"), 0).data(), 16);
+  EXPECT_NEAR(c[0], srgb_to_linear_by_hand(lit * 255 / 255.0), 2e-6);
+  EXPECT_NEAR(c[1], srgb_to_linear_by_hand(lit * 128 / 255.0), 2e-6);
+  EXPECT_NEAR(c[2], srgb_to_linear_by_hand(lit * 64 / 255.0), 2e-6);
+  // A PLY output keeps no texture: the bake says so.
+  opt.write.texture = litbake::TextureMode::keep;
+  ASSERT_TRUE(bake(input, d / "out.ply", report, opt, dim_scene()).ok);
+  std::string all;
+  for (const litbake::Warning& w : report.warnings) all += w.message + "\n";
+  EXPECT_NE(all.find("PLY output does not keep the input's the node hierarchy"), std::string::npos) << all;
+  EXPECT_NE(all.find("the diffuse textures of 'tex' are neither kept (PLY output has none)"), std::string::npos) << all;
+}
+
+// A mesh placed by two nodes, one light at a point: each placement lit
+// where it stands, each node naming its own mesh.
+TEST(GltfAsset, MeshPlacedTwiceIsWrittenPerNode) {
+  TestDir d("gltf-asset");
+  Builder b;
+  textured_triangle(b, 1.0);
+  b.j["nodes"] = json::array({{{"mesh", 0}, {"name", "left"}, {"translation", {-2, 0, 0}}},
+                              {{"mesh", 0}, {"name", "right"}, {"translation", {2, 0, 0}}}});
+  b.j["scenes"] = json::array({{{"nodes", {0, 1}}}});
+  b.j["scene"] = 0;
+  const std::string input = write_gltf(b, d, "two.gltf");
+  litbake::Scene scene = dim_scene();
+  scene.lights[0].position = glm::vec4(-2, 0, 1, 1);  // above the left copy
+  litbake::BakeReport report;
+  litbake::BakeOptions opt;
+  opt.write.colors = litbake::ColorType::float32;
+  ASSERT_TRUE(bake(input, d / "out.gltf", report, opt, scene).ok);
+  const tinygltf::Model out = read_model(d / "out.gltf");
+  ASSERT_EQ(out.meshes.size(), 2u);
+  EXPECT_EQ(out.nodes[0].mesh, 0);
+  EXPECT_EQ(out.nodes[1].mesh, 1);
+  float left[4], right[4];
+  std::memcpy(left, element(out, out.meshes[0].primitives[0].attributes.at("COLOR_0"), 0).data(), 16);
+  std::memcpy(right, element(out, out.meshes[1].primitives[0].attributes.at("COLOR_0"), 0).data(), 16);
+  // Vertex 0 of the left copy is at (-2, 0, 0), 1 below the light: n.l = 1;
+  // of the right copy at (2, 0, 0): n.l = 1 / sqrt(17).
+  EXPECT_NEAR(left[0], srgb_to_linear_by_hand(0.2 + 0.5), 2e-6);
+  EXPECT_NEAR(right[0], srgb_to_linear_by_hand(0.2 + 0.5 / std::sqrt(17.0)), 2e-6);
+  bool said = false;
+  for (const litbake::Warning& w : report.warnings) said |= w.message.find("meshes[0] by 2") != std::string::npos;
+  EXPECT_TRUE(said);
+}
+
+// glTF 2.0 spec, "Morph Targets": the mesh's default weights move the
+// vertices; the bake lights the moved positions, the output keeps the
+// base and the targets.
+TEST(GltfAsset, MorphTargetsAtDefaultWeightsAreApplied) {
+  TestDir d("gltf-asset");
+  Builder b;
+  const std::size_t pos = b.positions({0, 0, 0, 1, 0, 0, 0, 1, 0});
+  const std::size_t dx = b.positions({0, 0, 0, 1, 0, 0, 0, 0, 0});
+  b.j["meshes"] = json::array(
+      {{{"primitives", json::array({{{"attributes", {{"POSITION", pos}}}, {"targets", json::array({{{"POSITION", dx}}})}}})},
+        {"weights", {1.0}}}});
+  const std::string input = write_gltf(b, d, "morph.gltf");
+  litbake::Mesh m;
+  litbake::Warnings w;
+  ASSERT_TRUE(litbake::load_mesh(input, m, w).ok);
+  EXPECT_EQ(m.positions[3], 2.0f);  // x of vertex 1: 1 + 1 x 1
+  litbake::BakeReport report;
+  ASSERT_TRUE(bake(input, d / "out.glb", report).ok);
+  const tinygltf::Model out = read_model(d / "out.glb");
+  ASSERT_EQ(out.meshes[0].primitives[0].targets.size(), 1u);
+  EXPECT_EQ(out.meshes[0].weights, std::vector<double>{1.0});
+}
+
+TEST(GltfAsset, MinVersionAbove20IsRefused) {
+  TestDir d("gltf-asset");
+  Builder b;
+  textured_triangle(b, 1.0);
+  b.j["asset"]["minVersion"] = "2.1";
+  const std::string input = write_gltf(b, d, "future.gltf");
+  litbake::Mesh m;
+  litbake::Warnings w;
+  const litbake::Status s = litbake::load_mesh(input, m, w);
+  EXPECT_FALSE(s.ok);
+  EXPECT_EQ(s.message, "asset.minVersion 2.1: the file needs a glTF version litbake does not read (it reads 2.0)");
+}
+
+// Two-sided lighting without a viewer writes every face twice: the output's
+// material is single-sided, so a viewer culls the copy facing away.
+TEST(GltfAsset, FacesPerSideAreSingleSided) {
+  TestDir d("gltf-asset");
+  Builder b;
+  textured_triangle(b, 1.0);
+  const std::string input = write_gltf(b, d, "tri.gltf");
+  litbake::Scene scene;
+  scene.light_model.two_side = true;
+  litbake::BakeReport report;
+  ASSERT_TRUE(bake(input, d / "out.glb", report, {}, scene).ok);
+  const tinygltf::Model out = read_model(d / "out.glb");
+  EXPECT_FALSE(out.materials[0].doubleSided);
+  const tinygltf::Primitive& p = out.meshes[0].primitives[0];
+  EXPECT_EQ(out.accessors[std::size_t(p.indices)].count, 6u);  // the triangle and its back copy
+  const std::vector<std::uint32_t> c = corners(out, p);
+  // The back copy winds the other way.
+  EXPECT_EQ(std::set<std::uint32_t>(c.begin(), c.begin() + 3).size(), 3u);
+  ASSERT_TRUE(bake(input, d / "one.glb", report).ok);
+  EXPECT_TRUE(read_model(d / "one.glb").materials[0].doubleSided);  // one-sided lighting: OpenGL culls nothing
+}
+
+}  // namespace
