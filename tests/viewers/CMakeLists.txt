@@ -37,6 +37,13 @@ add_test(NAME viewers.threejs_export
           ${CMAKE_CURRENT_BINARY_DIR}/three-export/files)
 set_tests_properties(viewers.threejs_export PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
 
+# three.js renders baked Khronos samples: the texture modulated by the lit colour (render.mjs).
+add_test(NAME viewers.threejs_render
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/three/check.sh ${CMAKE_CURRENT_SOURCE_DIR}/three
+          ${CMAKE_CURRENT_BINARY_DIR}/three-render render.mjs $<TARGET_FILE:litbake_cli>
+          /usr/share/assimp/models/glTF2 ${CMAKE_CURRENT_BINARY_DIR}/three-render/files)
+set_tests_properties(viewers.threejs_render PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
+
 # Blender (Debian blender): its own PLY, OBJ and glTF importers.
 find_program(LITBAKE_BLENDER blender)
 if(LITBAKE_BLENDER)
@@ -45,9 +52,18 @@ if(LITBAKE_BLENDER)
             --python ${CMAKE_CURRENT_SOURCE_DIR}/blender_check.py -- ${LITBAKE_VIEWER_FILES})
   set_tests_properties(viewers.blender PROPERTIES FIXTURES_REQUIRED viewer_files TIMEOUT 600
     ENVIRONMENT "BLENDER_USER_CONFIG=${CMAKE_CURRENT_BINARY_DIR}/blender-config;BLENDER_USER_SCRIPTS=${CMAKE_CURRENT_BINARY_DIR}/blender-scripts")
+  # Cycles on the CPU renders a baked BoxTextured: the texture modulated by the lit colour.
+  add_test(NAME viewers.blender_render
+    COMMAND ${LITBAKE_BLENDER} -b --factory-startup --python-exit-code 1
+            --python ${CMAKE_CURRENT_SOURCE_DIR}/blender_render.py -- $<TARGET_FILE:litbake_cli>
+            /usr/share/assimp/models/glTF2 ${CMAKE_CURRENT_BINARY_DIR}/blender-render)
+  set_tests_properties(viewers.blender_render PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77
+    ENVIRONMENT "BLENDER_USER_CONFIG=${CMAKE_CURRENT_BINARY_DIR}/blender-config;BLENDER_USER_SCRIPTS=${CMAKE_CURRENT_BINARY_DIR}/blender-scripts")
 else()
   add_test(NAME viewers.blender COMMAND sh -c "echo 'SKIP: blender is not installed'; exit 77")
   set_tests_properties(viewers.blender PROPERTIES SKIP_RETURN_CODE 77)
+  add_test(NAME viewers.blender_render COMMAND sh -c "echo 'SKIP: blender is not installed'; exit 77")
+  set_tests_properties(viewers.blender_render PROPERTIES SKIP_RETURN_CODE 77)
 endif()
 
 # The Khronos glTF-Validator (npm gltf-validator) over every glTF file that
