@@ -552,7 +552,7 @@ Status write_gltf_asset(const std::string& path, const BakedMesh& mesh, const Gl
                         const WriteOptions& options, bool binary) {
   std::string bytes;
   try {
-    Output out{asset.document, {}, asset, mesh, options};
+    Output out{asset.document, {}, asset, mesh, options, -1, {}};
     merge_buffers(out);
     place_images(out, path, binary);
     write_placements(out);

@@ -12,6 +12,7 @@
 
 #include "base/file_data.h"
 #include "io/gltf_asset.h"
+#include "io/gltf_decompress.h"
 #include "io/load_shared.h"
 
 #include <nlohmann/json.hpp>
@@ -69,7 +70,9 @@ namespace litbake {
 //      beside the glTF file, at least byteLength bytes), then handed to
 //      tinygltf through FsCallbacks that serve only those bytes (images are
 //      never opened, and the image loader decodes nothing);
-//   6. parse_model: tinygltf, then a check that it kept everything;
+//   6. parse_model: tinygltf, then a check that it kept everything; Draco
+//      and meshopt compression checked, parsed and decoded around it
+//      (io/gltf_decompress.h);
 //   7. check_forest and place_nodes: the node hierarchy must be disjoint
 //      trees (glTF 2.0 spec, "Nodes and Hierarchy"); each mesh node's world transform;
 //   8. plan: every accessor a placed primitive uses is checked (types, the
@@ -355,9 +358,11 @@ bool starts_with(const std::string& s, const char* prefix) { return s.rfind(pref
 
 // Required extensions litbake can honour: those about appearance (it lights
 // the mesh itself, so material, texture and light extensions change nothing
-// it reads) and KHR_mesh_quantization (integer positions and normals, read).
+// it reads), KHR_mesh_quantization (integer positions and normals, read) and
+// the two compressions (decoded: io/gltf_decompress.h).
 bool readable_extension(const std::string& name) {
-  return name == "KHR_mesh_quantization" || name == "KHR_lights_punctual" || starts_with(name, "KHR_materials_") ||
+  return name == "KHR_mesh_quantization" || name == "KHR_draco_mesh_compression" ||
+         name == "EXT_meshopt_compression" || name == "KHR_lights_punctual" || starts_with(name, "KHR_materials_") ||
          starts_with(name, "KHR_texture_") || starts_with(name, "EXT_texture_");
 }
 
@@ -418,8 +423,8 @@ void check_buffers(const json& root, const Input& in, Facts& facts) {
                  " bytes)");
         continue;
       }
-      for (const char* ext : {"EXT_meshopt_compression", "KHR_meshopt_compression"})
-        if (has_extension(b, ext)) reject(std::string("uses ") + ext + ", which litbake does not read");
+      if (detail::meshopt_placeholder(root, i, in.glb)) continue;
+      if (has_extension(b, "KHR_meshopt_compression")) reject("uses KHR_meshopt_compression, which litbake does not read");
       reject(where + ": no uri" + (in.glb ? " (only buffers[0] may be the GLB's BIN chunk)" : ""));
     }
     const std::string& u = uri->get_ref<const std::string&>();
@@ -532,7 +537,8 @@ void check_meshes(const json& root, std::size_t accessors, std::size_t materials
       for (const auto& [name, value] : attributes->items())
         index(value, pw + ".attributes." + detail::shorten(name), "accessors", accessors);
       const std::size_t indices = index_or_none(p, "indices", pw, "accessors", accessors);
-      if (indices != kNone && !accessor_list[indices].contains("bufferView"))
+      if (indices != kNone && !accessor_list[indices].contains("bufferView") &&
+          !has_extension(p, "KHR_draco_mesh_compression"))
         reject(pw + ".indices: accessors[" + num(indices) +
                "] has no bufferView (tinygltf reads no indices without one)");
       index_or_none(p, "material", pw, "materials", materials);
@@ -1353,7 +1359,6 @@ void plan_accessors(const tinygltf::Model& m, const tinygltf::Primitive& p, int 
     check_role(m.accessors[pp.indices], Role::indices, false,
                where + ".indices (" + item("accessors", pp.indices) + ")");
   }
-  const bool draco = p.extensions.count("KHR_draco_mesh_compression") != 0;
   // Every attribute, for the writer that copies them (gltf_asset_write.cpp).
   std::vector<std::size_t> used{pp.indices};
   for (const auto& [name, ai] : p.attributes) used.push_back(std::size_t(ai));
@@ -1362,10 +1367,6 @@ void plan_accessors(const tinygltf::Model& m, const tinygltf::Primitive& p, int 
   for (std::size_t ai : used) {
     if (ai == kNone) continue;
     const tinygltf::Accessor& a = m.accessors[ai];
-    // Draco-compressed accessors have no bufferView (their data is in the
-    // extension); without Draco, the spec reads such an accessor as zeros.
-    if (draco && a.bufferView < 0 && !a.sparse.isSparse)
-      reject(where + " uses KHR_draco_mesh_compression, which litbake does not read");
     layout(m, ai);  // rejects what does not fit
     if (ai != pp.indices && a.count != m.accessors[pp.position].count)
       reject(where + ": " + item("accessors", ai) + " has " + num(a.count) + " elements, POSITION has " +
@@ -1622,14 +1623,100 @@ struct Parsed {
   tinygltf::Model model;
 };
 
-void parse_file(const std::string& path, Parsed& p, Warnings& warnings) {
+// Removes extension `name` from `object`'s extensions (and the extensions
+// object where it is left empty).
+void erase_extension(json& object, const char* name) {
+  const auto it = object.find("extensions");
+  if (it == object.end() || !it->is_object()) return;
+  it->erase(name);
+  if (it->empty()) object.erase(it);
+}
+
+// A decoded float accessor's min and max set to the values it holds: a
+// codec's quantization (meshopt's EXPONENTIAL filter, Draco's position
+// quantization) can move them past the bounds the file declares, and an
+// output must declare the values it holds (glTF 2.0 spec, "Accessors
+// Bounds"). Integer accessors keep theirs.
+void decoded_bounds(const tinygltf::Model& model, std::size_t ai, json& accessor) {
+  if (!accessor.contains("min") && !accessor.contains("max")) return;
+  const Layout l = layout(model, ai);
+  if (l.type != TINYGLTF_COMPONENT_TYPE_FLOAT || !l.data || l.sparse || l.count == 0) return;
+  std::vector<float> lo(l.comps, std::numeric_limits<float>::infinity()), hi(l.comps, -lo[0]);
+  for (std::size_t e = 0; e < l.count; ++e)
+    for (std::size_t k = 0; k < l.comps; ++k) {
+      float v;
+      std::memcpy(&v, l.data + e * l.stride + 4 * k, 4);
+      lo[k] = std::min(lo[k], v);
+      hi[k] = std::max(hi[k], v);
+    }
+  if (accessor.contains("min")) accessor["min"] = std::vector<double>(lo.begin(), lo.end());
+  if (accessor.contains("max")) accessor["max"] = std::vector<double>(hi.begin(), hi.end());
+}
+
+// The document brought in line with the model decompress_gltf decoded, so
+// that the writer, which copies the document and the model's buffers, writes
+// the decoded data uncompressed: the extensions taken off the buffer views,
+// buffers and primitives and out of extensionsUsed / extensionsRequired; the
+// buffers and buffer views the Draco data was decoded into appended, and the
+// accessors it filled pointed at them.
+void match_decoded(const detail::Compressed& c, const tinygltf::Model& model, json& root) {
+  const char* names[] = {"EXT_meshopt_compression", "KHR_draco_mesh_compression"};
+  for (const detail::MeshoptView& v : c.views) erase_extension(root["bufferViews"][v.view], names[0]);
+  if (root.contains("buffers"))
+    for (json& b : root["buffers"]) erase_extension(b, names[0]);
+  for (const detail::DracoPrimitive& d : c.draco) erase_extension(root["meshes"][d.mesh]["primitives"][d.primitive], names[1]);
+  for (const char* key : {"extensionsUsed", "extensionsRequired"}) {
+    if (!root.contains(key)) continue;
+    json kept = json::array();
+    for (const json& n : root[key])
+      if (n != names[0] && n != names[1]) kept.push_back(n);
+    if (kept.empty()) root.erase(key); else root[key] = std::move(kept);
+  }
+  const std::size_t views = root.contains("bufferViews") ? root["bufferViews"].size() : 0;
+  for (std::size_t b = root.contains("buffers") ? root["buffers"].size() : 0; b < model.buffers.size(); ++b)
+    root["buffers"].push_back({{"byteLength", model.buffers[b].data.size()}});
+  for (std::size_t i = views; i < model.bufferViews.size(); ++i) {
+    const tinygltf::BufferView& v = model.bufferViews[i];
+    json view = {{"buffer", v.buffer}, {"byteOffset", v.byteOffset}, {"byteLength", v.byteLength}};
+    if (v.byteStride) view["byteStride"] = v.byteStride;
+    if (v.target) view["target"] = v.target;
+    root["bufferViews"].push_back(std::move(view));
+  }
+  std::set<int> decoded;
+  for (const detail::MeshoptView& v : c.views) decoded.insert(int(v.view));
+  for (std::size_t a = 0; a < model.accessors.size(); ++a) {
+    const int view = model.accessors[a].bufferView;
+    if (view >= 0 && std::size_t(view) >= views) {
+      root["accessors"][a]["bufferView"] = view;
+      root["accessors"][a].erase("byteOffset");
+    }
+    if (view >= 0 && (std::size_t(view) >= views || decoded.count(view))) decoded_bounds(model, a, root["accessors"][a]);
+  }
+}
+
+void parse_file(const std::string& path, Parsed& p, Warnings& warnings, const LoadLimits& limits) {
   read_input(path, p.in);
   split_glb(p.in);
   p.root = parse_json(p.in);
   check_json(p.root, p.in, p.facts);
+  detail::Compressed compressed;
+  if (std::string why = detail::check_compressed(p.root, p.in.glb, compressed); !why.empty()) reject(why);
   read_buffer_files(p.root, path, p.facts, p.files);
   read_image_files(p.root, path, p.files, p.images, warnings);
-  parse_model(p.in, p.root, p.files, p.images, p.model);
+  if (compressed.stand_in.is_null()) {
+    parse_model(p.in, p.root, p.files, p.images, p.model);
+  } else {
+    Input stand_in;
+    stand_in.file = detail::stand_in_file(compressed.stand_in, p.in.file, p.in.glb, p.in.json_size);
+    split_glb(stand_in);
+    parse_model(stand_in, compressed.stand_in, p.files, p.images, p.model);
+  }
+  const std::uint64_t input_bytes = p.in.file.size() + p.files.total;
+  if (std::string why =
+          detail::decompress_gltf(compressed, {input_bytes, kElementsPerByte * input_bytes, limits}, p.model);
+      !why.empty())
+    reject(why);
+  match_decoded(compressed, p.model, p.root);
 }
 
 // Plans the placed meshes and refuses more than the limits allow; sets
@@ -1722,7 +1809,7 @@ void finish_mesh(const Emit& st, Mesh& m, Warnings& warnings) {
 
 void read_mesh(const std::string& path, Mesh& out, Warnings& warnings, const LoadLimits& limits) {
   Parsed p;
-  parse_file(path, p, warnings);
+  parse_file(path, p, warnings, limits);
   const tinygltf::Model& model = p.model;
   const std::vector<std::size_t> parent = check_forest(model);
   const std::vector<Placement> placed = place_nodes(model, roots(model, parent));

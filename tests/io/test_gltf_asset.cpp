@@ -8,7 +8,8 @@
 // viewer's COLOR_0 x baseColorFactor x texel is OpenGL's lit colour x texel
 // (GL_MODULATE), with the lit colour worked out by hand; --texture ignore
 // and bake; morph targets at their default weights; asset.minVersion;
-// faces written per side marked single-sided. Real assets: Debian's assimp
+// faces written per side marked single-sided; compressed input written
+// decoded. Real assets: Debian's assimp
 // test models (BoxTextured in its three forms, 2CylinderEngine, simple_skin,
 // AnimatedMorphCube).
 #include <gtest/gtest.h>
@@ -437,6 +438,59 @@ TEST(GltfAsset, FacesPerSideAreSingleSided) {
   EXPECT_EQ(std::set<std::uint32_t>(c.begin(), c.begin() + 3).size(), 3u);
   ASSERT_TRUE(bake(input, d / "one.glb", report).ok);
   EXPECT_TRUE(read_model(d / "one.glb").materials[0].doubleSided);  // one-sided lighting: OpenGL culls nothing
+}
+
+// A compressed input (tests/io/compressed/README.md) is written decoded: no
+// compression extension left, every primitive's vertices and triangles as
+// litbake's reader decoded them from the input (corner by corner: the
+// output's accessors hold the decoded bytes), and every float accessor's
+// min/max the bounds of the values it holds (gltfpack's EXPONENTIAL filter
+// in morph-cc.glb decodes past the max the file declares).
+TEST(GltfAsset, CompressedInputIsWrittenDecoded) {
+  TestDir d("gltf-asset");
+  for (const char* name : {"box-c.glb", "box-draco-sequential.glb", "box-draco-edgebreaker.glb", "morph-cc.glb"}) {
+    SCOPED_TRACE(name);
+    const std::string input = litbake::test::project_path(std::string("tests/io/compressed/") + name);
+    litbake::BakeReport report;
+    ASSERT_TRUE(bake(input, d / "out.glb", report).ok);
+    const tinygltf::Model out = read_model(d / "out.glb");
+    for (const std::string& e : out.extensionsUsed)
+      EXPECT_TRUE(e != "KHR_draco_mesh_compression" && e != "EXT_meshopt_compression") << e;
+    for (const tinygltf::BufferView& v : out.bufferViews) EXPECT_TRUE(v.extensions.empty());
+    for (const tinygltf::Mesh& m : out.meshes)
+      for (const tinygltf::Primitive& p : m.primitives) EXPECT_TRUE(p.extensions.empty());
+    std::size_t outside = 0, bounded = 0;
+    for (std::size_t ai = 0; ai < out.accessors.size(); ++ai) {
+      const tinygltf::Accessor& a = out.accessors[ai];
+      if (a.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT || a.maxValues.empty()) continue;
+      ++bounded;
+      for (std::size_t i = 0; i < a.count; ++i) {
+        const std::vector<unsigned char> e = element(out, int(ai), i);
+        for (std::size_t k = 0; k < a.maxValues.size(); ++k) {
+          float v;
+          std::memcpy(&v, e.data() + 4 * k, 4);
+          outside += v > a.maxValues[k] || v < a.minValues[k];
+        }
+      }
+    }
+    if (std::string(name) != "box-c.glb") {  // box-c.glb: quantized, no float accessors
+      EXPECT_GT(bounded, 0u);
+    }
+    EXPECT_EQ(outside, 0u);
+    litbake::Mesh a, b;
+    litbake::Warnings w;
+    ASSERT_TRUE(litbake::load_gltf(input, a, w).ok);
+    ASSERT_TRUE(litbake::load_gltf(d / "out.glb", b, w).ok);
+    ASSERT_EQ(b.triangles.size(), a.triangles.size());
+    ASSERT_EQ(b.texcoords.empty(), a.texcoords.empty());
+    std::size_t differ = 0;
+    for (std::size_t c = 0; c < a.triangles.size(); ++c) {
+      const std::uint32_t va = a.triangles[c], vb = b.triangles[c];
+      for (int k = 0; k < 3; ++k) differ += a.positions[3 * va + k] != b.positions[3 * vb + k];
+      for (int k = 0; k < 2 && !a.texcoords.empty(); ++k) differ += a.texcoords[2 * va + k] != b.texcoords[2 * vb + k];
+    }
+    EXPECT_EQ(differ, 0u);
+  }
 }
 
 }  // namespace

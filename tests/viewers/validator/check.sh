@@ -50,4 +50,10 @@ if [ -d "$models" ]; then
   bake morph-flat "$models/glTF-Sample-Models/AnimatedMorphCube-glTF/AnimatedMorphCube.gltf" gltf --shading flat
   bake transform "$models/textureTransform/TextureTransformTest.gltf" gltf
 fi
+# Compressed copies (tests/io/compressed/README.md): written decoded.
+for f in "$project"/tests/io/compressed/*.glb; do
+  name=$(basename "$f" .glb)
+  bake "compressed-$name" "$f" glb
+  bake "compressed-$name" "$f" gltf
+done
 exec node validate.mjs "$out"
