@@ -154,7 +154,6 @@ constexpr Keyword kKeywords[] = {
     {"max-vertices", nullptr,
      [](K k, V v, O o) { store("max-vertices", count(k, v), o.max_vertices); }},
     {"colors", "color_type", [](K k, V v, O o) { o.write.colors = choice<litbake::ColorType>(k, v); }},
-    {"texture", nullptr, [](K k, V v, O o) { o.write.texture = choice<litbake::TextureMode>(k, v); }},
     {"threads", nullptr, [](K k, V v, O o) { store("threads", count(k, v), o.threads); }},
     {"kernel", nullptr, [](K k, V v, O o) { o.kernel = choice<litbake::KernelVariant>(k, v); }},
     {"seed", nullptr, [](K k, V v, O o) { store("seed", count(k, v), o.rays.seed); }},

@@ -66,9 +66,17 @@ inline glm::vec2 gltf_to_texcoord(glm::vec2 uv) { return glm::vec2(uv.x, 1.0f - 
 //   from linear to display values (linear_to_srgb); primitives without it
 //   are white where others have it; none anywhere: no colours (read_gltf:
 //   light grey);
+// - morph targets at their default weights (the node's, else the mesh's)
+//   added to POSITION and NORMAL before the transform;
 // - each material: diffuse = ambient = baseColorFactor in display values,
-//   emission = emissiveFactor, no specular (textures, metallic-roughness and
-//   KHR_materials_unlit ignored); a primitive without one gets the scene's.
+//   emission = emissiveFactor, no specular (metallic-roughness and
+//   KHR_materials_unlit ignored), the base colour texture as
+//   NamedMaterial::diffuse_texture with the TEXCOORD_n it reads in
+//   Mesh::texcoords (gltf_to_texcoord); a primitive without one gets the
+//   scene's;
+// - the whole document, its buffers and images kept in Mesh::asset, so that
+//   a glTF output writes the asset back with the lit colours added
+//   (docs/pipeline.md, "glTF"); asset.minVersion above 2.0 refused;
 // - compressed data decoded first: KHR_draco_mesh_compression primitives
 //   (Draco bitstream 2.2, TRIANGLES with indices) and EXT_meshopt_compression
 //   buffer views (every mode and filter, fallback buffers without data),

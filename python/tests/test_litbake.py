@@ -498,7 +498,7 @@ def test_idle_options_are_warnings():
 # The options of `litbake bake` that are not bake options: files, what is
 # printed, the writer's (litbake.write's) and the materials of a file.
 CLI_ONLY = {"help", "output", "output-dir", "format", "scene", "materials", "ascii", "write-normals", "force",
-            "quiet", "stats", "max-warnings", "no-progress"}
+            "quiet", "stats", "max-warnings", "no-progress", "texture"}
 
 
 def test_every_bake_option_of_the_cli_is_a_keyword():
