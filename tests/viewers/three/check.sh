@@ -13,7 +13,8 @@ chromium=${CHROMIUM:-/usr/bin/chromium}
 [ -x "$chromium" ] || { echo "SKIP: no Chromium at $chromium"; exit 77; }
 mkdir -p "$work"
 cp "$src/package.json" "$src/package-lock.json" "$src/harness.mjs" "$src/run.mjs" "$src/export.mjs" \
-   "$src/render.mjs" "$src/page.html" "$src/export.html" "$src/render.html" "$src/dim.json" "$work/"
+   "$src/render.mjs" "$src/page.html" "$src/export.html" "$src/render.html" "$src/dim.json" \
+   "$src/dim-two-side.json" "$work/"
 cd "$work"
 # npm ci only when the lock file changed since the last install.
 if ! cmp -s package-lock.json node_modules/.litbake-lock 2>/dev/null; then

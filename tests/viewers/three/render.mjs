@@ -9,7 +9,12 @@
 //   keep:   the default bake: must be srgb(linear(ignore) x linear(texture))
 //           at every pixel of the face (the viewer's COLOR_0 x texel, which
 //           is OpenGL's lit colour x texel, GL_MODULATE; docs/textures.md).
-// And 2CylinderEngine (34 nodes placing 29 meshes, 14 of them several times)
+// Two-sided lighting without a viewer (dim-two-side.json) writes every face
+// twice, the back copy with reversed winding and lit as the back (ambient
+// only, 0.2); the material is single-sided, so three.js culls the copy
+// facing away and the +z face shows its front copy, 0.7, as box-ignore.glb
+// does (a double-sided material would let the back copy, drawn last at the
+// same depth, win). And 2CylinderEngine (67 nodes placing 29 meshes, 14 of them several times)
 // baked and rendered: one three.js mesh per placed primitive, every one
 // unlit with vertex colours, and lit pixels on screen.
 //   node render.mjs LITBAKE_CLI MODELS_DIR FILES_DIR
@@ -29,9 +34,11 @@ if (!existsSync(box) || !existsSync(engine)) {
 mkdirSync(filesDir, { recursive: true });
 const scene = path.join(here, 'dim.json');
 const bake = (input, out, ...opts) =>
-  execFileSync(cli, ['bake', input, '-o', path.join(filesDir, out), '-q', '--scene', scene, ...opts]);
+  execFileSync(cli, ['bake', input, '-o', path.join(filesDir, out), '-q', ...opts,
+                     ...(opts.includes('--scene') ? [] : ['--scene', scene])]);
 bake(box, 'box-keep.glb');
 bake(box, 'box-ignore.glb', '--texture', 'ignore');
+bake(box, 'box-two-side.glb', '--texture', 'ignore', '--scene', path.join(here, 'dim-two-side.json'));
 bake(engine, 'engine.glb');
 
 const lin = (c) => (c <= 0.04045 ? c / 12.92 : Math.pow((c + 0.055) / 1.055, 2.4));
@@ -76,12 +83,23 @@ try {
   check(texels.size > 1, 'the texture shows no detail');
   check(darker === n, `box-keep.glb: ${n - darker} pixels not darker than the texture alone`);
 
+  const two = await render('box-two-side.glb', 1, false);
+  let worstTwo = 0;
+  for (let y = 20; y < 44; ++y)
+    for (let x = 20; x < 44; ++x)
+      for (let c = 0; c < 3; ++c) worstTwo = Math.max(worstTwo, Math.abs(two.pixels[4 * (y * size + x) + c] - 255 * 0.7));
+  console.log(`two-sided box: ${two.frontSide} of ${two.meshes} meshes single-sided, the +z face within ` +
+              `${worstTwo.toFixed(2)} steps of 0.7`);
+  check(two.frontSide === two.meshes, `box-two-side.glb: ${two.meshes - two.frontSide} double-sided meshes`);
+  check(worstTwo <= 2, `box-two-side.glb: the +z face is ${worstTwo} steps from its front copy's 0.7 x 255`);
+
   const e = await render('engine.glb', 0, false);
   let lit = 0;
   for (let i = 0; i < e.pixels.length; i += 4) lit += e.pixels[i] + e.pixels[i + 1] + e.pixels[i + 2] > 0 ? 1 : 0;
   console.log(`engine: ${e.meshes} meshes, ${e.unlit} unlit, ${e.vertexColored} vertex-coloured, ${lit} lit pixels`);
   check(e.meshes === e.unlit && e.meshes === e.vertexColored, 'engine.glb: not every mesh unlit with vertex colours');
-  check(e.meshes >= 34, `engine.glb: ${e.meshes} meshes`);
+  // 115: the primitives of the meshes its 67 mesh nodes place (counted from its JSON with Python).
+  check(e.meshes === 115, `engine.glb: ${e.meshes} meshes`);
   check(lit > size * size / 20, `engine.glb: ${lit} lit pixels`);
   // Pictures for docs/viewers.md, 256 x 256.
   const big = (name, half, textureOnly) =>
