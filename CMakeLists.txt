@@ -65,10 +65,9 @@ find_package(draco 1.5 REQUIRED CONFIG)  # KHR_draco_mesh_compression in glTF in
 find_package(meshoptimizer REQUIRED CONFIG)  # EXT_meshopt_compression in glTF input (src/io/gltf_decompress.cpp)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)  # sparse conjugate gradients for the least-squares fit (src/surface/least_squares.cpp)
 find_package(FastFloat REQUIRED CONFIG)  # exact number parsing of the OBJ reader (src/io/obj_parse.cpp), header-only
-# litbake::extras: PNG pictures (src/extras/image.cpp).
-if(LITBAKE_BUILD_EXTRAS)
-  find_package(PNG REQUIRED)
-endif()
+# PNG: textures sampled by --texture bake (src/shade/texture.cpp) and
+# litbake::extras' pictures (src/extras/image.cpp).
+find_package(PNG REQUIRED)
 # The program's command line (src/cli/), also in the fuzz targets' copy of it.
 if(LITBAKE_BUILD_CLI OR LITBAKE_FUZZ)
   find_package(CLI11 REQUIRED CONFIG)

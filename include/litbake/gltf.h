@@ -22,6 +22,8 @@
 #include <litbake/export.h>
 #include <litbake/status.h>
 
+#include <glm/glm.hpp>
+
 #include <cstdint>
 #include <string>
 
@@ -42,6 +44,12 @@ float gltf_float(float display);           // srgb_to_linear(display), display c
 // linear_to_srgb(gltf_unorm8(b/255) / 255))), over all bytes b.
 int gltf_unorm8_roundtrip_error();
 
+// Texture coordinates: glTF's (u, v) have v = 0 at the image's top row
+// (glTF 2.0 spec, "Images": the UV origin is the upper left corner), OpenGL's
+// and Mesh::texcoords' v = 0 at the bottom row: the glTF reader stores
+// (u, 1 - v). The writer writes the file's own TEXCOORD_n back.
+inline glm::vec2 gltf_to_texcoord(glm::vec2 uv) { return glm::vec2(uv.x, 1.0f - uv.y); }
+
 // Reading glTF 2.0 (.gltf or .glb, told apart by content): load_gltf
 // (mesh.h) for bake and info, read_gltf for render; both read through the
 // same code (src/io/gltf_read.cpp, docs/pipeline.md "glTF"):
@@ -58,9 +66,17 @@ int gltf_unorm8_roundtrip_error();
 //   from linear to display values (linear_to_srgb); primitives without it
 //   are white where others have it; none anywhere: no colours (read_gltf:
 //   light grey);
+// - morph targets at their default weights (the node's, else the mesh's)
+//   added to POSITION and NORMAL before the transform;
 // - each material: diffuse = ambient = baseColorFactor in display values,
-//   emission = emissiveFactor, no specular (textures, metallic-roughness and
-//   KHR_materials_unlit ignored); a primitive without one gets the scene's.
+//   emission = emissiveFactor, no specular (metallic-roughness and
+//   KHR_materials_unlit ignored), the base colour texture as
+//   NamedMaterial::diffuse_texture with the TEXCOORD_n it reads in
+//   Mesh::texcoords (gltf_to_texcoord); a primitive without one gets the
+//   scene's;
+// - the whole document, its buffers and images kept in Mesh::asset, so that
+//   a glTF output writes the asset back with the lit colours added
+//   (docs/pipeline.md, "glTF"); asset.minVersion above 2.0 refused;
 // - compressed data decoded first: KHR_draco_mesh_compression primitives
 //   (Draco bitstream 2.2, TRIANGLES with indices) and EXT_meshopt_compression
 //   buffer views (every mode and filter, fallback buffers without data),
