@@ -50,7 +50,7 @@ endif()
 # Packages, each looked for only where a target that is built needs it: a
 # build of the core alone (-DLITBAKE_BUILD_CLI=OFF -DLITBAKE_BUILD_EXTRAS=OFF
 # -DLITBAKE_BUILD_TESTS=OFF -DLITBAKE_BUILD_BENCH=OFF) needs none of CLI11,
-# PNG, jemalloc, OpenMesh, pybind11, GoogleTest or OSMesa (the ctest
+# jemalloc, OpenMesh, pybind11, GoogleTest or OSMesa (the ctest
 # package_core_only checks it).
 # The core, litbake:
 find_package(tinyobjloader REQUIRED CONFIG)
@@ -62,10 +62,10 @@ find_package(Threads REQUIRED)
 find_package(hwy REQUIRED CONFIG)  # SIMD kernels with runtime dispatch (src/shade/lighting_simd.cpp)
 find_package(TinyGLTF REQUIRED CONFIG)  # glTF output and input (src/io/gltf_read.cpp, gltf_write.cpp); Debian ships it as a shared library
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)  # sparse conjugate gradients for the least-squares fit (src/surface/least_squares.cpp)
-# litbake::extras: PNG pictures (src/extras/image.cpp).
-if(LITBAKE_BUILD_EXTRAS)
-  find_package(PNG REQUIRED)
-endif()
+# Texture images (src/io/texture_read.cpp); PNG also litbake::extras'
+# pictures (src/extras/image.cpp).
+find_package(PNG REQUIRED)
+find_package(JPEG REQUIRED)
 # The program's command line (src/cli/), also in the fuzz targets' copy of it.
 if(LITBAKE_BUILD_CLI OR LITBAKE_FUZZ)
   find_package(CLI11 REQUIRED CONFIG)

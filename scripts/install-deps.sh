@@ -28,7 +28,8 @@ DEMO_PACKAGES=(
   nlohmann-json3-dev       # scene files, --stats
   libcli11-dev             # command line
   libhwy-dev               # SIMD with runtime dispatch
-  libpng-dev               # PNG output of render (litbake_extras)
+  libpng-dev               # PNG texture images (--texture bake) and render's PNG output (litbake_extras)
+  libjpeg62-turbo-dev      # JPEG texture images (--texture bake)
   libtinygltf-dev          # glTF output (.gltf / .glb)
 )
 # The optional parts of a test build, by the names of cmake/LitbakeParts.cmake.

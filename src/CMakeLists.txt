@@ -30,7 +30,7 @@ target_include_directories(litbake PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(litbake
   PUBLIC glm::glm
   PRIVATE $<BUILD_INTERFACE:litbake_warnings> tinyobjloader::tinyobjloader nlohmann_json::nlohmann_json
-          TBB::tbb embree hwy::hwy TinyGLTF::TinyGLTF $<BUILD_INTERFACE:Eigen3::Eigen>)
+          TBB::tbb embree hwy::hwy TinyGLTF::TinyGLTF $<BUILD_INTERFACE:Eigen3::Eigen> PNG::PNG JPEG::JPEG)
 
 set(_litbake_libraries litbake)
 if(LITBAKE_BUILD_EXTRAS)

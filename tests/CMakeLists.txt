@@ -26,6 +26,7 @@ add_executable(litbake_tests ${LITBAKE_TEST_SOURCES})
 target_link_libraries(litbake_tests PRIVATE litbake litbake_extras litbake_internal litbake_reference litbake_warnings
   GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json TBB::tbb OpenMeshCore)
 target_link_libraries(litbake_tests PRIVATE TinyGLTF::TinyGLTF)  # io/test_gltf.cpp reads litbake's glTF with tinygltf itself
+target_link_libraries(litbake_tests PRIVATE JPEG::JPEG)  # shade/test_texture.cpp encodes its JPEGs with libjpeg
 target_compile_definitions(litbake_tests PRIVATE
   LITBAKE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   LITBAKE_SHARED_MESHES="${PROJECT_SOURCE_DIR}/../shared/meshes"

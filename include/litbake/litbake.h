@@ -14,6 +14,7 @@
 #include <litbake/normals.h>  // normals: face, vertex and crease normals
 #include <litbake/scene.h>    // shade: OpenGL state as a scene
 #include <litbake/lighting.h> // shade: the lighting kernels
+#include <litbake/texture.h>  // shade: diffuse textures sampled at the vertices
 #include <litbake/rays.h>     // rays: shadows and ambient occlusion
 #include <litbake/bake.h>     // bake: the whole pipeline
 #include <litbake/export.h>   // write: PLY, OBJ, .om (write_mesh)

@@ -19,7 +19,7 @@
 #   package_core_only (MODE core):
 #   3. configures the same shared build folder for the core alone
 #      (-DLITBAKE_BUILD_CLI=OFF -DLITBAKE_BUILD_EXTRAS=OFF, no tests or
-#      benchmarks) with CLI11, PNG, OpenMesh, pybind11, Python 3, GoogleTest
+#      benchmarks) with CLI11, OpenMesh, pybind11, Python 3, GoogleTest
 #      and pkg-config (so jemalloc and OSMesa) hidden from find_package (a
 #      REQUIRED search for a hidden package fails configure, an optional one
 #      finds nothing), builds and installs the target litbake alone, checks
@@ -83,9 +83,9 @@ OUT=$WORK/out-$MODE
 #                       the tests, the Python module, the oracle, jemalloc
 #                       through pkg-config): never an installed library;
 #   PART_PACKAGES       what litbake::extras and litbake::openmesh add.
-PRIVATE_PACKAGES="tinyobjloader nlohmann_json TBB embree hwy TinyGLTF PNG"
+PRIVATE_PACKAGES="tinyobjloader nlohmann_json TBB embree hwy TinyGLTF PNG JPEG"
 BUILD_ONLY_PACKAGES="CLI11 GTest pybind11 Python3 PkgConfig"
-PART_PACKAGES="PNG OpenMesh"
+PART_PACKAGES="OpenMesh"
 
 # hidden VALUE PACKAGE...: -DCMAKE_DISABLE_FIND_PACKAGE_<PACKAGE>=VALUE for each.
 hidden() {
