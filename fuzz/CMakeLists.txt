@@ -6,7 +6,7 @@
 #    as its main(), and the ctest test fuzz_replay.<name> that gives it every
 #    kept find, tests/regressions/fuzz_<name>-*, so that the suite (the
 #    sanitizer build included) runs each find through the checks that found it.
-set(LITBAKE_FUZZ_TARGETS scene obj ply bake off stl mtl gltf om cli)
+set(LITBAKE_FUZZ_TARGETS scene obj ply bake off stl mtl gltf om image cli)
 if(LITBAKE_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
     message(FATAL_ERROR "LITBAKE_FUZZ needs clang (-DCMAKE_CXX_COMPILER=clang++ -DCMAKE_C_COMPILER=clang)")

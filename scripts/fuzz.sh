@@ -6,7 +6,7 @@
 # to the corpus).
 #
 #   scripts/fuzz.sh SECONDS [TARGET...]
-#     TARGET: scene obj ply bake off stl mtl gltf om cli (default: all)
+#     TARGET: scene obj ply bake off stl mtl gltf om image cli (default: all)
 #
 # Environment: FUZZ_BUILD (build folder, default build-fuzz), FUZZ_WORK
 # (corpora, logs and crash artifacts, default $FUZZ_BUILD/work), FUZZ_JOBS
@@ -21,7 +21,7 @@ cd "$(dirname "$0")/.."
 SECONDS_PER_TARGET=${1:?usage: scripts/fuzz.sh SECONDS [TARGET...]}
 shift
 TARGETS=("$@")
-[ ${#TARGETS[@]} -eq 0 ] && TARGETS=(scene obj ply bake off stl mtl gltf om cli)
+[ ${#TARGETS[@]} -eq 0 ] && TARGETS=(scene obj ply bake off stl mtl gltf om image cli)
 BUILD=${FUZZ_BUILD:-build-fuzz}
 JOBS=${FUZZ_JOBS:-2}
 SHARED=${SHARED_MESHES:-../shared/meshes}
@@ -122,6 +122,11 @@ seed() {  # seed TARGET: fills $WORK/seeds/TARGET once
   case $t in
     scene) cp scenes/*.json "$d/" ;;
     obj|ply|off) copy_small "$t" "$d" ;;
+    image)
+      # The small PNG and JPEG textures of the shared meshes and assimp's
+      # models, and the kept finds and hand-made files.
+      copy_small png "$d"; copy_small jpg "$d"; copy_small jpeg "$d"
+      cp tests/regressions/fuzz_image-* "$d/" 2>/dev/null || true ;;
     stl) copy_small stl "$d"; tiny_stl "$d" ;;
     mtl)
       # OBJ, NUL, MTL (fuzz/fuzz_mtl.cpp): each small material library with
