@@ -79,8 +79,10 @@ struct BakeOptions {
   bool force = false;            // allow the output to overwrite the input
   RayOptions rays;               // shadows and ambient occlusion (rays.h); off by default
   // What the AO factor scales (lighting.h): the ambient terms (OpenGL's
-  // ambient times the occlusion, the default) or the whole lit colour.
-  AoMode ao_mode = AoMode::ambient;
+  // ambient times the occlusion) or the whole lit colour; automatic (the
+  // default): the whole colour under a light rig, whose lights have no
+  // ambient, else the ambient terms (ao_mode_for, options.h).
+  AoMode ao_mode = AoMode::automatic;
   // Also write the AO factor per vertex: PLY `float ao`, glTF `_AO` (FLOAT
   // SCALAR); OBJ cannot carry it. Needs rays.ao_samples > 0.
   bool write_ao = false;

@@ -91,8 +91,10 @@ bool parse_kernel_variant(const std::string& name, KernelVariant& out);
 // (the light model's and each light's), as an OpenGL program multiplying its
 // ambient by an occlusion factor would. `full`: the whole lit colour, every
 // RGB channel of the primary and the secondary colour before any clamping
-// (ao * c, emission included); alpha is never scaled.
-enum class AoMode { ambient, full };
+// (ao * c, emission included); alpha is never scaled. `automatic`: a bake's
+// default (BakeOptions::ao_mode), which the bake turns into one of the two
+// (ao_mode_for, options.h) before it shades; the kernels read it as ambient.
+enum class AoMode { automatic, ambient, full };
 
 struct ShadeOptions {
   Side side = Side::facing;  // without two-sided lighting every vertex shows the front

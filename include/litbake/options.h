@@ -136,7 +136,7 @@ OptionError validate(const BakeOptions& options, const std::string& output = "")
 // `output` gives (its format from the name; "" for a bake kept in memory),
 // one each: {"up", "has no effect without --lights auto"}. The rules:
 // crease-angle without crease shading; shadow-samples without shadows or
-// without a light with an area; ao-mode full without AO; fit-smoothing
+// without a light with an area; ao-mode ambient or full without AO; fit-smoothing
 // without the least-squares fit; max-vertices without max-error;
 // error-density with neither measure-error, the least-squares fit nor
 // max-error; up with neither automatic lights nor a scene "rig"; write-ao
@@ -144,6 +144,13 @@ OptionError validate(const BakeOptions& options, const std::string& output = "")
 // idle_text() words one for a front end.
 std::vector<OptionError> idle_options(const BakeOptions& options, const std::vector<std::string>& given,
                                       const Scene& scene, const std::string& output);
+
+// The AO mode a bake of `scene` (as given, before scene_for_bake) with
+// `options` shades with: AoMode::automatic is full where the lights are a
+// light rig's (LightSource::automatic, or the scene's "rig"), whose three
+// lights have no ambient term for AO to scale, and ambient elsewhere (as
+// OpenGL's ambient times an occlusion factor); any other mode as it is.
+AoMode ao_mode_for(const BakeOptions& options, const Scene& scene);
 
 // OptionStyle::cli: "--up has no effect without --lights auto";
 // OptionStyle::keyword: "up has no effect without lights auto".

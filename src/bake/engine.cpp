@@ -16,8 +16,11 @@
 #include <tbb/global_control.h>
 
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <memory>
 #include <numeric>
+#include <string>
 
 namespace litbake::detail {
 
@@ -107,16 +110,30 @@ bool ambient_visible(const BakeInput& in, const Scene& scene, bool file_material
   return false;
 }
 
-// AoMode::ambient scales only the ambient terms: where none shows, AO changes
-// nothing, and the report says so (the triangles are scanned only when AO is
-// on in ambient mode).
-void warn_if_ao_unseen(const BakeInput& in, const Scene& scene, const BakeOptions& opt, bool file_materials,
-                       Warnings& warnings) {
-  if (opt.rays.ao_samples > 0 && opt.ao_mode == AoMode::ambient && !ambient_visible(in, scene, file_materials))
-    warnings.emplace_back(
-        "ambient occlusion has no visible effect: it scales only the ambient terms, and every one is black "
-        "(the light model's and the lights' ambient times the materials' ambient, MTL Ka); "
-        "AO mode full (--ao-mode full) scales the whole colour");
+// AO that changes no colour by a full 8-bit step is said to have no visible
+// effect, with the likely reason: in ambient mode every ambient term black
+// (checked over the materials the triangles use), or dim; in full mode, an
+// AO factor near 1 wherever the colour is not black. `largest_change` is
+// the shade stage's measure (AoChange), in [0, 1].
+void warn_if_ao_unseen(const BakeInput& in, const Scene& scene, AoMode mode, bool file_materials,
+                       float largest_change, Warnings& warnings) {
+  if (!(largest_change * 255.0f < 1.0f)) return;
+  char amount[96] = "it changes no colour at all; ";
+  if (largest_change > 0.0f)
+    std::snprintf(amount, sizeof amount, "it changes no colour by a full 8-bit step (at most %.2f of one); ",
+                  double(largest_change) * 255.0);
+  std::string text = "ambient occlusion has no visible effect: " + std::string(amount);
+  if (mode == AoMode::full) {
+    text += "every vertex whose colour is not black sees the sky almost unoccluded within the AO distance "
+            "(--ao-distance)";
+  } else {
+    text += ambient_visible(in, scene, file_materials)
+                ? "it scales only the ambient terms, which are dim here"
+                : "it scales only the ambient terms, and every one is black";
+    text += " (the light model's and the lights' ambient times the materials' ambient, MTL Ka); "
+            "AO mode full (--ao-mode full) scales the whole colour";
+  }
+  warnings.emplace_back(std::move(text));
 }
 
 // ---------------------------------------------------------------------------
@@ -151,6 +168,9 @@ struct Pass {
   GatheredVertices gathered;
   ShadeOptions shade_options;
   std::vector<float> rgba;
+  // The largest change AO makes to an RGB channel of `rgba` (the shade
+  // stage's, where AO is traced into the colours); -1: not measured.
+  float ao_change = -1.0f;
 
   const Scene& scene() const { return *lighting.scene; }
   // The colour-material input per output vertex, or null.
@@ -212,6 +232,19 @@ GatheredVertices gather_vertices(const BakeInput& in, const Layout& layout, bool
   return out;
 }
 
+// What AO changes: the largest difference, over the output vertices and
+// their R, G and B, between the shaded colours and the same vertices shaded
+// without AO (a second shade, cheap beside the AO rays).
+float ao_change(const Pass& p, VertexArrays vertices, const VertexMaterials& by) {
+  vertices.ambient_occlusion = nullptr;
+  std::vector<float> plain(p.rgba.size());
+  shade_by_material(p.lighting, vertices, by, p.shade_options, plain.data());
+  float change = 0.0f;
+  for (std::size_t i = 0; i < plain.size(); ++i)
+    if (i % 4 != 3) change = std::max(change, std::abs(p.rgba[i] - plain[i]));
+  return change;
+}
+
 // Stage::shade: RGBA per output vertex, each with its material and side
 // (shade/shade_groups.h); the AO factor as alpha with ao_to_alpha.
 void shade_stage(Pass& p, BakeReport& report) {
@@ -238,6 +271,7 @@ void shade_stage(Pass& p, BakeReport& report) {
   if (!layout.back.empty()) by.back = layout.back.data();
   p.rgba.resize(4 * layout.vertex_count);
   shade_by_material(p.lighting, vertices, by, p.shade_options, p.rgba.data());
+  if (vertices.ambient_occlusion && !p.opt.ao_to_alpha) p.ao_change = ao_change(p, vertices, by);
   if (p.opt.ao_to_alpha)
     for (std::size_t v = 0; v < p.visibility.ao.size(); ++v) p.rgba[4 * v + 3] = p.visibility.ao[v];
   report.stages.shade = seconds_since(t0);
@@ -446,10 +480,11 @@ Status bake_pass(const BakeInput& in, const PreparedLighting& lighting, const Ba
   p.file_materials = uses_file_materials(in, opt);
   p.colors = in.colors && p.scene().color_material != ColorMaterial::none;
   BakeReport& report = out.report;
-  warn_if_ao_unseen(in, p.scene(), opt, p.file_materials, report.warnings);
   normals_stage(p, report);
   if (Status s = rays_stage(p, report); !s) return s;
   shade_stage(p, report);
+  if (p.ao_change >= 0.0f)
+    warn_if_ao_unseen(in, p.scene(), opt.ao_mode, p.file_materials, p.ao_change, report.warnings);
   count_bake(p, report.counts);
   take_outputs(p, out.mesh);
   return fit_and_error_stages(p, out, triangle_error);
@@ -466,8 +501,10 @@ std::vector<float> lit_corner_normals(const BakeInput& in, const BakeOptions& op
   return out;
 }
 
-Status bake(const BakeInput& in, const Scene& scene, const BakeOptions& opt, const EngineOptions& engine,
+Status bake(const BakeInput& in, const Scene& scene, const BakeOptions& given, const EngineOptions& engine,
             BakeResult& out) {
+  BakeOptions opt = given;
+  opt.ao_mode = ao_mode_for(given, scene);  // before scene_for_bake applies (and clears) a rig
   LitScene lit;
   if (Status s = light_scene(scene, opt, std::span<const float>(in.positions, 3 * in.vertex_count), lit); !s) return s;
   const std::unique_ptr<tbb::global_control> threads = limit_threads(opt.threads);

@@ -127,8 +127,9 @@ Status bake_pass(const BakeInput& in, const PreparedLighting& lighting, const Ba
 std::vector<float> lit_corner_normals(const BakeInput& in, const BakeOptions& options, NormalStats& stats,
                                       Warnings& warnings, bool& file_normals_used);
 
-// The whole bake: light_scene, the thread limit (BakeOptions::threads), then
-// one pass, or refinement with BakeOptions::max_error (it needs in.mesh).
+// The whole bake: the AO mode for `scene` (ao_mode_for, options.h),
+// light_scene, the thread limit (BakeOptions::threads), then one pass, or
+// refinement with BakeOptions::max_error (it needs in.mesh).
 // bake_mesh's, and bake_polygons' from litbake_openmesh, so exported by a
 // shared litbake (docs/library.md).
 [[gnu::visibility("default")]] Status bake(const BakeInput& in, const Scene& scene, const BakeOptions& options,

@@ -407,11 +407,20 @@ void duplicate_sides(Layout& layout) {
   layout.faces_per_side = true;
 }
 
+// Why the scene has no viewer, for the warnings: a modelview other than the
+// identity without one is the light rig's framing camera (scene_for_bake),
+// which places the lights only.
+std::string no_viewer(const Scene& scene) {
+  if (scene.modelview == glm::mat4(1.0f)) return "two_side without a viewer (no \"camera\" or \"modelview\" in the scene)";
+  return "two_side without a viewer (the modelview, --lights auto's framing camera, places the lights but is no "
+         "viewer; --camera, or a \"camera\" or \"modelview\" in the scene, is one)";
+}
+
 // Without a viewer and without copies: every vertex shows the front.
-void front_sides(Layout& layout, Warnings& warnings) {
+void front_sides(const Scene& scene, Layout& layout, Warnings& warnings) {
   layout.back.assign(layout.vertex_count, 0);
-  warnings.push_back("two_side without a viewer: the colours are the front sides' (bake_mesh writes every "
-                     "face twice, once per side); give the scene a \"camera\" or \"modelview\"");
+  warnings.push_back(no_viewer(scene) + ": the colours are the front sides' (bake_mesh writes every face twice, "
+                     "once per side); give the scene a viewer to choose each face's side");
 }
 
 }  // namespace
@@ -422,13 +431,15 @@ void choose_sides(const BakeInput& in, const Scene& scene, bool side_copies, Lay
   if (scene.viewer) {
     split_sides(in, scene, side_copies, layout, warnings);
   } else if (!side_copies) {
-    front_sides(layout, warnings);
+    front_sides(scene, layout, warnings);
   } else {
     duplicate_sides(layout);
     warnings.push_back(
-        "two_side without a viewer (no \"camera\" or \"modelview\" in the scene): every face is written twice, "
-        "the front and the back with opposite winding and their own colours; view with back-face culling "
-        "to see the side that faces the viewer");
+        no_viewer(scene) + ": every face is written twice, the front and the back with opposite winding and their "
+        "own colours, so that a viewer culling back faces shows the side that faces it; glTF marks the copies "
+        "single-sided, but PLY and OBJ cannot: viewers that draw back faces (Blender's viewport, MeshLab) draw "
+        "both copies in one place and show one of them from either side, until back-face culling is on "
+        "(Blender: Viewport Shading, Backface Culling)");
   }
   layout.vertex_count = layout.source.size();
   for (std::size_t v = 0; v < layout.vertex_count; ++v)

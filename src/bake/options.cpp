@@ -51,7 +51,8 @@ std::span<const OptionValue<KernelVariant>> option_values<KernelVariant>() {
 
 template <>
 std::span<const OptionValue<AoMode>> option_values<AoMode>() {
-  static constexpr OptionValue<AoMode> v[] = {{AoMode::ambient, "ambient"}, {AoMode::full, "full"}};
+  static constexpr OptionValue<AoMode> v[] = {
+      {AoMode::automatic, "auto"}, {AoMode::ambient, "ambient"}, {AoMode::full, "full"}};
   return v;
 }
 
@@ -285,7 +286,8 @@ std::vector<OptionError> idle_options(const BakeOptions& o, const std::vector<st
     else if (!has_area_light(scene))
       add("shadow-samples", "has no effect: no light of the scene has an \"area\" (a point light casts one ray)");
   }
-  if (o.ao_mode == AoMode::full && o.rays.ao_samples == 0) add("ao-mode", "full has no effect without --ao N");
+  if (o.ao_mode != AoMode::automatic && o.rays.ao_samples == 0)
+    add("ao-mode", std::string(option_name(o.ao_mode)) + " has no effect without --ao N");
   if (o.fit_smoothing > 0.0 && o.fit != ColorFit::least_squares)
     add("fit-smoothing", "has no effect without --fit least-squares");
   if (was_given("max-vertices") && o.max_error == 0.0) add("max-vertices", "has no effect without --max-error");
@@ -323,6 +325,11 @@ const StageInfo& stage_info(Stage stage) {
   for (const StageInfo& s : bake_stages())
     if (s.stage == stage) return s;
   return bake_stages().front();
+}
+
+AoMode ao_mode_for(const BakeOptions& options, const Scene& scene) {
+  if (options.ao_mode != AoMode::automatic) return options.ao_mode;
+  return options.lights == LightSource::automatic || scene.rig ? AoMode::full : AoMode::ambient;
 }
 
 Status scene_for_bake(const Scene& scene, const BakeOptions& options, std::span<const float> positions, Scene& out) {

@@ -74,8 +74,9 @@ void add_rays(CLI::App* bake, BakeArgs& a) {
   add_number(bake, "--ao-distance", a.ao_distance,
              "AO ray length in mesh units, or inf (default: 10% of the bounding-box diagonal)", group, "D");
   add_choice<AoMode>(bake, "--ao-mode", a.ao_mode,
-                     "What AO darkens: ambient (the ambient terms only, as OpenGL; default) or full (the whole "
-                     "colour)",
+                     "What AO darkens: ambient (the ambient terms only, as OpenGL), full (the whole colour) or "
+                     "auto (default: full under --lights auto or a scene's rig, whose lights have no ambient; "
+                     "else ambient)",
                      group);
   bake->add_flag("--write-ao", a.write_ao, "Also write the AO factor as a vertex attribute (PLY float ao, glTF _AO)")
       ->group(group);

@@ -21,7 +21,7 @@ namespace litbake::cli {
 
 struct BakeArgs {
   std::string shading = "smooth", normals = "auto", materials = "file", fit = "point";
-  std::string colors = "uchar", kernel = "exact", ao_mode = "ambient";
+  std::string colors = "uchar", kernel = "exact", ao_mode = "auto";
   double crease_angle = 30.0, fit_smoothing = 0.0;
   double threads = 0, shadow_samples = 16, ao = 0, ao_distance = 0.0;
   double error_density = 4.0, max_error = 0.0, max_vertices = 1000000;

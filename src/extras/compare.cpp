@@ -250,9 +250,12 @@ Status compare_mesh(const Mesh& mesh, const Scene& scene, const CompareOptions& 
     if (opt.progress) opt.progress(CompareProgress{done, specs.size(), seconds_since(start)});
   };
   report(0);
+  // The variants bake the lit scene, its rig applied: the AO mode is the one a bake of `scene` takes.
+  CompareOptions variant_opt = opt;
+  variant_opt.bake.ao_mode = ao_mode_for(opt.bake, scene);
   for (const VariantSpec& spec : specs) {
     CompareVariant v;
-    if (Status s = bake_variant(mesh, lit, spec, opt, ref, out.view, ro, v, out.warnings); !s) return s;
+    if (Status s = bake_variant(mesh, lit, spec, variant_opt, ref, out.view, ro, v, out.warnings); !s) return s;
     if (v.name == "angle") out.reference = out.variants.size();
     out.variants.push_back(std::move(v));
     report(out.variants.size());

@@ -9,12 +9,15 @@
 #include <litbake/generate.h>
 #include <litbake/lighting.h>
 #include <litbake/mesh.h>
+#include <litbake/options.h>
 #include <litbake/scene.h>
 
 #include <tiny_gltf.h>
 
 #include <algorithm>
 #include <charconv>
+#include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -207,9 +210,11 @@ bool warns_no_visible_effect(const BakeReport& r) {
   });
 }
 
+// AO rays of unbounded length, so that the torus's inner side is occluded.
 BakeReport bake_report(const Mesh& m, const Scene& s, int ao, AoMode mode = AoMode::ambient) {
   BakeOptions o;
   o.rays.ao_samples = ao;
+  o.rays.ao_distance = kInf;
   o.ao_mode = mode;
   BakeResult r;
   EXPECT_TRUE(bake_mesh(m, s, o, r).ok);
@@ -219,7 +224,8 @@ BakeReport bake_report(const Mesh& m, const Scene& s, int ao, AoMode mode = AoMo
 }  // namespace
 
 // The ambient terms are a_cm (a_cs + sum a_cli) per channel (OpenGL 2.1
-// equation 2.1): black when either factor is black on every channel.
+// equation 2.1): black when either factor is black on every channel, and
+// then AO changes nothing.
 TEST(AoModes, WarnsWhenEveryAmbientTermIsBlack) {
   const Mesh torus = make_torus(12, 8);
   Scene s = default_scene();
@@ -235,17 +241,135 @@ TEST(AoModes, WarnsWhenEveryAmbientTermIsBlack) {
 
   // Material ambient 0 (MTL Ka 0) on every material the mesh uses.
   Mesh mtl = torus;
-  mtl.materials = {NamedMaterial{"ka0", Material{}}, NamedMaterial{"unused", Material{}}};
+  mtl.materials = {NamedMaterial{"ka0", Material{}, {}}, NamedMaterial{"unused", Material{}, {}}};
   mtl.materials[0].material.ambient = glm::vec4(0, 0, 0, 1);
   mtl.triangle_material.assign(mtl.triangle_count(), 0);
   EXPECT_TRUE(warns_no_visible_effect(bake_report(mtl, s, 4)));
-  mtl.triangle_material[0] = -1;  // one triangle with the scene's material (ambient 0.2)
+  // One triangle on the inner side (its corners nearest the axis, so occluded)
+  // with the scene's material (ambient 0.2).
+  std::size_t inner = 0;
+  float nearest = kInf;
+  for (std::size_t t = 0; t < mtl.triangle_count(); ++t) {
+    float r = 0.0f;
+    for (int c = 0; c < 3; ++c) {
+      const float* p = &mtl.positions[3 * std::size_t(mtl.triangles[3 * t + c])];
+      r += std::hypot(p[0], p[1], p[2]);
+    }
+    if (r < nearest) nearest = r, inner = t;
+  }
+  mtl.triangle_material[inner] = -1;
   EXPECT_FALSE(warns_no_visible_effect(bake_report(mtl, s, 4)));
   // Colour material on the ambient takes the vertex (or current, white) colour instead.
-  mtl.triangle_material[0] = 0;
+  mtl.triangle_material[inner] = 0;
   Scene tracked = s;
   tracked.color_material = ColorMaterial::ambient_and_diffuse;
   EXPECT_FALSE(warns_no_visible_effect(bake_report(mtl, tracked, 4)));
+}
+
+namespace {
+
+// The largest change AO makes to an R, G or B (float colours) between two
+// bakes of `m`, with the options as given and with AO off.
+float ao_change(const Mesh& m, const Scene& s, BakeOptions o, BakeReport& with_report) {
+  o.write.colors = ColorType::float32;
+  BakeResult with, without;
+  EXPECT_TRUE(bake_mesh(m, s, o, with).ok);
+  o.rays.ao_samples = 0;
+  o.ao_to_alpha = false;
+  EXPECT_TRUE(bake_mesh(m, s, o, without).ok);
+  float change = 0.0f;
+  for (std::size_t i = 0; i < with.mesh.colors.size(); ++i)
+    if (i % 4 != 3) change = std::max(change, std::abs(with.mesh.colors[i] - without.mesh.colors[i]));
+  with_report = with.report;
+  return change;
+}
+
+std::string unseen_warning(const BakeReport& r) {
+  for (const Warning& w : r.warnings)
+    if (w.message.rfind("ambient occlusion has no visible effect", 0) == 0) return w.message;
+  return "";
+}
+
+}  // namespace
+
+// AO that changes no colour by a full 8-bit step is said to have no visible
+// effect, with the largest change the two bakes (with and without AO) show.
+TEST(AoModes, WarnsWhereAoChangesLessThanAStep) {
+  const Mesh torus = make_torus(12, 8);
+  BakeOptions o;
+  o.rays.ao_samples = 4;
+  o.rays.ao_distance = kInf;
+  o.ao_mode = AoMode::ambient;
+  // A dim ambient: the light model's 0.015 times the material's 0.2 is 0.003,
+  // less than a step (1/255 = 0.0039) however occluded a vertex is.
+  Scene dim = default_scene();
+  dim.light_model.ambient = glm::vec4(0.015f, 0.015f, 0.015f, 1.0f);
+  BakeReport report;
+  const float change = ao_change(torus, dim, o, report);
+  ASSERT_GT(change, 0.0f);
+  ASSERT_LT(change * 255.0f, 1.0f);
+  char amount[32];
+  std::snprintf(amount, sizeof amount, "%.2f", double(change) * 255.0);
+  EXPECT_EQ(unseen_warning(report),
+            "ambient occlusion has no visible effect: it changes no colour by a full 8-bit step (at most " +
+                std::string(amount) + " of one); it scales only the ambient terms, which are dim here (the light "
+                "model's and the lights' ambient times the materials' ambient, MTL Ka); AO mode full "
+                "(--ao-mode full) scales the whole colour");
+  // AO rays of the default length (10% of the box's diagonal) never reach
+  // the other side of this torus: nothing changes, in either mode.
+  o.rays.ao_distance = 0.0f;
+  EXPECT_EQ(ao_change(torus, default_scene(), o, report), 0.0f);
+  EXPECT_EQ(unseen_warning(report).rfind("ambient occlusion has no visible effect: it changes no colour at all; it "
+                                         "scales only the ambient terms, which are dim here",
+                                         0),
+            0u)
+      << unseen_warning(report);
+  o.ao_mode = AoMode::full;
+  EXPECT_EQ(ao_change(torus, default_scene(), o, report), 0.0f);
+  EXPECT_EQ(unseen_warning(report),
+            "ambient occlusion has no visible effect: it changes no colour at all; every vertex whose colour is not "
+            "black sees the sky almost unoccluded within the AO distance (--ao-distance)");
+  // With the AO factor as alpha the AO is in the colours: no warning.
+  o.ao_to_alpha = true;
+  BakeResult alpha;
+  ASSERT_TRUE(bake_mesh(torus, default_scene(), o, alpha).ok);
+  EXPECT_EQ(unseen_warning(alpha.report), "");
+}
+
+// AoMode::automatic, the default: the whole colour under a light rig (its
+// lights have no ambient for AO to scale), the ambient terms otherwise.
+TEST(AoModes, AutomaticIsFullUnderALightRig) {
+  BakeOptions o;
+  EXPECT_EQ(o.ao_mode, AoMode::automatic);
+  EXPECT_EQ(ao_mode_for(o, default_scene()), AoMode::ambient);
+  Scene rigged = default_scene();
+  rigged.rig = LightRig{};
+  EXPECT_EQ(ao_mode_for(o, rigged), AoMode::full);
+  o.lights = LightSource::automatic;
+  EXPECT_EQ(ao_mode_for(o, default_scene()), AoMode::full);
+  o.ao_mode = AoMode::ambient;
+  EXPECT_EQ(ao_mode_for(o, default_scene()), AoMode::ambient);
+
+  // The bakes: automatic gives what the mode it stands for gives, byte for byte.
+  const Mesh torus = make_torus(12, 8);
+  const auto colours = [&](LightSource lights, AoMode mode, const Scene& s) {
+    BakeOptions b;
+    b.lights = lights;
+    b.ao_mode = mode;
+    b.rays.ao_samples = 8;
+    b.rays.ao_distance = kInf;
+    b.write.colors = ColorType::float32;
+    BakeResult r;
+    EXPECT_TRUE(bake_mesh(torus, s, b, r).ok);
+    return r.mesh.colors;
+  };
+  const Scene s = default_scene();
+  EXPECT_EQ(colours(LightSource::automatic, AoMode::automatic, s), colours(LightSource::automatic, AoMode::full, s));
+  EXPECT_NE(colours(LightSource::automatic, AoMode::automatic, s),
+            colours(LightSource::automatic, AoMode::ambient, s));
+  EXPECT_EQ(colours(LightSource::scene, AoMode::automatic, rigged), colours(LightSource::scene, AoMode::full, rigged));
+  EXPECT_EQ(colours(LightSource::scene, AoMode::automatic, s), colours(LightSource::scene, AoMode::ambient, s));
+  EXPECT_NE(colours(LightSource::scene, AoMode::automatic, s), colours(LightSource::scene, AoMode::full, s));
 }
 
 TEST(AoModes, SharedConferenceWarns) {

@@ -22,6 +22,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <numbers>
 #include <sstream>
@@ -356,6 +357,7 @@ TEST(OpenMeshAdapter, AoWithBlackAmbientWarnsAsBakeMesh) {
   dark.light_model.ambient = glm::vec4(0, 0, 0, 1);  // the default light 0's ambient is black too
   BakeOptions opt;
   opt.rays.ao_samples = 16;
+  opt.rays.ao_distance = std::numeric_limits<float>::infinity();  // the rays reach the occluder
   BakeReport report;
   PolyF with_ao = quad(), without = quad();
   ASSERT_TRUE(bake_openmesh(with_ao, dark, opt, report));
