@@ -104,10 +104,10 @@ glm::vec4 sample_texture(const TextureImage& image, const MaterialTexture& textu
 // Per output vertex of `mesh`, the RGBA its diffuse texture gives at its
 // texture coordinates (mesh.texcoords), 4 floats a vertex in `rgba_scale`,
 // (1, 1, 1, 1) where it has none: the lit colour times it is GL_MODULATE's.
-// A vertex's material is its first triangle's (`triangle_material`, per
-// input triangle: output triangle t is input triangle t, and with
-// faces_per_side t and t + n/2 both are; the engine splits output vertices
-// where materials meet). Each image is decoded once per call however many
+// A vertex's material is its first triangle's (`triangle_material`: one per
+// output triangle, or, with mesh.faces_per_side, one per input triangle,
+// which output triangles t and t + n/2 share; the engine splits output
+// vertices where materials meet). Each image is decoded once per call however many
 // materials use it. Fails where an image cannot be decoded (the message
 // names it) or `triangle_material` does not fit the triangles. Into
 // `warnings` (where given): textures that read a texture coordinate set

@@ -185,10 +185,13 @@ bool same_texture(const std::vector<NamedMaterial>& materials, std::int32_t a, s
 // materials give different textures.
 Status vertex_materials(const std::vector<NamedMaterial>& materials, const std::vector<std::int32_t>& triangle_material,
                         const BakedMesh& mesh, std::vector<std::int32_t>& out, std::size_t& mixed) {
-  const std::size_t nt = mesh.triangle_count(), inputs = mesh.faces_per_side ? nt / 2 : nt;
-  if (triangle_material.size() != inputs || (mesh.faces_per_side && nt % 2))
+  const std::size_t nt = mesh.triangle_count();
+  // One per output triangle, or (with faces_per_side) one per input triangle for both copies.
+  const bool per_input = mesh.faces_per_side && nt % 2 == 0 && triangle_material.size() == nt / 2;
+  const std::size_t inputs = per_input ? nt / 2 : nt;
+  if (triangle_material.size() != inputs)
     return Status::error("textures: " + std::to_string(triangle_material.size()) + " triangle materials for " +
-                         std::to_string(inputs) + " triangles");
+                         std::to_string(nt) + " triangles");
   constexpr std::int32_t kUnseen = -2;
   out.assign(mesh.vertex_count(), kUnseen);
   std::vector<char> conflict(out.size(), 0);

@@ -601,6 +601,18 @@ TEST(SampleTextures, UntexturedMaterialsAndFacesPerSide) {
   EXPECT_FLOAT_EQ(scale[4 * 1 + 3], 0.0f);  // vertex 1: D (alpha 0)
   for (int v : {3, 4, 5})
     for (int c = 0; c < 4; ++c) EXPECT_FLOAT_EQ(scale[4 * v + c], 1.0f) << v;
+  // One material per output triangle, the copies' included, gives the same.
+  std::vector<float> per_output;
+  ASSERT_TRUE(litbake::sample_textures({plain, textured("q", d)}, {1, 0, 1, 0}, mesh, per_output));
+  EXPECT_EQ(per_output, scale);
+  // Each output triangle its own: triangle 1 (vertices 3, 4, 5) textured,
+  // vertex 3 at (0.25, 0.75) reads A, 4 at (0.25, 0.25) C, 5 at (0.75, 0.75) B.
+  ASSERT_TRUE(litbake::sample_textures({plain, textured("q", d)}, {0, 1, 0, 1}, mesh, per_output));
+  for (int v : {0, 1, 2})
+    for (int c = 0; c < 4; ++c) EXPECT_FLOAT_EQ(per_output[4 * v + c], 1.0f) << v;
+  const int want[3] = {0, 2, 1};
+  for (int v = 3; v < 6; ++v)
+    for (int c = 0; c < 4; ++c) EXPECT_FLOAT_EQ(per_output[4 * v + c], float(texel(want[v - 3])[c])) << v << " " << c;
 }
 
 TEST(SampleTextures, MismatchedTriangleMaterialsFail) {
