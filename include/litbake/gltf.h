@@ -22,6 +22,8 @@
 #include <litbake/export.h>
 #include <litbake/status.h>
 
+#include <glm/glm.hpp>
+
 #include <cstdint>
 #include <string>
 
@@ -41,6 +43,12 @@ float gltf_float(float display);           // srgb_to_linear(display), display c
 // the byte a viewer shows for its 8-bit linear glTF value (round(255 *
 // linear_to_srgb(gltf_unorm8(b/255) / 255))), over all bytes b.
 int gltf_unorm8_roundtrip_error();
+
+// Texture coordinates: glTF's (u, v) have v = 0 at the image's top row
+// (glTF 2.0 spec, "Images": the UV origin is the upper left corner), OpenGL's
+// and Mesh::texcoords' v = 0 at the bottom row: the glTF reader stores
+// (u, 1 - v). The writer writes the file's own TEXCOORD_n back.
+inline glm::vec2 gltf_to_texcoord(glm::vec2 uv) { return glm::vec2(uv.x, 1.0f - uv.y); }
 
 // Reading glTF 2.0 (.gltf or .glb, told apart by content): load_gltf
 // (mesh.h) for bake and info, read_gltf for render; both read through the

@@ -12,7 +12,7 @@
 //   section 3.8.2 requires, and so is EXIF orientation (a GPU ignores it too).
 // - Coordinates: Mesh::texcoords and BakedMesh::texcoords are OpenGL's
 //   (v = 0 at the image's bottom row); glTF's origin is the image's top-left
-//   corner, so the glTF reader hands over gltf_texcoord_to_gl(uv).
+//   corner, so the glTF reader hands over gltf_to_texcoord(uv) (gltf.h).
 // - Sampling: glTF 2.0 section 3.8.4 (samplers), which follows OpenGL: wrap
 //   REPEAT, CLAMP_TO_EDGE or MIRRORED_REPEAT per axis; magFilter LINEAR
 //   (bilinear over the four nearest texel centres, the centre of texel i at
@@ -49,13 +49,6 @@
 
 namespace litbake {
 #pragma GCC visibility push(default)  // exported by a shared litbake (docs/library.md)
-
-// A glTF TEXCOORD_n value (origin at the image's top-left corner, v down) as
-// Mesh::texcoords holds it (OpenGL's: origin at the bottom-left, v up). The
-// map is its own inverse. Exact for v in [0.5, 1]; below, 1 - v rounds to
-// float's spacing near 1 (2^-24), so a writer that must give a glTF input's
-// coordinates back bit for bit writes the input's own accessor, not these.
-inline glm::vec2 gltf_texcoord_to_gl(glm::vec2 uv) { return {uv.x, 1.0f - uv.y}; }
 
 // A decoded image: RGBA texels, the file's top row first (rows from the
 // top, as PNG and JPEG store them), 8 or 16 bits a channel (16 for 16-bit

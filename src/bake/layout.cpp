@@ -438,8 +438,8 @@ void choose_sides(const BakeInput& in, const Scene& scene, bool side_copies, Lay
         no_viewer(scene) + ": every face is written twice, the front and the back with opposite winding and their "
         "own colours, so that a viewer culling back faces shows the side that faces it; glTF marks the copies "
         "single-sided, but PLY and OBJ cannot: viewers that draw back faces (Blender's viewport, MeshLab) draw "
-        "both copies in one place and show one of them from either side, until back-face culling is on "
-        "(Blender: Viewport Shading, Backface Culling)");
+        "both copies in one place, so either may show from either side (they z-fight), until back-face culling "
+        "is on (Blender: Viewport Shading, Backface Culling)");
   }
   layout.vertex_count = layout.source.size();
   for (std::size_t v = 0; v < layout.vertex_count; ++v)

@@ -155,6 +155,39 @@ TEST(TwoSide, WithoutAViewerEveryFaceIsWrittenPerSide) {
   }
   ASSERT_EQ(rep.warnings.size(), 1u);
   EXPECT_NE(rep.warnings[0].message.find("written twice"), std::string::npos);
+  EXPECT_EQ(rep.warnings[0].message.rfind("two_side without a viewer (no \"camera\" or \"modelview\" in the scene): "
+                                          "every face is written twice",
+                                          0),
+            0u)
+      << rep.warnings[0].message;
+  // What PLY and OBJ viewers show of the copies.
+  EXPECT_NE(rep.warnings[0].message.find("PLY and OBJ cannot: viewers that draw back faces"), std::string::npos);
+}
+
+// --lights auto places its lights from a framing camera, which becomes the
+// modelview but is no viewer: the faces are still written twice, and the
+// warning names the framing camera instead of saying there is no modelview.
+TEST(TwoSide, LightRigsFramingCameraIsNoViewer) {
+  const Mesh m = triangles({-1, -1, -5, 1, -1, -5, 0, 1, -5}, {0, 1, 2});
+  BakeOptions o;
+  o.lights = LightSource::automatic;
+  BakeResult r;
+  ASSERT_TRUE(bake_mesh(m, scene_with(""), o, r).ok);
+  EXPECT_TRUE(r.mesh.faces_per_side);
+  ASSERT_EQ(r.report.warnings.size(), 1u);
+  EXPECT_EQ(r.report.warnings[0].message.rfind(
+                "two_side without a viewer (the modelview, --lights auto's framing camera, places the lights but is "
+                "no viewer; --camera, or a \"camera\" or \"modelview\" in the scene, is one): every face is written "
+                "twice",
+                0),
+            0u)
+      << r.report.warnings[0].message;
+  // With --camera the rig's camera is a viewer: no copies, no warning.
+  o.camera = Camera{{0, 0, 0}, {0, 0, -5}, {0, 1, 0}};
+  BakeResult viewed;
+  ASSERT_TRUE(bake_mesh(m, scene_with(""), o, viewed).ok);
+  EXPECT_FALSE(viewed.mesh.faces_per_side);
+  for (const Warning& w : viewed.report.warnings) ADD_FAILURE() << w.message;
 }
 
 // A UV sphere lit from +y: every upward vertex (n.y > 0) has diffuse n.y > 0,

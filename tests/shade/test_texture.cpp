@@ -4,6 +4,7 @@
 // KHR_texture_transform matrix against the extension's README example and
 // the Khronos TextureTransformTest asset's markers, and sample_textures on
 // small meshes.
+#include <litbake/gltf.h>
 #include <litbake/texture.h>
 
 #include "support/handmade_png.h"
@@ -400,7 +401,7 @@ TEST(TextureSample, SixteenBitTexels) {
 // KHR_texture_transform.
 
 // A 4x4 image whose texel (x, y), y from the top, is (60 x, 60 y, 0, 255),
-// sampled NEAREST at glTF coordinates (what gltf_texcoord_to_gl hands over).
+// sampled NEAREST at glTF coordinates (what gltf_to_texcoord hands over).
 struct Grid {
   TextureImage image;
   Grid() {
@@ -411,7 +412,7 @@ struct Grid {
   }
   // The texel (x, y) read at glTF coordinates `gltf`.
   glm::ivec2 at(const MaterialTexture& t, glm::vec2 gltf) const {
-    const glm::vec4 c = litbake::sample_texture(image, t, litbake::gltf_texcoord_to_gl(gltf));
+    const glm::vec4 c = litbake::sample_texture(image, t, litbake::gltf_to_texcoord(gltf));
     return {int(std::lround(c.r * 255.0f)) / 60, int(std::lround(c.g * 255.0f)) / 60};
   }
 };
@@ -422,7 +423,7 @@ TEST(TextureTransform, GltfCoordinatesStartAtTheTopLeft) {
   EXPECT_EQ(g.at(t, {0.1f, 0.1f}), glm::ivec2(0, 0));  // glTF (0, 0) is the image's first (top) row
   EXPECT_EQ(g.at(t, {0.9f, 0.1f}), glm::ivec2(3, 0));
   EXPECT_EQ(g.at(t, {0.1f, 0.9f}), glm::ivec2(0, 3));
-  EXPECT_EQ(litbake::gltf_texcoord_to_gl({0.25f, 0.75f}), glm::vec2(0.25f, 0.25f));
+  EXPECT_EQ(litbake::gltf_to_texcoord({0.25f, 0.75f}), glm::vec2(0.25f, 0.25f));
 }
 
 TEST(TextureTransform, OffsetScaleAndTheReadmeExample) {
@@ -512,7 +513,7 @@ TEST(TextureTransform, KhronosTextureTransformTestMarkers) {
   TextureImage arrow;
   ASSERT_TRUE(litbake::decode_texture(arrow_texture, arrow));
   const auto darkness = [&](const MaterialTexture& t, glm::vec2 gltf) {
-    const glm::vec4 c = litbake::sample_texture(arrow, t, litbake::gltf_texcoord_to_gl(gltf));
+    const glm::vec4 c = litbake::sample_texture(arrow, t, litbake::gltf_to_texcoord(gltf));
     return 1.0f - (c.r + c.g + c.b) / 3.0f;
   };
   // Untransformed, the arrow points at "Not Supported".
