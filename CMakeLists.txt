@@ -50,7 +50,7 @@ endif()
 # Packages, each looked for only where a target that is built needs it: a
 # build of the core alone (-DLITBAKE_BUILD_CLI=OFF -DLITBAKE_BUILD_EXTRAS=OFF
 # -DLITBAKE_BUILD_TESTS=OFF -DLITBAKE_BUILD_BENCH=OFF) needs none of CLI11,
-# PNG, jemalloc, OpenMesh, pybind11, GoogleTest or OSMesa (the ctest
+# jemalloc, OpenMesh, pybind11, GoogleTest or OSMesa (the ctest
 # package_core_only checks it).
 # The core, litbake:
 find_package(tinyobjloader REQUIRED CONFIG)
@@ -65,9 +65,10 @@ find_package(draco 1.5 REQUIRED CONFIG)  # KHR_draco_mesh_compression in glTF in
 find_package(meshoptimizer REQUIRED CONFIG)  # EXT_meshopt_compression in glTF input (src/io/gltf_decompress.cpp)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)  # sparse conjugate gradients for the least-squares fit (src/surface/least_squares.cpp)
 find_package(FastFloat REQUIRED CONFIG)  # exact number parsing of the OBJ reader (src/io/obj_parse.cpp), header-only
-# PNG: textures sampled by --texture bake (src/shade/texture.cpp) and
-# litbake::extras' pictures (src/extras/image.cpp).
+# Texture images (src/io/texture_read.cpp); PNG also litbake::extras'
+# pictures (src/extras/image.cpp).
 find_package(PNG REQUIRED)
+find_package(JPEG REQUIRED)
 # The program's command line (src/cli/), also in the fuzz targets' copy of it.
 if(LITBAKE_BUILD_CLI OR LITBAKE_FUZZ)
   find_package(CLI11 REQUIRED CONFIG)

@@ -29,7 +29,8 @@ DEMO_PACKAGES=(
   nlohmann-json3-dev       # scene files, --stats
   libcli11-dev             # command line
   libhwy-dev               # SIMD with runtime dispatch
-  libpng-dev               # PNG textures (--texture bake) and the PNG output of render (litbake_extras)
+  libpng-dev               # PNG texture images (--texture bake) and render's PNG output (litbake_extras)
+  libjpeg62-turbo-dev      # JPEG texture images (--texture bake)
   libtinygltf-dev          # glTF output (.gltf / .glb)
   libdraco-dev             # glTF input: KHR_draco_mesh_compression
   libmeshoptimizer-dev     # glTF input: EXT_meshopt_compression

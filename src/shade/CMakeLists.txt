@@ -1,5 +1,6 @@
 # shade: the per-scene lighting plan and the OpenGL 2.1 lighting kernels
-# (scalar, and SIMD through Highway), and lighting vertices in groups.
+# (scalar, and SIMD through Highway), lighting vertices in groups, and the
+# texture unit: diffuse textures sampled at the vertices (texture.cpp).
 target_sources(litbake PRIVATE
   lighting.cpp
   lighting_simd.cpp

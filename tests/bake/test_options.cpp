@@ -70,7 +70,7 @@ TEST(OptionVocabulary, EveryEnumsTableInHelpOrder) {
                                {KernelVariant::double_precision, "double"},
                                {KernelVariant::fast_float, "fast"},
                                {KernelVariant::scalar_float, "scalar"}});
-  expect_table<AoMode>({{AoMode::ambient, "ambient"}, {AoMode::full, "full"}});
+  expect_table<AoMode>({{AoMode::automatic, "auto"}, {AoMode::ambient, "ambient"}, {AoMode::full, "full"}});
   expect_table<ColorType>({{ColorType::uchar, "uchar"}, {ColorType::float32, "float"}});
   expect_table<LightSource>({{LightSource::scene, "scene"}, {LightSource::automatic, "auto"}});
   expect_table<Projection>(
@@ -594,7 +594,9 @@ TEST(IdleOptions, FullAoModeWithoutAo) {
   o.rays.ao_samples = 4;
   EXPECT_EQ(idle(o, {"ao-mode"}), Lines{});
   o = {};
-  EXPECT_EQ(idle(o, {"ao-mode"}), Lines{});  // ambient, the default
+  EXPECT_EQ(idle(o, {"ao-mode"}), Lines{});  // auto, the default
+  o.ao_mode = AoMode::ambient;
+  EXPECT_EQ(idle(o, {}), Lines{"ao-mode: ambient has no effect without --ao N"});
 }
 
 TEST(IdleOptions, FitSmoothingWithoutTheFit) {

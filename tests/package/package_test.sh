@@ -83,7 +83,7 @@ OUT=$WORK/out-$MODE
 #                       the tests, the Python module, the oracle, jemalloc
 #                       through pkg-config): never an installed library;
 #   PART_PACKAGES       what litbake::extras and litbake::openmesh add.
-PRIVATE_PACKAGES="tinyobjloader nlohmann_json TBB embree hwy TinyGLTF PNG"
+PRIVATE_PACKAGES="tinyobjloader nlohmann_json TBB embree hwy TinyGLTF PNG JPEG"
 BUILD_ONLY_PACKAGES="CLI11 GTest pybind11 Python3 PkgConfig"
 PART_PACKAGES="OpenMesh"
 
