@@ -87,13 +87,26 @@ std::string texture_from(const std::string& library, const std::string& output, 
   return relative.empty() ? absolute.string() : relative.generic_string();
 }
 
+// Whether `line` (leading blanks removed) is a `map_Kd` statement: the
+// diffuse texture, which WriteOptions::texture keeps, drops or bakes.
+bool diffuse_statement(std::string_view line) {
+  return line.rfind("map_Kd", 0) == 0 && line.size() > 6 && detail::obj_space(line[6]);
+}
+
 // One line of a library, its texture name (tinyobjloader's
 // ParseTextureNameAndOption: the options, then the rest of the line) made
-// to name the same image from the output's folder.
-std::string library_line(std::string_view line, const std::string& library, const std::string& output) {
+// to name the same image from the output's folder. A `map_Kd` line becomes
+// a comment unless the texture is kept: with TextureMode::bake the vertex
+// colours hold the texel already, with ignore the output shows no texture.
+std::string library_line(std::string_view line, const std::string& library, const std::string& output,
+                         TextureMode texture) {
   std::size_t i = 0;
   while (i < line.size() && detail::obj_space(line[i])) ++i;
   while (!line.empty() && detail::obj_space(line.back())) line.remove_suffix(1);  // as LoadMtl trims
+  if (texture != TextureMode::keep && i < line.size() && diffuse_statement(line.substr(i)))
+    return "# " + std::string(line.substr(i)) +
+           (texture == TextureMode::bake ? "  (baked into the vertex colours: --texture bake)"
+                                         : "  (not kept: --texture ignore)");
   std::string_view rest;
   if (i >= line.size() || !texture_statement(line.substr(i), rest)) return std::string(line);
   std::string name;
@@ -107,14 +120,14 @@ std::string library_line(std::string_view line, const std::string& library, cons
 
 // The libraries of `a` as one MTL: each library's lines in order, texture
 // names rewritten (library_line).
-std::string library_text(const ObjAsset& a, const std::string& output) {
+std::string library_text(const ObjAsset& a, const std::string& output, TextureMode texture) {
   std::string out = "# made by litbake " LITBAKE_VERSION_STRING " from the material libraries of the input\n";
   for (const ObjAsset::Library& l : a.libraries) {
     out += "# " + detail::printable(l.name) + "\n";
     detail::ObjLines lines(l.text);
     std::string_view line;
     while (lines.next(line)) {
-      out += library_line(line, l.path, output);
+      out += library_line(line, l.path, output, texture);
       out += '\n';
     }
   }
@@ -128,12 +141,12 @@ bool same_file(const std::string& a, const std::string& b) {
   return ::stat(a.c_str(), &sa) == 0 && ::stat(b.c_str(), &sb) == 0 && sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
 }
 
-Status write_library(const ObjAsset& a, const std::string& output, const std::string& mtl) {
+Status write_library(const ObjAsset& a, const std::string& output, const std::string& mtl, TextureMode texture) {
   for (const ObjAsset::Library& l : a.libraries)
     if (same_file(mtl, l.path) || same_file(mtl, a.path))
       return Status::error("the material library written beside the output, " + mtl +
                            ", would replace a file the bake reads (choose another output name)");
-  return write_text_file(mtl, library_text(a, output));
+  return write_text_file(mtl, library_text(a, output, texture));
 }
 
 // ---- The OBJ ----------------------------------------------------------------
@@ -233,7 +246,7 @@ Status write_obj(const std::string& path, const BakedMesh& m, const WriteOptions
   const ObjAsset* a = refs.asset;
   const std::string mtl = detail::obj_library_path(path);
   if (a && !a->libraries.empty())
-    if (Status s = write_library(*a, path, mtl); !s) return s;
+    if (Status s = write_library(*a, path, mtl, opt.texture); !s) return s;
   return detail::write_atomically(path, [&](std::FILE* f) {
     Out o(f);
     o.str("# made by litbake " LITBAKE_VERSION_STRING ": v x y z r g b (vertex colours, display values in [0, 1])\n");

@@ -203,6 +203,39 @@ TEST(AssetRoundTrip, BackslashesInTextureNamesAreFolderSeparators) {
   EXPECT_EQ(mtl.find('\\'), std::string::npos);
 }
 
+// The MTL beside an OBJ output keeps `map_Kd` only with --texture keep:
+// with bake the vertex colours hold the texel already (a viewer's multiply
+// would apply it twice), with ignore the output shows no texture. Every
+// other statement stays.
+TEST(AssetRoundTrip, TheDiffuseTextureIsKeptOnlyWhenAskedTo) {
+  const std::string in = "/usr/share/assimp/models/OBJ/spider.obj";
+  if (!fs::exists(in)) GTEST_SKIP() << "assimp-testmodels is absent";
+  test::TestDir d("asset-texture-mode");
+  const std::size_t input_maps = statements("/usr/share/assimp/models/OBJ/spider.mtl", "map_Kd").size();
+  ASSERT_EQ(input_maps, 5u);
+  std::vector<float> colors[3];
+  const TextureMode modes[] = {TextureMode::keep, TextureMode::ignore, TextureMode::bake};
+  for (int i = 0; i < 3; ++i) {
+    SCOPED_TRACE(i);
+    BakeOptions opt;
+    opt.write.texture = modes[i];
+    const std::string out = d / ("spider" + std::to_string(i) + ".obj");
+    bake_ok(in, out, opt);
+    const std::string mtl = d / ("spider" + std::to_string(i) + ".mtl");
+    EXPECT_EQ(statements(mtl, "map_Kd").size(), modes[i] == TextureMode::keep ? input_maps : 0u);
+    EXPECT_EQ(statements(mtl, "newmtl").size(), statements("/usr/share/assimp/models/OBJ/spider.mtl", "newmtl").size());
+    EXPECT_EQ(statements(mtl, "Kd").size(), statements("/usr/share/assimp/models/OBJ/spider.mtl", "Kd").size());
+    const Mesh b = load_ok(out);
+    std::size_t textured = 0;
+    for (const NamedMaterial& m : b.materials) textured += bool(m.diffuse_texture);
+    EXPECT_EQ(textured, modes[i] == TextureMode::keep ? 5u : 0u);
+    colors[i] = b.colors;
+  }
+  EXPECT_EQ(colors[0], colors[1]);  // keep and ignore: the lit colour alone
+  ASSERT_EQ(colors[2].size(), colors[0].size());
+  EXPECT_NE(colors[2], colors[0]);  // bake: lit colour x texel
+}
+
 // Two-sided lighting without a viewer writes every face twice: the back
 // copy right after its front, in its group and material, with no file
 // normal (it faces the other way).
