@@ -8,6 +8,8 @@
 // then copies each array once into them (copy_into).
 #pragma once
 
+#include <litbake/status.h>
+
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
@@ -27,7 +29,8 @@ struct Error : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-[[noreturn]] inline void fail(const std::string& message) { throw Error(message); }
+// Every litbake.Error is one line: control characters escaped (escape_controls, status.h).
+[[noreturn]] inline void fail(const std::string& message) { throw Error(litbake::escape_controls(message)); }
 
 inline std::string type_name(const py::handle& obj) {
   return py::str(py::type::handle_of(obj).attr("__name__")).cast<std::string>();

@@ -243,8 +243,10 @@ bool per_vertex_normals(litbake::Mesh& m, std::vector<float>& out, std::size_t& 
   return true;
 }
 
-py::dict load_file(const py::object& path_obj) {
+py::dict load_file(const py::object& path_obj, bool read_outside_folder) {
   const std::string path = path_of(path_obj, "path");
+  litbake::LoadLimits limits;
+  limits.read_outside_folder = read_outside_folder;
   litbake::Mesh mesh;
   litbake::Warnings warnings;
   std::vector<float> normals;
@@ -252,7 +254,7 @@ py::dict load_file(const py::object& path_obj) {
   std::size_t disagreeing = 0;
   {
     py::gil_scoped_release release;
-    check(litbake::load_mesh(path, mesh, warnings), path);
+    check(litbake::load_mesh(path, mesh, warnings, limits), path);
     have_normals = per_vertex_normals(mesh, normals, disagreeing);
   }
   if (disagreeing)
@@ -531,10 +533,12 @@ PYBIND11_MODULE(litbake, m) {
 
   bind_scene(m);
 
-  m.def("load", &load_file, "path"_a,
-        "load(path) -> dict\n\n"
+  m.def("load", &load_file, "path"_a, py::kw_only(), "read_outside_folder"_a = false,
+        "load(path, *, read_outside_folder=False) -> dict\n\n"
         "Reads a mesh file (.obj, .ply, .off, .stl) with the library's loaders: polygons triangulated, the\n"
-        "file's own space and units. Returns a dict:\n"
+        "file's own space and units. Side files (MTL libraries, glTF buffers) are read from the mesh's\n"
+        "folder and below only; read_outside_folder=True allows relative paths and links outside it\n"
+        "(never absolute paths or URLs), as the CLI's --read-outside-folder. Returns a dict:\n"
         "  positions (n, 3) float32, triangles (m, 3) uint32,\n"
         "  normals (n, 3) float32 or None (per-vertex file normals; OBJ per-corner normals only when each\n"
         "    vertex's corners agree, else None and a warning),\n"

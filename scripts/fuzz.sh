@@ -3,7 +3,7 @@
 # one for SECONDS, two at a time, from seed corpora made of the shared meshes,
 # the example scenes, assimp's test models, litbake's own glTF and .om output,
 # OpenMesh's .om output and the kept finds (plus whatever earlier runs added
-# to the corpus).
+# to the corpus); a target with a dictionary, fuzz/<target>.dict, gets it.
 #
 #   scripts/fuzz.sh SECONDS [TARGET...]
 #     TARGET: scene obj ply bake off stl mtl gltf om cli (default: all)
@@ -151,7 +151,10 @@ seed() {  # seed TARGET: fills $WORK/seeds/TARGET once
           i=$((i + 1))
         done
       done
-      gltf_seeds "$d" ;;
+      gltf_seeds "$d"
+      # URIs of every kind and morph targets (fuzz/fuzz_gltf.cpp lays out the
+      # files they name), kept as regressions and replayed.
+      cp tests/regressions/fuzz_gltf-seed-* "$d/" 2>/dev/null || true ;;
     om)
       # litbake's .om output (triangles, with and without normals) and
       # OpenMesh's (polygons, vertex or face colours) of small meshes, and the
@@ -224,7 +227,9 @@ run_one() {
   local maxlen=65536
   [ "$t" = scene ] && maxlen=8192
   [ "$t" = cli ] && maxlen=4096
-  "$BUILD/fuzz/fuzz_$t" "$corpus" "$WORK/seeds/$t" -max_total_time="$SECONDS_PER_TARGET" -max_len=$maxlen \
+  local dict=()
+  [ -f "fuzz/$t.dict" ] && dict=(-dict="$PWD/fuzz/$t.dict")
+  "$BUILD/fuzz/fuzz_$t" "$corpus" "$WORK/seeds/$t" "${dict[@]}" -max_total_time="$SECONDS_PER_TARGET" -max_len=$maxlen \
     -timeout=20 -rss_limit_mb=4096 -print_final_stats=1 -artifact_prefix="$WORK/artifacts/$t-" \
     </dev/null >"$WORK/logs/$t.log" 2>&1
 }

@@ -61,7 +61,7 @@ endif()
 
 # Internal headers (src/<part>/*.h) for the tests and benchmarks that check
 # internals directly, and the CLI's use of the header-only ones
-# (base/path_ext.h); never installed.
+# (base/file_identity.h); never installed.
 add_library(litbake_internal INTERFACE)
 target_include_directories(litbake_internal INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
 

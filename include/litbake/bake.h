@@ -66,6 +66,12 @@ struct BakeProgress {
   double elapsed_s = 0.0;  // since the stage started
 };
 
+// How messages name options: OptionStyle::cli, "--ao-to-alpha: needs --ao >
+// 0"; OptionStyle::keyword, for the library's Status and Python,
+// "ao_to_alpha: needs ao > 0" (every "--name" becomes its keyword;
+// option_text in options.h).
+enum class OptionStyle { cli, keyword };
+
 struct BakeOptions {
   Shading shading = Shading::smooth;
   double crease_angle = 30.0;    // degrees, for Shading::crease (normals: the weighting; file normals unused)
@@ -76,7 +82,11 @@ struct BakeOptions {
   bool file_materials = true;    // use MTL materials where the mesh has them; else the scene's material
   int threads = 0;               // 0 = all cores
   KernelVariant kernel = KernelVariant::exact_float;  // lighting kernel variant (--kernel, see lighting.h)
-  bool force = false;            // allow the output to overwrite the input
+  bool force = false;            // allow the output to overwrite the input (or a file the input's load read)
+  LoadLimits load;               // what bake_file's load may read (mesh.h: where side files may be)
+  // How a failure the options cause names them (validate's, the memory
+  // estimate's); a front end asks for its own spelling (the CLI: cli).
+  OptionStyle option_style = OptionStyle::keyword;
   RayOptions rays;               // shadows and ambient occlusion (rays.h); off by default
   // What the AO factor scales (lighting.h): the ambient terms (OpenGL's
   // ambient times the occlusion, the default) or the whole lit colour.
@@ -233,10 +243,13 @@ Status bake_mesh(const Mesh& mesh, const Scene& scene, const BakeOptions& option
 // vertices) instead of copying them; `mesh` is left valid but unspecified.
 Status bake_mesh(Mesh&& mesh, const Scene& scene, const BakeOptions& options, BakeResult& out);
 
-// load_mesh + bake_mesh + write_mesh, timing each stage. Error messages do not
-// repeat the paths; `failed_path` says which file an error is about. The
-// output's format (one write_mesh writes: formats.h) and validate(options,
-// output) are checked before any work, and the input is never overwritten
+// load_mesh (with options.load) + bake_mesh + write_mesh, timing each stage.
+// Error messages do not repeat the paths; `failed_path` says which file an
+// error is about. The output's format (one write_mesh writes: formats.h) and
+// validate(options, output) are checked before any work, and no file
+// written (written_files: the output and what its writer writes beside it)
+// replaces the input or a file its load read (Mesh::read_files: MTL
+// libraries, glTF buffers, images), the same file by device and inode,
 // unless options.force.
 Status bake_file(const std::string& input, const std::string& output, const Scene& scene,
                  const BakeOptions& options, BakeReport& report, std::string& failed_path);

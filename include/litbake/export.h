@@ -89,6 +89,13 @@ Status write_gltf(const std::string& path, const BakedMesh& mesh, const WriteOpt
 // keeps neither alpha nor float colours: ColorType::float32 is refused.
 Status write_mesh(const std::string& path, const BakedMesh& mesh, const WriteOptions& options);
 
+// Every file write_mesh(path, mesh, ...) writes: `path`, then the files its
+// format's writer writes beside it (formats.h's rows list them: an MTL
+// library beside an OBJ, a glTF file's images); with `mesh` null, those the
+// name alone decides, for a check before any work. No output may replace a
+// file the run reads (bake_file, the CLI; docs/robustness.md).
+std::vector<std::string> written_files(const std::string& path, const BakedMesh* mesh = nullptr);
+
 // Writes `text` to `path` the same atomic way (a report, --stats JSON).
 Status write_text_file(const std::string& path, const std::string& text);
 

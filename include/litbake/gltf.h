@@ -66,7 +66,7 @@ int gltf_unorm8_roundtrip_error();
 // e.g. "accessors[2]: 4611686018427387904 elements of 12 bytes, 12 apart from
 // byte 0, do not fit bufferViews[0] (36 bytes)" or "uses
 // KHR_draco_mesh_compression, which litbake does not read".
-Status read_gltf(const std::string& path, BakedMesh& out, Warnings& warnings);
+Status read_gltf(const std::string& path, BakedMesh& out, Warnings& warnings, const LoadLimits& limits = {});
 
 #pragma GCC visibility pop
 }  // namespace litbake

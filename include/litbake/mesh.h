@@ -119,11 +119,18 @@ struct Mesh {
   bool has_colors() const { return !colors.empty(); }
 };
 
-// Limits that protect against hostile headers: a file may not claim more
-// elements than its size can hold, and never more than these.
+// What a load may read. Limits that protect against hostile headers: a file
+// may not claim more elements than its size can hold, and never more than
+// these. And where its side files may be (an OBJ's MTL libraries, a glTF
+// file's buffers and images; docs/robustness.md, "Side files"): by default
+// only in the mesh file's folder and below, so that a service baking an
+// uploaded file reads nothing outside the upload; read_outside_folder
+// allows relative paths ("../textures/a.png") and symbolic links that lead
+// outside it, never absolute paths or URL schemes.
 struct LoadLimits {
   std::size_t max_vertices = std::size_t(1) << 31;
   std::size_t max_faces = std::size_t(1) << 31;
+  bool read_outside_folder = false;
 };
 
 // Loads any format litbake reads (formats.h), chosen by the extension, else
@@ -143,6 +150,15 @@ Status load_mesh(const std::string& path, Mesh& out, Warnings& warnings,
 // any count is trusted.
 Status load_mesh_as(const std::string& path, std::string_view format, Mesh& out, Warnings& warnings,
                     const LoadLimits& limits = {});
+
+// Every file load_mesh(path, ..., limits) reads: `path`, then the side files
+// its format's reader opens (an OBJ's MTL libraries, a glTF file's buffers
+// and images), found by the side-file rule (LoadLimits::read_outside_folder)
+// without reading them or the mesh's data. What a program checks its
+// outputs against before any work (docs/robustness.md, "No output replaces
+// an input"); after a load, Mesh::read_files holds the files it did read. A
+// file litbake cannot read lists itself alone (its load then says why).
+std::vector<std::string> files_read(const std::string& path, const LoadLimits& limits = {});
 
 // Format-specific loaders behind load_mesh; same contract.
 Status load_obj(const std::string& path, Mesh& out, Warnings& warnings, const LoadLimits& limits = {});

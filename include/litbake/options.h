@@ -99,10 +99,8 @@ struct OptionError {
   explicit operator bool() const { return !option.empty(); }
 };
 
-// OptionStyle::cli: "--ao-to-alpha: needs --ao > 0"; OptionStyle::keyword,
-// for the library's Status and Python: "ao_to_alpha: needs ao > 0" (every
-// "--name" becomes its keyword).
-enum class OptionStyle { cli, keyword };
+// OptionStyle (bake.h) picks the words: "--ao-to-alpha: needs --ao > 0" or
+// "ao_to_alpha: needs ao > 0".
 std::string option_text(const OptionError& error, OptionStyle style);
 
 // One number a front end was given for the option named `option` (its

@@ -87,8 +87,8 @@ Status render_mesh(const BakedMesh& mesh, const View& view, const RenderOptions&
 // Reads a mesh for rendering, any format load_mesh reads (formats.h):
 // .gltf/.glb through read_gltf (linear COLOR_0 turned back into display
 // values), every other format through load_mesh (colours as stored; meshes
-// without colours are drawn light grey).
-Status load_for_render(const std::string& path, BakedMesh& out, Warnings& warnings);
+// without colours are drawn light grey); `limits` as load_mesh's.
+Status load_for_render(const std::string& path, BakedMesh& out, Warnings& warnings, const LoadLimits& limits = {});
 
 #pragma GCC visibility pop
 }  // namespace litbake

@@ -36,7 +36,10 @@ bool parse_up_axis(const std::string& name, glm::vec3& up);
 // diagonal, so the bounding sphere fills a 40 degree field of view. The frame's
 // back axis is +z for up = +-x or +-y, -y for up = +z and +y for up = -z (up
 // +y gives OpenGL's view down -z; up +z gives a front view looking along +y).
-// Fails on no vertices or non-finite positions.
+// Works for every finite mesh whose camera fits float (the unit vectors are
+// formed in double where float cannot: look_at, scene.h); fails on no
+// vertices, non-finite positions, or a camera that would stand beyond
+// float's range (a bounding box reaching about 6e37 from the origin).
 Status rig_camera(std::span<const float> positions, const glm::vec3& up, glm::mat4& view);
 
 // The rig's three lights for the camera `view` (mesh space -> eye space).

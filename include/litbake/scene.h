@@ -149,6 +149,8 @@ Status load_scene(const std::string& path, Scene& out);
 std::string scene_to_json(const Scene& scene);
 
 // gluLookAt's matrix (column-major), used for the "camera" form of the scene.
+// The unit vectors are formed in double where float cannot square the
+// vectors (an eye as far as 1e30 or as near as 1e-30 from its target).
 glm::mat4 look_at(const glm::vec3& eye, const glm::vec3& target, const glm::vec3& up);
 
 // A viewer placed as gluLookAt places it: the scene format's "camera", a

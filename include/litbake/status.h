@@ -11,7 +11,9 @@
 // its own input's name, as it does for errors.
 #pragma once
 
+#include <cstddef>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -42,6 +44,37 @@ struct Warning {
 inline std::string warning_text(const Warning& w) { return w.file.empty() ? w.message : w.file + ": " + w.message; }
 
 using Warnings = std::vector<Warning>;
+
+// `text` as a one-line message shows it: every control character (a byte
+// below 0x20, DEL, and the C1 controls U+0080 to U+009F in UTF-8) as an
+// escape (\n, \r, \t, else \xNN, and \u0080 to \u009f), so that a file
+// named "bad\nname.ply", or an MTL name holding a terminal's escape
+// sequence, can neither break the line nor drive the terminal; every other
+// byte (UTF-8 text) is kept. The CLI prints every error, warning and
+// summary through it, and Python's litbake.Error holds its result.
+inline std::string escape_controls(std::string_view text) {
+  static constexpr char kHex[] = "0123456789abcdef";
+  std::string r;
+  r.reserve(text.size());
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const auto c = static_cast<unsigned char>(text[i]);
+    if (c == 0xc2 && i + 1 < text.size() && (static_cast<unsigned char>(text[i + 1]) & 0xe0) == 0x80) {
+      const auto d = static_cast<unsigned char>(text[++i]);
+      r += "\\u00";
+      r += kHex[d >> 4];
+      r += kHex[d & 15];
+    } else if (c >= 0x20 && c != 0x7f) {
+      r += char(c);
+    } else if (c == '\n' || c == '\r' || c == '\t') {
+      r += c == '\n' ? "\\n" : c == '\r' ? "\\r" : "\\t";
+    } else {
+      r += "\\x";
+      r += kHex[c >> 4];
+      r += kHex[c & 15];
+    }
+  }
+  return r;
+}
 
 #pragma GCC visibility pop
 }  // namespace litbake

@@ -6,11 +6,13 @@
 #include <litbake/options.h>
 
 #include "bake/engine.h"
+#include "base/file_identity.h"
 #include "base/timing.h"
 
-#include <filesystem>
 #include <optional>
+#include <string>
 #include <utility>
+#include <vector>
 
 namespace litbake {
 
@@ -27,30 +29,52 @@ Status bake_mesh(Mesh&& mesh, const Scene& scene, const BakeOptions& opt, BakeRe
 
 namespace {
 
+// The files `written` (an output and what its writer writes beside it) that
+// replace a file of `read` (Mesh::read_files: the mesh file, then its side
+// files), by the one rule of the same file (base/file_identity.h); refused
+// unless BakeOptions::force. `failed_path` names the output.
+Status check_unread(const std::vector<std::string>& written, const std::vector<std::string>& read, bool force,
+                    std::string& failed_path) {
+  if (force) return Status::success();
+  std::vector<detail::FileIdentity> inputs;
+  for (const std::string& r : read) inputs.push_back(detail::file_identity(r));
+  for (const std::string& w : written) {
+    const detail::FileIdentity out = detail::file_identity(w);
+    for (std::size_t i = 0; i < inputs.size(); ++i) {
+      if (!detail::same_file(out, inputs[i])) continue;
+      failed_path = w;
+      return Status::error(i == 0 ? "refusing to overwrite the input file (use --force)"
+                                  : "refusing to overwrite a file that the input " + read[0] + " reads (use --force)");
+    }
+  }
+  return Status::success();
+}
+
 // bake_file's checks before any work: the options (validate, with what
 // writing `output` needs), the output's format, and the input never
 // overwritten unless BakeOptions::force.
 Status check_bake_file(const std::string& input, const std::string& output, const BakeOptions& opt,
                        std::string& failed_path) {
-  namespace fs = std::filesystem;
   failed_path.clear();
-  if (OptionError e = validate(opt, output)) return Status::error(option_text(e, OptionStyle::keyword));
+  if (OptionError e = validate(opt, output)) return Status::error(option_text(e, opt.option_style));
   failed_path = output;
   const FormatInfo* format = format_for_path(output);
   if (!format || !format->write) return Status::error(unknown_format_message(FormatUse::write));
-  std::error_code ec;
-  if (!input.empty() && !opt.force && fs::exists(output, ec) && fs::equivalent(input, output, ec))
-    return Status::error("refusing to overwrite the input file (use --force)");
+  if (!input.empty()) return check_unread(written_files(output), {input}, opt.force, failed_path);
   return Status::success();
 }
 
 // bake_mesh and the atomic write of its result, each timed; `load_s` is the
-// load's time (none for a mesh that was not read from a file).
+// load's time (none for a mesh that was not read from a file). Nothing is
+// written over a file the mesh's load read (Mesh::read_files).
 Status bake_and_write(Mesh&& mesh, std::optional<double> load_s, const std::string& output, const Scene& scene,
                       const BakeOptions& opt, BakeResult& result, BakeReport& report, std::string& failed_path) {
+  const std::vector<std::string> read = std::move(mesh.read_files);
+  if (Status s = check_unread(written_files(output), read, opt.force, failed_path); !s) return s;
   if (Status s = bake_mesh(std::move(mesh), scene, opt, result); !s) return s;
   result.report.stages.load = load_s;
   failed_path = output;
+  if (Status s = check_unread(written_files(output, &result.mesh), read, opt.force, failed_path); !s) return s;
   const auto t0 = Clock::now();
   mesh = Mesh{};  // free what is left of the input before writing
   if (Status s = write_mesh(output, result.mesh, opt.write); !s) return s;
@@ -69,7 +93,7 @@ Status bake_file(const std::string& input, const std::string& output, const Scen
   const auto t0 = Clock::now();
   Mesh mesh;
   BakeResult result;
-  if (Status s = load_mesh(input, mesh, result.report.warnings); !s) return s;
+  if (Status s = load_mesh(input, mesh, result.report.warnings, opt.load); !s) return s;
   return bake_and_write(std::move(mesh), seconds_since(t0), output, scene, opt, result, report, failed_path);
 }
 

@@ -7,6 +7,7 @@
 #include <litbake/surface_error.h>
 
 #include "bake/layout.h"
+#include "base/memory.h"
 #include "base/timing.h"
 #include "shade/shade_groups.h"
 #include "surface/least_squares.h"
@@ -16,8 +17,10 @@
 #include <tbb/global_control.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <memory>
 #include <numeric>
+#include <string>
 
 namespace litbake::detail {
 
@@ -432,10 +435,46 @@ Status fit_and_error_stages(const Pass& p, BakeResult& out, std::vector<float>* 
   return Status::success();
 }
 
+// Bytes per element the estimate counts, a little under what the bake holds
+// at its peak (the Release build, measured with /usr/bin/time's %M on
+// generated spheres: about 39 bytes per surface sample, 1.85 kB per vertex
+// a refinement adds with its samples at the default density).
+constexpr double kBytesPerSample = 36.0, kBytesPerVertex = 150.0, kBytesPerTriangle = 100.0;
+
+std::string count_text(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, v < 1e15 ? "%.0f" : "%.3g", v);
+  return buf;
+}
+
 }  // namespace
 
+OptionError check_memory(const BakeInput& in, const BakeOptions& opt, std::uint64_t available) {
+  const bool refine = opt.max_error > 0.0;
+  if (!refine && !opt.measure_error && opt.fit != ColorFit::least_squares) return {};
+  const double t0 = double(in.triangle_count()), v0 = double(in.vertex_count);
+  const double samples0 =
+      double(surface_sample_count(in.positions, in.triangles.data(), in.triangle_count(), opt.error_density));
+  // A refined mesh: each vertex added splits an edge, adding at most 2
+  // triangles; the density is per mean triangle, so the samples grow with them.
+  const double vf = refine ? std::max(v0, double(opt.max_vertices)) : v0, tf = t0 + 2.0 * (vf - v0);
+  const double samples = t0 > 0.0 ? samples0 * tf / t0 : 0.0;
+  const double bytes = samples * kBytesPerSample + (refine ? vf * kBytesPerVertex + tf * kBytesPerTriangle : 0.0);
+  if (bytes <= double(available)) return {};
+  const std::string needs = "asks for about " + memory_text(bytes) + " of memory, and " + memory_text(double(available)) +
+                            " is available";
+  if (refine)
+    return OptionError{"max-vertices", count_text(double(opt.max_vertices)) + ": refinement up to that many vertices (" +
+                                           count_text(tf) + " triangles, " + count_text(samples) +
+                                           " surface samples at --error-density " + count_text(opt.error_density) +
+                                           ") " + needs + " (lower --max-vertices or --error-density)"};
+  return OptionError{"error-density", count_text(opt.error_density) + ": " + count_text(samples) +
+                                          " surface samples on this mesh's " + count_text(t0) + " triangles " + needs +
+                                          " (lower --error-density)"};
+}
+
 Status light_scene(const Scene& scene, const BakeOptions& opt, std::span<const float> positions, LitScene& out) {
-  if (OptionError e = validate(opt)) return Status::error(option_text(e, OptionStyle::keyword));
+  if (OptionError e = validate(opt)) return Status::error(option_text(e, opt.option_style));
   if (Status s = scene_for_bake(scene, opt, positions, out.scene); !s) return s;
   return prepare_lighting(out.scene, out.lighting);
 }
@@ -470,6 +509,7 @@ Status bake(const BakeInput& in, const Scene& scene, const BakeOptions& opt, con
             BakeResult& out) {
   LitScene lit;
   if (Status s = light_scene(scene, opt, std::span<const float>(in.positions, 3 * in.vertex_count), lit); !s) return s;
+  if (OptionError e = check_memory(in, opt, memory_available())) return Status::error(option_text(e, opt.option_style));
   const std::unique_ptr<tbb::global_control> threads = limit_threads(opt.threads);
   if (opt.max_error == 0.0) return bake_pass(in, lit.lighting, opt, engine, out);
   if (!in.mesh) return Status::error("refinement needs a mesh to refine");

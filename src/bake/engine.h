@@ -22,6 +22,7 @@
 #include <litbake/bake.h>
 #include <litbake/lighting.h>
 #include <litbake/mesh.h>
+#include <litbake/options.h>
 #include <litbake/scene.h>
 #include <litbake/status.h>
 
@@ -110,9 +111,17 @@ struct LitScene {
   LitScene& operator=(const LitScene&) = delete;
 };
 
+// The memory `options` ask of a bake of `in`, estimated before anything is
+// allocated: the surface samples of the error measurement or the fit
+// (surface_sample_count), and with refinement the mesh the vertex budget
+// allows, with its samples. An error naming the option (max-vertices with
+// refinement, else error-density) and the estimate where it exceeds
+// `available` bytes (memory_available, base/memory.h); bake() refuses then.
+OptionError check_memory(const BakeInput& in, const BakeOptions& options, std::uint64_t available);
+
 // The setup every driver runs first: `options` checked (validate, the
-// message worded for the library), the scene as scene_for_bake gives it for
-// the mesh at `positions`, and its lighting prepared.
+// message worded in options.option_style), the scene as scene_for_bake gives
+// it for the mesh at `positions`, and its lighting prepared.
 Status light_scene(const Scene& scene, const BakeOptions& options, std::span<const float> positions, LitScene& out);
 
 // One pass of the stages, normals to error, with the lighting prepared. With

@@ -144,6 +144,8 @@ void choices_and_flags(const BakeArgs& a, BakeOptions& o) {
   o.write.ascii = a.ascii;
   o.write.normals = a.write_normals;
   o.force = a.force;
+  o.load.read_outside_folder = a.read_outside_folder;
+  o.option_style = OptionStyle::cli;
   o.rays.shadows = a.shadows;
   o.write_ao = a.write_ao;
   o.ao_to_alpha = a.ao_to_alpha;
@@ -158,6 +160,7 @@ void add_bake_options(CLI::App* bake, BakeArgs& a) {
   add_rays(bake, a);
   add_refinement(bake, a);
   add_output_and_run(bake, a);
+  add_side_file_option(bake, a.read_outside_folder);
 }
 
 void add_compare_bake_options(CLI::App* compare, BakeArgs& a) {
@@ -165,6 +168,7 @@ void add_compare_bake_options(CLI::App* compare, BakeArgs& a) {
   add_error_measure(compare, a, "Also measure each variant's surface error against per-pixel lighting (RMS, p99, max)");
   add_threads(compare, a);
   add_light_options(compare, a.light);
+  add_side_file_option(compare, a.read_outside_folder);
 }
 
 std::vector<std::string> given_options(const CLI::App* app) {

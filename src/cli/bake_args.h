@@ -26,7 +26,7 @@ struct BakeArgs {
   double threads = 0, shadow_samples = 16, ao = 0, ao_distance = 0.0;
   double error_density = 4.0, max_error = 0.0, max_vertices = 1000000;
   bool shadows = false, write_ao = false, ao_to_alpha = false, measure_error = false, hdr = false;
-  bool ascii = false, write_normals = false, force = false;
+  bool ascii = false, write_normals = false, force = false, read_outside_folder = false;
   std::string camera;  // "" = none
   LightArgs light;
 };
@@ -35,8 +35,8 @@ struct BakeArgs {
 void add_bake_options(CLI::App* bake, BakeArgs& a);
 
 // The bake options `compare` takes: --crease-angle (its crease variant),
-// --measure-error, --error-density, --threads, --lights and --up (its
-// --camera is a picture option, view_args.h).
+// --measure-error, --error-density, --threads, --lights, --up and
+// --read-outside-folder (its --camera is a picture option, view_args.h).
 void add_compare_bake_options(CLI::App* compare, BakeArgs& a);
 
 // The long names (without dashes) of the options given on the command line

@@ -22,6 +22,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <new>
 #include <string>
 #include <utility>
 #include <vector>
@@ -60,7 +61,7 @@ std::string stage_line(const BakeStages& st) {
 void print_summary(const std::string& input, const std::string& output, const BakeReport& report,
                    std::size_t max_warnings) {
   print_warnings(input, report.warnings, max_warnings);
-  std::fprintf(stderr, "litbake: baked %s -> %s\n", input.c_str(), output.c_str());
+  std::fprintf(stderr, "litbake: baked %s -> %s\n", shown(input).c_str(), shown(output).c_str());
   const BakeCounts& c = report.counts;
   std::fprintf(stderr, "  faces:    input %zu (%zu triangles), output %zu; degenerate %zu, repeated-index %zu, triangulated polygons %zu\n",
                c.input_faces, c.input_triangles, c.output_faces, c.degenerate_faces, c.repeated_index_faces,
@@ -85,16 +86,22 @@ void print_summary(const std::string& input, const std::string& output, const Ba
 }
 
 // One input to one output: bake_file for a file, bake_file of the mesh in
-// memory for a generated one.
+// memory for a generated one. Running out of memory fails this input (a
+// batch goes on with the next).
 Status bake_one(const std::string& input, const std::string& output, const Scene& scene, const BakeOptions& opt,
                 BakeReport& report, std::string& failed) {
-  if (!is_generated_spec(input)) return bake_file(input, output, scene, opt, report, failed);
-  Mesh mesh;
-  if (Status s = make_generated(input, mesh); !s) {
+  try {
+    if (!is_generated_spec(input)) return bake_file(input, output, scene, opt, report, failed);
+    Mesh mesh;
+    if (Status s = make_generated(input, mesh); !s) {
+      failed = input;
+      return s;
+    }
+    return bake_file(std::move(mesh), output, scene, opt, report, failed);
+  } catch (const std::bad_alloc&) {
     failed = input;
-    return s;
+    return Status::error(kOutOfMemory);
   }
-  return bake_file(std::move(mesh), output, scene, opt, report, failed);
 }
 
 // OUT/<stem>.<format> for each input (gen:uvsphere:16x32 -> uvsphere-16x32).
@@ -110,17 +117,17 @@ std::vector<std::string> batch_outputs(const BakeParams& p) {
   return outputs;
 }
 
-// The files a run reads and writes, checked before any work (outputs.h).
-OutputProblem check_files(const BakeParams& p, const std::vector<std::string>& outputs) {
+// The files a run reads (every input with its side files, the scene) and
+// writes (every output with the files its writer writes beside it,
+// --stats), checked before any work (outputs.h).
+OutputProblem check_files(const BakeParams& p, const std::vector<std::string>& outputs, const LoadLimits& limits) {
   std::vector<NamedPath> written;
   for (const std::string& o : outputs)
-    written.push_back({o, p.output_dir.empty() ? "-o" : "--output-dir", !p.output_dir.empty()});
+    add_mesh_output(written, o, p.output_dir.empty() ? "-o" : "--output-dir", !p.output_dir.empty());
   if (!p.stats.empty()) written.push_back({p.stats, "--stats"});
-  std::vector<std::string> read;
-  for (const std::string& in : p.inputs)
-    if (!is_generated_spec(in)) read.push_back(in);
-  if (!p.scene.empty()) read.push_back(p.scene);
-  return check_outputs(read, written, p.args.force);
+  std::vector<std::string> others;
+  if (!p.scene.empty()) others.push_back(p.scene);
+  return check_outputs(files_run_reads(p.inputs, others, limits), written, p.args.force);
 }
 
 // What a bake's progress draws (BakeOptions::progress), where the run wants bars.
@@ -231,7 +238,7 @@ int run_bake(BakeParams& p) {
   if (!p.scene.empty()) {
     if (Status s = load_lit_scene(p.scene, scene); !s) return error(p.scene, s.message);
   }
-  if (OutputProblem o = check_files(p, outputs)) return error(o.path, o.reason);
+  if (OutputProblem o = check_files(p, outputs, opt.load)) return error(o.path, o.reason);
   if (!p.quiet) print_idle(idle_options(opt, given, scene, outputs.front()));
   if (!p.output_dir.empty()) return bake_inputs(p, outputs, scene, std::move(opt));
   return bake_single(p, scene, std::move(opt));

@@ -53,7 +53,7 @@ void print_idle_options(const CompareParams& p, const BakeOptions& bake, const S
 // report's title.
 Status load_compared(const CompareParams& p, Mesh& mesh, std::string& title, CompareOptions& opt) {
   Warnings warnings;
-  if (Status s = load_input(p.input, mesh, warnings); !s) return s;
+  if (Status s = load_input(p.input, mesh, warnings, opt.bake.load); !s) return s;
   if (!p.quiet) print_warnings(p.input, warnings, std::size_t(p.run.max_warnings));
   if (is_generated_spec(p.input)) {
     opt.analytic = true;
@@ -65,7 +65,7 @@ Status load_compared(const CompareParams& p, Mesh& mesh, std::string& title, Com
 }
 
 // Every file of the report (write_compare_report's names) under the output guard.
-OutputProblem check_report_files(const CompareParams& p, const CompareResult& result) {
+OutputProblem check_report_files(const CompareParams& p, const CompareResult& result, const LoadLimits& limits) {
   std::vector<NamedPath> outputs;
   const auto report_file = [&](const std::string& name) {
     outputs.push_back({(std::filesystem::path(p.output) / name).string(), "-o", true});
@@ -75,16 +75,15 @@ OutputProblem check_report_files(const CompareParams& p, const CompareResult& re
     report_file("diff-" + v.name + ".png");
   }
   for (const char* name : {"sheet.png", "diff-sheet.png", "report.md", "report.json"}) report_file(name);
-  std::vector<std::string> inputs;
-  if (!is_generated_spec(p.input)) inputs.push_back(p.input);
-  if (!p.scene.empty()) inputs.push_back(p.scene);
-  return check_outputs(inputs, outputs, false);
+  std::vector<std::string> scene_file;
+  if (!p.scene.empty()) scene_file.push_back(p.scene);
+  return check_outputs(files_run_reads({p.input}, scene_file, limits), outputs, false);
 }
 
 void print_compared(const CompareParams& p, const CompareResult& result, double seconds) {
   print_warnings(p.input, result.warnings, std::size_t(p.run.max_warnings));
   std::fprintf(stderr, "litbake: compared %zu variants of %s -> %s/report.md\n", result.variants.size(),
-               p.input.c_str(), p.output.c_str());
+               shown(p.input).c_str(), shown(p.output).c_str());
   for (const CompareVariant& v : result.variants) {
     std::fprintf(stderr, "  %-8s vertices %8zu  faces %8zu  vs angle mean %.3f p95 %.3f max %.3f deg", v.name.c_str(),
                  v.mesh.vertex_count(), v.mesh.triangle_count(), v.vs_angle.mean, v.vs_angle.p95, v.vs_angle.max);
@@ -123,7 +122,7 @@ int run_compare(const CompareParams& p) {
   if (!compared)
     return error(view_error_subject(compared.message, opt.bake.camera.has_value(), p.scene, p.input),
                  compared.message);
-  if (OutputProblem o = check_report_files(p, result)) return error(o.path, o.reason);
+  if (OutputProblem o = check_report_files(p, result, opt.bake.load)) return error(o.path, o.reason);
   if (Status s = write_compare_report(result, opt, p.output, opt.title); !s) return error(p.output, s.message);
   if (!p.quiet)
     print_compared(p, result, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());

@@ -1,5 +1,6 @@
 // cli/cmd_info.cpp: `litbake info`, counts, bounds, materials and defects of a mesh.
 #include "commands.h"
+#include "light_args.h"
 
 #include <litbake/formats.h>
 #include <litbake/info.h>
@@ -16,12 +17,15 @@ namespace {
 struct InfoParams {
   std::string input;
   bool json = false;
+  bool read_outside_folder = false;
 };
 
 int run_info(const InfoParams& p) {
   litbake::Mesh mesh;
   litbake::Warnings warnings;
-  if (litbake::Status s = litbake::load_mesh(p.input, mesh, warnings); !s) return error(p.input, s.message);
+  litbake::LoadLimits limits;
+  limits.read_outside_folder = p.read_outside_folder;
+  if (litbake::Status s = litbake::load_mesh(p.input, mesh, warnings, limits); !s) return error(p.input, s.message);
   const litbake::MeshInfo i = litbake::analyze_mesh(mesh);
   if (p.json) {
     nlohmann::json j;
@@ -51,7 +55,7 @@ int run_info(const InfoParams& p) {
     return 0;
   }
   print_warnings(p.input, warnings);
-  std::printf("%s\n", p.input.c_str());
+  std::printf("%s\n", shown(p.input).c_str());
   std::printf("  vertices:              %zu\n", i.vertices);
   std::printf("  faces:                 %zu (%zu triangles, %zu polygons triangulated)\n", i.file_faces, i.triangles,
               i.polygons_triangulated);
@@ -61,7 +65,8 @@ int run_info(const InfoParams& p) {
   std::printf("  vertex colours:        %s\n", mesh.has_colors() ? "yes" : "no");
   std::printf("  materials:             %zu", mesh.materials.size());
   for (std::size_t k = 0; k < mesh.materials.size() && k < 8; ++k)
-    std::printf("%s%s", k == 0 ? " (" : ", ", mesh.materials[k].name.empty() ? "unnamed" : mesh.materials[k].name.c_str());
+    std::printf("%s%s", k == 0 ? " (" : ", ",
+                mesh.materials[k].name.empty() ? "unnamed" : shown(mesh.materials[k].name).c_str());
   std::printf("%s\n", mesh.materials.empty() ? "" : (mesh.materials.size() > 8 ? ", ...)" : ")"));
   std::printf("  degenerate faces:      %zu\n", i.degenerate_faces);
   std::printf("  repeated-index faces:  %zu\n", i.repeated_index_faces);
@@ -84,6 +89,7 @@ Command add_info_command(CLI::App& app) {
   info->add_option("INPUT", ip.input, "Input mesh (" + litbake::format_extensions(litbake::FormatUse::read) + ")")
       ->required();
   info->add_flag("--json", ip.json, "Print JSON");
+  add_side_file_option(info, ip.read_outside_folder);
 
   return Command{info, [params] { return run_info(*params); }, &params->input};
 }

@@ -24,6 +24,7 @@ struct RenderParams {
   double threads = 0;  // checked by its option's rule (check_number) before it is narrowed
   bool quiet = false;
   bool force = false;
+  bool read_outside_folder = false;
   RunArgs run;
 };
 
@@ -48,9 +49,12 @@ int run_render(const RenderParams& p) {
   ro.threads = int(p.threads);
   if (!png_name(p.output))
     return usage_error("render", "-o: render writes PNG pictures; the name must end in .png, got '" + p.output + "'");
-  std::vector<std::string> inputs = {p.input};
-  if (!p.scene.empty()) inputs.push_back(p.scene);
-  if (OutputProblem o = check_outputs(inputs, {{p.output, "-o"}}, p.force)) return error(o.path, o.reason);
+  LoadLimits limits;
+  limits.read_outside_folder = p.read_outside_folder;
+  std::vector<std::string> scene_file;
+  if (!p.scene.empty()) scene_file.push_back(p.scene);
+  if (OutputProblem o = check_outputs(files_run_reads({p.input}, scene_file, limits), {{p.output, "-o"}}, p.force))
+    return error(o.path, o.reason);
   // The view: --camera, else the scene's modelview (its "camera"), else the identity.
   glm::mat4 view(1.0f);
   if (!p.scene.empty()) {
@@ -63,7 +67,8 @@ int run_render(const RenderParams& p) {
 
   litbake::BakedMesh mesh;
   litbake::Warnings warnings;
-  if (litbake::Status s = litbake::load_for_render(p.input, mesh, warnings); !s) return error(p.input, s.message);
+  if (litbake::Status s = litbake::load_for_render(p.input, mesh, warnings, limits); !s)
+    return error(p.input, s.message);
   if (!p.quiet) print_warnings(p.input, warnings, std::size_t(p.run.max_warnings));
   litbake::View v;
   if (litbake::Status s = litbake::fit_view(mesh.positions, view, ro, v); !s)
@@ -79,7 +84,7 @@ int run_render(const RenderParams& p) {
   if (!p.quiet) {
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::fprintf(stderr, "litbake: rendered %s -> %s (%dx%d, %s, %d rays per pixel, %zu triangles) in %.3f s\n",
-                 p.input.c_str(), p.output.c_str(), ro.width, ro.height, v.perspective ? "perspective" : "orthographic",
+                 shown(p.input).c_str(), shown(p.output).c_str(), ro.width, ro.height, v.perspective ? "perspective" : "orthographic",
                  ro.samples * ro.samples, mesh.triangle_count(), secs);
   }
   return 0;
@@ -103,6 +108,7 @@ Command add_render_command(CLI::App& app) {
                    "eye,target,up as 9 numbers (mesh space): the view (default: the scene's modelview)");
   cmd->add_option("--threads", rp.threads, "Worker threads (0 = all cores)")->type_name("N")->group("Run");
   cmd->add_flag("--force", rp.force, "Allow the picture to overwrite an input file")->group("Picture");
+  add_side_file_option(cmd, rp.read_outside_folder);
   cmd->add_flag("-q,--quiet", rp.quiet, "Print nothing but errors")->group("Run");
   add_run_options(cmd, rp.run);
   return Command{cmd, [params] { return run_render(*params); }, &params->input};

@@ -10,12 +10,20 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace litbake::cli {
 
 constexpr int kExitError = 1;
 constexpr int kExitUsage = 2;
+
+// What a run that ran out of memory says about its input.
+constexpr const char* kOutOfMemory = "out of memory (the input needs more memory than this machine has)";
+
+// Text the program prints: escape_controls (status.h), so that every line
+// it prints stays one line, whatever a file name or a file's text holds.
+inline std::string shown(std::string_view text) { return escape_controls(text); }
 
 // Prints "litbake: error: <file>: <reason>" (or without the file) and
 // returns kExitError.

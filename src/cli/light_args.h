@@ -61,11 +61,22 @@ inline void add_run_options(CLI::App* app, RunArgs& r) {
       ->group("Run");
 }
 
+// --read-outside-folder, every command's: a mesh's side files may lie
+// outside its folder (LoadLimits::read_outside_folder; docs/robustness.md,
+// "Side files").
+inline void add_side_file_option(CLI::App* app, bool& outside) {
+  app->add_flag("--read-outside-folder", outside,
+                "Let the mesh's side files (MTL libraries, glTF buffers and images) be read from relative paths "
+                "outside its folder (../textures/a.png) and through links that lead out of it; absolute paths and "
+                "URLs stay refused")
+      ->group("Input");
+}
+
 // A mesh file (load_mesh: any format litbake reads), or a generated mesh
 // (make_generated) when the name starts with "gen:".
-inline Status load_input(const std::string& input, Mesh& mesh, Warnings& warnings) {
+inline Status load_input(const std::string& input, Mesh& mesh, Warnings& warnings, const LoadLimits& limits) {
   if (is_generated_spec(input)) return make_generated(input, mesh);
-  return load_mesh(input, mesh, warnings);
+  return load_mesh(input, mesh, warnings, limits);
 }
 
 }  // namespace litbake::cli

@@ -7,33 +7,36 @@
 #include <litbake/version.h>
 
 #include <cstdio>
+#include <new>
 #include <vector>
 
 namespace litbake::cli {
 
 int error(const std::string& file, const std::string& reason) {
-  if (file.empty()) std::fprintf(stderr, "litbake: error: %s\n", reason.c_str());
-  else std::fprintf(stderr, "litbake: error: %s: %s\n", file.c_str(), reason.c_str());
+  if (file.empty()) std::fprintf(stderr, "litbake: error: %s\n", shown(reason).c_str());
+  else std::fprintf(stderr, "litbake: error: %s: %s\n", shown(file).c_str(), shown(reason).c_str());
   return kExitError;
 }
 
 int usage_error(const std::string& command, const std::string& reason) {
-  std::fprintf(stderr, "litbake: error: %s (see litbake %s --help)\n", reason.c_str(), command.c_str());
+  std::fprintf(stderr, "litbake: error: %s (see litbake %s --help)\n", shown(reason).c_str(), command.c_str());
   return kExitUsage;
 }
 
 void print_warnings(const std::string& file, const litbake::Warnings& warnings, std::size_t limit) {
   for (std::size_t i = 0; i < warnings.size() && i < limit; ++i) {
     const litbake::Warning& w = warnings[i];
-    std::fprintf(stderr, "litbake: warning: %s: %s\n", (w.file.empty() ? file : w.file).c_str(), w.message.c_str());
+    std::fprintf(stderr, "litbake: warning: %s: %s\n", shown(w.file.empty() ? file : w.file).c_str(),
+                 shown(w.message).c_str());
   }
   if (warnings.size() > limit)
-    std::fprintf(stderr, "litbake: warning: %s: ... and %zu more warnings\n", file.c_str(), warnings.size() - limit);
+    std::fprintf(stderr, "litbake: warning: %s: ... and %zu more warnings\n", shown(file).c_str(),
+                 warnings.size() - limit);
 }
 
 void print_idle(const std::vector<OptionError>& idle) {
   for (const OptionError& i : idle)
-    std::fprintf(stderr, "litbake: warning: %s\n", idle_text(i, OptionStyle::cli).c_str());
+    std::fprintf(stderr, "litbake: warning: %s\n", shown(idle_text(i, OptionStyle::cli)).c_str());
 }
 
 }  // namespace litbake::cli
@@ -62,21 +65,22 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    std::fprintf(stderr, "litbake: error: %s (see litbake --help)\n", e.what());
+    std::fprintf(stderr, "litbake: error: %s (see litbake --help)\n", shown(e.what()).c_str());
     return kExitUsage;
   }
   for (const Command& c : commands) {
     if (!c.app->parsed()) continue;
     // The library reports failures as Status; what escapes as an exception
-    // is named after the file the command works on, never with the
-    // exception's own text (a standard library message means nothing to a user).
-    const std::string subject = c.subject ? *c.subject : std::string();
+    // is named after the file the command works on (read when it escapes:
+    // the command sets it), never with the exception's own text (a standard
+    // library message means nothing to a user).
+    const auto subject = [&c] { return c.subject ? *c.subject : std::string(); };
     try {
       return c.run();
     } catch (const std::bad_alloc&) {
-      return error(subject, "out of memory (the input needs more memory than this machine has)");
+      return error(subject(), kOutOfMemory);
     } catch (const std::exception&) {
-      return error(subject, "cannot be processed: internal error (please report it with this file)");
+      return error(subject(), "cannot be processed: internal error (please report it with this file)");
     }
   }
   return kExitUsage;

@@ -1,6 +1,10 @@
 // cli/outputs.cpp: check_outputs and OutputRestorePoint (outputs.h).
 #include "outputs.h"
 
+#include "base/file_identity.h"
+
+#include <litbake/generate.h>
+
 #include <cerrno>
 #include <filesystem>
 #include <optional>
@@ -12,36 +16,9 @@ namespace litbake::cli {
 namespace {
 
 namespace fs = std::filesystem;
-
-// What a path names: the file's device and inode where it exists (following
-// symlinks), else its absolute path with every existing part resolved.
-struct Identity {
-  bool exists = false;
-  dev_t dev = 0;
-  ino_t ino = 0;
-  std::string resolved;
-  bool is_directory = false;
-};
-
-Identity identify(const std::string& path) {
-  Identity id;
-  struct stat st {};
-  if (::stat(path.c_str(), &st) == 0) {
-    id.exists = true;
-    id.dev = st.st_dev;
-    id.ino = st.st_ino;
-    id.is_directory = S_ISDIR(st.st_mode);
-  }
-  std::error_code ec;
-  const fs::path resolved = fs::weakly_canonical(fs::absolute(path, ec), ec);
-  id.resolved = ec ? path : resolved.lexically_normal().string();
-  return id;
-}
-
-bool same_file(const Identity& a, const Identity& b) {
-  if (a.exists && b.exists) return a.dev == b.dev && a.ino == b.ino;
-  return a.resolved == b.resolved;
-}
+using detail::FileIdentity;
+using detail::file_identity;
+using detail::same_file;
 
 std::optional<long> name_max(const std::string& path) {
   fs::path dir = fs::path(path).parent_path();
@@ -51,29 +28,57 @@ std::optional<long> name_max(const std::string& path) {
   return n;
 }
 
+// Why `o` cannot be written before any work: a directory, a folder that is
+// missing or no folder, a name too long; "" when it can.
+std::string unwritable(const NamedPath& o, const FileIdentity& id) {
+  if (id.is_directory) return o.option + ": is a directory, not a file";
+  std::error_code ec;
+  const fs::path parent = fs::path(o.path).parent_path();
+  if (!o.folder_made_by_command && !parent.empty() && !fs::is_directory(parent, ec))
+    return o.option + ": cannot create a file in " + parent.string() +
+           (fs::exists(parent, ec) ? ": not a directory" : ": no such directory");
+  const std::string name = fs::path(o.path).filename().string();
+  if (const std::optional<long> max = name_max(o.path); max && name.size() > std::size_t(*max))
+    return o.option + ": file name too long (" + std::to_string(name.size()) + " bytes; at most " +
+           std::to_string(*max) + ")";
+  return "";
+}
+
 }  // namespace
 
-OutputProblem check_outputs(const std::vector<std::string>& inputs, const std::vector<NamedPath>& outputs,
-                            bool force) {
-  std::vector<Identity> in;
+std::vector<ReadPath> files_run_reads(const std::vector<std::string>& meshes, const std::vector<std::string>& others,
+                                      const LoadLimits& limits) {
+  std::vector<ReadPath> read;
+  for (const std::string& m : meshes) {
+    if (is_generated_spec(m)) continue;
+    const std::vector<std::string> files = files_read(m, limits);
+    read.push_back({m, ""});
+    for (std::size_t i = 1; i < files.size(); ++i) read.push_back({files[i], m});
+  }
+  for (const std::string& o : others) read.push_back({o, ""});
+  return read;
+}
+
+void add_mesh_output(std::vector<NamedPath>& outputs, const std::string& path, const std::string& option,
+                     bool folder_made_by_command) {
+  for (const std::string& f : written_files(path)) outputs.push_back({f, option, folder_made_by_command});
+}
+
+OutputProblem check_outputs(const std::vector<ReadPath>& inputs, const std::vector<NamedPath>& outputs, bool force) {
+  std::vector<FileIdentity> in;
   in.reserve(inputs.size());
-  for (const std::string& p : inputs) in.push_back(identify(p));
-  std::vector<Identity> out;
+  for (const ReadPath& p : inputs) in.push_back(file_identity(p.path));
+  std::vector<FileIdentity> out;
   for (const NamedPath& o : outputs) {
-    const Identity id = identify(o.path);
-    if (id.is_directory) return {o.path, o.option + ": is a directory, not a file"};
-    std::error_code ec;
-    const fs::path parent = fs::path(o.path).parent_path();
-    if (!o.folder_made_by_command && !parent.empty() && !fs::is_directory(parent, ec))
-      return {o.path, o.option + ": cannot create a file in " + parent.string() +
-                          (fs::exists(parent, ec) ? ": not a directory" : ": no such directory")};
-    const std::string name = fs::path(o.path).filename().string();
-    if (const std::optional<long> max = name_max(o.path); max && name.size() > std::size_t(*max))
-      return {o.path, o.option + ": file name too long (" + std::to_string(name.size()) + " bytes; at most " +
-                          std::to_string(*max) + ")"};
-    for (std::size_t i = 0; i < in.size(); ++i)
-      if (!force && same_file(id, in[i]))
-        return {o.path, o.option + ": refusing to overwrite the input file " + inputs[i] + " (use --force)"};
+    const FileIdentity id = file_identity(o.path);
+    if (std::string why = unwritable(o, id); !why.empty()) return {o.path, why};
+    for (std::size_t i = 0; i < in.size(); ++i) {
+      if (force || !same_file(id, in[i])) continue;
+      const ReadPath& r = inputs[i];
+      return {o.path, o.option + ": refusing to overwrite " +
+                          (r.read_by.empty() ? "the input file " + r.path : "a file that the input " + r.read_by + " reads") +
+                          " (use --force)"};
+    }
     for (std::size_t j = 0; j < out.size(); ++j)
       if (same_file(id, out[j]))
         return {o.path, o.option + ": the same file as " + outputs[j].option + " " + outputs[j].path +

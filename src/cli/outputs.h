@@ -1,10 +1,13 @@
 // cli/outputs.h: the one rule every file the program writes follows.
 //
-// Before any work starts, a command lists the files it reads and the files it
-// will write; check_outputs refuses the run when
-//   - an output is one of the inputs (the same file, found by device and
-//     inode, so a symlink or a hard link to an input counts), unless `force`
-//     (`--force`) allows overwriting the input, or
+// Before any work starts, a command lists the files it reads (the meshes,
+// every side file their loads read: files_read in mesh.h; the scene) and the
+// files it will write (each mesh output with the files its writer writes
+// beside it: written_files in export.h; --stats; pictures; a report's
+// files); check_outputs refuses the run when
+//   - an output is one of the files read (the same file by the rule of
+//     base/file_identity.h: device and inode, so a symlink or a hard link to
+//     an input counts), unless `force` (`--force`) allows overwriting it, or
 //   - two outputs are the same file (never allowed: one would replace the
 //     other), or
 //   - an output path is a directory or its name is longer than the file
@@ -13,6 +16,7 @@
 #pragma once
 
 #include <litbake/export.h>
+#include <litbake/mesh.h>
 
 #include <memory>
 #include <string>
@@ -32,8 +36,24 @@ struct NamedPath {
   bool folder_made_by_command = false;  // its folder is created by the command (a compare report)
 };
 
-OutputProblem check_outputs(const std::vector<std::string>& inputs, const std::vector<NamedPath>& outputs,
-                            bool force);
+// A file the run reads: given on the command line (`read_by` empty), or a
+// side file that the load of the input `read_by` reads.
+struct ReadPath {
+  std::string path;
+  std::string read_by;
+};
+
+// Every file the run reads: each mesh input with the side files its load
+// reads (gen: inputs read none), then `others` (a --scene).
+std::vector<ReadPath> files_run_reads(const std::vector<std::string>& meshes, const std::vector<std::string>& others,
+                                      const LoadLimits& limits);
+
+// `path`, written as option `option`, with the files its format's writer
+// writes beside it (written_files), appended to `outputs`.
+void add_mesh_output(std::vector<NamedPath>& outputs, const std::string& path, const std::string& option,
+                     bool folder_made_by_command = false);
+
+OutputProblem check_outputs(const std::vector<ReadPath>& inputs, const std::vector<NamedPath>& outputs, bool force);
 
 // What a failed run leaves: nothing it changed (docs/robustness.md). The
 // mesh is written first (atomically, by bake_file), then --stats; if the

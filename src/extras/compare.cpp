@@ -219,7 +219,7 @@ void make_sheets(const CompareOptions& opt, CompareResult& out) {
 
 // The options checked and the scene every variant is lit with.
 Status lit_scene(const Mesh& mesh, const Scene& scene, const BakeOptions& bake, Scene& lit) {
-  if (OptionError e = validate(bake)) return Status::error(option_text(e, OptionStyle::keyword));
+  if (OptionError e = validate(bake)) return Status::error(option_text(e, bake.option_style));
   if (bake.max_error != 0.0)
     return Status::error("max_error: compare does not refine (the variants are compared triangle by triangle)");
   return scene_for_bake(scene, bake, mesh.positions, lit);

@@ -277,15 +277,15 @@ Status render_mesh(const BakedMesh& mesh, const View& view, const RenderOptions&
   return es.status("tracing");
 }
 
-Status load_for_render(const std::string& path, BakedMesh& out, Warnings& warnings) {
+Status load_for_render(const std::string& path, BakedMesh& out, Warnings& warnings, const LoadLimits& limits) {
   out = BakedMesh{};
   // glTF through read_gltf, which keeps its colours as they are (no grey);
   // every other format litbake reads through load_mesh.
   const FormatInfo* format = format_for_path(path);
   if (format && (format->id == "gltf" || format->id == "glb"))
-    return read_gltf(path, out, warnings);
+    return read_gltf(path, out, warnings, limits);
   Mesh m;
-  if (Status s = load_mesh(path, m, warnings); !s) return s;
+  if (Status s = load_mesh(path, m, warnings, limits); !s) return s;
   out.positions = std::move(m.positions);
   out.triangles = std::move(m.triangles);
   if (m.has_colors()) {

@@ -4,9 +4,11 @@
 // check every reader ends with.
 //
 // Adding a format: its reader (io/<name>_read.cpp) and writer
-// (io/<name>_write.cpp), declared below, and its row in kRows. Nothing else
-// names formats: io/CMakeLists.txt builds every io/*.cpp, and the messages,
-// the CLI's help and the idle-option warnings come from the table.
+// (io/<name>_write.cpp), declared below, and its row in kRows; a reader that
+// opens side files (base/side_file.h) lists them for files_read, a writer
+// that writes files beside its output lists them for written_files. Nothing
+// else names formats: io/CMakeLists.txt builds every io/*.cpp, and the
+// messages, the CLI's help and the idle-option warnings come from the table.
 #include <litbake/formats.h>
 
 #include <litbake/export.h>
@@ -33,6 +35,10 @@ namespace detail {
 // The readers and writers without a public declaration of their own.
 Status load_om(const std::string& path, Mesh& out, Warnings& warnings, const LoadLimits& limits);  // om_read.cpp
 Status write_om(const std::string& path, const BakedMesh& mesh, const WriteOptions& options);     // om_write.cpp
+// The side files a load of `path` would read, found by the side-file rule
+// without reading them or the mesh's data (obj_read.cpp, gltf_read.cpp).
+Status obj_side_files(const std::string& path, const LoadLimits& limits, std::vector<std::string>& files);
+Status gltf_side_files(const std::string& path, const LoadLimits& limits, std::vector<std::string>& files);
 
 }  // namespace detail
 
@@ -40,6 +46,11 @@ namespace {
 
 using Reader = Status (*)(const std::string&, Mesh&, Warnings&, const LoadLimits&);
 using Writer = Status (*)(const std::string&, const BakedMesh&, const WriteOptions&);
+// The side files a reader opens for a mesh file (files_read).
+using SideReads = Status (*)(const std::string&, const LoadLimits&, std::vector<std::string>&);
+// The files a writer writes beside its output (written_files); the mesh is
+// null where only the output's name is known.
+using SideWrites = void (*)(const std::string&, const BakedMesh*, std::vector<std::string>&);
 
 Status write_gltf_text(const std::string& path, const BakedMesh& mesh, const WriteOptions& options) {
   return write_gltf(path, mesh, options, false);
@@ -82,11 +93,13 @@ struct Row {
   FormatCarries carries;  // colors, alpha, float_colors, ao, normals, texcoords, hierarchy, materials
   Reader read;
   Writer write;
+  SideReads side_reads = nullptr;    // null: the reader opens the mesh file alone
+  SideWrites side_writes = nullptr;  // null: the writer writes its output alone
 };
 
 const Row kRows[] = {
     {"obj", "OBJ", kObj, nullptr, "", {true, false, false, false, true, false, false, false}, load_obj,
-     write_obj},
+     write_obj, detail::obj_side_files},
     {"ply", "PLY", kPly, starts_with_ply, "starts with \"ply\"",
      {true, true, true, true, true, false, false, false}, load_ply, write_ply},
     {"off", "OFF", kOff, has_off_keyword, "\"OFF\" among the first 8 bytes",
@@ -94,9 +107,9 @@ const Row kRows[] = {
     {"stl", "STL", kStl, starts_with_solid, "the first word is \"solid\", in any case",
      {false, false, false, false, false, false, false, false}, load_stl, nullptr},
     {"gltf", "glTF", kGltf, nullptr, "", {true, true, true, true, true, false, false, false}, load_gltf,
-     write_gltf_text},
+     write_gltf_text, detail::gltf_side_files},
     {"glb", "GLB", kGlb, starts_with_gltf_magic, "starts with \"glTF\"",
-     {true, true, true, true, true, false, false, false}, load_gltf, write_glb},
+     {true, true, true, true, true, false, false, false}, load_gltf, write_glb, detail::gltf_side_files},
     {"om", ".om", kOm, starts_with_om, "starts with \"OM\" and T, Q or P",
      {true, false, false, false, true, false, false, false}, detail::load_om, detail::write_om},
 };
@@ -232,6 +245,24 @@ Status load_mesh_as(const std::string& path, std::string_view format, Mesh& out,
   const Row* row = nullptr;
   if (Status s = pick_format(path, format, row); !s) return s;
   return run_reader(row->read, path, out, warnings, limits);
+}
+
+std::vector<std::string> files_read(const std::string& path, const LoadLimits& limits) {
+  std::vector<std::string> files = {path};
+  const Row* row = nullptr;
+  if (!pick_format(path, "", row)) return files;
+  // A file the reader will refuse lists itself alone: its load says why.
+  std::vector<std::string> side;
+  if (row->side_reads && row->side_reads(path, limits, side)) files.insert(files.end(), side.begin(), side.end());
+  return files;
+}
+
+std::vector<std::string> written_files(const std::string& path, const BakedMesh* mesh) {
+  std::vector<std::string> files = {path};
+  const FormatInfo* f = format_for_path(path);
+  const Row* row = f ? row_of(*f) : nullptr;
+  if (row && row->side_writes) row->side_writes(path, mesh, files);
+  return files;
 }
 
 Status write_mesh(const std::string& path, const BakedMesh& mesh, const WriteOptions& options) {

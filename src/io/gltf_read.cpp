@@ -11,6 +11,7 @@
 #include <litbake/normals.h>
 
 #include "base/file_data.h"
+#include "base/side_file.h"
 #include "io/load_shared.h"
 
 #include <nlohmann/json.hpp>
@@ -610,6 +611,7 @@ struct BufferFiles {
   std::map<std::string, std::vector<unsigned char>> bytes;
   std::map<std::string, std::string> uri;  // name -> the uri it came from
   std::map<std::string, int> readers;      // buffers still to read it
+  std::vector<std::string> paths;          // the files read (Mesh::read_files)
   std::uint64_t total = 0;
 };
 
@@ -637,57 +639,28 @@ std::string tinygltf_name(const std::string& uri) {
   return r;
 }
 
-// The file name a relative URI reference names (RFC 3986 percent-decoding).
-std::string file_name(const std::string& uri, const std::string& where) {
-  std::string r;
-  for (std::size_t i = 0; i < uri.size(); ++i) {
-    if (uri[i] != '%') {
-      r += uri[i];
-      continue;
-    }
-    if (i + 2 >= uri.size() || !std::isxdigit(static_cast<unsigned char>(uri[i + 1])) ||
-        !std::isxdigit(static_cast<unsigned char>(uri[i + 2])))
-      reject(where + ": malformed percent-encoding");
-    r += char(std::stoi(uri.substr(i + 1, 2), nullptr, 16));
-    i += 2;
-  }
-  if (r.find('\0') != std::string::npos) reject(where + ": names a file with a NUL byte");
-  return r;
-}
-
-// A URI with a scheme (RFC 3986 3.1: ALPHA *(ALPHA / DIGIT / "+" / "-" / ".") ":").
-bool has_scheme(const std::string& uri) {
-  if (uri.empty() || !std::isalpha(static_cast<unsigned char>(uri[0]))) return false;
-  for (char c : uri) {
-    if (c == ':') return true;
-    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '+' && c != '-' && c != '.') return false;
-  }
-  return false;
-}
-
-// glTF 2.0 spec, "URIs": relative URIs are relative to the glTF file. Absolute
-// paths and other schemes are refused, so a file names nothing outside what
-// sits around it on purpose; the file must be regular (no FIFO, device or
-// directory) and hold at least byteLength bytes, of which that many are read.
-void read_buffer_files(const json& root, const std::string& path, const Facts& facts, BufferFiles& files) {
-  static const std::string kNotRelative =
-      "not a relative file path (litbake reads buffers from data: URIs and files beside the glTF file)";
-  const std::filesystem::path dir = std::filesystem::path(path).parent_path();
+// glTF 2.0 spec, "URIs": relative URIs are relative to the glTF file. The
+// side-file rule (base/side_file.h) resolves each one: relative paths only,
+// in the glTF file's folder unless LoadLimits::read_outside_folder; the file
+// must be regular (no FIFO, device or directory) and hold at least
+// byteLength bytes, of which that many are read. `files.paths` gets each
+// file read, in buffer order.
+void read_buffer_files(const json& root, const std::string& path, const Facts& facts, const LoadLimits& limits,
+                       BufferFiles& files) {
   const json& buffers = objects(root, "buffers");
   for (std::size_t i : facts.external) {
     const std::string& uri = buffers[i]["uri"].get_ref<const std::string&>();
     const std::string where = item("buffers", i) + ".uri '" + detail::shorten(uri) + "'";
     if (uri.empty()) reject(item("buffers", i) + ".uri: empty");
-    if (has_scheme(uri) || uri[0] == '/') reject(where + ": " + kNotRelative);
     const std::string name = tinygltf_name(uri);
     if (auto it = files.uri.find(name); it != files.uri.end()) {
       if (it->second != uri) reject(where + ": tinygltf cannot tell it from '" + detail::shorten(it->second) + "'");
       ++files.readers[name];
       continue;
     }
-    const std::string name_in_dir = file_name(uri, where);
-    if (name_in_dir[0] == '/') reject(where + ": " + kNotRelative);  // e.g. "%2Fdev%2Fzero"
-    const std::string file = dir.empty() ? name_in_dir : dir.string() + "/" + name_in_dir;
+    std::string file;
+    if (std::string why = detail::side_file_uri(path, uri, limits.read_outside_folder, file); !why.empty())
+      reject(where + ": " + why);
     Fd f;
     std::uint64_t size = 0;
     if (std::string why = open_regular(file, f, size); !why.empty()) reject(where + ": " + why);
@@ -698,7 +671,32 @@ void read_buffer_files(const json& root, const std::string& path, const Facts& f
     files.bytes[name] = std::move(data);
     files.uri[name] = uri;
     files.readers[name] = 1;
+    files.paths.push_back(file);
     files.total += bytes;
+  }
+}
+
+// The files read_buffer_files reads, and the image files the glTF names,
+// by the same rule (those that exist), without reading any of them.
+void list_side_files(const std::string& path, const LoadLimits& limits, std::vector<std::string>& files) {
+  Input in;
+  read_input(path, in);
+  split_glb(in);
+  const json root = parse_json(in);
+  Facts facts;
+  check_json(root, in, facts);
+  std::vector<std::string> uris;
+  const json& buffers = objects(root, "buffers");
+  for (std::size_t i : facts.external) uris.push_back(buffers[i]["uri"].get<std::string>());
+  for (const json& image : objects(root, "images"))
+    if (const json* uri = find(image, "uri"); uri && uri->is_string() && !is_data_uri(uri->get_ref<const std::string&>()))
+      uris.push_back(uri->get<std::string>());
+  for (const std::string& uri : uris) {
+    std::string file;
+    struct stat st {};
+    if (detail::side_file_uri(path, uri, limits.read_outside_folder, file).empty() && ::stat(file.c_str(), &st) == 0 &&
+        std::find(files.begin(), files.end(), file) == files.end())
+      files.push_back(file);
   }
 }
 
@@ -1406,7 +1404,7 @@ void read_mesh(const std::string& path, Mesh& out, Warnings& warnings, const Loa
   Facts facts;
   check_json(root, in, facts);
   BufferFiles files;
-  read_buffer_files(root, path, facts, files);
+  read_buffer_files(root, path, facts, limits, files);
   tinygltf::Model model;
   parse_model(in, root, files, model);
 
@@ -1467,6 +1465,8 @@ void read_mesh(const std::string& path, Mesh& out, Warnings& warnings, const Loa
     warnings.push_back(std::to_string(m.counts.skipped_elements) +
                        " points/lines ignored (they have no area to light)");
   if (Status s = validate_mesh(m); !s) reject(s.message);
+  m.read_files = {path};
+  m.read_files.insert(m.read_files.end(), files.paths.begin(), files.paths.end());
   out = std::move(m);
 }
 
@@ -1491,10 +1491,25 @@ Status load_gltf(const std::string& path, Mesh& out, Warnings& warnings, const L
   }
 }
 
-Status read_gltf(const std::string& path, BakedMesh& out, Warnings& warnings) {
+namespace detail {
+
+Status gltf_side_files(const std::string& path, const LoadLimits& limits, std::vector<std::string>& files) {
+  try {
+    list_side_files(path, limits, files);
+    return Status::success();
+  } catch (const Reject& r) {
+    return Status::error(r.message);
+  } catch (const std::exception&) {
+    return Status::error("cannot read glTF");
+  }
+}
+
+}  // namespace detail
+
+Status read_gltf(const std::string& path, BakedMesh& out, Warnings& warnings, const LoadLimits& limits) {
   out = BakedMesh{};
   Mesh m;
-  if (Status s = load_gltf(path, m, warnings); !s) return s;
+  if (Status s = load_gltf(path, m, warnings, limits); !s) return s;
   if (m.triangles.empty()) return Status::error("no triangles in the file");
   out.positions = std::move(m.positions);
   out.triangles = std::move(m.triangles);

@@ -17,6 +17,7 @@
 #include <litbake/normals.h>
 
 #include "base/file_data.h"
+#include "base/side_file.h"
 #include "io/load_shared.h"
 #include "io/triangulate.h"
 
@@ -32,6 +33,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <filesystem>
 #include <istream>
 #include <limits>
 #include <map>
@@ -532,18 +534,25 @@ void add_mtl_warnings(const std::string& file, const std::string& text, Warnings
 
 // tinyobjloader's MaterialFileReader opens whatever `mtllib` names: a FIFO,
 // /dev/stdin or ../../dev/zero beside the OBJ would hang the load or read
-// without end. This one opens regular files only, checks each with check_mtl
-// before LoadMtl reads it (BOM removed), and gives single-value colour terms
-// to all three channels. A check failure stops the load: failure() holds it,
-// "<mtllib name> line N: ...".
+// without end. This one finds the file by the side-file rule
+// (base/side_file.h: a relative path, in the OBJ's folder unless `outside`),
+// opens regular files only, checks each with check_mtl before LoadMtl reads
+// it (BOM removed), and gives single-value colour terms to all three
+// channels. A check failure stops the load: failure() holds it, "<mtllib
+// name> line N: ...". read_files() lists the files it read.
 class RegularFileMaterialReader : public tinyobj::MaterialReader {
  public:
-  explicit RegularFileMaterialReader(std::string dir) : dir_(std::move(dir)) {}
+  RegularFileMaterialReader(const std::string& obj_path, bool outside)
+      : obj_path_(obj_path), dir_(std::filesystem::path(obj_path).parent_path().string()), outside_(outside) {}
   bool operator()(const std::string& id, std::vector<tinyobj::material_t>* materials,
                   std::map<std::string, int>* names, std::string* warn, std::string* err) override {
     if (!failure_) return false;
-    const std::string file = dir_.empty() ? id : dir_ + "/" + id;
     const std::string shown = detail::shorten(id, 60);  // the name as messages give it
+    std::string file;
+    if (std::string why = detail::side_file_path(obj_path_, id, outside_, file); !why.empty()) {
+      missing_.push_back({shown, why});
+      return false;
+    }
     if (!detail::is_regular_file(file)) {
       missing_.push_back({shown, "is not found or not a regular file"});
       return false;
@@ -553,6 +562,7 @@ class RegularFileMaterialReader : public tinyobj::MaterialReader {
       missing_.push_back({shown, "cannot be opened"});
       return false;
     }
+    read_files_.push_back(file);
     const std::string_view bytes = without_utf8_bom(data.view());
     std::vector<MtlGrey> greys;
     std::size_t newmtl = 0;
@@ -587,13 +597,44 @@ class RegularFileMaterialReader : public tinyobj::MaterialReader {
   };
   std::vector<Missing>& missing() { return missing_; }
   Warnings& warnings() { return warnings_; }  // about the MTL files read
+  std::vector<std::string>& read_files() { return read_files_; }
 
  private:
-  std::string dir_;
+  std::string obj_path_, dir_;
+  bool outside_ = false;
+  std::vector<std::string> read_files_;
   Status failure_ = Status::success();
   std::vector<Missing> missing_;
   Warnings warnings_;
 };
+
+// The names an `mtllib` line gives (`rest`: the line after "mtllib "), as
+// tinyobjloader splits them (SplitString: ' ' separates, '\\' escapes the
+// next character), each also without trailing tabs and CRs, which
+// tinyobjloader keeps: the files RegularFileMaterialReader may be asked for.
+void mtllib_names(std::string_view rest, std::vector<std::string>& names) {
+  std::string token;
+  bool escaping = false;
+  const auto add = [&] {
+    names.push_back(token);
+    const std::size_t end = token.find_last_not_of("\t\r");
+    if (end != std::string::npos && end + 1 < token.size()) names.push_back(token.substr(0, end + 1));
+  };
+  for (char c : rest) {
+    if (!escaping && c == '\\') {
+      escaping = true;
+      continue;
+    }
+    if (!escaping && c == ' ') {
+      if (!token.empty()) add();
+      token.clear();
+      continue;
+    }
+    escaping = false;
+    token += c;
+  }
+  if (!token.empty()) add();
+}
 
 // tinyobj::ObjReader's interface, with the material reader above.
 struct ObjParse {
@@ -604,16 +645,17 @@ struct ObjParse {
   Status material_failure = Status::success();  // RegularFileMaterialReader::failure()
   std::vector<RegularFileMaterialReader::Missing> missing_libraries;
   Warnings mtl_warnings;
-  bool parse(const std::string& path, std::string_view bytes) {
+  std::vector<std::string> mtl_files;  // the MTL files read
+  bool parse(const std::string& path, std::string_view bytes, bool outside) {
     MemoryBuffer buf(bytes);
     std::istream in(&buf);
-    const auto slash = path.find_last_of('/');
-    RegularFileMaterialReader mtl(slash == std::string::npos ? std::string() : path.substr(0, slash));
+    RegularFileMaterialReader mtl(path, outside);
     const bool ok = tinyobj::LoadObj(&attrib, &shapes, &materials, &warning, &error, &in, &mtl,
                                      /*triangulate=*/false, /*default_vcols_fallback=*/true);
     material_failure = mtl.failure();
     missing_libraries = std::move(mtl.missing());
     mtl_warnings = std::move(mtl.warnings());
+    mtl_files = std::move(mtl.read_files());
     return ok;
   }
 };
@@ -674,14 +716,14 @@ void add_obj_warnings(const ObjParse& reader, Warnings& out) {
 // line and the real reason), then an MTL check's, then tinyobjloader's.
 // tinyobjloader's warnings, and its errors when it still succeeded, go to
 // `warnings`. Normals the check found non-finite are made NaN.
-Status parse_obj(const std::string& path, std::string_view bytes, ObjParse& reader, Warnings& warnings) {
+Status parse_obj(const std::string& path, std::string_view bytes, bool outside, ObjParse& reader, Warnings& warnings) {
   ObjScan scanned;
   tbb::task_group scan;
   scan.run([&] { scanned = scan_obj_lines(bytes, false); });
   bool ok = false;
   bool out_of_memory = false;
   try {
-    ok = reader.parse(path, bytes);
+    ok = reader.parse(path, bytes, outside);
   } catch (const std::bad_alloc&) {
     out_of_memory = true;
   }
@@ -891,7 +933,7 @@ Status load_obj(const std::string& path, Mesh& out, Warnings& warnings, const Lo
   if (Status s = check_encoding(file.view()); !s) return s;
   const std::string_view bytes = without_utf8_bom(file.view());
   ObjRead read;
-  if (Status s = parse_obj(path, bytes, read.parse, warnings); !s) return s;
+  if (Status s = parse_obj(path, bytes, limits.read_outside_folder, read.parse, warnings); !s) return s;
   if (Status s = recover_face_sizes(bytes, read); !s) return s;
 
   tinyobj::attrib_t& attrib = read.parse.attrib;
@@ -906,8 +948,43 @@ Status load_obj(const std::string& path, Mesh& out, Warnings& warnings, const Lo
   if (m.counts.skipped_elements > 0)
     warnings.push_back(std::to_string(m.counts.skipped_elements) + " points/lines ignored (they have no area to light)");
   if (Status s = validate_mesh(m); !s) return s;
+  m.read_files = {path};
+  m.read_files.insert(m.read_files.end(), read.parse.mtl_files.begin(), read.parse.mtl_files.end());
   out = std::move(m);
   return Status::success();
 }
+
+namespace detail {
+
+// Every `mtllib` line (a line whose first token is "mtllib", lines split as
+// tinyobjloader splits them: at \n, \r\n or a lone \r) and the MTL files its
+// names lead to by the side-file rule, as RegularFileMaterialReader finds
+// them; those that exist are listed.
+Status obj_side_files(const std::string& path, const LoadLimits& limits, std::vector<std::string>& files) {
+  detail::FileData file;
+  if (Status s = file.open(path); !s) return s;
+  const std::string_view bytes = without_utf8_bom(file.view());
+  constexpr std::string_view kKeyword = "mtllib";
+  std::vector<std::string> names;
+  for (std::size_t at = bytes.find(kKeyword); at != std::string_view::npos; at = bytes.find(kKeyword, at + 1)) {
+    std::size_t start = at;
+    while (start > 0 && (bytes[start - 1] == ' ' || bytes[start - 1] == '\t')) --start;
+    const bool line_start = start == 0 || bytes[start - 1] == '\n' || bytes[start - 1] == '\r';
+    const std::size_t after = at + kKeyword.size();
+    if (!line_start || after >= bytes.size() || (bytes[after] != ' ' && bytes[after] != '\t')) continue;
+    const std::size_t end = bytes.find_first_of("\r\n", after);
+    mtllib_names(bytes.substr(after + 1, end == std::string_view::npos ? end : end - after - 1), names);
+  }
+  for (const std::string& name : names) {
+    std::string found;
+    struct stat st {};
+    if (detail::side_file_path(path, name, limits.read_outside_folder, found).empty() &&
+        ::stat(found.c_str(), &st) == 0 && std::find(files.begin(), files.end(), found) == files.end())
+      files.push_back(found);
+  }
+  return Status::success();
+}
+
+}  // namespace detail
 
 }  // namespace litbake

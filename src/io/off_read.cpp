@@ -316,6 +316,7 @@ Status load(const std::string& path, Mesh& out, Warnings& warnings, const LoadLi
     warnings.push_back("binary data after the " + std::to_string(h.faces) + " declared faces (from line " +
                        std::to_string(lines.line()) + ") was ignored");
   if (Status v = validate_mesh(m); !v) return v;
+  m.read_files = {path};
   out = std::move(m);
   return Status::success();
 }

@@ -433,6 +433,7 @@ Status load_om(const std::string& path, Mesh& out, Warnings& warnings, const Loa
     if (!faces) return faces;
     if (out.triangles.empty() && out.vertex_count() > 0) found.push_back("the file has vertices but no faces");
     if (Status s = validate_mesh(out); !s) return s;
+    out.read_files = {path};
     warnings.insert(warnings.end(), found.begin(), found.end());
     return Status::success();
   });

@@ -901,6 +901,7 @@ Status load(const std::string& path, Mesh& out, Warnings& warnings, const LoadLi
                        " PLY faces with fewer than 3 vertices (points or lines) were skipped");
   if (m.counts.file_faces == 0) warnings.push_back("PLY file has no faces");
   if (Status v = validate_mesh(m); !v) return v;
+  m.read_files = {path};
   out = std::move(m);
   return Status::success();
 }

@@ -312,6 +312,7 @@ Status load(const std::string& path, Mesh& out, Warnings& warnings, const LoadLi
     return Status::error("STL has " + std::to_string(m.vertex_count()) + " distinct vertices, more than the limit of " +
                          std::to_string(limits.max_vertices));
   if (Status v = validate_mesh(m); !v) return v;
+  m.read_files = {path};
   out = std::move(m);
   return Status::success();
 }

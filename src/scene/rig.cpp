@@ -1,10 +1,23 @@
 // scene/rig.cpp: the automatic key / fill / rim light rig (rig.h).
 #include <litbake/rig.h>
 
+#include <algorithm>
+#include <cfloat>
 #include <cmath>
+#include <cstdio>
 #include <limits>
+#include <string>
 
 namespace litbake {
+namespace {
+
+std::string short_number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.2g", v);
+  return buf;
+}
+
+}  // namespace
 
 bool parse_up_axis(const std::string& name, glm::vec3& up) {
   std::string s = name;
@@ -38,6 +51,11 @@ Status rig_camera(std::span<const float> positions, const glm::vec3& up, glm::ma
   if (!(r > 0.0)) r = 1.0;  // a single point: any distance frames it
   const double d = r / std::sin(20.0 * 3.14159265358979323846 / 180.0);
   const glm::dvec3 eye = c + d * back;
+  const double far = std::max({std::fabs(eye.x), std::fabs(eye.y), std::fabs(eye.z)});
+  if (!(far <= double(FLT_MAX)))
+    return Status::error("light rig: the camera that frames this mesh would stand at " + short_number(far) +
+                         " from the origin, beyond float's range (3.4e+38): the mesh is too large to frame "
+                         "(give a camera)");
   view = look_at(glm::vec3(eye), glm::vec3(c), up);
   return Status::success();
 }

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "base/file_data.h"
+#include "base/unit_vector.h"
 
 #include <algorithm>
 #include <cmath>
@@ -26,8 +27,9 @@ Scene default_scene() {
 
 glm::mat4 look_at(const glm::vec3& eye, const glm::vec3& target, const glm::vec3& up) {
   // gluLookAt: f = unit(target - eye), s = unit(f x up), u = s x f; M = [s; u; -f] * T(-eye).
-  const glm::vec3 f = glm::normalize(target - eye);
-  const glm::vec3 s = glm::normalize(glm::cross(f, up));
+  // unit_vector forms them in double where float cannot (an eye 1e30 or 1e-30 from its target).
+  const glm::vec3 f = detail::unit_vector(target - eye);
+  const glm::vec3 s = detail::unit_vector(glm::cross(f, up));
   const glm::vec3 u = glm::cross(s, f);
   glm::mat4 m(1.0f);
   m[0][0] = s.x; m[1][0] = s.y; m[2][0] = s.z;
@@ -146,7 +148,9 @@ LightArea parse_area(const json& j, const std::string& path, bool directional, c
     const std::string p = join(path, key);
     if (!j.contains(key)) fail(p, "missing (the " + shape + "'s size)");
     const float v = number(j[key], p);
-    if (!(v > 0.0f)) fail(p, "must be > 0, got " + j[key].dump());
+    if (!(v > 0.0f))
+      fail(p, "must be > 0, got " + j[key].dump() +
+                  (j[key].get<double>() > 0.0 ? ", which is 0 as a float (the smallest positive float is 1.4e-45)" : ""));
     return v;
   };
   if (directional) {
@@ -168,18 +172,20 @@ LightArea parse_area(const json& j, const std::string& path, bool directional, c
     check_keys(j, path, {"shape", "radius", "normal"});
     a.radius = positive("radius");
     a.normal = j.contains("normal") ? vec<3>(j["normal"], join(path, "normal")) : spot_direction;
-    if (glm::length(a.normal) == 0.0f)
+    if (a.normal == glm::vec3(0.0f))
       fail(join(path, "normal"), j.contains("normal") ? "must not be zero" : "missing (spot_direction is zero)");
-    a.normal = glm::normalize(a.normal);
+    a.normal = detail::unit_vector(a.normal);
   } else {
     check_keys(j, path, {"shape", "u", "v"});
     if (!j.contains("u")) fail(join(path, "u"), "missing (the rectangle's first edge vector)");
     if (!j.contains("v")) fail(join(path, "v"), "missing (the rectangle's second edge vector)");
     a.u = vec<3>(j["u"], join(path, "u"));
     a.v = vec<3>(j["v"], join(path, "v"));
-    if (glm::length(a.u) == 0.0f) fail(join(path, "u"), "must not be zero");
-    if (glm::length(a.v) == 0.0f) fail(join(path, "v"), "must not be zero");
-    if (glm::length(glm::cross(a.u, a.v)) <= 1e-6f * glm::length(a.u) * glm::length(a.v))
+    if (a.u == glm::vec3(0.0f)) fail(join(path, "u"), "must not be zero");
+    if (a.v == glm::vec3(0.0f)) fail(join(path, "v"), "must not be zero");
+    // In double: float squares edges beyond 1e19 to infinity and below 1e-19 to 0.
+    const glm::dvec3 u(a.u), v(a.v);
+    if (glm::length(glm::cross(u, v)) <= 1e-6 * glm::length(u) * glm::length(v))
       fail(join(path, "v"), "must not be parallel to u");
   }
   return a;

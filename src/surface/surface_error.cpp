@@ -163,23 +163,45 @@ float displayed(float c, bool quantized) {
   return c > 0.0f ? (c < 1.0f ? c : 1.0f) : 0.0f;  // also maps NaN to 0
 }
 
-SurfaceSamples surface_samples(const float* positions, const std::uint32_t* triangles, std::size_t triangle_count,
-                               double density) {
-  SurfaceSamples out;
-  std::vector<double> area(triangle_count);
+namespace {
+
+// Each triangle's area, and its grid's k: about sqrt(density) for a
+// triangle of the mean area, more for larger ones, from 1 to 4096.
+void sample_grids(const float* positions, const std::uint32_t* triangles, std::size_t triangle_count, double density,
+                  std::vector<double>& area, std::vector<std::uint32_t>& k) {
+  area.assign(triangle_count, 0.0);
   double total = 0.0;
   for (std::size_t t = 0; t < triangle_count; ++t) total += area[t] = triangle_area(positions, triangles + 3 * t);
   const double mean = triangle_count ? total / double(triangle_count) : 0.0;
-  out.k.resize(triangle_count);
-  std::size_t count = 0;
+  k.resize(triangle_count);
   for (std::size_t t = 0; t < triangle_count; ++t) {
     // Scaled by 1 - 1e-5 before the ceiling: equal triangles whose areas
     // differ by float rounding of their corners (a regular grid) get the same k.
     const double want =
         mean > 0.0 ? std::ceil(std::sqrt(std::max(density, 0.0) * area[t] / mean) * (1.0 - 1e-5)) : 1.0;
-    out.k[t] = std::uint32_t(std::clamp(want, 1.0, 4096.0));
-    count += std::size_t(out.k[t]) * out.k[t];
+    k[t] = std::uint32_t(std::clamp(want, 1.0, 4096.0));
   }
+}
+
+}  // namespace
+
+std::uint64_t surface_sample_count(const float* positions, const std::uint32_t* triangles, std::size_t triangle_count,
+                                   double density) {
+  std::vector<double> area;
+  std::vector<std::uint32_t> k;
+  sample_grids(positions, triangles, triangle_count, density, area, k);
+  std::uint64_t count = 0;
+  for (std::uint32_t g : k) count += 3 * std::uint64_t(g) * g;
+  return count;
+}
+
+SurfaceSamples surface_samples(const float* positions, const std::uint32_t* triangles, std::size_t triangle_count,
+                               double density) {
+  SurfaceSamples out;
+  std::vector<double> area;
+  sample_grids(positions, triangles, triangle_count, density, area, out.k);
+  std::size_t count = 0;
+  for (std::uint32_t k : out.k) count += std::size_t(k) * k;
   out.triangle.resize(3 * count);
   out.bary.resize(6 * count);
   out.weight.resize(3 * count);

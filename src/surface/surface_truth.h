@@ -28,6 +28,11 @@ struct SurfaceSamples {
 SurfaceSamples surface_samples(const float* positions, const std::uint32_t* triangles, std::size_t triangle_count,
                                double density);
 
+// How many samples surface_samples gives (3 per sub-triangle), without
+// making them: what the bake's memory estimate counts (bake/engine.cpp).
+std::uint64_t surface_sample_count(const float* positions, const std::uint32_t* triangles, std::size_t triangle_count,
+                                   double density);
+
 // How many samples are lit so far, a growing count; called from worker
 // threads, never two calls at once.
 using SamplesLit = std::function<void(std::uint64_t done)>;

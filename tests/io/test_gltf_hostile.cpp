@@ -577,21 +577,33 @@ TEST(GltfHostileResources, BufferUriNamingAFifoDoesNotBlock) {
   EXPECT_LT(seconds_since(t), 5.0);
 }
 
+// Devices are refused by the side-file rule (a link to /dev/zero leads out
+// of the folder) and, where links out are allowed, as not regular files.
 TEST(GltfHostileResources, BufferUriNamingDevicesAndDirectories) {
   TempDir d;
-  EXPECT_EQ(error_in_child(with_buffer_uri(d, "/dev/zero")),
-            "buffers[0].uri '/dev/zero': not a relative file path (litbake reads buffers from data: URIs and files "
-            "beside the glTF file)");
+  const std::string kNotRelative =
+      "is not a relative path (litbake reads side files only by relative paths, from the mesh file's folder)";
+  const std::string kLinkOut =
+      "leads outside the mesh file's folder through a symbolic link (litbake reads side files from that folder "
+      "and below; --read-outside-folder allows it)";
+  EXPECT_EQ(error_in_child(with_buffer_uri(d, "/dev/zero")), "buffers[0].uri '/dev/zero': " + kNotRelative);
   fs::create_symlink("/dev/zero", d.path() / "zero.bin");
-  EXPECT_EQ(error_in_child(with_buffer_uri(d, "zero.bin")), "buffers[0].uri 'zero.bin': not a regular file");
+  EXPECT_EQ(error_in_child(with_buffer_uri(d, "zero.bin")), "buffers[0].uri 'zero.bin': " + kLinkOut);
   fs::create_symlink("/dev/null", d.path() / "null.bin");
-  EXPECT_EQ(error_in_child(with_buffer_uri(d, "null.bin")), "buffers[0].uri 'null.bin': not a regular file");
+  EXPECT_EQ(error_in_child(with_buffer_uri(d, "null.bin")), "buffers[0].uri 'null.bin': " + kLinkOut);
+  litbake::LoadLimits outside;
+  outside.read_outside_folder = true;
+  for (const char* name : {"zero.bin", "null.bin"}) {
+    Mesh m;
+    Warnings w;
+    const Status s = litbake::load_mesh(with_buffer_uri(d, name), m, w, outside);
+    EXPECT_EQ(s.message, std::string("buffers[0].uri '") + name + "': not a regular file");
+  }
   fs::create_directory(d.path() / "sub");
   EXPECT_EQ(error_in_child(with_buffer_uri(d, "sub")), "buffers[0].uri 'sub': is a directory");
   EXPECT_EQ(error_in_child(with_buffer_uri(d, ".")), "buffers[0].uri '.': is a directory");
   EXPECT_EQ(error_in_child(with_buffer_uri(d, "%2Fdev%2Fzero")),
-            "buffers[0].uri '%2Fdev%2Fzero': not a relative file path (litbake reads buffers from data: URIs and "
-            "files beside the glTF file)");
+            "buffers[0].uri '%2Fdev%2Fzero': has a '/' percent-encoded as %2F, which no file name holds");
 }
 
 TEST(GltfHostileResources, BufferUrisOutsideTheFilesFolder) {
@@ -599,7 +611,8 @@ TEST(GltfHostileResources, BufferUrisOutsideTheFilesFolder) {
   for (const char* uri : {"http://example.com/x.bin", "file:///etc/passwd", "/etc/passwd", "C:/x.bin"})
     EXPECT_EQ(error_of(with_buffer_uri(d, uri)),
               std::string("buffers[0].uri '") + uri +
-                  "': not a relative file path (litbake reads buffers from data: URIs and files beside the glTF file)");
+                  "': is not a relative path (litbake reads side files only by relative paths, from the mesh "
+                  "file's folder)");
   EXPECT_EQ(error_of(with_buffer_uri(d, "")), "buffers[0].uri: empty");
   EXPECT_EQ(error_of(with_buffer_uri(d, "a%2")), "buffers[0].uri 'a%2': malformed percent-encoding");
   EXPECT_EQ(error_of(with_buffer_uri(d, "a%00b")), "buffers[0].uri 'a%00b': names a file with a NUL byte");

@@ -32,10 +32,10 @@ namespace fs = std::filesystem;
 // IEC 61966-2-1's inverse EOTF (linear -> display), written out here.
 double display(double l) { return l <= 0.0031308 ? 12.92 * l : 1.055 * std::pow(l, 1.0 / 2.4) - 0.055; }
 
-Mesh load_ok(const std::string& path, Warnings* warnings = nullptr) {
+Mesh load_ok(const std::string& path, Warnings* warnings = nullptr, const litbake::LoadLimits& limits = {}) {
   Mesh m;
   Warnings w;
-  const Status s = litbake::load_mesh(path, m, w);
+  const Status s = litbake::load_mesh(path, m, w, limits);
   EXPECT_TRUE(s.ok) << path << ": " << s.message;
   EXPECT_TRUE(litbake::validate_mesh(m).ok);
   EXPECT_EQ(m.triangle_source.size(), m.triangle_count());
@@ -327,9 +327,10 @@ TEST(GltfInput, EveryTriangleKept) {
 }
 
 // External buffers: relative to the glTF file (not the working directory),
-// percent-decoded ("%20" is a space, '+' itself), ".." allowed; a file
-// longer than byteLength is read up to byteLength; two buffers may name one
-// file.
+// percent-decoded ("%20" is a space, '+' itself), ".." out of the folder
+// only with LoadLimits::read_outside_folder (refused by default:
+// tests/io/test_side_files.cpp); a file longer than byteLength is read up to
+// byteLength; two buffers may name one file.
 TEST(GltfInput, ExternalBufferFiles) {
   TempDir d;
   Builder b = triangle();
@@ -343,7 +344,9 @@ TEST(GltfInput, ExternalBufferFiles) {
   // The triangle's indices from buffer 2.
   b.j["bufferViews"][1]["buffer"] = 2;
   write_file((d.path() / "scene" / "x.gltf").string(), b.gltf_text());
-  const Mesh m = load_ok((d.path() / "scene" / "x.gltf").string());
+  litbake::LoadLimits outside;
+  outside.read_outside_folder = true;
+  const Mesh m = load_ok((d.path() / "scene" / "x.gltf").string(), nullptr, outside);
   ASSERT_EQ(m.triangle_count(), 1u);
   expect_vertex(m, 1, 1, 0, 0);
   expect_vertex(m, 2, 0, 1, 0);

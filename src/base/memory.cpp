@@ -1,0 +1,63 @@
+// base/memory.cpp: memory_available and memory_text (memory.h).
+#include "base/memory.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+
+#include <sys/resource.h>
+#include <unistd.h>
+
+namespace litbake::detail {
+namespace {
+
+std::uint64_t limit_of(int resource) {
+  rlimit r{};
+  if (::getrlimit(resource, &r) != 0 || r.rlim_cur == RLIM_INFINITY) return std::numeric_limits<std::uint64_t>::max();
+  return std::uint64_t(r.rlim_cur);
+}
+
+// The process's mapped bytes (/proc/self/statm's first field, in pages).
+std::uint64_t mapped_bytes() {
+  std::ifstream statm("/proc/self/statm");
+  std::uint64_t pages = 0;
+  statm >> pages;
+  return pages * std::uint64_t(::sysconf(_SC_PAGESIZE));
+}
+
+// cgroup v2's memory.max for this process's group, where it is a number.
+std::uint64_t cgroup_limit() {
+  std::ifstream self("/proc/self/cgroup");
+  std::string line, group;
+  while (std::getline(self, line))
+    if (line.rfind("0::", 0) == 0) group = line.substr(3);
+  std::ifstream max("/sys/fs/cgroup" + group + "/memory.max");
+  std::uint64_t bytes = 0;
+  if (group.empty() || !(max >> bytes)) return std::numeric_limits<std::uint64_t>::max();
+  return bytes;
+}
+
+}  // namespace
+
+std::uint64_t memory_available() {
+  std::uint64_t least = std::numeric_limits<std::uint64_t>::max();
+  const long pages = ::sysconf(_SC_PHYS_PAGES), page = ::sysconf(_SC_PAGESIZE);
+  if (pages > 0 && page > 0) least = std::uint64_t(pages) * std::uint64_t(page);
+  if (const std::uint64_t as = limit_of(RLIMIT_AS); as != std::numeric_limits<std::uint64_t>::max()) {
+    const std::uint64_t used = mapped_bytes();
+    least = std::min(least, as > used ? as - used : 0);
+  }
+  return std::min({least, limit_of(RLIMIT_DATA), cgroup_limit()});
+}
+
+std::string memory_text(double bytes) {
+  const double tb = 1e12, gb = 1e9, mb = 1e6;
+  const char* unit = bytes >= tb ? "TB" : bytes >= gb ? "GB" : "MB";
+  const double v = bytes / (bytes >= tb ? tb : bytes >= gb ? gb : mb);
+  char buf[48];
+  std::snprintf(buf, sizeof buf, v < 10.0 && bytes >= gb ? "%.1f %s" : "%.0f %s", v, unit);
+  return buf;
+}
+
+}  // namespace litbake::detail
