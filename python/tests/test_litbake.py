@@ -617,6 +617,19 @@ def test_file_errors_equal_the_cli(tmp_path):
     assert msg.startswith(str(tmp_path / "mesh.xyz") + ": ")
 
 
+def test_error_text_is_one_line_as_the_cli_prints_it(tmp_path):
+    # A control character in a file name is escaped, in litbake.Error as in
+    # the CLI's line (escape_controls, include/litbake/status.h).
+    bad = tmp_path / "bad\nname\x1b[31m.ply"
+    bad.write_bytes(b"ply\nformat ascii 1.0\nelement vertex 1\n")
+    msg = error_of(litbake.load, bad)
+    assert "\n" not in msg and "\x1b" not in msg
+    assert msg.startswith(str(tmp_path) + "/bad\\nname\\x1b[31m.ply: ")
+    status, err = cli("bake", bad, "-o", tmp_path / "o.ply", "-q")
+    assert status == 1
+    assert err == "litbake: error: " + msg + "\n"
+
+
 # --- scenes ----------------------------------------------------------------------
 
 BAD_SCENES = [

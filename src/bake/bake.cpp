@@ -100,6 +100,7 @@ Status bake_file(const std::string& input, const std::string& output, const Scen
 Status bake_file(Mesh&& mesh, const std::string& output, const Scene& scene, const BakeOptions& opt,
                  BakeReport& report, std::string& failed_path) {
   if (Status s = check_bake_file(std::string(), output, opt, failed_path); !s) return s;
+  failed_path.clear();  // the bake's own failures are about the mesh, which has no path
   BakeResult result;
   return bake_and_write(std::move(mesh), std::nullopt, output, scene, opt, result, report, failed_path);
 }

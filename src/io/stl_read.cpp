@@ -92,8 +92,15 @@ Status load_binary(std::string_view d, std::uint32_t n, Mesh& m, Warnings& warni
   if (d.size() < expected)
     return Status::error("truncated binary STL: " + std::to_string((d.size() - 84) / 50) + " of " +
                          std::to_string(n) + " facets read");
-  if (d.size() > expected)
-    warnings.push_back(std::to_string(d.size() - expected) + " bytes after the last binary STL facet were ignored");
+  // Whole facets past the count are named as such: a header's count too
+  // small is the likely cause, and those facets are not read.
+  const auto facet_count = [](std::uint64_t k) { return std::to_string(k) + (k == 1 ? " facet" : " facets"); };
+  if (const std::uint64_t extra = d.size() - expected; d.size() > expected && extra % 50 == 0)
+    warnings.push_back("binary STL header says " + facet_count(n) + " but the file holds " +
+                       facet_count(n + extra / 50) + " (" + std::to_string(d.size()) + " bytes); only the first " +
+                       std::to_string(n) + " were read");
+  else if (d.size() > expected)
+    warnings.push_back(std::to_string(extra) + " bytes after the last binary STL facet were ignored");
   if (n > limits.max_faces)
     return Status::error("binary STL claims " + std::to_string(n) + " facets, more than the limit of " +
                          std::to_string(limits.max_faces));

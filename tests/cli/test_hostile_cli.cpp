@@ -2,8 +2,9 @@
 // (info, info --json, bake -o, bake with --stats, bake --output-dir, bake
 // with --stats naming its own input, render, compare) on every file that must fail of the corpus table
 // (tests/corpus_outcomes.tsv), every file of tests/regressions/ and hostile
-// files made here for each class of defect of docs/robustness.md; and bake,
-// render and compare with hostile --scene files. Each run is a child process
+// files made here for each class of defect of docs/robustness.md; bake,
+// render and compare with hostile --scene files; and side files (MTLs, glTF
+// buffers and images) as outputs and as inputs, batches and gen: inputs. Each run is a child process
 // limited to 4 GiB of address space (under AddressSanitizer, ASan's own 4 GiB
 // allocation limit instead), 60 s of CPU and 60 s of wall time (180 s under
 // ASan), two at a time. Whatever the file, the program
@@ -488,6 +489,9 @@ struct Command {
   bool many_files = false;
   // The command asks to write onto its input: it must be refused.
   bool must_fail = false;
+  // A batch with one bad input: exit 1, and the good inputs' outputs
+  // written (checked as a success's are).
+  bool keeps_good_outputs = false;
 };
 
 std::vector<Command> commands_for_inputs() {
@@ -591,6 +595,7 @@ struct Job {
   const Command* command = nullptr;
   std::string program = LITBAKE_CLI;  // the harness's own test runs /bin/sh instead
   int wall_seconds = kWallSeconds;
+  bool must_fail = false;  // this input must be refused by every command
 };
 
 // Memory is bounded by the input's size: the largest input here is 2.2 MB
@@ -611,7 +616,8 @@ JobResult run_job(const Job& job, const fs::path& scratch) {
   const fs::path out = scratch / "out";
   std::vector<std::string> argv{job.program};
   for (const std::string& a : job.command->args)
-    argv.push_back(replace_all(replace_all(a, "{in}", job.input.string()), "{out}", out.string()));
+    argv.push_back(replace_all(replace_all(replace_all(a, "{in}", job.input.string()), "{out}", out.string()),
+                               "{dir}", job.input.parent_path().string()));
   const std::string before = identity(job.input);
   const Outcome r = run_limited(argv, scratch / "stdout", scratch / "stderr", job.wall_seconds);
   std::ostringstream problem;
@@ -631,13 +637,14 @@ JobResult run_job(const Job& job, const fs::path& scratch) {
       ++errors;
       error_line = line;
     } else if (r.exit_code != 0 && line.rfind("litbake: warning: ", 0) != 0 &&
-               !(job.command->many_files && line.rfind("litbake: baked 0 of 1 files", 0) == 0)) {
+               !(job.command->many_files && line.rfind("litbake: baked ", 0) == 0 &&
+                 line.size() > 6 && line.compare(line.size() - 6, 6, " files") == 0)) {
       problem << "stderr line that is neither an error nor a warning: '" << line.substr(0, 200) << "'; ";
     }
   }
   if (!r.err.empty() && r.err.back() != '\n') problem << "stderr does not end with a newline; ";
   if (r.exit_code == 0 && errors != 0) problem << "exit 0 with an error line; ";
-  if (r.exit_code == 0 && job.command->must_fail) problem << "wrote onto its input and exited 0; ";
+  if (r.exit_code == 0 && (job.command->must_fail || job.must_fail)) problem << "exited 0 where it must fail; ";
   if (r.exit_code == 1 || r.exit_code == 2) {
     if (errors != 1) problem << errors << " error lines; ";
     const std::string named = error_line.substr(std::min(error_line.size(), std::size_t(16)));
@@ -654,7 +661,7 @@ JobResult run_job(const Job& job, const fs::path& scratch) {
     if (e.path().filename().string().find(".litbake-") != std::string::npos)
       problem << "temporary left: " << e.path().filename().string() << "; ";
   const std::vector<std::string> left = files_under(out);
-  if (r.exit_code == 0) {
+  if (r.exit_code == 0 || (job.command->keeps_good_outputs && r.exit_code == 1)) {
     std::size_t expected_files = 0;
     for (const auto& [rel, kind] : job.command->outputs) {
       const fs::path p = out / replace_all(rel, "{stem}", job.input.stem().string());
@@ -775,6 +782,106 @@ TEST_F(HostileCliSurface, BakeRenderAndCompareWithEveryHostileScene) {
   run_all("scenes", jobs, scratch_);
   EXPECT_EQ(identity(mesh), mesh_before) << "the mesh changed";
   EXPECT_EQ(snapshot(scenes), before) << "a scene file changed";
+}
+
+// A triangle whose one buffer is the file `uri`, and an image `image`
+// where it is not empty.
+std::string gltf_with_buffer(const std::string& uri, const std::string& image = "") {
+  return "{\"asset\":{\"version\":\"2.0\"},\"scene\":0,\"scenes\":[{\"nodes\":[0]}],\"nodes\":[{\"mesh\":0}],"
+         "\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":0}}]}],"
+         "\"buffers\":[{\"byteLength\":36,\"uri\":\"" + uri + "\"}],"
+         "\"bufferViews\":[{\"buffer\":0,\"byteLength\":36}],"
+         "\"accessors\":[{\"bufferView\":0,\"componentType\":5126,\"count\":3,"
+         "\"type\":\"VEC3\",\"min\":[0,0,0],\"max\":[1,1,0]}]" +
+         (image.empty() ? std::string() : ",\"images\":[{\"uri\":\"" + image + "\"}]") + "}";
+}
+
+// Side files as outputs and as inputs (docs/robustness.md, "No output
+// replaces an input" and "Side files"), batches with several inputs and
+// gen: inputs. In in/side/mesh: b.gltf reads b.ply (its buffer) and names
+// t.png (an image); m.obj reads out.obj (its MTL library); bad.obj fails.
+// Every command that would write onto a side file, in one run or a batch,
+// is refused before any work; a batch with one bad input bakes the others;
+// every glTF whose buffer lies outside the folder (.., %2F, %2e%2e, a link
+// out, an absolute path, a file: URI) is refused by every command; gen:
+// specs out of range are refused. Nothing in in/side or in/side/mesh changes.
+TEST_F(HostileCliSurface, SideFilesBatchesAndGeneratedInputs) {
+  const fs::path side = scratch_ / "in" / "side", dir = side / "mesh";
+  fs::create_directories(dir);
+  const std::string tri = f32(0) + f32(0) + f32(0) + f32(1) + f32(0) + f32(0) + f32(0) + f32(1) + f32(0);
+  write_file(side / "outside.bin", tri);
+  write_file(side / "outside.mtl", "newmtl a\nKd 0 1 0\n");
+  write_file(dir / "b.ply", tri);
+  write_file(dir / "t.png", "\x89PNG\r\n\x1a\n");
+  write_file(dir / "b.gltf", gltf_with_buffer("b.ply", "t.png"));
+  write_file(dir / "out.obj", "newmtl a\nKd 1 0 0\n");
+  const std::string triangle_obj = "usemtl a\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+  write_file(dir / "m.obj", "mtllib out.obj\n" + triangle_obj);
+  write_file(dir / "up-mtl.obj", "mtllib ../outside.mtl\n" + triangle_obj);
+  write_file(dir / "bad.obj", "v 0 0 0\nv 1 0 nan\nv 0 1 0\nf 1 2 3\n");
+  fs::create_symlink("../outside.bin", dir / "link-out.bin");
+  const std::pair<const char*, std::string> outside[] = {
+      {"up-parent.gltf", "../outside.bin"},          {"up-encoded-slash.gltf", "..%2Foutside.bin"},
+      {"up-encoded-dots.gltf", "%2e%2e/outside.bin"}, {"up-link.gltf", "link-out.bin"},
+      {"up-absolute.gltf", (side / "outside.bin").string()},
+      {"up-file-scheme.gltf", "file://" + (side / "outside.bin").string()}};
+  for (const auto& [name, uri] : outside) write_file(dir / name, gltf_with_buffer(uri));
+  const auto before = snapshot({side / "outside.bin", dir / "b.gltf"});
+
+  const std::vector<std::string> small = {"--size", "32x24", "--samples", "1", "--threads", "1"};
+  std::vector<Command> onto_buffer = {
+      {"bake -o buffer", {"bake", "{in}", "-o", "{dir}/b.ply", "-q"}, {}},
+      {"bake --output-dir buffer", {"bake", "{in}", "--output-dir", "{dir}", "--format", "ply", "-q"}, {}, Output::none,
+       true},
+      {"bake --stats buffer", {"bake", "{in}", "-o", "{out}/baked.ply", "-q", "--stats", "{dir}/b.ply"}, {}},
+      {"render -o image", {"render", "{in}", "-o", "{dir}/t.png"}, {}}};
+  onto_buffer.back().args.insert(onto_buffer.back().args.end(), small.begin(), small.end());
+  std::vector<Command> onto_mtl = {
+      {"bake -o mtl", {"bake", "{in}", "-o", "{dir}/out.obj", "-q"}, {}},
+      {"batch onto a buffer",
+       {"bake", "{in}", "{dir}/b.gltf", "gen:icosphere:1", "--output-dir", "{dir}", "--format", "ply", "-q"}, {},
+       Output::none, true}};
+  for (Command* c : {&onto_buffer[0], &onto_buffer[1], &onto_buffer[2], &onto_buffer[3], &onto_mtl[0], &onto_mtl[1]})
+    c->must_fail = true;
+  Command batch{"batch, one bad",
+                {"bake", "{in}", "{dir}/bad.obj", "gen:icosphere:1", "{dir}/b.gltf", "--output-dir", "{out}/many", "-q"},
+                {{"many/m.ply", Output::mesh}, {"many/icosphere-1.ply", Output::mesh}, {"many/b.ply", Output::mesh}},
+                Output::none, true};
+  batch.keeps_good_outputs = true;
+  std::vector<Command> generated = {
+      {"bake -o", {"bake", "{in}", "-o", "{out}/baked.ply", "-q", "--threads", "1"}, {{"baked.ply", Output::mesh}}},
+      {"bake --stats", {"bake", "{in}", "-o", "{out}/baked.glb", "-q", "--stats", "{out}/stats.json"},
+       {{"baked.glb", Output::mesh}, {"stats.json", Output::json}}},
+      {"compare", {"compare", "{in}", "-o", "{out}/report", "-q"}, {{"report", Output::report}}}};
+  generated.back().args.insert(generated.back().args.end(), small.begin(), small.end());
+  const std::vector<Command> every = commands_for_inputs();
+
+  std::vector<Job> jobs;
+  for (const Command& c : onto_buffer) jobs.push_back({dir / "b.gltf", &c});
+  for (const Command& c : onto_mtl) jobs.push_back({dir / "m.obj", &c});
+  jobs.push_back({dir / "m.obj", &batch});
+  for (const Command& c : every) {
+    jobs.push_back({dir / "b.gltf", &c});
+    jobs.push_back({dir / "m.obj", &c});
+    jobs.push_back({dir / "up-mtl.obj", &c});  // the MTL outside is not read: a warning
+    for (const auto& [name, uri] : outside) {
+      Job j{dir / name, &c};
+      j.must_fail = true;
+      jobs.push_back(j);
+    }
+  }
+  for (const Command& c : generated) {
+    jobs.push_back({"gen:icosphere:1", &c});
+    jobs.push_back({"gen:torus:3x4", &c});
+    for (const char* spec : {"gen:icosphere:4294967298", "gen:torus:4294967299x4294967299", "gen:uvsphere:4294967296x8",
+                             "gen:icosphere:-1", "gen:torus:3x4x5", "gen:uvsphere:8x18446744073709551617"}) {
+      Job j{spec, &c};
+      j.must_fail = true;
+      jobs.push_back(j);
+    }
+  }
+  run_all("side files", jobs, scratch_);
+  EXPECT_EQ(snapshot({side / "outside.bin", dir / "b.gltf"}), before) << "a file beside the inputs changed";
 }
 
 // compare blamed the mesh for a --scene view it cannot use; it names the

@@ -201,7 +201,7 @@ TEST_F(SideFiles, AMeshInTheWorkingDirectory) {
   fs::current_path(cwd);
   EXPECT_TRUE(in.ok) << in.message;
   ASSERT_EQ(read.size(), 2u);
-  EXPECT_EQ(real(mesh + "/" + read[1]), real(mesh + "/inside.bin"));
+  EXPECT_EQ(real((fs::path(mesh) / read[1]).string()), real(mesh + "/inside.bin"));  // read[1] may be absolute
   EXPECT_EQ(out, std::string("buffers[0].uri '../outside.bin': ") + kOutside);
 }
 
@@ -227,7 +227,7 @@ TEST_F(SideFiles, ObjMaterialLibraries) {
     EXPECT_EQ(m.read_files, std::vector<std::string>{mesh + "/x.obj"});
     EXPECT_EQ(litbake::files_read(mesh + "/x.obj"), std::vector<std::string>{mesh + "/x.obj"});
     ASSERT_EQ(w.size(), 1u);
-    EXPECT_EQ(w[0].message, "material library " + name + " " + reason + ": a uses the default material");
+    EXPECT_EQ(w[0].message, "material library " + name + " " + reason + ": 'a' uses the default material");
   }
   for (const char* name : {"../outside.mtl", "link-out.mtl"}) {
     SCOPED_TRACE(name);

@@ -160,7 +160,18 @@ TEST(StlHostile, SolidHeaderBinaryThatFitsLoads) {
   EXPECT_EQ(a.mesh.positions, positions_of(2));
   EXPECT_EQ(a.mesh.triangles, triangles_of(2));
   ASSERT_EQ(a.warnings.size(), 1u);
-  EXPECT_EQ(a.warnings[0], "50 bytes after the last binary STL facet were ignored");
+  // 84 + 3 * 50 = 234 bytes: 3 whole facets.
+  EXPECT_EQ(a.warnings[0], "binary STL header says 2 facets but the file holds 3 facets (234 bytes); only the first 2 "
+                           "were read");
+  a = stl(dir.write("one.stl", binary_stl("solid one", facets(2), 1)));
+  ASSERT_EQ(a.warnings.size(), 1u);
+  EXPECT_EQ(a.warnings[0], "binary STL header says 1 facet but the file holds 2 facets (184 bytes); only the first 1 "
+                           "were read");
+  EXPECT_EQ(a.mesh.triangles, triangles_of(1));
+  // Bytes that are no whole facet: named as bytes.
+  a = stl(dir.write("tail.stl", binary_stl("solid tail", facets(2)) + "1234567"));
+  ASSERT_EQ(a.warnings.size(), 1u);
+  EXPECT_EQ(a.warnings[0], "7 bytes after the last binary STL facet were ignored");
   // A header that is all "solid ..." text up to byte 80 and a zero count: an
   // empty binary STL (no faces to bake, which is true).
   a = stl(dir.write("empty.stl", binary_stl("solid " + std::string(74, 'x'), {})));

@@ -1,0 +1,106 @@
+// The bake's memory estimate (bake/engine.h, check_memory; base/memory.h):
+// what --error-density, the fit and refinement's --max-vertices ask for is
+// counted before anything is allocated, by hand here, and a bake that asks
+// for more than the process may use is refused naming the option and both
+// numbers, in the front end's spelling.
+#include <litbake/bake.h>
+#include <litbake/options.h>
+
+#include "bake/engine.h"
+#include "base/memory.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <vector>
+
+namespace {
+
+using litbake::BakeOptions;
+using litbake::detail::BakeInput;
+using litbake::detail::check_memory;
+
+// The unit square as two equal triangles: each has the mean area, so at
+// density D each gets a grid of k = ceil(sqrt(D)) (surface_samples) and
+// 3 k^2 samples.
+const std::vector<float> kSquare = {0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0};
+const std::vector<std::uint32_t> kTriangles = {0, 1, 2, 0, 2, 3};
+
+BakeInput square() { return BakeInput(kSquare.data(), 4, kTriangles); }
+
+TEST(MemoryEstimate, NothingToEstimateWithoutSamples) {
+  BakeOptions opt;
+  EXPECT_FALSE(check_memory(square(), opt, 0));
+}
+
+// Density 4: k = 2, 12 samples a triangle, 24 in all, 36 bytes each = 864.
+TEST(MemoryEstimate, ErrorSamplesAtTheBoundary) {
+  BakeOptions opt;
+  opt.measure_error = true;
+  EXPECT_FALSE(check_memory(square(), opt, 864));
+  const litbake::OptionError e = check_memory(square(), opt, 863);
+  EXPECT_EQ(e.option, "error-density");
+  opt.measure_error = false;
+  opt.fit = litbake::ColorFit::least_squares;
+  EXPECT_TRUE(check_memory(square(), opt, 863));
+}
+
+// Density 1e6: k = 1000, 3e6 samples a triangle, 6e6 in all: 216 MB.
+TEST(MemoryEstimate, TheMessageNamesTheOptionAndBothNumbers) {
+  BakeOptions opt;
+  opt.measure_error = true;
+  opt.error_density = 1e6;
+  const litbake::OptionError e = check_memory(square(), opt, 100000000);
+  ASSERT_TRUE(e);
+  EXPECT_EQ(litbake::option_text(e, litbake::OptionStyle::cli),
+            "--error-density: 1000000: 6000000 surface samples on this mesh's 2 triangles asks for about 216 MB of "
+            "memory, and 100 MB is available (lower --error-density)");
+  EXPECT_EQ(litbake::option_text(e, litbake::OptionStyle::keyword).rfind("error_density: 1000000: ", 0), 0u);
+}
+
+// Refinement to 1e6 vertices: 2 + 2 (1e6 - 4) = 1999994 triangles, their
+// samples 24 / 2 each = 23999928, 23999928 * 36 + 1e6 * 150 + 1999994 * 100
+// = 1213996808 bytes.
+TEST(MemoryEstimate, RefinementCountsTheMeshTheBudgetAllows) {
+  BakeOptions opt;
+  opt.max_error = 1.0;
+  EXPECT_FALSE(check_memory(square(), opt, 1213996808));
+  const litbake::OptionError e = check_memory(square(), opt, 1213996807);
+  ASSERT_TRUE(e);
+  EXPECT_EQ(litbake::option_text(e, litbake::OptionStyle::cli),
+            "--max-vertices: 1000000: refinement up to that many vertices (1999994 triangles, 23999928 surface "
+            "samples at --error-density 4) asks for about 1.2 GB of memory, and 1.2 GB is available (lower "
+            "--max-vertices or --error-density)");
+}
+
+TEST(MemoryEstimate, ABakeThatAsksForTooMuchIsRefusedBeforeAllocating) {
+  litbake::Mesh m;
+  m.positions = kSquare;
+  m.triangles = kTriangles;
+  BakeOptions opt;
+  opt.max_error = 0.01;
+  opt.max_vertices = std::size_t(1) << 31;  // validate's largest: 4.3e9 triangles, terabytes
+  litbake::BakeResult r;
+  const litbake::Status s = litbake::bake_mesh(m, litbake::default_scene(), opt, r);
+  ASSERT_FALSE(s.ok);
+  EXPECT_EQ(s.message.rfind("max_vertices: 2147483648: refinement up to that many vertices", 0), 0u) << s.message;
+  EXPECT_NE(s.message.find(" is available (lower max_vertices or error_density)"), std::string::npos) << s.message;
+}
+
+TEST(MemoryEstimate, MemoryText) {
+  using litbake::detail::memory_text;
+  EXPECT_EQ(memory_text(512e6), "512 MB");
+  EXPECT_EQ(memory_text(3.64e9), "3.6 GB");
+  EXPECT_EQ(memory_text(115e9), "115 GB");
+  EXPECT_EQ(memory_text(4.2e12), "4.2 TB");
+  EXPECT_EQ(memory_text(3.1e15), "3100 TB");
+}
+
+TEST(MemoryEstimate, SomeMemoryIsAvailable) {
+  const std::uint64_t a = litbake::detail::memory_available();
+  EXPECT_GT(a, 0u);
+}
+
+}  // namespace
