@@ -497,8 +497,9 @@ def test_idle_options_are_warnings():
 
 # The options of `litbake bake` that are not bake options: files, what is
 # printed, the writer's (litbake.write's) and the materials of a file.
+# read-outside-folder: how a file is loaded, litbake.load's keyword (bake takes arrays).
 CLI_ONLY = {"help", "output", "output-dir", "format", "scene", "materials", "ascii", "write-normals", "force",
-            "quiet", "stats", "max-warnings", "no-progress"}
+            "quiet", "stats", "max-warnings", "no-progress", "read-outside-folder"}
 
 
 def test_every_bake_option_of_the_cli_is_a_keyword():
@@ -628,6 +629,26 @@ def test_error_text_is_one_line_as_the_cli_prints_it(tmp_path):
     status, err = cli("bake", bad, "-o", tmp_path / "o.ply", "-q")
     assert status == 1
     assert err == "litbake: error: " + msg + "\n"
+
+
+def test_load_reads_side_files_outside_the_folder_only_when_asked(tmp_path):
+    # A glTF triangle whose buffer is ../tri.bin (docs/robustness.md, "Side files").
+    np.array([0, 0, 0, 1, 0, 0, 0, 1, 0], np.float32).tofile(tmp_path / "tri.bin")
+    (tmp_path / "mesh").mkdir()
+    doc = {"asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}], "nodes": [{"mesh": 0}],
+           "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}],
+           "buffers": [{"byteLength": 36, "uri": "../tri.bin"}],
+           "bufferViews": [{"buffer": 0, "byteLength": 36}],
+           "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3",
+                          "min": [0, 0, 0], "max": [1, 1, 0]}]}
+    path = tmp_path / "mesh" / "x.gltf"
+    path.write_text(json.dumps(doc))
+    assert error_of(litbake.load, path) == (
+        f"{path}: buffers[0].uri '../tri.bin': is outside the mesh file's folder (litbake reads side files from "
+        "that folder and below; --read-outside-folder allows relative paths outside it)")
+    m = litbake.load(path, read_outside_folder=True)
+    assert m["positions"].tolist() == [[0, 0, 0], [1, 0, 0], [0, 1, 0]]
+    assert m["triangles"].tolist() == [[0, 1, 2]]
 
 
 # --- scenes ----------------------------------------------------------------------
