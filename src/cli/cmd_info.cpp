@@ -25,7 +25,7 @@ int run_info(const InfoParams& p) {
   litbake::Warnings warnings;
   litbake::LoadLimits limits;
   limits.read_outside_folder = p.read_outside_folder;
-  if (litbake::Status s = litbake::load_mesh(p.input, mesh, warnings, limits); !s) return error(p.input, s.message);
+  if (litbake::Status s = load_input(p.input, mesh, warnings, limits); !s) return error(p.input, s.message);
   const litbake::MeshInfo i = litbake::analyze_mesh(mesh);
   if (p.json) {
     nlohmann::json j;
@@ -86,7 +86,9 @@ Command add_info_command(CLI::App& app) {
   auto params = std::make_shared<InfoParams>();
   InfoParams& ip = *params;
   CLI::App* info = app.add_subcommand("info", "Print counts, bounds, materials and defects of a mesh");
-  info->add_option("INPUT", ip.input, "Input mesh (" + litbake::format_extensions(litbake::FormatUse::read) + ")")
+  info->add_option("INPUT", ip.input,
+                   "Input mesh (" + litbake::format_extensions(litbake::FormatUse::read) +
+                       "), or generated: gen:uvsphere:RxS, gen:icosphere:L, gen:torus:UxV")
       ->required();
   info->add_flag("--json", ip.json, "Print JSON");
   add_side_file_option(info, ip.read_outside_folder);

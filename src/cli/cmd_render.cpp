@@ -47,6 +47,9 @@ int run_render(const RenderParams& p) {
   }
   if (OptionError e = check_number("threads", p.threads)) return usage_error("render", option_text(e, OptionStyle::cli));
   ro.threads = int(p.threads);
+  if (is_generated_spec(p.input))
+    return usage_error("render", "INPUT: render draws a mesh file's colours; " + p.input +
+                                     " is a generated mesh, which has none (bake it to a file first)");
   if (!png_name(p.output))
     return usage_error("render", "-o: render writes PNG pictures; the name must end in .png, got '" + p.output + "'");
   LoadLimits limits;

@@ -77,6 +77,26 @@ TEST(CliMessages, WarningsAndSummariesAreEscapedToo) {
       << r.err;
 }
 
+// gen: inputs: info describes the generated mesh (icosphere level 1:
+// 10 * 4 + 2 = 42 vertices, 20 * 4 = 80 triangles); render, which draws a
+// file's colours, refuses one as a usage error saying why, not "no such file".
+TEST(CliMessages, GeneratedInputsInInfoAndRender) {
+  TestDir d("cli-messages");
+  const ChildResult i = litbake::test::run_cli(d, {"info", "gen:icosphere:1"});
+  EXPECT_EQ(i.exit_code, 0) << i.err;
+  EXPECT_NE(i.out.find("  vertices:              42\n"), std::string::npos) << i.out;
+  EXPECT_NE(i.out.find("  faces:                 80 (80 triangles, 0 polygons triangulated)\n"), std::string::npos)
+      << i.out;
+  const ChildResult bad = litbake::test::run_cli(d, {"info", "gen:icosphere:4294967298"});
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_EQ(bad.err.rfind("litbake: error: gen:icosphere:4294967298: ", 0), 0u) << bad.err;
+  const ChildResult r = litbake::test::run_cli(d, {"render", "gen:icosphere:1", "-o", d / "p.png"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.err, "litbake: error: INPUT: render draws a mesh file's colours; gen:icosphere:1 is a generated mesh, "
+                   "which has none (bake it to a file first) (see litbake render --help)\n");
+  EXPECT_FALSE(std::filesystem::exists(d / "p.png"));
+}
+
 // A grid of 20 x 20 unit squares, two triangles each: 800 triangles of
 // equal area.
 std::string grid_obj() {
