@@ -86,7 +86,7 @@ inline glm::vec2 gltf_to_texcoord(glm::vec2 uv) { return glm::vec2(uv.x, 1.0f - 
 // property, e.g. "accessors[2]: 4611686018427387904 elements of 12 bytes, 12
 // apart from byte 0, do not fit bufferViews[0] (36 bytes)" or "uses
 // EXT_mesh_gpu_instancing, which litbake does not read".
-Status read_gltf(const std::string& path, BakedMesh& out, Warnings& warnings);
+Status read_gltf(const std::string& path, BakedMesh& out, Warnings& warnings, const LoadLimits& limits = {});
 
 #pragma GCC visibility pop
 }  // namespace litbake

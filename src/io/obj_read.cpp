@@ -14,6 +14,7 @@
 #include <litbake/normals.h>
 
 #include "base/file_data.h"
+#include "base/side_file.h"
 #include "io/load_shared.h"
 #include "io/obj_asset.h"
 #include "io/obj_parse.h"
@@ -23,6 +24,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
+#include <filesystem>
 #include <istream>
 #include <map>
 #include <memory>
@@ -180,19 +183,26 @@ void add_mtl_warnings(const std::string& file, const std::string& text, Warnings
 
 // tinyobjloader's MaterialFileReader opens whatever `mtllib` names: a FIFO,
 // /dev/stdin or ../../dev/zero beside the OBJ would hang the load or read
-// without end. This one opens regular files only, checks each with check_mtl
-// before LoadMtl reads it (BOM removed), and gives single-value colour terms
-// to all three channels. A check failure stops the load: failure() holds it,
-// "<mtllib name> line N: ...". Each library read is kept (libraries()): its
-// name, path and text, and the materials it added.
+// without end. This one finds the file by the side-file rule
+// (base/side_file.h: a relative path, in the OBJ's folder unless `outside`),
+// opens regular files only, checks each with check_mtl before LoadMtl reads
+// it (BOM removed), and gives single-value colour terms to all three
+// channels. A check failure stops the load: failure() holds it, "<mtllib
+// name> line N: ...". Each library read is kept (libraries()): its name,
+// path and text, and the materials it added.
 class RegularFileMaterialReader : public tinyobj::MaterialReader {
  public:
-  explicit RegularFileMaterialReader(std::string dir) : dir_(std::move(dir)) {}
+  RegularFileMaterialReader(const std::string& obj_path, bool outside)
+      : obj_path_(obj_path), dir_(std::filesystem::path(obj_path).parent_path().string()), outside_(outside) {}
   bool operator()(const std::string& id, std::vector<tinyobj::material_t>* materials,
                   std::map<std::string, int>* names, std::string* warn, std::string* err) override {
     if (!failure_) return false;
-    const std::string file = dir_.empty() ? id : dir_ + "/" + id;
     const std::string shown = detail::shorten(id, 60);  // the name as messages give it
+    std::string file;
+    if (std::string why = detail::side_file_path(obj_path_, id, outside_, file); !why.empty()) {
+      missing_.push_back({shown, why});
+      return false;
+    }
     if (!detail::is_regular_file(file)) {
       missing_.push_back({shown, "is not found or not a regular file"});
       return false;
@@ -246,7 +256,8 @@ class RegularFileMaterialReader : public tinyobj::MaterialReader {
   std::vector<Library>& libraries() { return libraries_; }
 
  private:
-  std::string dir_;
+  std::string obj_path_, dir_;
+  bool outside_ = false;
   Status failure_ = Status::success();
   std::vector<Missing> missing_;
   Warnings warnings_;
@@ -294,9 +305,9 @@ struct MaterialRead {
 // reads the first of its libraries that opens (each library once),
 // `usemtl` picks a material of the libraries read so far (-1, the default,
 // for a name none of them defines) for the faces after it.
-Status read_materials(const std::string& path, const std::vector<detail::ObjStatement>& statements, MaterialRead& out) {
-  const auto slash = path.find_last_of('/');
-  RegularFileMaterialReader reader(slash == std::string::npos ? std::string() : path.substr(0, slash));
+Status read_materials(const std::string& path, bool outside, const std::vector<detail::ObjStatement>& statements,
+                      MaterialRead& out) {
+  RegularFileMaterialReader reader(path, outside);
   std::map<std::string, int> names;
   std::set<std::string> loaded;
   std::int32_t current = -1;
@@ -422,7 +433,7 @@ Status load(const std::string& path, Mesh& out, Warnings& warnings, const LoadLi
     return Status::error("too many vertices (" + std::to_string(parse.vertices) + ")");
   if (parse.faces > limits.max_faces) return Status::error("too many faces");
   MaterialRead materials;
-  if (Status s = read_materials(path, parse.statements, materials); !s) return s;
+  if (Status s = read_materials(path, limits.read_outside_folder, parse.statements, materials); !s) return s;
   add_material_warnings(materials, warnings);
   Mesh m;
   m.materials = convert_materials(materials);
@@ -443,5 +454,43 @@ Status load(const std::string& path, Mesh& out, Warnings& warnings, const LoadLi
 Status load_obj(const std::string& path, Mesh& out, Warnings& warnings, const LoadLimits& limits) {
   return detail::guarded_read("OBJ", out, [&] { return load(path, out, warnings, limits); });
 }
+
+namespace detail {
+
+// Every `mtllib` line (a line whose first token is "mtllib", lines split as
+// tinyobjloader splits them: at \n, \r\n or a lone \r) and the MTL files its
+// names lead to by the side-file rule, as RegularFileMaterialReader finds
+// them; those that exist are listed.
+Status obj_side_files(const std::string& path, const LoadLimits& limits, std::vector<std::string>& files) {
+  detail::FileData file;
+  if (Status s = file.open(path); !s) return s;
+  const std::string_view bytes = without_utf8_bom(file.view());
+  constexpr std::string_view kKeyword = "mtllib";
+  std::vector<std::string> names;
+  for (std::size_t at = bytes.find(kKeyword); at != std::string_view::npos; at = bytes.find(kKeyword, at + 1)) {
+    std::size_t start = at;
+    while (start > 0 && (bytes[start - 1] == ' ' || bytes[start - 1] == '\t')) --start;
+    const bool line_start = start == 0 || bytes[start - 1] == '\n' || bytes[start - 1] == '\r';
+    const std::size_t after = at + kKeyword.size();
+    if (!line_start || after >= bytes.size() || (bytes[after] != ' ' && bytes[after] != '\t')) continue;
+    const std::size_t end = bytes.find_first_of("\r\n", after);
+    const std::string_view rest = bytes.substr(after + 1, end == std::string_view::npos ? end : end - after - 1);
+    for (const std::string& name : split_names(std::string(rest))) {
+      names.push_back(name);  // and without trailing tabs, as the parser's statements hold it
+      const std::size_t last = name.find_last_not_of("\t");
+      if (last != std::string::npos && last + 1 < name.size()) names.push_back(name.substr(0, last + 1));
+    }
+  }
+  for (const std::string& name : names) {
+    std::string found;
+    struct stat st {};
+    if (detail::side_file_path(path, name, limits.read_outside_folder, found).empty() &&
+        ::stat(found.c_str(), &st) == 0 && std::find(files.begin(), files.end(), found) == files.end())
+      files.push_back(found);
+  }
+  return Status::success();
+}
+
+}  // namespace detail
 
 }  // namespace litbake

@@ -1067,7 +1067,7 @@ Status load(const std::string& path, Mesh& out, Warnings& warnings, const LoadLi
                        " PLY faces with fewer than 3 vertices (points or lines) were skipped");
   if (m.counts.file_faces == 0) warnings.push_back("PLY file has no faces");
   if (Status v = validate_mesh(m); !v) return v;
-  m.read_files.push_back(path);
+  m.read_files = {path};
   keep_asset(std::move(asset), std::move(h.comments), m);
   out = std::move(m);
   return Status::success();

@@ -36,8 +36,8 @@ const DocRow kDocTable[] = {
     {"ply", "PLY", ".ply", true, true, true, true, true, true, true, true, true, false},
     {"off", "OFF", ".off", true, false, true, true, true, true, false, true, false, false},
     {"stl", "STL", ".stl", true, false, true, false, false, false, false, false, false, false},
-    {"gltf", "glTF", ".gltf", true, true, false, true, true, true, true, true, false, false},
-    {"glb", "GLB", ".glb", true, true, true, true, true, true, true, true, false, false},
+    {"gltf", "glTF", ".gltf", true, true, false, true, true, true, true, true, true, true},
+    {"glb", "GLB", ".glb", true, true, true, true, true, true, true, true, true, true},
     {"om", ".om", ".om", true, true, true, true, false, false, false, true, false, false},
 };
 
