@@ -364,10 +364,19 @@ void add_material_warnings(const MaterialRead& r, Warnings& out) {
 
 // map_Kd as the material's diffuse texture: its image, -clamp on as
 // CLAMP_TO_EDGE, -o and -s as the texture transform's offset and scale.
-std::optional<MaterialTexture> diffuse_texture(const tinyobj::material_t& mt, const std::string& library_path) {
+std::optional<MaterialTexture> diffuse_texture(const tinyobj::material_t& mt, const std::string& library_path,
+                                               bool outside, Warnings& warnings) {
   if (mt.diffuse_texname.empty()) return std::nullopt;
   MaterialTexture t;
-  t.image = detail::mtl_texture_image(library_path, mt.diffuse_texname);
+  // The image is a side file of its library (base/side_file.h): read only
+  // where the rule allows; the library's text, and so an OBJ output's MTL,
+  // still names it.
+  const std::string name = detail::mtl_texture_image(std::string(), mt.diffuse_texname);
+  if (std::string why = detail::side_file_path(library_path, name, outside, t.image); !why.empty()) {
+    warnings.push_back("material '" + detail::printable(mt.name) + "': map_Kd " + detail::shorten(name, 60) + " " +
+                       why + ": the texture is not read");
+    return std::nullopt;
+  }
   const tinyobj::texture_option_t& o = mt.diffuse_texopt;
   if (o.clamp) t.wrap_s = t.wrap_t = TextureWrap::clamp_to_edge;
   t.offset = glm::vec2(o.origin_offset[0], o.origin_offset[1]);
@@ -376,7 +385,7 @@ std::optional<MaterialTexture> diffuse_texture(const tinyobj::material_t& mt, co
 }
 
 // Stage 3: MTL materials in OpenGL terms (mesh.h's NamedMaterial).
-std::vector<NamedMaterial> convert_materials(const MaterialRead& r) {
+std::vector<NamedMaterial> convert_materials(const MaterialRead& r, bool outside, Warnings& warnings) {
   std::vector<NamedMaterial> out;
   std::size_t library = 0;
   for (std::size_t i = 0; i < r.materials.size(); ++i) {
@@ -391,7 +400,8 @@ std::vector<NamedMaterial> convert_materials(const MaterialRead& r) {
     nm.material.emission = rgba(mt.emission, d);
     // MTL's Ns runs 0..1000; OpenGL's GL_SHININESS is limited to [0, 128].
     nm.material.shininess = std::isfinite(mt.shininess) ? std::clamp(float(mt.shininess), 0.0f, 128.0f) : 0.0f;
-    if (library < r.libraries.size()) nm.diffuse_texture = diffuse_texture(mt, r.libraries[library].file.path);
+    if (library < r.libraries.size())
+      nm.diffuse_texture = diffuse_texture(mt, r.libraries[library].file.path, outside, warnings);
     out.push_back(std::move(nm));
   }
   return out;
@@ -436,7 +446,7 @@ Status load(const std::string& path, Mesh& out, Warnings& warnings, const LoadLi
   if (Status s = read_materials(path, limits.read_outside_folder, parse.statements, materials); !s) return s;
   add_material_warnings(materials, warnings);
   Mesh m;
-  m.materials = convert_materials(materials);
+  m.materials = convert_materials(materials, limits.read_outside_folder, warnings);
   std::vector<float> normals, texcoords;
   detail::build_obj_mesh(parse, materials.changes, m, normals, texcoords);
   if (m.counts.skipped_elements > 0)

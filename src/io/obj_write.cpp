@@ -78,8 +78,14 @@ bool texture_statement(std::string_view line, std::string_view& rest) {
 std::string texture_from(const std::string& library, const std::string& output, const std::string& name) {
   namespace fs = std::filesystem;
   std::error_code ec;
-  const fs::path from = fs::absolute(fs::path(library).parent_path(), ec).lexically_normal();
-  const fs::path to = fs::absolute(fs::path(output).parent_path(), ec).lexically_normal();
+  // The folder of a file given without one is ".", which absolute() takes
+  // (it refuses the empty path).
+  const auto folder = [](const std::string& file) {
+    const fs::path dir = fs::path(file).parent_path();
+    return dir.empty() ? fs::path(".") : dir;
+  };
+  const fs::path from = fs::absolute(folder(library), ec).lexically_normal();
+  const fs::path to = fs::absolute(folder(output), ec).lexically_normal();
   const bool absolute_name = detail::mtl_texture_image(std::string(), name).rfind('/', 0) == 0;
   if (ec || from == to || name.empty() || absolute_name) return name;
   const fs::path absolute = fs::absolute(detail::mtl_texture_image(library, name), ec).lexically_normal();

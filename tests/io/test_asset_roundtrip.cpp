@@ -28,12 +28,29 @@ namespace fs = std::filesystem;
 
 namespace {
 
-Mesh load_ok(const std::string& path) {
+Mesh load_ok(const std::string& path, bool outside = false, Warnings* warnings = nullptr) {
   Mesh m;
   Warnings w;
-  const Status s = load_mesh(path, m, w);
+  LoadLimits limits;
+  limits.read_outside_folder = outside;
+  const Status s = load_mesh(path, m, w, limits);
   EXPECT_TRUE(s.ok) << path << ": " << s.message;
+  if (warnings) *warnings = w;
   return m;
+}
+
+// An output in another folder names its textures outside that folder: the
+// side-file rule (docs/robustness.md) reads them only with
+// read_outside_folder; without it each is named in a warning.
+Mesh load_output(const std::string& path, std::size_t textures_outside) {
+  Warnings w;
+  const Mesh refused = load_ok(path, false, &w);
+  std::size_t warned = 0, kept = 0;
+  for (const Warning& x : w) warned += x.message.find("is outside the mesh file's folder") != std::string::npos;
+  for (const NamedMaterial& m : refused.materials) kept += bool(m.diffuse_texture);
+  EXPECT_EQ(warned, textures_outside);
+  EXPECT_EQ(kept, 0u);
+  return load_ok(path, true);
 }
 
 void bake_ok(const std::string& in, const std::string& out, const BakeOptions& opt = {}, const Scene& scene = default_scene()) {
@@ -152,7 +169,10 @@ TEST(AssetRoundTrip, HolodeckKeepsItsNormalsAndTexturesFromAnotherFolder) {
   const std::string out = d / "baked.obj";
   bake_ok(in, out);
   expect_same_statements(in, out);
-  const Mesh a = load_ok(in), b = load_ok(out);
+  const Mesh a = load_ok(in);
+  std::size_t textured = 0;
+  for (const NamedMaterial& m : a.materials) textured += bool(m.diffuse_texture);
+  const Mesh b = load_output(out, textured);
   expect_same_obj_mesh(a, b);
   // The file's normal records, each corner's.
   ASSERT_EQ(b.corner_normals.size(), a.corner_normals.size());
@@ -203,6 +223,27 @@ TEST(AssetRoundTrip, BackslashesInTextureNamesAreFolderSeparators) {
   EXPECT_EQ(mtl.find('\\'), std::string::npos);
 }
 
+// An output named without a folder ("spider.obj", in the working folder)
+// names the textures from that folder too.
+TEST(AssetRoundTrip, TextureNamesFromAnOutputGivenWithoutAFolder) {
+  const std::string in = "/usr/share/assimp/models/OBJ/spider.obj";
+  if (!fs::exists(in)) GTEST_SKIP() << "assimp-testmodels is absent";
+  test::TestDir d("asset-spider-here");
+  const fs::path was = fs::current_path();
+  fs::current_path(d.path);
+  bake_ok(in, "spider.obj");
+  fs::current_path(was);
+  const std::vector<std::string> maps = statements(d / "spider.mtl", "map_Kd");
+  ASSERT_EQ(maps.size(), 5u);
+  for (const std::string& line : maps) {
+    const std::string name = line.substr(std::string("map_Kd ").size());
+    EXPECT_EQ(name.find('\\'), std::string::npos) << line;
+    EXPECT_EQ(fs::weakly_canonical(d.path / name),
+              fs::weakly_canonical(fs::path("/usr/share/assimp/models/OBJ") / fs::path(name).filename()))
+        << line;
+  }
+}
+
 // The MTL beside an OBJ output keeps `map_Kd` only with --texture keep:
 // with bake the vertex colours hold the texel already (a viewer's multiply
 // would apply it twice), with ignore the output shows no texture. Every
@@ -225,7 +266,7 @@ TEST(AssetRoundTrip, TheDiffuseTextureIsKeptOnlyWhenAskedTo) {
     EXPECT_EQ(statements(mtl, "map_Kd").size(), modes[i] == TextureMode::keep ? input_maps : 0u);
     EXPECT_EQ(statements(mtl, "newmtl").size(), statements("/usr/share/assimp/models/OBJ/spider.mtl", "newmtl").size());
     EXPECT_EQ(statements(mtl, "Kd").size(), statements("/usr/share/assimp/models/OBJ/spider.mtl", "Kd").size());
-    const Mesh b = load_ok(out);
+    const Mesh b = load_output(out, modes[i] == TextureMode::keep ? 5 : 0);
     std::size_t textured = 0;
     for (const NamedMaterial& m : b.materials) textured += bool(m.diffuse_texture);
     EXPECT_EQ(textured, modes[i] == TextureMode::keep ? 5u : 0u);
