@@ -342,7 +342,16 @@ TEST(CliOutputs, CoordinatesBeyondEmbreesRangeAreAnError) {
     EXPECT_FALSE(fs::exists(d / "x.ply"));
     EXPECT_FALSE(fs::exists(d / "x.png"));
   }
-  // Without rays the same mesh bakes.
+  // Without rays the same mesh bakes, from OBJ and from OFF: the limit is
+  // the rays', not a reader's.
   ChildResult r = cli(d, {"bake", d / "far.obj", "-o", d / "x.ply", "-q"});
   EXPECT_EQ(r.exit_code, 0) << r.err;
+  std::ofstream(d / "far.off") << "OFF\n4 2 0\n0 0 0\n1 0 0\n0 1 0\n1e19 0 0\n3 0 1 2\n3 0 1 3\n";
+  r = cli(d, {"bake", d / "far.off", "-o", d / "y.ply", "-q"});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(fs::exists(d / "y.ply"));
+  r = cli(d, {"bake", d / "far.off", "-o", d / "z.ply", "--shadows", "-q"});
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  expect_one_error_line(r, "beyond +-1e18");
+  EXPECT_FALSE(fs::exists(d / "z.ply"));
 }
