@@ -867,8 +867,14 @@ TEST_F(HostileCliSurface, SideFilesBatchesAndGeneratedInputs) {
       {"bake -o", {"bake", "{in}", "-o", "{out}/baked.ply", "-q", "--threads", "1"}, {{"baked.ply", Output::mesh}}},
       {"bake --stats", {"bake", "{in}", "-o", "{out}/baked.glb", "-q", "--stats", "{out}/stats.json"},
        {{"baked.glb", Output::mesh}, {"stats.json", Output::json}}},
+      {"info", {"info", "{in}"}, {}, Output::none},
+      {"info --json", {"info", "--json", "{in}"}, {}, Output::json},
+      {"render", {"render", "{in}", "-o", "{out}/picture.png"}, {}},
       {"compare", {"compare", "{in}", "-o", "{out}/report", "-q"}, {{"report", Output::report}}}};
   generated.back().args.insert(generated.back().args.end(), small.begin(), small.end());
+  Command& render_generated = generated[generated.size() - 2];
+  render_generated.args.insert(render_generated.args.end(), small.begin(), small.end());
+  render_generated.must_fail = true;  // render draws mesh files only: a usage error that says so
   const std::vector<Command> every = commands_for_inputs();
 
   std::vector<Job> jobs;
