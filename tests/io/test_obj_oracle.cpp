@@ -215,5 +215,8 @@ TEST(ObjOracle, EveryCorpusObjGivesTinyobjloadersMeshOrFailsForItsReason) {
     expect_same_mesh(m, o);
     ++compared;
   }
-  EXPECT_GE(compared, 40u);
+  // Every file is either compared or refused for its reason; the counts
+  // guard against a corpus that silently shrank: 18 OBJs both readers read
+  // in assimp-testmodels, 40 with ../shared/meshes beside them.
+  EXPECT_GE(compared, test::shared_meshes().empty() ? 18u : 40u);
 }
