@@ -19,6 +19,7 @@
 #include <glm/gtc/type_ptr.hpp>
 #include <glm/glm.hpp>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstring>
@@ -91,10 +92,13 @@ struct Matching {
 // in the same cyclic order (the winding kept), all lie within `tol`;
 // candidates are found through a grid of cells of 4 * tol over the centroids.
 Matching match(const std::vector<Tri>& a, const std::vector<Tri>& b, float tol) {
-  const float cell = 4 * tol;
+  // A tolerance of 0 (lossless data) still needs cells of some size; a
+  // cell index is clamped so that the neighbours' indices never overflow.
+  const double cell = std::max(4.0 * double(tol), 1e-6);
+  auto index = [&](float v) { return (long long)std::clamp(std::floor(double(v) / cell), -1e15, 1e15); };
   auto key = [&](const Tri& t) {
-    const glm::vec3 c = (t[0] + t[1] + t[2]) / 3.0f / cell;
-    return std::array<long long, 3>{(long long)std::floor(c.x), (long long)std::floor(c.y), (long long)std::floor(c.z)};
+    const glm::vec3 c = (t[0] + t[1] + t[2]) / 3.0f;
+    return std::array<long long, 3>{index(c.x), index(c.y), index(c.z)};
   };
   std::map<std::array<long long, 3>, std::vector<std::size_t>> grid;
   for (std::size_t i = 0; i < a.size(); ++i) grid[key(a[i])].push_back(i);
