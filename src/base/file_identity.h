@@ -47,4 +47,6 @@ inline bool same_file(const FileIdentity& a, const FileIdentity& b) {
   return a.resolved == b.resolved;
 }
 
+inline bool same_file(const std::string& a, const std::string& b) { return same_file(file_identity(a), file_identity(b)); }
+
 }  // namespace litbake::detail

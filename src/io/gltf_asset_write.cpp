@@ -27,6 +27,7 @@
 #include <litbake/version.h>
 
 #include "base/atomic_file.h"
+#include "base/file_identity.h"
 #include "io/gltf_asset.h"
 #include "io/gltf_encode.h"
 
@@ -126,11 +127,6 @@ std::string uri_of(const std::string& name) {
   return r;
 }
 
-bool same_file(const std::string& a, const std::string& b) {
-  std::error_code ec;
-  return std::filesystem::exists(a, ec) && std::filesystem::equivalent(a, b, ec);
-}
-
 // Copies image `i` beside the .gltf at `path`; its new URI.
 std::string copy_image(const Output& out, const std::string& path, std::size_t i) {
   namespace fs = std::filesystem;
@@ -139,7 +135,7 @@ std::string copy_image(const Output& out, const std::string& path, std::size_t i
                                (fs::path(path).stem().string() + "_" + fs::path(image.file).filename().string());
   const std::string target = target_path.string();
   for (const std::string& read : out.asset.read_files)
-    if (same_file(target, read))
+    if (detail::same_file(target, read))  // base/file_identity.h
       fail("images[" + std::to_string(i) + "]: its copy '" + target + "' would replace a file the bake reads");
   const std::vector<std::uint8_t>& bytes = *image.bytes;
   if (Status s = write_atomically(target, [&](std::FILE* f) {

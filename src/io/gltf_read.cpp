@@ -799,15 +799,22 @@ void read_image_files(const json& root, const std::string& path, const LoadLimit
   }
 }
 
+// The file read, its GLB chunks split, its JSON parsed and checked: what
+// both a load and the listing of its side files start with.
+void read_document(const std::string& path, Input& in, json& root, Facts& facts) {
+  read_input(path, in);
+  split_glb(in);
+  root = parse_json(in);
+  check_json(root, in, facts);
+}
+
 // The files read_buffer_files reads, and the image files the glTF names,
 // by the same rule (those that exist), without reading any of them.
 void list_side_files(const std::string& path, const LoadLimits& limits, std::vector<std::string>& files) {
   Input in;
-  read_input(path, in);
-  split_glb(in);
-  const json root = parse_json(in);
+  json root;
   Facts facts;
-  check_json(root, in, facts);
+  read_document(path, in, root, facts);
   std::vector<std::string> uris;
   const json& buffers = objects(root, "buffers");
   for (std::size_t i : facts.external) uris.push_back(buffers[i]["uri"].get<std::string>());
@@ -1680,10 +1687,7 @@ void match_decoded(const detail::Compressed& c, const tinygltf::Model& model, js
 }
 
 void parse_file(const std::string& path, Parsed& p, Warnings& warnings, const LoadLimits& limits) {
-  read_input(path, p.in);
-  split_glb(p.in);
-  p.root = parse_json(p.in);
-  check_json(p.root, p.in, p.facts);
+  read_document(path, p.in, p.root, p.facts);
   detail::Compressed compressed;
   if (std::string why = detail::check_compressed(p.root, p.in.glb, compressed); !why.empty()) reject(why);
   read_buffer_files(p.root, path, p.facts, limits, p.files);

@@ -18,13 +18,13 @@
 
 #include "base/atomic_file.h"
 #include "base/file_data.h"
+#include "base/file_identity.h"
 #include "io/obj_asset.h"
 #include "io/obj_parse.h"
 #include "io/write_shared.h"
 
 #include <tiny_obj_loader.h>
 
-#include <sys/stat.h>
 
 #include <cstdio>
 #include <filesystem>
@@ -140,16 +140,9 @@ std::string library_text(const ObjAsset& a, const std::string& output, TextureMo
   return out;
 }
 
-// The same file (device and inode, links followed): for the rule that the
-// library beside the output never replaces a file the bake read.
-bool same_file(const std::string& a, const std::string& b) {
-  struct stat sa {}, sb {};
-  return ::stat(a.c_str(), &sa) == 0 && ::stat(b.c_str(), &sb) == 0 && sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
-}
-
 Status write_library(const ObjAsset& a, const std::string& output, const std::string& mtl, TextureMode texture) {
   for (const ObjAsset::Library& l : a.libraries)
-    if (same_file(mtl, l.path) || same_file(mtl, a.path))
+    if (detail::same_file(mtl, l.path) || detail::same_file(mtl, a.path))  // base/file_identity.h
       return Status::error("the material library written beside the output, " + mtl +
                            ", would replace a file the bake reads (choose another output name)");
   return write_text_file(mtl, library_text(a, output, texture));
