@@ -20,31 +20,6 @@
 namespace litbake {
 #pragma GCC visibility push(default)  // exported by a shared litbake (docs/library.md)
 
-struct [[nodiscard]] Status {
-  bool ok = true;
-  std::string message;  // empty when ok
-
-  static Status success() { return {}; }
-  static Status error(std::string msg) { return Status{false, std::move(msg)}; }
-  explicit operator bool() const { return ok; }
-};
-
-struct Warning {
-  std::string file;     // the file it is about; empty: the caller's input
-  std::string message;  // one line, without the file name
-
-  Warning(std::string msg) : message(std::move(msg)) {}  // NOLINT: a plain text is about the input
-  Warning(std::string about, std::string msg) : file(std::move(about)), message(std::move(msg)) {}
-  Warning(const char* msg) : message(msg) {}  // NOLINT
-  bool operator==(const Warning& o) const { return file == o.file && message == o.message; }
-};
-
-// "<file>: <message>" for a warning about another file, else the message:
-// the form --stats, compare's report and Python's lists hold.
-inline std::string warning_text(const Warning& w) { return w.file.empty() ? w.message : w.file + ": " + w.message; }
-
-using Warnings = std::vector<Warning>;
-
 // `text` as a one-line message shows it: every control character (a byte
 // below 0x20, DEL, and the C1 controls U+0080 to U+009F in UTF-8) as an
 // escape (\n, \r, \t, else \xNN, and \u0080 to \u009f), so that a file
@@ -75,6 +50,35 @@ inline std::string escape_controls(std::string_view text) {
   }
   return r;
 }
+
+struct [[nodiscard]] Status {
+  bool ok = true;
+  std::string message;  // empty when ok
+
+  static Status success() { return {}; }
+  // The message as escape_controls shows it: one line, whatever the input
+  // held (a key or a name quoted from a file may hold any byte).
+  static Status error(std::string_view msg) { return Status{false, escape_controls(msg)}; }
+  explicit operator bool() const { return ok; }
+};
+
+struct Warning {
+  std::string file;     // the file it is about; empty: the caller's input
+  std::string message;  // one line, without the file name
+
+  // The message is kept as escape_controls shows it, as a Status's is.
+  Warning(std::string_view msg) : message(escape_controls(msg)) {}  // NOLINT: a plain text is about the input
+  Warning(std::string about, std::string_view msg) : file(std::move(about)), message(escape_controls(msg)) {}
+  Warning(const std::string& msg) : Warning(std::string_view(msg)) {}  // NOLINT
+  Warning(const char* msg) : Warning(std::string_view(msg)) {}  // NOLINT
+  bool operator==(const Warning& o) const { return file == o.file && message == o.message; }
+};
+
+// "<file>: <message>" for a warning about another file, else the message:
+// the form --stats, compare's report and Python's lists hold.
+inline std::string warning_text(const Warning& w) { return w.file.empty() ? w.message : w.file + ": " + w.message; }
+
+using Warnings = std::vector<Warning>;
 
 #pragma GCC visibility pop
 }  // namespace litbake

@@ -4,6 +4,7 @@
 // file's text are escaped (escape_controls, status.h), and a bake whose
 // options ask for more memory than the process may use is refused before
 // it allocates, naming the input, the option and the estimate.
+#include <litbake/scene.h>
 #include <litbake/status.h>
 
 #include "support/test_support.h"
@@ -37,6 +38,22 @@ TEST(EscapeControls, EveryControlCharacterAndNothingElse) {
   EXPECT_EQ(escape_controls("caf\xc3\xa9 \xe2\x82\xac \\n"), "caf\xc3\xa9 \xe2\x82\xac \\n");  // UTF-8 and a backslash kept
   EXPECT_EQ(escape_controls("\xc2\xa0"), "\xc2\xa0");  // U+00A0 is no control
   EXPECT_EQ(escape_controls(""), "");
+}
+
+// A library message is one line whatever the input held: Status::error and
+// Warning keep their text as escape_controls shows it, and escaping twice
+// (the CLI's shown) changes nothing more.
+TEST(EscapeControls, EveryLibraryMessageIsOneLine) {
+  EXPECT_EQ(litbake::Status::error("key \"a\nb\"").message, "key \"a\\nb\"");
+  EXPECT_EQ(litbake::Warning("x\x1b[2J").message, "x\\x1b[2J");
+  EXPECT_EQ(litbake::Warning("lib.mtl", "a\rb").message, "a\\rb");
+  EXPECT_EQ(escape_controls(litbake::Status::error("a\tb").message), "a\\tb");
+  // A scene key holding a newline (a JSON escape) is named in one line.
+  litbake::Scene s;
+  const litbake::Status st = litbake::parse_scene(R"({"lights": [{"constant_attenuati\n": 1}]})", s);
+  ASSERT_FALSE(st.ok);
+  EXPECT_EQ(st.message.find('\n'), std::string::npos) << st.message;
+  EXPECT_NE(st.message.find("lights[0].constant_attenuati\\n"), std::string::npos) << st.message;
 }
 
 // The one error line of a file whose name holds a newline and an escape.
