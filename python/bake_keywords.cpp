@@ -145,6 +145,9 @@ constexpr Keyword kKeywords[] = {
        if (!v.is_none()) store("ao-distance", number(k, v), o.rays.ao_distance);
      }},
     {"ao-mode", nullptr, [](K k, V v, O o) { o.ao_mode = choice<litbake::AoMode>(k, v); }},
+    {"bounces", nullptr, [](K k, V v, O o) { store("bounces", count(k, v), o.rays.bounces); }},
+    {"bounce-samples", nullptr,
+     [](K k, V v, O o) { store("bounce-samples", count(k, v), o.rays.bounce_samples); }},
     {"write-ao", nullptr, [](K k, V v, O o) { o.write_ao = flag(k, v); }},
     {"ao-to-alpha", nullptr, [](K k, V v, O o) { o.ao_to_alpha = flag(k, v); }},
     {"measure-error", nullptr, [](K k, V v, O o) { o.measure_error = flag(k, v); }},

@@ -159,6 +159,7 @@ struct BakeCounts {
   bool file_normals_used = false;
   // Rays traced (RayStats); set only when the rays stage ran.
   std::optional<std::uint64_t> shadow_rays, ao_rays;
+  std::optional<std::uint64_t> bounce_rays;  // the bounce-gather rays traced, with bounces
   // R, G, B values the least-squares fit clamped to [0, 1]; set only with ColorFit::least_squares.
   std::optional<std::uint64_t> fit_clamped;
 

@@ -111,8 +111,9 @@ std::string option_text(const OptionError& error, OptionStyle style);
 // that a field could not hold as it is (4294967297 for --threads, an int,
 // 1e-300 for --ao-distance, 0 given for --ao-distance, whose field takes 0
 // as the default length). A count must be a whole number. The numbers:
-// crease-angle, threads, shadow-samples, ao, ao-distance, error-density,
-// fit-smoothing, max-error, max-vertices and seed (0 to 2^32 - 1); any other
+// crease-angle, threads, shadow-samples, ao, ao-distance, bounces (0 to
+// 100), bounce-samples, error-density, fit-smoothing, max-error,
+// max-vertices and seed (0 to 2^32 - 1); any other
 // name is refused ("not a number option").
 OptionError check_number(std::string_view option, double value);
 
@@ -139,7 +140,8 @@ OptionError validate(const BakeOptions& options, const std::string& output = "")
 // without a light with an area; ao-mode ambient or full without AO; fit-smoothing
 // without the least-squares fit; max-vertices without max-error;
 // error-density with neither measure-error, the least-squares fit nor
-// max-error; up with neither automatic lights nor a scene "rig"; write-ao
+// max-error; bounce-samples without bounces; up with neither automatic
+// lights nor a scene "rig"; write-ao
 // and ao-to-alpha to a format without an AO attribute or alpha (OBJ, .om).
 // idle_text() words one for a front end.
 std::vector<OptionError> idle_options(const BakeOptions& options, const std::vector<std::string>& given,

@@ -98,26 +98,51 @@ struct RayOptions {
   double ao_distance = 0.0;     // AO ray length (mesh units); <= 0: 10% of the bounding-box diagonal; may be +inf
   std::uint32_t seed = 0;       // fixes every sample pattern
   bool coherent_order = true;   // trace receivers in Morton order of their positions (faster; same result)
+  // Diffuse inter-reflection (docs/lighting-model.md, "Bounces"): the bake
+  // gathers `bounces` bounces of diffuse light from `bounce_samples`
+  // cosine-weighted rays per receiver, traced once (compute_visibility's
+  // `gather`) and reused by every bounce. 0: no bounce light, no gather rays.
+  int bounces = 0;
+  int bounce_samples = 64;
   // Called from a worker thread, never concurrently, about 10 times a second
   // and once at the end (rays_done == rays_total). Not called when no ray is traced.
   std::function<void(const RayProgress&)> progress;
 };
 
 struct RayStats {
-  std::uint64_t shadow_rays = 0, ao_rays = 0;
+  std::uint64_t shadow_rays = 0, ao_rays = 0, gather_rays = 0;
   bool bvh_built = false;
-  double build_s = 0.0, shadow_s = 0.0, ao_s = 0.0;  // wall seconds
+  double build_s = 0.0, shadow_s = 0.0, ao_s = 0.0, gather_s = 0.0;  // wall seconds
+};
+
+// Where the bounce-gather rays land: `samples` rays per receiver, drawn
+// cosine-weighted over the hemisphere of its shading normal (the AO rays'
+// distribution, with patterns of their own) and traced to their closest hit
+// at any distance, hits on the faces touching the receiver's position
+// ignored as for every ray here. Receiver-major: ray k of receiver r is
+// entry r * samples + k.
+struct GatherHits {
+  static constexpr std::uint32_t miss = 0xffffffffu;  // the ray hit nothing
+  static constexpr std::uint32_t back = 0x80000000u;  // set: it hit the triangle's back (clockwise as it sees it)
+  int samples = 0;
+  std::vector<std::uint32_t> triangle;  // the geometry triangle hit, with `back`; or miss
+  // 2 per ray: the hit's barycentric weights of the triangle's corners 1
+  // and 2 (corner 0's is 1 - u - v); 0 for a miss.
+  std::vector<float> uv;
 };
 
 // Computes the visibility factors above. `light_visibility` is left empty when
 // shadows are off or no light casts them, `ao` when ao_samples is 0; otherwise
-// they hold count * lighting.lights.size() and count floats. The BVH is built
-// only if at least one ray has to be traced. Embree errors (device, build,
-// memory) are returned as errors.
+// they hold count * lighting.lights.size() and count floats. With `gather`
+// and options.bounces > 0 it also gets the bounce-gather hits
+// (bounce_samples per receiver; every ray a miss where the geometry has no
+// triangle), else it is left empty. The BVH is built only if at least one
+// ray has to be traced. Embree errors (device, build, memory) are returned
+// as errors.
 Status compute_visibility(const RayGeometry& geometry, const RayReceivers& receivers,
                           const PreparedLighting& lighting, const RayOptions& options,
                           std::vector<float>& light_visibility, std::vector<float>& ao,
-                          RayStats* stats = nullptr);
+                          RayStats* stats = nullptr, GatherHits* gather = nullptr);
 
 #pragma GCC visibility pop
 }  // namespace litbake

@@ -127,6 +127,10 @@ struct Scene {
   bool viewer = false;
   ViewProjection projection = ViewProjection::perspective;
   std::optional<LightRig> rig;           // JSON "rig": lights added once the mesh is known
+  // JSON "environment": the RGB radiance a bounce ray that hits nothing sees
+  // (RayOptions::bounces, rays.h; docs/lighting-model.md, "Bounces"). Black
+  // by default; it lights nothing without bounces.
+  glm::vec3 environment{0.0f};
 
   const Material& back() const { return back_material ? *back_material : material; }
 };

@@ -555,6 +555,11 @@ EFFECTS = {
     "ao": ("sphere-over-plane.obj", {}, {"ao": 4}, lambda a, b: "ao" not in a and b["ao"].min() < 1),
     "ao_distance": ("sphere-over-plane.obj", {"ao": 8}, {"ao_distance": float("inf")}, differs("ao")),
     "ao_mode": ("sphere-over-plane.obj", {"ao": 8}, {"ao_mode": "full"}, differs("colors")),
+    "bounces": ("sphere-over-plane.obj", {}, {"bounces": 1},
+                lambda a, b: "bounce_rays" in b["report"]["counts"] and (b["colors"] >= a["colors"]).all()
+                and (b["colors"] > a["colors"]).any()),
+    "bounce_samples": ("sphere-over-plane.obj", {"bounces": 1}, {"bounce_samples": 16},
+                       lambda a, b: a["report"]["counts"]["bounce_rays"] == 4 * b["report"]["counts"]["bounce_rays"]),
     "write_ao": ("sphere-over-plane.obj", {"ao": 4}, {"write_ao": False}, lambda a, b: "ao" in a and "ao" not in b),
     "ao_to_alpha": ("sphere-over-plane.obj", {"ao": 8}, {"ao_to_alpha": True},
                     lambda a, b: np.array_equal(b["colors"][:, 3], a["ao"]) and a["colors"][:, 3].min() == 1),
@@ -859,3 +864,17 @@ def test_concurrent_bakes_agree():
     for a, b in zip(alone, together):
         for key in ("positions", "triangles", "colors", "normals"):
             np.testing.assert_array_equal(a[key], b[key])
+
+
+def test_scene_environment_lights_the_sky_through_bounces():
+    # A plane facing up under an open sky: every gather ray sees the
+    # environment, so the colour is the diffuse reflectance times it.
+    scene = litbake.Scene({"lights": [], "light_model": {"ambient": [0, 0, 0, 1]},
+                           "material": {"ambient": [0, 0, 0, 1], "diffuse": [0.5, 0.25, 1, 1]},
+                           "environment": [0.3, 0.6, 0.9]})
+    assert scene.to_dict()["environment"] == pytest.approx([0.3, 0.6, 0.9])
+    m = litbake.load(MESHES / "plane.ply")
+    out = litbake.bake(m["positions"], m["triangles"], m["normals"], scene=scene, bounces=2, bounce_samples=8)
+    np.testing.assert_allclose(out["colors"][:, :3], np.tile([0.15, 0.15, 0.9], (len(out["colors"]), 1)), atol=1e-6)
+    with pytest.raises(litbake.Error, match="bounces: cannot be combined with measure_error"):
+        litbake.bake(m["positions"], m["triangles"], m["normals"], bounces=1, measure_error=True)

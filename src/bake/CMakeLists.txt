@@ -2,6 +2,7 @@
 # (bake_mesh, bake_file), its options and its report.
 target_sources(litbake PRIVATE
   engine.cpp
+  bounces.cpp
   layout.cpp
   bake.cpp
   options.cpp

@@ -7,6 +7,7 @@
 #include <litbake/surface_error.h>
 #include <litbake/texture.h>
 
+#include "bake/bounces.h"
 #include "bake/layout.h"
 #include "base/memory.h"
 #include "base/timing.h"
@@ -144,6 +145,7 @@ void warn_if_ao_unseen(const BakeInput& in, const Scene& scene, AoMode mode, boo
 struct Visibility {  // per output vertex; empty where not traced
   std::vector<float> light;  // lights per vertex
   std::vector<float> ao;     // 1 per vertex
+  GatherHits gather;         // with bounces: the gather rays' hits
   RayStats stats;
 };
 
@@ -192,7 +194,7 @@ void normals_stage(Pass& p, BakeReport& report) {
 // Stage::rays: options.rays, its progress reported as BakeProgress too (a
 // last call where no ray was traced, which compute_visibility does not report).
 Status rays_stage(Pass& p, BakeReport& report) {
-  if (!p.opt.rays.shadows && p.opt.rays.ao_samples <= 0) return Status::success();
+  if (!p.opt.rays.shadows && p.opt.rays.ao_samples <= 0 && p.opt.rays.bounces <= 0) return Status::success();
   const auto t0 = Clock::now();
   const Layout& layout = p.layout;
   const std::size_t nv = p.in.vertex_count;
@@ -213,11 +215,13 @@ Status rays_stage(Pass& p, BakeReport& report) {
       ended = r.rays_done == r.rays_total;
     };
   Visibility& v = p.visibility;
-  if (Status s = compute_visibility(geometry, receivers, p.lighting, rays, v.light, v.ao, &v.stats); !s) return s;
+  if (Status s = compute_visibility(geometry, receivers, p.lighting, rays, v.light, v.ao, &v.stats, &v.gather); !s)
+    return s;
   if (p.opt.progress && !ended) p.opt.progress(BakeProgress{Stage::rays, p.engine.pass, 0, 0, seconds_since(t0)});
   report.stages.rays = seconds_since(t0);
   report.counts.shadow_rays = v.stats.shadow_rays;
   report.counts.ao_rays = v.stats.ao_rays;
+  if (p.opt.rays.bounces > 0) report.counts.bounce_rays = v.stats.gather_rays;
   return Status::success();
 }
 
@@ -237,10 +241,10 @@ GatheredVertices gather_vertices(const BakeInput& in, const Layout& layout, bool
 // What AO changes: the largest difference, over the output vertices and
 // their R, G and B, between the shaded colours and the same vertices shaded
 // without AO (a second shade, cheap beside the AO rays).
-float ao_change(const Pass& p, VertexArrays vertices, const VertexMaterials& by) {
+float ao_change(const Pass& p, VertexArrays vertices, const VertexMaterials& by, const ShadeOptions& options) {
   vertices.ambient_occlusion = nullptr;
   std::vector<float> plain(p.rgba.size());
-  shade_by_material(p.lighting, vertices, by, p.shade_options, plain.data());
+  shade_by_material(p.lighting, vertices, by, options, plain.data());
   float change = 0.0f;
   for (std::size_t i = 0; i < plain.size(); ++i)
     if (i % 4 != 3) change = std::max(change, std::abs(p.rgba[i] - plain[i]));
@@ -248,8 +252,10 @@ float ao_change(const Pass& p, VertexArrays vertices, const VertexMaterials& by)
 }
 
 // Stage::shade: RGBA per output vertex, each with its material and side
-// (shade/shade_groups.h); the AO factor as alpha with ao_to_alpha.
-void shade_stage(Pass& p, BakeReport& report) {
+// (shade/shade_groups.h), plus the bounce light (bake/bounces.h) with
+// bounces, to which the colour is clamped only after that light is added;
+// the AO factor as alpha with ao_to_alpha.
+Status shade_stage(Pass& p, BakeReport& report) {
   const auto t0 = Clock::now();
   const Layout& layout = p.layout;
   p.gathered = gather_vertices(p.in, layout, p.colors);
@@ -272,11 +278,19 @@ void shade_stage(Pass& p, BakeReport& report) {
   }
   if (!layout.back.empty()) by.back = layout.back.data();
   p.rgba.resize(4 * layout.vertex_count);
-  shade_by_material(p.lighting, vertices, by, p.shade_options, p.rgba.data());
-  if (vertices.ambient_occlusion && !p.opt.ao_to_alpha) p.ao_change = ao_change(p, vertices, by);
+  ShadeOptions colour = p.shade_options;
+  if (p.opt.rays.bounces > 0) colour.clamp = false;
+  shade_by_material(p.lighting, vertices, by, colour, p.rgba.data());
+  if (vertices.ambient_occlusion && !p.opt.ao_to_alpha) p.ao_change = ao_change(p, vertices, by, colour);
+  if (p.opt.rays.bounces > 0) {
+    const BounceInput bounce{&p.scene(), vertices, by, colour, &output_triangles(layout, p.in), p.in.triangle_count(),
+                             layout.faces_per_side, &layout.back, &p.visibility.gather, p.opt.rays.bounces};
+    if (Status s = add_bounce_light(bounce, p.shade_options.clamp, p.rgba); !s) return s;
+  }
   if (p.opt.ao_to_alpha)
     for (std::size_t v = 0; v < p.visibility.ao.size(); ++v) p.rgba[4 * v + 3] = p.visibility.ao[v];
   report.stages.shade = seconds_since(t0);
+  return Status::success();
 }
 
 // How many input vertices the output vertices come from.
@@ -540,7 +554,7 @@ Status bake_pass(const BakeInput& in, const PreparedLighting& lighting, const Ba
   BakeReport& report = out.report;
   normals_stage(p, report);
   if (Status s = rays_stage(p, report); !s) return s;
-  shade_stage(p, report);
+  if (Status s = shade_stage(p, report); !s) return s;
   if (p.ao_change >= 0.0f)
     warn_if_ao_unseen(in, p.scene(), opt.ao_mode, p.file_materials, p.ao_change, report.warnings);
   count_bake(p, report.counts);

@@ -29,6 +29,7 @@ nlohmann::json counts_json(const BakeCounts& c) {
   put("file_normals_used", c.file_normals_used ? 1 : 0);
   if (c.shadow_rays) put("shadow_rays", *c.shadow_rays);
   if (c.ao_rays) put("ao_rays", *c.ao_rays);
+  if (c.bounce_rays) put("bounce_rays", *c.bounce_rays);
   if (c.fit_clamped) put("fit_clamped", *c.fit_clamped);
   return j;
 }

@@ -78,6 +78,13 @@ void add_rays(CLI::App* bake, BakeArgs& a) {
                      "auto (default: full under --lights auto or a scene's rig, whose lights have no ambient; "
                      "else ambient)",
                      group);
+  add_number(bake, "--bounces", a.bounces,
+             "Diffuse inter-reflection: N bounces of diffuse light gathered from the surfaces around (default 0: "
+             "none; rays that hit nothing see the scene's \"environment\")",
+             group, "N");
+  add_number(bake, "--bounce-samples", a.bounce_samples,
+             "With --bounces: cosine-weighted gather rays per vertex, traced once for every bounce (default 64)",
+             group, "N");
   bake->add_flag("--write-ao", a.write_ao, "Also write the AO factor as a vertex attribute (PLY float ao, glTF _AO)")
       ->group(group);
   bake->add_flag("--ao-to-alpha", a.ao_to_alpha,
@@ -126,6 +133,8 @@ OptionError numbers(const BakeArgs& a, const std::vector<std::string>& given, Ba
   for (OptionError e : {store("crease-angle", a.crease_angle, o.crease_angle), store("threads", a.threads, o.threads),
                         store("shadow-samples", a.shadow_samples, o.rays.shadow_samples),
                         store("ao", a.ao, o.rays.ao_samples),
+                        store("bounces", a.bounces, o.rays.bounces),
+                        store("bounce-samples", a.bounce_samples, o.rays.bounce_samples),
                         // Given, 0 is refused; the field's 0 is the default length.
                         ao_distance_given ? store("ao-distance", a.ao_distance, o.rays.ao_distance) : OptionError{},
                         store("error-density", a.error_density, o.error_density),

@@ -73,8 +73,9 @@ void print_summary(const std::string& input, const std::string& output, const Ba
     std::fprintf(stderr, "  error:    rms %.3f, p99 %.3f, max %.3f (8-bit steps; %zu samples, density %g)\n",
                  report.error->rms, report.error->p99, report.error->max, report.error->samples, report.error_density);
   if (c.shadow_rays)
-    std::fprintf(stderr, "  rays:     shadow %llu, ambient occlusion %llu\n", (unsigned long long)*c.shadow_rays,
-                 (unsigned long long)c.ao_rays.value_or(0));
+    std::fprintf(stderr, "  rays:     shadow %llu, ambient occlusion %llu%s\n", (unsigned long long)*c.shadow_rays,
+                 (unsigned long long)c.ao_rays.value_or(0),
+                 c.bounce_rays ? (", bounce " + std::to_string(*c.bounce_rays)).c_str() : "");
   if (c.fit_clamped)
     std::fprintf(stderr, "  fit:      least squares, %llu values clamped to [0, 1]\n", (unsigned long long)*c.fit_clamped);
   if (const auto& r = report.refine)

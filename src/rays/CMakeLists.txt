@@ -1,4 +1,5 @@
-# rays: Embree scenes, ray sampling, light visibility and ambient occlusion.
+# rays: Embree scenes, ray sampling, light visibility, ambient occlusion and bounces.
 target_sources(litbake PRIVATE
   embree_scene.cpp
-  rays.cpp)
+  rays.cpp
+  bounce.cpp)

@@ -560,6 +560,29 @@ void shadow_rays_of(const Context& c, const Receiver& rv, std::size_t base, Coun
   }
 }
 
+// The frame of a receiver's hemisphere: its shading normal, or its
+// geometric normal where the shading normal is unusable.
+Frame hemisphere_frame(const Receiver& rv) {
+  const float nl2 = glm::dot(rv.n, rv.n);
+  glm::vec3 w = nl2 > 0.0f && std::isfinite(nl2) ? rv.n / std::sqrt(nl2) : rv.g;
+  if (glm::dot(w, w) == 0.0f) w = glm::vec3(0, 0, 1);
+  return Frame(w);
+}
+
+// Malley's method: a uniform point (u, v) of the unit disk lifted to the
+// hemisphere of `frame` (unit up to rounding: the frame is orthonormal).
+glm::vec3 cosine_direction(const Frame& frame, float u, float v) {
+  const float rad = std::sqrt(u);
+  float cs, sn;
+  cos_sin_2pi(v, cs, sn);
+  return frame(rad * cs, rad * sn, std::sqrt(std::max(0.0f, 1.0f - u)));
+}
+
+// A ray along d from the receiver starts off its surface on the side d leaves by.
+glm::vec3 hemisphere_origin(const Receiver& rv, const glm::vec3& d) {
+  return rv.p + rv.g * (glm::dot(rv.g, d) >= 0.0f ? rv.delta : -rv.delta);
+}
+
 // The AO rays of one receiver: a cosine-weighted hemisphere around its
 // normal (the geometric normal where the shading normal is unusable).
 template <class Trace>
@@ -568,23 +591,14 @@ void ao_rays_of(const Context& c, const Receiver& rv, std::size_t slot, Counters
   const int count = c.opt.ao_samples;
   counters.total[slot] = std::uint32_t(count);
   samples_done += std::uint64_t(count);
-  const float nl2 = glm::dot(rv.n, rv.n);
-  glm::vec3 w = nl2 > 0.0f && std::isfinite(nl2) ? rv.n / std::sqrt(nl2) : rv.g;
-  if (glm::dot(w, w) == 0.0f) w = glm::vec3(0, 0, 1);
-  const Frame frame(w);
+  const Frame frame = hemisphere_frame(rv);
   const Pattern pat(count, hash3(c.opt.seed, rv.id, 0xA0A0A0A0u));
   RTCRay ray;
   for (int k = 0; k < count; ++k) {
     float u, v;
     pat.at(k, u, v);
-    // Malley: a uniform point on the unit disk lifted to the hemisphere
-    // (unit up to rounding: the frame is orthonormal).
-    const float rad = std::sqrt(u);
-    float cs, sn;
-    cos_sin_2pi(v, cs, sn);
-    const glm::vec3 d = frame(rad * cs, rad * sn, std::sqrt(std::max(0.0f, 1.0f - u)));
-    const glm::vec3 o = rv.p + rv.g * (glm::dot(rv.g, d) >= 0.0f ? rv.delta : -rv.delta);
-    init_ray(ray, o, d, c.ao_distance, rv.id);
+    const glm::vec3 d = cosine_direction(frame, u, v);
+    init_ray(ray, hemisphere_origin(rv, d), d, c.ao_distance, rv.id);
     batches.push(ray, std::uint32_t(slot), rv.id);
   }
 }
@@ -634,6 +648,147 @@ std::uint64_t run_range(const Context& c, RayPass pass, std::size_t j0, std::siz
 }
 
 // ---------------------------------------------------------------------------
+// Bounce gathering (GatherHits): closest hits instead of occlusion.
+
+// The intersect context of the filtered gather rays: Embree hands the
+// filter the context it was given, so the filter reads the geometric
+// normals through it.
+struct GatherContext : RTCIntersectContext {
+  const glm::vec3* gnormal = nullptr;  // per position id
+};
+
+// A gather ray's hit on a face touching its receiver's position is real
+// where the ray crosses that face's plane from the side its origin lies on:
+// the origin sits off the position along +-g (the side d leaves by), so it
+// lies on the side sign(g . Ng) * sign(g . d) of the plane, and the ray
+// crosses toward the other side where d . Ng has the opposite sign. Such a
+// direction runs into the surface at the receiver itself (the inside of a
+// closed convex mesh, a concave corner), and what it sees is that face
+// there. Any other hit on such a face is a rounding artefact (as for the
+// shadow and AO rays, whose filter ignores every such hit).
+void ignore_incident_artefacts(const RTCFilterFunctionNArguments* a) {
+  const auto* corner_id = static_cast<const std::uint32_t*>(a->geometryUserPtr);
+  const auto* context = static_cast<const GatherContext*>(a->context);
+  for (unsigned i = 0; i < a->N; ++i) {
+    if (a->valid[i] != -1) continue;
+    const std::uint32_t prim = RTCHitN_primID(a->hit, a->N, i);
+    const std::uint32_t id = RTCRayN_id(a->ray, a->N, i);
+    const std::uint32_t* corners = corner_id + 3 * std::size_t(prim);
+    if (corners[0] != id && corners[1] != id && corners[2] != id) continue;
+    const glm::vec3 d(RTCRayN_dir_x(a->ray, a->N, i), RTCRayN_dir_y(a->ray, a->N, i), RTCRayN_dir_z(a->ray, a->N, i));
+    const glm::vec3 ng(RTCHitN_Ng_x(a->hit, a->N, i), RTCHitN_Ng_y(a->hit, a->N, i), RTCHitN_Ng_z(a->hit, a->N, i));
+    const glm::vec3& g = context->gnormal[id];
+    if (!(glm::dot(d, ng) * glm::dot(g, ng) * glm::dot(g, d) < 0.0f)) a->valid[i] = 0;
+  }
+}
+
+// Gather rays in two batches of kBatch, as Batches: [0] the rays that cannot
+// meet the faces around their receiver, [1] those that need the filter.
+// Each ray's entry in the GatherHits travels beside it.
+class GatherBatches {
+ public:
+  GatherBatches(const Context& c, RTCScene scene, GatherContext* contexts, GatherHits& out)
+      : c_(c), scene_(scene), contexts_(contexts), out_(out) {}
+
+  void push(const RTCRayHit& rh, std::size_t entry, std::uint32_t id) {
+    const int f = needs_filter(c_, id, glm::vec3(rh.ray.dir_x, rh.ray.dir_y, rh.ray.dir_z)) ? 1 : 0;
+    Batch& b = batches_[f];
+    b.rays[b.n] = rh;
+    b.entry[b.n] = entry;
+    if (++b.n == kBatch) flush_one(f);
+  }
+  void flush() {
+    flush_one(0);
+    flush_one(1);
+  }
+  std::uint64_t traced() const { return traced_; }
+
+ private:
+  struct Batch {
+    std::array<RTCRayHit, kBatch> rays;
+    std::array<std::size_t, kBatch> entry;
+    unsigned n = 0;
+  };
+
+  void flush_one(int f) {
+    Batch& b = batches_[f];
+    if (b.n == 0) return;
+    rtcIntersect1M(scene_, &contexts_[f], b.rays.data(), b.n, sizeof(RTCRayHit));
+    for (unsigned i = 0; i < b.n; ++i) record(b.rays[i], b.entry[i]);
+    traced_ += b.n;
+    b.n = 0;
+  }
+
+  // The triangle hit and the side the ray sees: the back where the ray runs
+  // along the triangle's counter-clockwise normal.
+  void record(const RTCRayHit& rh, std::size_t e) {
+    if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return;  // the entry stays a miss
+    const std::uint32_t t = rh.hit.primID;
+    const std::uint32_t* tri = c_.geo.triangles + 3 * std::size_t(t);
+    const glm::vec3 p0 = c_.position(tri[0]);
+    const glm::vec3 n = glm::cross(c_.position(tri[1]) - p0, c_.position(tri[2]) - p0);
+    const bool back = glm::dot(glm::vec3(rh.ray.dir_x, rh.ray.dir_y, rh.ray.dir_z), n) > 0.0f;
+    out_.triangle[e] = t | (back ? GatherHits::back : 0u);
+    out_.uv[2 * e] = rh.hit.u;
+    out_.uv[2 * e + 1] = rh.hit.v;
+  }
+
+  const Context& c_;
+  RTCScene scene_;
+  GatherContext* contexts_;  // [0] unfiltered, [1] with ignore_incident_artefacts
+  GatherHits& out_;
+  Batch batches_[2];
+  std::uint64_t traced_ = 0;
+};
+
+// The gather rays of receiver r: cosine-weighted over its hemisphere, as
+// its AO rays but with patterns of their own and no length limit.
+void gather_rays_of(const Context& c, std::uint32_t r, GatherBatches& batches) {
+  const Receiver rv = receiver_at(c, r);
+  const int count = c.opt.bounce_samples;
+  const Frame frame = hemisphere_frame(rv);
+  const Pattern pat(count, hash3(c.opt.seed, rv.id, 0xB0B0B0B0u));
+  RTCRayHit rh;
+  for (int k = 0; k < count; ++k) {
+    float u, v;
+    pat.at(k, u, v);
+    const glm::vec3 d = cosine_direction(frame, u, v);
+    init_ray(rh.ray, hemisphere_origin(rv, d), d, kInf, rv.id);
+    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    batches.push(rh, std::size_t(r) * std::size_t(count) + std::size_t(k), rv.id);
+  }
+}
+
+// Traces every receiver's gather rays in parallel into `out` (sized, every
+// entry a miss); returns the rays traced.
+std::uint64_t trace_gather(const Context& c, RTCScene scene, detail::ThrottledProgress& progress, GatherHits& out) {
+  const std::size_t n = c.rec.count, per = std::size_t(c.opt.bounce_samples);
+  const std::size_t grain = std::max<std::size_t>(16, 8192 / per), step = std::max<std::size_t>(64, 32768 / per);
+  std::atomic<std::uint64_t> traced{0};
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, grain), [&](const tbb::blocked_range<std::size_t>& range) {
+    detail::FlushDenormals ftz;
+    GatherContext ctx[2];
+    for (GatherContext& x : ctx) {
+      rtcInitIntersectContext(&x);
+      x.flags = RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
+      x.gnormal = c.gnormal.data();
+    }
+    ctx[1].filter = ignore_incident_artefacts;
+    GatherBatches batches(c, scene, ctx, out);
+    for (std::size_t j = range.begin(); j < range.end(); j += step) {
+      const std::size_t end = std::min(range.end(), j + step);
+      for (std::size_t i = j; i < end; ++i) gather_rays_of(c, c.order[i], batches);
+      batches.flush();
+      progress.add(std::uint64_t(end - j) * per);
+      progress.report(false);
+    }
+    traced += batches.traced();
+  });
+  return traced;
+}
+
+// ---------------------------------------------------------------------------
 // Preparation
 
 Status check_inputs(const Context& c) {
@@ -655,6 +810,8 @@ Status check_inputs(const Context& c) {
     if (g.triangles[i] >= g.vertex_count) return Status::error("rays: triangle index out of range");
   if (c.opt.shadow_samples < 1) return Status::error("rays: shadow_samples must be >= 1");
   if (c.opt.ao_samples < 0) return Status::error("rays: ao_samples must be >= 0");
+  if (c.opt.bounces < 0) return Status::error("rays: bounces must be >= 0");
+  if (c.opt.bounces > 0 && c.opt.bounce_samples < 1) return Status::error("rays: bounce_samples must be >= 1");
   if (std::isnan(c.opt.ao_distance)) return Status::error("rays: ao_distance is NaN");
   return Status::success();
 }
@@ -770,9 +927,10 @@ std::uint64_t trace_pass(const Context& c, RTCScene scene, RayPass pass, std::si
 
 Status compute_visibility(const RayGeometry& geometry, const RayReceivers& receivers, const PreparedLighting& lighting,
                           const RayOptions& options, std::vector<float>& light_visibility, std::vector<float>& ao,
-                          RayStats* stats) {
+                          RayStats* stats, GatherHits* gather) {
   light_visibility.clear();
   ao.clear();
+  if (gather) *gather = GatherHits{};
   RayStats st;
   const auto t_start = Clock::now();
   Context c(geometry, receivers, lighting, options);
@@ -780,10 +938,17 @@ Status compute_visibility(const RayGeometry& geometry, const RayReceivers& recei
   const std::size_t n = receivers.count, nl = lighting.lights.size();
   if (!c.lights.empty()) light_visibility.assign(n * nl, 1.0f);
   if (options.ao_samples > 0) ao.assign(n, 1.0f);
+  const bool gathers = gather && options.bounces > 0;
+  if (gathers) {
+    gather->samples = options.bounce_samples;
+    gather->triangle.assign(n * std::size_t(options.bounce_samples), GatherHits::miss);
+    gather->uv.assign(2 * gather->triangle.size(), 0.0f);
+  }
 
   const std::uint64_t shadow_samples = count_samples(c, RayPass::shadows);
   const std::uint64_t ao_samples = count_samples(c, RayPass::ao);
-  const std::uint64_t total = shadow_samples + ao_samples;
+  const std::uint64_t gather_samples = gathers ? std::uint64_t(options.bounce_samples) * n : 0;
+  const std::uint64_t total = shadow_samples + ao_samples + gather_samples;
   if (total == 0 || geometry.triangle_count == 0) {  // nothing can occlude, or nothing to trace
     if (stats) *stats = st;
     return Status::success();
@@ -805,6 +970,12 @@ Status compute_visibility(const RayGeometry& geometry, const RayReceivers& recei
         trace_pass(c, es.scene(), pass, per_receiver, progress, light_visibility.data(), ao.data());
     (pass == RayPass::shadows ? st.shadow_rays : st.ao_rays) = traced;
     (pass == RayPass::shadows ? st.shadow_s : st.ao_s) = seconds_since(t0);
+    if (Status s = es.status("tracing rays"); !s) return s;
+  }
+  if (gather_samples) {
+    t0 = Clock::now();
+    st.gather_rays = trace_gather(c, es.scene(), progress, *gather);
+    st.gather_s = seconds_since(t0);
     if (Status s = es.status("tracing rays"); !s) return s;
   }
   progress.report(true);

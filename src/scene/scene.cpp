@@ -270,7 +270,7 @@ LightRig parse_rig(const json& j, const std::string& path) {
 
 void parse_into(const json& root, Scene& s) {
   check_keys(root, "", {"light_model", "material", "back_material", "color_material", "lights", "normalize",
-                        "modelview", "camera", "projection", "rig"});
+                        "modelview", "camera", "projection", "rig", "environment"});
   if (root.contains("light_model")) {
     const json& lm = root["light_model"];
     check_keys(lm, "light_model", {"ambient", "local_viewer", "two_side", "color_control"});
@@ -300,6 +300,7 @@ void parse_into(const json& root, Scene& s) {
       s.lights.push_back(parse_light(ls[i], "lights[" + std::to_string(i) + "]", int(i)));
   }
   if (root.contains("normalize")) s.normalize = boolean(root["normalize"], "normalize");
+  if (root.contains("environment")) s.environment = vec<3>(root["environment"], "environment");
   if (root.contains("rig")) {
     s.rig = parse_rig(root["rig"], "rig");
     // The rig's lights replace OpenGL's default light 0; "lights" given
@@ -433,6 +434,7 @@ std::string scene_to_json(const Scene& s) {
     j["lights"].push_back(light);
   }
   j["normalize"] = s.normalize;
+  j["environment"] = json::array({s.environment.x, s.environment.y, s.environment.z});
   if (s.viewer || s.modelview != glm::mat4(1.0f)) j["modelview"] = m16(s.modelview);
   j["projection"] = s.projection == ViewProjection::perspective ? "perspective" : "orthographic";
   if (s.rig) {

@@ -1,0 +1,124 @@
+// bake/bounces.cpp: the bounce stage (bake/bounces.h).
+#include "bake/bounces.h"
+
+#include "rays/bounce.h"
+
+#include <algorithm>
+#include <cfloat>
+#include <cmath>
+
+namespace litbake::detail {
+namespace {
+
+// The scene whose lighting is the light leaving a surface for the next
+// bounce, L_0: emission plus the diffuse terms of the lights (with their
+// shadows). The ambient terms (the light model's and the lights') and the
+// specular terms are zero: ambient light stays OpenGL's term in the viewed
+// colour, and specular reflection stays direct.
+Scene leaving_scene(const Scene& s) {
+  Scene out = s;
+  out.light_model.ambient = glm::vec4(0.0f, 0.0f, 0.0f, out.light_model.ambient.w);
+  for (Light& l : out.lights) {
+    l.ambient = glm::vec4(0.0f, 0.0f, 0.0f, l.ambient.w);
+    l.specular = glm::vec4(0.0f, 0.0f, 0.0f, l.specular.w);
+  }
+  return out;
+}
+
+// A material whose ambient is its diffuse and whose emission is black:
+// under ambient light (1, 1, 1) and no lights the kernel returns its
+// diffuse reflectance d_cm (OpenGL 2.1 equation 2.1: e_cm + a_cm * a_cs).
+Material reflectance_material(Material m) {
+  m.ambient = m.diffuse;
+  m.emission = glm::vec4(0.0f, 0.0f, 0.0f, m.emission.w);
+  return m;
+}
+
+// The scene whose lighting is each vertex's diffuse reflectance, through the
+// kernel's own choice of material, side and GL_COLOR_MATERIAL: a colour that
+// tracks the diffuse tracks the ambient too, a tracked ambient, emission or
+// specular alone is not tracked (the material's diffuse is the reflectance).
+Scene reflectance_scene(const Scene& s) {
+  Scene out = s;
+  out.lights.clear();
+  out.light_model.ambient = glm::vec4(1.0f);
+  out.material = reflectance_material(s.material);
+  if (s.back_material) out.back_material = reflectance_material(*s.back_material);
+  const ColorMaterial cm = s.color_material;
+  out.color_material = cm == ColorMaterial::diffuse || cm == ColorMaterial::ambient_and_diffuse
+                           ? ColorMaterial::ambient_and_diffuse
+                           : ColorMaterial::none;
+  return out;
+}
+
+// RGB per vertex of `scene` lit at `in`'s vertices (unclamped), as doubles.
+Status lit_rgb(const Scene& scene, const BounceInput& in, const VertexArrays& vertices,
+               std::span<const Material> materials, std::vector<double>& out) {
+  PreparedLighting lighting;
+  if (Status st = prepare_lighting(scene, lighting); !st) return st;
+  ShadeOptions options = in.shade;
+  options.clamp = false;
+  options.ao_mode = AoMode::ambient;
+  VertexMaterials by = in.by;
+  by.materials = materials;
+  std::vector<float> rgba(4 * vertices.count);
+  shade_by_material(lighting, vertices, by, options, rgba.data());
+  out.resize(3 * vertices.count);
+  for (std::size_t i = 0; i < vertices.count; ++i)
+    for (int c = 0; c < 3; ++c) out[3 * i + c] = rgba[4 * i + c];
+  return Status::success();
+}
+
+// Which output vertices light each side of each geometry triangle.
+BounceSides bounce_sides(const BounceInput& in) {
+  const std::size_t n = in.geometry_triangles;
+  const std::vector<std::uint32_t>& tris = *in.triangles;
+  BounceSides s;
+  s.front.assign(3 * n, BounceSides::kNoSide);
+  s.back.assign(3 * n, BounceSides::kNoSide);
+  for (std::size_t t = 0; t < n; ++t) {
+    if (in.faces_per_side) {
+      // The back copy t + n has the reversed winding (c0, c2, c1).
+      static constexpr int kBackCorner[3] = {0, 2, 1};
+      for (int k = 0; k < 3; ++k) {
+        s.front[3 * t + k] = tris[3 * t + k];
+        s.back[3 * t + k] = tris[3 * (t + n) + kBackCorner[k]];
+      }
+      continue;
+    }
+    const bool shows_back = in.back && !in.back->empty() && (*in.back)[tris[3 * t]] != 0;
+    std::uint32_t* side = shows_back ? s.back.data() : s.front.data();
+    for (int k = 0; k < 3; ++k) side[3 * t + k] = tris[3 * t + k];
+  }
+  return s;
+}
+
+float finite_value(double v) { return float(std::clamp(v, -double(FLT_MAX), double(FLT_MAX))); }
+
+}  // namespace
+
+Status add_bounce_light(const BounceInput& in, bool clamp, std::vector<float>& rgba) {
+  if (in.bounces <= 0 || !in.hits || in.hits->samples == 0) return Status::success();
+  const Scene& scene = *in.scene;
+  VertexArrays vertices = in.vertices;
+  vertices.ambient_occlusion = nullptr;
+  // L_0, with the file's materials as they are.
+  std::vector<double> direct, albedo;
+  if (Status st = lit_rgb(leaving_scene(scene), in, vertices, in.by.materials, direct); !st) return st;
+  // rho, in [0, 1]: a reflectance above 1 would make light.
+  std::vector<Material> reflectance(in.by.materials.begin(), in.by.materials.end());
+  for (Material& m : reflectance) m = reflectance_material(m);
+  vertices.light_visibility = nullptr;  // no lights
+  if (Status st = lit_rgb(reflectance_scene(scene), in, vertices, reflectance, albedo); !st) return st;
+  for (double& a : albedo) a = std::clamp(a, 0.0, 1.0);
+  const std::vector<double> bounce =
+      bounce_light(*in.hits, bounce_sides(in), direct, albedo, scene.environment, in.bounces);
+  for (std::size_t i = 0; i < vertices.count; ++i) {
+    for (int c = 0; c < 3; ++c) rgba[4 * i + c] = finite_value(double(rgba[4 * i + c]) + bounce[3 * i + c]);
+    if (clamp)
+      for (int c = 0; c < 4; ++c) rgba[4 * i + c] = std::clamp(rgba[4 * i + c], 0.0f, 1.0f);
+  }
+  return Status::success();
+}
+
+}  // namespace litbake::detail

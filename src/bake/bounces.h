@@ -1,0 +1,40 @@
+// bake/bounces.h: the engine's bounce stage (engine.h; docs/lighting-model.md,
+// "Bounces"): the light leaving each output vertex and its diffuse
+// reflectance, lit by the kernel itself from two derived scenes, then the
+// bounce iterations of rays/bounce.h over the rays stage's gather hits, added
+// to the shaded colours. Internal.
+#pragma once
+
+#include <litbake/lighting.h>
+#include <litbake/rays.h>
+#include <litbake/scene.h>
+#include <litbake/status.h>
+
+#include "shade/shade_groups.h"
+
+#include <cstdint>
+#include <vector>
+
+namespace litbake::detail {
+
+// What the bounce stage reads of a pass: the shade stage's arrays (with the
+// rays' light visibility), materials and sides, and the output triangles.
+struct BounceInput {
+  const Scene* scene = nullptr;                  // the bake's lit scene (environment, materials, lights)
+  VertexArrays vertices;                         // as shaded (ambient_occlusion is not read)
+  VertexMaterials by;                            // each vertex's material and side
+  ShadeOptions shade;                            // the colour pass's variant and side
+  const std::vector<std::uint32_t>* triangles = nullptr;  // output triangles
+  std::size_t geometry_triangles = 0;            // the traced geometry's (the input's) triangles
+  bool faces_per_side = false;                   // output triangle t + n is triangle t's back
+  const std::vector<std::uint8_t>* back = nullptr;  // per output vertex, 1: shows the back (or empty)
+  const GatherHits* hits = nullptr;
+  int bounces = 0;
+};
+
+// Adds rho * G_N (rays/bounce.h) to the RGB of each output vertex's
+// unclamped colour in `rgba`, then clamps the whole colour to [0, 1] with
+// `clamp`; every value finite.
+Status add_bounce_light(const BounceInput& in, bool clamp, std::vector<float>& rgba);
+
+}  // namespace litbake::detail

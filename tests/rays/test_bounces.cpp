@@ -1,0 +1,268 @@
+// Bounces (RayOptions::bounces, docs/lighting-model.md "Bounces"): closed
+// forms derived here. The furnace: inside a closed sphere of emission e and
+// diffuse reflectance rho, with no lights and no ambient light, every
+// gather ray sees the same light, so after N bounces every vertex is
+// e (1 + rho + ... + rho^N). A plane under an open sky sees the environment
+// with every ray. A point below an emitting square sees its emission times
+// the square's view factor (Hottel's closed form for a differential area and
+// a parallel rectangle). And the sides: a surface's unlit side sends nothing.
+#include "support/test_support.h"
+
+#include <litbake/bake.h>
+#include <litbake/generate.h>
+#include <litbake/mesh.h>
+#include <litbake/options.h>
+#include <litbake/scene.h>
+
+#include <cmath>
+#include <numbers>
+
+using namespace litbake;
+
+namespace {
+
+// A scene with no light and no ambient light: only emission and bounces.
+Scene dark_scene(const glm::vec3& emission, const glm::vec3& diffuse) {
+  Scene s = default_scene();
+  s.lights.clear();
+  s.light_model.ambient = glm::vec4(0.0f, 0.0f, 0.0f, 1.0f);
+  s.material.ambient = glm::vec4(0.0f, 0.0f, 0.0f, 1.0f);
+  s.material.specular = glm::vec4(0.0f, 0.0f, 0.0f, 1.0f);
+  s.material.emission = glm::vec4(emission, 1.0f);
+  s.material.diffuse = glm::vec4(diffuse, 1.0f);
+  return s;
+}
+
+BakeOptions bounce_options(int bounces, int samples) {
+  BakeOptions o;
+  o.rays.bounces = bounces;
+  o.rays.bounce_samples = samples;
+  return o;
+}
+
+// Reverses every triangle's winding and negates the normals: the inside
+// of a closed mesh becomes its front.
+Mesh inside_out(Mesh m) {
+  for (std::size_t t = 0; t < m.triangles.size(); t += 3) std::swap(m.triangles[t + 1], m.triangles[t + 2]);
+  for (float& n : m.normals) n = -n;
+  return m;
+}
+
+// Appends b to a, moved by `offset` (positions, normals, triangles).
+void append(Mesh& a, const Mesh& b, const glm::vec3& offset) {
+  const auto base = std::uint32_t(a.vertex_count());
+  for (std::size_t i = 0; i < b.positions.size(); ++i) a.positions.push_back(b.positions[i] + offset[int(i % 3)]);
+  a.normals.insert(a.normals.end(), b.normals.begin(), b.normals.end());
+  for (std::uint32_t i : b.triangles) a.triangles.push_back(base + i);
+  a.counts.file_vertices = a.vertex_count();
+  a.counts.file_faces = a.triangle_count();
+}
+
+// The output vertex at `p` whose normal is `n` (the side it shows).
+std::size_t vertex_at(const BakedMesh& m, const glm::vec3& p, const glm::vec3& n) {
+  for (std::size_t v = 0; v < m.vertex_count(); ++v) {
+    const glm::vec3 q(m.positions[3 * v], m.positions[3 * v + 1], m.positions[3 * v + 2]);
+    const glm::vec3 w(m.normals[3 * v], m.normals[3 * v + 1], m.normals[3 * v + 2]);
+    if (glm::length(q - p) < 1e-6f && glm::dot(glm::normalize(w), n) > 0.999f) return v;
+  }
+  ADD_FAILURE() << "no output vertex at the point with that normal";
+  return 0;
+}
+
+double geometric_sum(double e, double rho, int n) {
+  double sum = 0.0, term = e;
+  for (int k = 0; k <= n; ++k, term *= rho) sum += term;
+  return sum;
+}
+
+TEST(Bounces, FurnaceEveryVertexIsTheGeometricSum) {
+  const Mesh sphere = inside_out(make_icosphere(3));
+  const glm::vec3 e(0.1f, 0.2f, 0.05f), rho(0.5f, 0.25f, 0.9f);
+  for (int n : {1, 2, 5}) {
+    BakeResult r;
+    ASSERT_TRUE(bake_mesh(sphere, dark_scene(e, rho), bounce_options(n, 16), r).ok);
+    ASSERT_EQ(r.report.counts.bounce_rays, std::optional<std::uint64_t>(16 * sphere.vertex_count()));
+    for (int c = 0; c < 3; ++c) {
+      const double want = geometric_sum(e[c], rho[c], n);
+      for (std::size_t v = 0; v < r.mesh.vertex_count(); ++v)
+        ASSERT_NEAR(r.mesh.colors[4 * v + c], want, 1e-3) << "bounces " << n << ", channel " << c << ", vertex " << v;
+    }
+  }
+}
+
+TEST(Bounces, FurnaceBeyondOneIsClampedOrKeptWithHdr) {
+  const Mesh sphere = inside_out(make_icosphere(2));
+  const double want = geometric_sum(0.2, 0.9, 20);  // 1.78
+  BakeOptions o = bounce_options(20, 8);
+  BakeResult clamped, hdr;
+  ASSERT_TRUE(bake_mesh(sphere, dark_scene(glm::vec3(0.2f), glm::vec3(0.9f)), o, clamped).ok);
+  o.clamp = false;
+  o.write.colors = ColorType::float32;
+  ASSERT_TRUE(bake_mesh(sphere, dark_scene(glm::vec3(0.2f), glm::vec3(0.9f)), o, hdr).ok);
+  for (std::size_t v = 0; v < hdr.mesh.vertex_count(); ++v) {
+    ASSERT_EQ(clamped.mesh.colors[4 * v], 1.0f);
+    ASSERT_NEAR(hdr.mesh.colors[4 * v], want, 1e-3 * want);
+  }
+}
+
+TEST(Bounces, UnderAnOpenSkyEveryRaySeesTheEnvironment) {
+  const Mesh plane = make_plane(4);
+  Scene s = dark_scene(glm::vec3(0.0f), glm::vec3(0.5f, 0.25f, 1.0f));
+  for (int n : {1, 3}) {
+    BakeResult black, sky;
+    ASSERT_TRUE(bake_mesh(plane, s, bounce_options(n, 8), black).ok);
+    s.environment = glm::vec3(0.3f, 0.6f, 0.9f);
+    ASSERT_TRUE(bake_mesh(plane, s, bounce_options(n, 8), sky).ok);
+    s.environment = glm::vec3(0.0f);
+    for (std::size_t v = 0; v < sky.mesh.vertex_count(); ++v) {
+      for (int c = 0; c < 3; ++c) EXPECT_EQ(black.mesh.colors[4 * v + c], 0.0f);
+      EXPECT_NEAR(sky.mesh.colors[4 * v], 0.15f, 1e-6f);
+      EXPECT_NEAR(sky.mesh.colors[4 * v + 1], 0.15f, 1e-6f);
+      EXPECT_NEAR(sky.mesh.colors[4 * v + 2], 0.9f, 1e-6f);
+    }
+  }
+}
+
+// The view factor from a differential area to a parallel rectangle whose
+// corner lies above it, sides a and b at height h (Hottel; Howell's catalogue
+// of configuration factors, B-3).
+double corner_view_factor(double a, double b, double h) {
+  const double x = a / h, y = b / h;
+  return (x / std::sqrt(1 + x * x) * std::atan(y / std::sqrt(1 + x * x)) +
+          y / std::sqrt(1 + y * y) * std::atan(x / std::sqrt(1 + y * y))) /
+         (2.0 * std::numbers::pi);
+}
+
+// Two squares one above the other, 1 apart: the lower one 2 x 2 facing up,
+// the upper one `upper_size` wide showing `upper_normal` (+z: its back faces
+// the lower one).
+Mesh facing_squares(float upper_normal, float upper_size = 2.0f) {
+  Mesh m = make_plane(8);
+  Mesh upper = upper_normal < 0.0f ? inside_out(make_plane(8, upper_size)) : make_plane(8, upper_size);
+  append(m, upper, glm::vec3(0.0f, 0.0f, 1.0f));
+  return m;
+}
+
+TEST(Bounces, BelowAnEmittingSquareTheViewFactorClosedForm) {
+  // Both squares emit e and reflect rho: after one bounce the lower centre
+  // is e + rho * e * F, F = 4 corner factors of a 1 x 1 corner at height 1.
+  const double e = 0.25, rho = 0.5, F = 4.0 * corner_view_factor(1.0, 1.0, 1.0);  // 0.5541
+  BakeResult r;
+  ASSERT_TRUE(bake_mesh(facing_squares(-1.0f), dark_scene(glm::vec3(float(e)), glm::vec3(float(rho))),
+                        bounce_options(1, 4096), r)
+                  .ok);
+  const std::size_t centre = vertex_at(r.mesh, glm::vec3(0.0f), glm::vec3(0, 0, 1));
+  const double measured = (r.mesh.colors[4 * centre] - e) / (rho * e);
+  EXPECT_NEAR(measured, F, 5e-3) << "view factor";
+}
+
+TEST(Bounces, TwoSidedLightLeavesTheBackWithTheBackMaterial) {
+  // The upper square faces away (+z); two-sided lighting without a viewer
+  // writes both sides, and its back (the back material, emission e_b) is
+  // what the lower square sees.
+  const double e = 0.25, e_back = 0.4, rho = 0.5, F = 4.0 * corner_view_factor(1.0, 1.0, 1.0);
+  Scene s = dark_scene(glm::vec3(float(e)), glm::vec3(float(rho)));
+  s.light_model.two_side = true;
+  Material back = s.material;
+  back.emission = glm::vec4(glm::vec3(float(e_back)), 1.0f);
+  s.back_material = back;
+  BakeResult r;
+  ASSERT_TRUE(bake_mesh(facing_squares(+1.0f), s, bounce_options(1, 4096), r).ok);
+  ASSERT_TRUE(r.mesh.faces_per_side);
+  const std::size_t centre = vertex_at(r.mesh, glm::vec3(0.0f), glm::vec3(0, 0, 1));
+  EXPECT_NEAR((r.mesh.colors[4 * centre] - e) / (rho * e_back), F, 5e-3);
+}
+
+TEST(Bounces, AOneSidedSurfaceSendsNothingFromItsBack) {
+  // One-sided lighting lights the front only: the upper square's back,
+  // which the lower square sees, sends no light, and the lower square keeps
+  // its emission exactly. The upper one's front sees only the black sky.
+  BakeResult r;
+  ASSERT_TRUE(bake_mesh(facing_squares(+1.0f), dark_scene(glm::vec3(0.25f), glm::vec3(0.5f)), bounce_options(2, 64), r)
+                  .ok);
+  for (std::size_t v = 0; v < r.mesh.vertex_count(); ++v) EXPECT_EQ(r.mesh.colors[4 * v], 0.25f) << v;
+}
+
+TEST(Bounces, LightLeavesWithItsDiffuseTermAndItsShadowsOnly) {
+  // A light straight down onto the lower square, OpenGL's default light 0
+  // with specular, and ambient light: the lower square sends rho * (n . L)
+  // = rho up, never its ambient or specular terms, so the upper square (its
+  // front down, unlit by the light) gains rho * rho * F. With shadows a
+  // wider upper square hides the lower one from the light and gains nothing.
+  const double rho = 0.8, F = 4.0 * corner_view_factor(1.0, 1.0, 1.0);
+  Scene s = default_scene();  // light 0 at (0, 0, 1, 0), global ambient 0.2
+  s.material.specular = glm::vec4(1.0f);
+  s.material.shininess = 10.0f;
+  const Mesh m = facing_squares(-1.0f);
+  BakeResult plain, bounced, shadowed;
+  ASSERT_TRUE(bake_mesh(m, s, BakeOptions{}, plain).ok);
+  ASSERT_TRUE(bake_mesh(m, s, bounce_options(1, 4096), bounced).ok);
+  BakeOptions o = bounce_options(1, 256);
+  o.rays.shadows = true;
+  BakeResult wide;
+  ASSERT_TRUE(bake_mesh(facing_squares(-1.0f, 3.0f), s, BakeOptions{}, wide).ok);
+  ASSERT_TRUE(bake_mesh(facing_squares(-1.0f, 3.0f), s, o, shadowed).ok);
+  const std::size_t lower = vertex_at(plain.mesh, glm::vec3(0.0f), glm::vec3(0, 0, 1));
+  const std::size_t upper = vertex_at(plain.mesh, glm::vec3(0, 0, 1), glm::vec3(0, 0, -1));
+  ASSERT_GT(plain.mesh.colors[4 * lower], 0.9f);  // lit: ambient + diffuse + specular
+  EXPECT_NEAR((bounced.mesh.colors[4 * upper] - plain.mesh.colors[4 * upper]) / (rho * rho), F, 5e-3);
+  const std::size_t covered = vertex_at(wide.mesh, glm::vec3(0, 0, 1), glm::vec3(0, 0, -1));
+  for (int c = 0; c < 4; ++c) EXPECT_EQ(shadowed.mesh.colors[4 * covered + c], wide.mesh.colors[4 * covered + c]);
+}
+
+TEST(Bounces, SameColoursForAnyThreadCount) {
+  const Mesh m = facing_squares(-1.0f);
+  const Scene s = dark_scene(glm::vec3(0.25f), glm::vec3(0.5f));
+  BakeOptions o = bounce_options(3, 32);
+  o.threads = 1;
+  BakeResult one, two;
+  ASSERT_TRUE(bake_mesh(m, s, o, one).ok);
+  o.threads = 2;
+  ASSERT_TRUE(bake_mesh(m, s, o, two).ok);
+  EXPECT_EQ(one.mesh.colors, two.mesh.colors);
+}
+
+TEST(Bounces, ZeroBouncesTracesNothingAndChangesNothing) {
+  const Mesh m = facing_squares(-1.0f);
+  Scene s = dark_scene(glm::vec3(0.25f), glm::vec3(0.5f));
+  s.environment = glm::vec3(1.0f);
+  BakeResult plain, zero;
+  ASSERT_TRUE(bake_mesh(m, s, BakeOptions{}, plain).ok);
+  BakeOptions o;
+  o.rays.bounce_samples = 7;
+  ASSERT_TRUE(bake_mesh(m, s, o, zero).ok);
+  EXPECT_EQ(plain.mesh.colors, zero.mesh.colors);
+  EXPECT_FALSE(zero.report.counts.bounce_rays.has_value());
+}
+
+TEST(Bounces, OptionRangesAndTheErrorToolsAreChecked) {
+  BakeOptions o;
+  o.rays.bounces = 101;
+  EXPECT_EQ(validate(o).option, "bounces");
+  o.rays.bounces = 2;
+  o.rays.bounce_samples = 0;
+  EXPECT_EQ(validate(o).option, "bounce-samples");
+  o.rays.bounce_samples = 64;
+  EXPECT_FALSE(validate(o));
+  o.measure_error = true;
+  const OptionError e = validate(o);
+  EXPECT_EQ(e.option, "bounces");
+  EXPECT_NE(e.message.find("--measure-error"), std::string::npos) << e.message;
+  BakeOptions idle;
+  EXPECT_EQ(idle_options(idle, {"bounce-samples"}, default_scene(), "").size(), 1u);
+}
+
+TEST(Bounces, TheSceneKeyEnvironment) {
+  Scene s;
+  ASSERT_TRUE(parse_scene(R"({"environment": [0.5, 0.25, 2]})", s).ok);
+  EXPECT_EQ(s.environment, glm::vec3(0.5f, 0.25f, 2.0f));
+  Scene back;
+  ASSERT_TRUE(parse_scene(scene_to_json(s), back).ok);
+  EXPECT_EQ(back.environment, s.environment);
+  EXPECT_EQ(default_scene().environment, glm::vec3(0.0f));
+  const Status bad = parse_scene(R"({"environment": [1, 2]})", s);
+  ASSERT_FALSE(bad.ok);
+  EXPECT_EQ(bad.message.rfind("environment:", 0), 0u) << bad.message;
+}
+
+}  // namespace
