@@ -514,9 +514,25 @@ std::string count_text(double v) {
   return buf;
 }
 
+// The bounce-gather hits (GatherHits: a triangle and two barycentrics, 12
+// bytes a ray) of every output vertex, counted as the input's vertices (a
+// corner each with flat shading): an error naming bounce-samples where they
+// exceed `available`.
+OptionError check_gather_memory(const BakeInput& in, const BakeOptions& opt, std::uint64_t available) {
+  if (opt.rays.bounces <= 0) return {};
+  const double receivers = opt.shading == Shading::flat ? 3.0 * double(in.triangle_count()) : double(in.vertex_count);
+  const double rays = receivers * double(opt.rays.bounce_samples), bytes = 12.0 * rays;
+  if (bytes <= double(available)) return {};
+  return OptionError{"bounce-samples", count_text(double(opt.rays.bounce_samples)) + ": " + count_text(rays) +
+                                           " gather rays on this mesh's " + count_text(receivers) +
+                                           " vertices ask for about " + memory_text(bytes) + " of memory, and " +
+                                           memory_text(double(available)) + " is available (lower --bounce-samples)"};
+}
+
 }  // namespace
 
 OptionError check_memory(const BakeInput& in, const BakeOptions& opt, std::uint64_t available) {
+  if (OptionError e = check_gather_memory(in, opt, available)) return e;
   const bool refine = opt.max_error > 0.0;
   if (!refine && !opt.measure_error && opt.fit != ColorFit::least_squares) return {};
   const double t0 = double(in.triangle_count()), v0 = double(in.vertex_count);

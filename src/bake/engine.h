@@ -112,9 +112,10 @@ struct LitScene {
 };
 
 // The memory `options` ask of a bake of `in`, estimated before anything is
-// allocated: the surface samples of the error measurement or the fit
-// (surface_sample_count), and with refinement the mesh the vertex budget
-// allows, with its samples. An error naming the option (max-vertices with
+// allocated: the bounce-gather hits with bounces, the surface samples of
+// the error measurement or the fit (surface_sample_count), and with
+// refinement the mesh the vertex budget allows, with its samples. An error
+// naming the option (bounce-samples for the hits; max-vertices with
 // refinement, else error-density) and the estimate where it exceeds
 // `available` bytes (memory_available, base/memory.h); bake() refuses then.
 OptionError check_memory(const BakeInput& in, const BakeOptions& options, std::uint64_t available);

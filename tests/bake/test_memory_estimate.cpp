@@ -47,6 +47,24 @@ TEST(MemoryEstimate, ErrorSamplesAtTheBoundary) {
   EXPECT_TRUE(check_memory(square(), opt, 863));
 }
 
+// Bounces: 4 vertices x 1e6 gather rays x 12 bytes = 48 MB; flat shading
+// counts a receiver per corner: 6 x 1e6 x 12 = 72 MB.
+TEST(MemoryEstimate, BounceGatherHitsAtTheBoundary) {
+  BakeOptions opt;
+  opt.rays.bounces = 2;
+  opt.rays.bounce_samples = 1000000;
+  EXPECT_FALSE(check_memory(square(), opt, 48000000));
+  EXPECT_EQ(check_memory(square(), opt, 47999999).option, "bounce-samples");
+  EXPECT_EQ(litbake::option_text(check_memory(square(), opt, 20000000), litbake::OptionStyle::cli),
+            "--bounce-samples: 1000000: 4000000 gather rays on this mesh's 4 vertices ask for about 48 MB of memory, "
+            "and 20 MB is available (lower --bounce-samples)");
+  opt.shading = litbake::Shading::flat;
+  EXPECT_FALSE(check_memory(square(), opt, 72000000));
+  EXPECT_TRUE(check_memory(square(), opt, 71999999));
+  opt.rays.bounces = 0;
+  EXPECT_FALSE(check_memory(square(), opt, 0));
+}
+
 // Density 1e6: k = 1000, 3e6 samples a triangle, 6e6 in all: 216 MB.
 TEST(MemoryEstimate, TheMessageNamesTheOptionAndBothNumbers) {
   BakeOptions opt;
