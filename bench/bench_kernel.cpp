@@ -163,6 +163,29 @@ std::vector<Workload> make_workloads() {
     }
     w.push_back({"b", "(b) 8 positional spotlights, attenuation, local viewer, specular", s});
   }
+  // (b) with one feature off at a time: what each costs of (b)'s time.
+  {
+    const Scene b = w.back().scene;
+    Scene s = b;
+    for (Light& l : s.lights) l.specular = {0, 0, 0, 1};
+    w.push_back({"b-spec", "(b) - specular", s});
+    s = b;
+    s.material.shininess = 0;
+    w.push_back({"b-pow", "(b) - shininess (0: no power)", s});
+    s = b;
+    for (Light& l : s.lights) l.spot_cutoff = 180;
+    w.push_back({"b-spot", "(b) - spotlight", s});
+    s = b;
+    for (Light& l : s.lights) l.linear_attenuation = l.quadratic_attenuation = 0;
+    w.push_back({"b-att", "(b) - attenuation", s});
+    s = b;
+    for (Light& l : s.lights) {
+      l.specular = {0, 0, 0, 1};
+      l.spot_cutoff = 180;
+      l.linear_attenuation = l.quadratic_attenuation = 0;
+    }
+    w.push_back({"b-all", "(b) - specular, spotlight, attenuation", s});
+  }
   {
     Scene s = base_scene();
     s.lights.clear();
