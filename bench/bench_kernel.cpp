@@ -6,6 +6,7 @@
 //   litbake_bench_kernel [--sizes 1000000,10000000] [--runs 7] [--json FILE]
 //                        [--target AVX2] [--no-mesa] [--workloads a,b,c,...]
 //   litbake_bench_kernel --variants [--csv FILE] [--png FILE] [--sizes 1000000]
+//   litbake_bench_kernel --cli [--sizes 2000000] [--runs 7] [--workloads a,b] [--keep]
 //
 // Peer: llvmpipe draws the vertex arrays from a buffer object as GL_POINTS
 // under a projection that clips every point, so only vertex work (fetch,
@@ -14,12 +15,21 @@
 // compile) is not timed. llvmpipe's vertex stage runs on one thread, so the
 // ratio compares it with one litbake thread; the two-thread figure is listed
 // on its own.
+//
+// --cli: the shade stage of `litbake bake --stats` (the CLI, as a user runs
+// it: a fresh process, its output arrays new) against the kernel alone on the
+// same vertices and scene, warm (its output written before), both on all
+// cores: a generated torus of about --sizes vertices, written as binary PLY
+// with normals, baked once per workload.
 #define GL_GLEXT_PROTOTYPES 1
 #include <GL/osmesa.h>
 #include <GL/gl.h>
 #include <GL/glext.h>
 
+#include <litbake/export.h>
+#include <litbake/generate.h>
 #include <litbake/lighting.h>
+#include <litbake/mesh.h>
 
 #include "shade/simd_targets.h"
 #include <litbake/scene.h>
@@ -38,6 +48,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <random>
@@ -46,6 +57,7 @@
 #include <vector>
 
 #include <time.h>
+#include <unistd.h>
 
 using namespace litbake;
 
@@ -422,7 +434,7 @@ struct Args {
   std::vector<std::size_t> sizes{1000000, 10000000};
   int runs = 7;
   std::string json, csv = "kernel-variants.csv", png, target, workloads;
-  bool mesa = true, variants = false;
+  bool mesa = true, variants = false, cli = false, keep = false, sizes_given = false;
 };
 
 int run_speed(const Args& args) {
@@ -615,6 +627,68 @@ int run_variants(const Args& args) {
   return 0;
 }
 
+// --- the CLI's shade stage against the kernel alone -------------------------------
+
+// The median over `runs` bakes of the shade stage `litbake bake --stats` reports.
+double cli_shade_seconds(const std::string& mesh, const std::string& scene, const std::string& dir, int runs) {
+  const std::string stats = dir + "/stats.json";
+  const std::string cmd = std::string("'") + LITBAKE_CLI + "' bake '" + mesh + "' --scene '" + scene + "' -o '" + dir +
+                          "/out.ply' -q --threads 0 --stats '" + stats + "'";
+  std::vector<double> t;
+  for (int r = 0; r <= runs; ++r) {  // the first warms the page cache
+    if (std::system(cmd.c_str()) != 0) {
+      std::fprintf(stderr, "bench_kernel: %s failed\n", cmd.c_str());
+      return 0;
+    }
+    std::ifstream f(stats);
+    if (r > 0) t.push_back(nlohmann::json::parse(f)["stages"]["shade"].get<double>());
+  }
+  return median(t);
+}
+
+int run_cli(const Args& args) {
+  const std::size_t want = args.sizes.front();
+  const int nv = std::max(3, int(std::sqrt(double(want) / 2.0)));
+  const Mesh torus = make_torus(2 * nv, nv);
+  const std::string dir =
+      (std::filesystem::temp_directory_path() / ("litbake-bench-kernel-" + std::to_string(::getpid()))).string();
+  std::filesystem::create_directories(dir);
+  BakedMesh file;
+  file.positions = torus.positions;
+  file.normals = torus.normals;
+  file.triangles = torus.triangles;
+  file.colors.assign(4 * torus.vertex_count(), 1.0f);
+  WriteOptions wo;
+  wo.normals = true;
+  const std::string ply = dir + "/torus.ply";
+  if (!write_ply(ply, file, wo).ok) return 1;
+  Mesh m;
+  Warnings warnings;
+  if (!load_mesh(ply, m, warnings).ok) return 1;
+  const std::size_t n = m.vertex_count();
+  std::printf("CPU: %s, SIMD target %s; torus of %zu vertices (binary PLY with normals); median of %d runs; load "
+              "average %s\n", cpu_model().c_str(), lighting_simd_target(), n, args.runs, load_average().c_str());
+  std::printf("%-66s %12s %12s %8s\n", "workload (all cores)", "CLI shade ms", "kernel ms", "ratio");
+  std::vector<float> out(4 * n, 0.0f);
+  for (const Workload& w : make_workloads()) {
+    if (!args.workloads.empty() && ("," + args.workloads + ",").find("," + w.key + ",") == std::string::npos) continue;
+    const std::string scene = dir + "/scene-" + w.key + ".json";
+    std::ofstream(scene) << scene_to_json(w.scene);
+    PreparedLighting L;
+    if (!prepare_lighting(w.scene, L).ok) return 1;
+    const VertexArrays va{m.positions.data(), m.normals.data(), nullptr, n};
+    shade_vertices(L, w.scene.material, w.scene.back(), va, ShadeOptions{}, out.data());  // warm
+    const double kernel = time_median(args.runs, [&] {
+      shade_vertices(L, w.scene.material, w.scene.back(), va, ShadeOptions{}, out.data());
+    });
+    const double stage = cli_shade_seconds(ply, scene, dir, args.runs);
+    std::printf("%-66s %12.3f %12.3f %8.2f\n", w.name.c_str(), stage * 1e3, kernel * 1e3, stage / kernel);
+  }
+  if (args.keep) std::printf("kept %s (torus.ply, scene-*.json)\n", dir.c_str());
+  else std::filesystem::remove_all(dir);
+  return 0;
+}
+
 std::vector<std::size_t> parse_sizes(const std::string& s) {
   std::vector<std::size_t> v;
   std::stringstream ss(s);
@@ -636,7 +710,10 @@ int main(int argc, char** argv) {
       }
       return argv[++i];
     };
-    if (a == "--sizes") args.sizes = parse_sizes(next());
+    if (a == "--sizes") {
+      args.sizes = parse_sizes(next());
+      args.sizes_given = true;
+    }
     else if (a == "--runs") args.runs = std::max(1, std::stoi(next()));
     else if (a == "--json") args.json = next();
     else if (a == "--csv") args.csv = next();
@@ -645,17 +722,24 @@ int main(int argc, char** argv) {
     else if (a == "--workloads") args.workloads = next();
     else if (a == "--no-mesa") args.mesa = false;
     else if (a == "--variants") args.variants = true;
+    else if (a == "--cli") args.cli = true;
+    else if (a == "--keep") args.keep = true;
     else {
       std::fprintf(stderr,
                    "usage: %s [--sizes N,N] [--runs R] [--json FILE] [--target NAME] [--workloads a,b,...] [--no-mesa]\n"
-                   "       %s --variants [--sizes N] [--csv FILE] [--png FILE]\n",
-                   argv[0], argv[0]);
+                   "       %s --variants [--sizes N] [--csv FILE] [--png FILE]\n"
+                   "       %s --cli [--sizes N] [--runs R] [--workloads a,b] [--keep]\n",
+                   argv[0], argv[0], argv[0]);
       return 2;
     }
   }
   if (!args.target.empty() && !set_lighting_simd_target(args.target)) {
     std::fprintf(stderr, "bench_kernel: target %s is not available here\n", args.target.c_str());
     return 2;
+  }
+  if (args.cli) {
+    if (!args.sizes_given) args.sizes = {2000000};
+    return run_cli(args);
   }
   return args.variants ? run_variants(args) : run_speed(args);
 }
