@@ -154,6 +154,13 @@ std::vector<Workload> make_workloads() {
     w.push_back({"a", "(a) 1 directional, diffuse+specular, infinite viewer", s});
   }
   {
+    Scene s = w.back().scene;
+    s.material.shininess = 128;
+    w.push_back({"a-128", "(a) with shininess 128", s});
+    s.material.shininess = 100;
+    w.push_back({"a-100", "(a) with shininess 100", s});
+  }
+  {
     Scene s = base_scene();
     s.material = shiny();
     s.light_model.local_viewer = true;
@@ -179,6 +186,10 @@ std::vector<Workload> make_workloads() {
   {
     const Scene b = w.back().scene;
     Scene s = b;
+    s.material.shininess = 128;
+    for (Light& l : s.lights) l.spot_exponent = 100;
+    w.push_back({"b-high", "(b) with shininess 128, spot exponent 100", s});
+    s = b;
     for (Light& l : s.lights) l.specular = {0, 0, 0, 1};
     w.push_back({"b-spec", "(b) - specular", s});
     s = b;

@@ -40,7 +40,6 @@
 #include "shade/lighting_plan.h"
 
 #include <algorithm>
-#include <bit>
 #include <cstring>
 #include <limits>
 
@@ -57,18 +56,6 @@ using V = hn::Vec<D>;
 template <class D>
 using M = hn::Mask<D>;
 
-// Whether the exact variant refines the hardware estimates instead of
-// dividing: AVX-512's 14-bit rsqrt14 / rcp14 (2^-14 relative) plus one Newton
-// step are within 1.7 / 1.1 x 2^-24 relative of the true value, as good as
-// IEEE 1 / sqrt (two roundings, 2 x 2^-24) and 1 / x (2^-24), and take no
-// divider (whose throughput bounds the spotlight path). The 12-bit estimates
-// of AVX2 / SSE4 would leave 1.5 x 2^-24 from the Newton step alone.
-#if HWY_ARCH_X86 && HWY_TARGET <= HWY_AVX3
-constexpr bool kRefinedEstimates = true;
-#else
-constexpr bool kRefinedEstimates = false;
-#endif
-
 template <int kMode, class D>
 HWY_INLINE V<D> InvSqrt(D d, V<D> x) {
   if constexpr (kMode == kFast) {
@@ -80,35 +67,24 @@ HWY_INLINE V<D> InvSqrt(D d, V<D> x) {
 #else
     return hn::ApproximateReciprocalSqrt(x);
 #endif
-  } else if constexpr (kRefinedEstimates && sizeof(hn::TFromD<D>) == 4) {
-    // y (1 + e / 2), e = 1 - (x y) y: x y is near sqrt(x), a normal float for
-    // every x the kernel normalizes ([FLT_MIN, FLT_MAX], OutOfRange), and the
-    // fused e has one rounding, so no intermediate is flushed under DAZ.
-    const auto y = hn::ApproximateReciprocalSqrt(x);
-    const auto e = hn::NegMulAdd(hn::Mul(x, y), y, hn::Set(d, 1.0f));
-    return hn::MulAdd(hn::Mul(y, hn::Set(d, 0.5f)), e, y);
   } else {
-    // IEEE square root and division.
+    // IEEE square root and division. AVX-512's 14-bit estimate plus a Newton
+    // step is not enough: its 1.5 ulp (instead of 1) takes the worst case of
+    // tests/shade/test_kernel_vs_reference.cpp, shininess 128, past its 3e-5
+    // bound.
     return hn::Div(hn::Set(d, 1), hn::Sqrt(x));
   }
 }
 
 template <int kMode, class D>
 HWY_INLINE V<D> Recip(D d, V<D> x) {
-  using T = hn::TFromD<D>;
   if constexpr (kMode == kFast) {
     // 1/0 = +inf as IEEE division gives (x86's rcpps does; Highway's scalar
     // target returns 0). A zero reaches here as an attenuation denominator,
     // e.g. k2 = 1e-45 read as 0 under the kernel's DAZ (base/float_env.h).
+    using T = hn::TFromD<D>;
     return hn::IfThenElse(hn::Eq(x, hn::Zero(d)), hn::Set(d, std::numeric_limits<T>::infinity()),
                           hn::ApproximateReciprocal(x));
-  } else if constexpr (kRefinedEstimates && sizeof(T) == 4) {
-    // y (1 + e), e = 1 - x y (fused: exact but for one rounding of a value
-    // below 2^-13). 0 and +inf give +inf and 0, as division does.
-    const auto y = hn::ApproximateReciprocal(x);
-    const auto r = hn::MulAdd(y, hn::NegMulAdd(x, y, hn::Set(d, 1.0f)), y);
-    const auto special = hn::Or(hn::Eq(x, hn::Zero(d)), hn::IsInf(x));
-    return hn::IfThenElse(special, y, r);
   } else {
     return hn::Div(hn::Set(d, 1), x);
   }
@@ -342,18 +318,11 @@ HWY_INLINE Vec3<D> Scale(const Vec3<D> a, V<D> s) {
 
 // Lanes whose squared length is zero, denormal, infinite or NaN: the vector
 // cannot be normalized in this precision, so the scalar kernel takes them.
-// x is a sum of squares (+0 or more, or NaN): one unsigned compare of its bits
-// less those of the smallest normal decides it, as the bits of non-negative
-// floats are in the order of their values and a NaN's are above +inf's (a
-// zero or denormal wraps to the top).
 template <class D>
 HWY_INLINE M<D> OutOfRange(D d, V<D> x) {
   using T = hn::TFromD<D>;
-  using U = hwy::MakeUnsigned<T>;
-  const hn::RebindToUnsigned<D> du;
-  const U lo = std::bit_cast<U>(std::numeric_limits<T>::min());
-  const U hi = std::bit_cast<U>(std::numeric_limits<T>::max());
-  return hn::RebindMask(d, hn::Gt(hn::Sub(hn::BitCast(du, x), hn::Set(du, lo)), hn::Set(du, U(hi - lo))));
+  return hn::Not(hn::And(hn::Ge(x, hn::Set(d, std::numeric_limits<T>::min())),
+                         hn::Le(x, hn::Set(d, std::numeric_limits<T>::max()))));
 }
 
 // --- eye space ---------------------------------------------------------------
