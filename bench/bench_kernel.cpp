@@ -640,8 +640,9 @@ int run_variants(const Args& args) {
 
 // --- the CLI's shade stage against the kernel alone -------------------------------
 
-// The median over `runs` bakes of the shade stage `litbake bake --stats` reports.
-double cli_shade_seconds(const std::string& mesh, const std::string& scene, const std::string& dir, int runs) {
+// The shade stage `litbake bake --stats` reports, one per bake.
+std::vector<double> cli_shade_seconds(const std::string& mesh, const std::string& scene, const std::string& dir,
+                                      int runs) {
   const std::string stats = dir + "/stats.json";
   const std::string cmd = std::string("'") + LITBAKE_CLI + "' bake '" + mesh + "' --scene '" + scene + "' -o '" + dir +
                           "/out.ply' -q --threads 0 --stats '" + stats + "'";
@@ -649,12 +650,21 @@ double cli_shade_seconds(const std::string& mesh, const std::string& scene, cons
   for (int r = 0; r <= runs; ++r) {  // the first warms the page cache
     if (std::system(cmd.c_str()) != 0) {
       std::fprintf(stderr, "bench_kernel: %s failed\n", cmd.c_str());
-      return 0;
+      return {};
     }
     std::ifstream f(stats);
     if (r > 0) t.push_back(nlohmann::json::parse(f)["stages"]["shade"].get<double>());
   }
-  return median(t);
+  return t;
+}
+
+// "median (min-max)" of seconds, in ms.
+std::string spread_ms(const std::vector<double>& t) {
+  if (t.empty()) return "failed";
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "%.2f (%.2f-%.2f)", median(t) * 1e3, *std::min_element(t.begin(), t.end()) * 1e3,
+                *std::max_element(t.begin(), t.end()) * 1e3);
+  return buf;
 }
 
 int run_cli(const Args& args) {
@@ -679,7 +689,8 @@ int run_cli(const Args& args) {
   const std::size_t n = m.vertex_count();
   std::printf("CPU: %s, SIMD target %s; torus of %zu vertices (binary PLY with normals); median of %d runs; load "
               "average %s\n", cpu_model().c_str(), lighting_simd_target(), n, args.runs, load_average().c_str());
-  std::printf("%-66s %12s %12s %8s\n", "workload (all cores)", "CLI shade ms", "kernel ms", "ratio");
+  std::printf("%-58s %26s %26s %14s\n", "workload (all cores)", "CLI shade ms: median (range)",
+              "kernel ms: median (range)", "ratio: median, min");
   std::vector<float> out(4 * n, 0.0f);
   for (const Workload& w : make_workloads()) {
     if (!args.workloads.empty() && ("," + args.workloads + ",").find("," + w.key + ",") == std::string::npos) continue;
@@ -689,11 +700,17 @@ int run_cli(const Args& args) {
     if (!prepare_lighting(w.scene, L).ok) return 1;
     const VertexArrays va{m.positions.data(), m.normals.data(), nullptr, n};
     shade_vertices(L, w.scene.material, w.scene.back(), va, ShadeOptions{}, out.data());  // warm
-    const double kernel = time_median(args.runs, [&] {
+    std::vector<double> kernel;
+    for (int r = 0; r < args.runs; ++r) {
+      const auto t0 = Clock::now();
       shade_vertices(L, w.scene.material, w.scene.back(), va, ShadeOptions{}, out.data());
-    });
-    const double stage = cli_shade_seconds(ply, scene, dir, args.runs);
-    std::printf("%-66s %12.3f %12.3f %8.2f\n", w.name.c_str(), stage * 1e3, kernel * 1e3, stage / kernel);
+      kernel.push_back(std::chrono::duration<double>(Clock::now() - t0).count());
+    }
+    const std::vector<double> stage = cli_shade_seconds(ply, scene, dir, args.runs);
+    if (stage.empty()) return 1;
+    std::printf("%-58s %26s %26s %7.2f %6.2f\n", w.name.c_str(), spread_ms(stage).c_str(), spread_ms(kernel).c_str(),
+                median(stage) / median(kernel),
+                *std::min_element(stage.begin(), stage.end()) / *std::min_element(kernel.begin(), kernel.end()));
   }
   if (args.keep) std::printf("kept %s (torus.ply, scene-*.json)\n", dir.c_str());
   else std::filesystem::remove_all(dir);

@@ -152,7 +152,7 @@ HWY_INLINE V<D> Pow(D d, V<D> x, V<D> s) {
 // float variant multiplies in float up to k = 32 (< 2e-6 relative) and in
 // double above (PowIntWide: 127 x 2^-53 at k = 128, then one rounding to
 // float, so the power is within 0.5 ulp plus 1.5e-14 of x^k); the double
-// variant and the fast variant always in their own precision.
+// variant and the fast variant always in their own precision. 0^k = 0.
 constexpr unsigned kMaxExactPowInt = 32;
 template <unsigned K, class D>
 HWY_INLINE V<D> PowIntK(D d, V<D> x) {
