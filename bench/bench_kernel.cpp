@@ -6,6 +6,7 @@
 //   litbake_bench_kernel [--sizes 1000000,10000000] [--runs 7] [--json FILE]
 //                        [--target AVX2] [--no-mesa] [--workloads a,b,c,...]
 //   litbake_bench_kernel --variants [--csv FILE] [--png FILE] [--sizes 1000000]
+//   litbake_bench_kernel --cli [--sizes 2000000] [--runs 7] [--workloads a,b] [--keep]
 //
 // Peer: llvmpipe draws the vertex arrays from a buffer object as GL_POINTS
 // under a projection that clips every point, so only vertex work (fetch,
@@ -14,12 +15,21 @@
 // compile) is not timed. llvmpipe's vertex stage runs on one thread, so the
 // ratio compares it with one litbake thread; the two-thread figure is listed
 // on its own.
+//
+// --cli: the shade stage of `litbake bake --stats` (the CLI, as a user runs
+// it: a fresh process, its output arrays new) against the kernel alone on the
+// same vertices and scene, warm (its output written before), both on all
+// cores: a generated torus of about --sizes vertices, written as binary PLY
+// with normals, baked once per workload.
 #define GL_GLEXT_PROTOTYPES 1
 #include <GL/osmesa.h>
 #include <GL/gl.h>
 #include <GL/glext.h>
 
+#include <litbake/export.h>
+#include <litbake/generate.h>
 #include <litbake/lighting.h>
+#include <litbake/mesh.h>
 
 #include "shade/simd_targets.h"
 #include <litbake/scene.h>
@@ -38,6 +48,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <random>
@@ -46,6 +57,7 @@
 #include <vector>
 
 #include <time.h>
+#include <unistd.h>
 
 using namespace litbake;
 
@@ -142,6 +154,13 @@ std::vector<Workload> make_workloads() {
     w.push_back({"a", "(a) 1 directional, diffuse+specular, infinite viewer", s});
   }
   {
+    Scene s = w.back().scene;
+    s.material.shininess = 128;
+    w.push_back({"a-128", "(a) with shininess 128", s});
+    s.material.shininess = 100;
+    w.push_back({"a-100", "(a) with shininess 100", s});
+  }
+  {
     Scene s = base_scene();
     s.material = shiny();
     s.light_model.local_viewer = true;
@@ -162,6 +181,33 @@ std::vector<Workload> make_workloads() {
       s.lights.push_back(l);
     }
     w.push_back({"b", "(b) 8 positional spotlights, attenuation, local viewer, specular", s});
+  }
+  // (b) with one feature off at a time: what each costs of (b)'s time.
+  {
+    const Scene b = w.back().scene;
+    Scene s = b;
+    s.material.shininess = 128;
+    for (Light& l : s.lights) l.spot_exponent = 100;
+    w.push_back({"b-high", "(b) with shininess 128, spot exponent 100", s});
+    s = b;
+    for (Light& l : s.lights) l.specular = {0, 0, 0, 1};
+    w.push_back({"b-spec", "(b) - specular", s});
+    s = b;
+    s.material.shininess = 0;
+    w.push_back({"b-pow", "(b) - shininess (0: no power)", s});
+    s = b;
+    for (Light& l : s.lights) l.spot_cutoff = 180;
+    w.push_back({"b-spot", "(b) - spotlight", s});
+    s = b;
+    for (Light& l : s.lights) l.linear_attenuation = l.quadratic_attenuation = 0;
+    w.push_back({"b-att", "(b) - attenuation", s});
+    s = b;
+    for (Light& l : s.lights) {
+      l.specular = {0, 0, 0, 1};
+      l.spot_cutoff = 180;
+      l.linear_attenuation = l.quadratic_attenuation = 0;
+    }
+    w.push_back({"b-all", "(b) - specular, spotlight, attenuation", s});
   }
   {
     Scene s = base_scene();
@@ -399,7 +445,7 @@ struct Args {
   std::vector<std::size_t> sizes{1000000, 10000000};
   int runs = 7;
   std::string json, csv = "kernel-variants.csv", png, target, workloads;
-  bool mesa = true, variants = false;
+  bool mesa = true, variants = false, cli = false, keep = false, sizes_given = false;
 };
 
 int run_speed(const Args& args) {
@@ -592,6 +638,85 @@ int run_variants(const Args& args) {
   return 0;
 }
 
+// --- the CLI's shade stage against the kernel alone -------------------------------
+
+// The shade stage `litbake bake --stats` reports, one per bake.
+std::vector<double> cli_shade_seconds(const std::string& mesh, const std::string& scene, const std::string& dir,
+                                      int runs) {
+  const std::string stats = dir + "/stats.json";
+  const std::string cmd = std::string("'") + LITBAKE_CLI + "' bake '" + mesh + "' --scene '" + scene + "' -o '" + dir +
+                          "/out.ply' -q --threads 0 --stats '" + stats + "'";
+  std::vector<double> t;
+  for (int r = 0; r <= runs; ++r) {  // the first warms the page cache
+    if (std::system(cmd.c_str()) != 0) {
+      std::fprintf(stderr, "bench_kernel: %s failed\n", cmd.c_str());
+      return {};
+    }
+    std::ifstream f(stats);
+    if (r > 0) t.push_back(nlohmann::json::parse(f)["stages"]["shade"].get<double>());
+  }
+  return t;
+}
+
+// "median (min-max)" of seconds, in ms.
+std::string spread_ms(const std::vector<double>& t) {
+  if (t.empty()) return "failed";
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "%.2f (%.2f-%.2f)", median(t) * 1e3, *std::min_element(t.begin(), t.end()) * 1e3,
+                *std::max_element(t.begin(), t.end()) * 1e3);
+  return buf;
+}
+
+int run_cli(const Args& args) {
+  const std::size_t want = args.sizes.front();
+  const int nv = std::max(3, int(std::sqrt(double(want) / 2.0)));
+  const Mesh torus = make_torus(2 * nv, nv);
+  const std::string dir =
+      (std::filesystem::temp_directory_path() / ("litbake-bench-kernel-" + std::to_string(::getpid()))).string();
+  std::filesystem::create_directories(dir);
+  BakedMesh file;
+  file.positions = torus.positions;
+  file.normals = torus.normals;
+  file.triangles = torus.triangles;
+  file.colors.assign(4 * torus.vertex_count(), 1.0f);
+  WriteOptions wo;
+  wo.normals = true;
+  const std::string ply = dir + "/torus.ply";
+  if (!write_ply(ply, file, wo).ok) return 1;
+  Mesh m;
+  Warnings warnings;
+  if (!load_mesh(ply, m, warnings).ok) return 1;
+  const std::size_t n = m.vertex_count();
+  std::printf("CPU: %s, SIMD target %s; torus of %zu vertices (binary PLY with normals); median of %d runs; load "
+              "average %s\n", cpu_model().c_str(), lighting_simd_target(), n, args.runs, load_average().c_str());
+  std::printf("%-58s %26s %26s %14s\n", "workload (all cores)", "CLI shade ms: median (range)",
+              "kernel ms: median (range)", "ratio: median, min");
+  std::vector<float> out(4 * n, 0.0f);
+  for (const Workload& w : make_workloads()) {
+    if (!args.workloads.empty() && ("," + args.workloads + ",").find("," + w.key + ",") == std::string::npos) continue;
+    const std::string scene = dir + "/scene-" + w.key + ".json";
+    std::ofstream(scene) << scene_to_json(w.scene);
+    PreparedLighting L;
+    if (!prepare_lighting(w.scene, L).ok) return 1;
+    const VertexArrays va{m.positions.data(), m.normals.data(), nullptr, n};
+    shade_vertices(L, w.scene.material, w.scene.back(), va, ShadeOptions{}, out.data());  // warm
+    std::vector<double> kernel;
+    for (int r = 0; r < args.runs; ++r) {
+      const auto t0 = Clock::now();
+      shade_vertices(L, w.scene.material, w.scene.back(), va, ShadeOptions{}, out.data());
+      kernel.push_back(std::chrono::duration<double>(Clock::now() - t0).count());
+    }
+    const std::vector<double> stage = cli_shade_seconds(ply, scene, dir, args.runs);
+    if (stage.empty()) return 1;
+    std::printf("%-58s %26s %26s %7.2f %6.2f\n", w.name.c_str(), spread_ms(stage).c_str(), spread_ms(kernel).c_str(),
+                median(stage) / median(kernel),
+                *std::min_element(stage.begin(), stage.end()) / *std::min_element(kernel.begin(), kernel.end()));
+  }
+  if (args.keep) std::printf("kept %s (torus.ply, scene-*.json)\n", dir.c_str());
+  else std::filesystem::remove_all(dir);
+  return 0;
+}
+
 std::vector<std::size_t> parse_sizes(const std::string& s) {
   std::vector<std::size_t> v;
   std::stringstream ss(s);
@@ -613,7 +738,10 @@ int main(int argc, char** argv) {
       }
       return argv[++i];
     };
-    if (a == "--sizes") args.sizes = parse_sizes(next());
+    if (a == "--sizes") {
+      args.sizes = parse_sizes(next());
+      args.sizes_given = true;
+    }
     else if (a == "--runs") args.runs = std::max(1, std::stoi(next()));
     else if (a == "--json") args.json = next();
     else if (a == "--csv") args.csv = next();
@@ -622,17 +750,24 @@ int main(int argc, char** argv) {
     else if (a == "--workloads") args.workloads = next();
     else if (a == "--no-mesa") args.mesa = false;
     else if (a == "--variants") args.variants = true;
+    else if (a == "--cli") args.cli = true;
+    else if (a == "--keep") args.keep = true;
     else {
       std::fprintf(stderr,
                    "usage: %s [--sizes N,N] [--runs R] [--json FILE] [--target NAME] [--workloads a,b,...] [--no-mesa]\n"
-                   "       %s --variants [--sizes N] [--csv FILE] [--png FILE]\n",
-                   argv[0], argv[0]);
+                   "       %s --variants [--sizes N] [--csv FILE] [--png FILE]\n"
+                   "       %s --cli [--sizes N] [--runs R] [--workloads a,b] [--keep]\n",
+                   argv[0], argv[0], argv[0]);
       return 2;
     }
   }
   if (!args.target.empty() && !set_lighting_simd_target(args.target)) {
     std::fprintf(stderr, "bench_kernel: target %s is not available here\n", args.target.c_str());
     return 2;
+  }
+  if (args.cli) {
+    if (!args.sizes_given) args.sizes = {2000000};
+    return run_cli(args);
   }
   return args.variants ? run_variants(args) : run_speed(args);
 }

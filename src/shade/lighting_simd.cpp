@@ -147,9 +147,12 @@ HWY_INLINE V<D> Pow(D d, V<D> x, V<D> s) {
 
 // x^k for an integer exponent k in [1, 128] (decided per scene): square and
 // multiply, at most 14 products and far cheaper than exp(k log x). Its
-// rounding error grows as ~k ulp (each squaring doubles the error so far), so
-// the exact variant uses it up to k = 32 (< 2e-6 relative) and exp/log above;
-// the fast variant always. 0^k = 0.
+// rounding error grows as ~k ulp (x^(2m) = (x^m)^2 doubles the relative error
+// of x^m and adds one rounding: up to (k - 1) x 2^-24 in float), so the exact
+// float variant multiplies in float up to k = 32 (< 2e-6 relative) and in
+// double above (PowIntWide: 127 x 2^-53 at k = 128, then one rounding to
+// float, so the power is within 0.5 ulp plus 1.5e-14 of x^k); the double
+// variant and the fast variant always in their own precision. 0^k = 0.
 constexpr unsigned kMaxExactPowInt = 32;
 template <unsigned K, class D>
 HWY_INLINE V<D> PowIntK(D d, V<D> x) {
@@ -189,6 +192,26 @@ HWY_INLINE V<D> PowInt(D d, V<D> x, unsigned k) {
     base = hn::Mul(base, base);
   }
   return result;
+}
+
+// x^k of floats multiplied in double: each half of the vector promoted, PowInt,
+// demoted (one rounding). Highway's single-lane SCALAR target has no halves:
+// it takes exp(k log x) (Pow), as accurate but slower.
+template <class D>
+HWY_INLINE V<D> PowIntWide(D d, V<D> x, unsigned k) {
+#if HWY_TARGET == HWY_SCALAR
+  return Pow<kExact>(d, x, hn::Set(d, hn::TFromD<D>(k)));
+#else
+  if constexpr (sizeof(hn::TFromD<D>) == 8) {
+    return PowInt(d, x, k);
+  } else {
+    const hn::Half<D> dh;
+    const hn::Rebind<double, decltype(dh)> dd;
+    const auto lo = PowInt(dd, hn::PromoteTo(dd, hn::LowerHalf(dh, x)), k);
+    const auto hi = PowInt(dd, hn::PromoteTo(dd, hn::UpperHalf(dh, x)), k);
+    return hn::Combine(d, hn::DemoteTo(dh, hi), hn::DemoteTo(dh, lo));
+  }
+#endif
 }
 
 // Loads of the caller's float arrays into vectors of T.
@@ -440,7 +463,9 @@ HWY_INLINE bool HasFactor(const LightPlan<T>& light) {
 // integer k (PowInt; k = 0: not an integer in [1, 128]), else Pow.
 template <int kMode, class D>
 HWY_INLINE V<D> PowUniform(D d, V<D> x, unsigned k, V<D> s) {
-  return k && (kMode == kFast || k <= kMaxExactPowInt) ? PowInt(d, x, k) : Pow<kMode>(d, x, s);
+  if (!k) return Pow<kMode>(d, x, s);
+  if (kMode == kFast || sizeof(hn::TFromD<D>) == 8 || k <= kMaxExactPowInt) return PowInt(d, x, k);
+  return PowIntWide(d, x, k);
 }
 
 // att = 1 / (k0 + k1 dist + k2 dist^2) (OpenGL 2.1 section 2.14.1).
