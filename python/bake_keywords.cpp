@@ -145,6 +145,8 @@ constexpr Keyword kKeywords[] = {
        if (!v.is_none()) store("ao-distance", number(k, v), o.rays.ao_distance);
      }},
     {"ao-mode", nullptr, [](K k, V v, O o) { o.ao_mode = choice<litbake::AoMode>(k, v); }},
+    {"noise", nullptr, [](K k, V v, O o) { store("noise", number(k, v), o.rays.noise); }},
+    {"max-samples", nullptr, [](K k, V v, O o) { store("max-samples", count(k, v), o.rays.max_samples); }},
     {"bounces", nullptr, [](K k, V v, O o) { store("bounces", count(k, v), o.rays.bounces); }},
     {"bounce-samples", nullptr,
      [](K k, V v, O o) { store("bounce-samples", count(k, v), o.rays.bounce_samples); }},

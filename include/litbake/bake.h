@@ -160,7 +160,7 @@ struct BakeCounts {
   // Rays traced (RayStats); set only when the rays stage ran.
   std::optional<std::uint64_t> shadow_rays, ao_rays;
   std::optional<std::uint64_t> bounce_rays;  // the bounce-gather rays traced, with bounces
-  // R, G, B values the least-squares fit clamped to [0, 1]; set only with ColorFit::least_squares.
+  // R, G, B values the bounded least-squares fit held at 0 or 1; set only with ColorFit::least_squares.
   std::optional<std::uint64_t> fit_clamped;
 
   bool operator==(const BakeCounts&) const = default;
@@ -208,13 +208,15 @@ struct BakeReport {
   std::optional<SurfaceError> error;  // with BakeOptions::measure_error
   double error_density = 0.0;         // the density it was measured with
   std::optional<RefineReport> refine; // with BakeOptions::max_error
+  std::optional<NoiseStats> ao_noise; // with RayOptions::noise: the standard errors the AO reached
 
   // {"counts": {...}, "stages": {...}, "warnings": [...]}, keys in
   // alphabetical order, counts as integers (file_normals_used as 0 or 1), the
   // ray counts and the stages only where they ran; with a measured error also
   // "error": {"area", "density", "max", "p99", "rms", "samples"} (steps of 1/255);
   // with refinement also "refine": {"budget_hit" (0 or 1), "max_triangle_error",
-  // "passes", "triangles_added", "triangles_over", "vertices_added"}.
+  // "passes", "triangles_added", "triangles_over", "vertices_added"}; with
+  // adaptive AO also "ao_noise": {"max", "p50", "p90", "p99"} (steps).
   std::string to_json() const;
 };
 

@@ -112,7 +112,8 @@ std::string option_text(const OptionError& error, OptionStyle style);
 // 1e-300 for --ao-distance, 0 given for --ao-distance, whose field takes 0
 // as the default length). A count must be a whole number. The numbers:
 // crease-angle, threads, shadow-samples, ao, ao-distance, bounces (0 to
-// 100), bounce-samples, error-density, fit-smoothing, max-error,
+// 100), bounce-samples, noise (0 to 255), max-samples, error-density,
+// fit-smoothing, max-error,
 // max-vertices and seed (0 to 2^32 - 1); any other
 // name is refused ("not a number option").
 OptionError check_number(std::string_view option, double value);
@@ -140,7 +141,8 @@ OptionError validate(const BakeOptions& options, const std::string& output = "")
 // without a light with an area; ao-mode ambient or full without AO; fit-smoothing
 // without the least-squares fit; max-vertices without max-error;
 // error-density with neither measure-error, the least-squares fit nor
-// max-error; bounce-samples without bounces; up with neither automatic
+// max-error; bounce-samples without bounces; max-samples without noise; up
+// with neither automatic
 // lights nor a scene "rig"; write-ao
 // and ao-to-alpha to a format without an AO attribute or alpha (OBJ, .om).
 // idle_text() words one for a front end.

@@ -55,6 +55,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <vector>
 
 namespace litbake {
@@ -104,13 +105,29 @@ struct RayOptions {
   // `gather`) and reused by every bounce. 0: no bounce light, no gather rays.
   int bounces = 0;
   int bounce_samples = 64;
+  // Adaptive AO to a noise bound (docs/shadows-and-ao.md, "Adaptive AO"):
+  // with noise > 0, each receiver draws its AO rays ao_samples at a time
+  // from a progressive low-discrepancy sequence (Sobol's first two
+  // dimensions, shifted per receiver) and stops once the standard error of
+  // its AO factor, in 8-bit steps (255 times the factor's), is at most
+  // `noise`, or at max_samples rays. 0: ao_samples rays each.
+  double noise = 0.0;
+  int max_samples = 1024;
   // Called from a worker thread, never concurrently, about 10 times a second
   // and once at the end (rays_done == rays_total). Not called when no ray is traced.
   std::function<void(const RayProgress&)> progress;
 };
 
+// The standard errors the adaptive AO reached (RayOptions::noise), over the
+// receivers, in 8-bit steps.
+struct NoiseStats {
+  float p50 = 0.0f, p90 = 0.0f, p99 = 0.0f, max = 0.0f;
+  bool operator==(const NoiseStats&) const = default;
+};
+
 struct RayStats {
   std::uint64_t shadow_rays = 0, ao_rays = 0, gather_rays = 0;
+  std::optional<NoiseStats> ao_noise;  // with RayOptions::noise
   bool bvh_built = false;
   double build_s = 0.0, shadow_s = 0.0, ao_s = 0.0, gather_s = 0.0;  // wall seconds
 };

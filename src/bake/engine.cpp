@@ -222,6 +222,7 @@ Status rays_stage(Pass& p, BakeReport& report) {
   report.counts.shadow_rays = v.stats.shadow_rays;
   report.counts.ao_rays = v.stats.ao_rays;
   if (p.opt.rays.bounces > 0) report.counts.bounce_rays = v.stats.gather_rays;
+  report.ao_noise = v.stats.ao_noise;
   return Status::success();
 }
 

@@ -169,6 +169,8 @@ constexpr NumberRule kNumberRules[] = {
     {"seed", 0.0, 4294967295.0, true, "must be from 0 to 4294967295"},
     {"bounces", 0.0, 100.0, true, "must be from 0 (off) to 100 bounces"},
     {"bounce-samples", 1.0, kMaxRays, true, "must be from 1 to 1048576 rays"},
+    {"noise", 0.0, 255.0, false, "must be 0 (off) or a positive number of 8-bit steps up to 255"},
+    {"max-samples", 1.0, kMaxRays, true, "must be from 1 to 1048576 rays"},
     {"error-density", std::numeric_limits<double>::denorm_min(), 1e6, false,
      "must be a positive number up to 1e6 (sub-triangles per triangle)"},
     {"fit-smoothing", 0.0, 1e6, false, "must be a number from 0 to 1e6"},
@@ -185,6 +187,7 @@ OptionError check_numbers(const BakeOptions& o) {
   const double values[] = {o.crease_angle,       double(o.threads),    double(o.rays.shadow_samples),
                            double(o.rays.ao_samples), o.rays.ao_distance, double(o.rays.seed),
                            double(o.rays.bounces), double(o.rays.bounce_samples),
+                           o.rays.noise, double(o.rays.max_samples),
                            o.error_density,      o.fit_smoothing,      o.max_error,
                            double(o.max_vertices)};
   static_assert(std::size(values) == std::size(kNumberRules));
@@ -199,6 +202,8 @@ OptionError check_numbers(const BakeOptions& o) {
 OptionError check_dependencies(const BakeOptions& o) {
   if (o.write_ao && o.rays.ao_samples == 0) return problem("write-ao", "needs --ao > 0");
   if (o.ao_to_alpha && o.rays.ao_samples == 0) return problem("ao-to-alpha", "needs --ao > 0");
+  if (o.rays.noise > 0.0 && o.rays.ao_samples == 0)
+    return problem("noise", "needs --ao > 0 (the rays it adds at a time; the bound applies to ambient occlusion)");
   // The per-pixel truth of the surface error has no bounce light yet.
   if (o.rays.bounces > 0 && (o.measure_error || o.fit == ColorFit::least_squares || o.max_error > 0.0))
     return problem("bounces", "cannot be combined with --measure-error, --fit least-squares or --max-error: the "
@@ -314,6 +319,7 @@ std::vector<OptionError> idle_options(const BakeOptions& o, const std::vector<st
   if (o.fit_smoothing > 0.0 && o.fit != ColorFit::least_squares)
     add("fit-smoothing", "has no effect without --fit least-squares");
   if (was_given("bounce-samples") && o.rays.bounces == 0) add("bounce-samples", "has no effect without --bounces N");
+  if (was_given("max-samples") && o.rays.noise == 0.0) add("max-samples", "has no effect without --noise E");
   if (was_given("max-vertices") && o.max_error == 0.0) add("max-vertices", "has no effect without --max-error");
   if (was_given("error-density") && !o.measure_error && o.fit != ColorFit::least_squares && o.max_error == 0.0)
     add("error-density", "has no effect without --measure-error, --fit least-squares or --max-error");

@@ -74,6 +74,8 @@ std::string BakeReport::to_json() const {
   j["warnings"] = warnings;
   if (error) j["error"] = error_json(*error, error_density);
   if (refine) j["refine"] = refine_json(*refine);
+  if (ao_noise)
+    j["ao_noise"] = {{"max", ao_noise->max}, {"p50", ao_noise->p50}, {"p90", ao_noise->p90}, {"p99", ao_noise->p99}};
   // Warnings quote material names, which may not be UTF-8: replace, never throw.
   return j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace);
 }

@@ -78,6 +78,12 @@ void add_rays(CLI::App* bake, BakeArgs& a) {
                      "auto (default: full under --lights auto or a scene's rig, whose lights have no ambient; "
                      "else ambient)",
                      group);
+  add_number(bake, "--noise", a.noise,
+             "With --ao N: draw AO rays N at a time until each vertex's AO factor has a standard error of at most "
+             "E 8-bit steps, or --max-samples (default 0: N rays each)",
+             group, "E");
+  add_number(bake, "--max-samples", a.max_samples, "With --noise: at most N AO rays per vertex (default 1024)", group,
+             "N");
   add_number(bake, "--bounces", a.bounces,
              "Diffuse inter-reflection: N bounces of diffuse light gathered from the surfaces around (default 0: "
              "none; rays that hit nothing see the scene's \"environment\")",
@@ -133,6 +139,8 @@ OptionError numbers(const BakeArgs& a, const std::vector<std::string>& given, Ba
   for (OptionError e : {store("crease-angle", a.crease_angle, o.crease_angle), store("threads", a.threads, o.threads),
                         store("shadow-samples", a.shadow_samples, o.rays.shadow_samples),
                         store("ao", a.ao, o.rays.ao_samples),
+                        store("noise", a.noise, o.rays.noise),
+                        store("max-samples", a.max_samples, o.rays.max_samples),
                         store("bounces", a.bounces, o.rays.bounces),
                         store("bounce-samples", a.bounce_samples, o.rays.bounce_samples),
                         // Given, 0 is refused; the field's 0 is the default length.

@@ -24,6 +24,7 @@ struct BakeArgs {
   std::string colors = "uchar", kernel = "exact", ao_mode = "auto", texture = "keep";
   double crease_angle = 30.0, fit_smoothing = 0.0;
   double threads = 0, shadow_samples = 16, ao = 0, ao_distance = 0.0, bounces = 0, bounce_samples = 64;
+  double noise = 0.0, max_samples = 1024;
   double error_density = 4.0, max_error = 0.0, max_vertices = 1000000;
   bool shadows = false, write_ao = false, ao_to_alpha = false, measure_error = false, hdr = false;
   bool ascii = false, write_normals = false, force = false, read_outside_folder = false;

@@ -76,8 +76,11 @@ void print_summary(const std::string& input, const std::string& output, const Ba
     std::fprintf(stderr, "  rays:     shadow %llu, ambient occlusion %llu%s\n", (unsigned long long)*c.shadow_rays,
                  (unsigned long long)c.ao_rays.value_or(0),
                  c.bounce_rays ? (", bounce " + std::to_string(*c.bounce_rays)).c_str() : "");
+  if (const auto& n = report.ao_noise)
+    std::fprintf(stderr, "  noise:    AO standard error p50 %.3f, p90 %.3f, p99 %.3f, max %.3f (8-bit steps)\n",
+                 double(n->p50), double(n->p90), double(n->p99), double(n->max));
   if (c.fit_clamped)
-    std::fprintf(stderr, "  fit:      least squares, %llu values clamped to [0, 1]\n", (unsigned long long)*c.fit_clamped);
+    std::fprintf(stderr, "  fit:      least squares, %llu values held at a bound of [0, 1]\n", (unsigned long long)*c.fit_clamped);
   if (const auto& r = report.refine)
     std::fprintf(stderr,
                  "  refine:   %zu passes, added %zu vertices and %zu triangles; largest triangle RMS error %.3f steps, "

@@ -73,6 +73,31 @@ float radical_inverse2(std::uint32_t i) {
   return unit_float(i);
 }
 
+// The second dimension of Sobol's sequence (its first is radical_inverse2):
+// the generator matrix of the upper-triangular Pascal triangle mod 2
+// (Kollig & Keller 2002, "Efficient multidimensional sampling"). Any 2^m
+// consecutive points from 0 of the pair are stratified in every 2^m
+// elementary interval (a (0, 2)-sequence).
+float sobol2(std::uint32_t i) {
+  std::uint32_t r = 0;
+  for (std::uint32_t v = 1u << 31; i; i >>= 1, v ^= v >> 1)
+    if (i & 1u) r ^= v;
+  return unit_float(r);
+}
+
+struct Progressive {  // Sobol's (0, 2)-sequence, toroidally shifted
+  float sx, sy;
+  explicit Progressive(std::uint32_t hash) : sx(unit_float(hash)), sy(unit_float(mix32(hash))) {}
+  void at(std::uint32_t k, float& u, float& v) const {
+    u = radical_inverse2(k) + sx;
+    v = sobol2(k) + sy;
+    if (u >= 1.0f) u -= 1.0f;
+    if (v >= 1.0f) v -= 1.0f;
+    u = std::min(u, 0x1.fffffep-1f);
+    v = std::min(v, 0x1.fffffep-1f);
+  }
+};
+
 struct Pattern {  // N shifted Hammersley points
   float inv_n, sx, sy;
   Pattern(int n, std::uint32_t hash) : inv_n(1.0f / float(n)), sx(unit_float(hash)), sy(unit_float(mix32(hash))) {}
@@ -173,6 +198,7 @@ struct Context {
   std::vector<float> clear_above;
   std::vector<std::uint32_t> order;      // receivers in tracing order
   std::vector<ShadowLight> lights;       // the lights that cast shadows
+  std::vector<float>* ao_error = nullptr; // adaptive AO: each receiver's standard error (steps)
   float diag = 0.0f;
   float ao_distance = 0.0f;
   bool two_side = false;
@@ -622,12 +648,78 @@ void write_results(const Context& c, RayPass pass, std::size_t c0, std::size_t c
   }
 }
 
+// The standard error of an AO factor estimated as k open rays of n, in
+// 8-bit steps: the binomial sqrt(p (1 - p) / n), with p = (k + 1/2) / (n + 1)
+// so that a receiver whose rays all agree is not taken as noiseless. The
+// stratified sequence's true error is smaller: this bound is conservative.
+float ao_standard_error(std::uint32_t k, std::uint32_t n) {
+  const double p = (double(k) + 0.5) / (double(n) + 1.0);
+  return float(255.0 * std::sqrt(p * (1.0 - p) / double(n)));
+}
+
+// Adaptive AO (RayOptions::noise) for receivers [j0, j1) of c.order: in
+// chunks of kChunk receivers, rounds of ao_samples rays for every receiver
+// still above the bound, traced together. Each receiver's rays and its
+// stop depend only on its own samples, never on threads or its chunk.
+template <class Trace>
+std::uint64_t adaptive_ao_range(const Context& c, std::size_t j0, std::size_t j1, Trace& trace, float* ao_out,
+                                std::uint64_t& samples_done) {
+  constexpr std::size_t kChunk = 64;
+  const auto batch = std::uint32_t(c.opt.ao_samples);
+  const auto cap = std::uint32_t(std::max(c.opt.ao_samples, c.opt.max_samples));
+  const auto bound = float(c.opt.noise);
+  Counters counters(kChunk);
+  Batches<Trace> batches(c, trace, counters);
+  std::array<Receiver, kChunk> rv;
+  std::array<bool, kChunk> active;
+  RTCRay ray;
+  for (std::size_t c0 = j0; c0 < j1; c0 += kChunk) {
+    const std::size_t m = std::min(j1, c0 + kChunk) - c0;
+    counters.clear();
+    for (std::size_t i = 0; i < m; ++i) {
+      rv[i] = receiver_at(c, c.order[c0 + i]);
+      active[i] = true;
+    }
+    for (bool any = true; any;) {
+      for (std::size_t i = 0; i < m; ++i) {
+        if (!active[i]) continue;
+        const Frame frame = hemisphere_frame(rv[i]);
+        const Progressive seq(hash3(c.opt.seed, rv[i].id, 0xA0A0A0A0u));
+        const std::uint32_t k0 = counters.total[i], k1 = std::min(cap, k0 + batch);
+        for (std::uint32_t k = k0; k < k1; ++k) {
+          float u, v;
+          seq.at(k, u, v);
+          const glm::vec3 d = cosine_direction(frame, u, v);
+          init_ray(ray, hemisphere_origin(rv[i], d), d, c.ao_distance, rv[i].id);
+          batches.push(ray, std::uint32_t(i), rv[i].id);
+        }
+        counters.total[i] = k1;
+      }
+      batches.flush();
+      any = false;
+      for (std::size_t i = 0; i < m; ++i) {
+        if (!active[i]) continue;
+        active[i] = counters.total[i] < cap && ao_standard_error(counters.visible[i], counters.total[i]) > bound;
+        any |= active[i];
+      }
+    }
+    for (std::size_t i = 0; i < m; ++i) {
+      const std::uint32_t r = c.order[c0 + i];
+      ao_out[r] = float(counters.visible[i]) / float(counters.total[i]);
+      (*c.ao_error)[r] = ao_standard_error(counters.visible[i], counters.total[i]);
+    }
+    samples_done += std::uint64_t(m) * batch;
+  }
+  return batches.traced();
+}
+
 // Traces receivers [j0, j1) of c.order for one pass and writes their
 // results, in chunks of kChunk receivers whose counters are live at once.
 // Returns the number of rays traced; samples_done gets the samples taken.
 template <class Trace>
 std::uint64_t run_range(const Context& c, RayPass pass, std::size_t j0, std::size_t j1, Trace& trace,
                         float* vis_out, float* ao_out, std::uint64_t& samples_done) {
+  if (pass == RayPass::ao && c.ao_error) return adaptive_ao_range(c, j0, j1, trace, ao_out, samples_done);
   constexpr std::size_t kChunk = 64;
   const std::size_t per = pass == RayPass::shadows ? c.lights.size() : 1;
   Counters counters(kChunk * per);
@@ -811,6 +903,8 @@ Status check_inputs(const Context& c) {
   if (c.opt.shadow_samples < 1) return Status::error("rays: shadow_samples must be >= 1");
   if (c.opt.ao_samples < 0) return Status::error("rays: ao_samples must be >= 0");
   if (c.opt.bounces < 0) return Status::error("rays: bounces must be >= 0");
+  if (!(c.opt.noise >= 0.0) || !std::isfinite(c.opt.noise)) return Status::error("rays: noise must be a finite number >= 0");
+  if (c.opt.noise > 0.0 && c.opt.max_samples < 1) return Status::error("rays: max_samples must be >= 1");
   if (c.opt.bounces > 0 && c.opt.bounce_samples < 1) return Status::error("rays: bounce_samples must be >= 1");
   if (std::isnan(c.opt.ao_distance)) return Status::error("rays: ao_distance is NaN");
   return Status::success();
@@ -923,6 +1017,19 @@ std::uint64_t trace_pass(const Context& c, RTCScene scene, RayPass pass, std::si
   return traced;
 }
 
+// The quantiles of the adaptive AO's standard errors (nearest rank).
+NoiseStats noise_stats(std::vector<float> errors) {
+  NoiseStats s;
+  if (errors.empty()) return s;
+  std::sort(errors.begin(), errors.end());
+  const auto at = [&](double q) { return errors[std::min(errors.size() - 1, std::size_t(q * double(errors.size())))]; };
+  s.p50 = at(0.5);
+  s.p90 = at(0.9);
+  s.p99 = at(0.99);
+  s.max = errors.back();
+  return s;
+}
+
 }  // namespace
 
 Status compute_visibility(const RayGeometry& geometry, const RayReceivers& receivers, const PreparedLighting& lighting,
@@ -938,6 +1045,11 @@ Status compute_visibility(const RayGeometry& geometry, const RayReceivers& recei
   const std::size_t n = receivers.count, nl = lighting.lights.size();
   if (!c.lights.empty()) light_visibility.assign(n * nl, 1.0f);
   if (options.ao_samples > 0) ao.assign(n, 1.0f);
+  std::vector<float> ao_error;
+  if (options.ao_samples > 0 && options.noise > 0.0) {
+    ao_error.assign(n, 0.0f);
+    c.ao_error = &ao_error;
+  }
   const bool gathers = gather && options.bounces > 0;
   if (gathers) {
     gather->samples = options.bounce_samples;
@@ -972,6 +1084,7 @@ Status compute_visibility(const RayGeometry& geometry, const RayReceivers& recei
     (pass == RayPass::shadows ? st.shadow_s : st.ao_s) = seconds_since(t0);
     if (Status s = es.status("tracing rays"); !s) return s;
   }
+  if (c.ao_error && st.ao_rays) st.ao_noise = noise_stats(ao_error);
   if (gather_samples) {
     t0 = Clock::now();
     st.gather_rays = trace_gather(c, es.scene(), progress, *gather);

@@ -41,24 +41,125 @@ using detail::seconds_since;
 constexpr double kTolerance = 1e-10;
 constexpr int kMaxIterations = 1000;
 
-// Solves M x = b column by column, the columns in parallel; false if a
-// column did not converge. `solved` hears of each column done.
-bool solve_columns(const Eigen::SparseMatrix<double>& mass, const Eigen::MatrixXd& b, Eigen::MatrixXd& x,
+// The bounded solve's rounds (hold_in_box): at most this many, after which
+// the values still outside [0, 1] are clamped.
+constexpr int kMaxRounds = 64;
+
+// One channel's conjugate-gradient solve of A x = rhs from the guess in x;
+// false if it did not converge.
+bool solve_channel(const Eigen::SparseMatrix<double>& a, const Eigen::VectorXd& rhs, Eigen::VectorXd& x) {
+  Eigen::ConjugateGradient<Eigen::SparseMatrix<double>, Eigen::Lower | Eigen::Upper> cg;
+  cg.setTolerance(kTolerance);
+  cg.setMaxIterations(kMaxIterations);
+  cg.compute(a);
+  x = cg.solveWithGuess(rhs, x);
+  return cg.info() == Eigen::Success;
+}
+
+// Per vertex: 0 free, -1 held at 0, +1 held at 1 (the bounded solve).
+using Held = std::vector<signed char>;
+
+// M x = b with the held values fixed at their bounds: their rows and
+// columns of M become the identity's and their bounds move to the
+// right-hand side of the free rows.
+bool solve_free(const Eigen::SparseMatrix<double>& mass, const Eigen::VectorXd& b, const Held& held,
+                Eigen::VectorXd& x) {
+  Eigen::SparseMatrix<double> a = mass;
+  Eigen::VectorXd rhs = b;
+  for (Eigen::Index v = 0; v < x.size(); ++v)
+    if (held[std::size_t(v)]) x(v) = held[std::size_t(v)] > 0 ? 1.0 : 0.0;
+  for (Eigen::Index col = 0; col < mass.outerSize(); ++col) {
+    if (!held[std::size_t(col)]) continue;
+    for (Eigen::SparseMatrix<double>::InnerIterator it(mass, col); it; ++it)
+      if (!held[std::size_t(it.row())]) rhs(it.row()) -= it.value() * x(col);
+    rhs(col) = x(col);
+  }
+  a.prune([&](Eigen::Index r, Eigen::Index c, double) { return r == c || (!held[std::size_t(r)] && !held[std::size_t(c)]); });
+  for (Eigen::Index v = 0; v < x.size(); ++v)
+    if (held[std::size_t(v)]) a.coeffRef(v, v) = 1.0;
+  return solve_channel(a, rhs, x);
+}
+
+// Holds the free values of the vertices with area (diagonal > 0) that x
+// puts outside [0, 1] at the bound they cross; true if there was one.
+bool hold_outside(const Eigen::VectorXd& x, const std::vector<double>& diagonal, Held& held) {
+  bool any = false;
+  for (std::size_t v = 0; v < diagonal.size(); ++v) {
+    if (held[v] || !(diagonal[v] > 0.0)) continue;
+    const double value = x(Eigen::Index(v));
+    if (value < 0.0 || value > 1.0) {
+      held[v] = value < 0.0 ? -1 : 1;
+      any = true;
+    }
+  }
+  return any;
+}
+
+// Frees the held values whose bound is not optimal: g = M x - b is the
+// gradient of the objective 1/2 x'Mx - b'x; at 0 it must be >= 0, at 1 <= 0
+// (the KKT conditions of a box). A value is freed where it is past that by
+// more than 1e-6 M_vv, the gradient of a move of 1e-6: a move no display
+// shows. True if one was freed.
+bool free_misheld(const Eigen::SparseMatrix<double>& mass, const Eigen::VectorXd& b, const Eigen::VectorXd& x,
+                  const std::vector<double>& diagonal, Held& held) {
+  const Eigen::VectorXd g = mass * x - b;
+  bool any = false;
+  for (std::size_t v = 0; v < held.size(); ++v) {
+    const double tol = 1e-6 * diagonal[v];
+    if ((held[v] < 0 && g(Eigen::Index(v)) < -tol) || (held[v] > 0 && g(Eigen::Index(v)) > tol)) {
+      held[v] = 0;
+      any = true;
+    }
+  }
+  return any;
+}
+
+// The minimum of 1/2 x'Mx - b'x over the box [0, 1] for the vertices with
+// area, from x, the unconstrained minimum: an active-set solve. Each round
+// holds the free values outside the box at their bounds and solves the rest
+// again; when none is outside, the held values whose bound fails the KKT
+// conditions are freed and solved again, and when none is, x is the box's
+// minimum (M is positive definite: the minimum is unique and the KKT
+// conditions suffice). Rounds that only hold values are at most one per
+// vertex, as each holds one more; with frees, kMaxRounds bounds them.
+// `held_count` gets the values held at the end; false if a solve did not converge.
+bool hold_in_box(const Eigen::SparseMatrix<double>& mass, const Eigen::VectorXd& b,
+                 const std::vector<double>& diagonal, Eigen::VectorXd& x, std::size_t& held_count) {
+  Held held(diagonal.size(), 0);
+  for (int round = 0; round < kMaxRounds; ++round) {
+    if (!hold_outside(x, diagonal, held) && !free_misheld(mass, b, x, diagonal, held)) break;
+    if (!solve_free(mass, b, held, x)) return false;
+  }
+  held_count = 0;
+  for (std::size_t v = 0; v < held.size(); ++v)
+    if (held[v]) {
+      x(Eigen::Index(v)) = held[v] > 0 ? 1.0 : 0.0;  // the bound itself, not the solve's rounding of it
+      ++held_count;
+    }
+  return true;
+}
+
+// Solves M x = b column by column, the columns in parallel, each held in
+// [0, 1] with `bounded` (hold_in_box); false if a column did not converge.
+// `solved` hears of each column done; `held` gets the values held.
+bool solve_columns(const Eigen::SparseMatrix<double>& mass, const Eigen::MatrixXd& b, bool bounded,
+                   const std::vector<double>& diagonal, Eigen::MatrixXd& x, std::size_t& held,
                    const ChannelsSolved& solved) {
   x.resize(b.rows(), b.cols());
   bool ok[3] = {true, true, true};
+  std::size_t held_in[3] = {0, 0, 0};
   std::uint64_t done = 0;
   std::mutex report;
   tbb::parallel_for(0, int(b.cols()), [&](int c) {
-    Eigen::ConjugateGradient<Eigen::SparseMatrix<double>, Eigen::Lower | Eigen::Upper> cg;
-    cg.setTolerance(kTolerance);
-    cg.setMaxIterations(kMaxIterations);
-    cg.compute(mass);
-    x.col(c) = cg.solve(b.col(c));
-    ok[c] = cg.info() == Eigen::Success;
+    Eigen::VectorXd col = Eigen::VectorXd::Zero(b.rows());
+    const Eigen::VectorXd rhs = b.col(c);
+    ok[c] = solve_channel(mass, rhs, col);
+    if (ok[c] && bounded) ok[c] = hold_in_box(mass, rhs, diagonal, col, held_in[c]);
+    x.col(c) = col;
     const std::lock_guard<std::mutex> lock(report);
     if (solved) solved(++done);
   });
+  held = held_in[0] + held_in[1] + held_in[2];
   return ok[0] && ok[1] && ok[2];
 }
 
@@ -182,8 +283,9 @@ Status solve_least_squares(const float* positions, const std::uint32_t* triangle
   Eigen::SparseMatrix<double> mass(static_cast<Eigen::Index>(nv), static_cast<Eigen::Index>(nv));
   mass.setFromTriplets(entries.begin(), entries.end());
   Eigen::MatrixXd x;
-  if (!solve_columns(mass, b, x, solved)) return Status::error("least squares: the solve did not converge");
   std::size_t clamped = 0;
+  if (!solve_columns(mass, b, clamp, diagonal, x, clamped, solved))
+    return Status::error("least squares: the solve did not converge");
   for (std::size_t v = 0; v < nv; ++v) {
     for (int c = 0; c < 3; ++c) {
       double value = x(Eigen::Index(v), c);

@@ -25,8 +25,14 @@
 // opposite corner i). A field linear over a flat region has no jump there,
 // so it is still reproduced exactly; R is positive semidefinite, so the
 // system stays symmetric positive definite (more iterations as W grows).
-// The solution may leave [0, 1]; with `clamp` it is clamped after the solve
-// (LeastSquaresStats::clamped counts the values that moved). Vertices no
+// The solution may leave [0, 1], which the display clamps. With `clamp` the
+// solve is bounded instead, per channel: the c minimizing the same integral
+// with every value in [0, 1] (an active-set solve: values the solve puts
+// outside are held at the bound they cross and the others solved again,
+// held values whose bound the KKT conditions reject freed again, until none
+// changes), so a highlight's overshoot past 1 does not pull its neighbours
+// as clamping after the solve would (LeastSquaresStats::clamped counts the
+// values held at a bound). Vertices no
 // triangle with an area uses keep their point colour; alpha stays the point
 // bake's.
 #pragma once
@@ -46,7 +52,7 @@ namespace litbake {
 void triangle_mass_matrix(double area, double out[3][3]);
 
 struct LeastSquaresStats {
-  std::size_t clamped = 0;   // R, G, B values clamped after the solve
+  std::size_t clamped = 0;   // R, G, B values at a bound of [0, 1] the solve held them at (with `clamp`)
   std::size_t samples = 0;   // quadrature samples
   double solve_s = 0.0;      // wall seconds assembling and solving
 };
@@ -57,8 +63,7 @@ using ChannelsSolved = std::function<void(std::uint64_t done)>;
 
 // The solve for truth values given at the samples: `truth` holds R, G, B per
 // sample, `fallback` RGBA per vertex (the alpha, and the colour of vertices
-// without area); `rgba` gets 4 floats per vertex, clamped to [0, 1] if
-// `clamp`.
+// without area); `rgba` gets 4 floats per vertex, in [0, 1] if `clamp`.
 [[nodiscard]] Status solve_least_squares(const float* positions, const std::uint32_t* triangles,
                                          std::size_t triangle_count, std::size_t vertex_count,
                                          const SurfaceSamples& samples, const float* truth, const float* fallback,

@@ -13,8 +13,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
+#include <string>
 #include <vector>
 
 namespace {
@@ -73,11 +75,169 @@ TEST(LeastSquares, QuadraticOnOneTriangle) {
   for (int v = 0; v < 3; ++v)
     for (int c = 0; c < 3; ++c) EXPECT_NEAR(rgba[4 * v + c], expect[v], 2e-4) << v << " " << c;
   EXPECT_EQ(rgba[3], 1.0f);  // alpha from the fallback
-  // Clamped: the negative corners go to 0 and are counted.
+  // Bounded to [0, 1]: the negative corners are held at 0 (6 values) and
+  // the middle one solved again alone, c_1 = r_1 / M_11 = (A/10) / (A/6) =
+  // 0.6; the bound is optimal as the gradient at the held corners,
+  // M_01 c_1 - r_0 = 0.6 A/12 - A/30 = A/60, is >= 0. (Clamping the
+  // unbounded solve would leave c_1 at 0.7.)
   LeastSquaresStats stats;
   ASSERT_TRUE(solve_least_squares(positions, triangles, 1, 3, samples, truth.data(), fallback, true, rgba, &stats));
-  EXPECT_EQ(rgba[0], 0.0f);
+  for (int c = 0; c < 3; ++c) {
+    EXPECT_EQ(rgba[c], 0.0f);
+    EXPECT_NEAR(rgba[4 + c], 0.6, 2e-4);
+    EXPECT_EQ(rgba[8 + c], 0.0f);
+  }
   EXPECT_EQ(stats.clamped, 6u);
+}
+
+namespace {
+
+// The least-squares objective sum_s w_s (truth_s - interpolation_s)^2 of
+// one channel as a quadratic in the vertex values: 1/2 x'Hx - g'x + const,
+// H = 2 M, g = 2 b, assembled here from the samples alone.
+struct Quadratic {
+  std::vector<std::vector<double>> h;
+  std::vector<double> g;
+};
+
+Quadratic quadratic_of(const Mesh& mesh, const SurfaceSamples& samples, const std::vector<float>& truth, int channel) {
+  const std::size_t n = mesh.vertex_count();
+  Quadratic q{std::vector<std::vector<double>>(n, std::vector<double>(n, 0.0)), std::vector<double>(n, 0.0)};
+  for (std::size_t s = 0; s < samples.triangle.size(); ++s) {
+    const std::uint32_t* tri = &mesh.triangles[3 * samples.triangle[s]];
+    const double b1 = samples.bary[2 * s], b2 = samples.bary[2 * s + 1];
+    const double phi[3] = {1.0 - b1 - b2, b1, b2};
+    for (int i = 0; i < 3; ++i) {
+      q.g[tri[i]] += 2.0 * samples.weight[s] * phi[i] * truth[3 * s + channel];
+      for (int j = 0; j < 3; ++j) q.h[tri[i]][tri[j]] += 2.0 * samples.weight[s] * phi[i] * phi[j];
+    }
+  }
+  return q;
+}
+
+double objective(const Quadratic& q, const std::vector<double>& x) {
+  double f = 0.0;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    f -= q.g[i] * x[i];
+    for (std::size_t j = 0; j < x.size(); ++j) f += 0.5 * x[i] * q.h[i][j] * x[j];
+  }
+  return f;
+}
+
+// Solves the dense system a x = r by Gaussian elimination with partial pivoting.
+std::vector<double> gauss(std::vector<std::vector<double>> a, std::vector<double> r) {
+  const std::size_t n = r.size();
+  for (std::size_t c = 0; c < n; ++c) {
+    std::size_t p = c;
+    for (std::size_t i = c + 1; i < n; ++i)
+      if (std::fabs(a[i][c]) > std::fabs(a[p][c])) p = i;
+    std::swap(a[c], a[p]);
+    std::swap(r[c], r[p]);
+    for (std::size_t i = c + 1; i < n; ++i) {
+      const double f = a[i][c] / a[c][c];
+      for (std::size_t j = c; j < n; ++j) a[i][j] -= f * a[c][j];
+      r[i] -= f * r[c];
+    }
+  }
+  std::vector<double> x(n);
+  for (std::size_t c = n; c-- > 0;) {
+    double v = r[c];
+    for (std::size_t j = c + 1; j < n; ++j) v -= a[c][j] * x[j];
+    x[c] = v / a[c][c];
+  }
+  return x;
+}
+
+// The minimum over [0, 1]^n by brute force: every assignment of each value
+// to 0, 1 or free, the free ones solved with the others fixed, the best
+// feasible one kept (the minimum of a convex quadratic over a box is the
+// unconstrained minimum over one face of it).
+std::vector<double> box_minimum(const Quadratic& q) {
+  const std::size_t n = q.g.size();
+  std::size_t states = 1;
+  for (std::size_t i = 0; i < n; ++i) states *= 3;
+  std::vector<double> best;
+  double best_f = INFINITY;
+  for (std::size_t code = 0; code < states; ++code) {
+    std::vector<int> state(n);
+    std::vector<double> x(n, 0.0);
+    std::vector<std::size_t> free;
+    for (std::size_t i = 0, c = code; i < n; ++i, c /= 3) {
+      state[i] = int(c % 3);
+      if (state[i] == 1) x[i] = 1.0;
+      if (state[i] == 2) free.push_back(i);
+    }
+    std::vector<std::vector<double>> a(free.size(), std::vector<double>(free.size()));
+    std::vector<double> r(free.size());
+    for (std::size_t i = 0; i < free.size(); ++i) {
+      r[i] = q.g[free[i]];
+      for (std::size_t j = 0; j < n; ++j)
+        if (state[j] != 2) r[i] -= q.h[free[i]][j] * x[j];
+      for (std::size_t j = 0; j < free.size(); ++j) a[i][j] = q.h[free[i]][free[j]];
+    }
+    const std::vector<double> y = gauss(a, r);
+    bool inside = true;
+    for (std::size_t i = 0; i < free.size(); ++i) {
+      x[free[i]] = y[i];
+      inside = inside && y[i] >= 0.0 && y[i] <= 1.0;
+    }
+    if (!inside) continue;
+    const double f = objective(q, x);
+    if (f < best_f) {
+      best_f = f;
+      best = x;
+    }
+  }
+  return best;
+}
+
+}  // namespace
+
+// A peak that overshoots 1 in the middle of a 3x3-vertex plane and a dip
+// below 0 at one corner, per channel at other heights: the bounded solve
+// gives the box's minimum that a brute-force search over its 3^9 faces
+// finds, which clamping the unbounded solve misses.
+TEST(LeastSquares, BoundedSolveIsTheBoxMinimum) {
+  const Mesh mesh = make_plane(2);
+  ASSERT_EQ(mesh.vertex_count(), 9u);
+  const SurfaceSamples samples = surface_samples(mesh.positions.data(), mesh.triangles.data(), mesh.triangle_count(), 64.0);
+  std::vector<float> truth(3 * samples.triangle.size());
+  for (std::size_t s = 0; s < samples.triangle.size(); ++s) {
+    const std::uint32_t* tri = &mesh.triangles[3 * samples.triangle[s]];
+    const float b1 = samples.bary[2 * s], b2 = samples.bary[2 * s + 1], b0 = 1.0f - b1 - b2;
+    float p[2];
+    for (int k = 0; k < 2; ++k)
+      p[k] = b0 * mesh.positions[3 * tri[0] + k] + b1 * mesh.positions[3 * tri[1] + k] + b2 * mesh.positions[3 * tri[2] + k];
+    const float r2 = p[0] * p[0] + p[1] * p[1];
+    const float dip = (p[0] + 1.0f) * (p[0] + 1.0f) + (p[1] + 1.0f) * (p[1] + 1.0f);
+    for (int c = 0; c < 3; ++c) truth[3 * s + c] = (1.2f + 0.5f * c) * std::exp(-4.0f * r2) + 0.4f - 0.9f * std::exp(-3.0f * dip);
+  }
+  std::vector<float> fallback(4 * 9, 0.5f), bounded, unbounded;
+  LeastSquaresStats stats;
+  ASSERT_TRUE(solve_least_squares(mesh.positions.data(), mesh.triangles.data(), mesh.triangle_count(), 9, samples,
+                                  truth.data(), fallback.data(), true, bounded, &stats));
+  ASSERT_TRUE(solve_least_squares(mesh.positions.data(), mesh.triangles.data(), mesh.triangle_count(), 9, samples,
+                                  truth.data(), fallback.data(), false, unbounded));
+  std::size_t outside = 0, at_bound = 0;
+  for (int c = 0; c < 3; ++c) {
+    SCOPED_TRACE("channel " + std::to_string(c));
+    const Quadratic q = quadratic_of(mesh, samples, truth, c);
+    const std::vector<double> expect = box_minimum(q);
+    ASSERT_EQ(expect.size(), 9u);
+    std::vector<double> got(9), clamped(9);
+    for (std::size_t v = 0; v < 9; ++v) {
+      got[v] = bounded[4 * v + c];
+      EXPECT_NEAR(got[v], expect[v], 1e-6) << v;
+      at_bound += expect[v] == 0.0 || expect[v] == 1.0;
+      const double u = unbounded[4 * v + c];
+      outside += u < 0.0 || u > 1.0;
+      clamped[v] = std::clamp(u, 0.0, 1.0);
+    }
+    // Clamping after the solve is worse (the case needs the bounded solve).
+    EXPECT_LT(objective(q, got), objective(q, clamped) - 1e-6);
+  }
+  EXPECT_GT(outside, 3u);
+  EXPECT_EQ(stats.clamped, at_bound);
 }
 
 // A coarse sphere under a close light with a tight highlight: the fit has a

@@ -266,3 +266,87 @@ TEST(Bounces, TheSceneKeyEnvironment) {
 }
 
 }  // namespace
+
+// Adaptive AO (RayOptions::noise): rays drawn ao_samples at a time until
+// the AO factor's standard error, 255 sqrt(p (1 - p) / n) with
+// p = (k + 1/2) / (n + 1), is at most the bound.
+namespace {
+
+// Under an open sky every ray is open (k = n). By hand: n = 176 gives
+// 255 sqrt(p (1 - p) / 176) = 1.020 steps, n = 192 gives 0.936: with a
+// bound of 1 step and batches of 16, every vertex stops at 192 rays.
+TEST(AdaptiveAo, AnOpenPlaneStopsWhereTheBinomialBoundFallsBelowE) {
+  const Mesh plane = make_plane(4);
+  BakeOptions o;
+  o.rays.ao_samples = 16;
+  o.rays.noise = 1.0;
+  o.write_ao = true;
+  BakeResult r;
+  ASSERT_TRUE(bake_mesh(plane, default_scene(), o, r).ok);
+  EXPECT_EQ(r.report.counts.ao_rays, std::optional<std::uint64_t>(192 * plane.vertex_count()));
+  for (float a : r.mesh.ao) EXPECT_EQ(a, 1.0f);
+  ASSERT_TRUE(r.report.ao_noise.has_value());
+  EXPECT_NEAR(r.report.ao_noise->max, 0.9355, 1e-3);
+  o.rays.max_samples = 100;  // the cap stops it first: 96 + 4 rays
+  ASSERT_TRUE(bake_mesh(plane, default_scene(), o, r).ok);
+  EXPECT_EQ(r.report.counts.ao_rays, std::optional<std::uint64_t>(100 * plane.vertex_count()));
+}
+
+// A sphere resting over a plane: the AO varies from open to half closed.
+// The adaptive estimates' RMS error against a 16384-ray reference is within
+// the bound (the bound is a standard error, so the RMS over many vertices
+// is at most it), and every vertex is within 5 bounds.
+TEST(AdaptiveAo, TheErrorStaysWithinTheBound) {
+  Mesh m = make_plane(8, 4.0f);
+  append(m, make_icosphere(1, 0.8f), glm::vec3(0.0f, 0.0f, 0.85f));
+  BakeOptions fixed;
+  fixed.rays.ao_samples = 16384;
+  fixed.rays.ao_distance = 2.0;
+  fixed.write_ao = true;
+  BakeResult reference;
+  ASSERT_TRUE(bake_mesh(m, default_scene(), fixed, reference).ok);
+  for (double bound : {1.0, 3.0}) {
+    BakeOptions o = fixed;
+    o.rays.ao_samples = 16;
+    o.rays.noise = bound;
+    o.rays.max_samples = 1 << 20;
+    o.rays.seed = 5;
+    BakeResult r;
+    ASSERT_TRUE(bake_mesh(m, default_scene(), o, r).ok);
+    double sum = 0.0, worst = 0.0;
+    for (std::size_t v = 0; v < r.mesh.ao.size(); ++v) {
+      const double e = 255.0 * (double(r.mesh.ao[v]) - double(reference.mesh.ao[v]));
+      sum += e * e;
+      worst = std::max(worst, std::fabs(e));
+    }
+    EXPECT_LE(std::sqrt(sum / double(r.mesh.ao.size())), bound) << "bound " << bound;
+    EXPECT_LE(worst, 5.0 * bound) << "bound " << bound;
+    EXPECT_LE(r.report.ao_noise->max, bound);
+    EXPECT_LT(*r.report.counts.ao_rays, 16384u * r.mesh.ao.size());
+  }
+}
+
+TEST(AdaptiveAo, SameForAnyThreadCountAndChecked) {
+  Mesh m = make_plane(8, 4.0f);
+  append(m, make_icosphere(1, 0.8f), glm::vec3(0.0f, 0.0f, 0.85f));
+  BakeOptions o;
+  o.rays.ao_samples = 8;
+  o.rays.noise = 2.0;
+  o.write_ao = true;
+  o.threads = 1;
+  BakeResult one, two;
+  ASSERT_TRUE(bake_mesh(m, default_scene(), o, one).ok);
+  o.threads = 2;
+  ASSERT_TRUE(bake_mesh(m, default_scene(), o, two).ok);
+  EXPECT_EQ(one.mesh.ao, two.mesh.ao);
+  EXPECT_EQ(one.report.counts.ao_rays, two.report.counts.ao_rays);
+  BakeOptions bad;
+  bad.rays.noise = 1.0;
+  EXPECT_EQ(validate(bad).option, "noise");
+  bad.rays.noise = -1.0;
+  EXPECT_EQ(validate(bad).option, "noise");
+  BakeOptions idle;
+  EXPECT_EQ(idle_options(idle, {"max-samples"}, default_scene(), "").size(), 1u);
+}
+
+}  // namespace
