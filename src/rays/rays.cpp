@@ -487,19 +487,20 @@ struct Counters {
 };
 
 // Rays in two batches of kBatch, traced when full or flushed: [0] the rays
-// that cannot meet the faces around their vertex, [1] those that need the
-// occlusion filter. `trace(rays, n, filtered)` marks occluded rays with
-// tfar = -inf; the rays that are not add one to their slot's visible count.
-template <class Trace>
-class Batches {
+// that cannot meet the faces around their receiver, [1] those that need a
+// filter. Each ray carries a tag (what its result goes to); Derived's
+// trace_batch(f, rays, tags, n) traces batch f and uses the results.
+template <class RayT, class Tag, class Derived>
+class SplitBatches {
  public:
-  Batches(const Context& c, Trace& trace, Counters& counters) : c_(c), trace_(trace), counters_(counters) {}
+  explicit SplitBatches(const Context& c) : c_(c) {}
 
-  void push(const RTCRay& ray, std::uint32_t slot, std::uint32_t id) {
-    const int f = needs_filter(c_, id, glm::vec3(ray.dir_x, ray.dir_y, ray.dir_z)) ? 1 : 0;
+  void push(const RayT& ray, Tag tag, std::uint32_t id) {
+    const RTCRay& r = geometry_of(ray);
+    const int f = needs_filter(c_, id, glm::vec3(r.dir_x, r.dir_y, r.dir_z)) ? 1 : 0;
     Batch& b = batches_[f];
     b.rays[b.n] = ray;
-    b.slot[b.n] = slot;
+    b.tag[b.n] = tag;
     if (++b.n == kBatch) flush_one(f);
   }
   void flush() {
@@ -508,29 +509,49 @@ class Batches {
   }
   std::uint64_t traced() const { return traced_; }
 
+ protected:
+  const Context& c_;
+
  private:
-  // A batch of rays and the counter each one adds to when it is not occluded.
   struct Batch {
-    std::array<RTCRay, kBatch> rays;
-    std::array<std::uint32_t, kBatch> slot;
+    std::array<RayT, kBatch> rays;
+    std::array<Tag, kBatch> tag;
     unsigned n = 0;
   };
+
+  static const RTCRay& geometry_of(const RTCRay& r) { return r; }
+  static const RTCRay& geometry_of(const RTCRayHit& r) { return r.ray; }
 
   void flush_one(int f) {
     Batch& b = batches_[f];
     if (b.n == 0) return;
-    trace_(b.rays.data(), b.n, f == 1);
-    for (unsigned i = 0; i < b.n; ++i)
-      if (b.rays[i].tfar != -kInf) ++counters_.visible[b.slot[i]];
+    static_cast<Derived*>(this)->trace_batch(f, b.rays.data(), b.tag.data(), b.n);
     traced_ += b.n;
     b.n = 0;
   }
 
-  const Context& c_;
-  Trace& trace_;
-  Counters& counters_;
   Batch batches_[2];
   std::uint64_t traced_ = 0;
+};
+
+// Occlusion rays tagged with their counter slot: `trace(rays, n, filtered)`
+// marks occluded rays with tfar = -inf; the rays that are not add one to
+// their slot's visible count.
+template <class Trace>
+class Batches : public SplitBatches<RTCRay, std::uint32_t, Batches<Trace>> {
+ public:
+  Batches(const Context& c, Trace& trace, Counters& counters)
+      : SplitBatches<RTCRay, std::uint32_t, Batches<Trace>>(c), trace_(trace), counters_(counters) {}
+
+  void trace_batch(int f, RTCRay* rays, const std::uint32_t* slot, unsigned n) {
+    trace_(rays, n, f == 1);
+    for (unsigned i = 0; i < n; ++i)
+      if (rays[i].tfar != -kInf) ++counters_.visible[slot[i]];
+  }
+
+ private:
+  Trace& trace_;
+  Counters& counters_;
 };
 
 // One receiver as its rays see it.
@@ -774,43 +795,19 @@ void ignore_incident_artefacts(const RTCFilterFunctionNArguments* a) {
   }
 }
 
-// Gather rays in two batches of kBatch, as Batches: [0] the rays that cannot
-// meet the faces around their receiver, [1] those that need the filter.
-// Each ray's entry in the GatherHits travels beside it.
-class GatherBatches {
+// Gather rays tagged with their entry in the GatherHits, traced to their
+// closest hit.
+class GatherBatches : public SplitBatches<RTCRayHit, std::size_t, GatherBatches> {
  public:
   GatherBatches(const Context& c, RTCScene scene, GatherContext* contexts, GatherHits& out)
-      : c_(c), scene_(scene), contexts_(contexts), out_(out) {}
+      : SplitBatches(c), scene_(scene), contexts_(contexts), out_(out) {}
 
-  void push(const RTCRayHit& rh, std::size_t entry, std::uint32_t id) {
-    const int f = needs_filter(c_, id, glm::vec3(rh.ray.dir_x, rh.ray.dir_y, rh.ray.dir_z)) ? 1 : 0;
-    Batch& b = batches_[f];
-    b.rays[b.n] = rh;
-    b.entry[b.n] = entry;
-    if (++b.n == kBatch) flush_one(f);
+  void trace_batch(int f, RTCRayHit* rays, const std::size_t* entry, unsigned n) {
+    rtcIntersect1M(scene_, &contexts_[f], rays, n, sizeof(RTCRayHit));
+    for (unsigned i = 0; i < n; ++i) record(rays[i], entry[i]);
   }
-  void flush() {
-    flush_one(0);
-    flush_one(1);
-  }
-  std::uint64_t traced() const { return traced_; }
 
  private:
-  struct Batch {
-    std::array<RTCRayHit, kBatch> rays;
-    std::array<std::size_t, kBatch> entry;
-    unsigned n = 0;
-  };
-
-  void flush_one(int f) {
-    Batch& b = batches_[f];
-    if (b.n == 0) return;
-    rtcIntersect1M(scene_, &contexts_[f], b.rays.data(), b.n, sizeof(RTCRayHit));
-    for (unsigned i = 0; i < b.n; ++i) record(b.rays[i], b.entry[i]);
-    traced_ += b.n;
-    b.n = 0;
-  }
-
   // The triangle hit and the side the ray sees: the back where the ray runs
   // along the triangle's counter-clockwise normal.
   void record(const RTCRayHit& rh, std::size_t e) {
@@ -825,12 +822,9 @@ class GatherBatches {
     out_.uv[2 * e + 1] = rh.hit.v;
   }
 
-  const Context& c_;
   RTCScene scene_;
   GatherContext* contexts_;  // [0] unfiltered, [1] with ignore_incident_artefacts
   GatherHits& out_;
-  Batch batches_[2];
-  std::uint64_t traced_ = 0;
 };
 
 // The gather rays of receiver r: cosine-weighted over its hemisphere, as
