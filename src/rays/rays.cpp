@@ -630,6 +630,20 @@ glm::vec3 hemisphere_origin(const Receiver& rv, const glm::vec3& d) {
   return rv.p + rv.g * (glm::dot(rv.g, d) >= 0.0f ? rv.delta : -rv.delta);
 }
 
+// `count` cosine-weighted directions d over the receiver's hemisphere, from
+// N shifted Hammersley points seeded with `hash`: ray(k, origin, d) for each.
+template <class Ray>
+void hemisphere_rays(const Receiver& rv, int count, std::uint32_t hash, Ray&& ray) {
+  const Frame frame = hemisphere_frame(rv);
+  const Pattern pat(count, hash);
+  for (int k = 0; k < count; ++k) {
+    float u, v;
+    pat.at(k, u, v);
+    const glm::vec3 d = cosine_direction(frame, u, v);
+    ray(k, hemisphere_origin(rv, d), d);
+  }
+}
+
 // The AO rays of one receiver: a cosine-weighted hemisphere around its
 // normal (the geometric normal where the shading normal is unusable).
 template <class Trace>
@@ -638,16 +652,11 @@ void ao_rays_of(const Context& c, const Receiver& rv, std::size_t slot, Counters
   const int count = c.opt.ao_samples;
   counters.total[slot] = std::uint32_t(count);
   samples_done += std::uint64_t(count);
-  const Frame frame = hemisphere_frame(rv);
-  const Pattern pat(count, hash3(c.opt.seed, rv.id, 0xA0A0A0A0u));
   RTCRay ray;
-  for (int k = 0; k < count; ++k) {
-    float u, v;
-    pat.at(k, u, v);
-    const glm::vec3 d = cosine_direction(frame, u, v);
-    init_ray(ray, hemisphere_origin(rv, d), d, c.ao_distance, rv.id);
+  hemisphere_rays(rv, count, hash3(c.opt.seed, rv.id, 0xA0A0A0A0u), [&](int, const glm::vec3& o, const glm::vec3& d) {
+    init_ray(ray, o, d, c.ao_distance, rv.id);
     batches.push(ray, std::uint32_t(slot), rv.id);
-  }
+  });
 }
 
 // The visible fractions of receivers [c0, c1) of c.order from their counters.
@@ -832,18 +841,13 @@ class GatherBatches : public SplitBatches<RTCRayHit, std::size_t, GatherBatches>
 void gather_rays_of(const Context& c, std::uint32_t r, GatherBatches& batches) {
   const Receiver rv = receiver_at(c, r);
   const int count = c.opt.bounce_samples;
-  const Frame frame = hemisphere_frame(rv);
-  const Pattern pat(count, hash3(c.opt.seed, rv.id, 0xB0B0B0B0u));
   RTCRayHit rh;
-  for (int k = 0; k < count; ++k) {
-    float u, v;
-    pat.at(k, u, v);
-    const glm::vec3 d = cosine_direction(frame, u, v);
-    init_ray(rh.ray, hemisphere_origin(rv, d), d, kInf, rv.id);
+  hemisphere_rays(rv, count, hash3(c.opt.seed, rv.id, 0xB0B0B0B0u), [&](int k, const glm::vec3& o, const glm::vec3& d) {
+    init_ray(rh.ray, o, d, kInf, rv.id);
     rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
     rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
     batches.push(rh, std::size_t(r) * std::size_t(count) + std::size_t(k), rv.id);
-  }
+  });
 }
 
 // Traces every receiver's gather rays in parallel into `out` (sized, every

@@ -292,13 +292,19 @@ TEST(AdaptiveAo, AnOpenPlaneStopsWhereTheBinomialBoundFallsBelowE) {
   EXPECT_EQ(r.report.counts.ao_rays, std::optional<std::uint64_t>(100 * plane.vertex_count()));
 }
 
+// A sphere of radius 0.8 just over a 4 x 4 plane.
+Mesh sphere_over_plane() {
+  Mesh m = make_plane(8, 4.0f);
+  append(m, make_icosphere(1, 0.8f), glm::vec3(0.0f, 0.0f, 0.85f));
+  return m;
+}
+
 // A sphere resting over a plane: the AO varies from open to half closed.
 // The adaptive estimates' RMS error against a 16384-ray reference is within
 // the bound (the bound is a standard error, so the RMS over many vertices
 // is at most it), and every vertex is within 5 bounds.
 TEST(AdaptiveAo, TheErrorStaysWithinTheBound) {
-  Mesh m = make_plane(8, 4.0f);
-  append(m, make_icosphere(1, 0.8f), glm::vec3(0.0f, 0.0f, 0.85f));
+  const Mesh m = sphere_over_plane();
   BakeOptions fixed;
   fixed.rays.ao_samples = 16384;
   fixed.rays.ao_distance = 2.0;
@@ -327,8 +333,7 @@ TEST(AdaptiveAo, TheErrorStaysWithinTheBound) {
 }
 
 TEST(AdaptiveAo, SameForAnyThreadCountAndChecked) {
-  Mesh m = make_plane(8, 4.0f);
-  append(m, make_icosphere(1, 0.8f), glm::vec3(0.0f, 0.0f, 0.85f));
+  const Mesh m = sphere_over_plane();
   BakeOptions o;
   o.rays.ao_samples = 8;
   o.rays.noise = 2.0;
