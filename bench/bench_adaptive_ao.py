@@ -5,7 +5,20 @@
 # each spent, in one run. Meshes: meshes/sphere-over-plane.obj, and the
 # Stanford Armadillo from ../shared/meshes where it is present.
 #
-#   python3 bench/bench_adaptive_ao.py [--reference 4096] [--meshes sphere-over-plane,armadillo]
+# Two more lines per mesh put the adaptive figures in context:
+# - fixed random sampling in closed form: n independent cosine-weighted rays
+#   at a vertex whose AO factor is p have variance p (1 - p) / n, so their
+#   expected RMS is 255 sqrt(mean(p (1 - p)) / n), p from the reference;
+# - with --ceiling, the most any per-vertex choice of ray counts could save:
+#   the adaptive sequence's prefixes of 64..1024 rays (--noise tiny,
+#   --max-samples n) give each vertex's error constant s_i in
+#   error_i(n) = s_i n^-a (a fitted to their RMS), and the counts that
+#   minimise the total for a given RMS, n_i proportional to s_i^(2 / (1 + 2a))
+#   (Lagrange), against one fixed count for every vertex give the ceiling of
+#   the saving. Noise in the s_i exaggerates their spread, so the ceiling is
+#   if anything too high.
+#
+#   python3 bench/bench_adaptive_ao.py [--reference 4096] [--meshes sphere-over-plane,armadillo] [--ceiling]
 import argparse
 import os
 import pathlib
@@ -28,10 +41,42 @@ def ao(m, **kw):
     return o["ao"].astype(np.float64), o["report"], time.perf_counter() - t0
 
 
+def iid_rays(ref, rms):
+    """Rays per vertex independent sampling needs for an expected RMS of `rms` steps."""
+    return 255.0 ** 2 * np.mean(ref * (1.0 - ref)) / rms ** 2
+
+
+def loglog(x, y):
+    """The power law through (x, y) (least squares in logs): f(x) and its exponent."""
+    b, a = np.polyfit(np.log(x), np.log(y), 1)
+    return (lambda t: np.exp(a + b * np.log(t))), b
+
+
+def ceiling(m, ref, fixed_rms):
+    ns = (64, 128, 256, 512, 1024)
+    prefix = {n: ao(m, ao=16, noise=1e-9, max_samples=n)[0] for n in ns}
+    rms = [255.0 * np.sqrt(np.mean((prefix[n] - ref) ** 2)) for n in ns]
+    _, slope = loglog(ns, rms)
+    a = -slope
+    s2 = np.mean([(255.0 * (prefix[n] - ref)) ** 2 * n ** (2 * a) for n in ns], axis=0)
+    q = 2.0 / (1.0 + 2.0 * a)
+    ni = s2 ** (q / 2)
+    live = s2 > 0  # a vertex with no error needs no rays
+    rms2 = np.sum(s2[live] * ni[live] ** (-2 * a)) / len(s2)
+    gain = (np.mean(s2) / rms2) ** (1 / (2 * a)) / np.mean(ni)
+    fixed_n = loglog(fixed_rms[1], fixed_rms[0])[0]  # rays of fixed sampling for an RMS
+    penalty = np.mean([n / fixed_n(r) for n, r in zip(ns, rms)])
+    print("  the adaptive sequence's prefixes: RMS %s at %s rays (error ~ n^-%.2f); fixed sampling reaches the same "
+          "RMS with %.2fx fewer rays" % (" ".join("%.3f" % r for r in rms), "/".join(map(str, ns)), a, penalty))
+    print("  ceiling: the best per-vertex ray counts of this sequence save at most %.2fx against its own fixed count, "
+          "%.2fx against fixed sampling" % (gain, gain / penalty))
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--reference", type=int, default=4096)
     ap.add_argument("--meshes", default="sphere-over-plane,armadillo")
+    ap.add_argument("--ceiling", action="store_true")
     args = ap.parse_args()
     print("load average %.1f" % os.getloadavg()[0])
     for name in args.meshes.split(","):
@@ -44,6 +89,7 @@ def main():
         n = len(ref)
         print("%s: %d vertices, reference %d rays per vertex (%.1f s)" % (name, n, args.reference, t))
         rows = [("fixed", {"ao": k}) for k in (16, 32, 64, 128, 256)]
+        fixed_rms = ([], [])
         rows += [("adaptive", {"ao": 16, "noise": e, "max_samples": 4096}) for e in (8, 4, 2, 1)]
         for kind, kw in rows:
             a, rep, t = ao(m, **kw)
@@ -53,6 +99,15 @@ def main():
                 if "ao_noise" in rep else ""
             label = ("--ao %d" % kw["ao"]) if kind == "fixed" else ("--ao 16 --noise %g" % kw["noise"])
             print("  %-22s rays/vertex %7.1f  RMS error %.3f steps  %.2f s%s" % (label, rays, rms, t, extra))
+            if kind == "fixed":
+                fixed_rms[0].append(kw["ao"])
+                fixed_rms[1].append(rms)
+            else:
+                print("  %-22s fixed sampling needs %.0f rays for this RMS (%.2fx), fixed random sampling %.0f (%.2fx)" %
+                      ("", loglog(fixed_rms[1], fixed_rms[0])[0](rms), loglog(fixed_rms[1], fixed_rms[0])[0](rms) / rays,
+                       iid_rays(ref, rms), iid_rays(ref, rms) / rays))
+        if args.ceiling:
+            ceiling(m, ref, fixed_rms)
 
 
 if __name__ == "__main__":

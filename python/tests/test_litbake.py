@@ -882,5 +882,8 @@ def test_scene_environment_lights_the_sky_through_bounces():
     m = litbake.load(MESHES / "plane.ply")
     out = litbake.bake(m["positions"], m["triangles"], m["normals"], scene=scene, bounces=2, bounce_samples=8)
     np.testing.assert_allclose(out["colors"][:, :3], np.tile([0.15, 0.15, 0.9], (len(out["colors"]), 1)), atol=1e-6)
-    with pytest.raises(litbake.Error, match="bounces: cannot be combined with measure_error"):
-        litbake.bake(m["positions"], m["triangles"], m["normals"], bounces=1, measure_error=True)
+    # The error tools gather too: every point of the plane sees the same sky,
+    # so the bake (float colours, not quantized) matches its truth.
+    measured = litbake.bake(m["positions"], m["triangles"], m["normals"], scene=scene, bounces=2, bounce_samples=8,
+                            measure_error=True, color_type="float")
+    assert measured["report"]["error"]["rms"] < 1e-3

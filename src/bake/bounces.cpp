@@ -51,15 +51,13 @@ Scene reflectance_scene(const Scene& s) {
   return out;
 }
 
-// RGB per vertex of `scene` lit at `in`'s vertices (unclamped), as doubles.
-Status lit_rgb(const Scene& scene, const BounceInput& in, const VertexArrays& vertices,
+// RGB per vertex of `scene` lit at `vertices` (unclamped), as doubles.
+Status lit_rgb(const Scene& scene, const VertexArrays& vertices, VertexMaterials by, ShadeOptions options,
                std::span<const Material> materials, std::vector<double>& out) {
   PreparedLighting lighting;
   if (Status st = prepare_lighting(scene, lighting); !st) return st;
-  ShadeOptions options = in.shade;
   options.clamp = false;
   options.ao_mode = AoMode::ambient;
-  VertexMaterials by = in.by;
   by.materials = materials;
   std::vector<float> rgba(4 * vertices.count);
   shade_by_material(lighting, vertices, by, options, rgba.data());
@@ -69,7 +67,10 @@ Status lit_rgb(const Scene& scene, const BounceInput& in, const VertexArrays& ve
   return Status::success();
 }
 
-// Which output vertices light each side of each geometry triangle.
+float finite_value(double v) { return float(std::clamp(v, -double(FLT_MAX), double(FLT_MAX))); }
+
+}  // namespace
+
 BounceSides bounce_sides(const BounceInput& in) {
   const std::size_t n = in.geometry_triangles;
   const std::vector<std::uint32_t>& tris = *in.triangles;
@@ -93,27 +94,37 @@ BounceSides bounce_sides(const BounceInput& in) {
   return s;
 }
 
-float finite_value(double v) { return float(std::clamp(v, -double(FLT_MAX), double(FLT_MAX))); }
+Status diffuse_reflectance(const Scene& scene, VertexArrays vertices, const VertexMaterials& by,
+                           const ShadeOptions& shade, std::vector<double>& rho) {
+  std::vector<Material> reflectance(by.materials.begin(), by.materials.end());
+  for (Material& m : reflectance) m = reflectance_material(m);
+  vertices.light_visibility = nullptr;  // no lights
+  vertices.ambient_occlusion = nullptr;
+  if (Status st = lit_rgb(reflectance_scene(scene), vertices, by, shade, reflectance, rho); !st) return st;
+  for (double& a : rho) a = std::clamp(a, 0.0, 1.0);  // a reflectance above 1 would make light
+  return Status::success();
+}
 
-}  // namespace
-
-Status add_bounce_light(const BounceInput& in, bool clamp, std::vector<float>& rgba) {
+Status vertex_bounce_light(const BounceInput& in, std::vector<double>& bounce, std::vector<double>* last_leaving) {
+  bounce.assign(3 * in.vertices.count, 0.0);
+  if (last_leaving) last_leaving->assign(3 * in.vertices.count, 0.0);
   if (in.bounces <= 0 || !in.hits || in.hits->samples == 0) return Status::success();
   const Scene& scene = *in.scene;
   VertexArrays vertices = in.vertices;
   vertices.ambient_occlusion = nullptr;
   // L_0, with the file's materials as they are.
   std::vector<double> direct, albedo;
-  if (Status st = lit_rgb(leaving_scene(scene), in, vertices, in.by.materials, direct); !st) return st;
-  // rho, in [0, 1]: a reflectance above 1 would make light.
-  std::vector<Material> reflectance(in.by.materials.begin(), in.by.materials.end());
-  for (Material& m : reflectance) m = reflectance_material(m);
-  vertices.light_visibility = nullptr;  // no lights
-  if (Status st = lit_rgb(reflectance_scene(scene), in, vertices, reflectance, albedo); !st) return st;
-  for (double& a : albedo) a = std::clamp(a, 0.0, 1.0);
-  const std::vector<double> bounce =
-      bounce_light(*in.hits, bounce_sides(in), direct, albedo, scene.environment, in.bounces);
-  for (std::size_t i = 0; i < vertices.count; ++i) {
+  if (Status st = lit_rgb(leaving_scene(scene), vertices, in.by, in.shade, in.by.materials, direct); !st) return st;
+  if (Status st = diffuse_reflectance(scene, vertices, in.by, in.shade, albedo); !st) return st;
+  bounce = bounce_light(*in.hits, bounce_sides(in), direct, albedo, scene.environment, in.bounces, last_leaving);
+  return Status::success();
+}
+
+Status add_bounce_light(const BounceInput& in, bool clamp, std::vector<float>& rgba) {
+  if (in.bounces <= 0 || !in.hits || in.hits->samples == 0) return Status::success();
+  std::vector<double> bounce;
+  if (Status st = vertex_bounce_light(in, bounce, nullptr); !st) return st;
+  for (std::size_t i = 0; i < in.vertices.count; ++i) {
     for (int c = 0; c < 3; ++c) rgba[4 * i + c] = finite_value(double(rgba[4 * i + c]) + bounce[3 * i + c]);
     if (clamp)
       for (int c = 0; c < 4; ++c) rgba[4 * i + c] = std::clamp(rgba[4 * i + c], 0.0f, 1.0f);

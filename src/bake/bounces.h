@@ -10,6 +10,7 @@
 #include <litbake/scene.h>
 #include <litbake/status.h>
 
+#include "rays/bounce.h"
 #include "shade/shade_groups.h"
 
 #include <cstdint>
@@ -31,6 +32,19 @@ struct BounceInput {
   const GatherHits* hits = nullptr;
   int bounces = 0;
 };
+
+// Which output vertices light each side of each geometry triangle.
+BounceSides bounce_sides(const BounceInput& in);
+
+// The diffuse reflectance rho of each vertex of `vertices` (3 per vertex, in
+// [0, 1]): the kernel's d_cm for its material, side and colour material.
+Status diffuse_reflectance(const Scene& scene, VertexArrays vertices, const VertexMaterials& by,
+                           const ShadeOptions& shade, std::vector<double>& rho);
+
+// rho * G_N per output vertex (3 each); `last_leaving`, if set, gets
+// L_{N-1}, the light the surface sends for the last bounce (what a gather
+// from points between the vertices sees: surface/surface_bounces.h).
+Status vertex_bounce_light(const BounceInput& in, std::vector<double>& bounce, std::vector<double>* last_leaving);
 
 // Adds rho * G_N (rays/bounce.h) to the RGB of each output vertex's
 // unclamped colour in `rgba`, then clamps the whole colour to [0, 1] with

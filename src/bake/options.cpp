@@ -204,10 +204,6 @@ OptionError check_dependencies(const BakeOptions& o) {
   if (o.ao_to_alpha && o.rays.ao_samples == 0) return problem("ao-to-alpha", "needs --ao > 0");
   if (o.rays.noise > 0.0 && o.rays.ao_samples == 0)
     return problem("noise", "needs --ao > 0 (the rays it adds at a time; the bound applies to ambient occlusion)");
-  // The per-pixel truth of the surface error has no bounce light yet.
-  if (o.rays.bounces > 0 && (o.measure_error || o.fit == ColorFit::least_squares || o.max_error > 0.0))
-    return problem("bounces", "cannot be combined with --measure-error, --fit least-squares or --max-error: the "
-                              "surface error's per-pixel truth has no bounce light");
   return {};
 }
 

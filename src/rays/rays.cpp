@@ -6,7 +6,9 @@
 // radical_inverse_2(k) (Hammersley 1960; Pharr, Jakob & Humphreys, PBRT 3rd
 // ed., section 7.4.1), toroidally shifted by a per-receiver hash (Cranley &
 // Patterson 1976), so the set is stratified in both dimensions and the noise
-// of neighbouring vertices is uncorrelated. Maps from the unit square:
+// of neighbouring vertices is uncorrelated; the adaptive AO draws from
+// Sobol's (0, 2)-sequence, Owen-scrambled per receiver, instead
+// (rays/sampling.h), so that every dyadic prefix is stratified. Maps from the unit square:
 // cosine-weighted hemisphere by Malley's method (PBRT 13.6.3), uniform cone
 // (PBRT 13.6.4) for sphere lights (the solid angle they subtend, Shirley,
 // Wang & Zimmerman 1996) and for directional lights with an angular size,
@@ -19,6 +21,7 @@
 #include "rays/embree_scene.h"
 #include "base/progress.h"
 #include "rays/ray_generation.h"
+#include "rays/sampling.h"
 #include "base/float_env.h"
 #include "base/timing.h"
 
@@ -51,65 +54,10 @@ constexpr unsigned kBatch = 256;  // rays per rtcOccluded1M call
 // ---------------------------------------------------------------------------
 // Sampling
 
-std::uint32_t mix32(std::uint32_t x) {  // "lowbias32" integer hash (C. Wellons)
-  x ^= x >> 16;
-  x *= 0x7feb352du;
-  x ^= x >> 15;
-  x *= 0x846ca68bu;
-  x ^= x >> 16;
-  return x;
-}
-std::uint32_t hash3(std::uint32_t a, std::uint32_t b, std::uint32_t c) {
-  return mix32(a ^ mix32(b ^ mix32(c + 0x9e3779b9u)));
-}
-float unit_float(std::uint32_t x) { return float(x >> 8) * 0x1p-24f; }  // [0, 1)
-
-float radical_inverse2(std::uint32_t i) {
-  i = (i << 16) | (i >> 16);
-  i = ((i & 0x00ff00ffu) << 8) | ((i & 0xff00ff00u) >> 8);
-  i = ((i & 0x0f0f0f0fu) << 4) | ((i & 0xf0f0f0f0u) >> 4);
-  i = ((i & 0x33333333u) << 2) | ((i & 0xccccccccu) >> 2);
-  i = ((i & 0x55555555u) << 1) | ((i & 0xaaaaaaaau) >> 1);
-  return unit_float(i);
-}
-
-// The second dimension of Sobol's sequence (its first is radical_inverse2):
-// the generator matrix of the upper-triangular Pascal triangle mod 2
-// (Kollig & Keller 2002, "Efficient multidimensional sampling"). Any 2^m
-// consecutive points from 0 of the pair are stratified in every 2^m
-// elementary interval (a (0, 2)-sequence).
-float sobol2(std::uint32_t i) {
-  std::uint32_t r = 0;
-  for (std::uint32_t v = 1u << 31; i; i >>= 1, v ^= v >> 1)
-    if (i & 1u) r ^= v;
-  return unit_float(r);
-}
-
-struct Progressive {  // Sobol's (0, 2)-sequence, toroidally shifted
-  float sx, sy;
-  explicit Progressive(std::uint32_t hash) : sx(unit_float(hash)), sy(unit_float(mix32(hash))) {}
-  void at(std::uint32_t k, float& u, float& v) const {
-    u = radical_inverse2(k) + sx;
-    v = sobol2(k) + sy;
-    if (u >= 1.0f) u -= 1.0f;
-    if (v >= 1.0f) v -= 1.0f;
-    u = std::min(u, 0x1.fffffep-1f);
-    v = std::min(v, 0x1.fffffep-1f);
-  }
-};
-
-struct Pattern {  // N shifted Hammersley points
-  float inv_n, sx, sy;
-  Pattern(int n, std::uint32_t hash) : inv_n(1.0f / float(n)), sx(unit_float(hash)), sy(unit_float(mix32(hash))) {}
-  void at(int k, float& u, float& v) const {
-    u = (float(k) + 0.5f) * inv_n + sx;
-    v = radical_inverse2(std::uint32_t(k)) + sy;
-    if (u >= 1.0f) u -= 1.0f;
-    if (v >= 1.0f) v -= 1.0f;
-    u = std::min(u, 0x1.fffffep-1f);
-    v = std::min(v, 0x1.fffffep-1f);
-  }
-};
+using detail::hash3;
+using detail::mix32;
+using detail::Pattern;
+using detail::Progressive;
 
 // Duff et al. 2017: b1, b2 with (b1, b2, n) right-handed orthonormal.
 void onb(const glm::vec3& n, glm::vec3& b1, glm::vec3& b2) {
@@ -815,6 +763,13 @@ class GatherBatches : public SplitBatches<RTCRayHit, std::size_t, GatherBatches>
     rtcIntersect1M(scene_, &contexts_[f], rays, n, sizeof(RTCRayHit));
     for (unsigned i = 0; i < n; ++i) record(rays[i], entry[i]);
   }
+  // A hit known without tracing: triangle t, seen from its back or front,
+  // at barycentrics (u, v) of its corners 1 and 2.
+  void record_at(std::size_t e, std::uint32_t t, bool back, float u, float v) {
+    out_.triangle[e] = t | (back ? GatherHits::back : 0u);
+    out_.uv[2 * e] = u;
+    out_.uv[2 * e + 1] = v;
+  }
 
  private:
   // The triangle hit and the side the ray sees: the back where the ray runs
@@ -836,17 +791,40 @@ class GatherBatches : public SplitBatches<RTCRayHit, std::size_t, GatherBatches>
   GatherHits& out_;
 };
 
+// The barycentric weights of corners 1 and 2 of triangle t at p (in its plane).
+void barycentrics(const Context& c, std::uint32_t t, const glm::vec3& p, float& u, float& v) {
+  const std::uint32_t* tri = c.geo.triangles + 3 * std::size_t(t);
+  const glm::dvec3 a(c.position(tri[0])), e1 = glm::dvec3(c.position(tri[1])) - a,
+      e2 = glm::dvec3(c.position(tri[2])) - a, q = glm::dvec3(p) - a;
+  const double d11 = glm::dot(e1, e1), d12 = glm::dot(e1, e2), d22 = glm::dot(e2, e2);
+  const double q1 = glm::dot(q, e1), q2 = glm::dot(q, e2), det = d11 * d22 - d12 * d12;
+  u = det > 0.0 ? float(std::clamp((d22 * q1 - d12 * q2) / det, 0.0, 1.0)) : 0.0f;
+  v = det > 0.0 ? float(std::clamp((d11 * q2 - d12 * q1) / det, 0.0, 1.0 - double(u))) : 0.0f;
+}
+
 // The gather rays of receiver r: cosine-weighted over its hemisphere, as
-// its AO rays but with patterns of their own and no length limit.
+// its AO rays but with patterns of their own and no length limit. A
+// receiver inside a face (RayReceivers::positions) whose ray points through
+// the face's plane, to the side its shading normal does not show, sees that
+// face right there, from the shown side: the counterpart of the incident
+// faces a vertex's rays run into (ignore_incident_artefacts).
 void gather_rays_of(const Context& c, std::uint32_t r, GatherBatches& batches) {
   const Receiver rv = receiver_at(c, r);
   const int count = c.opt.bounce_samples;
+  const float shown = glm::dot(rv.n, rv.g);
   RTCRayHit rh;
   hemisphere_rays(rv, count, hash3(c.opt.seed, rv.id, 0xB0B0B0B0u), [&](int k, const glm::vec3& o, const glm::vec3& d) {
+    const std::size_t entry = std::size_t(r) * std::size_t(count) + std::size_t(k);
+    if (c.rec.positions && glm::dot(d, rv.g) * shown < 0.0f) {
+      float u, v;
+      barycentrics(c, c.rec.faces[r], rv.p, u, v);
+      batches.record_at(entry, c.rec.faces[r], shown < 0.0f, u, v);
+      return;
+    }
     init_ray(rh.ray, o, d, kInf, rv.id);
     rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
     rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-    batches.push(rh, std::size_t(r) * std::size_t(count) + std::size_t(k), rv.id);
+    batches.push(rh, entry, rv.id);
   });
 }
 

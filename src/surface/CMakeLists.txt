@@ -3,5 +3,6 @@
 # error bound.
 target_sources(litbake PRIVATE
   surface_error.cpp
+  surface_bounces.cpp
   least_squares.cpp
   refine.cpp)

@@ -6,6 +6,7 @@
 
 #include "base/timing.h"
 #include "shade/shade_groups.h"
+#include "surface/surface_bounces.h"
 #include "surface/surface_truth.h"
 
 #include <glm/glm.hpp>
@@ -31,8 +32,13 @@ double triangle_area(const float* positions, const std::uint32_t* tri) {
 }
 
 // Samples lit per kernel call and per compute_visibility call: bounds the
-// memory of a measurement on large meshes.
+// memory of a measurement on large meshes. With bounces, 2^20 gather rays a
+// block (12 bytes each).
 constexpr std::size_t kBlock = std::size_t(1) << 20;
+std::size_t block_size(const SurfaceErrorOptions& opt) {
+  return opt.rays.bounces > 0 ? std::max<std::size_t>(1024, kBlock / std::size_t(std::max(1, opt.rays.bounce_samples)))
+                              : kBlock;
+}
 
 // The samples of one block, gathered for the kernel.
 struct SampleBlock {
@@ -40,6 +46,7 @@ struct SampleBlock {
   std::vector<std::uint32_t> faces;       // per sample: the front copy of its triangle
   std::vector<std::int32_t> material;     // per sample: its triangle's material, with materials
   std::vector<std::uint8_t> back;         // per sample: 1 where its triangle shows the back, with sides
+  GatherHits hits;                        // with bounces: the samples' gather rays
 };
 
 // Linear interpolation of the N-float attribute `a` (N floats per vertex) of
@@ -63,14 +70,14 @@ std::uint32_t front_copy(const BakedSurface& surf, std::uint32_t t) {
   return t < half ? t : std::uint32_t(t - half);
 }
 
-// The samples' rays (shadows, AO) for block b, receivers inside their
+// The samples' rays (shadows, AO, bounce gathering) for block b, receivers inside their
 // triangles; `lit` hears of the block's progress as samples, s0 + the share
 // of the block's rays traced.
 Status trace_block(const BakedSurface& surf, const PreparedLighting& lighting, const SurfaceErrorOptions& opt,
                    std::size_t s0, SampleBlock& b, const SamplesLit& lit) {
   b.visibility.clear();
   b.ao.clear();
-  if (!opt.rays.shadows && opt.rays.ao_samples <= 0) return Status::success();
+  if (!opt.rays.shadows && opt.rays.ao_samples <= 0 && opt.rays.bounces <= 0) return Status::success();
   const std::size_t n = b.faces.size();
   RayOptions rays = opt.rays;
   rays.progress = nullptr;
@@ -84,14 +91,16 @@ Status trace_block(const BakedSurface& surf, const PreparedLighting& lighting, c
   receivers.count = n;
   receivers.positions = b.positions.data();
   receivers.faces = b.faces.data();
-  return compute_visibility(geometry, receivers, lighting, rays, b.visibility, b.ao);
+  return compute_visibility(geometry, receivers, lighting, rays, b.visibility, b.ao, nullptr,
+                            opt.rays.bounces > 0 ? &b.hits : nullptr);
 }
 
 // Lights samples [s0, s1) into block.truth (4 per sample), one kernel call
-// per (material, side) over the samples that use it.
+// per (material, side) over the samples that use it, plus the bounce light
+// with `bounces` (unclamped until it is added).
 Status light_block(const BakedSurface& surf, const PreparedLighting& lighting, const SurfaceErrorOptions& opt,
                    const SurfaceSamples& samples, std::size_t s0, std::size_t s1, SampleBlock& b,
-                   const SamplesLit& lit) {
+                   const detail::SurfaceBounces* bounces, const SamplesLit& lit) {
   const std::size_t n = s1 - s0;
   b.positions.resize(3 * n);
   b.normals.resize(3 * n);
@@ -134,7 +143,16 @@ Status light_block(const BakedSurface& surf, const PreparedLighting& lighting, c
                         b.visibility.empty() ? nullptr : b.visibility.data(),
                         b.ao.empty() ? nullptr : b.ao.data()};
   b.truth.resize(4 * n);
-  detail::shade_by_material(lighting, in, materials, opt.shade, b.truth.data());
+  ShadeOptions shade = opt.shade;
+  if (bounces) shade.clamp = false;
+  detail::shade_by_material(lighting, in, materials, shade, b.truth.data());
+  if (!bounces) return Status::success();
+  if (Status s = detail::add_sample_bounces(lighting, opt, *bounces, detail::BounceSamples{in, materials, &b.hits},
+                                            b.truth.data());
+      !s)
+    return s;
+  if (opt.shade.clamp)
+    for (float& v : b.truth) v = std::clamp(v, 0.0f, 1.0f);
   return Status::success();
 }
 
@@ -145,10 +163,16 @@ Status for_each_truth_block(const BakedSurface& surf, const PreparedLighting& li
                             const SurfaceSamples& samples, const SamplesLit& lit,
                             const std::function<void(std::size_t, std::size_t, const float*)>& fn) {
   SampleBlock block;
-  const std::size_t n = samples.triangle.size();
-  for (std::size_t s0 = 0; s0 < n; s0 += kBlock) {
-    const std::size_t s1 = std::min(n, s0 + kBlock);
-    if (Status s = light_block(surf, lighting, opt, samples, s0, s1, block, lit); !s) return s;
+  const std::size_t n = samples.triangle.size(), per_block = block_size(opt);
+  detail::SurfaceBounces bounces;
+  if (opt.rays.bounces > 0 && n > 0)
+    if (Status s = detail::prepare_surface_bounces(surf, lighting, opt, bounces); !s) return s;
+  for (std::size_t s0 = 0; s0 < n; s0 += per_block) {
+    const std::size_t s1 = std::min(n, s0 + per_block);
+    if (Status s = light_block(surf, lighting, opt, samples, s0, s1, block, opt.rays.bounces > 0 ? &bounces : nullptr,
+                               lit);
+        !s)
+      return s;
     fn(s0, s1, block.truth.data());
     if (lit) lit(s1);
   }

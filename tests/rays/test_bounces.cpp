@@ -13,6 +13,9 @@
 #include <litbake/mesh.h>
 #include <litbake/options.h>
 #include <litbake/scene.h>
+#include <litbake/surface_error.h>
+
+#include "surface/surface_truth.h"
 
 #include <cmath>
 #include <numbers>
@@ -244,10 +247,10 @@ TEST(Bounces, OptionRangesAndTheErrorToolsAreChecked) {
   EXPECT_EQ(validate(o).option, "bounce-samples");
   o.rays.bounce_samples = 64;
   EXPECT_FALSE(validate(o));
-  o.measure_error = true;
-  const OptionError e = validate(o);
-  EXPECT_EQ(e.option, "bounces");
-  EXPECT_NE(e.message.find("--measure-error"), std::string::npos) << e.message;
+  o.measure_error = true;  // the error tools gather too (BounceTruth below)
+  o.fit = ColorFit::least_squares;
+  o.max_error = 1.0;
+  EXPECT_FALSE(validate(o));
   BakeOptions idle;
   EXPECT_EQ(idle_options(idle, {"bounce-samples"}, default_scene(), "").size(), 1u);
 }
@@ -263,6 +266,109 @@ TEST(Bounces, TheSceneKeyEnvironment) {
   const Status bad = parse_scene(R"({"environment": [1, 2]})", s);
   ASSERT_FALSE(bad.ok);
   EXPECT_EQ(bad.message.rfind("environment:", 0), 0u) << bad.message;
+}
+
+// The per-pixel truth with bounces (surface/surface_bounces.h): each sample
+// point between the vertices gathers L_{N-1} itself, so the closed forms
+// above hold at every sample, not only at the vertices.
+
+// The baked mesh as the surface error takes it (the scene's one material).
+BakedSurface surface_of(const BakedMesh& m) {
+  BakedSurface s;
+  s.positions = m.positions.data();
+  s.normals = m.normals.data();
+  s.baked = m.colors.data();
+  s.vertex_count = m.vertex_count();
+  s.triangles = m.triangles.data();
+  s.triangle_count = m.triangle_count();
+  s.back = m.back.empty() ? nullptr : m.back.data();
+  s.faces_per_side = m.faces_per_side;
+  return s;
+}
+
+// The truth of `m` baked under `scene` with `o`'s rays, at its samples.
+std::vector<float> truth_of(const BakedMesh& m, const Scene& scene, const BakeOptions& o, SurfaceSamples& samples) {
+  PreparedLighting lighting;
+  EXPECT_TRUE(prepare_lighting(scene, lighting).ok);
+  SurfaceErrorOptions so;
+  so.rays = o.rays;
+  so.shade.clamp = o.clamp;
+  const BakedSurface s = surface_of(m);
+  samples = surface_samples(s.positions, s.triangles, s.triangle_count, 4.0);
+  std::vector<float> truth;
+  EXPECT_TRUE(surface_truth(s, lighting, so, samples, truth).ok);
+  return truth;
+}
+
+TEST(BounceTruth, FurnaceEverySampleIsTheGeometricSum) {
+  const Mesh sphere = inside_out(make_icosphere(2));
+  const glm::vec3 e(0.1f, 0.2f, 0.05f), rho(0.5f, 0.25f, 0.9f);
+  for (int n : {1, 3}) {
+    const BakeOptions o = bounce_options(n, 16);
+    BakeResult r;
+    ASSERT_TRUE(bake_mesh(sphere, dark_scene(e, rho), o, r).ok);
+    SurfaceSamples samples;
+    const std::vector<float> truth = truth_of(r.mesh, dark_scene(e, rho), o, samples);
+    ASSERT_GT(samples.triangle.size(), 3 * r.mesh.triangle_count() - 1);
+    for (int c = 0; c < 3; ++c)
+      for (std::size_t i = 0; i < samples.triangle.size(); ++i)
+        ASSERT_NEAR(truth[3 * i + c], geometric_sum(e[c], rho[c], n), 1e-3) << "bounces " << n << " sample " << i;
+  }
+}
+
+TEST(BounceTruth, BelowAnEmittingSquareEachPointSeesItsOwnViewFactor) {
+  // As BelowAnEmittingSquareTheViewFactorClosedForm, at every sample of the
+  // lower square: a point (x, y) under the square [-1, 1]^2 at height 1
+  // sees the four rectangles with a corner above it, so its truth is
+  // e + rho e (F(1-x, 1-y) + F(1+x, 1-y) + F(1-x, 1+y) + F(1+x, 1+y)).
+  const double e = 0.25, rho = 0.5;
+  const Scene scene = dark_scene(glm::vec3(float(e)), glm::vec3(float(rho)));
+  const BakeOptions o = bounce_options(1, 4096);
+  BakeResult r;
+  ASSERT_TRUE(bake_mesh(facing_squares(-1.0f), scene, o, r).ok);
+  SurfaceSamples samples;
+  const std::vector<float> truth = truth_of(r.mesh, scene, o, samples);
+  double worst = 0.0, sum = 0.0;
+  std::size_t lower = 0;
+  for (std::size_t i = 0; i < samples.triangle.size(); ++i) {
+    const std::uint32_t* tri = &r.mesh.triangles[3 * std::size_t(samples.triangle[i])];
+    const float b1 = samples.bary[2 * i], b2 = samples.bary[2 * i + 1], b0 = 1.0f - b1 - b2;
+    glm::dvec3 p(0.0);
+    for (int k = 0; k < 3; ++k)
+      p += double(k == 0 ? b0 : k == 1 ? b1 : b2) *
+           glm::dvec3(r.mesh.positions[3 * tri[k]], r.mesh.positions[3 * tri[k] + 1], r.mesh.positions[3 * tri[k] + 2]);
+    if (p.z > 0.5) continue;  // the upper square
+    ++lower;
+    const double F = corner_view_factor(1 - p.x, 1 - p.y, 1) + corner_view_factor(1 + p.x, 1 - p.y, 1) +
+                     corner_view_factor(1 - p.x, 1 + p.y, 1) + corner_view_factor(1 + p.x, 1 + p.y, 1);
+    const double d = std::fabs((truth[3 * i] - e) / (rho * e) - F);
+    worst = std::max(worst, d);
+    sum += d;
+  }
+  ASSERT_GT(lower, 500u);
+  EXPECT_LT(sum / double(lower), 5e-3);
+  EXPECT_LT(worst, 2e-2);
+}
+
+TEST(BounceTruth, TheErrorToolsMeasureTheBounceLight) {
+  // The bake of the emitting squares against its own truth: the vertices
+  // carry the same closed form as the samples, so the error left is the
+  // interpolation of a smooth view factor (small), not the missing bounce
+  // light (rho e F, about 0.07, 18 steps at the centre).
+  const Scene scene = dark_scene(glm::vec3(0.25f), glm::vec3(0.5f));
+  BakeOptions o = bounce_options(1, 1024);
+  o.measure_error = true;
+  o.write.colors = ColorType::float32;
+  BakeResult r;
+  ASSERT_TRUE(bake_mesh(facing_squares(-1.0f), scene, o, r).ok);
+  ASSERT_TRUE(r.report.error.has_value());
+  EXPECT_LT(r.report.error->rms, 1.0);
+  EXPECT_LT(r.report.error->max, 3.0);
+  BakeOptions plain = o;
+  plain.rays.bounces = 0;
+  BakeResult without;
+  ASSERT_TRUE(bake_mesh(facing_squares(-1.0f), scene, plain, without).ok);
+  EXPECT_NEAR(without.report.error->rms, 0.0, 1e-3);  // emission only: exact
 }
 
 }  // namespace
