@@ -517,12 +517,17 @@ std::string count_text(double v) {
 
 // The bounce-gather hits (GatherHits: a triangle and two barycentrics, 12
 // bytes a ray) of every output vertex, counted as the input's vertices (a
-// corner each with flat shading): an error naming bounce-samples where they
-// exceed `available`.
+// corner each with flat shading) or the refinement's vertex budget; the error
+// tools hold a second set for the truth's own vertex gather
+// (surface/surface_bounces.h) and a block of 2^20 sample rays: an error
+// naming bounce-samples where they exceed `available`.
 OptionError check_gather_memory(const BakeInput& in, const BakeOptions& opt, std::uint64_t available) {
   if (opt.rays.bounces <= 0) return {};
-  const double receivers = opt.shading == Shading::flat ? 3.0 * double(in.triangle_count()) : double(in.vertex_count);
-  const double rays = receivers * double(opt.rays.bounce_samples), bytes = 12.0 * rays;
+  const bool refine = opt.max_error > 0.0, truth = refine || opt.measure_error || opt.fit == ColorFit::least_squares;
+  double receivers = opt.shading == Shading::flat ? 3.0 * double(in.triangle_count()) : double(in.vertex_count);
+  if (refine) receivers = std::max(receivers, double(opt.max_vertices));
+  const double rays = receivers * double(opt.rays.bounce_samples) * (truth ? 2.0 : 1.0) + (truth ? 1048576.0 : 0.0);
+  const double bytes = 12.0 * rays;
   if (bytes <= double(available)) return {};
   return OptionError{"bounce-samples", count_text(double(opt.rays.bounce_samples)) + ": " + count_text(rays) +
                                            " gather rays on this mesh's " + count_text(receivers) +

@@ -65,6 +65,24 @@ TEST(MemoryEstimate, BounceGatherHitsAtTheBoundary) {
   EXPECT_FALSE(check_memory(square(), opt, 0));
 }
 
+// The error tools hold the truth's own vertex gather and a block of 2^20
+// sample rays: (2 x 4e6 + 1048576) x 12 = 108,582,912 bytes; refining to a
+// budget of 10 vertices counts 10 receivers: (2 x 1e7 + 1048576) x 12 =
+// 252,582,912.
+TEST(MemoryEstimate, BounceGatherOfTheErrorTools) {
+  BakeOptions opt;
+  opt.rays.bounces = 1;
+  opt.rays.bounce_samples = 1000000;
+  opt.measure_error = true;
+  EXPECT_FALSE(check_memory(square(), opt, 108582912));
+  EXPECT_EQ(check_memory(square(), opt, 108582911).option, "bounce-samples");
+  opt.measure_error = false;
+  opt.max_error = 1.0;
+  opt.max_vertices = 10;
+  EXPECT_FALSE(check_memory(square(), opt, 252582912));
+  EXPECT_EQ(check_memory(square(), opt, 252582911).option, "bounce-samples");
+}
+
 // Density 1e6: k = 1000, 3e6 samples a triangle, 6e6 in all: 216 MB.
 TEST(MemoryEstimate, TheMessageNamesTheOptionAndBothNumbers) {
   BakeOptions opt;
