@@ -3,7 +3,9 @@
 # against Blender's Cycles bake, side by side in one run: the Cornell box
 # (McGuire's CornellBox-Original.obj from ../shared/meshes) subdivided 5
 # times (17,424 vertices), scenes/cornellbox-bounces.json with --shadows and
-# 2 bounces, Cycles with 2 diffuse bounces (bench_bounces_cycles.py). Each is
+# 2 bounces, Cycles with 2 diffuse bounces (bench_bounces_cycles.py), the
+# same MTL diffuse in both (litbake's as vertex colours under colour
+# material) and the light quad's emission off. Each is
 # baked twice with different seeds: the noise of one bake is the RMS
 # difference of the two over sqrt(2), relative to the mean colour (the two
 # renderers' light units differ, so only relative noise compares). Times
@@ -70,6 +72,26 @@ def subdivide(src, dst, levels):
     return len(v)
 
 
+def vertex_diffuse(obj, mtl, count):
+    """Each vertex's MTL Kd (the material of the last face using it), as RGBA."""
+    kd, name = {}, None
+    for line in mtl.splitlines():
+        q = line.split()
+        if q[:1] == ["newmtl"]:
+            name = q[1]
+        elif q[:1] == ["Kd"]:
+            kd[name] = [float(x) for x in q[1:4]] + [1.0]
+    out, current = np.zeros((count, 4), np.float32), None
+    for line in open(obj):
+        q = line.split()
+        if q[:1] == ["usemtl"]:
+            current = kd[q[1]]
+        elif q[:1] == ["f"]:
+            for x in q[1:]:
+                out[int(x) - 1] = current
+    return out
+
+
 def relative_noise(a, b):
     return float(np.sqrt(np.mean((a - b) ** 2) / 2) / np.mean((a + b) / 2))
 
@@ -92,17 +114,23 @@ def main():
     if not box.exists():
         sys.exit("bench_bounces: %s is absent (../shared/meshes)" % box)
     work = pathlib.Path(tempfile.mkdtemp(prefix="litbake-bounces-"))
-    shutil.copy(box.with_suffix(".mtl"), work)
+    # The light quad's MTL emission is set to 0 for both renderers: the
+    # Python arrays carry no materials, so litbake could not see it.
+    (work / box.with_suffix(".mtl").name).write_text(re.sub(r"Ke\s+17 12 4", "Ke 0 0 0", box.with_suffix(".mtl").read_text()))
     mesh = work / "box5.obj"
     vertices = subdivide(box, mesh, 5)
     print("Cornell box subdivided 5 times: %d vertices; load average %.1f" % (vertices, os.getloadavg()[0]))
     m = litbake.load(mesh)
-    scene = litbake.Scene(ROOT / "scenes" / "cornellbox-bounces.json")
+    # The materials' diffuse as vertex colours tracked by GL_COLOR_MATERIAL
+    # (Python's arrays carry no materials), as Cycles reads them from the MTL.
+    kd = vertex_diffuse(mesh, box.with_suffix(".mtl").read_text(), len(m["positions"]))
+    scene = litbake.Scene({**litbake.Scene(ROOT / "scenes" / "cornellbox-bounces.json").to_dict(),
+                           "color_material": "ambient_and_diffuse"})
     for n in (int(x) for x in args.litbake_samples.split(",")):
         runs = []
         for seed in (0, 1):
             t0 = time.perf_counter()
-            o = litbake.bake(m["positions"], m["triangles"], None, scene=scene, shadows=True, bounces=2,
+            o = litbake.bake(m["positions"], m["triangles"], None, kd, scene=scene, shadows=True, bounces=2,
                              bounce_samples=n, seed=seed, threads=2)
             runs.append((o["colors"][:, :3].astype(np.float64), time.perf_counter() - t0))
         print("litbake  %4d gather rays: relative noise %.4f, bake %.3f s" %
@@ -112,7 +140,7 @@ def main():
         print("Cycles   %4d samples:     relative noise %.4f, bake %.3f s" %
               (args.cycles_samples, relative_noise(a, b), min(ta, tb)))
     for bounces in (1, 4):
-        o = litbake.bake(m["positions"], m["triangles"], None, scene=scene, shadows=True, bounces=bounces,
+        o = litbake.bake(m["positions"], m["triangles"], None, kd, scene=scene, shadows=True, bounces=bounces,
                          bounce_samples=64, threads=2)
         s = o["report"]["stages"]
         print("litbake  %d bounces, 64 rays: rays %.3f s, shade %.3f s" % (bounces, s["rays"], s["shade"]))

@@ -26,7 +26,7 @@ import time
 
 import numpy as np
 
-from bench_bounces import ROOT, subdivide, litbake
+from bench_bounces import ROOT, subdivide, vertex_diffuse, litbake
 
 LIGHT = [0.0, 1.9, -0.03]
 
@@ -37,26 +37,6 @@ def cycles(mesh, samples, direct, work):
            "0", str(out), "point", *map(str, LIGHT), "100"] + (["direct"] if direct else [])
     log = subprocess.run(cmd, capture_output=True, text=True, check=True).stdout
     return np.loadtxt(out), float(re.search(r"CYCLES_BAKE .* seconds ([0-9.]+)", log).group(1))
-
-
-def vertex_diffuse(obj, mtl, count):
-    """Each vertex's MTL Kd (the material of the last face using it), as RGBA."""
-    kd, name = {}, None
-    for line in mtl.splitlines():
-        q = line.split()
-        if q[:1] == ["newmtl"]:
-            name = q[1]
-        elif q[:1] == ["Kd"]:
-            kd[name] = [float(x) for x in q[1:4]] + [1.0]
-    out, current = np.zeros((count, 4), np.float32), None
-    for line in open(obj):
-        q = line.split()
-        if q[:1] == ["usemtl"]:
-            current = kd[q[1]]
-        elif q[:1] == ["f"]:
-            for x in q[1:]:
-                out[int(x) - 1] = current
-    return out
 
 
 def by_position(positions, values):
