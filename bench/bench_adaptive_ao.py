@@ -18,7 +18,11 @@
 #   the saving. Noise in the s_i exaggerates their spread, so the ceiling is
 #   if anything too high.
 #
+# With --soft-shadows, the same for the soft shadows of the Cornell box's
+# rectangle light (the colours' error, the light's shadow rays).
+#
 #   python3 bench/bench_adaptive_ao.py [--reference 4096] [--meshes sphere-over-plane,armadillo] [--ceiling]
+#   python3 bench/bench_adaptive_ao.py --soft-shadows
 import argparse
 import os
 import pathlib
@@ -30,6 +34,7 @@ import numpy as np
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "build" / "python"))
 import litbake  # noqa: E402
+sys.path.insert(0, str(ROOT / "bench"))
 
 MESHES = {"sphere-over-plane": ROOT / "meshes" / "sphere-over-plane.obj",
           "armadillo": ROOT.parent / "shared" / "meshes" / "stanford" / "Armadillo.ply"}
@@ -77,8 +82,12 @@ def main():
     ap.add_argument("--reference", type=int, default=4096)
     ap.add_argument("--meshes", default="sphere-over-plane,armadillo")
     ap.add_argument("--ceiling", action="store_true")
+    ap.add_argument("--soft-shadows", action="store_true", help="the Cornell box's soft shadows instead of AO")
     args = ap.parse_args()
     print("load average %.1f" % os.getloadavg()[0])
+    if args.soft_shadows:
+        soft_shadows(args)
+        return
     for name in args.meshes.split(","):
         path = MESHES[name]
         if not path.exists():
@@ -108,6 +117,48 @@ def main():
                        iid_rays(ref, rms), iid_rays(ref, rms) / rays))
         if args.ceiling:
             ceiling(m, ref, fixed_rms)
+
+
+def soft_shadows(args):
+    """The Cornell box (subdivided 4 times) under scenes/cornellbox-area.json's rectangle light: the colours'
+    RMS error in steps against a 4096-ray reference, fixed shadow-ray counts against --noise E."""
+    from bench_bounces import subdivide, vertex_diffuse
+    import tempfile
+    box = ROOT.parent / "shared" / "meshes" / "mcguire" / "cornellbox" / "CornellBox-Original.obj"
+    if not box.exists():
+        print("cornell soft shadows: %s is absent, skipped" % box)
+        return
+    work = pathlib.Path(tempfile.mkdtemp(prefix="litbake-adaptive-"))
+    mesh = work / "box.obj"
+    subdivide(box, mesh, 4)
+    m = litbake.load(mesh)
+    kd = vertex_diffuse(mesh, box.with_suffix(".mtl").read_text(), len(m["positions"]))
+    scene = litbake.Scene({**litbake.Scene(ROOT / "scenes" / "cornellbox-area.json").to_dict(),
+                           "color_material": "ambient_and_diffuse"})
+
+    def bake(**kw):
+        o = litbake.bake(m["positions"], m["triangles"], None, kd, scene=scene, shadows=True, hdr=True,
+                         color_type="float", threads=2, **kw)
+        return o["colors"][:, :3].astype(np.float64), o["report"]
+
+    ref, _ = bake(shadow_samples=args.reference, seed=99)
+    n = len(ref)
+    print("cornell soft shadows: %d vertices, reference %d shadow rays per vertex" % (n, args.reference))
+    fixed = ([], [])
+    for k in (16, 32, 64, 128, 256):
+        c, rep = bake(shadow_samples=k)
+        rms = 255.0 * np.sqrt(np.mean((c - ref) ** 2))
+        fixed[0].append(rep["counts"]["shadow_rays"] / n)
+        fixed[1].append(rms)
+        print("  --shadow-samples %-4d     rays/vertex %7.1f  RMS error %.3f steps" % (k, fixed[0][-1], rms))
+    need = loglog(fixed[1], fixed[0])[0]
+    for e in (8, 4, 2, 1):
+        c, rep = bake(shadow_samples=16, noise=e, max_samples=4096)
+        rms = 255.0 * np.sqrt(np.mean((c - ref) ** 2))
+        rays = rep["counts"]["shadow_rays"] / n
+        print("  --shadow-samples 16 --noise %-3g rays/vertex %7.1f  RMS error %.3f steps, reached p90 %.2f max %.2f; "
+              "fixed sampling needs %.0f rays for this RMS (%.2fx)" %
+              (e, rays, rms, rep["shadow_noise"]["p90"], rep["shadow_noise"]["max"], need(rms), need(rms) / rays))
 
 
 if __name__ == "__main__":

@@ -209,6 +209,7 @@ struct BakeReport {
   double error_density = 0.0;         // the density it was measured with
   std::optional<RefineReport> refine; // with BakeOptions::max_error
   std::optional<NoiseStats> ao_noise; // with RayOptions::noise: the standard errors the AO reached
+  std::optional<NoiseStats> shadow_noise; // with RayOptions::noise: those the soft shadows reached
 
   // {"counts": {...}, "stages": {...}, "warnings": [...]}, keys in
   // alphabetical order, counts as integers (file_normals_used as 0 or 1), the
@@ -216,7 +217,8 @@ struct BakeReport {
   // "error": {"area", "density", "max", "p99", "rms", "samples"} (steps of 1/255);
   // with refinement also "refine": {"budget_hit" (0 or 1), "max_triangle_error",
   // "passes", "triangles_added", "triangles_over", "vertices_added"}; with
-  // adaptive AO also "ao_noise": {"max", "p50", "p90", "p99"} (steps).
+  // adaptive AO also "ao_noise": {"max", "p50", "p90", "p99"} (steps), with
+  // adaptive soft shadows "shadow_noise" (the same keys).
   std::string to_json() const;
 };
 

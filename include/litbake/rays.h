@@ -105,12 +105,15 @@ struct RayOptions {
   // `gather`) and reused by every bounce. 0: no bounce light, no gather rays.
   int bounces = 0;
   int bounce_samples = 64;
-  // Adaptive AO to a noise bound (docs/shadows-and-ao.md, "Adaptive AO"):
-  // with noise > 0, each receiver draws its AO rays ao_samples at a time
-  // from a progressive low-discrepancy sequence (Sobol's first two
-  // dimensions, shifted per receiver) and stops once the standard error of
-  // its AO factor, in 8-bit steps (255 times the factor's), is at most
-  // `noise`, or at max_samples rays. 0: ao_samples rays each.
+  // Adaptive sampling to a noise bound (docs/shadows-and-ao.md, "Adaptive
+  // sampling"): with noise > 0, each receiver draws its AO rays ao_samples at
+  // a time, and its shadow rays toward each light with a size that light's
+  // samples at a time, from a progressive low-discrepancy sequence (Sobol's
+  // first two dimensions, Owen-scrambled per receiver and light) and stops
+  // once the standard error of the fraction they estimate (the AO factor,
+  // the light's visibility), in 8-bit steps (255 times the fraction's), is
+  // at most `noise`, or at max_samples rays (AO and each light apart).
+  // 0: fixed counts.
   double noise = 0.0;
   int max_samples = 1024;
   // Called from a worker thread, never concurrently, about 10 times a second
@@ -118,8 +121,9 @@ struct RayOptions {
   std::function<void(const RayProgress&)> progress;
 };
 
-// The standard errors the adaptive AO reached (RayOptions::noise), over the
-// receivers, in 8-bit steps.
+// The standard errors adaptive sampling reached (RayOptions::noise), over
+// the receivers (for shadows, the receivers and lights with a size), in
+// 8-bit steps.
 struct NoiseStats {
   float p50 = 0.0f, p90 = 0.0f, p99 = 0.0f, max = 0.0f;
   bool operator==(const NoiseStats&) const = default;
@@ -127,7 +131,8 @@ struct NoiseStats {
 
 struct RayStats {
   std::uint64_t shadow_rays = 0, ao_rays = 0, gather_rays = 0;
-  std::optional<NoiseStats> ao_noise;  // with RayOptions::noise
+  std::optional<NoiseStats> ao_noise;      // with RayOptions::noise and AO
+  std::optional<NoiseStats> shadow_noise;  // with RayOptions::noise and shadows of lights with a size
   bool bvh_built = false;
   double build_s = 0.0, shadow_s = 0.0, ao_s = 0.0, gather_s = 0.0;  // wall seconds
 };

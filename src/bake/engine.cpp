@@ -223,6 +223,7 @@ Status rays_stage(Pass& p, BakeReport& report) {
   report.counts.ao_rays = v.stats.ao_rays;
   if (p.opt.rays.bounces > 0) report.counts.bounce_rays = v.stats.gather_rays;
   report.ao_noise = v.stats.ao_noise;
+  report.shadow_noise = v.stats.shadow_noise;
   return Status::success();
 }
 

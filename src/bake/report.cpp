@@ -74,8 +74,11 @@ std::string BakeReport::to_json() const {
   j["warnings"] = warnings;
   if (error) j["error"] = error_json(*error, error_density);
   if (refine) j["refine"] = refine_json(*refine);
-  if (ao_noise)
-    j["ao_noise"] = {{"max", ao_noise->max}, {"p50", ao_noise->p50}, {"p90", ao_noise->p90}, {"p99", ao_noise->p99}};
+  const auto noise_json = [](const NoiseStats& n) {
+    return nlohmann::json{{"max", n.max}, {"p50", n.p50}, {"p90", n.p90}, {"p99", n.p99}};
+  };
+  if (ao_noise) j["ao_noise"] = noise_json(*ao_noise);
+  if (shadow_noise) j["shadow_noise"] = noise_json(*shadow_noise);
   // Warnings quote material names, which may not be UTF-8: replace, never throw.
   return j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace);
 }

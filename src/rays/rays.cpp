@@ -147,6 +147,10 @@ struct Context {
   std::vector<std::uint32_t> order;      // receivers in tracing order
   std::vector<ShadowLight> lights;       // the lights that cast shadows
   std::vector<float>* ao_error = nullptr; // adaptive AO: each receiver's standard error (steps)
+  // Adaptive soft shadows: the standard error (steps) of each receiver's
+  // visibility of each shadowing light with a size, at r * lights.size() + li
+  // (-1 where no adaptive ray was traced).
+  std::vector<float>* shadow_error = nullptr;
   float diag = 0.0f;
   float ao_distance = 0.0f;
   bool two_side = false;
@@ -529,6 +533,12 @@ Receiver receiver_at(const Context& c, std::uint32_t r) {
   return Receiver{id, p, c.receiver_normal(r), c.gnormal[id], c.offset(p)};
 }
 
+// Where a receiver's shadow rays toward `light` start: off its surface, on
+// the side they leave by.
+glm::vec3 shadow_origin(const Receiver& rv, const ShadowLight& light) {
+  return rv.p + rv.g * (glm::dot(rv.g, toward(light, rv.p)) >= 0.0f ? rv.delta : -rv.delta);
+}
+
 // The shadow rays of one receiver toward every light that applies; the
 // counters of light li are at slot base + li. Samples that reach the light
 // without a ray count as visible at once.
@@ -542,10 +552,8 @@ void shadow_rays_of(const Context& c, const Receiver& rv, std::size_t base, Coun
     const std::uint32_t slot = std::uint32_t(base + li);
     counters.total[slot] = std::uint32_t(light.samples);
     samples_done += std::uint64_t(light.samples);
-    // Offset to the side of the surface the rays leave by.
-    const glm::vec3 shift = rv.g * (glm::dot(rv.g, toward(light, rv.p)) >= 0.0f ? rv.delta : -rv.delta);
     const Pattern pat(light.samples, hash3(c.opt.seed, rv.id, std::uint32_t(light.index)));
-    const LightAtReceiver at(light, rv.p + shift);
+    const LightAtReceiver at(light, shadow_origin(rv, light));
     for (int k = 0; k < light.samples; ++k) {
       float u, v;
       pat.at(k, u, v);
@@ -626,11 +634,12 @@ void write_results(const Context& c, RayPass pass, std::size_t c0, std::size_t c
   }
 }
 
-// The standard error of an AO factor estimated as k open rays of n, in
+// The standard error of a fraction (an AO factor, a light's visibility)
+// estimated as k open rays of n, in
 // 8-bit steps: the binomial sqrt(p (1 - p) / n), with p = (k + 1/2) / (n + 1)
 // so that a receiver whose rays all agree is not taken as noiseless. The
 // stratified sequence's true error is smaller: this bound is conservative.
-float ao_standard_error(std::uint32_t k, std::uint32_t n) {
+float binomial_standard_error(std::uint32_t k, std::uint32_t n) {
   const double p = (double(k) + 0.5) / (double(n) + 1.0);
   return float(255.0 * std::sqrt(p * (1.0 - p) / double(n)));
 }
@@ -677,16 +686,81 @@ std::uint64_t adaptive_ao_range(const Context& c, std::size_t j0, std::size_t j1
       any = false;
       for (std::size_t i = 0; i < m; ++i) {
         if (!active[i]) continue;
-        active[i] = counters.total[i] < cap && ao_standard_error(counters.visible[i], counters.total[i]) > bound;
+        active[i] = counters.total[i] < cap && binomial_standard_error(counters.visible[i], counters.total[i]) > bound;
         any |= active[i];
       }
     }
     for (std::size_t i = 0; i < m; ++i) {
       const std::uint32_t r = c.order[c0 + i];
       ao_out[r] = float(counters.visible[i]) / float(counters.total[i]);
-      (*c.ao_error)[r] = ao_standard_error(counters.visible[i], counters.total[i]);
+      (*c.ao_error)[r] = binomial_standard_error(counters.visible[i], counters.total[i]);
     }
     samples_done += std::uint64_t(m) * batch;
+  }
+  return batches.traced();
+}
+
+// Adaptive soft shadows (RayOptions::noise) for receivers [j0, j1) of
+// c.order, as adaptive_ao_range per (receiver, light that applies): rounds of
+// the light's `samples` rays from the progressive sequence until the
+// visible fraction's standard error is at most the bound or max_samples
+// rays are spent. A light without a size takes its one ray: its visibility
+// is exact.
+template <class Trace>
+std::uint64_t adaptive_shadow_range(const Context& c, std::size_t j0, std::size_t j1, Trace& trace, float* vis_out,
+                                    std::uint64_t& samples_done) {
+  constexpr std::size_t kChunk = 64;
+  const std::size_t nl = c.lights.size(), nlights = c.lighting.lights.size();
+  const auto bound = float(c.opt.noise);
+  Counters counters(kChunk * nl);
+  Batches<Trace> batches(c, trace, counters);
+  std::array<Receiver, kChunk> rv;
+  std::vector<std::uint8_t> active(kChunk * nl);
+  RTCRay ray;
+  const auto cap = [&](const ShadowLight& l) {
+    return std::uint32_t(l.samples > 1 ? std::max(l.samples, c.opt.max_samples) : 1);
+  };
+  for (std::size_t c0 = j0; c0 < j1; c0 += kChunk) {
+    const std::size_t m = std::min(j1, c0 + kChunk) - c0;
+    counters.clear();
+    for (std::size_t i = 0; i < m; ++i) {
+      rv[i] = receiver_at(c, c.order[c0 + i]);
+      for (std::size_t li = 0; li < nl; ++li) active[i * nl + li] = light_applies(c, c.lights[li], rv[i].p, rv[i].n);
+    }
+    for (bool any = true; any;) {
+      for (std::size_t slot = 0; slot < m * nl; ++slot) {
+        if (!active[slot]) continue;
+        const Receiver& r = rv[slot / nl];
+        const ShadowLight& light = c.lights[slot % nl];
+        const Progressive seq(hash3(c.opt.seed, r.id, std::uint32_t(light.index)));
+        const LightAtReceiver at(light, shadow_origin(r, light));
+        const std::uint32_t k0 = counters.total[slot], k1 = std::min(cap(light), k0 + std::uint32_t(light.samples));
+        for (std::uint32_t k = k0; k < k1; ++k) {
+          float u, v;
+          seq.at(k, u, v);
+          if (shadow_ray(light, at, u, v, r.id, ray)) batches.push(ray, std::uint32_t(slot), r.id);
+          else ++counters.visible[slot];
+        }
+        if (k0 == 0) samples_done += k1;
+        counters.total[slot] = k1;
+      }
+      batches.flush();
+      any = false;
+      for (std::size_t slot = 0; slot < m * nl; ++slot) {
+        if (!active[slot]) continue;
+        active[slot] = counters.total[slot] < cap(c.lights[slot % nl]) &&
+                       binomial_standard_error(counters.visible[slot], counters.total[slot]) > bound;
+        any |= active[slot] != 0;
+      }
+    }
+    for (std::size_t slot = 0; slot < m * nl; ++slot) {
+      const std::size_t r = c.order[c0 + slot / nl];
+      const ShadowLight& light = c.lights[slot % nl];
+      const std::uint32_t t = counters.total[slot];
+      vis_out[r * nlights + std::size_t(light.index)] = t ? float(counters.visible[slot]) / float(t) : 1.0f;
+      if (t && light.samples > 1)
+        (*c.shadow_error)[r * nl + slot % nl] = binomial_standard_error(counters.visible[slot], t);
+    }
   }
   return batches.traced();
 }
@@ -698,6 +772,7 @@ template <class Trace>
 std::uint64_t run_range(const Context& c, RayPass pass, std::size_t j0, std::size_t j1, Trace& trace,
                         float* vis_out, float* ao_out, std::uint64_t& samples_done) {
   if (pass == RayPass::ao && c.ao_error) return adaptive_ao_range(c, j0, j1, trace, ao_out, samples_done);
+  if (pass == RayPass::shadows && c.shadow_error) return adaptive_shadow_range(c, j0, j1, trace, vis_out, samples_done);
   constexpr std::size_t kChunk = 64;
   const std::size_t per = pass == RayPass::shadows ? c.lights.size() : 1;
   Counters counters(kChunk * per);
@@ -1026,6 +1101,11 @@ Status compute_visibility(const RayGeometry& geometry, const RayReceivers& recei
     ao_error.assign(n, 0.0f);
     c.ao_error = &ao_error;
   }
+  std::vector<float> shadow_error;
+  if (options.noise > 0.0 && !c.lights.empty()) {
+    shadow_error.assign(n * c.lights.size(), -1.0f);
+    c.shadow_error = &shadow_error;
+  }
   const bool gathers = gather && options.bounces > 0;
   if (gathers) {
     gather->samples = options.bounce_samples;
@@ -1061,6 +1141,12 @@ Status compute_visibility(const RayGeometry& geometry, const RayReceivers& recei
     if (Status s = es.status("tracing rays"); !s) return s;
   }
   if (c.ao_error && st.ao_rays) st.ao_noise = noise_stats(ao_error);
+  if (c.shadow_error) {
+    std::vector<float> reached;
+    for (float e : shadow_error)
+      if (e >= 0.0f) reached.push_back(e);
+    if (!reached.empty()) st.shadow_noise = noise_stats(std::move(reached));
+  }
   if (gather_samples) {
     t0 = Clock::now();
     st.gather_rays = trace_gather(c, es.scene(), progress, *gather);

@@ -453,7 +453,10 @@ TEST(AdaptiveAo, SameForAnyThreadCountAndChecked) {
   EXPECT_EQ(one.report.counts.ao_rays, two.report.counts.ao_rays);
   BakeOptions bad;
   bad.rays.noise = 1.0;
-  EXPECT_EQ(validate(bad).option, "noise");
+  EXPECT_EQ(validate(bad).option, "noise");  // neither AO nor shadows to bound
+  bad.rays.shadows = true;
+  EXPECT_FALSE(validate(bad));  // the soft shadows are bounded
+  bad.rays.shadows = false;
   bad.rays.noise = -1.0;
   EXPECT_EQ(validate(bad).option, "noise");
   BakeOptions idle;

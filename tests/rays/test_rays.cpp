@@ -403,6 +403,69 @@ TEST(Rays, SoftShadowRectangleAndDiskLights) {
   EXPECT_NEAR(soft_visibility(m, l, 4096), disk, 0.003);
 }
 
+// Adaptive soft shadows (RayOptions::noise): each light with a size draws
+// its shadow_samples rays at a time until the binomial standard error of its
+// visibility, 255 sqrt(p (1 - p) / n) with p = (k + 1/2) / (n + 1), is at
+// most the bound (the AO's rule).
+
+// Every ray of a plane under a rectangle light reaches it (k = n). By hand:
+// n = 176 gives 255 sqrt(p (1 - p) / 176) = 1.020 steps, n = 192 gives
+// 0.936, so with batches of 16 and a bound of 1 each vertex stops at 192. A
+// point light's one ray is exact: one ray each, no standard error.
+TEST(AdaptiveShadows, AFullyLitReceiverStopsWhereTheBinomialBoundFalls) {
+  const Mesh m = make_plane(2, 1.0f);
+  Scene s;
+  Light l = Light::light0();
+  l.position = glm::vec4(0, 0, 4, 1);
+  l.area.shape = LightShape::rectangle;
+  l.area.u = {1, 0, 0};
+  l.area.v = {0, 1, 0};
+  s.lights.push_back(l);
+  RayOptions o = shadows_only(16);
+  o.noise = 1.0;
+  const Traced t = trace(m, s, o);
+  EXPECT_EQ(t.stats.shadow_rays, 192 * m.vertex_count());
+  for (float v : t.vis) EXPECT_EQ(v, 1.0f);
+  ASSERT_TRUE(t.stats.shadow_noise.has_value());
+  EXPECT_NEAR(t.stats.shadow_noise->max, 0.9355, 1e-3);
+  s.lights[0].area.shape = LightShape::point;
+  const Traced point = trace(m, s, o);
+  EXPECT_EQ(point.stats.shadow_rays, m.vertex_count());
+  EXPECT_FALSE(point.stats.shadow_noise.has_value());
+}
+
+// The half-plane of SoftShadowRectangleAndDiskLights: the receiver at the
+// origin sees V = 0.5 - 2 x0 = 0.3 of the 1 x 1 rectangle light. Over 64
+// seeds the adaptive estimates' RMS error is within the bound and each is
+// within 5 bounds; the standard error each reached is at most the bound.
+TEST(AdaptiveShadows, TheErrorStaysWithinTheBound) {
+  const Mesh m = soft_setup(2.0f, 0.1f);
+  Scene s;
+  Light l = Light::light0();
+  l.position = glm::vec4(0, 0, 4, 1);
+  l.area.shape = LightShape::rectangle;
+  l.area.u = {1, 0, 0};
+  l.area.v = {0, 1, 0};
+  s.lights.push_back(l);
+  for (double bound : {1.0, 4.0}) {
+    double sum = 0.0, worst = 0.0;
+    for (std::uint32_t seed = 0; seed < 64; ++seed) {
+      RayOptions o = shadows_only(16);
+      o.noise = bound;
+      o.max_samples = 1 << 16;
+      o.seed = seed;
+      const Traced t = trace(m, s, o, {vertex_at(m, {0, 0, 0})});
+      const double e = 255.0 * (double(t.vis[0]) - 0.3);
+      sum += e * e;
+      worst = std::max(worst, std::fabs(e));
+      ASSERT_TRUE(t.stats.shadow_noise.has_value());
+      EXPECT_LE(t.stats.shadow_noise->max, bound);
+    }
+    EXPECT_LE(std::sqrt(sum / 64.0), bound) << "bound " << bound;
+    EXPECT_LE(worst, 5.0 * bound) << "bound " << bound;
+  }
+}
+
 // A directional light with an angular radius: the half-plane's edge right
 // above the receiver (x0 = 0) splits the cone of directions in half.
 TEST(Rays, SoftShadowDirectionalAngle) {
@@ -538,25 +601,31 @@ TEST(Rays, SameResultForAnyThreadCountOrderAndRun) {
   Light b = Light::light0();
   b.position = glm::vec4(-1, 0.5f, 1, 0);
   s.lights = {a, b};
-  RayOptions o = shadows_only(8);
-  o.ao_samples = 8;
-  Traced ref;
-  {
-    tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
-    ref = trace(m, s, o);
-  }
-  for (int threads : {2, 3, 8}) {
-    tbb::global_control gc(tbb::global_control::max_allowed_parallelism, threads);
+  for (double noise : {0.0, 4.0}) {  // fixed counts, and adaptive sampling
+    RayOptions o = shadows_only(8);
+    o.ao_samples = 8;
+    o.noise = noise;
+    Traced ref;
+    {
+      tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+      ref = trace(m, s, o);
+    }
+    for (int threads : {2, 3, 8}) {
+      tbb::global_control gc(tbb::global_control::max_allowed_parallelism, threads);
+      const Traced t = trace(m, s, o);
+      EXPECT_EQ(t.vis, ref.vis) << threads << " threads, noise " << noise;
+      EXPECT_EQ(t.ao, ref.ao) << threads << " threads, noise " << noise;
+      EXPECT_EQ(t.stats.shadow_rays, ref.stats.shadow_rays);
+    }
+    o.coherent_order = false;
     const Traced t = trace(m, s, o);
-    EXPECT_EQ(t.vis, ref.vis) << threads << " threads";
-    EXPECT_EQ(t.ao, ref.ao) << threads << " threads";
+    EXPECT_EQ(t.vis, ref.vis);
+    EXPECT_EQ(t.ao, ref.ao);
+    o.seed = 7;  // another seed, another (valid) pattern
+    const Traced other = trace(m, s, o);
+    EXPECT_NE(other.ao, ref.ao);
+    EXPECT_NE(other.vis, ref.vis);
   }
-  o.coherent_order = false;
-  const Traced t = trace(m, s, o);
-  EXPECT_EQ(t.vis, ref.vis);
-  EXPECT_EQ(t.ao, ref.ao);
-  o.seed = 7;  // another seed, another (valid) pattern
-  EXPECT_NE(trace(m, s, o).ao, ref.ao);
 }
 
 TEST(Rays, BvhBuiltOnlyWhenARayIsNeeded) {
