@@ -408,12 +408,8 @@ TEST(Rays, SoftShadowRectangleAndDiskLights) {
 // visibility, 255 sqrt(p (1 - p) / n) with p = (k + 1/2) / (n + 1), is at
 // most the bound (the AO's rule).
 
-// Every ray of a plane under a rectangle light reaches it (k = n). By hand:
-// n = 176 gives 255 sqrt(p (1 - p) / 176) = 1.020 steps, n = 192 gives
-// 0.936, so with batches of 16 and a bound of 1 each vertex stops at 192. A
-// point light's one ray is exact: one ray each, no standard error.
-TEST(AdaptiveShadows, AFullyLitReceiverStopsWhereTheBinomialBoundFalls) {
-  const Mesh m = make_plane(2, 1.0f);
+// A 1 x 1 rectangle light (light 0's colours) centred at (0, 0, 4).
+static Scene rectangle_light_above() {
   Scene s;
   Light l = Light::light0();
   l.position = glm::vec4(0, 0, 4, 1);
@@ -421,6 +417,16 @@ TEST(AdaptiveShadows, AFullyLitReceiverStopsWhereTheBinomialBoundFalls) {
   l.area.u = {1, 0, 0};
   l.area.v = {0, 1, 0};
   s.lights.push_back(l);
+  return s;
+}
+
+// Every ray of a plane under a rectangle light reaches it (k = n). By hand:
+// n = 176 gives 255 sqrt(p (1 - p) / 176) = 1.020 steps, n = 192 gives
+// 0.936, so with batches of 16 and a bound of 1 each vertex stops at 192. A
+// point light's one ray is exact: one ray each, no standard error.
+TEST(AdaptiveShadows, AFullyLitReceiverStopsWhereTheBinomialBoundFalls) {
+  const Mesh m = make_plane(2, 1.0f);
+  Scene s = rectangle_light_above();
   RayOptions o = shadows_only(16);
   o.noise = 1.0;
   const Traced t = trace(m, s, o);
@@ -440,13 +446,7 @@ TEST(AdaptiveShadows, AFullyLitReceiverStopsWhereTheBinomialBoundFalls) {
 // within 5 bounds; the standard error each reached is at most the bound.
 TEST(AdaptiveShadows, TheErrorStaysWithinTheBound) {
   const Mesh m = soft_setup(2.0f, 0.1f);
-  Scene s;
-  Light l = Light::light0();
-  l.position = glm::vec4(0, 0, 4, 1);
-  l.area.shape = LightShape::rectangle;
-  l.area.u = {1, 0, 0};
-  l.area.v = {0, 1, 0};
-  s.lights.push_back(l);
+  Scene s = rectangle_light_above();
   for (double bound : {1.0, 4.0}) {
     double sum = 0.0, worst = 0.0;
     for (std::uint32_t seed = 0; seed < 64; ++seed) {
