@@ -2,6 +2,7 @@
 // mesh and the same rays.
 //
 //   litbake_bench_rays [MESH] [--reps N] [--samples N] [--convergence FILE.csv]
+//   litbake_bench_rays MESH --ao-stage [--reps N] [--samples N]
 //
 // For each pass (soft shadows from a sphere light, ambient occlusion), the
 // rays litbake traces are generated once (generate_rays). "raw Embree" is
@@ -12,6 +13,13 @@
 // not counted, as it is not for raw Embree) on 1 and 2 TBB threads. Every
 // figure is the median of --reps runs; rays/s and the ratio to raw Embree on 1
 // thread are printed.
+//
+// --ao-stage: the AO pass alone with every vertex a receiver (as `litbake
+// bake MESH --ao N` traces it), on 1 and 2 threads: compute_visibility's
+// wall time split into its preparation (welding, normals, ordering), the
+// BVH build and the tracing, against raw Embree tracing the same rays with
+// rtcOccluded1M in streams of 256 (incoherent, no filter) on as many
+// threads, with the process CPU seconds of each.
 //
 // --convergence FILE: run time against error for AO and soft shadows with
 // 1, 4, 16, 64, 256 samples, against a 4096-sample reference (every 8th
@@ -26,10 +34,13 @@
 
 #include <embree3/rtcore.h>
 #include <pmmintrin.h>
+#include <tbb/blocked_range.h>
 #include <tbb/global_control.h>
+#include <tbb/parallel_for.h>
 #include <xmmintrin.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -128,6 +139,36 @@ struct RawEmbree {
     rtcReleaseGeometry(g);
     rtcCommitScene(scene);
   }
+  // Seconds for `rays` traced by rtcOccluded1M in streams of 256 over
+  // `threads` TBB threads (each stream copied from `rays`, which stays as it
+  // is); returns the occluded count.
+  double run_streams(const std::vector<RTCRay>& rays, int threads, std::size_t& occluded) {
+    constexpr std::size_t kStream = 256;
+    tbb::global_control gc(tbb::global_control::max_allowed_parallelism, std::size_t(threads));
+    std::atomic<std::size_t> occ{0};
+    const auto t0 = Clock::now();
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, (rays.size() + kStream - 1) / kStream, 64),
+                      [&](const tbb::blocked_range<std::size_t>& r) {
+      const unsigned csr = _mm_getcsr();
+      _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
+      _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
+      RTCIntersectContext ctx;
+      rtcInitIntersectContext(&ctx);
+      std::vector<RTCRay> work(kStream);
+      std::size_t n_occ = 0;
+      for (std::size_t b = r.begin(); b != r.end(); ++b) {
+        const std::size_t i0 = b * kStream, n = std::min(kStream, rays.size() - i0);
+        std::copy(rays.begin() + std::ptrdiff_t(i0), rays.begin() + std::ptrdiff_t(i0 + n), work.begin());
+        rtcOccluded1M(scene, &ctx, work.data(), unsigned(n), sizeof(RTCRay));
+        for (std::size_t k = 0; k < n; ++k) n_occ += work[k].tfar < 0.0f;
+      }
+      occ += n_occ;
+      _mm_setcsr(csr);
+    });
+    const double s = std::chrono::duration<double>(Clock::now() - t0).count();
+    occluded = occ;
+    return s;
+  }
   ~RawEmbree() {
     rtcReleaseScene(scene);
     rtcReleaseDevice(device);
@@ -186,6 +227,73 @@ double litbake_pass(const Setup& s, RayOptions o, RayPass pass, int threads, int
     rays = pass == RayPass::shadows ? st.shadow_rays : st.ao_rays;
   }
   return median(t);
+}
+
+// The AO pass of compute_visibility on `threads` threads, timed by parts.
+struct StageTimes {
+  double total = 0, build = 0, trace = 0, cpu = 0;
+  std::uint64_t rays = 0;
+};
+StageTimes ao_stage_once(const Setup& s, const RayOptions& o, int threads) {
+  tbb::global_control gc(tbb::global_control::max_allowed_parallelism, std::size_t(threads));
+  std::vector<float> vis, ao;
+  RayStats st;
+  const double c0 = cpu_seconds();
+  const auto t0 = Clock::now();
+  if (Status e = compute_visibility(s.geo, s.rec, s.lighting, o, vis, ao, &st); !e) {
+    std::fprintf(stderr, "bench_rays: %s\n", e.message.c_str());
+    std::exit(1);
+  }
+  StageTimes t;
+  t.total = std::chrono::duration<double>(Clock::now() - t0).count();
+  t.cpu = cpu_seconds() - c0;
+  t.build = st.build_s;
+  t.trace = st.ao_s;
+  t.rays = st.ao_rays;
+  return t;
+}
+
+// --ao-stage: litbake's AO pass by parts against raw Embree streams, on 1
+// and 2 threads, interleaved reps, medians.
+int ao_stage(const Setup& s, int samples, int reps) {
+  RayOptions o;
+  o.ao_samples = samples;
+  std::vector<RTCRay> rays;
+  {
+    std::vector<Ray> generated;
+    if (Status e = generate_rays(s.geo, s.rec, s.lighting, o, RayPass::ao, generated); !e) {
+      std::fprintf(stderr, "bench_rays: %s\n", e.message.c_str());
+      return 1;
+    }
+    rays = to_embree(generated);
+  }
+  RawEmbree raw(s);
+  std::printf("AO, %d samples, %zu receivers, %zu rays\n", samples, s.rec.count, rays.size());
+  std::printf("%-8s %9s %9s %9s %9s %9s %11s %10s %9s %9s\n", "threads", "stage s", "prep s", "build s", "trace s",
+              "CPU s", "trace M/s", "raw s", "raw M/s", "raw CPU s");
+  for (int threads : {1, 2}) {
+    std::vector<double> total, prep, build, trace, cpu, raw_s, raw_cpu;
+    std::uint64_t traced = 0;
+    std::size_t occluded = 0;
+    for (int r = 0; r < reps; ++r) {
+      const StageTimes t = ao_stage_once(s, o, threads);
+      total.push_back(t.total);
+      prep.push_back(t.total - t.build - t.trace);
+      build.push_back(t.build);
+      trace.push_back(t.trace);
+      cpu.push_back(t.cpu);
+      traced = t.rays;
+      const double c0 = cpu_seconds();
+      raw_s.push_back(raw.run_streams(rays, threads, occluded));
+      raw_cpu.push_back(cpu_seconds() - c0);
+    }
+    std::printf("%-8d %9.3f %9.3f %9.3f %9.3f %9.3f %11.2f %10.3f %9.2f %9.3f\n", threads, median(total), median(prep),
+                median(build), median(trace), median(cpu), double(traced) / median(trace) * 1e-6, median(raw_s),
+                double(rays.size()) / median(raw_s) * 1e-6, median(raw_cpu));
+    if (traced != rays.size()) std::printf("  warning: litbake traced %llu rays, generate_rays gave %zu\n",
+                                           (unsigned long long)traced, rays.size());
+  }
+  return 0;
 }
 
 int convergence(const Setup& full, const std::string& csv) {
@@ -259,13 +367,15 @@ int convergence(const Setup& full, const std::string& csv) {
 int main(int argc, char** argv) {
   std::string path, csv;
   int reps = 5, samples = 16;
+  bool stage = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--reps" && i + 1 < argc) reps = std::max(1, std::atoi(argv[++i]));
     else if (a == "--samples" && i + 1 < argc) samples = std::max(1, std::atoi(argv[++i]));
     else if (a == "--convergence" && i + 1 < argc) csv = argv[++i];
+    else if (a == "--ao-stage") stage = true;
     else if (a == "--help" || a == "-h") {
-      std::printf("usage: litbake_bench_rays [MESH] [--reps N] [--samples N] [--convergence FILE.csv]\n");
+      std::printf("usage: litbake_bench_rays [MESH] [--reps N] [--samples N] [--convergence FILE.csv | --ao-stage]\n");
       return 0;
     } else path = a;
   }
@@ -276,6 +386,7 @@ int main(int argc, char** argv) {
               path.empty() ? "generated torus over a plane" : path.c_str(), s.mesh.vertex_count(),
               s.mesh.triangle_count(), samples, samples, reps);
   if (!csv.empty()) return convergence(s, csv);
+  if (stage) return ao_stage(s, samples, reps);
 
   RawEmbree raw(s);
   std::printf("%-14s %12s %14s %14s %10s %10s %16s\n", "pass", "rays", "raw Embree", "litbake 1T", "ratio 1T",

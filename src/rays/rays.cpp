@@ -46,7 +46,11 @@ namespace {
 using detail::Clock;
 using detail::seconds_since;
 constexpr float kInf = std::numeric_limits<float>::infinity();
-constexpr unsigned kBatch = 256;  // rays per rtcOccluded1M call
+// Rays per rtcOccluded1M call. Embree sorts an incoherent stream by octant
+// and traces up to 64 rays of one octant at a time, so a longer stream (AO:
+// several receivers' hemispheres) fills more of those groups.
+constexpr unsigned kOcclusionBatch = 2048;
+constexpr unsigned kGatherBatch = 256;  // rays per rtcIntersect1M call
 
 // ---------------------------------------------------------------------------
 // Sampling
@@ -468,10 +472,15 @@ bool shadow_ray(const ShadowLight& light, const LightAtReceiver& at, float u, fl
 // ---------------------------------------------------------------------------
 // Tracing
 
-// Whether a ray from position id `id` along d could meet a face touching it.
-bool needs_filter(const Context& c, std::uint32_t id, const glm::vec3& d) {
+// Whether a ray from position id `id` whose direction d makes g . d =
+// g_dot_d with the position's geometric normal g could meet a face touching
+// the position.
+bool needs_filter(const Context& c, std::uint32_t id, float g_dot_d) {
   if (id >= c.gnormal.size()) return false;  // a receiver inside a face (RayReceivers::positions)
-  return !(std::fabs(glm::dot(c.gnormal[id], d)) > c.clear_above[id]);
+  return !(std::fabs(g_dot_d) > c.clear_above[id]);
+}
+bool needs_filter(const Context& c, std::uint32_t id, const glm::vec3& d) {
+  return id < c.gnormal.size() && needs_filter(c, id, glm::dot(c.gnormal[id], d));
 }
 
 // Per-receiver counters of one chunk of receivers: the samples taken and the
@@ -486,22 +495,48 @@ struct Counters {
   }
 };
 
-// Rays in two batches of kBatch, traced when full or flushed: [0] the rays
-// that cannot meet the faces around their receiver, [1] those that need a
-// filter. Each ray carries a tag (what its result goes to); Derived's
+// Rays in two batches of Capacity, traced when full or flushed: [0] the
+// rays that cannot meet the faces around their receiver, [1] those that
+// need a filter. Each ray carries a tag (what its result goes to); Derived's
 // trace_batch(f, rays, tags, n) traces batch f and uses the results.
-template <class RayT, class Tag, class Derived>
+template <class RayT, class Tag, class Derived, unsigned Capacity>
 class SplitBatches {
  public:
-  explicit SplitBatches(const Context& c) : c_(c) {}
+  explicit SplitBatches(const Context& c) : c_(c) {
+    for (Batch& b : batches_) {
+      b.rays.resize(Capacity);
+      b.tag.resize(Capacity);
+    }
+  }
 
+  // The ray the next commit adds, to be filled in place (a ray built
+  // elsewhere and copied in would be read back from stores still in flight).
+  RayT& next() {
+    Batch& b = batches_[0];
+    return b.rays[b.n];
+  }
+  // Adds the ray next() gave to batch 0, or to batch 1 where it needs the
+  // filter, and traces the batch when it is full.
+  void commit(bool filtered, Tag tag) {
+    Batch& b = batches_[0];
+    if (filtered) {
+      Batch& f = batches_[1];
+      f.rays[f.n] = b.rays[b.n];
+      add(1, tag);
+    } else {
+      add(0, tag);
+    }
+  }
+  // The same for the ray next() gave, from position id `id`: needs_filter
+  // picks the batch.
+  void commit_from(std::uint32_t id, Tag tag) {
+    const RTCRay& r = geometry_of(next());
+    commit(needs_filter(c_, id, glm::vec3(r.dir_x, r.dir_y, r.dir_z)), tag);
+  }
+  // A copy of `ray` committed as commit_from does.
   void push(const RayT& ray, Tag tag, std::uint32_t id) {
-    const RTCRay& r = geometry_of(ray);
-    const int f = needs_filter(c_, id, glm::vec3(r.dir_x, r.dir_y, r.dir_z)) ? 1 : 0;
-    Batch& b = batches_[f];
-    b.rays[b.n] = ray;
-    b.tag[b.n] = tag;
-    if (++b.n == kBatch) flush_one(f);
+    next() = ray;
+    commit_from(id, tag);
   }
   void flush() {
     flush_one(0);
@@ -514,13 +549,19 @@ class SplitBatches {
 
  private:
   struct Batch {
-    std::array<RayT, kBatch> rays;
-    std::array<Tag, kBatch> tag;
+    std::vector<RayT> rays;
+    std::vector<Tag> tag;
     unsigned n = 0;
   };
 
   static const RTCRay& geometry_of(const RTCRay& r) { return r; }
   static const RTCRay& geometry_of(const RTCRayHit& r) { return r.ray; }
+
+  void add(int f, Tag tag) {
+    Batch& b = batches_[f];
+    b.tag[b.n] = tag;
+    if (++b.n == Capacity) flush_one(f);
+  }
 
   void flush_one(int f) {
     Batch& b = batches_[f];
@@ -538,10 +579,10 @@ class SplitBatches {
 // marks occluded rays with tfar = -inf; the rays that are not add one to
 // their slot's visible count.
 template <class Trace>
-class Batches : public SplitBatches<RTCRay, std::uint32_t, Batches<Trace>> {
+class Batches : public SplitBatches<RTCRay, std::uint32_t, Batches<Trace>, kOcclusionBatch> {
  public:
   Batches(const Context& c, Trace& trace, Counters& counters)
-      : SplitBatches<RTCRay, std::uint32_t, Batches<Trace>>(c), trace_(trace), counters_(counters) {}
+      : SplitBatches<RTCRay, std::uint32_t, Batches<Trace>, kOcclusionBatch>(c), trace_(trace), counters_(counters) {}
 
   void trace_batch(int f, RTCRay* rays, const std::uint32_t* slot, unsigned n) {
     trace_(rays, n, f == 1);
@@ -587,7 +628,6 @@ Receiver receiver_at(const Context& c, std::uint32_t r) {
 template <class Trace>
 void shadow_rays_of(const Context& c, const Receiver& rv, std::size_t base, Counters& counters, Batches<Trace>& batches,
                     std::uint64_t& samples_done) {
-  RTCRay ray;
   for (std::size_t li = 0; li < c.lights.size(); ++li) {
     const ShadowLight& light = c.lights[li];
     if (!light_applies(c, light, rv.p, rv.n)) continue;
@@ -601,7 +641,7 @@ void shadow_rays_of(const Context& c, const Receiver& rv, std::size_t base, Coun
     for (int k = 0; k < light.samples; ++k) {
       float u, v;
       pat.at(k, u, v);
-      if (shadow_ray(light, at, u, v, rv.id, ray)) batches.push(ray, slot, rv.id);
+      if (shadow_ray(light, at, u, v, rv.id, batches.next())) batches.commit_from(rv.id, slot);
       else ++counters.visible[slot];
     }
   }
@@ -616,31 +656,58 @@ Frame hemisphere_frame(const Receiver& rv) {
   return Frame(w);
 }
 
-// Malley's method: a uniform point (u, v) of the unit disk lifted to the
-// hemisphere of `frame` (unit up to rounding: the frame is orthonormal).
-glm::vec3 cosine_direction(const Frame& frame, float u, float v) {
+// Malley's method: the point of the unit disk at radius sqrt(u) and angle
+// (cs, sn) = (cos, sin) of 2 pi v lifted to the hemisphere of `frame` (unit
+// up to rounding: the frame is orthonormal).
+[[gnu::always_inline]] inline glm::vec3 lifted_disk_point(const Frame& frame, float u, float cs, float sn) {
   const float rad = std::sqrt(u);
-  float cs, sn;
-  cos_sin_2pi(v, cs, sn);
   return frame(rad * cs, rad * sn, std::sqrt(std::max(0.0f, 1.0f - u)));
 }
 
-// A ray along d from the receiver starts off its surface on the side d leaves by.
-glm::vec3 hemisphere_origin(const Receiver& rv, const glm::vec3& d) {
-  return rv.p + rv.g * (glm::dot(rv.g, d) >= 0.0f ? rv.delta : -rv.delta);
+// Malley's method for a uniform point (u, v) of the unit square.
+glm::vec3 cosine_direction(const Frame& frame, float u, float v) {
+  float cs, sn;
+  cos_sin_2pi(v, cs, sn);
+  return lifted_disk_point(frame, u, cs, sn);
 }
 
+// A ray along d from the receiver starts off its surface on the side d
+// leaves by: g_dot_d = g . d.
+[[gnu::always_inline]] inline glm::vec3 hemisphere_origin(const Receiver& rv, float g_dot_d) {
+  return rv.p + rv.g * (g_dot_d >= 0.0f ? rv.delta : -rv.delta);
+}
+glm::vec3 hemisphere_origin(const Receiver& rv, const glm::vec3& d) { return hemisphere_origin(rv, glm::dot(rv.g, d)); }
+
 // `count` cosine-weighted directions d over the receiver's hemisphere, from
-// N shifted Hammersley points seeded with `hash`: ray(k, origin, d) for each.
+// N shifted Hammersley points seeded with `hash`: ray(k, origin, d, g . d)
+// for each, g the receiver's geometric normal. In blocks: the angles' sines
+// and cosines (a libm call) first, then the directions and origins in a loop
+// the compiler vectorizes, then the calls.
 template <class Ray>
 void hemisphere_rays(const Receiver& rv, int count, std::uint32_t hash, Ray&& ray) {
+  constexpr int kBlock = 64;
   const Frame frame = hemisphere_frame(rv);
   const Pattern pat(count, hash);
-  for (int k = 0; k < count; ++k) {
-    float u, v;
-    pat.at(k, u, v);
-    const glm::vec3 d = cosine_direction(frame, u, v);
-    ray(k, hemisphere_origin(rv, d), d);
+  struct Block {
+    float u[kBlock], cs[kBlock], sn[kBlock], gd[kBlock];
+    float dx[kBlock], dy[kBlock], dz[kBlock], ox[kBlock], oy[kBlock], oz[kBlock];
+  } b;
+  for (int k0 = 0; k0 < count; k0 += kBlock) {
+    const int m = std::min(kBlock, count - k0);
+    for (int i = 0; i < m; ++i) {
+      float v;
+      pat.at(k0 + i, b.u[i], v);
+      cos_sin_2pi(v, b.cs[i], b.sn[i]);
+    }
+    for (int i = 0; i < m; ++i) {
+      const glm::vec3 d = lifted_disk_point(frame, b.u[i], b.cs[i], b.sn[i]);
+      b.gd[i] = glm::dot(rv.g, d);
+      const glm::vec3 o = hemisphere_origin(rv, b.gd[i]);
+      b.dx[i] = d.x, b.dy[i] = d.y, b.dz[i] = d.z;
+      b.ox[i] = o.x, b.oy[i] = o.y, b.oz[i] = o.z;
+    }
+    for (int i = 0; i < m; ++i)
+      ray(k0 + i, glm::vec3(b.ox[i], b.oy[i], b.oz[i]), glm::vec3(b.dx[i], b.dy[i], b.dz[i]), b.gd[i]);
   }
 }
 
@@ -652,10 +719,10 @@ void ao_rays_of(const Context& c, const Receiver& rv, std::size_t slot, Counters
   const int count = c.opt.ao_samples;
   counters.total[slot] = std::uint32_t(count);
   samples_done += std::uint64_t(count);
-  RTCRay ray;
-  hemisphere_rays(rv, count, hash3(c.opt.seed, rv.id, 0xA0A0A0A0u), [&](int, const glm::vec3& o, const glm::vec3& d) {
-    init_ray(ray, o, d, c.ao_distance, rv.id);
-    batches.push(ray, std::uint32_t(slot), rv.id);
+  hemisphere_rays(rv, count, hash3(c.opt.seed, rv.id, 0xA0A0A0A0u),
+                  [&](int, const glm::vec3& o, const glm::vec3& d, float g_dot_d) {
+    init_ray(batches.next(), o, d, c.ao_distance, rv.id);
+    batches.commit(needs_filter(c, rv.id, g_dot_d), std::uint32_t(slot));
   });
 }
 
@@ -806,7 +873,7 @@ void ignore_incident_artefacts(const RTCFilterFunctionNArguments* a) {
 
 // Gather rays tagged with their entry in the GatherHits, traced to their
 // closest hit.
-class GatherBatches : public SplitBatches<RTCRayHit, std::size_t, GatherBatches> {
+class GatherBatches : public SplitBatches<RTCRayHit, std::size_t, GatherBatches, kGatherBatch> {
  public:
   GatherBatches(const Context& c, RTCScene scene, GatherContext* contexts, GatherHits& out)
       : SplitBatches(c), scene_(scene), contexts_(contexts), out_(out) {}
@@ -841,12 +908,13 @@ class GatherBatches : public SplitBatches<RTCRayHit, std::size_t, GatherBatches>
 void gather_rays_of(const Context& c, std::uint32_t r, GatherBatches& batches) {
   const Receiver rv = receiver_at(c, r);
   const int count = c.opt.bounce_samples;
-  RTCRayHit rh;
-  hemisphere_rays(rv, count, hash3(c.opt.seed, rv.id, 0xB0B0B0B0u), [&](int k, const glm::vec3& o, const glm::vec3& d) {
+  hemisphere_rays(rv, count, hash3(c.opt.seed, rv.id, 0xB0B0B0B0u),
+                  [&](int k, const glm::vec3& o, const glm::vec3& d, float g_dot_d) {
+    RTCRayHit& rh = batches.next();
     init_ray(rh.ray, o, d, kInf, rv.id);
     rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
     rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-    batches.push(rh, std::size_t(r) * std::size_t(count) + std::size_t(k), rv.id);
+    batches.commit(needs_filter(c, rv.id, g_dot_d), std::size_t(r) * std::size_t(count) + std::size_t(k));
   });
 }
 
