@@ -3,6 +3,7 @@
 //
 //   litbake_bench_rays [MESH] [--reps N] [--samples N] [--convergence FILE.csv]
 //   litbake_bench_rays MESH --ao-stage [--reps N] [--samples N]
+//   litbake_bench_rays MESH --ao-queries [--samples N]
 //
 // For each pass (soft shadows from a sphere light, ambient occlusion), the
 // rays litbake traces are generated once (generate_rays). "raw Embree" is
@@ -20,6 +21,12 @@
 // BVH build and the tracing, against raw Embree tracing the same rays with
 // rtcOccluded1M in streams of 256 (incoherent, no filter) on as many
 // threads, with the process CPU seconds of each.
+//
+// --ao-queries: the AO rays of every 8th vertex (--samples each) through
+// each of Embree's occlusion queries on one thread (rtcOccluded1 per ray,
+// rtcOccluded1M streams incoherent and coherent, rtcOccluded8/16 packets in
+// litbake's order and with each receiver's rays sorted by direction), raw
+// (no filter), rays/s from the process CPU seconds.
 //
 // --convergence FILE: run time against error for AO and soft shadows with
 // 1, 4, 16, 64, 256 samples, against a 4096-sample reference (every 8th
@@ -48,6 +55,7 @@
 #include <cstring>
 #include <string>
 #include <ctime>
+#include <utility>
 #include <vector>
 
 using namespace litbake;
@@ -112,7 +120,10 @@ bool make_setup(const std::string& path, Setup& s) {
   l.area.radius = 0.01f * s.diag;
   s.scene.lights = {l};
   s.scene.light_model.two_side = true;  // rooms are seen from inside: trace both sides
-  prepare_lighting(s.scene, s.lighting);
+  if (Status st = prepare_lighting(s.scene, s.lighting); !st) {
+    std::fprintf(stderr, "bench_rays: %s\n", st.message.c_str());
+    return false;
+  }
   s.geo = RayGeometry{s.mesh.positions.data(), s.mesh.vertex_count(), s.mesh.triangles.data(), s.mesh.triangle_count()};
   s.rec = RayReceivers{s.source.data(), s.normals.data(), s.source.size()};
   return true;
@@ -296,6 +307,121 @@ int ao_stage(const Setup& s, int samples, int reps) {
   return 0;
 }
 
+// --ao-queries: one thread, the AO rays of every 8th vertex through each
+// of Embree's occlusion queries. Each receiver's rays sorted into packets of
+// nearby directions: by (ring of 1 - cos^2 in quarters, azimuth in eighths
+// around the vertex normal, eighth of the ring), so a packet of 8 or 16
+// holds neighbours of one elementary interval of the Hammersley set.
+std::vector<RTCRay> sorted_by_direction(const Setup& s, const std::vector<RTCRay>& rays) {
+  std::vector<std::uint32_t> rank(s.mesh.vertex_count(), ~0u);
+  std::uint32_t next = 0;
+  std::vector<std::pair<std::uint64_t, std::size_t>> key(rays.size());
+  for (std::size_t i = 0; i < rays.size(); ++i) {
+    const RTCRay& r = rays[i];
+    if (rank[r.id] == ~0u) rank[r.id] = next++;
+    const glm::vec3 n = glm::normalize(glm::vec3(s.normals[3 * r.id], s.normals[3 * r.id + 1], s.normals[3 * r.id + 2]));
+    const glm::vec3 a = std::fabs(n.x) < 0.9f ? glm::vec3(1, 0, 0) : glm::vec3(0, 1, 0);
+    const glm::vec3 b1 = glm::normalize(glm::cross(a, n)), b2 = glm::cross(n, b1), d(r.dir_x, r.dir_y, r.dir_z);
+    const float z = glm::dot(d, n), u = std::clamp(1.0f - z * z, 0.0f, 0x1.fffffep-1f);
+    const float az = std::atan2(glm::dot(d, b2), glm::dot(d, b1)) / 6.2831853f + 0.5f;
+    const auto bin = std::uint64_t(int(u * 4.0f)) << 6 | std::uint64_t(std::min(7, int(az * 8.0f))) << 3 |
+                     std::uint64_t(int(std::fmod(u * 4.0f, 1.0f) * 8.0f));
+    key[i] = {std::uint64_t(rank[r.id]) << 8 | bin, i};
+  }
+  std::sort(key.begin(), key.end());
+  std::vector<RTCRay> out(rays.size());
+  for (std::size_t i = 0; i < rays.size(); ++i) out[i] = rays[key[i].second];
+  return out;
+}
+
+// Seconds (process CPU) to trace `rays` in packets of K (RTCRayK, occluded
+// one of rtcOccluded4/8/16); `occluded` gets the count.
+template <int K, class Packet, class Occluded>
+double trace_packets(RTCScene scene, const std::vector<RTCRay>& rays, Occluded occluded, std::size_t& n_occ) {
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+  alignas(64) Packet p;
+  alignas(64) int valid[K];
+  n_occ = 0;
+  const double c0 = cpu_seconds();
+  for (std::size_t b = 0; b < rays.size(); b += K) {
+    const std::size_t n = std::min<std::size_t>(K, rays.size() - b);
+    for (std::size_t j = 0; j < std::size_t(K); ++j) {
+      const RTCRay& r = rays[b + std::min(j, n - 1)];
+      valid[j] = j < n ? -1 : 0;
+      p.org_x[j] = r.org_x, p.org_y[j] = r.org_y, p.org_z[j] = r.org_z, p.tnear[j] = r.tnear;
+      p.dir_x[j] = r.dir_x, p.dir_y[j] = r.dir_y, p.dir_z[j] = r.dir_z, p.time[j] = 0.0f, p.tfar[j] = r.tfar;
+      p.mask[j] = r.mask, p.id[j] = r.id, p.flags[j] = 0;
+    }
+    occluded(valid, scene, &ctx, &p);
+    for (std::size_t j = 0; j < n; ++j) n_occ += p.tfar[j] < 0.0f;
+  }
+  return cpu_seconds() - c0;
+}
+
+// Seconds (process CPU) to trace `rays` by rtcOccluded1M in streams of
+// `stream` (0: rtcOccluded1 per ray) with context flags `flags`.
+double trace_streams(RTCScene scene, const std::vector<RTCRay>& rays, unsigned stream, RTCIntersectContextFlags flags,
+                     std::size_t& n_occ) {
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  ctx.flags = flags;
+  std::vector<RTCRay> work(std::max(1u, stream));
+  n_occ = 0;
+  const double c0 = cpu_seconds();
+  for (std::size_t b = 0; b < rays.size(); b += work.size()) {
+    const std::size_t n = std::min(work.size(), rays.size() - b);
+    std::copy(rays.begin() + std::ptrdiff_t(b), rays.begin() + std::ptrdiff_t(b + n), work.begin());
+    if (stream == 0) rtcOccluded1(scene, &ctx, work.data());
+    else rtcOccluded1M(scene, &ctx, work.data(), unsigned(n), sizeof(RTCRay));
+    for (std::size_t k = 0; k < n; ++k) n_occ += work[k].tfar < 0.0f;
+  }
+  return cpu_seconds() - c0;
+}
+
+int ao_queries(const Setup& full, int samples) {
+  Setup s = full;
+  std::vector<std::uint32_t> src;
+  std::vector<float> nrm;
+  for (std::size_t v = 0; v < full.source.size(); v += 8) {
+    src.push_back(std::uint32_t(v));
+    nrm.insert(nrm.end(), &full.normals[3 * v], &full.normals[3 * v] + 3);
+  }
+  s.rec = RayReceivers{src.data(), nrm.data(), src.size()};
+  RayOptions o;
+  o.ao_samples = samples;
+  std::vector<Ray> generated;
+  if (Status e = generate_rays(s.geo, s.rec, s.lighting, o, RayPass::ao, generated); !e) {
+    std::fprintf(stderr, "bench_rays: %s\n", e.message.c_str());
+    return 1;
+  }
+  const std::vector<RTCRay> rays = to_embree(generated), sorted = sorted_by_direction(s, rays);
+  RawEmbree raw(s);
+  _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);  // as while litbake traces
+  _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
+  std::printf("AO, %d samples, %zu receivers (every 8th vertex), %zu rays, one thread, process CPU seconds\n",
+              samples, src.size(), rays.size());
+  auto row = [&](const char* name, double secs, std::size_t occ) {
+    std::printf("  %-52s %7.3f s %7.2f M rays/s  (occluded %zu)\n", name, secs, double(rays.size()) / secs * 1e-6, occ);
+  };
+  std::size_t occ = 0;
+  const auto inc = RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT, coh = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+  row("rtcOccluded1 per ray", trace_streams(raw.scene, rays, 0, inc, occ), occ);
+  for (unsigned n : {256u, 2048u}) {
+    const std::string name = "rtcOccluded1M incoherent, streams of " + std::to_string(n);
+    row(name.c_str(), trace_streams(raw.scene, rays, n, inc, occ), occ);
+  }
+  row("rtcOccluded1M coherent, streams of 256", trace_streams(raw.scene, rays, 256, coh, occ), occ);
+  row("rtcOccluded1M coherent, 256, sorted by direction", trace_streams(raw.scene, sorted, 256, coh, occ), occ);
+  const auto o8 = [](const int* v, RTCScene sc, RTCIntersectContext* c, RTCRay8* p) { rtcOccluded8(v, sc, c, p); };
+  const auto o16 = [](const int* v, RTCScene sc, RTCIntersectContext* c, RTCRay16* p) { rtcOccluded16(v, sc, c, p); };
+  row("rtcOccluded8 packets, litbake's order", trace_packets<8, RTCRay8>(raw.scene, rays, o8, occ), occ);
+  row("rtcOccluded8 packets, sorted by direction", trace_packets<8, RTCRay8>(raw.scene, sorted, o8, occ), occ);
+  row("rtcOccluded16 packets, sorted by direction", trace_packets<16, RTCRay16>(raw.scene, sorted, o16, occ), occ);
+  return 0;
+}
+
 int convergence(const Setup& full, const std::string& csv) {
   // Every 8th vertex receives (all triangles still occlude).
   Setup s = full;
@@ -326,7 +452,10 @@ int convergence(const Setup& full, const std::string& csv) {
       }
       std::vector<float> vis, ao;
       RayStats st;
-      compute_visibility(s.geo, s.rec, s.lighting, o, vis, ao, &st);
+      if (Status e = compute_visibility(s.geo, s.rec, s.lighting, o, vis, ao, &st); !e) {
+        std::fprintf(stderr, "bench_rays: %s\n", e.message.c_str());
+        std::exit(1);
+      }
       secs = pass == RayPass::ao ? st.ao_s : st.shadow_s;
       rays = pass == RayPass::ao ? st.ao_rays : st.shadow_rays;
       return pass == RayPass::ao ? ao : vis;
@@ -367,15 +496,16 @@ int convergence(const Setup& full, const std::string& csv) {
 int main(int argc, char** argv) {
   std::string path, csv;
   int reps = 5, samples = 16;
-  bool stage = false;
+  bool stage = false, queries = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--reps" && i + 1 < argc) reps = std::max(1, std::atoi(argv[++i]));
     else if (a == "--samples" && i + 1 < argc) samples = std::max(1, std::atoi(argv[++i]));
     else if (a == "--convergence" && i + 1 < argc) csv = argv[++i];
     else if (a == "--ao-stage") stage = true;
+    else if (a == "--ao-queries") queries = true;
     else if (a == "--help" || a == "-h") {
-      std::printf("usage: litbake_bench_rays [MESH] [--reps N] [--samples N] [--convergence FILE.csv | --ao-stage]\n");
+      std::printf("usage: litbake_bench_rays [MESH] [--reps N] [--samples N] [--convergence FILE.csv | --ao-stage | --ao-queries]\n");
       return 0;
     } else path = a;
   }
@@ -387,6 +517,7 @@ int main(int argc, char** argv) {
               s.mesh.triangle_count(), samples, samples, reps);
   if (!csv.empty()) return convergence(s, csv);
   if (stage) return ao_stage(s, samples, reps);
+  if (queries) return ao_queries(s, samples);
 
   RawEmbree raw(s);
   std::printf("%-14s %12s %14s %14s %10s %10s %16s\n", "pass", "rays", "raw Embree", "litbake 1T", "ratio 1T",
@@ -400,7 +531,10 @@ int main(int argc, char** argv) {
       o.ao_samples = samples;
     }
     std::vector<Ray> rays;
-    generate_rays(s.geo, s.rec, s.lighting, o, pass, rays);
+    if (Status e = generate_rays(s.geo, s.rec, s.lighting, o, pass, rays); !e) {
+      std::fprintf(stderr, "bench_rays: %s\n", e.message.c_str());
+      return 1;
+    }
     const std::vector<RTCRay> fresh = to_embree(rays);
     std::vector<RTCRay> work;
     std::size_t occluded = 0;
