@@ -402,23 +402,28 @@ int ao_queries(const Setup& full, int samples) {
   _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
   std::printf("AO, %d samples, %zu receivers (every 8th vertex), %zu rays, one thread, process CPU seconds\n",
               samples, src.size(), rays.size());
-  auto row = [&](const char* name, double secs, std::size_t occ) {
-    std::printf("  %-52s %7.3f s %7.2f M rays/s  (occluded %zu)\n", name, secs, double(rays.size()) / secs * 1e-6, occ);
-  };
   std::size_t occ = 0;
+  // One query: its time and its occluded count (every query must agree).
+  auto row = [&](const std::string& name, auto&& trace) {
+    const double secs = trace();
+    std::printf("  %-52s %7.3f s %7.2f M rays/s  (occluded %zu)\n", name.c_str(), secs,
+                double(rays.size()) / secs * 1e-6, occ);
+  };
   const auto inc = RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT, coh = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-  row("rtcOccluded1 per ray", trace_streams(raw.scene, rays, 0, inc, occ), occ);
-  for (unsigned n : {256u, 2048u}) {
-    const std::string name = "rtcOccluded1M incoherent, streams of " + std::to_string(n);
-    row(name.c_str(), trace_streams(raw.scene, rays, n, inc, occ), occ);
-  }
-  row("rtcOccluded1M coherent, streams of 256", trace_streams(raw.scene, rays, 256, coh, occ), occ);
-  row("rtcOccluded1M coherent, 256, sorted by direction", trace_streams(raw.scene, sorted, 256, coh, occ), occ);
+  row("rtcOccluded1 per ray", [&] { return trace_streams(raw.scene, rays, 0, inc, occ); });
+  for (unsigned n : {256u, 2048u})
+    row("rtcOccluded1M incoherent, streams of " + std::to_string(n),
+        [&] { return trace_streams(raw.scene, rays, n, inc, occ); });
+  row("rtcOccluded1M coherent, streams of 256", [&] { return trace_streams(raw.scene, rays, 256, coh, occ); });
+  row("rtcOccluded1M coherent, 256, sorted by direction",
+      [&] { return trace_streams(raw.scene, sorted, 256, coh, occ); });
   const auto o8 = [](const int* v, RTCScene sc, RTCIntersectContext* c, RTCRay8* p) { rtcOccluded8(v, sc, c, p); };
   const auto o16 = [](const int* v, RTCScene sc, RTCIntersectContext* c, RTCRay16* p) { rtcOccluded16(v, sc, c, p); };
-  row("rtcOccluded8 packets, litbake's order", trace_packets<8, RTCRay8>(raw.scene, rays, o8, occ), occ);
-  row("rtcOccluded8 packets, sorted by direction", trace_packets<8, RTCRay8>(raw.scene, sorted, o8, occ), occ);
-  row("rtcOccluded16 packets, sorted by direction", trace_packets<16, RTCRay16>(raw.scene, sorted, o16, occ), occ);
+  row("rtcOccluded8 packets, litbake's order", [&] { return trace_packets<8, RTCRay8>(raw.scene, rays, o8, occ); });
+  row("rtcOccluded8 packets, sorted by direction",
+      [&] { return trace_packets<8, RTCRay8>(raw.scene, sorted, o8, occ); });
+  row("rtcOccluded16 packets, sorted by direction",
+      [&] { return trace_packets<16, RTCRay16>(raw.scene, sorted, o16, occ); });
   return 0;
 }
 
