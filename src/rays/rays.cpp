@@ -719,6 +719,8 @@ void ao_rays_of(const Context& c, const Receiver& rv, std::size_t slot, Counters
   const int count = c.opt.ao_samples;
   counters.total[slot] = std::uint32_t(count);
   samples_done += std::uint64_t(count);
+  // rv.g is c.gnormal[rv.id] (or a face's normal past every position id),
+  // so g_dot_d is what needs_filter tests.
   hemisphere_rays(rv, count, hash3(c.opt.seed, rv.id, 0xA0A0A0A0u),
                   [&](int, const glm::vec3& o, const glm::vec3& d, float g_dot_d) {
     init_ray(batches.next(), o, d, c.ao_distance, rv.id);
@@ -1057,7 +1059,9 @@ std::uint64_t trace_pass(const Context& c, RTCScene scene, RayPass pass, std::si
   // Shadow rays of neighbouring vertices toward one light are coherent and
   // Embree's packet traversal of streams pays for them (measured: about
   // 1.5x on the conference room); AO directions are not, so AO rays go
-  // through the single-ray path.
+  // through the incoherent stream path (groups of up to 64 rays of one
+  // octant), which traces them faster than single rays or packets
+  // (docs/speed.md, AO on the Armadillo).
   const bool coherent = pass == RayPass::shadows && c.opt.coherent_order;
   std::atomic<std::uint64_t> traced{0};
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, grain), [&](const tbb::blocked_range<std::size_t>& r) {
