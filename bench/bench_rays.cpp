@@ -307,6 +307,19 @@ int ao_stage(const Setup& s, int samples, int reps) {
   return 0;
 }
 
+// `full` with every 8th vertex as a receiver (all triangles still occlude):
+// `s` gets the setup, `src` and `nrm` the receivers' arrays it points to.
+void every_8th_vertex(const Setup& full, Setup& s, std::vector<std::uint32_t>& src, std::vector<float>& nrm) {
+  s = full;
+  for (std::size_t v = 0; v < full.source.size(); v += 8) {
+    src.push_back(std::uint32_t(v));
+    nrm.insert(nrm.end(), &full.normals[3 * v], &full.normals[3 * v] + 3);
+  }
+  s.geo = RayGeometry{full.mesh.positions.data(), full.mesh.vertex_count(), full.mesh.triangles.data(),
+                      full.mesh.triangle_count()};
+  s.rec = RayReceivers{src.data(), nrm.data(), src.size()};
+}
+
 // --ao-queries: one thread, the AO rays of every 8th vertex through each
 // of Embree's occlusion queries. Each receiver's rays sorted into packets of
 // nearby directions: by (ring of 1 - cos^2 in quarters, azimuth in eighths
@@ -381,14 +394,10 @@ double trace_streams(RTCScene scene, const std::vector<RTCRay>& rays, unsigned s
 }
 
 int ao_queries(const Setup& full, int samples) {
-  Setup s = full;
+  Setup s;
   std::vector<std::uint32_t> src;
   std::vector<float> nrm;
-  for (std::size_t v = 0; v < full.source.size(); v += 8) {
-    src.push_back(std::uint32_t(v));
-    nrm.insert(nrm.end(), &full.normals[3 * v], &full.normals[3 * v] + 3);
-  }
-  s.rec = RayReceivers{src.data(), nrm.data(), src.size()};
+  every_8th_vertex(full, s, src, nrm);
   RayOptions o;
   o.ao_samples = samples;
   std::vector<Ray> generated;
@@ -428,17 +437,10 @@ int ao_queries(const Setup& full, int samples) {
 }
 
 int convergence(const Setup& full, const std::string& csv) {
-  // Every 8th vertex receives (all triangles still occlude).
-  Setup s = full;
+  Setup s;
   std::vector<std::uint32_t> src;
   std::vector<float> nrm;
-  for (std::size_t v = 0; v < full.source.size(); v += 8) {
-    src.push_back(std::uint32_t(v));
-    nrm.insert(nrm.end(), &full.normals[3 * v], &full.normals[3 * v] + 3);
-  }
-  s.geo = RayGeometry{full.mesh.positions.data(), full.mesh.vertex_count(), full.mesh.triangles.data(),
-                      full.mesh.triangle_count()};
-  s.rec = RayReceivers{src.data(), nrm.data(), src.size()};
+  every_8th_vertex(full, s, src, nrm);
   std::FILE* f = std::fopen(csv.c_str(), "w");
   if (!f) {
     std::fprintf(stderr, "bench_rays: cannot write %s\n", csv.c_str());
