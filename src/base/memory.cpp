@@ -1,4 +1,5 @@
-// base/memory.cpp: memory_available and memory_text (memory.h).
+// base/memory.cpp: memory_available, memory_text and advise_huge_pages
+// (memory.h).
 #include "base/memory.h"
 
 #include <algorithm>
@@ -6,6 +7,7 @@
 #include <fstream>
 #include <limits>
 
+#include <sys/mman.h>
 #include <sys/resource.h>
 #include <unistd.h>
 
@@ -49,6 +51,18 @@ std::uint64_t memory_available() {
     least = std::min(least, as > used ? as - used : 0);
   }
   return std::min({least, limit_of(RLIMIT_DATA), cgroup_limit()});
+}
+
+void advise_huge_pages(void* p, std::size_t bytes) {
+#ifdef MADV_HUGEPAGE
+  constexpr std::uintptr_t kHuge = std::uintptr_t(2) << 20;
+  const std::uintptr_t begin = (reinterpret_cast<std::uintptr_t>(p) + kHuge - 1) & ~(kHuge - 1);
+  const std::uintptr_t end = (reinterpret_cast<std::uintptr_t>(p) + bytes) & ~(kHuge - 1);
+  if (end > begin) ::madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);  // a hint: failure is harmless
+#else
+  (void)p;
+  (void)bytes;
+#endif
 }
 
 std::string memory_text(double bytes) {

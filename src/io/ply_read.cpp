@@ -14,11 +14,12 @@
 #include <litbake/normals.h>
 
 #include "base/file_data.h"
+#include "base/memory.h"
 #include "io/load_shared.h"
 #include "io/ply_asset.h"
 
+#include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
-#include <tbb/parallel_reduce.h>
 
 #include <algorithm>
 #include <atomic>
@@ -383,6 +384,7 @@ template <bool Swap>
 class BinaryReader {
  public:
   static constexpr bool binary = true;
+  static constexpr bool swapped = Swap;
   BinaryReader(const char* p, const char* end) : p_(p), end_(end) {}
 
   std::size_t remaining() const { return std::size_t(end_ - p_); }
@@ -837,8 +839,9 @@ Status read_record(R& r, const Element& e, std::uint64_t rec, Loaded& loaded, do
 }
 
 // Vertex `v` from its slots: a finite position, the normal (unusable ones
-// counted) and the colour where the file has them.
-Status store_vertex(const double (&slot)[kSlots], std::size_t v, Loaded& loaded) {
+// counted in `invalid_normals`) and the colour where the file has them.
+// Vertices apart may be stored at the same time (read_vertices_parallel).
+Status store_vertex(const double (&slot)[kSlots], std::size_t v, Loaded& loaded, std::size_t& invalid_normals) {
   Mesh& m = loaded.mesh;
   float* pos = &m.positions[3 * v];
   for (int k = 0; k < 3; ++k) {
@@ -852,7 +855,7 @@ Status store_vertex(const double (&slot)[kSlots], std::size_t v, Loaded& loaded)
   if (loaded.have_normals) {
     float* nrm = &m.normals[3 * v];
     for (int k = 0; k < 3; ++k) nrm[k] = float(slot[kNX + k]);
-    if (!usable_normal(nrm)) ++m.counts.invalid_normals;
+    if (!usable_normal(nrm)) ++invalid_normals;
   }
   if (loaded.have_colors) {
     float* c = &m.colors[4 * v];
@@ -863,6 +866,279 @@ Status store_vertex(const double (&slot)[kSlots], std::size_t v, Loaded& loaded)
     m.texcoords[2 * v + 1] = float(slot[kT]);
   }
   return Status::success();
+}
+
+// ---- binary elements in parallel slices ------------------------------------
+// A binary vertex element has records of one size (no lists), and so has a
+// face element whose every record is a triangle (its only list holds 3
+// indices): record i then starts at i times that size, and slices of records
+// are read at once, each on its own thread, straight into the mesh's arrays,
+// with the values, checks and messages of the record-by-record reading
+// (read_record, store_vertex, read_face_indices) in file order: where
+// several slices find a bad record, the first one in the file is named.
+
+// A scalar property's place in its record.
+struct Field {
+  std::size_t offset = 0;
+  Type type = Type::f32;
+  int target = kNoTarget;
+  double scale = 1.0;
+  PlyColumn* keep = nullptr;  // the asset's column it is kept in
+};
+
+std::vector<Field> scalar_fields(const Element& e, Loaded& loaded) {
+  std::vector<Field> fields;
+  std::size_t offset = 0;
+  for (const Property& p : e.props) {
+    if (!p.is_list)
+      fields.push_back({offset, p.type, p.target, p.scale, p.keep >= 0 ? &loaded.column(e, p) : nullptr});
+    offset += type_size(p.is_list ? p.count_type : p.type);
+  }
+  return fields;
+}
+
+// A value of type T at `at` in the host's byte order (big-endian data
+// swapped) into `host`, and as a double.
+template <bool Swap, class T>
+double load_value(const unsigned char* at, unsigned char* host) {
+  T v;
+  std::memcpy(&v, at, sizeof v);
+  if constexpr (Swap && sizeof(T) > 1) v = byteswap(v);
+  std::memcpy(host, &v, sizeof v);
+  return double(v);
+}
+
+// load_value for a value of type `t` (decode's value).
+template <bool Swap>
+double field_value(const unsigned char* at, Type t, unsigned char* host) {
+  switch (t) {
+    case Type::i8: return load_value<Swap, std::int8_t>(at, host);
+    case Type::u8: return load_value<Swap, std::uint8_t>(at, host);
+    case Type::i16: return load_value<Swap, std::int16_t>(at, host);
+    case Type::u16: return load_value<Swap, std::uint16_t>(at, host);
+    case Type::i32: return load_value<Swap, std::int32_t>(at, host);
+    case Type::u32: return load_value<Swap, std::uint32_t>(at, host);
+    case Type::f32: return load_value<Swap, float>(at, host);
+    case Type::f64: return load_value<Swap, double>(at, host);
+  }
+  return 0.0;
+}
+
+// Record `rec` of `fields` (starting at `r`): slots fed, kept values into
+// their columns (read_record's binary reading).
+template <bool Swap>
+void read_fields(const unsigned char* r, const std::vector<Field>& fields, std::uint64_t rec, double (&slot)[kSlots]) {
+  for (const Field& f : fields) {
+    unsigned char host[8];
+    const double v = field_value<Swap>(r + f.offset, f.type, host);
+    if (f.keep) {
+      const std::size_t n = type_size(f.type);
+      std::memcpy(f.keep->data.data() + std::size_t(rec) * n, host, n);
+    }
+    if (f.target >= 0) slot[f.target] = v * f.scale;
+  }
+}
+
+// The least of `value` and `x`, kept in `value` by every thread.
+void keep_least(std::atomic<std::uint64_t>& value, std::uint64_t x) {
+  std::uint64_t seen = value.load();
+  while (x < seen && !value.compare_exchange_weak(seen, x)) {
+  }
+}
+
+// The vertex element `e` (fixed size, check_counts has bounded its count by
+// the data) from `data` in parallel slices; store_vertex's message for the
+// first bad vertex.
+template <bool Swap>
+Status read_vertices_parallel(const unsigned char* data, const Element& e, Loaded& loaded) {
+  const std::vector<Field> fields = scalar_fields(e, loaded);
+  const std::size_t size = e.min_binary_size();
+  const std::uint64_t n = e.count;
+  std::atomic<std::uint64_t> first_bad{n};
+  std::atomic<std::size_t> invalid{0};
+  tbb::parallel_for(tbb::blocked_range<std::uint64_t>(0, n, 1 << 14), [&](const tbb::blocked_range<std::uint64_t>& b) {
+    std::size_t slice_invalid = 0;
+    for (std::uint64_t rec = b.begin(); rec < b.end() && rec < first_bad.load(std::memory_order_relaxed); ++rec) {
+      double slot[kSlots] = {0, 0, 0, 0, 0, 0, 0, 0, 0, 1};
+      read_fields<Swap>(data + std::size_t(rec) * size, fields, rec, slot);
+      if (!store_vertex(slot, std::size_t(rec), loaded, slice_invalid)) {
+        keep_least(first_bad, rec);
+        break;
+      }
+    }
+    invalid += slice_invalid;
+  });
+  loaded.mesh.counts.invalid_normals += invalid.load();
+  if (const std::uint64_t rec = first_bad.load(); rec < n) {
+    double slot[kSlots] = {0, 0, 0, 0, 0, 0, 0, 0, 0, 1};
+    read_fields<Swap>(data + std::size_t(rec) * size, fields, rec, slot);
+    std::size_t ignored = 0;
+    return store_vertex(slot, std::size_t(rec), loaded, ignored);
+  }
+  return Status::success();
+}
+
+// The face element `e`'s index list, where the element is one for the
+// parallel reading: scalars and that one list. Null otherwise.
+const Property* lone_index_list(const Element& e) {
+  const Property* list = nullptr;
+  for (const Property& p : e.props) {
+    if (!p.is_list) continue;
+    if (list || p.target != kIndexList) return nullptr;
+    list = &p;
+  }
+  return list;
+}
+
+// Where a face record's values lie when it is a triangle.
+struct FaceLayout {
+  std::vector<Field> fields;  // its scalars
+  const Property* list = nullptr;
+  std::size_t list_at = 0;    // where the list's count is
+  std::size_t size = 0;       // the record's size
+};
+
+// What the slices found first: a record that is not a triangle (the
+// records after it may lie elsewhere) or an index out of range.
+struct FaceStop {
+  std::atomic<std::uint64_t> not_triangle, bad_index;
+  explicit FaceStop(std::uint64_t n) : not_triangle(n), bad_index(n) {}
+  std::uint64_t first() const {
+    return std::min(not_triangle.load(std::memory_order_relaxed), bad_index.load(std::memory_order_relaxed));
+  }
+};
+
+// Face record `rec` at `r` as a triangle of indices of type I into `tri`,
+// kept scalars into their columns: false where its list does not hold 3
+// indices.
+template <bool Swap, class I>
+bool triangle_of(const unsigned char* r, const FaceLayout& f, std::uint64_t rec, std::int64_t (&tri)[3]) {
+  if (!f.fields.empty()) {
+    double slot[kSlots];
+    read_fields<Swap>(r, f.fields, rec, slot);
+  }
+  unsigned char host[8];
+  if (field_value<Swap>(r + f.list_at, f.list->count_type, host) != 3.0) return false;
+  const unsigned char* items = r + f.list_at + type_size(f.list->count_type);
+  for (int k = 0; k < 3; ++k) {
+    I v;
+    std::memcpy(&v, items + k * sizeof(I), sizeof(I));
+    if constexpr (Swap && sizeof(I) > 1) v = byteswap(v);
+    tri[k] = std::int64_t(v);
+  }
+  return true;
+}
+
+// Face records [b, e) into the mesh's arrays from triangle `t0` on, until
+// one is not a triangle or has an index out of range (noted in `stop`).
+// Returns the faces with a repeated index.
+template <bool Swap, class I>
+std::size_t triangle_slice(const unsigned char* data, const FaceLayout& f, std::uint64_t b, std::uint64_t e,
+                           std::uint64_t nv, std::uint64_t first_record, std::size_t t0, Mesh& m, FaceStop& stop) {
+  std::size_t repeated = 0;
+  std::uint32_t* out = m.triangles.data() + 3 * t0;
+  std::uint32_t* source = m.triangle_source.data() + t0;
+  for (std::uint64_t rec = b; rec < e && rec < stop.first(); ++rec) {
+    std::int64_t tri[3];
+    if (!triangle_of<Swap, I>(data + std::size_t(rec) * f.size, f, rec, tri)) {
+      keep_least(stop.not_triangle, rec);
+      break;
+    }
+    bool bad = false;
+    for (int k = 0; k < 3; ++k) bad = bad || tri[k] < 0 || std::uint64_t(tri[k]) >= nv;
+    if (bad) {
+      keep_least(stop.bad_index, rec);
+      break;
+    }
+    std::uint32_t* t = out + 3 * std::size_t(rec);
+    for (int k = 0; k < 3; ++k) t[k] = std::uint32_t(tri[k]);
+    repeated += t[0] == t[1] || t[0] == t[2] || t[1] == t[2];  // has_repeated_index of a triangle
+    source[rec] = std::uint32_t(first_record + rec);
+  }
+  return repeated;
+}
+
+// The face element's `n` records from `data` in parallel slices, as
+// triangles of indices of type I; false where a record is not a triangle
+// (the mesh then as it was), else true with `status`.
+template <bool Swap, class I>
+bool triangles_of_type(const unsigned char* data, const FaceLayout& f, std::uint64_t n, Loaded& loaded,
+                       Status& status) {
+  Mesh& m = loaded.mesh;
+  const std::uint64_t nv = loaded.vertex_count, first_record = m.counts.file_faces;
+  const std::size_t t0 = m.triangle_source.size();
+  detail::reserve_huge(m.triangles, 3 * (t0 + std::size_t(n)));
+  detail::reserve_huge(m.triangle_source, t0 + std::size_t(n));
+  m.triangles.resize(3 * (t0 + std::size_t(n)));
+  m.triangle_source.resize(t0 + std::size_t(n));
+  FaceStop stop(n);
+  std::atomic<std::size_t> repeated{0};
+  tbb::parallel_for(tbb::blocked_range<std::uint64_t>(0, n, 1 << 14), [&](const tbb::blocked_range<std::uint64_t>& b) {
+    repeated += triangle_slice<Swap, I>(data, f, b.begin(), b.end(), nv, first_record, t0, m, stop);
+  });
+  if (stop.not_triangle.load() < stop.bad_index.load()) {
+    m.triangles.resize(3 * t0);
+    m.triangle_source.resize(t0);
+    return false;
+  }
+  if (const std::uint64_t rec = stop.bad_index.load(); rec < n) {
+    std::int64_t tri[3];
+    triangle_of<Swap, I>(data + std::size_t(rec) * f.size, f, rec, tri);
+    const std::int64_t* bad = std::find_if(tri, tri + 3, [&](std::int64_t i) { return i < 0 || std::uint64_t(i) >= nv; });
+    status = Status::error(index_error("face", first_record + rec, *bad, nv));
+    return true;
+  }
+  m.counts.file_faces += n;
+  m.counts.repeated_index_faces += repeated.load();
+  status = Status::success();
+  return true;
+}
+
+// The face element `e` read in parallel slices into the mesh where every
+// record is a triangle (then true, `status` says how it went); false, with
+// the mesh as it was, where a record is not (the record-by-record reading
+// then reads the element).
+template <bool Swap>
+bool read_triangles_parallel(const unsigned char* data, std::size_t available, const Element& e, Loaded& loaded,
+                             Status& status) {
+  FaceLayout f;
+  f.list = lone_index_list(e);
+  if (!f.list || e.count == 0 || !loaded.adding_directly()) return false;
+  f.fields = scalar_fields(e, loaded);
+  for (const Property& p : e.props) {
+    if (&p == f.list) break;
+    f.list_at += type_size(p.type);
+  }
+  f.size = e.min_binary_size() + 3 * type_size(f.list->type);
+  if (e.count > available / f.size) return false;
+  switch (f.list->type) {
+    case Type::i8: return triangles_of_type<Swap, std::int8_t>(data, f, e.count, loaded, status);
+    case Type::u8: return triangles_of_type<Swap, std::uint8_t>(data, f, e.count, loaded, status);
+    case Type::i16: return triangles_of_type<Swap, std::int16_t>(data, f, e.count, loaded, status);
+    case Type::u16: return triangles_of_type<Swap, std::uint16_t>(data, f, e.count, loaded, status);
+    case Type::i32: return triangles_of_type<Swap, std::int32_t>(data, f, e.count, loaded, status);
+    case Type::u32: return triangles_of_type<Swap, std::uint32_t>(data, f, e.count, loaded, status);
+    default: return false;  // bind_properties: index lists are of integers
+  }
+}
+
+// A binary vertex or all-triangle face element read in parallel slices
+// (then true, `status` says how it went, and the reader is past it); false
+// where the element is for the record-by-record reading.
+template <class R>
+bool read_element_parallel(R& r, const Element& e, Loaded& loaded, Status& status) {
+  constexpr bool swap = R::swapped;
+  const auto* data = reinterpret_cast<const unsigned char*>(r.position());
+  if (e.kind == Kind::vertex && e.fixed_size()) {
+    const std::size_t size = e.min_binary_size();
+    if (e.count > r.remaining() / size) return false;  // truncated: the record-by-record reading says where
+    status = read_vertices_parallel<swap>(data, e, loaded);
+    r.advance(std::size_t(e.count) * size);
+    return true;
+  }
+  if (e.kind != Kind::face || !read_triangles_parallel<swap>(data, r.remaining(), e, loaded, status)) return false;
+  r.advance(std::size_t(e.count) * (e.min_binary_size() + 3 * type_size(lone_index_list(e)->type)));
+  return true;
 }
 
 // Every record of element `e`: vertices into the mesh, faces and strips
@@ -879,6 +1155,10 @@ Status read_element(R& r, const Element& e, Loaded& loaded) {
       if (size > 0) r.skip(Type::u8, e.count * size);
       return Status::success();
     }
+    if (Status s; read_element_parallel(r, e, loaded, s)) {
+      if (s && e.kind == Kind::vertex) loaded.positions_ready = true;
+      return s;
+    }
   }
   if (e.props.empty()) return Status::success();  // records without values: nothing to read
   Mesh& m = loaded.mesh;
@@ -892,7 +1172,7 @@ Status read_element(R& r, const Element& e, Loaded& loaded) {
     if (Status s = read_record(r, e, rec, loaded, slot); !s) return s;
     if (!r.end_record()) return read_failure(Got::eol, r, e, rec);
     if (e.kind == Kind::vertex) {
-      if (Status s = store_vertex(slot, std::size_t(rec), loaded); !s) {
+      if (Status s = store_vertex(slot, std::size_t(rec), loaded, m.counts.invalid_normals); !s) {
         if constexpr (!R::binary) s.message = "line " + std::to_string(r.record_line()) + ": " + s.message;
         return s;
       }
@@ -963,13 +1243,14 @@ void prepare_vertices(const Element& vertex, Loaded& loaded) {
   loaded.vertex_count = vertex.count;
   Mesh& m = loaded.mesh;
   const std::size_t nv = std::size_t(vertex.count);
+  detail::reserve_huge(m.positions, 3 * nv);
   m.positions.resize(3 * nv);
   loaded.have_normals = has_slot(vertex, kNX) && has_slot(vertex, kNY) && has_slot(vertex, kNZ);
   loaded.have_colors = has_slot(vertex, kR) || has_slot(vertex, kG) || has_slot(vertex, kB);
   loaded.have_texcoords = has_slot(vertex, kS) && has_slot(vertex, kT);
-  if (loaded.have_normals) m.normals.resize(3 * nv);
-  if (loaded.have_colors) m.colors.resize(4 * nv);
-  if (loaded.have_texcoords) m.texcoords.resize(2 * nv);
+  if (loaded.have_normals) detail::reserve_huge(m.normals, 3 * nv), m.normals.resize(3 * nv);
+  if (loaded.have_colors) detail::reserve_huge(m.colors, 4 * nv), m.colors.resize(4 * nv);
+  if (loaded.have_texcoords) detail::reserve_huge(m.texcoords, 2 * nv), m.texcoords.resize(2 * nv);
   m.counts.file_vertices = nv;
 }
 
