@@ -9,8 +9,12 @@
 #include <litbake/mesh.h>
 
 #include "base/file_data.h"
-#include "io/load_shared.h"
+#include "base/memory.h"
 #include "base/weld.h"
+#include "io/load_shared.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_reduce.h>
 
 #include <algorithm>
 #include <bit>
@@ -18,6 +22,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <functional>
 #include <string>
 #include <string_view>
 #include <unordered_map>
@@ -85,6 +90,34 @@ std::string count_mismatch(std::size_t size, std::uint32_t n) {
          std::to_string(held) + " (" + std::to_string(size) + " bytes)";
 }
 
+Status weld_facet_by_facet(std::string_view d, std::uint32_t n, Mesh& m);
+
+// The `n` binary facets of `d` (little-endian, as the host) welded in
+// parallel (base/weld.h's weld_in_order: the vertices and triangles
+// add_facet gives, facet by facet); returns n, or the first facet with a
+// non-finite coordinate.
+std::size_t weld_binary(std::string_view d, std::uint32_t n, Mesh& m) {
+  const std::size_t corners = 3 * std::size_t(n);
+  detail::reserve_huge(m.triangles, corners);
+  m.triangles.resize(corners);
+  const detail::RecordPositions in{reinterpret_cast<const unsigned char*>(d.data()) + 84 + 12, 50, 3, 12};
+  if (const std::size_t bad = detail::weld_in_order(in, corners, m.triangles.data(), m.positions); bad < corners)
+    return bad / 3;
+  detail::reserve_huge(m.triangle_source, n);
+  m.triangle_source.resize(n);
+  m.counts.repeated_index_faces = tbb::parallel_reduce(
+      tbb::blocked_range<std::size_t>(0, n, 1 << 16), std::size_t(0),
+      [&](const tbb::blocked_range<std::size_t>& b, std::size_t repeated) {
+        for (std::size_t f = b.begin(); f < b.end(); ++f) {
+          m.triangle_source[f] = std::uint32_t(f);
+          repeated += detail::has_repeated_index(&m.triangles[3 * f], 3);
+        }
+        return repeated;
+      },
+      std::plus<>());
+  return n;
+}
+
 // 80-byte header, facet count, then `n` 50-byte facets (normal, three
 // vertices, attribute word), little-endian.
 Status load_binary(std::string_view d, std::uint32_t n, Mesh& m, Warnings& warnings, const LoadLimits& limits) {
@@ -104,6 +137,19 @@ Status load_binary(std::string_view d, std::uint32_t n, Mesh& m, Warnings& warni
   if (n > limits.max_faces)
     return Status::error("binary STL claims " + std::to_string(n) + " facets, more than the limit of " +
                          std::to_string(limits.max_faces));
+  if (std::endian::native == std::endian::little && 3 * std::size_t(n) < detail::kWeldInOrderMax) {
+    if (const std::size_t bad = weld_binary(d, n, m); bad < n) return Status::error(non_finite(bad));
+  } else if (Status s = weld_facet_by_facet(d, n, m); !s) {
+    return s;
+  }
+  m.counts.file_faces = n;
+  m.counts.file_vertices = 3 * std::size_t(n);
+  return Status::success();
+}
+
+// The `n` binary facets of `d` welded facet by facet (add_facet), in file
+// order.
+Status weld_facet_by_facet(std::string_view d, std::uint32_t n, Mesh& m) {
   m.triangles.reserve(3 * std::size_t(n));
   m.triangle_source.reserve(n);
   Welder w(m, n);
@@ -120,8 +166,6 @@ Status load_binary(std::string_view d, std::uint32_t n, Mesh& m, Warnings& warni
       }
     if (!add_facet(m, w, v, f)) return Status::error(non_finite(f));
   }
-  m.counts.file_faces = n;
-  m.counts.file_vertices = 3 * std::size_t(n);
   return Status::success();
 }
 
