@@ -150,6 +150,22 @@ class FileData {
     if (map_) ::munmap(map_, size_);
   }
 
+  // Maps the first `size` bytes (size > 0) of the regular file open as
+  // `fd`, which stays open (the caller closes it): false where mapping
+  // fails (then nothing is held).
+  inline bool map(int fd, std::size_t size) {
+    if (map_ || size == 0) return false;
+    int flags = MAP_PRIVATE;
+#ifdef MAP_POPULATE
+    flags |= MAP_POPULATE;
+#endif
+    void* m = ::mmap(nullptr, size, PROT_READ, flags, fd, 0);
+    if (m == MAP_FAILED) return false;
+    map_ = m;
+    size_ = size;
+    return true;
+  }
+
   // Opens `path` with open_regular_file (regular files only, checked on the
   // open descriptor) and takes its st_size bytes: mapped, or read where
   // mapping fails. Bytes the file gains after the fstat are not read.
@@ -157,18 +173,9 @@ class FileData {
     int fd = -1;
     std::size_t size = 0;
     if (Status s = open_regular_file(path, fd, size); !s) return s;
-    if (size > 0) {
-      int flags = MAP_PRIVATE;
-#ifdef MAP_POPULATE
-      flags |= MAP_POPULATE;
-#endif
-      void* m = ::mmap(nullptr, size, PROT_READ, flags, fd, 0);
-      if (m != MAP_FAILED) {
-        map_ = m;
-        size_ = size;
-        ::close(fd);
-        return Status::success();
-      }
+    if (map(fd, size)) {
+      ::close(fd);
+      return Status::success();
     }
     buf_.resize(size);
     std::size_t got = 0;

@@ -560,7 +560,7 @@ std::string decompress_gltf(const Compressed& c, const DecodeBudget& budget, tin
   }
 }
 
-std::vector<unsigned char> stand_in_file(const json& stand_in, const std::vector<unsigned char>& file, bool glb,
+std::vector<unsigned char> stand_in_file(const json& stand_in, const unsigned char* file, std::size_t size, bool glb,
                                          std::size_t json_size) {
   std::string text = stand_in.dump();
   if (!glb) return std::vector<unsigned char>(text.begin(), text.end());
@@ -569,7 +569,7 @@ std::vector<unsigned char> stand_in_file(const json& stand_in, const std::vector
   const std::size_t rest = 20 + json_size;  // the chunks after the file's JSON chunk
   std::vector<unsigned char> out(20);
   out.insert(out.end(), text.begin(), text.end());
-  out.insert(out.end(), file.begin() + std::ptrdiff_t(rest), file.end());
+  out.insert(out.end(), file + rest, file + size);
   auto put32 = [&](std::size_t at, std::uint64_t x) {
     for (int k = 0; k < 4; ++k) out[at + std::size_t(k)] = static_cast<unsigned char>(x >> (8 * k));
   };

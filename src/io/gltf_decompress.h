@@ -79,9 +79,10 @@ bool meshopt_placeholder(const nlohmann::json& root, std::size_t buffer, bool gl
 std::string check_compressed(const nlohmann::json& root, bool glb, Compressed& out);
 
 // Stage 2: the bytes tinygltf parses for `stand_in`: its JSON text, or for
-// a GLB (`file`, whose JSON chunk is `json_size` bytes) the same container
-// with the stand-in as its JSON chunk and the file's other chunks after it.
-std::vector<unsigned char> stand_in_file(const nlohmann::json& stand_in, const std::vector<unsigned char>& file,
+// a GLB (`file`, `size` bytes, whose JSON chunk is `json_size` bytes) the
+// same container with the stand-in as its JSON chunk and the file's other
+// chunks after it.
+std::vector<unsigned char> stand_in_file(const nlohmann::json& stand_in, const unsigned char* file, std::size_t size,
                                          bool glb, std::size_t json_size);
 
 // What decompress_gltf may decode: `input_bytes`, the file and its external

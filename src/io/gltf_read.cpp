@@ -11,8 +11,10 @@
 #include <litbake/normals.h>
 
 #include "base/file_data.h"
-#include "io/gltf_asset.h"
+#include "base/memory.h"
+#include "base/parallel.h"
 #include "base/side_file.h"
+#include "io/gltf_asset.h"
 #include "io/gltf_decompress.h"
 #include "io/load_shared.h"
 
@@ -23,8 +25,12 @@
 #include <glm/gtc/quaternion.hpp>
 #include <glm/gtc/type_ptr.hpp>
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cctype>
 #include <cmath>
 #include <cstdio>
@@ -153,14 +159,25 @@ std::string read_bytes(const Fd& f, std::uint64_t n, std::vector<unsigned char>&
   return "";
 }
 
+// The file's bytes: mapped (`mapped`), else read into `owned` (where
+// mapping fails, and for the stand-in file of gltf_decompress.h).
 struct Input {
-  std::vector<unsigned char> file;
+  detail::FileData mapped;
+  std::vector<unsigned char> owned;
+  const unsigned char* data = nullptr;
+  std::size_t size = 0;
   const char* json = nullptr;  // the JSON text: the whole .gltf, or a GLB's JSON chunk
   std::size_t json_size = 0;
   bool glb = false;
   bool has_bin = false;  // GLB with a BIN chunk
   std::uint64_t bin_size = 0;
 };
+
+// The input's bytes are those it owns.
+void own(Input& in) {
+  in.data = in.owned.data();
+  in.size = in.owned.size();
+}
 
 void read_input(const std::string& path, Input& in) {
   Fd f;
@@ -169,7 +186,13 @@ void read_input(const std::string& path, Input& in) {
     reject((f.fd < 0 ? "cannot open file: " : "cannot read file: ") + why);
   if (size == 0) reject("empty file");
   if (size > std::numeric_limits<std::uint32_t>::max()) reject("the file is 4 GiB or larger (tinygltf reads less)");
-  if (std::string why = read_bytes(f, size, in.file); !why.empty()) reject("cannot read file: " + why);
+  if (in.mapped.map(f.fd, std::size_t(size))) {
+    in.data = reinterpret_cast<const unsigned char*>(in.mapped.view().data());
+    in.size = std::size_t(size);
+    return;
+  }
+  if (std::string why = read_bytes(f, size, in.owned); !why.empty()) reject("cannot read file: " + why);
+  own(in);
 }
 
 // ---- Stage 2: the GLB container ----
@@ -183,12 +206,12 @@ std::uint32_t le32(const unsigned char* p) {
 // 4-byte boundaries: JSON first, then at most one BIN chunk; chunks of other
 // types after them are ignored, as the spec requires.
 void split_glb(Input& in) {
-  const std::vector<unsigned char>& f = in.file;
-  const std::uint64_t n = f.size();
-  in.glb = n >= 4 && std::memcmp(f.data(), "glTF", 4) == 0;
+  const unsigned char* f = in.data;
+  const std::uint64_t n = in.size;
+  in.glb = n >= 4 && std::memcmp(f, "glTF", 4) == 0;
   if (!in.glb) {
-    in.json = reinterpret_cast<const char*>(f.data());
-    in.json_size = f.size();
+    in.json = reinterpret_cast<const char*>(f);
+    in.json_size = in.size;
     return;
   }
   if (n < 20) reject("truncated GLB: " + num(n) + " bytes, less than the 12-byte header and a chunk header");
@@ -200,7 +223,7 @@ void split_glb(Input& in) {
   if (json_length == 0 || json_length > n - 20)
     reject("the GLB's JSON chunk (" + num(json_length) + " bytes) does not fit the file");
   if (json_length % 4 != 0) reject("the GLB's JSON chunk length " + num(json_length) + " is not a multiple of 4");
-  in.json = reinterpret_cast<const char*>(f.data() + 20);
+  in.json = reinterpret_cast<const char*>(f + 20);
   in.json_size = json_length;
   const std::uint64_t at = 20 + std::uint64_t(json_length);
   if (at == n) return;
@@ -874,8 +897,7 @@ void parse_model(const Input& in, const json& root, BufferFiles& files, std::vec
   loader.SetImageLoader(&keep_image, &images);
   std::string err, warn;  // tinygltf's warnings concern only images, which litbake does not read
   const bool ok =
-      in.glb ? loader.LoadBinaryFromMemory(&model, &err, &warn, in.file.data(),
-                                           static_cast<unsigned int>(in.file.size()), "")
+      in.glb ? loader.LoadBinaryFromMemory(&model, &err, &warn, in.data, static_cast<unsigned int>(in.size), "")
              : loader.LoadASCIIFromString(&model, &err, &warn, in.json, static_cast<unsigned int>(in.json_size), "");
   // check_json covers what litbake reads; tinygltf also parses the rest.
   if (!ok) {
@@ -1487,9 +1509,50 @@ std::vector<double> morphed(const tinygltf::Model& m, std::size_t base, const st
   return out;
 }
 
+// Dense: every element in its buffer view (no sparse substitution), read
+// straight into the Mesh in parallel slices by the fast paths below, which
+// give the values and messages of the element-by-element reading.
+bool dense(const Layout& l) { return l.data && !l.sparse; }
+
+// Element i's first `k_max` components as read_floats reads them.
+void element_floats(const Layout& l, std::size_t i, std::size_t k_max, float* out) {
+  for (std::size_t k = 0; k < k_max; ++k)
+    out[k] = float(component_value(l.data + l.stride * i + l.size * k, l.type, l.normalized));
+}
+
+// emit_positions of a dense POSITION without morph targets: the checks of
+// morphed (every element finite) first, then the transform's.
+void emit_positions_dense(const Layout& l, const PrimitivePlan& pp, const glm::dmat4& world, Mesh& out,
+                          const std::string& where) {
+  const std::size_t at = out.positions.size(), n = pp.vertices;
+  out.positions.resize(at + 3 * n);
+  std::atomic<std::size_t> not_finite{n}, out_of_range{n};
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1 << 14), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t i = r.begin(); i < r.end(); ++i) {
+      float p[3];
+      element_floats(l, i, 3, p);
+      if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2])) {
+        detail::keep_least(not_finite, i);
+        return;
+      }
+      const glm::dvec4 q = world * glm::dvec4(double(p[0]), double(p[1]), double(p[2]), 1.0);
+      float* o = &out.positions[at + 3 * i];
+      o[0] = float(q.x), o[1] = float(q.y), o[2] = float(q.z);
+      if (!std::isfinite(o[0]) || !std::isfinite(o[1]) || !std::isfinite(o[2])) detail::keep_least(out_of_range, i);
+    }
+  });
+  if (const std::size_t i = not_finite.load(); i < n)
+    reject(where + ".attributes.POSITION (" + item("accessors", pp.position) + "): element " + num(i) +
+           " is not finite");
+  if (const std::size_t i = out_of_range.load(); i < n)
+    reject(where + ": its node transform puts vertex " + num(i) + " outside float range");
+}
+
 // Positions placed by `world`, the morph targets applied first.
 void emit_positions(const tinygltf::Model& m, const PrimitivePlan& pp, const glm::dmat4& world,
                     const std::vector<double>& weights, Mesh& out, const std::string& where) {
+  if (const Layout l = layout(m, pp.position); pp.target_position.empty() && dense(l))
+    return emit_positions_dense(l, pp, world, out, where);
   const std::vector<double> pos = morphed(m, pp.position, pp.target_position, weights, where + ".attributes.POSITION");
   for (std::size_t i = 0; i < pp.vertices; ++i) {
     const glm::dvec4 q = world * glm::dvec4(pos[3 * i], pos[3 * i + 1], pos[3 * i + 2], 1.0);
@@ -1524,12 +1587,41 @@ void emit_normals(const tinygltf::Model& m, const PrimitivePlan& pp, const glm::
   }
 }
 
+// emit_colors of a dense COLOR_0: linear_to_srgb of each of 256 values
+// looked up for unsigned bytes, computed for the other types.
+void emit_colors_dense(const Layout& l, const PrimitivePlan& pp, Mesh& out, const std::string& where) {
+  std::array<float, 256> byte_srgb{};
+  const bool bytes = l.type == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE && l.normalized;
+  if (bytes)
+    for (unsigned b = 0; b < 256; ++b) {
+      const unsigned char c[4] = {static_cast<unsigned char>(b), 0, 0, 0};
+      byte_srgb[b] = linear_to_srgb(float(component_value(c, l.type, true)));
+    }
+  const std::size_t at = out.colors.size(), n = pp.vertices, k_max = std::min<std::size_t>(4, l.comps);
+  out.colors.resize(at + 4 * n);
+  const std::size_t bad = detail::first_failing(n, 1 << 14, [&](std::size_t b, std::size_t e) {
+    for (std::size_t i = b; i < e; ++i) {
+      float c[4] = {1.0f, 1.0f, 1.0f, 1.0f};  // read_floats' fill: VEC3 colours are opaque
+      element_floats(l, i, k_max, c);
+      if (!std::isfinite(c[0]) || !std::isfinite(c[1]) || !std::isfinite(c[2]) || !std::isfinite(c[3])) return i;
+      float* o = &out.colors[at + 4 * i];
+      for (std::size_t k = 0; k < 3; ++k)
+        o[k] = bytes ? byte_srgb[l.data[l.stride * i + k]] : linear_to_srgb(c[k]);
+      o[3] = std::clamp(c[3], 0.0f, 1.0f);
+    }
+    return e;
+  });
+  if (bad < n)
+    reject(where + ".attributes.COLOR_0 (" + item("accessors", pp.color) + "): element " + num(bad) + " is not finite");
+}
+
 // COLOR_0 from linear to display values; white where the primitive has none.
 void emit_colors(const tinygltf::Model& m, const PrimitivePlan& pp, Mesh& out, const std::string& where) {
   if (pp.color == kNone) {
     out.colors.insert(out.colors.end(), 4 * pp.vertices, 1.0f);  // glTF: no COLOR_0 is white
     return;
   }
+  if (const Layout l = layout(m, pp.color); dense(l)) return emit_colors_dense(l, pp, out, where);
   const std::vector<float> c = read_floats(layout(m, pp.color), 4, 1.0f);
   for (std::size_t i = 0; i < 4 * pp.vertices; ++i)
     if (!std::isfinite(c[i]))
@@ -1566,12 +1658,66 @@ void emit_vertices(const tinygltf::Model& m, const PrimitivePlan& pp, const glm:
   if (st.texcoords) emit_texcoords(m, pp, out, where);
 }
 
+// The largest value of the index type `type`, which glTF 2.0 does not allow
+// ("Meshes": the primitive restart value of graphics APIs).
+std::uint32_t restart_value(int type) {
+  return type == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE    ? 0xffu
+         : type == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT ? 0xffffu
+                                                          : 0xffffffffu;
+}
+
+// Why index element `i` (value `v`) of the primitive cannot be read, or "".
+std::string index_problem(const PrimitivePlan& pp, int type, std::size_t i, std::uint32_t v, const std::string& where) {
+  if (v == restart_value(type))
+    return where + ".indices (" + item("accessors", pp.indices) + "): element " + num(i) + " is " + num(v) +
+           ", the primitive restart value, which glTF 2.0 does not allow";
+  if (v >= pp.vertices)
+    return where + ".indices (" + item("accessors", pp.indices) + "): element " + num(i) + " is " + num(v) +
+           ", but POSITION has " + num(pp.vertices) + " vertices";
+  return "";
+}
+
+// emit_triangles of TRIANGLES with dense indices: each index checked, in
+// element order, and the triangles written in parallel slices.
+void emit_triangles_dense(const Layout& il, const PrimitivePlan& pp, std::size_t base, bool mirror, Emit& st,
+                          Mesh& out, const std::string& where) {
+  const std::size_t n = pp.triangles, t0 = out.triangle_count();
+  const std::uint32_t restart = restart_value(il.type);
+  out.triangles.resize(3 * (t0 + n));
+  out.triangle_source.resize(t0 + n);
+  if (st.materials) out.triangle_material.resize(t0 + n, pp.material);
+  std::atomic<std::size_t> repeated{0};
+  const std::size_t bad = detail::first_failing(3 * n, 3 << 14, [&](std::size_t b, std::size_t e) {
+    std::size_t slice_repeated = 0;
+    for (std::size_t t = b / 3; t < e / 3; ++t) {
+      std::uint32_t c[3];
+      for (std::size_t k = 0; k < 3; ++k) {
+        c[k] = raw_uint(il.data + il.stride * (3 * t + k), il.type);
+        if (c[k] == restart || c[k] >= pp.vertices) return 3 * t + k;
+        c[k] = std::uint32_t(base + c[k]);
+      }
+      if (mirror) std::swap(c[1], c[2]);
+      std::copy(c, c + 3, &out.triangles[3 * (t0 + t)]);
+      slice_repeated += detail::has_repeated_index(c, 3);
+      out.triangle_source[t0 + t] = std::uint32_t(st.record + t);
+    }
+    repeated += slice_repeated;
+    return e;
+  });
+  if (bad < 3 * n) reject(index_problem(pp, il.type, bad, raw_uint(il.data + il.stride * bad, il.type), where));
+  out.counts.file_faces += n;
+  out.counts.repeated_index_faces += repeated.load();
+  st.record += std::uint32_t(n);
+}
+
 // A primitive's triangles over its vertices at `base`; a mirroring transform
 // (det < 0) reverses each triangle so front faces stay front.
 void emit_triangles(const tinygltf::Model& m, const PrimitivePlan& pp, std::size_t base, bool mirror, Emit& st,
                     Mesh& out, const std::string& where) {
   out.counts.skipped_elements += pp.skipped;
   if (pp.triangles == 0) return;  // points and lines: counted, their indices not read
+  if (pp.indices != kNone && pp.mode == TINYGLTF_MODE_TRIANGLES)
+    if (const Layout il = layout(m, pp.indices); dense(il)) return emit_triangles_dense(il, pp, base, mirror, st, out, where);
   std::vector<std::uint32_t> v;
   if (pp.indices == kNone) {
     v.resize(pp.vertices);
@@ -1581,17 +1727,8 @@ void emit_triangles(const tinygltf::Model& m, const PrimitivePlan& pp, std::size
     v = read_uints(il);
     // glTF 2.0 spec, "Meshes": indices never hold the largest value of their
     // type (the primitive restart value of graphics APIs).
-    const std::uint32_t restart = il.type == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE    ? 0xffu
-                                  : il.type == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT ? 0xffffu
-                                                                                      : 0xffffffffu;
-    for (std::size_t i = 0; i < v.size(); ++i) {
-      if (v[i] == restart)
-        reject(where + ".indices (" + item("accessors", pp.indices) + "): element " + num(i) + " is " + num(v[i]) +
-               ", the primitive restart value, which glTF 2.0 does not allow");
-      if (v[i] >= pp.vertices)
-        reject(where + ".indices (" + item("accessors", pp.indices) + "): element " + num(i) + " is " + num(v[i]) +
-               ", but POSITION has " + num(pp.vertices) + " vertices");
-    }
+    for (std::size_t i = 0; i < v.size(); ++i)
+      if (std::string why = index_problem(pp, il.type, i, v[i], where); !why.empty()) reject(why);
   }
   for (std::size_t t = 0; t < pp.triangles; ++t) {
     std::array<std::uint32_t, 3> c = corners(pp.mode, v, t);
@@ -1696,11 +1833,12 @@ void parse_file(const std::string& path, Parsed& p, Warnings& warnings, const Lo
     parse_model(p.in, p.root, p.files, p.images, p.model);
   } else {
     Input stand_in;
-    stand_in.file = detail::stand_in_file(compressed.stand_in, p.in.file, p.in.glb, p.in.json_size);
+    stand_in.owned = detail::stand_in_file(compressed.stand_in, p.in.data, p.in.size, p.in.glb, p.in.json_size);
+    own(stand_in);
     split_glb(stand_in);
     parse_model(stand_in, compressed.stand_in, p.files, p.images, p.model);
   }
-  const std::uint64_t input_bytes = p.in.file.size() + p.files.total;
+  const std::uint64_t input_bytes = p.in.size + p.files.total;
   if (std::string why =
           detail::decompress_gltf(compressed, {input_bytes, kElementsPerByte * input_bytes, limits}, p.model);
       !why.empty())
@@ -1730,7 +1868,7 @@ std::array<std::uint64_t, 2> plan_placements(const Parsed& p, const std::vector<
   if (vertices > limits.max_vertices || vertices > std::numeric_limits<std::uint32_t>::max())
     reject("too many vertices (" + num(vertices) + ")");
   if (triangles > limits.max_faces) reject("too many faces (" + num(triangles) + ")");
-  const std::uint64_t input = p.in.file.size() + p.files.total;
+  const std::uint64_t input = p.in.size + p.files.total;
   if (add_sat(vertices, triangles) / kElementsPerByte > input)
     reject("the nodes place " + num(vertices) + " vertices and " + num(triangles) + " triangles, more than " +
            num(kElementsPerByte) + " per byte of the file and its buffers (" + num(input) + " bytes)");
@@ -1809,13 +1947,14 @@ void read_mesh(const std::string& path, Mesh& out, Warnings& warnings, const Loa
   Emit st;
   const auto [vertices, triangles] = plan_placements(p, placed, m.materials, limits, plans, st, warnings);
   st.materials = !m.materials.empty();
-  m.positions.reserve(std::size_t(3 * vertices));
-  if (st.colors) m.colors.reserve(std::size_t(4 * vertices));
-  if (st.normals) m.normals.reserve(std::size_t(3 * vertices)), st.vertex_normal.reserve(std::size_t(vertices));
-  if (st.texcoords) m.texcoords.reserve(std::size_t(2 * vertices));
-  m.triangles.reserve(std::size_t(3 * triangles));
-  m.triangle_source.reserve(std::size_t(triangles));
-  if (st.materials) m.triangle_material.reserve(std::size_t(triangles));
+  using detail::reserve_huge;
+  reserve_huge(m.positions, std::size_t(3 * vertices));
+  if (st.colors) reserve_huge(m.colors, std::size_t(4 * vertices));
+  if (st.normals) reserve_huge(m.normals, std::size_t(3 * vertices)), st.vertex_normal.reserve(std::size_t(vertices));
+  if (st.texcoords) reserve_huge(m.texcoords, std::size_t(2 * vertices));
+  reserve_huge(m.triangles, std::size_t(3 * triangles));
+  reserve_huge(m.triangle_source, std::size_t(triangles));
+  if (st.materials) reserve_huge(m.triangle_material, std::size_t(triangles));
   auto asset = std::make_shared<GltfAsset>();
   emit_placements(model, placed, plans, st, m, *asset);
   finish_mesh(st, m, warnings);

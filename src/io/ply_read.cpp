@@ -15,6 +15,7 @@
 
 #include "base/file_data.h"
 #include "base/memory.h"
+#include "base/parallel.h"
 #include "io/load_shared.h"
 #include "io/ply_asset.h"
 
@@ -939,13 +940,6 @@ void read_fields(const unsigned char* r, const std::vector<Field>& fields, std::
   }
 }
 
-// The least of `value` and `x`, kept in `value` by every thread.
-void keep_least(std::atomic<std::uint64_t>& value, std::uint64_t x) {
-  std::uint64_t seen = value.load();
-  while (x < seen && !value.compare_exchange_weak(seen, x)) {
-  }
-}
-
 // The vertex element `e` (fixed size, check_counts has bounded its count by
 // the data) from `data` in parallel slices; store_vertex's message for the
 // first bad vertex.
@@ -962,7 +956,7 @@ Status read_vertices_parallel(const unsigned char* data, const Element& e, Loade
       double slot[kSlots] = {0, 0, 0, 0, 0, 0, 0, 0, 0, 1};
       read_fields<Swap>(data + std::size_t(rec) * size, fields, rec, slot);
       if (!store_vertex(slot, std::size_t(rec), loaded, slice_invalid)) {
-        keep_least(first_bad, rec);
+        detail::keep_least(first_bad, rec);
         break;
       }
     }
@@ -1041,13 +1035,13 @@ std::size_t triangle_slice(const unsigned char* data, const FaceLayout& f, std::
   for (std::uint64_t rec = b; rec < e && rec < stop.first(); ++rec) {
     std::int64_t tri[3];
     if (!triangle_of<Swap, I>(data + std::size_t(rec) * f.size, f, rec, tri)) {
-      keep_least(stop.not_triangle, rec);
+      detail::keep_least(stop.not_triangle, rec);
       break;
     }
     bool bad = false;
     for (int k = 0; k < 3; ++k) bad = bad || tri[k] < 0 || std::uint64_t(tri[k]) >= nv;
     if (bad) {
-      keep_least(stop.bad_index, rec);
+      detail::keep_least(stop.bad_index, rec);
       break;
     }
     std::uint32_t* t = out + 3 * std::size_t(rec);
