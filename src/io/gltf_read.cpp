@@ -890,14 +890,47 @@ bool keep_image(tinygltf::Image*, const int index, std::string*, std::string*, i
 
 // ---- Stage 6: tinygltf ----
 
+// The name under which a GLB's BIN chunk is served to tinygltf as a file.
+constexpr const char* kBinChunkName = "litbake GLB BIN chunk";
+
+// tinygltf copies a GLB's BIN chunk into buffers[0] (resized, so zeroed
+// first, then written again); a buffer with a uri it takes from the
+// callbacks' file instead, moved in (fs_read). So for a GLB whose
+// buffers[0] has no uri and fits its BIN chunk, `stand_in` becomes the GLB
+// with a uri for buffers[0] (naming kBinChunkName) and no BIN chunk, and
+// `files` the chunk's bytes under that name, copied once into huge pages
+// (base/memory.h). False, with nothing changed, for any other file.
+bool serve_bin_chunk(const Input& in, const json& root, BufferFiles& files, std::vector<unsigned char>& stand_in) {
+  const json& buffers = objects(root, "buffers");
+  if (!in.glb || !in.has_bin || buffers.empty() || buffers[0].contains("uri") || files.bytes.count(kBinChunkName))
+    return false;
+  const std::uint64_t bytes = buffers[0]["byteLength"].get<std::uint64_t>();
+  if (bytes == 0 || bytes > in.bin_size) return false;  // tinygltf's own message says why
+  const unsigned char* bin = in.data + 20 + in.json_size + 8;
+  std::vector<unsigned char> data;
+  detail::reserve_huge(data, std::size_t(bytes));
+  data.assign(bin, bin + bytes);
+  json served = root;
+  served["buffers"][0]["uri"] = kBinChunkName;
+  stand_in = detail::stand_in_file(served, in.data, 20 + in.json_size, true, in.json_size);
+  files.bytes[kBinChunkName] = std::move(data);
+  files.uri[kBinChunkName] = kBinChunkName;
+  files.readers[kBinChunkName] = 1;
+  return true;
+}
+
 void parse_model(const Input& in, const json& root, BufferFiles& files, std::vector<GltfImage>& images,
                  tinygltf::Model& model) {
   tinygltf::TinyGLTF loader;
   loader.SetFsCallbacks(tinygltf::FsCallbacks{&fs_exists, &fs_expand, &fs_read, &fs_write, &files});
   loader.SetImageLoader(&keep_image, &images);
   std::string err, warn;  // tinygltf's warnings concern only images, which litbake does not read
+  std::vector<unsigned char> served;
+  const bool serve = serve_bin_chunk(in, root, files, served);
+  const unsigned char* glb = serve ? served.data() : in.data;
+  const std::size_t glb_size = serve ? served.size() : in.size;
   const bool ok =
-      in.glb ? loader.LoadBinaryFromMemory(&model, &err, &warn, in.data, static_cast<unsigned int>(in.size), "")
+      in.glb ? loader.LoadBinaryFromMemory(&model, &err, &warn, glb, static_cast<unsigned int>(glb_size), "")
              : loader.LoadASCIIFromString(&model, &err, &warn, in.json, static_cast<unsigned int>(in.json_size), "");
   // check_json covers what litbake reads; tinygltf also parses the rest.
   if (!ok) {
