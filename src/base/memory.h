@@ -40,4 +40,11 @@ void reserve_huge(std::vector<T>& v, std::size_t n) {
   if (bytes >= (std::size_t(4) << 20)) advise_huge_pages(v.data() + v.size(), bytes);
 }
 
+// reserve_huge(v, n), then v.resize(n).
+template <class T>
+void resize_huge(std::vector<T>& v, std::size_t n) {
+  reserve_huge(v, n);
+  v.resize(n);
+}
+
 }  // namespace litbake::detail

@@ -10,6 +10,7 @@
 #include <litbake/normals.h>
 
 #include "base/file_data.h"
+#include "base/memory.h"
 #include "io/load_shared.h"
 #include "io/triangulate.h"
 
@@ -305,11 +306,11 @@ class ChunkParser {
   // Room in `v` for `per` values a line for as many lines as the rest of
   // the chunk holds were each as long as this one: one reservation for an
   // array where a vector's doublings would copy it over and over (and pages
-  // reserved but never written are never touched). Made once, when `v`
-  // gets its first values.
+  // reserved but never written are never touched), in huge pages
+  // (base/memory.h). Made once, when `v` gets its first values.
   template <class T>
   void make_room(std::vector<T>& v, std::size_t per) const {
-    if (v.capacity() == 0) v.reserve(per * (rest_bytes_ / line_bytes_ + 1));
+    if (v.capacity() == 0) detail::reserve_huge(v, per * (rest_bytes_ / line_bytes_ + 1));
   }
 
   bool fail(std::string text, int kind = -1, std::size_t record = 0) {
@@ -376,7 +377,7 @@ class ChunkParser {
     make_room(c_.positions, 3);
     c_.positions.insert(c_.positions.end(), v, v + 3);
     if (n == 6 && c_.colors.empty()) {
-      c_.colors.reserve(c_.positions.capacity());
+      detail::reserve_huge(c_.colors, c_.positions.capacity());
       c_.colors.assign(3 * (record - 1), 1.0f);
     }
     if (n == 6) c_.colors.insert(c_.colors.end(), v + 3, v + 6);
@@ -471,12 +472,12 @@ bool ChunkParser::face(const char* p, const char* e) {
     if (!corner(std::string_view(b, std::size_t(p - b)), ix)) return false;
     const bool texture = ix[kTexture] != -1, normal = ix[kNormal] != -1;
     if (texture && !texture_column_) {
-      c_.ct.reserve(c_.cv.capacity());
+      detail::reserve_huge(c_.ct, c_.cv.capacity());
       c_.ct.assign(c_.cv.size(), -1);
       texture_column_ = true;
     }
     if (normal && !normal_column_) {
-      c_.cn.reserve(c_.cv.capacity());
+      detail::reserve_huge(c_.cn, c_.cv.capacity());
       c_.cn.assign(c_.cv.size(), -1);
       normal_column_ = true;
     }
@@ -490,9 +491,9 @@ bool ChunkParser::face(const char* p, const char* e) {
     // its corner count.
     make_room(c_.face_sizes, 1);
     const std::size_t room = std::max<std::size_t>(corners, 1) * c_.face_sizes.capacity();
-    c_.cv.reserve(room);
-    if (texture_column_) c_.ct.reserve(room);
-    if (normal_column_) c_.cn.reserve(room);
+    detail::reserve_huge(c_.cv, room);
+    if (texture_column_) detail::reserve_huge(c_.ct, room);
+    if (normal_column_) detail::reserve_huge(c_.cn, room);
   }
   c_.face_sizes.push_back(corners);
   if (corners >= 3) c_.triangles += corners - 2;
@@ -734,7 +735,7 @@ namespace {
 void gather_records(const ObjParse& p, std::vector<float> ObjChunk::*field, int kind, std::size_t per,
                     std::vector<float>& out) {
   const std::size_t total = kind == kVertex ? p.vertices : kind == kNormal ? p.normals : p.texcoords;
-  out.resize(per * total);
+  detail::resize_huge(out, per * total);
   tbb::parallel_for(std::size_t(0), p.chunks.size(), [&](std::size_t i) {
     const ObjChunk& c = p.chunks[i];
     std::copy((c.*field).begin(), (c.*field).end(), out.data() + per * c.first[kind]);
@@ -751,7 +752,7 @@ void build_vertices(const ObjParse& p, Mesh& m) {
     return std::all_of(c.colors.begin(), c.colors.end(), [](float x) { return x == 1.0f; });
   };
   if (!p.colors || std::all_of(p.chunks.begin(), p.chunks.end(), white)) return;
-  m.colors.resize(4 * p.vertices);
+  detail::resize_huge(m.colors, 4 * p.vertices);
   tbb::parallel_for(std::size_t(0), p.chunks.size(), [&](std::size_t i) {
     const ObjChunk& c = p.chunks[i];
     const std::size_t n = c.positions.size() / 3;
@@ -850,11 +851,11 @@ void build_faces(const ObjParse& p, const std::vector<ObjMaterialChange>& change
   }
   FaceOutput o{m, any_normal && p.normals > 0, any_texcoord && p.texcoords > 0, !m.materials.empty(), changes,
                p.normals, p.texcoords};
-  m.triangles.resize(3 * triangles);
-  m.triangle_source.resize(triangles);
-  if (o.normals) m.corner_normals.resize(3 * triangles);
-  if (o.texcoords) m.corner_texcoords.resize(3 * triangles);
-  if (o.materials) m.triangle_material.resize(triangles);
+  detail::resize_huge(m.triangles, 3 * triangles);
+  detail::resize_huge(m.triangle_source, triangles);
+  if (o.normals) detail::resize_huge(m.corner_normals, 3 * triangles);
+  if (o.texcoords) detail::resize_huge(m.corner_texcoords, 3 * triangles);
+  if (o.materials) detail::resize_huge(m.triangle_material, triangles);
   std::vector<FaceStats> stats(p.chunks.size());
   tbb::parallel_for(std::size_t(0), p.chunks.size(), [&](std::size_t i) { build_chunk_faces(p.chunks[i], o, stats[i]); });
   for (const FaceStats& s : stats) {
