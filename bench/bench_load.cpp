@@ -9,8 +9,9 @@
 // its 64-bit words), fresh mapping each run. Files are read from the page
 // cache (one untimed load first). Prints the best, median and worst wall
 // time of the runs, the least CPU time of a run (user + system over every
-// thread: on a shared machine, steadier than wall time), MB/s (10^6 bytes,
-// by the best wall time) and the best's ratio to the floor's best.
+// thread: on a shared machine, steadier than wall time), MB/s (10^6 bytes)
+// by the best wall time and per CPU second (by the least CPU time), and the
+// best's ratio to the floor's best.
 //
 //   litbake_bench_load [--runs 7] [--dir DIR] [--keep] [--nu 1000 --nv 1000] [--only obj,ply,stl,glb]
 //                      [--no-tinyobj]
@@ -128,9 +129,9 @@ bool write_stl(const std::string& path, const litbake::BakedMesh& m) {
 }
 
 void row(const char* what, double bytes, const Timing& t, double floor_best) {
-  const double mbs = bytes / 1e6 / t.best;
-  std::printf("  %-22s best %7.3f s  median %7.3f s  worst %7.3f s  cpu %7.3f s  %8.0f MB/s  %5.2f of the floor\n",
-              what, t.best, t.median, t.worst, t.cpu, mbs, floor_best / t.best);
+  const double mbs = bytes / 1e6 / t.best, per_cpu = bytes / 1e6 / t.cpu;
+  std::printf("  %-22s best %7.3f s  median %7.3f s  worst %7.3f s  cpu %7.3f s  %6.0f MB/s  %6.0f MB/cpu-s  %5.2f of the floor\n",
+              what, t.best, t.median, t.worst, t.cpu, mbs, per_cpu, floor_best / t.best);
 }
 
 }  // namespace

@@ -6,10 +6,12 @@
 // in the corpus, ../shared/meshes) and ignores `tristrips`
 // (common3d/igea.ply).
 //
-// The whole file is read into memory; binary data is decoded with memcpy (and
-// a byte swap for big-endian), ascii with std::from_chars. Every count in the
-// header is checked against the bytes that follow it before anything is
-// allocated, so a hostile header fails at once instead of exhausting memory.
+// The file is mapped (base/file_data.h); binary data is decoded with memcpy
+// (and a byte swap for big-endian), ascii with std::from_chars. Every count
+// in the header is checked against the bytes that follow it before anything
+// is allocated, so a hostile header fails at once instead of exhausting
+// memory. A binary vertex element, and a face element of triangles, is read
+// in parallel slices (read_element_parallel).
 #include <litbake/mesh.h>
 #include <litbake/normals.h>
 
