@@ -104,11 +104,12 @@ void load_position(const RecordPositions& in, std::size_t record, std::size_t it
   std::memcpy(p, in.first + record * in.record_stride + item * in.item_stride, sizeof p);
 }
 
-// The positions a range has looked up last, by hash (direct-mapped, 2^16
-// of them, 1 MiB, mostly in a core's caches): a mesh's faces around a
-// vertex mostly lie close together in the file, so many of a vertex's
-// positions after its first are found here, without a cache miss in the
-// table (of the benchmark's torus's 6M positions, 2.9M; 2^14 find 2.7M).
+// The positions a range has met last, by hash (direct-mapped, 2^16 of
+// them, 1 MiB, mostly in a core's caches): each key's first position, or
+// an earlier position at the key whose table lookup is still to be made. A
+// mesh's faces around a vertex mostly lie close together in the file, so
+// many of a vertex's positions after its first are found here, without a
+// cache miss in the table.
 class RecentFirsts {
  public:
   RecentFirsts() : slots_(kSize) {}
@@ -130,12 +131,14 @@ class RecentFirsts {
   std::vector<Slot> slots_;
 };
 
-// Positions [b, e) (whole records) welded within the range: first[i] = the
-// first position of the range at position i's key, from `recent` or else
-// `table`, whose lookups start kAhead positions before they are made (a
-// prefetch each, so that the table's cache misses overlap); in order, so the
-// table's first position at a key is its first in the range. Returns the
-// first position with a non-finite coordinate, or e.
+// Positions [b, e) (whole records) welded within the range: first[i] = i
+// for the range's first position at a key, else an earlier position of the
+// range at the key (its first, or one whose first[] leads there), from
+// `recent` or else `table`, whose lookups start kAhead positions before
+// they are made (a prefetch each, so that the table's cache misses
+// overlap); in order, so the table's first position at a key is its first
+// in the range. Returns the first position with a non-finite coordinate,
+// or e.
 std::size_t weld_range(const RecordPositions& in, std::size_t b, std::size_t e, std::uint32_t* first,
                        FirstTable& table) {
   constexpr std::size_t kAhead = 8;
@@ -162,6 +165,7 @@ std::size_t weld_range(const RecordPositions& in, std::size_t b, std::size_t e, 
         first[i] = f;
         continue;
       }
+      recent.keep(k, h, std::uint32_t(i));  // until its lookup is made: a later position links to this one
       table.prefetch(h);
       Pending& slot = ring[pending % kAhead];
       if (pending >= kAhead) finish(slot);
@@ -191,10 +195,11 @@ void link_to_earlier(const std::vector<FirstTable>& tables, std::size_t t, std::
   });
 }
 
-// With first[i] the first position at i's key, or a position whose first[]
-// is: the vertices numbered in order of their first position, in blocks
-// (each block's count first), their positions into `vertices`, and index[i]
-// = position i's vertex.
+// With index[i] = i for the first position at a key, else an earlier
+// position at the key (whose index[] leads to the first): the vertices
+// numbered in order of their first position, in blocks (each block's count
+// first), their positions into `vertices`, and index[i] = position i's
+// vertex.
 void number_vertices(const RecordPositions& in, std::size_t count, std::uint32_t* index, std::vector<float>& vertices) {
   constexpr std::size_t kBlock = std::size_t(1) << 16;  // a multiple of per_record: whole records per block
   const std::size_t block = kBlock - kBlock % in.per_record, blocks = (count + block - 1) / block;
@@ -218,8 +223,8 @@ void number_vertices(const RecordPositions& in, std::size_t count, std::uint32_t
       index[i] = std::uint32_t(id++) | kMark;
     }
   });
-  // Every position follows its links (at most two: to its range's first,
-  // then to the earliest range's) to a marked vertex id.
+  // Every position follows its links (to earlier positions of its range,
+  // its range's first, then the earliest range's) to a marked vertex id.
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, count, kBlock), [&](const tbb::blocked_range<std::size_t>& b) {
     for (std::size_t i = b.begin(); i < b.end(); ++i) {
       std::uint32_t v = index[i];
