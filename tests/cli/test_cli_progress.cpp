@@ -107,7 +107,7 @@ TEST(CliProgress, StageBarsAreLabelledFromTheStageList) {
 TEST(CliProgress, BatchDrawsItsFilesOnATerminal) {
   if (::access("/usr/bin/script", X_OK) != 0) GTEST_SKIP() << "no script(1) (util-linux) to give the program a terminal";
   const litbake::test::TestDir dir("progress-batch");
-  const std::string args = "bake gen:icosphere:7 gen:uvsphere:300x600 gen:torus:400x400 --ao 32 --output-dir " +
+  const std::string args = "bake gen:icosphere:7 gen:uvsphere:300x600 gen:torus:400x400 --ao 128 --output-dir " +
                            (dir / "out");
   const auto t0 = std::chrono::steady_clock::now();
   const std::string out = on_terminal(args);
