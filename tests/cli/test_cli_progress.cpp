@@ -127,7 +127,7 @@ TEST(CliProgress, BatchDrawsItsFilesOnATerminal) {
 TEST(CliProgress, BakeDrawsItsStagesOnATerminal) {
   if (::access("/usr/bin/script", X_OK) != 0) GTEST_SKIP() << "no script(1) (util-linux) to give the program a terminal";
   const litbake::test::TestDir dir("progress-bake");
-  const std::string out = on_terminal("bake gen:icosphere:7 -o " + (dir / "i.ply") + " --ao 128");
+  const std::string out = on_terminal("bake gen:icosphere:7 -o " + (dir / "i.ply") + " --ao 512");
   ASSERT_NE(out.find("litbake: baked gen:icosphere:7"), std::string::npos) << out;
   const std::size_t at = out.find("  stages:   ");
   const std::size_t rays = out.find("rays ", at);
