@@ -105,30 +105,27 @@ Status diffuse_reflectance(const Scene& scene, VertexArrays vertices, const Vert
   return Status::success();
 }
 
-Status vertex_bounce_light(const BounceInput& in, std::vector<double>& bounce, std::vector<double>* last_leaving) {
-  bounce.assign(3 * in.vertices.count, 0.0);
-  if (last_leaving) last_leaving->assign(3 * in.vertices.count, 0.0);
-  if (in.bounces <= 0 || !in.hits || in.hits->samples == 0) return Status::success();
-  const Scene& scene = *in.scene;
+Status leaving_and_reflectance(const BounceInput& in, std::vector<double>& direct, std::vector<double>& albedo) {
   VertexArrays vertices = in.vertices;
   vertices.ambient_occlusion = nullptr;
   // L_0, with the file's materials as they are.
-  std::vector<double> direct, albedo;
-  if (Status st = lit_rgb(leaving_scene(scene), vertices, in.by, in.shade, in.by.materials, direct); !st) return st;
-  if (Status st = diffuse_reflectance(scene, vertices, in.by, in.shade, albedo); !st) return st;
-  bounce = bounce_light(*in.hits, bounce_sides(in), direct, albedo, scene.environment, in.bounces, last_leaving);
-  return Status::success();
+  if (Status st = lit_rgb(leaving_scene(*in.scene), vertices, in.by, in.shade, in.by.materials, direct); !st) return st;
+  return diffuse_reflectance(*in.scene, vertices, in.by, in.shade, albedo);
+}
+
+void add_finite_rgb(const std::vector<double>& light, std::size_t count, float* rgba) {
+  for (std::size_t i = 0; i < count; ++i)
+    for (int c = 0; c < 3; ++c) rgba[4 * i + c] = finite_value(double(rgba[4 * i + c]) + light[3 * i + c]);
 }
 
 Status add_bounce_light(const BounceInput& in, bool clamp, std::vector<float>& rgba) {
   if (in.bounces <= 0 || !in.hits || in.hits->samples == 0) return Status::success();
-  std::vector<double> bounce;
-  if (Status st = vertex_bounce_light(in, bounce, nullptr); !st) return st;
-  for (std::size_t i = 0; i < in.vertices.count; ++i) {
-    for (int c = 0; c < 3; ++c) rgba[4 * i + c] = finite_value(double(rgba[4 * i + c]) + bounce[3 * i + c]);
-    if (clamp)
-      for (int c = 0; c < 4; ++c) rgba[4 * i + c] = std::clamp(rgba[4 * i + c], 0.0f, 1.0f);
-  }
+  std::vector<double> direct, albedo;
+  if (Status st = leaving_and_reflectance(in, direct, albedo); !st) return st;
+  add_finite_rgb(bounce_light(*in.hits, bounce_sides(in), direct, albedo, in.scene->environment, in.bounces),
+                 in.vertices.count, rgba.data());
+  if (clamp)
+    for (float& v : rgba) v = std::clamp(v, 0.0f, 1.0f);
   return Status::success();
 }
 

@@ -41,10 +41,15 @@ BounceSides bounce_sides(const BounceInput& in);
 Status diffuse_reflectance(const Scene& scene, VertexArrays vertices, const VertexMaterials& by,
                            const ShadeOptions& shade, std::vector<double>& rho);
 
-// rho * G_N per output vertex (3 each); `last_leaving`, if set, gets
-// L_{N-1}, the light the surface sends for the last bounce (what a gather
-// from points between the vertices sees: surface/surface_bounces.h).
-Status vertex_bounce_light(const BounceInput& in, std::vector<double>& bounce, std::vector<double>* last_leaving);
+// L_0 (the light leaving each vertex before any bounce: emission and the
+// lights' diffuse terms with their shadows) and rho, 3 per vertex of
+// in.vertices each, both lit by the kernel (the bounce stage's inputs to
+// rays/bounce.h's iteration).
+Status leaving_and_reflectance(const BounceInput& in, std::vector<double>& direct, std::vector<double>& albedo);
+
+// Adds `light` (3 per vertex) to the RGB of `count` RGBA colours, each sum
+// held in float range.
+void add_finite_rgb(const std::vector<double>& light, std::size_t count, float* rgba);
 
 // Adds rho * G_N (rays/bounce.h) to the RGB of each output vertex's
 // unclamped colour in `rgba`, then clamps the whole colour to [0, 1] with

@@ -42,8 +42,7 @@ void gather_light(const GatherHits& hits, const BounceSides& sides, const std::v
 }
 
 std::vector<double> bounce_light(const GatherHits& hits, const BounceSides& sides, const std::vector<double>& direct,
-                                 const std::vector<double>& albedo, const glm::vec3& environment, int bounces,
-                                 std::vector<double>* last_leaving) {
+                                 const std::vector<double>& albedo, const glm::vec3& environment, int bounces) {
   assert(direct.size() == albedo.size());
   std::vector<double> leaving = direct, gathered;
   for (int k = 1; k <= bounces; ++k) {
@@ -56,7 +55,6 @@ std::vector<double> bounce_light(const GatherHits& hits, const BounceSides& side
     }
     gather_light(hits, sides, leaving, environment, gathered);
   }
-  if (last_leaving) *last_leaving = leaving;
   for (std::size_t i = 0; i < gathered.size(); ++i) gathered[i] *= albedo[i];
   return gathered;
 }

@@ -38,10 +38,7 @@ void gather_light(const GatherHits& hits, const BounceSides& sides, const std::v
 // The bounce light of `bounces` bounces, rho * G_N per receiver (3 per
 // receiver), where the receivers are the vertices of `sides` themselves:
 // `direct` is L_0 (3 per vertex), `albedo` rho (3 per vertex, in [0, 1]).
-// `last_leaving`, if set, gets L_{N-1} (what a final gather at other points
-// sees).
 std::vector<double> bounce_light(const GatherHits& hits, const BounceSides& sides, const std::vector<double>& direct,
-                                 const std::vector<double>& albedo, const glm::vec3& environment, int bounces,
-                                 std::vector<double>* last_leaving = nullptr);
+                                 const std::vector<double>& albedo, const glm::vec3& environment, int bounces);
 
 }  // namespace litbake::detail

@@ -704,8 +704,8 @@ void write_results(const Context& c, RayPass pass, std::size_t c0, std::size_t c
 }
 
 // The standard error of a fraction (an AO factor, a light's visibility)
-// estimated as k open rays of n, in
-// 8-bit steps: the binomial sqrt(p (1 - p) / n), with p = (k + 1/2) / (n + 1)
+// estimated as k open rays of n, in 8-bit steps: the binomial
+// sqrt(p (1 - p) / n), with p = (k + 1/2) / (n + 1)
 // so that a receiver whose rays all agree is not taken as noiseless. The
 // stratified sequence's true error is smaller: this bound is conservative.
 float binomial_standard_error(std::uint32_t k, std::uint32_t n) {
@@ -713,80 +713,96 @@ float binomial_standard_error(std::uint32_t k, std::uint32_t n) {
   return float(255.0 * std::sqrt(p * (1.0 - p) / double(n)));
 }
 
-// Adaptive AO (RayOptions::noise) for receivers [j0, j1) of c.order: in
-// chunks of kChunk receivers, rounds of ao_samples rays for every receiver
-// still above the bound, traced together. Each receiver's rays and its
-// stop depend only on its own samples, never on threads or its chunk.
+// Rounds of adaptive sampling (RayOptions::noise) over slots [0, slots) of
+// one chunk's counters: while a slot is active, draw(slot, k0, k1) adds the
+// rays of its samples [k0, k1), k1 = min(cap, k0 + batch) from limits(slot)
+// = {batch, cap}, and counts the samples that need no ray as visible; the
+// rays are traced together, and a slot stays active while it is under its
+// cap and the binomial standard error of its fraction is above the bound.
+// A slot's rays and its stop depend only on its own samples, never on
+// threads or its chunk. samples_done gets each slot's first round.
+struct RoundLimits {
+  std::uint32_t batch, cap;
+};
+template <class Trace, class Limits, class Draw>
+void adaptive_rounds(const Context& c, std::size_t slots, std::uint8_t* active, Counters& counters,
+                     Batches<Trace>& batches, std::uint64_t& samples_done, Limits&& limits, Draw&& draw) {
+  const auto bound = float(c.opt.noise);
+  for (bool any = true; any;) {
+    for (std::size_t slot = 0; slot < slots; ++slot) {
+      if (!active[slot]) continue;
+      const RoundLimits l = limits(slot);
+      const std::uint32_t k0 = counters.total[slot], k1 = std::min(l.cap, k0 + l.batch);
+      draw(slot, k0, k1);
+      if (k0 == 0) samples_done += k1;
+      counters.total[slot] = k1;
+    }
+    batches.flush();
+    any = false;
+    for (std::size_t slot = 0; slot < slots; ++slot) {
+      if (!active[slot]) continue;
+      active[slot] = counters.total[slot] < limits(slot).cap &&
+                     binomial_standard_error(counters.visible[slot], counters.total[slot]) > bound;
+      any |= active[slot] != 0;
+    }
+  }
+}
+
+// Adaptive AO for receivers [j0, j1) of c.order, in chunks of kChunk
+// receivers: rounds of ao_samples rays (adaptive_rounds).
 template <class Trace>
 std::uint64_t adaptive_ao_range(const Context& c, std::size_t j0, std::size_t j1, Trace& trace, float* ao_out,
                                 std::uint64_t& samples_done) {
   constexpr std::size_t kChunk = 64;
-  const auto batch = std::uint32_t(c.opt.ao_samples);
-  const auto cap = std::uint32_t(std::max(c.opt.ao_samples, c.opt.max_samples));
-  const auto bound = float(c.opt.noise);
+  const RoundLimits limits{std::uint32_t(c.opt.ao_samples), std::uint32_t(std::max(c.opt.ao_samples, c.opt.max_samples))};
   Counters counters(kChunk);
   Batches<Trace> batches(c, trace, counters);
   std::array<Receiver, kChunk> rv;
-  std::array<bool, kChunk> active;
-  RTCRay ray;
+  std::array<std::uint8_t, kChunk> active;
   for (std::size_t c0 = j0; c0 < j1; c0 += kChunk) {
     const std::size_t m = std::min(j1, c0 + kChunk) - c0;
     counters.clear();
     for (std::size_t i = 0; i < m; ++i) {
       rv[i] = receiver_at(c, c.order[c0 + i]);
-      active[i] = true;
+      active[i] = 1;
     }
-    for (bool any = true; any;) {
-      for (std::size_t i = 0; i < m; ++i) {
-        if (!active[i]) continue;
-        const Frame frame = hemisphere_frame(rv[i]);
-        const Progressive seq(hash3(c.opt.seed, rv[i].id, 0xA0A0A0A0u));
-        const std::uint32_t k0 = counters.total[i], k1 = std::min(cap, k0 + batch);
-        for (std::uint32_t k = k0; k < k1; ++k) {
-          float u, v;
-          seq.at(k, u, v);
-          const glm::vec3 d = cosine_direction(frame, u, v);
-          init_ray(ray, hemisphere_origin(rv[i], d), d, c.ao_distance, rv[i].id);
-          batches.push(ray, std::uint32_t(i), rv[i].id);
-        }
-        counters.total[i] = k1;
-      }
-      batches.flush();
-      any = false;
-      for (std::size_t i = 0; i < m; ++i) {
-        if (!active[i]) continue;
-        active[i] = counters.total[i] < cap && binomial_standard_error(counters.visible[i], counters.total[i]) > bound;
-        any |= active[i];
-      }
-    }
+    adaptive_rounds(c, m, active.data(), counters, batches, samples_done, [&](std::size_t) { return limits; },
+                    [&](std::size_t i, std::uint32_t k0, std::uint32_t k1) {
+                      const Frame frame = hemisphere_frame(rv[i]);
+                      const Progressive seq(hash3(c.opt.seed, rv[i].id, 0xA0A0A0A0u));
+                      for (std::uint32_t k = k0; k < k1; ++k) {
+                        float u, v;
+                        seq.at(k, u, v);
+                        const glm::vec3 d = cosine_direction(frame, u, v);
+                        init_ray(batches.next(), hemisphere_origin(rv[i], d), d, c.ao_distance, rv[i].id);
+                        batches.commit_from(rv[i].id, std::uint32_t(i));
+                      }
+                    });
     for (std::size_t i = 0; i < m; ++i) {
       const std::uint32_t r = c.order[c0 + i];
       ao_out[r] = float(counters.visible[i]) / float(counters.total[i]);
       (*c.ao_error)[r] = binomial_standard_error(counters.visible[i], counters.total[i]);
     }
-    samples_done += std::uint64_t(m) * batch;
   }
   return batches.traced();
 }
 
-// Adaptive soft shadows (RayOptions::noise) for receivers [j0, j1) of
-// c.order, as adaptive_ao_range per (receiver, light that applies): rounds of
-// the light's `samples` rays from the progressive sequence until the
-// visible fraction's standard error is at most the bound or max_samples
-// rays are spent. A light without a size takes its one ray: its visibility
-// is exact.
+// Adaptive soft shadows for receivers [j0, j1) of c.order: rounds of each
+// applying light's `samples` rays (adaptive_rounds), a slot per receiver
+// and light. A light without a size takes its one ray: its visibility is
+// exact.
 template <class Trace>
 std::uint64_t adaptive_shadow_range(const Context& c, std::size_t j0, std::size_t j1, Trace& trace, float* vis_out,
                                     std::uint64_t& samples_done) {
   constexpr std::size_t kChunk = 64;
   const std::size_t nl = c.lights.size(), nlights = c.lighting.lights.size();
-  const auto bound = float(c.opt.noise);
   Counters counters(kChunk * nl);
   Batches<Trace> batches(c, trace, counters);
   std::array<Receiver, kChunk> rv;
   std::vector<std::uint8_t> active(kChunk * nl);
-  const auto cap = [&](const ShadowLight& l) {
-    return std::uint32_t(l.samples > 1 ? std::max(l.samples, c.opt.max_samples) : 1);
+  const auto limits = [&](std::size_t slot) {
+    const ShadowLight& l = c.lights[slot % nl];
+    return RoundLimits{std::uint32_t(l.samples), std::uint32_t(l.samples > 1 ? std::max(l.samples, c.opt.max_samples) : 1)};
   };
   for (std::size_t c0 = j0; c0 < j1; c0 += kChunk) {
     const std::size_t m = std::min(j1, c0 + kChunk) - c0;
@@ -795,32 +811,21 @@ std::uint64_t adaptive_shadow_range(const Context& c, std::size_t j0, std::size_
       rv[i] = receiver_at(c, c.order[c0 + i]);
       for (std::size_t li = 0; li < nl; ++li) active[i * nl + li] = light_applies(c, c.lights[li], rv[i].p, rv[i].n);
     }
-    for (bool any = true; any;) {
-      for (std::size_t slot = 0; slot < m * nl; ++slot) {
-        if (!active[slot]) continue;
-        const Receiver& r = rv[slot / nl];
-        const ShadowLight& light = c.lights[slot % nl];
-        const Progressive seq(hash3(c.opt.seed, r.id, std::uint32_t(light.index)));
-        const LightAtReceiver at(light, shadow_origin(r, light));
-        const std::uint32_t k0 = counters.total[slot], k1 = std::min(cap(light), k0 + std::uint32_t(light.samples));
-        for (std::uint32_t k = k0; k < k1; ++k) {
-          float u, v;
-          seq.at(k, u, v);
-          if (shadow_ray(light, at, u, v, r.id, batches.next())) batches.commit_from(r.id, std::uint32_t(slot));
-          else ++counters.visible[slot];
-        }
-        if (k0 == 0) samples_done += k1;
-        counters.total[slot] = k1;
-      }
-      batches.flush();
-      any = false;
-      for (std::size_t slot = 0; slot < m * nl; ++slot) {
-        if (!active[slot]) continue;
-        active[slot] = counters.total[slot] < cap(c.lights[slot % nl]) &&
-                       binomial_standard_error(counters.visible[slot], counters.total[slot]) > bound;
-        any |= active[slot] != 0;
-      }
-    }
+    adaptive_rounds(c, m * nl, active.data(), counters, batches, samples_done, limits,
+                    [&](std::size_t slot, std::uint32_t k0, std::uint32_t k1) {
+                      const Receiver& r = rv[slot / nl];
+                      const ShadowLight& light = c.lights[slot % nl];
+                      const Progressive seq(hash3(c.opt.seed, r.id, std::uint32_t(light.index)));
+                      const LightAtReceiver at(light, shadow_origin(r, light));
+                      for (std::uint32_t k = k0; k < k1; ++k) {
+                        float u, v;
+                        seq.at(k, u, v);
+                        if (shadow_ray(light, at, u, v, r.id, batches.next()))
+                          batches.commit_from(r.id, std::uint32_t(slot));
+                        else
+                          ++counters.visible[slot];
+                      }
+                    });
     for (std::size_t slot = 0; slot < m * nl; ++slot) {
       const std::size_t r = c.order[c0 + slot / nl];
       const ShadowLight& light = c.lights[slot % nl];
@@ -955,13 +960,13 @@ void gather_rays_of(const Context& c, std::uint32_t r, GatherBatches& batches) {
   const Receiver rv = receiver_at(c, r);
   const int count = c.opt.bounce_samples;
   const float shown = glm::dot(rv.n, rv.g);
+  float at_u = 0.0f, at_v = 0.0f;  // a receiver inside a face: where it lies in it
+  if (c.rec.positions) barycentrics(c, c.rec.faces[r], rv.p, at_u, at_v);
   hemisphere_rays(rv, count, hash3(c.opt.seed, rv.id, 0xB0B0B0B0u),
                   [&](int k, const glm::vec3& o, const glm::vec3& d, float g_dot_d) {
     const std::size_t entry = std::size_t(r) * std::size_t(count) + std::size_t(k);
     if (c.rec.positions && g_dot_d * shown < 0.0f) {
-      float u, v;
-      barycentrics(c, c.rec.faces[r], rv.p, u, v);
-      batches.record_at(entry, c.rec.faces[r], shown < 0.0f, u, v);
+      batches.record_at(entry, c.rec.faces[r], shown < 0.0f, at_u, at_v);
       return;
     }
     RTCRayHit& rh = batches.next();

@@ -3,26 +3,20 @@
 #include "surface/surface_bounces.h"
 
 #include "bake/bounces.h"
+#include "surface/surface_truth.h"
 
-#include <algorithm>
-#include <cfloat>
 #include <numeric>
 
 namespace litbake::detail {
 namespace {
-
-std::size_t front_triangles(const BakedSurface& surf) {
-  return surf.faces_per_side ? surf.triangle_count / 2 : surf.triangle_count;
-}
 
 // Each vertex's material: its triangles' (the bake gives a vertex the
 // material of every triangle it belongs to).
 std::vector<std::int32_t> vertex_materials(const BakedSurface& surf) {
   std::vector<std::int32_t> m(surf.vertex_count, -1);
   if (!surf.triangle_material) return m;
-  const std::size_t front = front_triangles(surf);
   for (std::size_t t = 0; t < surf.triangle_count; ++t) {
-    const std::int32_t mt = surf.triangle_material[t < front ? t : t - front];
+    const std::int32_t mt = surf.triangle_material[front_copy(surf, std::uint32_t(t))];
     for (int k = 0; k < 3; ++k) m[surf.triangles[3 * t + k]] = mt;
   }
   return m;
@@ -35,7 +29,7 @@ Status prepare_surface_bounces(const BakedSurface& surf, const PreparedLighting&
   // The vertices as receivers of their own geometry, with the rays the bake
   // traced for them: shadows (for L_0) and the gather rays; no AO (it never
   // enters L_0).
-  const RayGeometry geometry{surf.positions, surf.vertex_count, surf.triangles, front_triangles(surf)};
+  const RayGeometry geometry{surf.positions, surf.vertex_count, surf.triangles, front_count(surf)};
   std::vector<std::uint32_t> source(surf.vertex_count);
   std::iota(source.begin(), source.end(), 0u);
   RayReceivers receivers;
@@ -59,12 +53,18 @@ Status prepare_surface_bounces(const BakedSurface& surf, const PreparedLighting&
                                                    : std::vector<std::uint8_t>{};
   const VertexArrays vertices{surf.positions, surf.normals, surf.input_colors, surf.vertex_count,
                               visibility.empty() ? nullptr : visibility.data(), nullptr};
-  // L_{N-1} is the light of N - 1 bounces: with N = 1, L_0 itself.
-  BounceInput in{lighting.scene, vertices, by, options.shade, &triangles, front_triangles(surf), surf.faces_per_side,
-                 &back, &hits, rays.bounces};
+  const BounceInput in{lighting.scene, vertices, by, options.shade, &triangles, front_count(surf), surf.faces_per_side,
+                       &back, &hits, rays.bounces};
   out.sides = bounce_sides(in);
-  std::vector<double> unused;
-  return vertex_bounce_light(in, unused, &out.leaving);
+  // L_{N-1} = L_0 + rho G_{N-1}, the light of N - 1 bounces (L_0 itself for N = 1).
+  std::vector<double> albedo;
+  if (Status s = leaving_and_reflectance(in, out.leaving, albedo); !s) return s;
+  if (rays.bounces > 1) {
+    const std::vector<double> bounced =
+        bounce_light(hits, out.sides, out.leaving, albedo, lighting.scene->environment, rays.bounces - 1);
+    for (std::size_t i = 0; i < out.leaving.size(); ++i) out.leaving[i] += bounced[i];
+  }
+  return Status::success();
 }
 
 Status add_sample_bounces(const PreparedLighting& lighting, const SurfaceErrorOptions& options,
@@ -72,10 +72,8 @@ Status add_sample_bounces(const PreparedLighting& lighting, const SurfaceErrorOp
   std::vector<double> rho, gathered;
   if (Status s = diffuse_reflectance(*lighting.scene, samples.points, samples.by, options.shade, rho); !s) return s;
   gather_light(*samples.hits, bounces.sides, bounces.leaving, lighting.scene->environment, gathered);
-  for (std::size_t i = 0; i < samples.points.count; ++i)
-    for (int c = 0; c < 3; ++c)
-      rgba[4 * i + c] = float(std::clamp(double(rgba[4 * i + c]) + rho[3 * i + c] * gathered[3 * i + c],
-                                         -double(FLT_MAX), double(FLT_MAX)));
+  for (std::size_t i = 0; i < gathered.size(); ++i) gathered[i] *= rho[i];  // rho G_N, as bounce_light's
+  add_finite_rgb(gathered, samples.points.count, rgba);
   return Status::success();
 }
 

@@ -60,16 +60,6 @@ glm::vec<N, float> lerp(const float* a, const std::uint32_t* tri, float b1, floa
   return r;
 }
 
-// The triangles rays are traced against, and the one of them triangle t is
-// (itself, or the front copy of a back copy: BakedSurface::faces_per_side).
-std::size_t front_count(const BakedSurface& surf) {
-  return surf.faces_per_side ? surf.triangle_count / 2 : surf.triangle_count;
-}
-std::uint32_t front_copy(const BakedSurface& surf, std::uint32_t t) {
-  const std::size_t half = front_count(surf);
-  return t < half ? t : std::uint32_t(t - half);
-}
-
 // The samples' rays (shadows, AO, bounce gathering) for block b, receivers inside their
 // triangles; `lit` hears of the block's progress as samples, s0 + the share
 // of the block's rays traced.

@@ -51,6 +51,16 @@ Status surface_truth(const BakedSurface& surface, const PreparedLighting& lighti
 void measure_against(const BakedSurface& surface, const SurfaceErrorOptions& options, const SurfaceSamples& samples,
                      const float* truth, SurfaceError& out, std::vector<float>* triangle_rms = nullptr);
 
+// The triangles rays are traced against, and the one of them triangle t is
+// (itself, or the front copy of a back copy: BakedSurface::faces_per_side).
+inline std::size_t front_count(const BakedSurface& surf) {
+  return surf.faces_per_side ? surf.triangle_count / 2 : surf.triangle_count;
+}
+inline std::uint32_t front_copy(const BakedSurface& surf, std::uint32_t t) {
+  const std::size_t half = front_count(surf);
+  return t < half ? t : std::uint32_t(t - half);
+}
+
 // What the display shows for colour value c: clamped to [0, 1] and, if
 // `quantized`, rounded to 8 bits as the writers do (quantize_unorm8).
 float displayed(float c, bool quantized);
