@@ -17,8 +17,13 @@
 //  - no decimal number of 3 or more digits, no hexadecimal (0x), binary (0b)
 //    or exponent (1e5) numbers, no WxH picture or gen: mesh over 1024
 //    pixels or vertices, no gen:icosphere above level 4;
+//  - the work the arguments ask for, in rays (see work()), at most
+//    kWorkLimit: a 1024-vertex mesh with --error-density 99 alone takes 17 s
+//    under the fuzz build's sanitizers and coverage;
 //  - `render` and `compare` get "--size=4x3" appended unless a --size is
-//    given (their defaults are 800x600 and 480x360).
+//    given (their defaults are 800x600 and 480x360), and `bake --max-error`
+//    gets "--max-vertices=64" unless a budget is given (the default,
+//    1,000,000 vertices, takes minutes from the tetrahedron).
 // Because of the directory change, run it with absolute corpus and
 // -artifact_prefix paths (scripts/fuzz.sh does).
 #include "fuzz_support.h"
@@ -26,7 +31,11 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <iostream>
 #include <streambuf>
@@ -87,6 +96,70 @@ bool too_big(std::string_view a) {
   return false;
 }
 
+// The work the arguments ask for, in rays (a vertex lit once counts as one):
+// every input's vertices (the tetrahedron 4, a gen: mesh its count) times
+// the rays per vertex of the terms that are on, each at its given count or
+// its default (AO, the two scene lights' shadow rays, the bounce gather;
+// --noise lets a term draw up to --max-samples), times the error tools'
+// samples per vertex (3 x --error-density; 8 times that for the least-squares
+// fit, whose bounded solve runs a few rounds of sparse iterations) and the
+// refinement's growth to its vertex budget; plus each picture's rays
+// (W x H x --samples^2). compare bakes and draws about 8 variants. The 10 ms
+// that the limit's work takes in a release build is about a second under the
+// fuzz build's sanitizers and coverage.
+constexpr double kWorkLimit = 100000;
+
+double work(const std::vector<std::string>& args) {
+  auto given = [&](std::string_view name) -> const char* {
+    const char* value = nullptr;  // the last occurrence wins, as in CLI11
+    for (std::size_t i = 1; i < args.size(); ++i) {
+      const std::string& a = args[i];
+      if (a == name) value = i + 1 < args.size() ? args[i + 1].c_str() : "";
+      if (a.size() > name.size() && a.compare(0, name.size(), name) == 0 && a[name.size()] == '=')
+        value = a.c_str() + name.size() + 1;
+    }
+    return value;
+  };
+  auto count = [&](std::string_view name, double fallback) {
+    const char* value = given(name);
+    if (!value) return fallback;
+    const double v = std::strtod(value, nullptr);
+    return v >= 1 && v < 1e6 ? std::ceil(v) : v > 0 && v < 1 ? 1.0 : fallback;  // else the CLI refuses it
+  };
+  double vertices = 0, pixels = 0;
+  bool compare = false, render = false;
+  for (std::size_t i = 1; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    compare = compare || a == "compare";
+    render = render || a == "render";
+    if (a == "mesh.obj") vertices += 4;
+    int level = 0;
+    if (a.rfind("gen:icosphere:", 0) == 0 && std::sscanf(a.c_str() + 14, "%d", &level) == 1 && level > 0)
+      vertices += std::ldexp(10.0, 2 * level) + 2;
+    for (std::size_t x = a.find_first_of("xX"); x != std::string::npos; x = a.find_first_of("xX", x + 1)) {
+      std::size_t b = x, e = x + 1;
+      while (b > 0 && std::isdigit(static_cast<unsigned char>(a[b - 1]))) --b;
+      while (e < a.size() && std::isdigit(static_cast<unsigned char>(a[e]))) ++e;
+      if (b == x || e == x + 1) continue;
+      const double n = std::stod(a.substr(b, x - b)) * std::stod(a.substr(x + 1, e - x - 1));
+      (a.rfind("gen:", 0) == 0 ? vertices : pixels) += n;
+    }
+  }
+  const bool noisy = given("--noise") != nullptr;
+  const double cap = noisy ? count("--max-samples", 1024) : 0;
+  const double ao = given("--ao") ? std::max(count("--ao", 0), cap) : 0;
+  const double shadows = given("--shadows") ? 2 * std::max(count("--shadow-samples", 16), cap) : 0;
+  const double bounces = given("--bounces") ? count("--bounces", 0) : 0;
+  const double gather = bounces > 0 ? count("--bounce-samples", 64) + bounces : 0;
+  const bool fit = given("--fit") && std::string_view(given("--fit")) != "point";
+  const bool error = given("--measure-error") || fit || given("--max-error");
+  if (given("--max-error")) vertices = 2 * std::max(vertices, count("--max-vertices", 1e6));
+  const double samples = error ? 3 * count("--error-density", 4) * (fit ? 8 : 1) : 1;
+  const double per_vertex = (1 + ao + shadows + gather) * samples;
+  const double per_pixel = render || compare ? count("--samples", 4) * count("--samples", 4) : 0;
+  return (vertices * per_vertex + pixels * per_pixel) * (compare ? 8 : 1);
+}
+
 void refill(const std::string& dir) {
   std::error_code ec;
   for (const auto& e : std::filesystem::directory_iterator(dir, ec)) std::filesystem::remove_all(e.path(), ec);
@@ -113,14 +186,18 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (size > 0) args.push_back(cur);
   }
   if (args.size() > 40) return 0;
-  bool picture = false, sized = false;
+  bool picture = false, sized = false, refined = false, budget = false;
   for (std::size_t i = 1; i < args.size(); ++i) {
     const std::string& a = args[i];
     if (a.find('/') != std::string::npos || a.find("..") != std::string::npos || too_big(a)) return 0;
     picture = picture || a == "render" || a == "compare";
     sized = sized || a.rfind("--size", 0) == 0;
+    refined = refined || a.rfind("--max-error", 0) == 0;
+    budget = budget || a.rfind("--max-vertices", 0) == 0;
   }
   if (picture && !sized) args.push_back("--size=4x3");
+  if (refined && !budget) args.push_back("--max-vertices=64");
+  if (work(args) > kWorkLimit) return 0;
 
   const std::string& dir = litbake::fuzz::TempDir::path();
   refill(dir);
@@ -137,7 +214,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (!devnull) std::abort();
   if (verbose) {
     for (const std::string& a : args) std::fprintf(stderr, "'%s' ", a.c_str());
-    std::fprintf(stderr, "\n");
+    std::fprintf(stderr, "(work %.0f)\n", work(args));
   }
   const int here = ::open(".", O_RDONLY | O_DIRECTORY | O_CLOEXEC);
   if (here < 0 || ::chdir(dir.c_str()) != 0) std::abort();

@@ -77,10 +77,18 @@ void triangulate_quad(const float* positions, const std::uint32_t* q, const Vec3
   }
 }
 
+// Steps (a candidate ear looked at, a vertex tested against an ear) allowed
+// per corner of a polygon, so that a file's triangulation costs at most a
+// fixed multiple of its size (a few nanoseconds a step). Simple polygons take
+// a few hundred: 773 a corner for a 5,000-gon with 2,500 reflex vertices, 361
+// for a 12,000-vertex spiral band, 596 for assimp's box_longline.obj; random
+// self-intersecting ones take tens of thousands, and become a fan past this.
+constexpr std::size_t kWorkPerCorner = 1024;
+
 class EarClipper {
  public:
   EarClipper(const float* positions, const std::uint32_t* polygon, std::size_t count, const Vec3d& n)
-      : polygon_(polygon), n_(count), x_(count), y_(count), prev_(count), next_(count) {
+      : polygon_(polygon), n_(count), budget_(kWorkPerCorner * count), x_(count), y_(count), prev_(count), next_(count) {
     // Orthonormal (u, v) with u x v = n / |n|: the polygon then has positive
     // signed area in 2-D, so "counter-clockwise" means "same winding as the
     // polygon" and a convex ear has a positive cross product.
@@ -100,16 +108,17 @@ class EarClipper {
       prev_[i] = i == 0 ? count - 1 : i - 1;
       next_[i] = i + 1 == count ? 0 : i + 1;
     }
+    index_by_z_order();
   }
 
   void run(std::vector<std::uint32_t>& out) {
     std::size_t remaining = n_;
     std::size_t cursor = 0;
     while (remaining > 3) {
-      if (work_ > kWorkBudget) {
-        // Ear search can cost O(k^3) on adversarial shapes (long spirals);
-        // past the budget, the rest becomes a fan so that the call always
-        // returns promptly with k-2 triangles.
+      if (work_ > budget_) {
+        // Ear search can cost O(k^3) on adversarial shapes (random
+        // self-intersecting polygons); past the budget, the rest becomes a
+        // fan so that the call always returns promptly with k-2 triangles.
         for (std::size_t i = next_[cursor]; next_[i] != cursor; i = next_[i])
           push(out, polygon_[cursor], polygon_[i], polygon_[next_[i]]);
         return;
@@ -119,6 +128,7 @@ class EarClipper {
       push(out, polygon_[a], polygon_[ear], polygon_[c]);
       next_[a] = c;
       prev_[c] = a;
+      unlink_z(ear);
       --remaining;
       // Resume at the previous vertex: clipping changed only a's and c's
       // angles, so the next ear is most likely there (keeps convex input O(k)).
@@ -133,17 +143,75 @@ class EarClipper {
   }
   bool same_point(std::size_t a, std::size_t b) const { return x_[a] == x_[b] && y_[a] == y_[b]; }
 
-  // No other remaining vertex lies inside or on triangle (a, b, c). Only
-  // reflex (or flat) vertices can be inside an ear of a simple polygon, so
-  // only those are tested. Vertices at the same point as a corner do not
-  // count: they are the other end of a bridge edge (a polygon with a hole
-  // cut open, like assimp's concave_polygon.obj) or plain duplicates.
+  // The vertices in z-order (a Morton code of their position quantized over
+  // the polygon's bounding box), as a doubly linked list: the vertices inside
+  // a triangle's bounding box have codes between its corners' lowest and
+  // highest, so the ear test walks only that stretch of the list instead of
+  // the whole polygon (the z-order curve hashing of Mapbox's earcut).
+  // Quantizing is monotonic in x and y, so no vertex in the box is missed.
+  static std::uint32_t spread(std::uint32_t v) {  // 16 bits to the even bits of 32
+    v = (v | (v << 8)) & 0x00ff00ffu;
+    v = (v | (v << 4)) & 0x0f0f0f0fu;
+    v = (v | (v << 2)) & 0x33333333u;
+    return (v | (v << 1)) & 0x55555555u;
+  }
+  std::uint32_t z_code(double x, double y) const {
+    const auto cell = [](double t) { return std::uint32_t(std::clamp(t, 0.0, 65535.0)); };
+    return spread(cell((x - min_x_) * scale_)) | (spread(cell((y - min_y_) * scale_)) << 1);
+  }
+  void index_by_z_order() {
+    min_x_ = *std::min_element(x_.begin(), x_.end());
+    min_y_ = *std::min_element(y_.begin(), y_.end());
+    const double extent = std::max(*std::max_element(x_.begin(), x_.end()) - min_x_,
+                                   *std::max_element(y_.begin(), y_.end()) - min_y_);
+    scale_ = extent > 0 && std::isfinite(extent) ? 65535.0 / extent : 0.0;
+    z_.resize(n_);
+    for (std::size_t i = 0; i < n_; ++i) z_[i] = z_code(x_[i], y_[i]);
+    std::vector<std::size_t> order(n_);
+    for (std::size_t i = 0; i < n_; ++i) order[i] = i;
+    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return z_[a] < z_[b]; });
+    prev_z_.assign(n_, kNone);
+    next_z_.assign(n_, kNone);
+    for (std::size_t i = 1; i < n_; ++i) {
+      next_z_[order[i - 1]] = order[i];
+      prev_z_[order[i]] = order[i - 1];
+    }
+  }
+  void unlink_z(std::size_t i) {
+    if (prev_z_[i] != kNone) next_z_[prev_z_[i]] = next_z_[i];
+    if (next_z_[i] != kNone) prev_z_[next_z_[i]] = prev_z_[i];
+  }
+
+  // Whether remaining vertex p (not a corner) lies inside or on triangle
+  // (a, b, c). Only reflex (or flat) vertices can be inside an ear of a
+  // simple polygon, so only those count. Vertices at the same point as a
+  // corner do not count: they are the other end of a bridge edge (a polygon
+  // with a hole cut open, like assimp's concave_polygon.obj) or plain
+  // duplicates.
+  bool blocks(std::size_t a, std::size_t b, std::size_t c, std::size_t p) const {
+    if (p == a || p == b || p == c) return false;
+    if (area2(prev_[p], p, next_[p]) > 0) return false;
+    if (same_point(p, a) || same_point(p, b) || same_point(p, c)) return false;
+    return area2(a, b, p) >= 0 && area2(b, c, p) >= 0 && area2(c, a, p) >= 0;
+  }
+
+  // No other remaining vertex lies inside or on triangle (a, b, c): the
+  // vertices of the z-order list between the codes of the triangle's
+  // bounding box corners, inside that box, are tested.
   bool empty(std::size_t a, std::size_t b, std::size_t c) {
-    for (std::size_t p = next_[c]; p != a; p = next_[p]) {
+    const double lo_x = std::min({x_[a], x_[b], x_[c]}), hi_x = std::max({x_[a], x_[b], x_[c]});
+    const double lo_y = std::min({y_[a], y_[b], y_[c]}), hi_y = std::max({y_[a], y_[b], y_[c]});
+    const std::uint32_t lo = z_code(lo_x, lo_y), hi = z_code(hi_x, hi_y);
+    const auto inside_box = [&](std::size_t p) {
+      return x_[p] >= lo_x && x_[p] <= hi_x && y_[p] >= lo_y && y_[p] <= hi_y;
+    };
+    for (std::size_t p = next_z_[b]; p != kNone && z_[p] <= hi; p = next_z_[p]) {
       ++work_;
-      if (area2(prev_[p], p, next_[p]) > 0) continue;
-      if (same_point(p, a) || same_point(p, b) || same_point(p, c)) continue;
-      if (area2(a, b, p) >= 0 && area2(b, c, p) >= 0 && area2(c, a, p) >= 0) return false;
+      if (inside_box(p) && blocks(a, b, c, p)) return false;
+    }
+    for (std::size_t p = prev_z_[b]; p != kNone && z_[p] >= lo; p = prev_z_[p]) {
+      ++work_;
+      if (inside_box(p) && blocks(a, b, c, p)) return false;
     }
     return true;
   }
@@ -159,6 +227,7 @@ class EarClipper {
     double best_area = -std::numeric_limits<double>::infinity();
     std::size_t i = cursor;
     for (std::size_t step = 0; step < remaining; ++step, i = next_[i]) {
+      ++work_;
       const std::size_t a = prev_[i], c = next_[i];
       if (same_point(i, a) || same_point(i, c)) return i;
       const double area = area2(a, i, c);
@@ -179,15 +248,16 @@ class EarClipper {
     return least_reflex;
   }
 
-  // Vertex-in-ear tests allowed per polygon: a few tenths of a second. A
-  // simple 5,000-gon with 2,500 reflex vertices needs about 1.3e7.
-  static constexpr std::size_t kWorkBudget = 100'000'000;
+  static constexpr std::size_t kNone = std::numeric_limits<std::size_t>::max();
 
   const std::uint32_t* polygon_;
   std::size_t n_;
-  std::size_t work_ = 0;
+  std::size_t work_ = 0, budget_;
   std::vector<double> x_, y_;
   std::vector<std::size_t> prev_, next_;
+  double min_x_ = 0, min_y_ = 0, scale_ = 0;
+  std::vector<std::uint32_t> z_;
+  std::vector<std::size_t> prev_z_, next_z_;
 };
 
 }  // namespace

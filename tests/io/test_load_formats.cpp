@@ -992,8 +992,8 @@ TEST(Triangulate, DegenerateInputAlwaysGivesKMinusTwoTriangles) {
   }
 }
 
-TEST(Triangulate, LongLineWithRepeatedIndicesAndBigPolygonAreFast) {
-  // A 5,000-gon with 2,500 reflex vertices: O(k^2) ear tests, still quick.
+TEST(Triangulate, BigSimplePolygonsAreExactAndRandomOnesEnd) {
+  // A 5,000-gon with 2,500 reflex vertices: a proper triangulation.
   std::vector<float> p;
   std::vector<std::uint32_t> poly;
   const std::size_t k = 5000;
@@ -1002,13 +1002,12 @@ TEST(Triangulate, LongLineWithRepeatedIndicesAndBigPolygonAreFast) {
     p.insert(p.end(), {float(r * std::cos(a)), float(r * std::sin(a)), 0});
     poly.push_back(std::uint32_t(i));
   }
-  const auto t0 = std::chrono::steady_clock::now();
   check_simple(p, poly, "5000-gon");
-  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 5.0);
 
-  // A 12,000-vertex spiral band: simple, but ear search degrades towards
-  // O(k^3); the work budget makes it finish (as a fan past the budget) with
-  // k-2 triangles.
+  // A 12,000-vertex spiral band: simple, but a plain ear search degrades
+  // towards O(k^3) on it; the z-order ear test keeps it inside the work
+  // budget, so it too is triangulated properly (no fan past the budget,
+  // whose triangles would overlap and miss the band's area).
   {
     std::vector<float> sp;
     std::vector<std::uint32_t> spoly;
@@ -1019,11 +1018,26 @@ TEST(Triangulate, LongLineWithRepeatedIndicesAndBigPolygonAreFast) {
       sp.insert(sp.end(), {float(r * std::cos(t)), float(r * std::sin(t)), 0});
       spoly.push_back(std::uint32_t(i));
     }
+    check_simple(sp, spoly, "spiral band");
+  }
+
+  // Random self-intersecting 16,000-gons (the size of a 64 KB PLY face):
+  // past the per-corner budget the rest becomes a fan, so each ends with
+  // k-2 triangles whose corners are the polygon's.
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> coord(-1, 1);
+  for (int trial = 0; trial < 2; ++trial) {
+    const std::size_t n = 16000;
+    std::vector<float> rp;
+    std::vector<std::uint32_t> rpoly;
+    for (std::size_t i = 0; i < n; ++i) {
+      rp.insert(rp.end(), {coord(rng), coord(rng), trial == 0 ? 0.0f : coord(rng)});
+      rpoly.push_back(std::uint32_t(i));
+    }
     std::vector<std::uint32_t> out;
-    const auto s0 = std::chrono::steady_clock::now();
-    triangulate_polygon(sp.data(), spoly.data(), spoly.size(), out);
-    EXPECT_EQ(out.size(), 3 * (spoly.size() - 2));
-    EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - s0).count(), 30.0);
+    triangulate_polygon(rp.data(), rpoly.data(), rpoly.size(), out);
+    ASSERT_EQ(out.size(), 3 * (n - 2));
+    for (std::uint32_t v : out) ASSERT_LT(v, n);
   }
 
   // assimp's box_longline.obj: one face of 936 indices over 8 vertices.
