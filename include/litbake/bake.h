@@ -210,6 +210,7 @@ struct BakeReport {
   std::optional<RefineReport> refine; // with BakeOptions::max_error
   std::optional<NoiseStats> ao_noise; // with RayOptions::noise: the standard errors the AO reached
   std::optional<NoiseStats> shadow_noise; // with RayOptions::noise: those the soft shadows reached
+  std::optional<NoiseStats> gather_noise; // with RayOptions::noise and bounces: those the first bounce's gathering reached
 
   // {"counts": {...}, "stages": {...}, "warnings": [...]}, keys in
   // alphabetical order, counts as integers (file_normals_used as 0 or 1), the
@@ -218,7 +219,8 @@ struct BakeReport {
   // with refinement also "refine": {"budget_hit" (0 or 1), "max_triangle_error",
   // "passes", "triangles_added", "triangles_over", "vertices_added"}; with
   // adaptive AO also "ao_noise": {"max", "p50", "p90", "p99"} (steps), with
-  // adaptive soft shadows "shadow_noise" (the same keys).
+  // adaptive soft shadows "shadow_noise" and adaptive gathering
+  // "gather_noise" (the same keys).
   std::string to_json() const;
 };
 

@@ -112,8 +112,11 @@ struct RayOptions {
   // first two dimensions, Owen-scrambled per receiver and light) and stops
   // once the standard error of the fraction they estimate (the AO factor,
   // the light's visibility), in 8-bit steps (255 times the fraction's), is
-  // at most `noise`, or at max_samples rays (AO and each light apart).
-  // 0: fixed counts.
+  // at most `noise`, or at max_samples rays (AO and each light apart). With
+  // bounces and a GatherEstimate (compute_visibility), each receiver's
+  // gather rays too, bounce_samples at a time, until the standard error of
+  // the first bounce's light they gather is at most `noise` in 8-bit steps
+  // of each of R, G and B, or max_samples rays. 0: fixed counts.
   double noise = 0.0;
   int max_samples = 1024;
   // Called from a worker thread, never concurrently, about 10 times a second
@@ -133,6 +136,7 @@ struct RayStats {
   std::uint64_t shadow_rays = 0, ao_rays = 0, gather_rays = 0;
   std::optional<NoiseStats> ao_noise;      // with RayOptions::noise and AO
   std::optional<NoiseStats> shadow_noise;  // with RayOptions::noise and shadows of lights with a size
+  std::optional<NoiseStats> gather_noise;  // with RayOptions::noise and adaptive gathering
   bool bvh_built = false;
   double build_s = 0.0, shadow_s = 0.0, ao_s = 0.0, gather_s = 0.0;  // wall seconds
 };
@@ -142,15 +146,36 @@ struct RayStats {
 // distribution, with patterns of their own) and traced to their closest hit
 // at any distance, hits on the faces touching the receiver's position
 // ignored as for every ray here. Receiver-major: ray k of receiver r is
-// entry r * samples + k.
+// entry r * samples + k; with adaptive gathering (offsets not empty) the
+// receivers' counts differ and its rays are entries offsets[r] to
+// offsets[r + 1] - 1.
 struct GatherHits {
   static constexpr std::uint32_t miss = 0xffffffffu;  // the ray hit nothing
   static constexpr std::uint32_t back = 0x80000000u;  // set: it hit the triangle's back (clockwise as it sees it)
-  int samples = 0;
+  int samples = 0;                       // rays per receiver; adaptive: the first round's
+  std::vector<std::uint64_t> offsets;    // adaptive: receivers + 1 entries, from 0
+  std::size_t receivers() const { return !offsets.empty() ? offsets.size() - 1 : samples > 0 ? triangle.size() / std::size_t(samples) : 0; }
+  std::uint64_t begin(std::size_t r) const { return !offsets.empty() ? offsets[r] : std::uint64_t(r) * std::uint64_t(samples); }
+  std::uint64_t end(std::size_t r) const { return !offsets.empty() ? offsets[r + 1] : std::uint64_t(r + 1) * std::uint64_t(samples); }
   std::vector<std::uint32_t> triangle;  // the geometry triangle hit, with `back`; or miss
   // 2 per ray: the hit's barycentric weights of the triangle's corners 1
   // and 2 (corner 0's is 1 - u - v); 0 for a miss.
   std::vector<float> uv;
+};
+
+// What adaptive gathering (RayOptions::noise with bounces) measures its
+// noise on: the light one gather ray brings back to its receiver at the
+// first bounce, the receiver's diffuse reflectance times the light leaving
+// the point hit (or the environment), RGB in [0, 1] units.
+struct GatherEstimate {
+  // Called once, after the shadow and AO passes have written their results
+  // (light_visibility and ao) and before the first gather ray; an error
+  // stops compute_visibility with it.
+  std::function<Status()> prepare;
+  // The RGB a ray of `receiver` brings back that hit `triangle` (with
+  // GatherHits::back; or GatherHits::miss) at barycentrics (u, v). Called
+  // from several threads at once.
+  std::function<void(std::uint32_t receiver, std::uint32_t triangle, float u, float v, float rgb[3])> value;
 };
 
 // Computes the visibility factors above. `light_visibility` is left empty when
@@ -158,13 +183,15 @@ struct GatherHits {
 // they hold count * lighting.lights.size() and count floats. With `gather`
 // and options.bounces > 0 it also gets the bounce-gather hits
 // (bounce_samples per receiver; every ray a miss where the geometry has no
-// triangle), else it is left empty. The BVH is built only if at least one
-// ray has to be traced. Embree errors (device, build, memory) are returned
-// as errors.
+// triangle), else it is left empty; with options.noise > 0 and `estimate`
+// too, the gathering is adaptive (RayOptions::noise; GatherHits::offsets).
+// The BVH is built only if at least one ray has to be traced. Embree errors
+// (device, build, memory) are returned as errors.
 Status compute_visibility(const RayGeometry& geometry, const RayReceivers& receivers,
                           const PreparedLighting& lighting, const RayOptions& options,
                           std::vector<float>& light_visibility, std::vector<float>& ao,
-                          RayStats* stats = nullptr, GatherHits* gather = nullptr);
+                          RayStats* stats = nullptr, GatherHits* gather = nullptr,
+                          const GatherEstimate* estimate = nullptr);
 
 #pragma GCC visibility pop
 }  // namespace litbake

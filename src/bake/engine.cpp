@@ -191,6 +191,58 @@ void normals_stage(Pass& p, BakeReport& report) {
   report.stages.normals = seconds_since(t0);
 }
 
+GatheredVertices gather_vertices(const BakeInput& in, const Layout& layout, bool colors) {
+  GatheredVertices out;
+  if (layout.identity) return out;
+  const std::size_t count = layout.vertex_count;
+  out.positions.resize(3 * count);
+  for (std::size_t i = 0; i < count; ++i) std::copy_n(&in.positions[3 * std::size_t(layout.source[i])], 3, &out.positions[3 * i]);
+  if (colors) {
+    out.colors.resize(4 * count);
+    for (std::size_t i = 0; i < count; ++i) std::copy_n(&in.colors[4 * std::size_t(layout.source[i])], 4, &out.colors[4 * i]);
+  }
+  return out;
+}
+
+// What the shade stage (and adaptive gathering's estimate) lights: the
+// output vertices' arrays with the rays' visibility, their materials and
+// sides, and the colour pass's options (unclamped with bounces, which are
+// added before the clamp). `materials` holds what `by` points into.
+struct ShadeInputs {
+  VertexArrays vertices;
+  VertexMaterials by;
+  std::vector<Material> materials;
+  ShadeOptions colour;
+};
+
+void shade_inputs(Pass& p, ShadeInputs& out) {
+  const Layout& layout = p.layout;
+  if (!layout.identity && p.gathered.positions.empty()) p.gathered = gather_vertices(p.in, layout, p.colors);
+  p.shade_options.clamp = p.opt.clamp;
+  p.shade_options.variant = p.opt.kernel;
+  p.shade_options.ao_mode = p.opt.ao_mode;
+  VertexArrays& vertices = out.vertices;
+  vertices.positions = layout.identity ? p.in.positions : p.gathered.positions.data();
+  vertices.normals = output_normals(layout, p.in);
+  vertices.colors = p.input_colors();
+  vertices.count = layout.vertex_count;
+  vertices.light_visibility = p.visibility.light.empty() ? nullptr : p.visibility.light.data();
+  vertices.ambient_occlusion = p.visibility.ao.empty() ? nullptr : p.visibility.ao.data();
+  if (p.file_materials) {
+    for (const NamedMaterial& m : p.in.materials) out.materials.push_back(m.material);
+    out.by.materials = out.materials;
+    out.by.material = layout.material.data();
+  }
+  if (!layout.back.empty()) out.by.back = layout.back.data();
+  out.colour = p.shade_options;
+  if (p.opt.rays.bounces > 0) out.colour.clamp = false;
+}
+
+BounceInput bounce_input(const Pass& p, const ShadeInputs& s) {
+  return BounceInput{&p.scene(), s.vertices, s.by, s.colour, &output_triangles(p.layout, p.in), p.in.triangle_count(),
+                     p.layout.faces_per_side, &p.layout.back, &p.visibility.gather, p.opt.rays.bounces};
+}
+
 // Stage::rays: options.rays, its progress reported as BakeProgress too (a
 // last call where no ray was traced, which compute_visibility does not report).
 Status rays_stage(Pass& p, BakeReport& report) {
@@ -215,7 +267,29 @@ Status rays_stage(Pass& p, BakeReport& report) {
       ended = r.rays_done == r.rays_total;
     };
   Visibility& v = p.visibility;
-  if (Status s = compute_visibility(geometry, receivers, p.lighting, rays, v.light, v.ao, &v.stats, &v.gather); !s)
+  // Adaptive gathering's estimate: rho times the light leaving the point
+  // hit at the first bounce, L_0 (bake/bounces.h), once the shadows are in.
+  ShadeInputs shaded;
+  std::vector<double> direct, albedo;
+  BounceSides sides;
+  const glm::dvec3 environment(p.scene().environment);
+  GatherEstimate estimate;
+  if (p.opt.rays.noise > 0.0 && p.opt.rays.bounces > 0) {
+    estimate.prepare = [&] {
+      shade_inputs(p, shaded);
+      const BounceInput bounce = bounce_input(p, shaded);
+      sides = bounce_sides(bounce);
+      return leaving_and_reflectance(bounce, direct, albedo);
+    };
+    estimate.value = [&](std::uint32_t r, std::uint32_t triangle, float u, float v, float rgb[3]) {
+      glm::dvec3 light(0.0);
+      add_hit_light(sides, direct, environment, triangle, u, v, light);
+      for (int k = 0; k < 3; ++k) rgb[k] = float(albedo[3 * std::size_t(r) + k] * light[k]);
+    };
+  }
+  if (Status s = compute_visibility(geometry, receivers, p.lighting, rays, v.light, v.ao, &v.stats, &v.gather,
+                                    estimate.value ? &estimate : nullptr);
+      !s)
     return s;
   if (p.opt.progress && !ended) p.opt.progress(BakeProgress{Stage::rays, p.engine.pass, 0, 0, seconds_since(t0)});
   report.stages.rays = seconds_since(t0);
@@ -224,20 +298,8 @@ Status rays_stage(Pass& p, BakeReport& report) {
   if (p.opt.rays.bounces > 0) report.counts.bounce_rays = v.stats.gather_rays;
   report.ao_noise = v.stats.ao_noise;
   report.shadow_noise = v.stats.shadow_noise;
+  report.gather_noise = v.stats.gather_noise;
   return Status::success();
-}
-
-GatheredVertices gather_vertices(const BakeInput& in, const Layout& layout, bool colors) {
-  GatheredVertices out;
-  if (layout.identity) return out;
-  const std::size_t count = layout.vertex_count;
-  out.positions.resize(3 * count);
-  for (std::size_t i = 0; i < count; ++i) std::copy_n(&in.positions[3 * std::size_t(layout.source[i])], 3, &out.positions[3 * i]);
-  if (colors) {
-    out.colors.resize(4 * count);
-    for (std::size_t i = 0; i < count; ++i) std::copy_n(&in.colors[4 * std::size_t(layout.source[i])], 4, &out.colors[4 * i]);
-  }
-  return out;
 }
 
 // What AO changes: the largest difference, over the output vertices and
@@ -259,36 +321,13 @@ float ao_change(const Pass& p, VertexArrays vertices, const VertexMaterials& by,
 // the AO factor as alpha with ao_to_alpha.
 Status shade_stage(Pass& p, BakeReport& report) {
   const auto t0 = Clock::now();
-  const Layout& layout = p.layout;
-  p.gathered = gather_vertices(p.in, layout, p.colors);
-  p.shade_options.clamp = p.opt.clamp;
-  p.shade_options.variant = p.opt.kernel;
-  p.shade_options.ao_mode = p.opt.ao_mode;
-  VertexArrays vertices;
-  vertices.positions = layout.identity ? p.in.positions : p.gathered.positions.data();
-  vertices.normals = output_normals(layout, p.in);
-  vertices.colors = p.input_colors();
-  vertices.count = layout.vertex_count;
-  vertices.light_visibility = p.visibility.light.empty() ? nullptr : p.visibility.light.data();
-  vertices.ambient_occlusion = p.visibility.ao.empty() ? nullptr : p.visibility.ao.data();
-  std::vector<Material> materials;
-  VertexMaterials by;
-  if (p.file_materials) {
-    for (const NamedMaterial& m : p.in.materials) materials.push_back(m.material);
-    by.materials = materials;
-    by.material = layout.material.data();
-  }
-  if (!layout.back.empty()) by.back = layout.back.data();
-  p.rgba.resize(4 * layout.vertex_count);
-  ShadeOptions colour = p.shade_options;
-  if (p.opt.rays.bounces > 0) colour.clamp = false;
-  shade_by_material(p.lighting, vertices, by, colour, p.rgba.data());
-  if (vertices.ambient_occlusion && !p.opt.ao_to_alpha) p.ao_change = ao_change(p, vertices, by, colour);
-  if (p.opt.rays.bounces > 0) {
-    const BounceInput bounce{&p.scene(), vertices, by, colour, &output_triangles(layout, p.in), p.in.triangle_count(),
-                             layout.faces_per_side, &layout.back, &p.visibility.gather, p.opt.rays.bounces};
-    if (Status s = add_bounce_light(bounce, p.shade_options.clamp, p.rgba); !s) return s;
-  }
+  ShadeInputs in;
+  shade_inputs(p, in);
+  p.rgba.resize(4 * p.layout.vertex_count);
+  shade_by_material(p.lighting, in.vertices, in.by, in.colour, p.rgba.data());
+  if (in.vertices.ambient_occlusion && !p.opt.ao_to_alpha) p.ao_change = ao_change(p, in.vertices, in.by, in.colour);
+  if (p.opt.rays.bounces > 0)
+    if (Status s = add_bounce_light(bounce_input(p, in), p.shade_options.clamp, p.rgba); !s) return s;
   if (p.opt.ao_to_alpha)
     for (std::size_t v = 0; v < p.visibility.ao.size(); ++v) p.rgba[4 * v + 3] = p.visibility.ao[v];
   report.stages.shade = seconds_since(t0);
@@ -527,13 +566,19 @@ OptionError check_gather_memory(const BakeInput& in, const BakeOptions& opt, std
   const bool refine = opt.max_error > 0.0, truth = refine || opt.measure_error || opt.fit == ColorFit::least_squares;
   double receivers = opt.shading == Shading::flat ? 3.0 * double(in.triangle_count()) : double(in.vertex_count);
   if (refine) receivers = std::max(receivers, double(opt.max_vertices));
-  const double rays = receivers * double(opt.rays.bounce_samples) * (truth ? 2.0 : 1.0) + (truth ? 1048576.0 : 0.0);
+  // Adaptive gathering (--noise) may take up to max-samples rays per vertex,
+  // held twice while they are laid out.
+  const bool adaptive = opt.rays.noise > 0.0;
+  const double samples = double(opt.rays.bounce_samples);
+  const double cap = std::max(samples, double(opt.rays.max_samples));
+  const double rays = receivers * ((adaptive ? 2.0 * cap : samples) + (truth ? samples : 0.0)) + (truth ? 1048576.0 : 0.0);
   const double bytes = 12.0 * rays;
   if (bytes <= double(available)) return {};
-  return OptionError{"bounce-samples", count_text(double(opt.rays.bounce_samples)) + ": " + count_text(rays) +
-                                           " gather rays on this mesh's " + count_text(receivers) +
-                                           " vertices ask for about " + memory_text(bytes) + " of memory, and " +
-                                           memory_text(double(available)) + " is available (lower --bounce-samples)"};
+  const std::string option = adaptive ? "max-samples" : "bounce-samples";
+  return OptionError{option, count_text(adaptive ? cap : samples) + ": " + count_text(rays) +
+                                 " gather rays on this mesh's " + count_text(receivers) + " vertices ask for about " +
+                                 memory_text(bytes) + " of memory, and " + memory_text(double(available)) +
+                                 " is available (lower --" + option + ")"};
 }
 
 }  // namespace

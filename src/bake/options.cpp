@@ -202,8 +202,9 @@ OptionError check_numbers(const BakeOptions& o) {
 OptionError check_dependencies(const BakeOptions& o) {
   if (o.write_ao && o.rays.ao_samples == 0) return problem("write-ao", "needs --ao > 0");
   if (o.ao_to_alpha && o.rays.ao_samples == 0) return problem("ao-to-alpha", "needs --ao > 0");
-  if (o.rays.noise > 0.0 && o.rays.ao_samples == 0 && !o.rays.shadows)
-    return problem("noise", "needs --ao N or --shadows (the bound applies to ambient occlusion and soft shadows)");
+  if (o.rays.noise > 0.0 && o.rays.ao_samples == 0 && !o.rays.shadows && o.rays.bounces == 0)
+    return problem("noise", "needs --ao N, --shadows or --bounces N (the bound applies to ambient occlusion, soft "
+                            "shadows and bounce gathering)");
   return {};
 }
 

@@ -79,6 +79,7 @@ std::string BakeReport::to_json() const {
   };
   if (ao_noise) j["ao_noise"] = noise_json(*ao_noise);
   if (shadow_noise) j["shadow_noise"] = noise_json(*shadow_noise);
+  if (gather_noise) j["gather_noise"] = noise_json(*gather_noise);
   // Warnings quote material names, which may not be UTF-8: replace, never throw.
   return j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace);
 }

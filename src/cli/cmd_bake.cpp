@@ -82,6 +82,9 @@ void print_summary(const std::string& input, const std::string& output, const Ba
   if (const auto& n = report.shadow_noise)
     std::fprintf(stderr, "  noise:    soft shadows standard error p50 %.3f, p90 %.3f, p99 %.3f, max %.3f (8-bit steps)\n",
                  double(n->p50), double(n->p90), double(n->p99), double(n->max));
+  if (const auto& n = report.gather_noise)
+    std::fprintf(stderr, "  noise:    bounce gathering standard error p50 %.3f, p90 %.3f, p99 %.3f, max %.3f (8-bit steps)\n",
+                 double(n->p50), double(n->p90), double(n->p99), double(n->max));
   if (c.fit_clamped)
     std::fprintf(stderr, "  fit:      least squares, %llu values held at a bound of [0, 1]\n", (unsigned long long)*c.fit_clamped);
   if (const auto& r = report.refine)

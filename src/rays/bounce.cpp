@@ -10,30 +10,17 @@ namespace litbake::detail {
 
 void gather_light(const GatherHits& hits, const BounceSides& sides, const std::vector<double>& leaving,
                   const glm::vec3& environment, std::vector<double>& gathered) {
-  const std::size_t per = std::size_t(hits.samples);
-  const std::size_t receivers = per ? hits.triangle.size() / per : 0;
+  const std::size_t receivers = hits.receivers();
   gathered.assign(3 * receivers, 0.0);
-  if (!per) return;
+  if (!receivers) return;
   const glm::dvec3 env(environment);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, receivers, 1024), [&](const tbb::blocked_range<std::size_t>& r) {
     for (std::size_t i = r.begin(); i != r.end(); ++i) {
       glm::dvec3 sum(0.0);
-      for (std::size_t e = i * per; e < (i + 1) * per; ++e) {
-        const std::uint32_t hit = hits.triangle[e];
-        if (hit == GatherHits::miss) {
-          sum += env;
-          continue;
-        }
-        const std::size_t t = hit & ~GatherHits::back;
-        const std::uint32_t* corner = ((hit & GatherHits::back) ? sides.back.data() : sides.front.data()) + 3 * t;
-        if (corner[0] == BounceSides::kNoSide) continue;
-        const double u = hits.uv[2 * e], v = hits.uv[2 * e + 1], w[3] = {1.0 - u - v, u, v};
-        for (int k = 0; k < 3; ++k) {
-          const double* l = &leaving[3 * std::size_t(corner[k])];
-          sum += w[k] * glm::dvec3(l[0], l[1], l[2]);
-        }
-      }
-      sum /= double(per);
+      const std::uint64_t e0 = hits.begin(i), e1 = hits.end(i);
+      for (std::uint64_t e = e0; e < e1; ++e)
+        add_hit_light(sides, leaving, env, hits.triangle[e], hits.uv[2 * e], hits.uv[2 * e + 1], sum);
+      if (e1 > e0) sum /= double(e1 - e0);
       gathered[3 * i] = sum.x;
       gathered[3 * i + 1] = sum.y;
       gathered[3 * i + 2] = sum.z;

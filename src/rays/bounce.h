@@ -15,6 +15,9 @@
 
 #include <litbake/rays.h>
 
+#include <glm/vec3.hpp>
+#include <glm/geometric.hpp>
+
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -29,6 +32,27 @@ struct BounceSides {
   static constexpr std::uint32_t kNoSide = 0xffffffffu;
   std::vector<std::uint32_t> front, back;
 };
+
+// Adds to `sum` what one gather ray sees: the light leaving the side of
+// `triangle` (GatherHits' entry, with its back flag) that it hit,
+// interpolated at barycentrics (u, v) from its corners' `leaving` (3 per
+// vertex); the environment where it hit nothing (GatherHits::miss); nothing
+// (black) on a side no vertex lights.
+inline void add_hit_light(const BounceSides& sides, const std::vector<double>& leaving, const glm::dvec3& environment,
+                          std::uint32_t triangle, double u, double v, glm::dvec3& sum) {
+  if (triangle == GatherHits::miss) {
+    sum += environment;
+    return;
+  }
+  const std::size_t t = triangle & ~GatherHits::back;
+  const std::uint32_t* corner = ((triangle & GatherHits::back) ? sides.back.data() : sides.front.data()) + 3 * t;
+  if (corner[0] == BounceSides::kNoSide) return;
+  const double w[3] = {1.0 - u - v, u, v};
+  for (int k = 0; k < 3; ++k) {
+    const double* l = &leaving[3 * std::size_t(corner[k])];
+    sum += w[k] * glm::dvec3(l[0], l[1], l[2]);
+  }
+}
 
 // G for every receiver (3 floats each, RGB) from the light leaving the
 // vertices (`leaving`, 3 per vertex of `sides`). Parallel over receivers.

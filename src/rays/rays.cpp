@@ -956,25 +956,43 @@ void barycentrics(const Context& c, std::uint32_t t, const glm::vec3& p, float& 
 // the face's plane, to the side its shading normal does not show, sees that
 // face right there, from the shown side: the counterpart of the incident
 // faces a vertex's rays run into (ignore_incident_artefacts).
+// Where a receiver's gather rays start and what a ray into its own face
+// sees: `shown`, the sign of n . g (the side its shading normal shows), and
+// for a receiver inside a face, its barycentrics there.
+struct GatherOrigin {
+  Receiver rv;
+  float shown = 0.0f, at_u = 0.0f, at_v = 0.0f;
+};
+
+GatherOrigin gather_origin(const Context& c, std::uint32_t r) {
+  GatherOrigin g{receiver_at(c, r)};
+  g.shown = glm::dot(g.rv.n, g.rv.g);
+  if (c.rec.positions) barycentrics(c, c.rec.faces[r], g.rv.p, g.at_u, g.at_v);
+  return g;
+}
+
+// Receiver r's gather ray from o along d (g_dot_d = g . d), its hit to go to
+// entry `entry`.
+void gather_ray(const Context& c, const GatherOrigin& g, std::uint32_t r, const glm::vec3& o, const glm::vec3& d,
+                float g_dot_d, std::size_t entry, GatherBatches& batches) {
+  if (c.rec.positions && g_dot_d * g.shown < 0.0f) {
+    batches.record_at(entry, c.rec.faces[r], g.shown < 0.0f, g.at_u, g.at_v);
+    return;
+  }
+  RTCRayHit& rh = batches.next();
+  init_ray(rh.ray, o, d, kInf, g.rv.id);
+  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+  batches.commit(needs_filter(c, g.rv.id, g_dot_d), entry);
+}
+
 void gather_rays_of(const Context& c, std::uint32_t r, GatherBatches& batches) {
-  const Receiver rv = receiver_at(c, r);
+  const GatherOrigin g = gather_origin(c, r);
   const int count = c.opt.bounce_samples;
-  const float shown = glm::dot(rv.n, rv.g);
-  float at_u = 0.0f, at_v = 0.0f;  // a receiver inside a face: where it lies in it
-  if (c.rec.positions) barycentrics(c, c.rec.faces[r], rv.p, at_u, at_v);
-  hemisphere_rays(rv, count, hash3(c.opt.seed, rv.id, 0xB0B0B0B0u),
+  hemisphere_rays(g.rv, count, hash3(c.opt.seed, g.rv.id, 0xB0B0B0B0u),
                   [&](int k, const glm::vec3& o, const glm::vec3& d, float g_dot_d) {
-    const std::size_t entry = std::size_t(r) * std::size_t(count) + std::size_t(k);
-    if (c.rec.positions && g_dot_d * shown < 0.0f) {
-      batches.record_at(entry, c.rec.faces[r], shown < 0.0f, at_u, at_v);
-      return;
-    }
-    RTCRayHit& rh = batches.next();
-    init_ray(rh.ray, o, d, kInf, rv.id);
-    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-    batches.commit(needs_filter(c, rv.id, g_dot_d), entry);
-  });
+                    gather_ray(c, g, r, o, d, g_dot_d, std::size_t(r) * std::size_t(count) + std::size_t(k), batches);
+                  });
 }
 
 // Traces every receiver's gather rays in parallel into `out` (sized, every
@@ -1001,6 +1019,141 @@ std::uint64_t trace_gather(const Context& c, RTCScene scene, detail::ThrottledPr
       progress.report(false);
     }
     traced += batches.traced();
+  });
+  return traced;
+}
+
+// The standard error, in 8-bit steps, of the mean of n values whose sums
+// and sums of squares per channel are `sum` and `squares`: the largest of
+// R, G and B, from the sample variance. Infinite below 2 values.
+float mean_standard_error(const double sum[3], const double squares[3], std::uint32_t n) {
+  if (n < 2) return std::numeric_limits<float>::infinity();
+  double worst = 0.0;
+  for (int k = 0; k < 3; ++k) {
+    const double variance = std::max(0.0, (squares[k] - sum[k] * sum[k] / n) / (n - 1.0));
+    worst = std::max(worst, variance / n);
+  }
+  return float(255.0 * std::sqrt(worst));
+}
+
+// Adaptive gathering (RayOptions::noise with a GatherEstimate): every
+// receiver draws its gather rays bounce_samples at a time from the
+// progressive sequence (rays/sampling.h), until the standard error of the
+// light they bring back at the first bounce (estimate.value) is at most the
+// bound or it has max_samples rays. Receivers in blocks of kBlock, in the
+// order of c.order; each block's rays are kept per receiver, then laid out
+// receiver-major with GatherHits::offsets. A receiver's rays and its stop
+// depend only on its own samples. `error` gets each receiver's standard
+// error; returns the rays traced.
+std::uint64_t trace_gather_adaptive(const Context& c, RTCScene scene, const GatherEstimate& estimate,
+                                    detail::ThrottledProgress& progress, GatherHits& out, std::vector<float>& error) {
+  constexpr std::size_t kBlock = 64;
+  const std::size_t n = c.rec.count, blocks = (n + kBlock - 1) / kBlock;
+  const std::uint32_t batch = std::uint32_t(c.opt.bounce_samples);
+  const std::uint32_t cap = std::uint32_t(std::max(c.opt.bounce_samples, c.opt.max_samples));
+  const auto bound = float(c.opt.noise);
+  struct BlockHits {
+    std::vector<std::uint32_t> triangle;  // the block's receivers' rays, receiver after receiver
+    std::vector<float> uv;
+  };
+  std::vector<BlockHits> kept(blocks);
+  std::vector<std::uint32_t> count(n, 0);
+  error.assign(n, 0.0f);
+  std::atomic<std::uint64_t> traced{0};
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, blocks, 1), [&](const tbb::blocked_range<std::size_t>& range) {
+    detail::FlushDenormals ftz;
+    GatherContext ctx[2];
+    for (GatherContext& x : ctx) {
+      rtcInitIntersectContext(&x);
+      x.flags = RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
+      x.gnormal = c.gnormal.data();
+    }
+    ctx[1].filter = ignore_incident_artefacts;
+    GatherHits round;  // one round's rays of the block's active receivers
+    GatherBatches batches(c, scene, ctx, round);
+    std::array<GatherOrigin, kBlock> origin;
+    std::array<std::vector<std::uint32_t>, kBlock> triangle;
+    std::array<std::vector<float>, kBlock> uv;
+    for (std::size_t b = range.begin(); b < range.end(); ++b) {
+      const std::size_t j0 = b * kBlock, m = std::min(n, j0 + kBlock) - j0;
+      std::array<double, 3 * kBlock> sum{}, squares{};
+      std::array<std::uint32_t, kBlock> start{}, drawn{};
+      std::array<std::uint8_t, kBlock> active{};
+      for (std::size_t i = 0; i < m; ++i) {
+        origin[i] = gather_origin(c, c.order[j0 + i]);
+        triangle[i].clear();
+        uv[i].clear();
+        active[i] = 1;
+      }
+      for (bool any = true; any;) {
+        std::size_t total = 0;
+        for (std::size_t i = 0; i < m; ++i) {
+          start[i] = std::uint32_t(total);
+          if (active[i]) total += std::min(cap, drawn[i] + batch) - drawn[i];
+        }
+        round.triangle.assign(total, GatherHits::miss);
+        round.uv.assign(2 * total, 0.0f);
+        for (std::size_t i = 0; i < m; ++i) {
+          if (!active[i]) continue;
+          const std::uint32_t r = c.order[j0 + i], k1 = std::min(cap, drawn[i] + batch);
+          const Frame frame = hemisphere_frame(origin[i].rv);
+          const Progressive seq(hash3(c.opt.seed, origin[i].rv.id, 0xB0B0B0B0u));
+          for (std::uint32_t k = drawn[i]; k < k1; ++k) {
+            float u, v;
+            seq.at(k, u, v);
+            const glm::vec3 d = cosine_direction(frame, u, v);
+            const float g_dot_d = glm::dot(origin[i].rv.g, d);
+            gather_ray(c, origin[i], r, hemisphere_origin(origin[i].rv, g_dot_d), d, g_dot_d,
+                       start[i] + (k - drawn[i]), batches);
+          }
+        }
+        batches.flush();
+        any = false;
+        for (std::size_t i = 0; i < m; ++i) {
+          if (!active[i]) continue;
+          const std::uint32_t r = c.order[j0 + i], k1 = std::min(cap, drawn[i] + batch);
+          for (std::size_t e = start[i]; e < start[i] + (k1 - drawn[i]); ++e) {
+            float rgb[3];
+            estimate.value(r, round.triangle[e], round.uv[2 * e], round.uv[2 * e + 1], rgb);
+            for (int k = 0; k < 3; ++k) {
+              sum[3 * i + k] += rgb[k];
+              squares[3 * i + k] += double(rgb[k]) * rgb[k];
+            }
+            triangle[i].push_back(round.triangle[e]);
+            uv[i].push_back(round.uv[2 * e]);
+            uv[i].push_back(round.uv[2 * e + 1]);
+          }
+          drawn[i] = k1;
+          error[r] = mean_standard_error(&sum[3 * i], &squares[3 * i], k1);
+          active[i] = k1 < cap && error[r] > bound;
+          any |= active[i] != 0;
+        }
+      }
+      BlockHits& keep = kept[b];
+      for (std::size_t i = 0; i < m; ++i) {
+        const std::uint32_t r = c.order[j0 + i];
+        count[r] = drawn[i];
+        if (!std::isfinite(error[r])) error[r] = 255.0f;  // one ray: no estimate of its error
+        keep.triangle.insert(keep.triangle.end(), triangle[i].begin(), triangle[i].end());
+        keep.uv.insert(keep.uv.end(), uv[i].begin(), uv[i].end());
+      }
+      progress.add(std::uint64_t(m) * batch);
+      progress.report(false);
+    }
+    traced += batches.traced();
+  });
+  out.offsets.assign(n + 1, 0);
+  for (std::size_t r = 0; r < n; ++r) out.offsets[r + 1] = out.offsets[r] + count[r];
+  out.triangle.resize(out.offsets[n]);
+  out.uv.resize(2 * out.offsets[n]);
+  tbb::parallel_for(std::size_t(0), blocks, [&](std::size_t b) {
+    std::size_t from = 0;
+    for (std::size_t j = b * kBlock; j < std::min(n, (b + 1) * kBlock); ++j) {
+      const std::uint32_t r = c.order[j];
+      std::copy_n(kept[b].triangle.begin() + from, count[r], out.triangle.begin() + out.offsets[r]);
+      std::copy_n(kept[b].uv.begin() + 2 * from, 2 * count[r], out.uv.begin() + 2 * out.offsets[r]);
+      from += count[r];
+    }
   });
   return traced;
 }
@@ -1161,7 +1314,7 @@ NoiseStats noise_stats(std::vector<float> errors) {
 
 Status compute_visibility(const RayGeometry& geometry, const RayReceivers& receivers, const PreparedLighting& lighting,
                           const RayOptions& options, std::vector<float>& light_visibility, std::vector<float>& ao,
-                          RayStats* stats, GatherHits* gather) {
+                          RayStats* stats, GatherHits* gather, const GatherEstimate* estimate) {
   light_visibility.clear();
   ao.clear();
   if (gather) *gather = GatherHits{};
@@ -1183,10 +1336,16 @@ Status compute_visibility(const RayGeometry& geometry, const RayReceivers& recei
     c.shadow_error = &shadow_error;
   }
   const bool gathers = gather && options.bounces > 0;
+  const bool adaptive_gather =
+      gathers && options.noise > 0.0 && estimate && estimate->value && geometry.triangle_count > 0;
   if (gathers) {
     gather->samples = options.bounce_samples;
-    gather->triangle.assign(n * std::size_t(options.bounce_samples), GatherHits::miss);
-    gather->uv.assign(2 * gather->triangle.size(), 0.0f);
+    if (adaptive_gather) {
+      gather->offsets.assign(n + 1, 0);  // every receiver without rays until traced
+    } else {
+      gather->triangle.assign(n * std::size_t(options.bounce_samples), GatherHits::miss);
+      gather->uv.assign(2 * gather->triangle.size(), 0.0f);
+    }
   }
 
   const std::uint64_t shadow_samples = count_samples(c, RayPass::shadows);
@@ -1225,7 +1384,15 @@ Status compute_visibility(const RayGeometry& geometry, const RayReceivers& recei
   }
   if (gather_samples) {
     t0 = Clock::now();
-    st.gather_rays = trace_gather(c, es.scene(), progress, *gather);
+    if (adaptive_gather) {
+      if (estimate->prepare)
+        if (Status s = estimate->prepare(); !s) return s;
+      std::vector<float> gather_error;
+      st.gather_rays = trace_gather_adaptive(c, es.scene(), *estimate, progress, *gather, gather_error);
+      st.gather_noise = noise_stats(std::move(gather_error));
+    } else {
+      st.gather_rays = trace_gather(c, es.scene(), progress, *gather);
+    }
     st.gather_s = seconds_since(t0);
     if (Status s = es.status("tracing rays"); !s) return s;
   }

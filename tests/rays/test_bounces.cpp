@@ -453,14 +453,102 @@ TEST(AdaptiveAo, SameForAnyThreadCountAndChecked) {
   EXPECT_EQ(one.report.counts.ao_rays, two.report.counts.ao_rays);
   BakeOptions bad;
   bad.rays.noise = 1.0;
-  EXPECT_EQ(validate(bad).option, "noise");  // neither AO nor shadows to bound
+  EXPECT_EQ(validate(bad).option, "noise");  // neither AO, shadows nor bounces to bound
   bad.rays.shadows = true;
   EXPECT_FALSE(validate(bad));  // the soft shadows are bounded
   bad.rays.shadows = false;
+  bad.rays.bounces = 1;
+  EXPECT_FALSE(validate(bad));  // the bounce gathering is bounded
+  bad.rays.bounces = 0;
   bad.rays.noise = -1.0;
   EXPECT_EQ(validate(bad).option, "noise");
   BakeOptions idle;
   EXPECT_EQ(idle_options(idle, {"max-samples"}, default_scene(), "").size(), 1u);
+}
+
+// Adaptive gathering (RayOptions::noise with bounces). In the furnace every
+// gather ray brings back the same light, so the sample variance is 0 and
+// each vertex stops after its first round: exactly bounce_samples rays each,
+// and the geometric sum as with fixed counts.
+TEST(AdaptiveGather, FurnaceStopsAfterTheFirstRoundAtTheGeometricSum) {
+  const Mesh sphere = inside_out(make_icosphere(3));
+  const glm::vec3 e(0.1f, 0.2f, 0.05f), rho(0.5f, 0.25f, 0.9f);
+  for (int n : {1, 3}) {
+    BakeOptions o = bounce_options(n, 16);
+    o.rays.noise = 0.5;
+    BakeResult r;
+    ASSERT_TRUE(bake_mesh(sphere, dark_scene(e, rho), o, r).ok);
+    ASSERT_EQ(r.report.counts.bounce_rays, std::optional<std::uint64_t>(16 * sphere.vertex_count()));
+    ASSERT_TRUE(r.report.gather_noise.has_value());
+    EXPECT_LT(r.report.gather_noise->max, 1e-3);
+    for (int c = 0; c < 3; ++c) {
+      const double want = geometric_sum(e[c], rho[c], n);
+      for (std::size_t v = 0; v < r.mesh.vertex_count(); ++v)
+        ASSERT_NEAR(r.mesh.colors[4 * v + c], want, 1e-3) << "bounces " << n << ", channel " << c << ", vertex " << v;
+    }
+  }
+}
+
+// Below an emitting square (the view factor closed form above): the lower
+// square's vertices see the square over part of their hemisphere, so their
+// gathered light varies between rays and they draw more than one round; the
+// bounce light of every lower vertex against its own closed form (Hottel's
+// four corner rectangles at its position) has an RMS within the bound and
+// each within 5 bounds. The upper square's vertices see the black sky and
+// the lower square's emission.
+TEST(AdaptiveGather, BelowAnEmittingSquareTheErrorStaysWithinTheBound) {
+  const double e = 0.25, rho = 0.5;
+  const Mesh m = facing_squares(-1.0f);
+  for (double bound : {1.0, 2.0}) {
+    BakeOptions o = bounce_options(1, 16);
+    o.rays.noise = bound;
+    o.rays.max_samples = 1 << 16;
+    BakeResult r;
+    ASSERT_TRUE(bake_mesh(m, dark_scene(glm::vec3(float(e)), glm::vec3(float(rho))), o, r).ok);
+    double sum = 0.0, worst = 0.0;
+    std::size_t lower = 0;
+    for (std::size_t v = 0; v < r.mesh.vertex_count(); ++v) {
+      const glm::vec3 p(r.mesh.positions[3 * v], r.mesh.positions[3 * v + 1], r.mesh.positions[3 * v + 2]);
+      if (p.z != 0.0f) continue;
+      // Corner rectangles from (x, y) to the square's edges at +-1, height 1.
+      const double x = p.x, y = p.y;
+      const double F = corner_view_factor(1 - x, 1 - y, 1) + corner_view_factor(1 + x, 1 - y, 1) +
+                       corner_view_factor(1 - x, 1 + y, 1) + corner_view_factor(1 + x, 1 + y, 1);
+      const double err = 255.0 * (double(r.mesh.colors[4 * v]) - (e + rho * e * F));
+      sum += err * err;
+      worst = std::max(worst, std::fabs(err));
+      ++lower;
+    }
+    ASSERT_EQ(lower, 81u);
+    EXPECT_LE(std::sqrt(sum / double(lower)), bound) << "bound " << bound;
+    EXPECT_LE(worst, 5.0 * bound) << "bound " << bound;
+    ASSERT_TRUE(r.report.gather_noise.has_value());
+    EXPECT_LE(r.report.gather_noise->max, bound);
+    EXPECT_GT(*r.report.counts.bounce_rays, 16u * m.vertex_count());  // more than one round somewhere
+    EXPECT_LT(*r.report.counts.bounce_rays, (1u << 16) * m.vertex_count());
+  }
+}
+
+TEST(AdaptiveGather, SameForAnyThreadCountAndCappedByMaxSamples) {
+  const Mesh m = facing_squares(-1.0f);
+  const Scene s = dark_scene(glm::vec3(0.25f), glm::vec3(0.5f));
+  BakeOptions o = bounce_options(2, 8);
+  o.rays.noise = 0.25;
+  o.threads = 1;
+  BakeResult one, two;
+  ASSERT_TRUE(bake_mesh(m, s, o, one).ok);
+  o.threads = 2;
+  ASSERT_TRUE(bake_mesh(m, s, o, two).ok);
+  EXPECT_EQ(one.mesh.colors, two.mesh.colors);
+  EXPECT_EQ(one.report.counts.bounce_rays, two.report.counts.bounce_rays);
+  // A bound no vertex below the square reaches: it stops at the cap, 8 + 4.
+  o.rays.noise = 1e-3;
+  o.rays.max_samples = 12;
+  BakeResult capped;
+  ASSERT_TRUE(bake_mesh(m, s, o, capped).ok);
+  const std::uint64_t rays = *capped.report.counts.bounce_rays;
+  EXPECT_LE(rays, 12u * m.vertex_count());
+  EXPECT_GT(rays, 8u * m.vertex_count());
 }
 
 }  // namespace
