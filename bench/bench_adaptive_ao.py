@@ -19,10 +19,14 @@
 #   if anything too high.
 #
 # With --soft-shadows, the same for the soft shadows of the Cornell box's
-# rectangle light (the colours' error, the light's shadow rays).
+# rectangle light (the colours' error, the light's shadow rays); with
+# --bounces, for one bounce of diffuse light in the Cornell box lit by a
+# point light at the rectangle light's centre (the colours' error, the
+# gather rays).
 #
 #   python3 bench/bench_adaptive_ao.py [--reference 4096] [--meshes sphere-over-plane,armadillo] [--ceiling]
 #   python3 bench/bench_adaptive_ao.py --soft-shadows
+#   python3 bench/bench_adaptive_ao.py --bounces
 import argparse
 import os
 import pathlib
@@ -83,10 +87,11 @@ def main():
     ap.add_argument("--meshes", default="sphere-over-plane,armadillo")
     ap.add_argument("--ceiling", action="store_true")
     ap.add_argument("--soft-shadows", action="store_true", help="the Cornell box's soft shadows instead of AO")
+    ap.add_argument("--bounces", action="store_true", help="the Cornell box's bounce gathering instead of AO")
     args = ap.parse_args()
     print("load average %.1f" % os.getloadavg()[0])
-    if args.soft_shadows:
-        soft_shadows(args)
+    if args.soft_shadows or args.bounces:
+        cornell(args)
         return
     for name in args.meshes.split(","):
         path = MESHES[name]
@@ -119,46 +124,55 @@ def main():
             ceiling(m, ref, fixed_rms)
 
 
-def soft_shadows(args):
-    """The Cornell box (subdivided 4 times) under scenes/cornellbox-area.json's rectangle light: the colours'
-    RMS error in steps against a 4096-ray reference, fixed shadow-ray counts against --noise E."""
+def cornell(args):
+    """The Cornell box (subdivided 4 times) under scenes/cornellbox-area.json's rectangle light (--soft-shadows),
+    or one bounce under a point light at its centre (--bounces): the colours' RMS error in steps against a
+    reference of --reference rays per vertex, fixed ray counts against --noise E."""
     from bench_bounces import subdivide, vertex_diffuse
     import tempfile
     box = ROOT.parent / "shared" / "meshes" / "mcguire" / "cornellbox" / "CornellBox-Original.obj"
+    what = "soft shadows" if args.soft_shadows else "bounces"
     if not box.exists():
-        print("cornell soft shadows: %s is absent, skipped" % box)
+        print("cornell %s: %s is absent, skipped" % (what, box))
         return
     work = pathlib.Path(tempfile.mkdtemp(prefix="litbake-adaptive-"))
     mesh = work / "box.obj"
     subdivide(box, mesh, 4)
     m = litbake.load(mesh)
     kd = vertex_diffuse(mesh, box.with_suffix(".mtl").read_text(), len(m["positions"]))
-    scene = litbake.Scene({**litbake.Scene(ROOT / "scenes" / "cornellbox-area.json").to_dict(),
-                           "color_material": "ambient_and_diffuse"})
+    d = {**litbake.Scene(ROOT / "scenes" / "cornellbox-area.json").to_dict(), "color_material": "ambient_and_diffuse"}
+    if args.bounces:
+        for light in d["lights"]:
+            light.pop("area", None)
+    scene = litbake.Scene(d)
+    count, rays_key, noise_key = ("shadow_samples", "shadow_rays", "shadow_noise") if args.soft_shadows else \
+        ("bounce_samples", "bounce_rays", "gather_noise")
+    extra = {} if args.soft_shadows else {"bounces": 1}
 
     def bake(**kw):
         o = litbake.bake(m["positions"], m["triangles"], None, kd, scene=scene, shadows=True, hdr=True,
-                         color_type="float", threads=2, **kw)
+                         color_type="float", threads=2, **extra, **kw)
         return o["colors"][:, :3].astype(np.float64), o["report"]
 
-    ref, _ = bake(shadow_samples=args.reference, seed=99)
+    ref, _ = bake(**{count: args.reference}, seed=99)
     n = len(ref)
-    print("cornell soft shadows: %d vertices, reference %d shadow rays per vertex" % (n, args.reference))
+    print("cornell %s: %d vertices, reference %d rays per vertex" % (what, n, args.reference))
     fixed = ([], [])
     for k in (16, 32, 64, 128, 256):
-        c, rep = bake(shadow_samples=k)
+        c, rep = bake(**{count: k})
         rms = 255.0 * np.sqrt(np.mean((c - ref) ** 2))
-        fixed[0].append(rep["counts"]["shadow_rays"] / n)
+        fixed[0].append(rep["counts"][rays_key] / n)
         fixed[1].append(rms)
-        print("  --shadow-samples %-4d     rays/vertex %7.1f  RMS error %.3f steps" % (k, fixed[0][-1], rms))
+        print("  --%s %-4d     rays/vertex %7.1f  RMS error %.3f steps" % (count.replace("_", "-"), k, fixed[0][-1], rms))
     need = loglog(fixed[1], fixed[0])[0]
     for e in (8, 4, 2, 1):
-        c, rep = bake(shadow_samples=16, noise=e, max_samples=4096)
+        c, rep = bake(**{count: 16}, noise=e, max_samples=4096)
         rms = 255.0 * np.sqrt(np.mean((c - ref) ** 2))
-        rays = rep["counts"]["shadow_rays"] / n
-        print("  --shadow-samples 16 --noise %-3g rays/vertex %7.1f  RMS error %.3f steps, reached p90 %.2f max %.2f; "
+        rays = rep["counts"][rays_key] / n
+        print("  --%s 16 --noise %-3g rays/vertex %7.1f  RMS error %.3f steps, reached p90 %.2f max %.2f; "
               "fixed sampling needs %.0f rays for this RMS (%.2fx)" %
-              (e, rays, rms, rep["shadow_noise"]["p90"], rep["shadow_noise"]["max"], need(rms), need(rms) / rays))
+              (count.replace("_", "-"), e, rays, rms, rep[noise_key]["p90"], rep[noise_key]["max"], need(rms),
+               need(rms) / rays))
 
 
 if __name__ == "__main__":
