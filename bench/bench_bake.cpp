@@ -5,7 +5,10 @@
 //   PLY: litbake's PLY read + OpenMesh's binary PLY write.
 // (OpenMesh's PLY reader is not used by litbake: it mis-reads Stanford files.)
 // Building the OpenMesh TriMesh from arrays is not timed. Also measures what
-// the fsync in src/base/atomic_file.cpp costs for a file of the output's size.
+// the fsync in src/base/atomic_file.cpp costs for a file of the output's size,
+// and the floor of the bytes alone: reading every byte of the input (mapped,
+// from the page cache, one thread) plus writing the bake's output bytes to a
+// new file, fsync'd and renamed into place as litbake writes it.
 //
 //   litbake_bench_bake [--runs 5] [--dir DIR] [--keep] [--json FILE] [--nu 1000 --nv 500]
 // --keep leaves the generated torus.obj / torus.ply in DIR (for profiling).
@@ -22,12 +25,14 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <string>
 #include <vector>
 
 #include <fcntl.h>
+#include <sys/mman.h>
 #include <unistd.h>
 
 namespace fs = std::filesystem;
@@ -214,6 +219,37 @@ int main(int argc, char** argv) {
   std::printf("fsync of a %.1f MB file: %.4f s (writing it to the page cache: %.4f s)\n\n", double(out_bytes) / 1e6,
               t_fsync, t_pagecache_write);
 
+  // The bytes' floor: read the input, write the output's bytes atomically.
+  const auto read_bytes = [&](const std::string& path) {
+    return time_median(runs, [&] {
+      const int fd = ::open(path.c_str(), O_RDONLY);
+      const std::size_t size = fs::file_size(path);
+      void* map = ::mmap(nullptr, size, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
+      const auto* b = static_cast<const unsigned char*>(map);
+      std::uint64_t sum = 0;
+      for (std::size_t i = 0; i < size; i += 8) {
+        std::uint64_t w = 0;
+        std::memcpy(&w, b + i, std::min<std::size_t>(8, size - i));
+        sum += w;
+      }
+      ::munmap(map, size);
+      ::close(fd);
+      if (sum == 42) std::printf(" ");  // keeps the loop
+    });
+  };
+  const auto write_bytes = [&](std::uintmax_t bytes) {
+    std::vector<char> data(bytes, 'x');
+    return time_median(runs, [&] {
+      const std::string tmp = dir + "/bytes-floor.tmp", final_path = dir + "/bytes-floor.ply";
+      const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      if (::write(fd, data.data(), data.size()) != ssize_t(data.size())) std::fprintf(stderr, "write failed\n");
+      ::fsync(fd);
+      ::close(fd);
+      fs::rename(tmp, final_path);
+      fs::remove(final_path);
+    });
+  };
+
   std::printf("%-6s %10s %10s %8s   %s\n", "input", "bake s", "floor s", "ratio", "stages (median run): load normals shade write");
   for (const auto& [name, input, floor_read] :
        std::vector<std::tuple<std::string, std::string, double>>{{"OBJ", obj, t_tinyobj}, {"PLY", ply, t_plyread}}) {
@@ -240,7 +276,12 @@ int main(int argc, char** argv) {
     auto stage = [&](const char* k) { return s.contains(k) ? s[k].get<double>() : 0.0; };
     std::printf("%-6s %10.3f %10.3f %8.2f   %.3f %.3f %.3f %.3f\n", name.c_str(), tb, floor, tb / floor, stage("load"),
                 stage("normals"), stage("shade"), stage("write"));
-    J["bake"][name] = {{"bake_s", tb}, {"floor_s", floor}, {"ratio", tb / floor}, {"stages", s}};
+    const double t_in = read_bytes(input), t_out = write_bytes(fs::file_size(out));
+    std::printf("%-6s %10s %10.3f %8.2f   the bytes' floor: read %.1f MB %.3f s + write %.1f MB %.3f s\n", "", "",
+                t_in + t_out, tb / (t_in + t_out), double(fs::file_size(input)) / 1e6, t_in,
+                double(fs::file_size(out)) / 1e6, t_out);
+    J["bake"][name] = {{"bake_s", tb}, {"floor_s", floor}, {"ratio", tb / floor}, {"stages", s},
+                       {"bytes_floor_s", t_in + t_out}, {"bytes_ratio", tb / (t_in + t_out)}};
   }
   if (!json.empty()) {
     std::ofstream(json) << J.dump(2) << "\n";
