@@ -32,6 +32,7 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -995,6 +996,17 @@ void gather_rays_of(const Context& c, std::uint32_t r, GatherBatches& batches) {
                   });
 }
 
+// A task's two gather contexts: [0] unfiltered, [1] with
+// ignore_incident_artefacts, both reading the geometric normals.
+void init_gather_contexts(const Context& c, GatherContext (&ctx)[2]) {
+  for (GatherContext& x : ctx) {
+    rtcInitIntersectContext(&x);
+    x.flags = RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
+    x.gnormal = c.gnormal.data();
+  }
+  ctx[1].filter = ignore_incident_artefacts;
+}
+
 // Traces every receiver's gather rays in parallel into `out` (sized, every
 // entry a miss); returns the rays traced.
 std::uint64_t trace_gather(const Context& c, RTCScene scene, detail::ThrottledProgress& progress, GatherHits& out) {
@@ -1004,12 +1016,7 @@ std::uint64_t trace_gather(const Context& c, RTCScene scene, detail::ThrottledPr
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, grain), [&](const tbb::blocked_range<std::size_t>& range) {
     detail::FlushDenormals ftz;
     GatherContext ctx[2];
-    for (GatherContext& x : ctx) {
-      rtcInitIntersectContext(&x);
-      x.flags = RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
-      x.gnormal = c.gnormal.data();
-    }
-    ctx[1].filter = ignore_incident_artefacts;
+    init_gather_contexts(c, ctx);
     GatherBatches batches(c, scene, ctx, out);
     for (std::size_t j = range.begin(); j < range.end(); j += step) {
       const std::size_t end = std::min(range.end(), j + step);
@@ -1023,22 +1030,73 @@ std::uint64_t trace_gather(const Context& c, RTCScene scene, detail::ThrottledPr
   return traced;
 }
 
-// The standard error, in 8-bit steps, of the mean of n values whose sums
-// and sums of squares per channel are `sum` and `squares`: the largest of
-// R, G and B, from the sample variance. Infinite below 2 values.
-float mean_standard_error(const double sum[3], const double squares[3], std::uint32_t n) {
+// The standard error, in 8-bit steps, of the mean of the n values `rgb`
+// (3 per ray) of a receiver's rays drawn at the first n = 2^m points `uv` of
+// its (0, 2)-sequence: the largest of R, G and B. Those points form a
+// (0, m, 2)-net, so every elementary interval of area 2 / n, here the
+// near-square boxes of 2^a x 2^b cells with a + b = m - 1, holds exactly two
+// of them: the mean is that of a stratified sample with two values in each
+// of H = n / 2 strata, whose variance (1 / H^2) sum_h sigma_h^2 / 2 is
+// estimated without bias by (1 / n^2) sum_h (y_h1 - y_h2)^2 (Cochran,
+// "Sampling Techniques", 3rd ed., section 5A.12, two units per stratum); for
+// odd m - 1 the mean of the two box shapes' estimates. The net is
+// stratified more finely than these boxes, so this is still an upper
+// estimate of its error, but far closer than the sample variance of
+// independent rays, which is used where n is not a power of two from 4 on
+// or the boxes do not pair up. Infinite below 2 values.
+float mean_standard_error(const float* rgb, const float* uv, std::uint32_t n) {
   if (n < 2) return std::numeric_limits<float>::infinity();
   double worst = 0.0;
-  for (int k = 0; k < 3; ++k) {
-    const double variance = std::max(0.0, (squares[k] - sum[k] * sum[k] / n) / (n - 1.0));
+  if (n >= 4 && (n & (n - 1)) == 0) {
+    const int m = std::countr_zero(n), a0 = (m - 1) / 2;
+    const std::uint32_t strata = n / 2;
+    std::vector<std::int32_t> first(strata);
+    double pairs[3] = {};
+    bool paired = true;
+    int shapes = 0;
+    for (int a : {a0, m - 1 - a0}) {
+      if (shapes == 1 && a == a0) break;  // m - 1 even: one square shape
+      ++shapes;
+      const int bb = m - 1 - a;
+      std::fill(first.begin(), first.end(), -1);
+      for (std::uint32_t k = 0; k < n && paired; ++k) {
+        const std::uint32_t iu = std::min((1u << a) - 1, std::uint32_t(uv[2 * k] * float(1u << a)));
+        const std::uint32_t iv = std::min((1u << bb) - 1, std::uint32_t(uv[2 * k + 1] * float(1u << bb)));
+        std::int32_t& f = first[(iu << bb) | iv];
+        if (f < 0) {
+          f = std::int32_t(k);
+        } else if (f == std::numeric_limits<std::int32_t>::max()) {  // a third in one box
+          paired = false;
+        } else {
+          for (int ch = 0; ch < 3; ++ch) {
+            const double diff = double(rgb[3 * k + ch]) - double(rgb[3 * std::size_t(f) + ch]);
+            pairs[ch] += diff * diff;
+          }
+          f = std::numeric_limits<std::int32_t>::max();
+        }
+      }
+    }
+    if (paired) {
+      for (int ch = 0; ch < 3; ++ch) worst = std::max(worst, pairs[ch] / shapes / (double(n) * n));
+      return float(255.0 * std::sqrt(worst));
+    }
+  }
+  for (int ch = 0; ch < 3; ++ch) {
+    double sum = 0.0, squares = 0.0;
+    for (std::uint32_t k = 0; k < n; ++k) {
+      sum += rgb[3 * k + ch];
+      squares += double(rgb[3 * k + ch]) * rgb[3 * k + ch];
+    }
+    const double variance = std::max(0.0, (squares - sum * sum / n) / (n - 1.0));
     worst = std::max(worst, variance / n);
   }
   return float(255.0 * std::sqrt(worst));
 }
 
 // Adaptive gathering (RayOptions::noise with a GatherEstimate): every
-// receiver draws its gather rays bounce_samples at a time from the
-// progressive sequence (rays/sampling.h), until the standard error of the
+// receiver draws bounce_samples gather rays from the progressive sequence
+// (rays/sampling.h), then doubles its count (so that it stops at a whole
+// net when bounce_samples is a power of two), until the standard error of the
 // light they bring back at the first bounce (estimate.value) is at most the
 // bound or it has max_samples rays. Receivers in blocks of kBlock, in the
 // order of c.order; each block's rays are kept per receiver, then laid out
@@ -1063,44 +1121,43 @@ std::uint64_t trace_gather_adaptive(const Context& c, RTCScene scene, const Gath
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, blocks, 1), [&](const tbb::blocked_range<std::size_t>& range) {
     detail::FlushDenormals ftz;
     GatherContext ctx[2];
-    for (GatherContext& x : ctx) {
-      rtcInitIntersectContext(&x);
-      x.flags = RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
-      x.gnormal = c.gnormal.data();
-    }
-    ctx[1].filter = ignore_incident_artefacts;
+    init_gather_contexts(c, ctx);
     GatherHits round;  // one round's rays of the block's active receivers
     GatherBatches batches(c, scene, ctx, round);
     std::array<GatherOrigin, kBlock> origin;
     std::array<std::vector<std::uint32_t>, kBlock> triangle;
-    std::array<std::vector<float>, kBlock> uv;
+    std::array<std::vector<float>, kBlock> uv, value, point;  // per ray: hit (u, v), the light, the sequence's (u, v)
     for (std::size_t b = range.begin(); b < range.end(); ++b) {
       const std::size_t j0 = b * kBlock, m = std::min(n, j0 + kBlock) - j0;
-      std::array<double, 3 * kBlock> sum{}, squares{};
       std::array<std::uint32_t, kBlock> start{}, drawn{};
       std::array<std::uint8_t, kBlock> active{};
       for (std::size_t i = 0; i < m; ++i) {
         origin[i] = gather_origin(c, c.order[j0 + i]);
         triangle[i].clear();
         uv[i].clear();
+        value[i].clear();
+        point[i].clear();
         active[i] = 1;
       }
+      const auto next = [&](std::size_t i) { return std::min(cap, drawn[i] == 0 ? batch : 2 * drawn[i]); };
       for (bool any = true; any;) {
         std::size_t total = 0;
         for (std::size_t i = 0; i < m; ++i) {
           start[i] = std::uint32_t(total);
-          if (active[i]) total += std::min(cap, drawn[i] + batch) - drawn[i];
+          if (active[i]) total += next(i) - drawn[i];
         }
         round.triangle.assign(total, GatherHits::miss);
         round.uv.assign(2 * total, 0.0f);
         for (std::size_t i = 0; i < m; ++i) {
           if (!active[i]) continue;
-          const std::uint32_t r = c.order[j0 + i], k1 = std::min(cap, drawn[i] + batch);
+          const std::uint32_t r = c.order[j0 + i], k1 = next(i);
           const Frame frame = hemisphere_frame(origin[i].rv);
           const Progressive seq(hash3(c.opt.seed, origin[i].rv.id, 0xB0B0B0B0u));
           for (std::uint32_t k = drawn[i]; k < k1; ++k) {
             float u, v;
             seq.at(k, u, v);
+            point[i].push_back(u);
+            point[i].push_back(v);
             const glm::vec3 d = cosine_direction(frame, u, v);
             const float g_dot_d = glm::dot(origin[i].rv.g, d);
             gather_ray(c, origin[i], r, hemisphere_origin(origin[i].rv, g_dot_d), d, g_dot_d,
@@ -1111,20 +1168,17 @@ std::uint64_t trace_gather_adaptive(const Context& c, RTCScene scene, const Gath
         any = false;
         for (std::size_t i = 0; i < m; ++i) {
           if (!active[i]) continue;
-          const std::uint32_t r = c.order[j0 + i], k1 = std::min(cap, drawn[i] + batch);
+          const std::uint32_t r = c.order[j0 + i], k1 = next(i);
           for (std::size_t e = start[i]; e < start[i] + (k1 - drawn[i]); ++e) {
             float rgb[3];
             estimate.value(r, round.triangle[e], round.uv[2 * e], round.uv[2 * e + 1], rgb);
-            for (int k = 0; k < 3; ++k) {
-              sum[3 * i + k] += rgb[k];
-              squares[3 * i + k] += double(rgb[k]) * rgb[k];
-            }
+            value[i].insert(value[i].end(), rgb, rgb + 3);
             triangle[i].push_back(round.triangle[e]);
             uv[i].push_back(round.uv[2 * e]);
             uv[i].push_back(round.uv[2 * e + 1]);
           }
           drawn[i] = k1;
-          error[r] = mean_standard_error(&sum[3 * i], &squares[3 * i], k1);
+          error[r] = mean_standard_error(value[i].data(), point[i].data(), k1);
           active[i] = k1 < cap && error[r] > bound;
           any |= active[i] != 0;
         }

@@ -213,16 +213,20 @@ TEST(Bounces, LightLeavesWithItsDiffuseTermAndItsShadowsOnly) {
   for (int c = 0; c < 4; ++c) EXPECT_EQ(shadowed.mesh.colors[4 * covered + c], wide.mesh.colors[4 * covered + c]);
 }
 
-TEST(Bounces, SameColoursForAnyThreadCount) {
-  const Mesh m = facing_squares(-1.0f);
-  const Scene s = dark_scene(glm::vec3(0.25f), glm::vec3(0.5f));
-  BakeOptions o = bounce_options(3, 32);
+// Bakes `o` with 1 and with 2 threads: the colours and the gather rays agree.
+void expect_same_for_one_and_two_threads(const Mesh& m, const Scene& s, BakeOptions o) {
   o.threads = 1;
   BakeResult one, two;
   ASSERT_TRUE(bake_mesh(m, s, o, one).ok);
   o.threads = 2;
   ASSERT_TRUE(bake_mesh(m, s, o, two).ok);
   EXPECT_EQ(one.mesh.colors, two.mesh.colors);
+  EXPECT_EQ(one.report.counts.bounce_rays, two.report.counts.bounce_rays);
+}
+
+TEST(Bounces, SameColoursForAnyThreadCount) {
+  expect_same_for_one_and_two_threads(facing_squares(-1.0f), dark_scene(glm::vec3(0.25f), glm::vec3(0.5f)),
+                                      bounce_options(3, 32));
 }
 
 TEST(Bounces, ZeroBouncesTracesNothingAndChangesNothing) {
@@ -534,13 +538,7 @@ TEST(AdaptiveGather, SameForAnyThreadCountAndCappedByMaxSamples) {
   const Scene s = dark_scene(glm::vec3(0.25f), glm::vec3(0.5f));
   BakeOptions o = bounce_options(2, 8);
   o.rays.noise = 0.25;
-  o.threads = 1;
-  BakeResult one, two;
-  ASSERT_TRUE(bake_mesh(m, s, o, one).ok);
-  o.threads = 2;
-  ASSERT_TRUE(bake_mesh(m, s, o, two).ok);
-  EXPECT_EQ(one.mesh.colors, two.mesh.colors);
-  EXPECT_EQ(one.report.counts.bounce_rays, two.report.counts.bounce_rays);
+  expect_same_for_one_and_two_threads(m, s, o);
   // A bound no vertex below the square reaches: it stops at the cap, 8 + 4.
   o.rays.noise = 1e-3;
   o.rays.max_samples = 12;
