@@ -85,6 +85,34 @@ TEST(Cli, BakeWritesPlyAndObjWithSummaryAndStats) {
   fs::remove_all(d);
 }
 
+// --noise: the summary's noise lines and the --stats objects for each
+// adaptive term, and the refusal where no term takes rays.
+TEST(Cli, NoiseIsReportedPerTermAndNeedsATermToBound) {
+  const fs::path d = tmp();
+  const std::string mesh = litbake::test::project_path("meshes/sphere-over-plane.obj");
+  const std::string area = litbake::test::project_path("scenes/cornellbox-area.json");
+  CliRun r = run("bake " + mesh + " -o " + (d / "a.ply").string() + " --scene " + area +
+                 " --shadows --ao 8 --bounces 1 --bounce-samples 8 --noise 4 --max-samples 64 --stats " +
+                 (d / "s.json").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  for (const char* line : {"noise:    AO standard error", "noise:    soft shadows standard error",
+                           "noise:    bounce gathering standard error"})
+    EXPECT_NE(r.out.find(line), std::string::npos) << line << "\n" << r.out;
+  std::ifstream sj(d / "s.json");
+  const nlohmann::json j = nlohmann::json::parse(sj);
+  for (const char* key : {"ao_noise", "shadow_noise", "gather_noise"}) {
+    ASSERT_TRUE(j.contains(key)) << key;
+    for (const char* q : {"p50", "p90", "p99", "max"}) EXPECT_TRUE(j[key].contains(q)) << key << " " << q;
+    EXPECT_LE(j[key]["p50"].get<double>(), j[key]["max"].get<double>()) << key;
+  }
+  // The cap holds every vertex's gather to 64 rays.
+  EXPECT_LE(j["counts"]["bounce_rays"].get<std::uint64_t>(), 64u * j["counts"]["output_vertices"].get<std::uint64_t>());
+  r = run("bake " + mesh + " -o " + (d / "b.ply").string() + " --noise 4");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("--noise: needs --ao N, --shadows or --bounces N"), std::string::npos) << r.out;
+  fs::remove_all(d);
+}
+
 TEST(Cli, ErrorsAreOneLineWithFileAndExitCode) {
   const fs::path d = tmp();
   // Missing input.
