@@ -1,8 +1,12 @@
 // libFuzzer target: the whole bake on a fuzzed small mesh and scene.
 //
 // Input layout: byte 0 picks the mesh format (low 2 bits: OBJ, PLY, OFF, STL)
-// and the options (bit 2: flat shading, bit 3: HDR float colours, bit 6: two
-// threads); then the scene JSON, a NUL byte, and the mesh file. Checked:
+// and the options (bit 2: flat shading, bit 3: HDR float colours, bit 4: the
+// rays, on meshes of at most 2,000 vertices and scenes of at most 8 lights:
+// shadows with 4 samples per light with a size, AO with 4 rays, 2 bounces
+// from 4 gather rays, and bit 5 with them: adaptive sampling to 2 steps, at
+// most 16 rays per term; bit 6: two threads); then the scene JSON, a NUL
+// byte, and the mesh file. Checked:
 // every input triangle is in the output (twice with two-sided lighting and
 // no viewer), every output number is finite, colours are in [0, 1] unless
 // HDR, writing PLY and OBJ succeeds, and every kernel variant
@@ -49,6 +53,18 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   opt.clamp = !(mode & 8);
   opt.write.colors = (mode & 8) ? ColorType::float32 : ColorType::uchar;
   opt.threads = (mode & 64) ? 2 : 1;
+  if (mode & 16) {
+    if (mesh.vertex_count() > 2000 || scene.lights.size() > 8) return 0;
+    opt.rays.shadows = true;
+    opt.rays.shadow_samples = 4;
+    opt.rays.ao_samples = 4;
+    opt.rays.bounces = 2;
+    opt.rays.bounce_samples = 4;
+    if (mode & 32) {
+      opt.rays.noise = 2.0;
+      opt.rays.max_samples = 16;
+    }
+  }
   BakeResult r;
   const Status b = bake_mesh(mesh, scene, opt, r);
   if (!b) {
