@@ -27,7 +27,11 @@
 #   python3 bench/bench_adaptive_ao.py [--reference 4096] [--meshes sphere-over-plane,armadillo] [--ceiling]
 #   python3 bench/bench_adaptive_ao.py --soft-shadows
 #   python3 bench/bench_adaptive_ao.py --bounces
+# --csv FILE appends each bake as "case,kind,rays_per_vertex,rms_steps" (kind: fixed,
+# adaptive, iid for fixed random sampling's closed form), which
+# docs/adaptive-rays.gp plots.
 import argparse
+import csv
 import os
 import pathlib
 import sys
@@ -42,6 +46,20 @@ sys.path.insert(0, str(ROOT / "bench"))
 
 MESHES = {"sphere-over-plane": ROOT / "meshes" / "sphere-over-plane.obj",
           "armadillo": ROOT.parent / "shared" / "meshes" / "stanford" / "Armadillo.ply"}
+
+
+ROW = None
+
+
+def row_writer(path):
+    """A function that appends (case, kind, rays, rms) to the CSV file `path`, or does nothing."""
+    if not path:
+        return lambda *row: None
+
+    def write(*row):
+        with open(path, "a", newline="") as f:
+            csv.writer(f).writerow(row)
+    return write
 
 
 def ao(m, **kw):
@@ -88,7 +106,10 @@ def main():
     ap.add_argument("--ceiling", action="store_true")
     ap.add_argument("--soft-shadows", action="store_true", help="the Cornell box's soft shadows instead of AO")
     ap.add_argument("--bounces", action="store_true", help="the Cornell box's bounce gathering instead of AO")
+    ap.add_argument("--csv", help="append each bake's rays per vertex and RMS to this file")
     args = ap.parse_args()
+    global ROW
+    ROW = row_writer(args.csv)
     print("load average %.1f" % os.getloadavg()[0])
     if args.soft_shadows or args.bounces:
         cornell(args)
@@ -113,10 +134,12 @@ def main():
                 if "ao_noise" in rep else ""
             label = ("--ao %d" % kw["ao"]) if kind == "fixed" else ("--ao 16 --noise %g" % kw["noise"])
             print("  %-22s rays/vertex %7.1f  RMS error %.3f steps  %.2f s%s" % (label, rays, rms, t, extra))
+            ROW("ao " + name, kind, "%.2f" % rays, "%.4f" % rms)
             if kind == "fixed":
                 fixed_rms[0].append(kw["ao"])
                 fixed_rms[1].append(rms)
             else:
+                ROW("ao " + name, "iid", "%.2f" % iid_rays(ref, rms), "%.4f" % rms)
                 print("  %-22s fixed sampling needs %.0f rays for this RMS (%.2fx), fixed random sampling %.0f (%.2fx)" %
                       ("", loglog(fixed_rms[1], fixed_rms[0])[0](rms), loglog(fixed_rms[1], fixed_rms[0])[0](rms) / rays,
                        iid_rays(ref, rms), iid_rays(ref, rms) / rays))
@@ -164,11 +187,13 @@ def cornell(args):
         fixed[0].append(rep["counts"][rays_key] / n)
         fixed[1].append(rms)
         print("  --%s %-4d     rays/vertex %7.1f  RMS error %.3f steps" % (count.replace("_", "-"), k, fixed[0][-1], rms))
+        ROW("cornell " + what, "fixed", "%.2f" % fixed[0][-1], "%.4f" % rms)
     need = loglog(fixed[1], fixed[0])[0]
     for e in (8, 4, 2, 1):
         c, rep = bake(**{count: 16}, noise=e, max_samples=4096)
         rms = 255.0 * np.sqrt(np.mean((c - ref) ** 2))
         rays = rep["counts"][rays_key] / n
+        ROW("cornell " + what, "adaptive", "%.2f" % rays, "%.4f" % rms)
         print("  --%s 16 --noise %-3g rays/vertex %7.1f  RMS error %.3f steps, reached p90 %.2f max %.2f; "
               "fixed sampling needs %.0f rays for this RMS (%.2fx)" %
               (count.replace("_", "-"), e, rays, rms, rep[noise_key]["p90"], rep[noise_key]["max"], need(rms),
