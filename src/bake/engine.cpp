@@ -567,11 +567,13 @@ OptionError check_gather_memory(const BakeInput& in, const BakeOptions& opt, std
   double receivers = opt.shading == Shading::flat ? 3.0 * double(in.triangle_count()) : double(in.vertex_count);
   if (refine) receivers = std::max(receivers, double(opt.max_vertices));
   // Adaptive gathering (--noise) may take up to max-samples rays per vertex,
-  // held twice while they are laid out.
+  // held twice while they are laid out; the truth's sample blocks
+  // (surface/surface_truth.h) likewise.
   const bool adaptive = opt.rays.noise > 0.0;
   const double samples = double(opt.rays.bounce_samples);
   const double cap = std::max(samples, double(opt.rays.max_samples));
-  const double rays = receivers * ((adaptive ? 2.0 * cap : samples) + (truth ? samples : 0.0)) + (truth ? 1048576.0 : 0.0);
+  const double block = truth ? truth_block_gather_rays(opt.rays) : 0.0;
+  const double rays = receivers * ((adaptive ? 2.0 * cap : samples) + (truth ? samples : 0.0)) + block;
   const double bytes = 12.0 * rays;
   if (bytes <= double(available)) return {};
   const std::string option = adaptive ? "max-samples" : "bounce-samples";

@@ -1042,12 +1042,16 @@ std::uint64_t trace_gather(const Context& c, RTCScene scene, detail::ThrottledPr
 // odd m - 1 the mean of the two box shapes' estimates. The net is
 // stratified more finely than these boxes, so this is still an upper
 // estimate of its error, but far closer than the sample variance of
-// independent rays, which is used where n is not a power of two from 4 on
-// or the boxes do not pair up. Infinite below 2 values.
+// independent rays, which is used below kMinPaired values (a variance from
+// a few pairs is too often low, and a vertex would stop on it), where n is
+// not a power of two or where the boxes do not pair up. Infinite below 2
+// values.
+constexpr std::uint32_t kMinPaired = 64;  // 32 pairs: fewer give too noisy an estimate to stop on
+
 float mean_standard_error(const float* rgb, const float* uv, std::uint32_t n) {
   if (n < 2) return std::numeric_limits<float>::infinity();
   double worst = 0.0;
-  if (n >= 4 && (n & (n - 1)) == 0) {
+  if (n >= kMinPaired && (n & (n - 1)) == 0) {
     const int m = std::countr_zero(n), a0 = (m - 1) / 2;
     const std::uint32_t strata = n / 2;
     std::vector<std::int32_t> first(strata);

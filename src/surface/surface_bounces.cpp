@@ -67,6 +67,21 @@ Status prepare_surface_bounces(const BakedSurface& surf, const PreparedLighting&
   return Status::success();
 }
 
+GatherEstimate sample_gather_estimate(const PreparedLighting& lighting, const SurfaceErrorOptions& options,
+                                      const SurfaceBounces& bounces, const BounceSamples& samples,
+                                      std::vector<double>& rho) {
+  GatherEstimate e;
+  e.prepare = [&lighting, &options, &samples, &rho] {
+    return diffuse_reflectance(*lighting.scene, samples.points, samples.by, options.shade, rho);
+  };
+  e.value = [&lighting, &bounces, &rho](std::uint32_t s, std::uint32_t triangle, float u, float v, float rgb[3]) {
+    glm::dvec3 light(0.0);
+    add_hit_light(bounces.sides, bounces.leaving, glm::dvec3(lighting.scene->environment), triangle, u, v, light);
+    for (int k = 0; k < 3; ++k) rgb[k] = float(rho[3 * std::size_t(s) + k] * light[k]);
+  };
+  return e;
+}
+
 Status add_sample_bounces(const PreparedLighting& lighting, const SurfaceErrorOptions& options,
                           const SurfaceBounces& bounces, const BounceSamples& samples, float* rgba) {
   std::vector<double> rho, gathered;

@@ -39,6 +39,15 @@ struct BounceSamples {
   const GatherHits* hits;  // the samples' gather rays
 };
 
+// Adaptive gathering's estimate for the samples' gather rays (RayOptions::
+// noise): a ray of sample s brings back rho at s times L_{N-1} at its hit,
+// the very value its final gather averages. `rho` gets the samples' rho when
+// compute_visibility calls prepare; `bounces`, `samples` and `rho` must
+// outlive the estimate's use.
+GatherEstimate sample_gather_estimate(const PreparedLighting& lighting, const SurfaceErrorOptions& options,
+                                      const SurfaceBounces& bounces, const BounceSamples& samples,
+                                      std::vector<double>& rho);
+
 // Adds rho * G_N at each sample to the RGB of `rgba` (4 per sample, as the
 // kernel returns it unclamped); every value stays finite.
 Status add_sample_bounces(const PreparedLighting& lighting, const SurfaceErrorOptions& options,

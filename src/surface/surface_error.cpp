@@ -33,12 +33,27 @@ double triangle_area(const float* positions, const std::uint32_t* tri) {
 
 // Samples lit per kernel call and per compute_visibility call: bounds the
 // memory of a measurement on large meshes. With bounces, 2^20 gather rays a
-// block (12 bytes each).
+// block (12 bytes each), counting a sample's gather at its most (max_samples
+// with a noise bound), and 1,024 samples at least.
 constexpr std::size_t kBlock = std::size_t(1) << 20;
-std::size_t block_size(const SurfaceErrorOptions& opt) {
-  return opt.rays.bounces > 0 ? std::max<std::size_t>(1024, kBlock / std::size_t(std::max(1, opt.rays.bounce_samples)))
-                              : kBlock;
+
+// The gather rays a sample may take.
+int sample_gather_rays(const RayOptions& rays) {
+  return std::max(1, rays.noise > 0.0 ? std::max(rays.bounce_samples, rays.max_samples) : rays.bounce_samples);
 }
+
+}  // namespace
+
+std::size_t truth_block_samples(const RayOptions& rays) {
+  return rays.bounces > 0 ? std::max<std::size_t>(1024, kBlock / std::size_t(sample_gather_rays(rays))) : kBlock;
+}
+
+double truth_block_gather_rays(const RayOptions& rays) {
+  if (rays.bounces <= 0) return 0.0;
+  return double(truth_block_samples(rays)) * double(sample_gather_rays(rays)) * (rays.noise > 0.0 ? 2.0 : 1.0);
+}
+
+namespace {
 
 // The samples of one block, gathered for the kernel.
 struct SampleBlock {
@@ -64,7 +79,7 @@ glm::vec<N, float> lerp(const float* a, const std::uint32_t* tri, float b1, floa
 // triangles; `lit` hears of the block's progress as samples, s0 + the share
 // of the block's rays traced.
 Status trace_block(const BakedSurface& surf, const PreparedLighting& lighting, const SurfaceErrorOptions& opt,
-                   std::size_t s0, SampleBlock& b, const SamplesLit& lit) {
+                   std::size_t s0, SampleBlock& b, const SamplesLit& lit, const GatherEstimate* estimate) {
   b.visibility.clear();
   b.ao.clear();
   if (!opt.rays.shadows && opt.rays.ao_samples <= 0 && opt.rays.bounces <= 0) return Status::success();
@@ -82,7 +97,7 @@ Status trace_block(const BakedSurface& surf, const PreparedLighting& lighting, c
   receivers.positions = b.positions.data();
   receivers.faces = b.faces.data();
   return compute_visibility(geometry, receivers, lighting, rays, b.visibility, b.ao, nullptr,
-                            opt.rays.bounces > 0 ? &b.hits : nullptr);
+                            opt.rays.bounces > 0 ? &b.hits : nullptr, estimate);
 }
 
 // Lights samples [s0, s1) into block.truth (4 per sample), one kernel call
@@ -113,7 +128,6 @@ Status light_block(const BakedSurface& surf, const PreparedLighting& lighting, c
       std::copy_n(&c[0], 4, &b.colors[4 * j]);
     }
   }
-  if (Status s = trace_block(surf, lighting, opt, s0, b, lit); !s) return s;
   // Each sample with its triangle's material and side, as the bake's shade
   // stage lights its vertices (shade/shade_groups.h).
   b.material.assign(surf.triangle_material ? n : 0, -1);
@@ -126,6 +140,15 @@ Status light_block(const BakedSurface& surf, const PreparedLighting& lighting, c
   materials.materials = std::span<const Material>(surf.materials, surf.triangle_material ? surf.material_count : 0);
   materials.material = surf.triangle_material ? b.material.data() : nullptr;
   materials.back = surf.back ? b.back.data() : nullptr;
+  // With a noise bound, the samples' gather is adaptive on the value their
+  // final gather averages (surface_bounces.h).
+  const VertexArrays points{b.positions.data(), b.normals.data(), surf.input_colors ? b.colors.data() : nullptr, n,
+                            nullptr, nullptr};
+  const detail::BounceSamples gathered{points, materials, &b.hits};
+  std::vector<double> rho;
+  GatherEstimate estimate;
+  if (bounces && opt.rays.noise > 0.0) estimate = detail::sample_gather_estimate(lighting, opt, *bounces, gathered, rho);
+  if (Status s = trace_block(surf, lighting, opt, s0, b, lit, estimate.value ? &estimate : nullptr); !s) return s;
   const VertexArrays in{b.positions.data(),
                         b.normals.data(),
                         surf.input_colors ? b.colors.data() : nullptr,
@@ -153,7 +176,7 @@ Status for_each_truth_block(const BakedSurface& surf, const PreparedLighting& li
                             const SurfaceSamples& samples, const SamplesLit& lit,
                             const std::function<void(std::size_t, std::size_t, const float*)>& fn) {
   SampleBlock block;
-  const std::size_t n = samples.triangle.size(), per_block = block_size(opt);
+  const std::size_t n = samples.triangle.size(), per_block = truth_block_samples(opt.rays);
   detail::SurfaceBounces bounces;
   if (opt.rays.bounces > 0 && n > 0)
     if (Status s = detail::prepare_surface_bounces(surf, lighting, opt, bounces); !s) return s;

@@ -33,6 +33,13 @@ SurfaceSamples surface_samples(const float* positions, const std::uint32_t* tria
 std::uint64_t surface_sample_count(const float* positions, const std::uint32_t* triangles, std::size_t triangle_count,
                                    double density);
 
+// The samples the truth lights per block (its memory: each block's gather
+// rays are held at once), and the most gather rays such a block can hold
+// (twice the rays with adaptive gathering, while they are laid out): what
+// the bake's memory estimate counts.
+std::size_t truth_block_samples(const RayOptions& rays);
+double truth_block_gather_rays(const RayOptions& rays);
+
 // How many samples are lit so far, a growing count; called from worker
 // threads, never two calls at once.
 using SamplesLit = std::function<void(std::uint64_t done)>;

@@ -65,22 +65,35 @@ TEST(MemoryEstimate, BounceGatherHitsAtTheBoundary) {
   EXPECT_FALSE(check_memory(square(), opt, 0));
 }
 
-// The error tools hold the truth's own vertex gather and a block of 2^20
-// sample rays: (2 x 4e6 + 1048576) x 12 = 108,582,912 bytes; refining to a
-// budget of 10 vertices counts 10 receivers: (2 x 1e7 + 1048576) x 12 =
-// 252,582,912.
+// The error tools hold the truth's own vertex gather and a block of samples
+// with their gather rays: max(1024, 2^20 / M) samples of M rays, so 1024
+// samples x 1e6 rays for M = 1e6: (2 x 4e6 + 1.024e9) x 12 = 12,384,000,000
+// bytes; refining to a budget of 10 vertices counts 10 receivers:
+// (2 x 1e7 + 1.024e9) x 12 = 12,528,000,000. With M = 64, a block of 16,384
+// samples, 2^20 rays: (2 x 256 + 1048576) x 12 = 12,589,056. With a noise
+// bound the block is sized by max-samples (1024: 1024 samples, 2^20 rays,
+// held twice) and the bake's own gather counts it twice too:
+// (2 x 4 x 1024 + 4 x 64 + 2 x 1048576) x 12 = 25,267,200.
 TEST(MemoryEstimate, BounceGatherOfTheErrorTools) {
   BakeOptions opt;
   opt.rays.bounces = 1;
   opt.rays.bounce_samples = 1000000;
   opt.measure_error = true;
-  EXPECT_FALSE(check_memory(square(), opt, 108582912));
-  EXPECT_EQ(check_memory(square(), opt, 108582911).option, "bounce-samples");
+  EXPECT_FALSE(check_memory(square(), opt, 12384000000ull));
+  EXPECT_EQ(check_memory(square(), opt, 12383999999ull).option, "bounce-samples");
   opt.measure_error = false;
   opt.max_error = 1.0;
   opt.max_vertices = 10;
-  EXPECT_FALSE(check_memory(square(), opt, 252582912));
-  EXPECT_EQ(check_memory(square(), opt, 252582911).option, "bounce-samples");
+  EXPECT_FALSE(check_memory(square(), opt, 12528000000ull));
+  EXPECT_EQ(check_memory(square(), opt, 12527999999ull).option, "bounce-samples");
+  opt.max_error = 0.0;
+  opt.measure_error = true;
+  opt.rays.bounce_samples = 64;
+  EXPECT_FALSE(check_memory(square(), opt, 12589056));
+  EXPECT_EQ(check_memory(square(), opt, 12589055).option, "bounce-samples");
+  opt.rays.noise = 1.0;
+  EXPECT_FALSE(check_memory(square(), opt, 25267200));
+  EXPECT_EQ(check_memory(square(), opt, 25267199).option, "max-samples");
 }
 
 // Density 1e6: k = 1000, 3e6 samples a triangle, 6e6 in all: 216 MB.

@@ -354,6 +354,55 @@ TEST(BounceTruth, BelowAnEmittingSquareEachPointSeesItsOwnViewFactor) {
   EXPECT_LT(worst, 2e-2);
 }
 
+// With a noise bound the truth's gather at each sample is adaptive too, on
+// the value its final gather averages: in the furnace every sample still
+// gets the geometric sum; below the emitting square each lower sample's
+// truth against its own view factor has RMS within E steps and each within
+// 5 E.
+TEST(BounceTruth, WithANoiseBoundTheSamplesGatherAdaptively) {
+  const glm::vec3 e(0.1f, 0.2f, 0.05f), rho(0.5f, 0.25f, 0.9f);
+  BakeOptions o = bounce_options(2, 16);
+  o.rays.noise = 0.5;
+  const Mesh sphere = inside_out(make_icosphere(2));
+  BakeResult r;
+  ASSERT_TRUE(bake_mesh(sphere, dark_scene(e, rho), o, r).ok);
+  SurfaceSamples samples;
+  std::vector<float> truth = truth_of(r.mesh, dark_scene(e, rho), o, samples);
+  for (int c = 0; c < 3; ++c)
+    for (std::size_t i = 0; i < samples.triangle.size(); ++i)
+      ASSERT_NEAR(truth[3 * i + c], geometric_sum(e[c], rho[c], 2), 1e-3) << "sample " << i;
+
+  const double ee = 0.25, rr = 0.5;
+  const Scene scene = dark_scene(glm::vec3(float(ee)), glm::vec3(float(rr)));
+  for (double bound : {1.0, 2.0}) {
+    BakeOptions a = bounce_options(1, 16);
+    a.rays.noise = bound;
+    a.rays.max_samples = 1 << 16;
+    ASSERT_TRUE(bake_mesh(facing_squares(-1.0f), scene, a, r).ok);
+    truth = truth_of(r.mesh, scene, a, samples);
+    double sum = 0.0, worst = 0.0;
+    std::size_t lower = 0;
+    for (std::size_t i = 0; i < samples.triangle.size(); ++i) {
+      const std::uint32_t* tri = &r.mesh.triangles[3 * std::size_t(samples.triangle[i])];
+      const float b1 = samples.bary[2 * i], b2 = samples.bary[2 * i + 1], b0 = 1.0f - b1 - b2;
+      glm::dvec3 p(0.0);
+      for (int k = 0; k < 3; ++k)
+        p += double(k == 0 ? b0 : k == 1 ? b1 : b2) *
+             glm::dvec3(r.mesh.positions[3 * tri[k]], r.mesh.positions[3 * tri[k] + 1], r.mesh.positions[3 * tri[k] + 2]);
+      if (p.z > 0.5) continue;  // the upper square
+      ++lower;
+      const double F = corner_view_factor(1 - p.x, 1 - p.y, 1) + corner_view_factor(1 + p.x, 1 - p.y, 1) +
+                       corner_view_factor(1 - p.x, 1 + p.y, 1) + corner_view_factor(1 + p.x, 1 + p.y, 1);
+      const double err = 255.0 * (double(truth[3 * i]) - (ee + rr * ee * F));
+      sum += err * err;
+      worst = std::max(worst, std::fabs(err));
+    }
+    ASSERT_GT(lower, 500u);
+    EXPECT_LE(std::sqrt(sum / double(lower)), bound) << "bound " << bound;
+    EXPECT_LE(worst, 5.0 * bound) << "bound " << bound;
+  }
+}
+
 TEST(BounceTruth, TheErrorToolsMeasureTheBounceLight) {
   // The bake of the emitting squares against its own truth: the vertices
   // carry the same closed form as the samples, so the error left is the
