@@ -304,6 +304,23 @@ std::vector<float> truth_of(const BakedMesh& m, const Scene& scene, const BakeOp
   return truth;
 }
 
+// Sample i of `samples` on the emitting squares' bake `m`: false on the
+// upper square; on the lower one, `F` gets the view factor of the upper
+// square from the sample's point (x, y): the four rectangles with a corner
+// above it, F(1-x, 1-y) + F(1+x, 1-y) + F(1-x, 1+y) + F(1+x, 1+y).
+bool lower_view_factor(const BakedMesh& m, const SurfaceSamples& samples, std::size_t i, double& F) {
+  const std::uint32_t* tri = &m.triangles[3 * std::size_t(samples.triangle[i])];
+  const float b1 = samples.bary[2 * i], b2 = samples.bary[2 * i + 1], b0 = 1.0f - b1 - b2;
+  glm::dvec3 p(0.0);
+  for (int k = 0; k < 3; ++k)
+    p += double(k == 0 ? b0 : k == 1 ? b1 : b2) *
+         glm::dvec3(m.positions[3 * tri[k]], m.positions[3 * tri[k] + 1], m.positions[3 * tri[k] + 2]);
+  if (p.z > 0.5) return false;
+  F = corner_view_factor(1 - p.x, 1 - p.y, 1) + corner_view_factor(1 + p.x, 1 - p.y, 1) +
+      corner_view_factor(1 - p.x, 1 + p.y, 1) + corner_view_factor(1 + p.x, 1 + p.y, 1);
+  return true;
+}
+
 TEST(BounceTruth, FurnaceEverySampleIsTheGeometricSum) {
   const Mesh sphere = inside_out(make_icosphere(2));
   const glm::vec3 e(0.1f, 0.2f, 0.05f), rho(0.5f, 0.25f, 0.9f);
@@ -335,16 +352,9 @@ TEST(BounceTruth, BelowAnEmittingSquareEachPointSeesItsOwnViewFactor) {
   double worst = 0.0, sum = 0.0;
   std::size_t lower = 0;
   for (std::size_t i = 0; i < samples.triangle.size(); ++i) {
-    const std::uint32_t* tri = &r.mesh.triangles[3 * std::size_t(samples.triangle[i])];
-    const float b1 = samples.bary[2 * i], b2 = samples.bary[2 * i + 1], b0 = 1.0f - b1 - b2;
-    glm::dvec3 p(0.0);
-    for (int k = 0; k < 3; ++k)
-      p += double(k == 0 ? b0 : k == 1 ? b1 : b2) *
-           glm::dvec3(r.mesh.positions[3 * tri[k]], r.mesh.positions[3 * tri[k] + 1], r.mesh.positions[3 * tri[k] + 2]);
-    if (p.z > 0.5) continue;  // the upper square
+    double F;
+    if (!lower_view_factor(r.mesh, samples, i, F)) continue;  // the upper square
     ++lower;
-    const double F = corner_view_factor(1 - p.x, 1 - p.y, 1) + corner_view_factor(1 + p.x, 1 - p.y, 1) +
-                     corner_view_factor(1 - p.x, 1 + p.y, 1) + corner_view_factor(1 + p.x, 1 + p.y, 1);
     const double d = std::fabs((truth[3 * i] - e) / (rho * e) - F);
     worst = std::max(worst, d);
     sum += d;
@@ -383,16 +393,9 @@ TEST(BounceTruth, WithANoiseBoundTheSamplesGatherAdaptively) {
     double sum = 0.0, worst = 0.0;
     std::size_t lower = 0;
     for (std::size_t i = 0; i < samples.triangle.size(); ++i) {
-      const std::uint32_t* tri = &r.mesh.triangles[3 * std::size_t(samples.triangle[i])];
-      const float b1 = samples.bary[2 * i], b2 = samples.bary[2 * i + 1], b0 = 1.0f - b1 - b2;
-      glm::dvec3 p(0.0);
-      for (int k = 0; k < 3; ++k)
-        p += double(k == 0 ? b0 : k == 1 ? b1 : b2) *
-             glm::dvec3(r.mesh.positions[3 * tri[k]], r.mesh.positions[3 * tri[k] + 1], r.mesh.positions[3 * tri[k] + 2]);
-      if (p.z > 0.5) continue;  // the upper square
+      double F;
+      if (!lower_view_factor(r.mesh, samples, i, F)) continue;  // the upper square
       ++lower;
-      const double F = corner_view_factor(1 - p.x, 1 - p.y, 1) + corner_view_factor(1 + p.x, 1 - p.y, 1) +
-                       corner_view_factor(1 - p.x, 1 + p.y, 1) + corner_view_factor(1 + p.x, 1 + p.y, 1);
       const double err = 255.0 * (double(truth[3 * i]) - (ee + rr * ee * F));
       sum += err * err;
       worst = std::max(worst, std::fabs(err));
