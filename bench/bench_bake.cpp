@@ -20,19 +20,18 @@
 #include <nlohmann/json.hpp>
 #include <tiny_obj_loader.h>
 
+#include "bench_floor.h"
+
 #include <algorithm>
 #include <charconv>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
-#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <string>
 #include <vector>
 
-#include <fcntl.h>
-#include <sys/mman.h>
 #include <unistd.h>
 
 namespace fs = std::filesystem;
@@ -192,20 +191,14 @@ int main(int argc, char** argv) {
 
   // fsync of a file of the output's size (what src/base/atomic_file.cpp adds).
   const std::uintmax_t out_bytes = fs::file_size(floor_out);
-  std::vector<char> junk(out_bytes, 'x');
   std::vector<double> fsync_t, write_t;
-  for (int r = 0; r < runs; ++r) {
-    const std::string p = dir + "/fsync-probe.bin";
-    const int fd = ::open(p.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    auto t0 = Clock::now();
-    if (::write(fd, junk.data(), junk.size()) != ssize_t(junk.size())) std::fprintf(stderr, "write failed\n");
-    auto t1 = Clock::now();
-    ::fsync(fd);
-    auto t2 = Clock::now();
-    ::close(fd);
-    fs::remove(p);
-    write_t.push_back(std::chrono::duration<double>(t1 - t0).count());
-    fsync_t.push_back(std::chrono::duration<double>(t2 - t1).count());
+  {
+    const std::vector<char> junk(out_bytes, 'x');
+    for (int r = 0; r < runs; ++r) {
+      const bench::WriteSeconds w = bench::write_atomically(dir, junk);
+      write_t.push_back(w.write);
+      fsync_t.push_back(w.fsync);
+    }
   }
   const double t_fsync = median(fsync_t), t_pagecache_write = median(write_t);
 
@@ -220,34 +213,10 @@ int main(int argc, char** argv) {
               t_fsync, t_pagecache_write);
 
   // The bytes' floor: read the input, write the output's bytes atomically.
-  const auto read_bytes = [&](const std::string& path) {
-    return time_median(runs, [&] {
-      const int fd = ::open(path.c_str(), O_RDONLY);
-      const std::size_t size = fs::file_size(path);
-      void* map = ::mmap(nullptr, size, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
-      const auto* b = static_cast<const unsigned char*>(map);
-      std::uint64_t sum = 0;
-      for (std::size_t i = 0; i < size; i += 8) {
-        std::uint64_t w = 0;
-        std::memcpy(&w, b + i, std::min<std::size_t>(8, size - i));
-        sum += w;
-      }
-      ::munmap(map, size);
-      ::close(fd);
-      if (sum == 42) std::printf(" ");  // keeps the loop
-    });
-  };
+  const auto read_bytes = [&](const std::string& path) { return time_median(runs, [&] { bench::read_mapped(path); }); };
   const auto write_bytes = [&](std::uintmax_t bytes) {
-    std::vector<char> data(bytes, 'x');
-    return time_median(runs, [&] {
-      const std::string tmp = dir + "/bytes-floor.tmp", final_path = dir + "/bytes-floor.ply";
-      const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-      if (::write(fd, data.data(), data.size()) != ssize_t(data.size())) std::fprintf(stderr, "write failed\n");
-      ::fsync(fd);
-      ::close(fd);
-      fs::rename(tmp, final_path);
-      fs::remove(final_path);
-    });
+    const std::vector<char> data(bytes, 'x');
+    return time_median(runs, [&] { bench::write_atomically(dir, data); });
   };
 
   std::printf("%-6s %10s %10s %8s   %s\n", "input", "bake s", "floor s", "ratio", "stages (median run): load normals shade write");

@@ -21,23 +21,21 @@
 #include <litbake/generate.h>
 #include <litbake/mesh.h>
 
+#include "bench_floor.h"
+
 #include <tiny_obj_loader.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
-#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <functional>
 #include <string>
 #include <vector>
 
-#include <fcntl.h>
-#include <sys/mman.h>
 #include <sys/resource.h>
-#include <sys/stat.h>
 #include <unistd.h>
 
 namespace fs = std::filesystem;
@@ -68,31 +66,6 @@ Timing time_runs(int runs, const std::function<bool()>& f) {
   }
   std::sort(t.begin(), t.end());
   return {t.front(), t[t.size() / 2], t.back(), *std::min_element(cpu.begin(), cpu.end())};
-}
-
-// The floor: map the file and read every byte.
-volatile std::uint64_t g_sink = 0;
-bool read_mapped(const std::string& path) {
-  const int fd = ::open(path.c_str(), O_RDONLY);
-  if (fd < 0) return false;
-  struct stat st {};
-  ::fstat(fd, &st);
-  const std::size_t n = std::size_t(st.st_size);
-  void* p = ::mmap(nullptr, n, PROT_READ, MAP_PRIVATE, fd, 0);
-  ::close(fd);
-  if (p == MAP_FAILED) return false;
-  const auto* b = static_cast<const unsigned char*>(p);
-  std::uint64_t sum = 0;
-  std::size_t i = 0;
-  for (; i + 8 <= n; i += 8) {
-    std::uint64_t w;
-    std::memcpy(&w, b + i, 8);
-    sum += w;
-  }
-  for (; i < n; ++i) sum += b[i];
-  g_sink = g_sink + sum;
-  ::munmap(p, n);
-  return true;
 }
 
 bool load(const std::string& path) {
@@ -175,7 +148,7 @@ int main(int argc, char** argv) {
     }
     const double bytes = double(fs::file_size(path));
     std::printf("%s: %.1f MB\n", ext.c_str(), bytes / 1e6);
-    const Timing floor = time_runs(runs, [&] { return read_mapped(path); });
+    const Timing floor = time_runs(runs, [&] { return bench::read_mapped(path); });
     row("floor (map + read)", bytes, floor, floor.best);
     row("litbake load_mesh", bytes, time_runs(runs, [&] { return load(path); }), floor.best);
     if (ext == "obj" && tinyobj) row("tinyobjloader parse", bytes, time_runs(runs, [&] { return tinyobj_parse(path); }), floor.best);

@@ -68,7 +68,32 @@ struct NullBuf : std::streambuf {
   std::streamsize xsputn(const char*, std::streamsize n) override { return n; }
 };
 
-// Picture sizes and generated meshes: the products of "<digits>x<digits>".
+// Calls f(w, h) for every "<digits>x<digits>" (or X) in `a`: picture sizes
+// and generated meshes.
+template <class F>
+void for_each_product(std::string_view a, F&& f) {
+  const auto digit = [&](std::size_t i) { return std::isdigit(static_cast<unsigned char>(a[i])) != 0; };
+  for (std::size_t x = a.find_first_of("xX"); x != std::string_view::npos; x = a.find_first_of("xX", x + 1)) {
+    std::size_t b = x, e = x + 1;
+    while (b > 0 && digit(b - 1)) --b;
+    while (e < a.size() && digit(e)) ++e;
+    if (b < x && e > x + 1)
+      f(std::strtod(std::string(a.substr(b, x - b)).c_str(), nullptr),
+        std::strtod(std::string(a.substr(x + 1, e - x - 1)).c_str(), nullptr));
+  }
+}
+
+// The level of a "gen:icosphere:LEVEL" in `a`, or -1.
+int icosphere_level(std::string_view a) {
+  int level = -1;
+  if (const auto p = a.find("gen:icosphere:"); p != std::string_view::npos)
+    if (std::sscanf(std::string(a.substr(p + 14)).c_str(), "%d", &level) != 1) level = -1;
+  return level;
+}
+
+// Numbers the CLI would take as large: 3 or more digits, hexadecimal or
+// binary (0x, 0b), exponents; a product over 1024 or an icosphere above
+// level 4.
 bool too_big(std::string_view a) {
   for (std::size_t i = 0; i < a.size(); ++i) {
     const unsigned char c = static_cast<unsigned char>(a[i]);
@@ -81,19 +106,11 @@ bool too_big(std::string_view a) {
       const char n = a[j];
       if (a[i] == '0' && j == i + 1 && (n == 'x' || n == 'X' || n == 'b' || n == 'B')) return true;  // 0x.. 0b..
       if (n == 'e' || n == 'E') return true;  // 1e5
-      if ((n == 'x' || n == 'X') && j + 1 < a.size() && std::isdigit(static_cast<unsigned char>(a[j + 1]))) {
-        std::size_t k = j + 1;
-        while (k < a.size() && std::isdigit(static_cast<unsigned char>(a[k]))) ++k;
-        if (k - j - 1 < 3 && std::stoi(std::string(a.substr(i, j - i))) * std::stoi(std::string(a.substr(j + 1, k - j - 1))) > 1024)
-          return true;
-      }
     }
   }
-  if (const auto p = a.find("gen:icosphere:"); p != std::string_view::npos) {
-    int level = 0;
-    if (std::sscanf(std::string(a.substr(p + 14)).c_str(), "%d", &level) == 1 && level > 4) return true;
-  }
-  return false;
+  bool big = false;
+  for_each_product(a, [&](double w, double h) { big = big || w * h > 1024; });
+  return big || icosphere_level(a) > 4;
 }
 
 // The work the arguments ask for, in rays (a vertex lit once counts as one):
@@ -133,17 +150,8 @@ double work(const std::vector<std::string>& args) {
     compare = compare || a == "compare";
     render = render || a == "render";
     if (a == "mesh.obj") vertices += 4;
-    int level = 0;
-    if (a.rfind("gen:icosphere:", 0) == 0 && std::sscanf(a.c_str() + 14, "%d", &level) == 1 && level > 0)
-      vertices += std::ldexp(10.0, 2 * level) + 2;
-    for (std::size_t x = a.find_first_of("xX"); x != std::string::npos; x = a.find_first_of("xX", x + 1)) {
-      std::size_t b = x, e = x + 1;
-      while (b > 0 && std::isdigit(static_cast<unsigned char>(a[b - 1]))) --b;
-      while (e < a.size() && std::isdigit(static_cast<unsigned char>(a[e]))) ++e;
-      if (b == x || e == x + 1) continue;
-      const double n = std::stod(a.substr(b, x - b)) * std::stod(a.substr(x + 1, e - x - 1));
-      (a.rfind("gen:", 0) == 0 ? vertices : pixels) += n;
-    }
+    if (const int level = icosphere_level(a); level > 0) vertices += std::ldexp(10.0, 2 * level) + 2;
+    for_each_product(a, [&](double w, double h) { (a.rfind("gen:", 0) == 0 ? vertices : pixels) += w * h; });
   }
   const bool noisy = given("--noise") != nullptr;
   const double cap = noisy ? count("--max-samples", 1024) : 0;

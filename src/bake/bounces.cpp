@@ -69,8 +69,7 @@ Status lit_rgb(const Scene& scene, const VertexArrays& vertices, VertexMaterials
 
 float finite_value(double v) { return float(std::clamp(v, -double(FLT_MAX), double(FLT_MAX))); }
 
-}  // namespace
-
+// Which output vertices light each side of each geometry triangle.
 BounceSides bounce_sides(const BounceInput& in) {
   const std::size_t n = in.geometry_triangles;
   const std::vector<std::uint32_t>& tris = *in.triangles;
@@ -94,6 +93,8 @@ BounceSides bounce_sides(const BounceInput& in) {
   return s;
 }
 
+}  // namespace
+
 Status diffuse_reflectance(const Scene& scene, VertexArrays vertices, const VertexMaterials& by,
                            const ShadeOptions& shade, std::vector<double>& rho) {
   std::vector<Material> reflectance(by.materials.begin(), by.materials.end());
@@ -105,12 +106,14 @@ Status diffuse_reflectance(const Scene& scene, VertexArrays vertices, const Vert
   return Status::success();
 }
 
-Status leaving_and_reflectance(const BounceInput& in, std::vector<double>& direct, std::vector<double>& albedo) {
+Status bounce_start(const BounceInput& in, BounceStart& out) {
   VertexArrays vertices = in.vertices;
   vertices.ambient_occlusion = nullptr;
+  out.sides = bounce_sides(in);
   // L_0, with the file's materials as they are.
-  if (Status st = lit_rgb(leaving_scene(*in.scene), vertices, in.by, in.shade, in.by.materials, direct); !st) return st;
-  return diffuse_reflectance(*in.scene, vertices, in.by, in.shade, albedo);
+  if (Status st = lit_rgb(leaving_scene(*in.scene), vertices, in.by, in.shade, in.by.materials, out.direct); !st)
+    return st;
+  return diffuse_reflectance(*in.scene, vertices, in.by, in.shade, out.albedo);
 }
 
 void add_finite_rgb(const std::vector<double>& light, std::size_t count, float* rgba) {
@@ -118,15 +121,12 @@ void add_finite_rgb(const std::vector<double>& light, std::size_t count, float* 
     for (int c = 0; c < 3; ++c) rgba[4 * i + c] = finite_value(double(rgba[4 * i + c]) + light[3 * i + c]);
 }
 
-Status add_bounce_light(const BounceInput& in, bool clamp, std::vector<float>& rgba) {
-  if (in.bounces <= 0 || !in.hits || in.hits->samples == 0) return Status::success();
-  std::vector<double> direct, albedo;
-  if (Status st = leaving_and_reflectance(in, direct, albedo); !st) return st;
-  add_finite_rgb(bounce_light(*in.hits, bounce_sides(in), direct, albedo, in.scene->environment, in.bounces),
+void add_bounce_light(const BounceInput& in, const BounceStart& start, bool clamp, std::vector<float>& rgba) {
+  if (in.bounces <= 0 || !in.hits || in.hits->samples == 0) return;
+  add_finite_rgb(bounce_light(*in.hits, start.sides, start.direct, start.albedo, in.scene->environment, in.bounces),
                  in.vertices.count, rgba.data());
   if (clamp)
     for (float& v : rgba) v = std::clamp(v, 0.0f, 1.0f);
-  return Status::success();
 }
 
 }  // namespace litbake::detail

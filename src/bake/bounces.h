@@ -33,27 +33,28 @@ struct BounceInput {
   int bounces = 0;
 };
 
-// Which output vertices light each side of each geometry triangle.
-BounceSides bounce_sides(const BounceInput& in);
-
 // The diffuse reflectance rho of each vertex of `vertices` (3 per vertex, in
 // [0, 1]): the kernel's d_cm for its material, side and colour material.
 Status diffuse_reflectance(const Scene& scene, VertexArrays vertices, const VertexMaterials& by,
                            const ShadeOptions& shade, std::vector<double>& rho);
 
-// L_0 (the light leaving each vertex before any bounce: emission and the
-// lights' diffuse terms with their shadows) and rho, 3 per vertex of
-// in.vertices each, both lit by the kernel (the bounce stage's inputs to
-// rays/bounce.h's iteration).
-Status leaving_and_reflectance(const BounceInput& in, std::vector<double>& direct, std::vector<double>& albedo);
+// What the bounce iteration (rays/bounce.h) starts from, per vertex of
+// in.vertices: L_0 (the light leaving it before any bounce: emission and the
+// lights' diffuse terms with their shadows) and rho, 3 each, both lit by the
+// kernel, and the vertices each side of each geometry triangle sends from.
+struct BounceStart {
+  std::vector<double> direct, albedo;
+  BounceSides sides;
+};
+Status bounce_start(const BounceInput& in, BounceStart& out);
 
 // Adds `light` (3 per vertex) to the RGB of `count` RGBA colours, each sum
 // held in float range.
 void add_finite_rgb(const std::vector<double>& light, std::size_t count, float* rgba);
 
-// Adds rho * G_N (rays/bounce.h) to the RGB of each output vertex's
-// unclamped colour in `rgba`, then clamps the whole colour to [0, 1] with
-// `clamp`; every value finite.
-Status add_bounce_light(const BounceInput& in, bool clamp, std::vector<float>& rgba);
+// Adds rho * G_N (rays/bounce.h, from `start`, bounce_start of `in`) to the
+// RGB of each output vertex's unclamped colour in `rgba`, then clamps the
+// whole colour to [0, 1] with `clamp`; every value finite.
+void add_bounce_light(const BounceInput& in, const BounceStart& start, bool clamp, std::vector<float>& rgba);
 
 }  // namespace litbake::detail

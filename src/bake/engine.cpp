@@ -23,6 +23,7 @@
 #include <cstdio>
 #include <memory>
 #include <numeric>
+#include <optional>
 #include <string>
 
 namespace litbake::detail {
@@ -170,6 +171,9 @@ struct Pass {
   Layout layout;
   Visibility visibility;
   GatheredVertices gathered;
+  // With bounces: L_0, rho and the sides, lit once (by adaptive gathering's
+  // estimate in the rays stage, else by the shade stage).
+  std::optional<BounceStart> bounce;
   ShadeOptions shade_options;
   std::vector<float> rgba;
   // The largest change AO makes to an RGB channel of `rgba` (the shade
@@ -269,22 +273,19 @@ Status rays_stage(Pass& p, BakeReport& report) {
   Visibility& v = p.visibility;
   // Adaptive gathering's estimate: rho times the light leaving the point
   // hit at the first bounce, L_0 (bake/bounces.h), once the shadows are in.
-  ShadeInputs shaded;
-  std::vector<double> direct, albedo;
-  BounceSides sides;
   const glm::dvec3 environment(p.scene().environment);
   GatherEstimate estimate;
   if (p.opt.rays.noise > 0.0 && p.opt.rays.bounces > 0) {
     estimate.prepare = [&] {
+      ShadeInputs shaded;
       shade_inputs(p, shaded);
-      const BounceInput bounce = bounce_input(p, shaded);
-      sides = bounce_sides(bounce);
-      return leaving_and_reflectance(bounce, direct, albedo);
+      return bounce_start(bounce_input(p, shaded), p.bounce.emplace());
     };
     estimate.value = [&](std::uint32_t r, std::uint32_t triangle, float u, float v, float rgb[3]) {
+      const BounceStart& b = *p.bounce;
       glm::dvec3 light(0.0);
-      add_hit_light(sides, direct, environment, triangle, u, v, light);
-      for (int k = 0; k < 3; ++k) rgb[k] = float(albedo[3 * std::size_t(r) + k] * light[k]);
+      add_hit_light(b.sides, b.direct, environment, triangle, u, v, light);
+      for (int k = 0; k < 3; ++k) rgb[k] = float(b.albedo[3 * std::size_t(r) + k] * light[k]);
     };
   }
   if (Status s = compute_visibility(geometry, receivers, p.lighting, rays, v.light, v.ao, &v.stats, &v.gather,
@@ -326,8 +327,12 @@ Status shade_stage(Pass& p, BakeReport& report) {
   p.rgba.resize(4 * p.layout.vertex_count);
   shade_by_material(p.lighting, in.vertices, in.by, in.colour, p.rgba.data());
   if (in.vertices.ambient_occlusion && !p.opt.ao_to_alpha) p.ao_change = ao_change(p, in.vertices, in.by, in.colour);
-  if (p.opt.rays.bounces > 0)
-    if (Status s = add_bounce_light(bounce_input(p, in), p.shade_options.clamp, p.rgba); !s) return s;
+  if (p.opt.rays.bounces > 0) {
+    const BounceInput bounce = bounce_input(p, in);
+    if (!p.bounce)
+      if (Status s = bounce_start(bounce, p.bounce.emplace()); !s) return s;
+    add_bounce_light(bounce, *p.bounce, p.shade_options.clamp, p.rgba);
+  }
   if (p.opt.ao_to_alpha)
     for (std::size_t v = 0; v < p.visibility.ao.size(); ++v) p.rgba[4 * v + 3] = p.visibility.ao[v];
   report.stages.shade = seconds_since(t0);

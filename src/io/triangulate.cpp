@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numeric>
 
 namespace litbake {
 namespace {
@@ -88,7 +89,7 @@ constexpr std::size_t kWorkPerCorner = 1024;
 class EarClipper {
  public:
   EarClipper(const float* positions, const std::uint32_t* polygon, std::size_t count, const Vec3d& n)
-      : polygon_(polygon), n_(count), budget_(kWorkPerCorner * count), x_(count), y_(count), prev_(count), next_(count) {
+      : polygon_(polygon), n_(count), x_(count), y_(count), prev_(count), next_(count) {
     // Orthonormal (u, v) with u x v = n / |n|: the polygon then has positive
     // signed area in 2-D, so "counter-clockwise" means "same winding as the
     // polygon" and a convex ear has a positive cross product.
@@ -115,7 +116,7 @@ class EarClipper {
     std::size_t remaining = n_;
     std::size_t cursor = 0;
     while (remaining > 3) {
-      if (work_ > budget_) {
+      if (work_ > kWorkPerCorner * n_) {
         // Ear search can cost O(k^3) on adversarial shapes (random
         // self-intersecting polygons); past the budget, the rest becomes a
         // fan so that the call always returns promptly with k-2 triangles.
@@ -168,7 +169,7 @@ class EarClipper {
     z_.resize(n_);
     for (std::size_t i = 0; i < n_; ++i) z_[i] = z_code(x_[i], y_[i]);
     std::vector<std::size_t> order(n_);
-    for (std::size_t i = 0; i < n_; ++i) order[i] = i;
+    std::iota(order.begin(), order.end(), std::size_t(0));
     std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return z_[a] < z_[b]; });
     prev_z_.assign(n_, kNone);
     next_z_.assign(n_, kNone);
@@ -252,7 +253,7 @@ class EarClipper {
 
   const std::uint32_t* polygon_;
   std::size_t n_;
-  std::size_t work_ = 0, budget_;
+  std::size_t work_ = 0;
   std::vector<double> x_, y_;
   std::vector<std::size_t> prev_, next_;
   double min_x_ = 0, min_y_ = 0, scale_ = 0;

@@ -951,12 +951,6 @@ void barycentrics(const Context& c, std::uint32_t t, const glm::vec3& p, float& 
   v = det > 0.0 ? float(std::clamp((d11 * q2 - d12 * q1) / det, 0.0, 1.0 - double(u))) : 0.0f;
 }
 
-// The gather rays of receiver r: cosine-weighted over its hemisphere, as
-// its AO rays but with patterns of their own and no length limit. A
-// receiver inside a face (RayReceivers::positions) whose ray points through
-// the face's plane, to the side its shading normal does not show, sees that
-// face right there, from the shown side: the counterpart of the incident
-// faces a vertex's rays run into (ignore_incident_artefacts).
 // Where a receiver's gather rays start and what a ray into its own face
 // sees: `shown`, the sign of n . g (the side its shading normal shows), and
 // for a receiver inside a face, its barycentrics there.
@@ -973,7 +967,11 @@ GatherOrigin gather_origin(const Context& c, std::uint32_t r) {
 }
 
 // Receiver r's gather ray from o along d (g_dot_d = g . d), its hit to go to
-// entry `entry`.
+// entry `entry`: traced to its closest hit at any distance. A receiver
+// inside a face (RayReceivers::positions) whose ray points through the
+// face's plane, to the side its shading normal does not show, sees that face
+// right there, from the shown side: the counterpart of the incident faces a
+// vertex's rays run into (ignore_incident_artefacts).
 void gather_ray(const Context& c, const GatherOrigin& g, std::uint32_t r, const glm::vec3& o, const glm::vec3& d,
                 float g_dot_d, std::size_t entry, GatherBatches& batches) {
   if (c.rec.positions && g_dot_d * g.shown < 0.0f) {
@@ -987,6 +985,8 @@ void gather_ray(const Context& c, const GatherOrigin& g, std::uint32_t r, const 
   batches.commit(needs_filter(c, g.rv.id, g_dot_d), entry);
 }
 
+// The gather rays of receiver r: cosine-weighted over its hemisphere, as
+// its AO rays but with patterns of their own.
 void gather_rays_of(const Context& c, std::uint32_t r, GatherBatches& batches) {
   const GatherOrigin g = gather_origin(c, r);
   const int count = c.opt.bounce_samples;
@@ -1031,8 +1031,8 @@ std::uint64_t trace_gather(const Context& c, RTCScene scene, detail::ThrottledPr
 }
 
 // The standard error, in 8-bit steps, of the mean of the n values `rgb`
-// (3 per ray) of a receiver's rays drawn at the first n = 2^m points `uv` of
-// its (0, 2)-sequence: the largest of R, G and B. Those points form a
+// (3 per ray) of a receiver's rays drawn at the first n = 2^m points of its
+// (0, 2)-sequence `seq`: the largest of R, G and B. Those points form a
 // (0, m, 2)-net, so every elementary interval of area 2 / n, here the
 // near-square boxes of 2^a x 2^b cells with a + b = m - 1, holds exactly two
 // of them: the mean is that of a stratified sample with two values in each
@@ -1045,39 +1045,36 @@ std::uint64_t trace_gather(const Context& c, RTCScene scene, detail::ThrottledPr
 // independent rays, which is used below kMinPaired values (a variance from
 // a few pairs is too often low, and a vertex would stop on it), where n is
 // not a power of two or where the boxes do not pair up. Infinite below 2
-// values.
+// values. `first` is scratch space.
 constexpr std::uint32_t kMinPaired = 64;  // 32 pairs: fewer give too noisy an estimate to stop on
 
-float mean_standard_error(const float* rgb, const float* uv, std::uint32_t n) {
+float mean_standard_error(const float* rgb, const Progressive& seq, std::uint32_t n, std::vector<std::int32_t>& first) {
   if (n < 2) return std::numeric_limits<float>::infinity();
   double worst = 0.0;
   if (n >= kMinPaired && (n & (n - 1)) == 0) {
-    const int m = std::countr_zero(n), a0 = (m - 1) / 2;
-    const std::uint32_t strata = n / 2;
-    std::vector<std::int32_t> first(strata);
+    constexpr std::int32_t kPaired = std::numeric_limits<std::int32_t>::max();
+    const int m = std::countr_zero(n), a0 = (m - 1) / 2, a1 = m - 1 - a0, shapes = a0 == a1 ? 1 : 2;
     double pairs[3] = {};
     bool paired = true;
-    int shapes = 0;
-    for (int a : {a0, m - 1 - a0}) {
-      if (shapes == 1 && a == a0) break;  // m - 1 even: one square shape
-      ++shapes;
-      const int bb = m - 1 - a;
-      std::fill(first.begin(), first.end(), -1);
+    for (int shape = 0; shape < shapes && paired; ++shape) {
+      const int a = shape ? a1 : a0, bb = m - 1 - a;
+      first.assign(n / 2, -1);  // per box: its first ray, or kPaired
       for (std::uint32_t k = 0; k < n && paired; ++k) {
-        const std::uint32_t iu = std::min((1u << a) - 1, std::uint32_t(uv[2 * k] * float(1u << a)));
-        const std::uint32_t iv = std::min((1u << bb) - 1, std::uint32_t(uv[2 * k + 1] * float(1u << bb)));
+        float u, v;
+        seq.at(k, u, v);
+        const std::uint32_t iu = std::min((1u << a) - 1, std::uint32_t(u * float(1u << a)));
+        const std::uint32_t iv = std::min((1u << bb) - 1, std::uint32_t(v * float(1u << bb)));
         std::int32_t& f = first[(iu << bb) | iv];
         if (f < 0) {
           f = std::int32_t(k);
-        } else if (f == std::numeric_limits<std::int32_t>::max()) {  // a third in one box
-          paired = false;
-        } else {
-          for (int ch = 0; ch < 3; ++ch) {
-            const double diff = double(rgb[3 * k + ch]) - double(rgb[3 * std::size_t(f) + ch]);
-            pairs[ch] += diff * diff;
-          }
-          f = std::numeric_limits<std::int32_t>::max();
+          continue;
         }
+        paired = f != kPaired;  // else a third in one box
+        for (int ch = 0; ch < 3 && paired; ++ch) {
+          const double diff = double(rgb[3 * k + ch]) - double(rgb[3 * std::size_t(f) + ch]);
+          pairs[ch] += diff * diff;
+        }
+        f = kPaired;
       }
     }
     if (paired) {
@@ -1130,41 +1127,41 @@ std::uint64_t trace_gather_adaptive(const Context& c, RTCScene scene, const Gath
     GatherBatches batches(c, scene, ctx, round);
     std::array<GatherOrigin, kBlock> origin;
     std::array<std::vector<std::uint32_t>, kBlock> triangle;
-    std::array<std::vector<float>, kBlock> uv, value, point;  // per ray: hit (u, v), the light, the sequence's (u, v)
+    std::array<std::vector<float>, kBlock> uv, value;  // per ray: the hit's (u, v), the light it brings back
+    std::vector<std::int32_t> scratch;
     for (std::size_t b = range.begin(); b < range.end(); ++b) {
       const std::size_t j0 = b * kBlock, m = std::min(n, j0 + kBlock) - j0;
-      std::array<std::uint32_t, kBlock> start{}, drawn{};
+      // A round draws rays [drawn, until) of each active receiver, at entries
+      // from `start` of `round`: bounce_samples, then double the count.
+      std::array<std::uint32_t, kBlock> start{}, drawn{}, until{};
       std::array<std::uint8_t, kBlock> active{};
       for (std::size_t i = 0; i < m; ++i) {
         origin[i] = gather_origin(c, c.order[j0 + i]);
         triangle[i].clear();
         uv[i].clear();
         value[i].clear();
-        point[i].clear();
         active[i] = 1;
       }
-      const auto next = [&](std::size_t i) { return std::min(cap, drawn[i] == 0 ? batch : 2 * drawn[i]); };
       for (bool any = true; any;) {
         std::size_t total = 0;
         for (std::size_t i = 0; i < m; ++i) {
+          if (!active[i]) continue;
+          until[i] = std::min(cap, drawn[i] == 0 ? batch : 2 * drawn[i]);
           start[i] = std::uint32_t(total);
-          if (active[i]) total += next(i) - drawn[i];
+          total += until[i] - drawn[i];
         }
         round.triangle.assign(total, GatherHits::miss);
         round.uv.assign(2 * total, 0.0f);
         for (std::size_t i = 0; i < m; ++i) {
           if (!active[i]) continue;
-          const std::uint32_t r = c.order[j0 + i], k1 = next(i);
           const Frame frame = hemisphere_frame(origin[i].rv);
           const Progressive seq(hash3(c.opt.seed, origin[i].rv.id, 0xB0B0B0B0u));
-          for (std::uint32_t k = drawn[i]; k < k1; ++k) {
+          for (std::uint32_t k = drawn[i]; k < until[i]; ++k) {
             float u, v;
             seq.at(k, u, v);
-            point[i].push_back(u);
-            point[i].push_back(v);
             const glm::vec3 d = cosine_direction(frame, u, v);
             const float g_dot_d = glm::dot(origin[i].rv.g, d);
-            gather_ray(c, origin[i], r, hemisphere_origin(origin[i].rv, g_dot_d), d, g_dot_d,
+            gather_ray(c, origin[i], c.order[j0 + i], hemisphere_origin(origin[i].rv, g_dot_d), d, g_dot_d,
                        start[i] + (k - drawn[i]), batches);
           }
         }
@@ -1172,8 +1169,8 @@ std::uint64_t trace_gather_adaptive(const Context& c, RTCScene scene, const Gath
         any = false;
         for (std::size_t i = 0; i < m; ++i) {
           if (!active[i]) continue;
-          const std::uint32_t r = c.order[j0 + i], k1 = next(i);
-          for (std::size_t e = start[i]; e < start[i] + (k1 - drawn[i]); ++e) {
+          const std::uint32_t r = c.order[j0 + i];
+          for (std::size_t e = start[i]; e < start[i] + (until[i] - drawn[i]); ++e) {
             float rgb[3];
             estimate.value(r, round.triangle[e], round.uv[2 * e], round.uv[2 * e + 1], rgb);
             value[i].insert(value[i].end(), rgb, rgb + 3);
@@ -1181,9 +1178,10 @@ std::uint64_t trace_gather_adaptive(const Context& c, RTCScene scene, const Gath
             uv[i].push_back(round.uv[2 * e]);
             uv[i].push_back(round.uv[2 * e + 1]);
           }
-          drawn[i] = k1;
-          error[r] = mean_standard_error(value[i].data(), point[i].data(), k1);
-          active[i] = k1 < cap && error[r] > bound;
+          drawn[i] = until[i];
+          const Progressive seq(hash3(c.opt.seed, origin[i].rv.id, 0xB0B0B0B0u));
+          error[r] = mean_standard_error(value[i].data(), seq, drawn[i], scratch);
+          active[i] = drawn[i] < cap && error[r] > bound;
           any |= active[i] != 0;
         }
       }

@@ -55,25 +55,27 @@ Status prepare_surface_bounces(const BakedSurface& surf, const PreparedLighting&
                               visibility.empty() ? nullptr : visibility.data(), nullptr};
   const BounceInput in{lighting.scene, vertices, by, options.shade, &triangles, front_count(surf), surf.faces_per_side,
                        &back, &hits, rays.bounces};
-  out.sides = bounce_sides(in);
+  BounceStart start;
+  if (Status s = bounce_start(in, start); !s) return s;
   // L_{N-1} = L_0 + rho G_{N-1}, the light of N - 1 bounces (L_0 itself for N = 1).
-  std::vector<double> albedo;
-  if (Status s = leaving_and_reflectance(in, out.leaving, albedo); !s) return s;
+  out.sides = std::move(start.sides);
+  out.leaving = std::move(start.direct);
   if (rays.bounces > 1) {
     const std::vector<double> bounced =
-        bounce_light(hits, out.sides, out.leaving, albedo, lighting.scene->environment, rays.bounces - 1);
+        bounce_light(hits, out.sides, out.leaving, start.albedo, lighting.scene->environment, rays.bounces - 1);
     for (std::size_t i = 0; i < out.leaving.size(); ++i) out.leaving[i] += bounced[i];
   }
   return Status::success();
 }
 
-GatherEstimate sample_gather_estimate(const PreparedLighting& lighting, const SurfaceErrorOptions& options,
-                                      const SurfaceBounces& bounces, const BounceSamples& samples,
-                                      std::vector<double>& rho) {
+Status sample_reflectance(const PreparedLighting& lighting, const SurfaceErrorOptions& options,
+                          const VertexArrays& points, const VertexMaterials& by, std::vector<double>& rho) {
+  return diffuse_reflectance(*lighting.scene, points, by, options.shade, rho);
+}
+
+GatherEstimate sample_gather_estimate(const PreparedLighting& lighting, const SurfaceBounces& bounces,
+                                      const std::vector<double>& rho) {
   GatherEstimate e;
-  e.prepare = [&lighting, &options, &samples, &rho] {
-    return diffuse_reflectance(*lighting.scene, samples.points, samples.by, options.shade, rho);
-  };
   e.value = [&lighting, &bounces, &rho](std::uint32_t s, std::uint32_t triangle, float u, float v, float rgb[3]) {
     glm::dvec3 light(0.0);
     add_hit_light(bounces.sides, bounces.leaving, glm::dvec3(lighting.scene->environment), triangle, u, v, light);
@@ -82,14 +84,12 @@ GatherEstimate sample_gather_estimate(const PreparedLighting& lighting, const Su
   return e;
 }
 
-Status add_sample_bounces(const PreparedLighting& lighting, const SurfaceErrorOptions& options,
-                          const SurfaceBounces& bounces, const BounceSamples& samples, float* rgba) {
-  std::vector<double> rho, gathered;
-  if (Status s = diffuse_reflectance(*lighting.scene, samples.points, samples.by, options.shade, rho); !s) return s;
-  gather_light(*samples.hits, bounces.sides, bounces.leaving, lighting.scene->environment, gathered);
+void add_sample_bounces(const PreparedLighting& lighting, const SurfaceBounces& bounces, const GatherHits& hits,
+                        const std::vector<double>& rho, std::size_t count, float* rgba) {
+  std::vector<double> gathered;
+  gather_light(hits, bounces.sides, bounces.leaving, lighting.scene->environment, gathered);
   for (std::size_t i = 0; i < gathered.size(); ++i) gathered[i] *= rho[i];  // rho G_N, as bounce_light's
-  add_finite_rgb(gathered, samples.points.count, rgba);
-  return Status::success();
+  add_finite_rgb(gathered, count, rgba);
 }
 
 }  // namespace litbake::detail

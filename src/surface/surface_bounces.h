@@ -32,25 +32,23 @@ struct SurfaceBounces {
 Status prepare_surface_bounces(const BakedSurface& surface, const PreparedLighting& lighting,
                                const SurfaceErrorOptions& options, SurfaceBounces& out);
 
-// The samples of one block as the truth lights them.
-struct BounceSamples {
-  VertexArrays points;     // positions, normals, colours of the samples (visibility not read)
-  VertexMaterials by;      // each sample's material and side
-  const GatherHits* hits;  // the samples' gather rays
-};
+// The diffuse reflectance rho of the samples of one block (3 per sample),
+// as the bake's shade stage finds it for its vertices: `points` their
+// positions, normals and colours, `by` their materials and sides.
+Status sample_reflectance(const PreparedLighting& lighting, const SurfaceErrorOptions& options,
+                          const VertexArrays& points, const VertexMaterials& by, std::vector<double>& rho);
 
 // Adaptive gathering's estimate for the samples' gather rays (RayOptions::
-// noise): a ray of sample s brings back rho at s times L_{N-1} at its hit,
-// the very value its final gather averages. `rho` gets the samples' rho when
-// compute_visibility calls prepare; `bounces`, `samples` and `rho` must
-// outlive the estimate's use.
-GatherEstimate sample_gather_estimate(const PreparedLighting& lighting, const SurfaceErrorOptions& options,
-                                      const SurfaceBounces& bounces, const BounceSamples& samples,
-                                      std::vector<double>& rho);
+// noise): a ray of sample s brings back rho[s] times L_{N-1} at its hit, the
+// very value its final gather averages. `bounces` and `rho` must outlive the
+// estimate's use.
+GatherEstimate sample_gather_estimate(const PreparedLighting& lighting, const SurfaceBounces& bounces,
+                                      const std::vector<double>& rho);
 
-// Adds rho * G_N at each sample to the RGB of `rgba` (4 per sample, as the
-// kernel returns it unclamped); every value stays finite.
-Status add_sample_bounces(const PreparedLighting& lighting, const SurfaceErrorOptions& options,
-                          const SurfaceBounces& bounces, const BounceSamples& samples, float* rgba);
+// Adds rho * G_N at each of the `count` samples, G_N gathered over their
+// rays `hits`, to the RGB of `rgba` (4 per sample, as the kernel returns it
+// unclamped); every value stays finite.
+void add_sample_bounces(const PreparedLighting& lighting, const SurfaceBounces& bounces, const GatherHits& hits,
+                        const std::vector<double>& rho, std::size_t count, float* rgba);
 
 }  // namespace litbake::detail

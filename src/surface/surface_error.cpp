@@ -140,14 +140,16 @@ Status light_block(const BakedSurface& surf, const PreparedLighting& lighting, c
   materials.materials = std::span<const Material>(surf.materials, surf.triangle_material ? surf.material_count : 0);
   materials.material = surf.triangle_material ? b.material.data() : nullptr;
   materials.back = surf.back ? b.back.data() : nullptr;
-  // With a noise bound, the samples' gather is adaptive on the value their
-  // final gather averages (surface_bounces.h).
-  const VertexArrays points{b.positions.data(), b.normals.data(), surf.input_colors ? b.colors.data() : nullptr, n,
-                            nullptr, nullptr};
-  const detail::BounceSamples gathered{points, materials, &b.hits};
+  // With bounces, the samples' rho (for their final gather, and with a noise
+  // bound for its adaptive estimate, surface_bounces.h), lit once.
   std::vector<double> rho;
   GatherEstimate estimate;
-  if (bounces && opt.rays.noise > 0.0) estimate = detail::sample_gather_estimate(lighting, opt, *bounces, gathered, rho);
+  if (bounces) {
+    const VertexArrays points{b.positions.data(), b.normals.data(), surf.input_colors ? b.colors.data() : nullptr, n,
+                              nullptr, nullptr};
+    if (Status s = detail::sample_reflectance(lighting, opt, points, materials, rho); !s) return s;
+    if (opt.rays.noise > 0.0) estimate = detail::sample_gather_estimate(lighting, *bounces, rho);
+  }
   if (Status s = trace_block(surf, lighting, opt, s0, b, lit, estimate.value ? &estimate : nullptr); !s) return s;
   const VertexArrays in{b.positions.data(),
                         b.normals.data(),
@@ -160,10 +162,7 @@ Status light_block(const BakedSurface& surf, const PreparedLighting& lighting, c
   if (bounces) shade.clamp = false;
   detail::shade_by_material(lighting, in, materials, shade, b.truth.data());
   if (!bounces) return Status::success();
-  if (Status s = detail::add_sample_bounces(lighting, opt, *bounces, detail::BounceSamples{in, materials, &b.hits},
-                                            b.truth.data());
-      !s)
-    return s;
+  detail::add_sample_bounces(lighting, *bounces, b.hits, rho, n, b.truth.data());
   if (opt.shade.clamp)
     for (float& v : b.truth) v = std::clamp(v, 0.0f, 1.0f);
   return Status::success();
