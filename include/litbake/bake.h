@@ -198,6 +198,9 @@ struct RefineReport {
   std::size_t triangles_over = 0;    // output triangles still over max_error
   double max_triangle_error = 0.0;   // the largest triangle error (RMS over the triangle) of the output, steps
   bool budget_hit = false;           // max_vertices stopped it with triangles over max_error
+  // Surface samples over all passes whose truth was lit, and those kept from
+  // the pass before (the triangles a pass left as they were; not with bounces).
+  std::uint64_t samples_lit = 0, samples_kept = 0;
 };
 
 // Counts and timings of one bake; the CLI prints them and writes them as JSON (--stats).

@@ -15,6 +15,7 @@
 #include "surface/least_squares.h"
 #include "surface/refine.h"
 #include "surface/surface_truth.h"
+#include "surface/truth_cache.h"
 
 #include <tbb/global_control.h>
 
@@ -472,7 +473,12 @@ void start_surface(const Pass& p, const BakedMesh& baked, SurfaceStages& s) {
 Status light_truth(const Pass& p, SurfaceStages& s, StageProgress& progress) {
   const auto t0 = Clock::now();
   const SamplesLit lit = [&progress](std::uint64_t done) { progress.at(done); };
-  if (Status st = surface_truth(s.surface, p.lighting, s.options, s.samples, s.truth, lit); !st) return st;
+  TruthCache* cache = p.engine.truth_cache;
+  if (cache && TruthCache::applies(s.options)) {
+    if (Status st = cache->light(s.surface, p.lighting, s.options, s.samples, s.truth, lit); !st) return st;
+  } else if (Status st = surface_truth(s.surface, p.lighting, s.options, s.samples, s.truth, lit); !st) {
+    return st;
+  }
   s.truth_s = seconds_since(t0);
   return Status::success();
 }
@@ -544,7 +550,9 @@ Status fit_and_error_stages(const Pass& p, BakeResult& out, std::vector<float>* 
   if (fit) {
     if (Status st = fit_stage(p, s, out); !st) return st;
   }
-  if (p.opt.measure_error || triangle_error) return error_stage(p, s, fit, out, triangle_error);
+  if (p.opt.measure_error || triangle_error)
+    if (Status st = error_stage(p, s, fit, out, triangle_error); !st) return st;
+  if (p.engine.truth_cache && TruthCache::applies(s.options)) p.engine.truth_cache->keep(std::move(s.truth));
   return Status::success();
 }
 

@@ -34,6 +34,10 @@
 #include <span>
 #include <vector>
 
+namespace litbake {
+class TruthCache;  // surface/truth_cache.h
+}
+
 namespace litbake::detail {
 
 // The triangles a bake lights, on borrowed arrays: a Mesh's (input_of), or
@@ -97,6 +101,9 @@ struct EngineOptions {
   bool geometry = true;
   // The refinement pass the stages report (BakeProgress::pass; 0 without).
   std::size_t pass = 0;
+  // With refinement: the truth kept from the last pass (surface/truth_cache.h),
+  // which the fit and error stages light from and leave this pass's truth in.
+  TruthCache* truth_cache = nullptr;
 };
 
 // The scene a bake lights and its lighting, prepared from it once for the

@@ -58,6 +58,8 @@ nlohmann::json refine_json(const RefineReport& refine) {
   r["budget_hit"] = refine.budget_hit ? 1 : 0;
   r["max_triangle_error"] = refine.max_triangle_error;
   r["passes"] = std::int64_t(refine.passes);
+  r["samples_kept"] = std::int64_t(refine.samples_kept);
+  r["samples_lit"] = std::int64_t(refine.samples_lit);
   r["triangles_added"] = std::int64_t(refine.triangles_added);
   r["triangles_over"] = std::int64_t(refine.triangles_over);
   r["vertices_added"] = std::int64_t(refine.vertices_added);

@@ -90,9 +90,10 @@ void print_summary(const std::string& input, const std::string& output, const Ba
   if (const auto& r = report.refine)
     std::fprintf(stderr,
                  "  refine:   %zu passes, added %zu vertices and %zu triangles; largest triangle RMS error %.3f steps, "
-                 "%zu triangles over the limit%s\n",
+                 "%zu triangles over the limit%s; samples lit %llu, kept from the pass before %llu\n",
                  r->passes, r->vertices_added, r->triangles_added, r->max_triangle_error, r->triangles_over,
-                 r->budget_hit ? " (the vertex budget stopped it)" : "");
+                 r->budget_hit ? " (the vertex budget stopped it)" : "", (unsigned long long)r->samples_lit,
+                 (unsigned long long)r->samples_kept);
 }
 
 // One input to one output: bake_file for a file, bake_file of the mesh in

@@ -550,29 +550,41 @@ class Batches : public SplitBatches<RTCRay, std::uint32_t, Batches<Trace>, kOccl
 
 // One receiver as its rays see it.
 struct Receiver {
-  std::uint32_t id;  // its position id
+  std::uint32_t id;    // its position id
+  std::uint32_t seed;  // what its patterns are seeded with (receiver_at)
   glm::vec3 p;       // position
   glm::vec3 n;       // shading normal (not unit)
   glm::vec3 g;       // geometric normal of its position (unit, or 0)
   float delta;       // origin offset along g
 };
 
+// The seed of a receiver inside a face: a hash of its position's bits, so a
+// point's rays depend on the point alone, not on which block or index it is
+// lit with (refinement reuses a triangle's samples' truth from one pass to
+// the next: surface/truth_cache.h).
+std::uint32_t point_seed(const glm::vec3& p) {
+  return hash3(std::bit_cast<std::uint32_t>(p.x), std::bit_cast<std::uint32_t>(p.y), std::bit_cast<std::uint32_t>(p.z));
+}
+
+// Receiver r. A vertex's position id seeds its patterns (a moved mesh gets
+// the same ones).
 Receiver receiver_at(const Context& c, std::uint32_t r) {
   if (c.rec.positions) {
-    // A point inside a face: the face's unit normal places the origin, and
-    // its id (past every position id) seeds the patterns and filters nothing.
+    // A point inside a face: the face's unit normal places the origin, its
+    // position seeds the patterns, and its id (past every position id)
+    // filters nothing.
     const std::uint32_t* tri = c.geo.triangles + 3 * std::size_t(c.rec.faces[r]);
     const glm::dvec3 p0(c.position(tri[0]));
     const glm::dvec3 n = glm::cross(glm::dvec3(c.position(tri[1])) - p0, glm::dvec3(c.position(tri[2])) - p0);
     const double len = glm::length(n);
     const glm::vec3 g = len > 0.0 && std::isfinite(len) ? glm::vec3(n / len) : glm::vec3(0.0f);
     const glm::vec3 p = c.receiver_position(r);
-    return Receiver{std::uint32_t(c.geo.vertex_count + r), p, c.receiver_normal(r), g, c.offset(p)};
+    return Receiver{std::uint32_t(c.geo.vertex_count + r), point_seed(p), p, c.receiver_normal(r), g, c.offset(p)};
   }
   const std::uint32_t src = c.rec.source[r];
   const std::uint32_t id = c.weld[src];
   const glm::vec3 p = c.position(src);
-  return Receiver{id, p, c.receiver_normal(r), c.gnormal[id], c.offset(p)};
+  return Receiver{id, id, p, c.receiver_normal(r), c.gnormal[id], c.offset(p)};
 }
 
 // Where a receiver's shadow rays toward `light` start: off its surface, on
@@ -593,7 +605,7 @@ void shadow_rays_of(const Context& c, const Receiver& rv, std::size_t base, Coun
     const std::uint32_t slot = std::uint32_t(base + li);
     counters.total[slot] = std::uint32_t(light.samples);
     samples_done += std::uint64_t(light.samples);
-    const Pattern pat(light.samples, hash3(c.opt.seed, rv.id, std::uint32_t(light.index)));
+    const Pattern pat(light.samples, hash3(c.opt.seed, rv.seed, std::uint32_t(light.index)));
     const LightAtReceiver at(light, shadow_origin(rv, light));
     for (int k = 0; k < light.samples; ++k) {
       float u, v;
@@ -678,7 +690,7 @@ void ao_rays_of(const Context& c, const Receiver& rv, std::size_t slot, Counters
   samples_done += std::uint64_t(count);
   // rv.g is c.gnormal[rv.id] (or a face's normal past every position id),
   // so g_dot_d is what needs_filter tests.
-  hemisphere_rays(rv, count, hash3(c.opt.seed, rv.id, 0xA0A0A0A0u),
+  hemisphere_rays(rv, count, hash3(c.opt.seed, rv.seed, 0xA0A0A0A0u),
                   [&](int, const glm::vec3& o, const glm::vec3& d, float g_dot_d) {
     init_ray(batches.next(), o, d, c.ao_distance, rv.id);
     batches.commit(needs_filter(c, rv.id, g_dot_d), std::uint32_t(slot));
@@ -770,7 +782,7 @@ std::uint64_t adaptive_ao_range(const Context& c, std::size_t j0, std::size_t j1
     adaptive_rounds(c, m, active.data(), counters, batches, samples_done, [&](std::size_t) { return limits; },
                     [&](std::size_t i, std::uint32_t k0, std::uint32_t k1) {
                       const Frame frame = hemisphere_frame(rv[i]);
-                      const Progressive seq(hash3(c.opt.seed, rv[i].id, 0xA0A0A0A0u));
+                      const Progressive seq(hash3(c.opt.seed, rv[i].seed, 0xA0A0A0A0u));
                       for (std::uint32_t k = k0; k < k1; ++k) {
                         float u, v;
                         seq.at(k, u, v);
@@ -816,7 +828,7 @@ std::uint64_t adaptive_shadow_range(const Context& c, std::size_t j0, std::size_
                     [&](std::size_t slot, std::uint32_t k0, std::uint32_t k1) {
                       const Receiver& r = rv[slot / nl];
                       const ShadowLight& light = c.lights[slot % nl];
-                      const Progressive seq(hash3(c.opt.seed, r.id, std::uint32_t(light.index)));
+                      const Progressive seq(hash3(c.opt.seed, r.seed, std::uint32_t(light.index)));
                       const LightAtReceiver at(light, shadow_origin(r, light));
                       for (std::uint32_t k = k0; k < k1; ++k) {
                         float u, v;
@@ -990,7 +1002,7 @@ void gather_ray(const Context& c, const GatherOrigin& g, std::uint32_t r, const 
 void gather_rays_of(const Context& c, std::uint32_t r, GatherBatches& batches) {
   const GatherOrigin g = gather_origin(c, r);
   const int count = c.opt.bounce_samples;
-  hemisphere_rays(g.rv, count, hash3(c.opt.seed, g.rv.id, 0xB0B0B0B0u),
+  hemisphere_rays(g.rv, count, hash3(c.opt.seed, g.rv.seed, 0xB0B0B0B0u),
                   [&](int k, const glm::vec3& o, const glm::vec3& d, float g_dot_d) {
                     gather_ray(c, g, r, o, d, g_dot_d, std::size_t(r) * std::size_t(count) + std::size_t(k), batches);
                   });
@@ -1155,7 +1167,7 @@ std::uint64_t trace_gather_adaptive(const Context& c, RTCScene scene, const Gath
         for (std::size_t i = 0; i < m; ++i) {
           if (!active[i]) continue;
           const Frame frame = hemisphere_frame(origin[i].rv);
-          const Progressive seq(hash3(c.opt.seed, origin[i].rv.id, 0xB0B0B0B0u));
+          const Progressive seq(hash3(c.opt.seed, origin[i].rv.seed, 0xB0B0B0B0u));
           for (std::uint32_t k = drawn[i]; k < until[i]; ++k) {
             float u, v;
             seq.at(k, u, v);
@@ -1179,7 +1191,7 @@ std::uint64_t trace_gather_adaptive(const Context& c, RTCScene scene, const Gath
             uv[i].push_back(round.uv[2 * e + 1]);
           }
           drawn[i] = until[i];
-          const Progressive seq(hash3(c.opt.seed, origin[i].rv.id, 0xB0B0B0B0u));
+          const Progressive seq(hash3(c.opt.seed, origin[i].rv.seed, 0xB0B0B0B0u));
           error[r] = mean_standard_error(value[i].data(), seq, drawn[i], scratch);
           active[i] = drawn[i] < cap && error[r] > bound;
           any |= active[i] != 0;

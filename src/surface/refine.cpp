@@ -4,6 +4,7 @@
 
 #include "bake/engine.h"
 #include "base/timing.h"
+#include "surface/truth_cache.h"
 
 #include <glm/glm.hpp>
 
@@ -321,7 +322,9 @@ Status refine_and_bake(const Mesh& mesh, const PreparedLighting& lighting, const
   inner.max_error = 0.0;
   inner.shading = Shading::smooth;
   inner.normals = NormalSource::file;
+  TruthCache truth;
   detail::EngineOptions engine;
+  engine.truth_cache = &truth;
   RefineReport refine;
   std::vector<float> errors;
   double last_bake_s = 0.0;
@@ -342,6 +345,8 @@ Status refine_and_bake(const Mesh& mesh, const PreparedLighting& lighting, const
   // refine_pass left the mesh as the last pass had it (it added nothing).
   out.input_triangle = state.input_triangle;
   out.report.warnings.insert(out.report.warnings.begin(), warnings.begin(), warnings.end());
+  refine.samples_lit = truth.counts().lit;
+  refine.samples_kept = truth.counts().kept;
   report_refinement(mesh, stats, file_normals_used, state, errors, opt.max_error, refine, out.report);
   out.report.stages.refine = detail::seconds_since(t0) - last_bake_s;
   return Status::success();

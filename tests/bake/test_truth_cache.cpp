@@ -1,0 +1,159 @@
+// bake/test_truth_cache.cpp: the truth a refinement keeps from pass to pass
+// (surface/truth_cache.h): what it keeps is bit for bit the truth lit again
+// from scratch, it keeps exactly the triangles whose inputs did not change,
+// and a refined bake's error report is a full measurement of its output.
+#include <litbake/bake.h>
+#include <litbake/generate.h>
+#include <litbake/surface_error.h>
+
+#include "surface/truth_cache.h"
+
+#include "support/surface_scenes.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdint>
+#include <numeric>
+#include <vector>
+
+namespace {
+
+using namespace litbake;
+using litbake::test::highlight_scene;
+
+// A torus baked with self-shadows and AO, as the error tools take it.
+struct Torus {
+  Mesh mesh = make_torus(12, 8);
+  std::vector<float> baked;
+  BakedSurface surface() const {
+    BakedSurface s;
+    s.positions = mesh.positions.data();
+    s.normals = mesh.normals.data();
+    s.baked = baked.data();
+    s.vertex_count = mesh.vertex_count();
+    s.triangles = mesh.triangles.data();
+    s.triangle_count = mesh.triangle_count();
+    return s;
+  }
+  Torus() { baked.assign(4 * mesh.vertex_count(), 0.5f); }
+};
+
+SurfaceErrorOptions rays_options() {
+  SurfaceErrorOptions opt;
+  opt.rays.shadows = true;
+  opt.rays.ao_samples = 8;
+  return opt;
+}
+
+std::vector<float> truth_from_scratch(const BakedSurface& surf, const PreparedLighting& lighting,
+                                      const SurfaceErrorOptions& opt, const SurfaceSamples& samples) {
+  std::vector<float> truth;
+  EXPECT_TRUE(surface_truth(surf, lighting, opt, samples, truth));
+  return truth;
+}
+
+// The samples of the triangles that use vertex v.
+std::uint64_t samples_using(const Mesh& mesh, const SurfaceSamples& samples, std::uint32_t v) {
+  std::uint64_t n = 0;
+  for (std::size_t t = 0; t < mesh.triangle_count(); ++t)
+    if (std::count(&mesh.triangles[3 * t], &mesh.triangles[3 * t + 3], v)) n += 3 * std::uint64_t(samples.k[t]) * samples.k[t];
+  return n;
+}
+
+}  // namespace
+
+// A first call lights everything; after one vertex's normal changes, the
+// cache lights again exactly the samples of the triangles using it, and the
+// whole truth equals the truth lit from scratch, bit for bit.
+TEST(TruthCache, KeepsTheUnchangedTrianglesBitForBit) {
+  Torus torus;
+  const Scene scene = highlight_scene();
+  PreparedLighting lighting;
+  ASSERT_TRUE(prepare_lighting(scene, lighting));
+  const SurfaceErrorOptions opt = rays_options();
+  const BakedSurface surf = torus.surface();
+  const SurfaceSamples samples = surface_samples(surf.positions, surf.triangles, surf.triangle_count, opt.density);
+
+  TruthCache cache;
+  std::vector<float> first;
+  ASSERT_TRUE(cache.light(surf, lighting, opt, samples, first));
+  EXPECT_EQ(first, truth_from_scratch(surf, lighting, opt, samples));
+  EXPECT_EQ(cache.counts().kept, 0u);
+  EXPECT_EQ(cache.counts().lit, samples.triangle.size());
+  cache.keep(std::move(first));
+
+  const std::uint32_t v = 17;
+  float* n = &torus.mesh.normals[3 * v];
+  std::swap(n[0], n[1]);
+  std::vector<float> second;
+  ASSERT_TRUE(cache.light(surf, lighting, opt, samples, second));
+  const std::uint64_t changed = samples_using(torus.mesh, samples, v);
+  ASSERT_GT(changed, 0u);
+  EXPECT_EQ(cache.counts().lit, samples.triangle.size() + changed);
+  EXPECT_EQ(cache.counts().kept, samples.triangle.size() - changed);
+  EXPECT_EQ(second, truth_from_scratch(surf, lighting, opt, samples));
+}
+
+// Each sample's rays are seeded by its position, not by its index: the same
+// triangles in another order keep every sample, and the truth is the truth of
+// the reordered mesh lit from scratch.
+TEST(TruthCache, KeepsTrianglesAcrossAReorder) {
+  Torus torus;
+  const Scene scene = highlight_scene();
+  PreparedLighting lighting;
+  ASSERT_TRUE(prepare_lighting(scene, lighting));
+  const SurfaceErrorOptions opt = rays_options();
+  const BakedSurface surf = torus.surface();
+  const SurfaceSamples samples = surface_samples(surf.positions, surf.triangles, surf.triangle_count, opt.density);
+  TruthCache cache;
+  std::vector<float> truth;
+  ASSERT_TRUE(cache.light(surf, lighting, opt, samples, truth));
+  cache.keep(std::move(truth));
+
+  const std::vector<std::uint32_t> triangles = torus.mesh.triangles;
+  const std::size_t nt = torus.mesh.triangle_count();
+  for (std::size_t t = 0; t < nt; ++t)  // the triangles back to front, each with its corners as they were
+    std::copy_n(&triangles[3 * (nt - 1 - t)], 3, &torus.mesh.triangles[3 * t]);
+  const BakedSurface moved = torus.surface();
+  const SurfaceSamples moved_samples =
+      surface_samples(moved.positions, moved.triangles, moved.triangle_count, opt.density);
+  std::vector<float> again;
+  ASSERT_TRUE(cache.light(moved, lighting, opt, moved_samples, again));
+  EXPECT_EQ(cache.counts().kept, moved_samples.triangle.size());
+  EXPECT_EQ(again, truth_from_scratch(moved, lighting, opt, moved_samples));
+}
+
+// A refined bake with shadows and AO keeps samples from pass to pass, and
+// its error report is what measuring its output from scratch gives.
+TEST(TruthCache, RefinedReportIsAFullMeasurement) {
+  const Mesh mesh = make_torus(12, 8);
+  const Scene scene = highlight_scene();
+  BakeOptions opt;
+  opt.rays.shadows = true;
+  opt.rays.ao_samples = 8;
+  opt.max_error = 4.0;
+  opt.max_vertices = 4000;
+  BakeResult r;
+  ASSERT_TRUE(bake_mesh(mesh, scene, opt, r));
+  ASSERT_TRUE(r.report.refine && r.report.error);
+  EXPECT_GE(r.report.refine->passes, 3u);
+  EXPECT_GT(r.report.refine->samples_kept, 0u);
+  EXPECT_GE(r.report.refine->samples_lit, r.report.error->samples);
+
+  BakedSurface surface;
+  surface.positions = r.mesh.positions.data();
+  surface.normals = r.mesh.normals.data();
+  surface.baked = r.mesh.colors.data();
+  surface.vertex_count = r.mesh.vertex_count();
+  surface.triangles = r.mesh.triangles.data();
+  surface.triangle_count = r.mesh.triangle_count();
+  SurfaceErrorOptions measure;
+  measure.rays = opt.rays;
+  SurfaceError full;
+  ASSERT_TRUE(measure_surface_error(surface, scene, measure, full));
+  EXPECT_EQ(full.samples, r.report.error->samples);
+  EXPECT_EQ(full.rms, r.report.error->rms);
+  EXPECT_EQ(full.p99, r.report.error->p99);
+  EXPECT_EQ(full.max, r.report.error->max);
+}
