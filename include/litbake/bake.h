@@ -220,7 +220,8 @@ struct BakeReport {
   // ray counts and the stages only where they ran; with a measured error also
   // "error": {"area", "density", "max", "p99", "rms", "samples"} (steps of 1/255);
   // with refinement also "refine": {"budget_hit" (0 or 1), "max_triangle_error",
-  // "passes", "triangles_added", "triangles_over", "vertices_added"}; with
+  // "passes", "samples_kept", "samples_lit", "triangles_added",
+  // "triangles_over", "vertices_added"}; with
   // adaptive AO also "ao_noise": {"max", "p50", "p90", "p99"} (steps), with
   // adaptive soft shadows "shadow_noise" and adaptive gathering
   // "gather_noise" (the same keys).
