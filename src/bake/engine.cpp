@@ -609,7 +609,11 @@ OptionError check_memory(const BakeInput& in, const BakeOptions& opt, std::uint6
   // triangles; the density is per mean triangle, so the samples grow with them.
   const double vf = refine ? std::max(v0, double(opt.max_vertices)) : v0, tf = t0 + 2.0 * (vf - v0);
   const double samples = t0 > 0.0 ? samples0 * tf / t0 : 0.0;
-  const double bytes = samples * kBytesPerSample + (refine ? vf * kBytesPerVertex + tf * kBytesPerTriangle : 0.0);
+  // Refinement also keeps the last pass's truth (surface/truth_cache.h).
+  const double bytes = samples * kBytesPerSample +
+                       (refine ? vf * kBytesPerVertex + tf * kBytesPerTriangle +
+                                     TruthCache::bytes(tf, samples, in.colors != nullptr)
+                               : 0.0);
   if (bytes <= double(available)) return {};
   const std::string needs = "asks for about " + memory_text(bytes) + " of memory, and " + memory_text(double(available)) +
                             " is available";

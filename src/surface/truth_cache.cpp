@@ -46,6 +46,21 @@ std::uint64_t key_hash(const std::uint32_t* key, std::size_t words) {
 
 }  // namespace
 
+namespace {
+
+// Samples lit per surface_truth call: bounds the copy of their points.
+constexpr std::size_t kChunk = std::size_t(1) << 20;
+
+}  // namespace
+
+double TruthCache::bytes(double triangles, double samples, bool colors) {
+  // The held and the pending keys with their first samples and lookup, the
+  // held truth (at most the pass's samples), and one chunk of sample points
+  // (triangle and barycentrics) with their truth.
+  const double per_triangle = 4.0 * double(3 + 3 * (6 + (colors ? 4 : 0))) + 8.0 + 16.0;
+  return 2.0 * triangles * per_triangle + 12.0 * samples + double(kChunk) * (12.0 + 12.0);
+}
+
 Status TruthCache::light(const BakedSurface& surf, const PreparedLighting& lighting, const SurfaceErrorOptions& opt,
                          const SurfaceSamples& samples, std::vector<float>& truth, const SamplesLit& lit) {
   const std::size_t nt = surf.triangle_count, words = key_words(surf);
@@ -56,46 +71,63 @@ Status TruthCache::light(const BakedSurface& surf, const PreparedLighting& light
   next.first.resize(nt + 1);
   next.first[0] = 0;
   for (std::size_t t = 0; t < nt; ++t) next.first[t + 1] = next.first[t] + 3 * std::uint64_t(samples.k[t]) * samples.k[t];
-  // Each triangle's key, and the held triangle with the same one, if any.
-  std::vector<std::int64_t> source(nt, -1);
-  std::uint64_t kept = 0;
-  next.by_hash.reserve(nt);
+  next.by_hash.resize(nt);
   for (std::size_t t = 0; t < nt; ++t) {
     std::uint32_t* key = &next.keys[t * words];
     triangle_key(surf, samples, t, key);
-    const std::uint64_t h = key_hash(key, words);
-    next.by_hash.try_emplace(h, std::uint32_t(t));
-    const auto it = held_.by_hash.find(h);
-    if (it == held_.by_hash.end()) continue;
-    const std::uint32_t u = it->second;
-    if (!std::equal(key, key + words, &held_.keys[std::size_t(u) * words])) continue;  // a hash collision
-    source[t] = u;
-    kept += next.first[t + 1] - next.first[t];
+    next.by_hash[t] = {key_hash(key, words), std::uint32_t(t)};
   }
-  // The samples of the triangles not held, lit as one set.
-  SurfaceSamples fresh;
+  // Each triangle's held twin (the held triangle with the same key), if any.
+  std::vector<std::int64_t> source(nt, -1);
+  std::uint64_t kept = 0;
   for (std::size_t t = 0; t < nt; ++t) {
-    if (source[t] >= 0) continue;
-    for (std::uint64_t s = next.first[t]; s < next.first[t + 1]; ++s) {
-      fresh.triangle.push_back(samples.triangle[s]);
-      fresh.bary.insert(fresh.bary.end(), {samples.bary[2 * s], samples.bary[2 * s + 1]});
-      fresh.weight.push_back(samples.weight[s]);
+    const std::uint64_t h = next.by_hash[t].first;
+    const std::uint32_t* key = &next.keys[t * words];
+    for (auto it = std::lower_bound(held_.by_hash.begin(), held_.by_hash.end(), std::make_pair(h, std::uint32_t(0)));
+         it != held_.by_hash.end() && it->first == h; ++it) {
+      if (!std::equal(key, key + words, &held_.keys[std::size_t(it->second) * words])) continue;  // a hash collision
+      source[t] = it->second;
+      kept += next.first[t + 1] - next.first[t];
+      break;
     }
   }
-  if (lit) lit(kept);
-  std::vector<float> fresh_truth;
-  const SamplesLit fresh_lit = lit ? SamplesLit([&](std::uint64_t done) { lit(kept + done); }) : SamplesLit();
-  if (Status s = surface_truth(surf, lighting, opt, fresh, fresh_truth, fresh_lit); !s) return s;
+  std::sort(next.by_hash.begin(), next.by_hash.end());
   truth.resize(3 * samples.triangle.size());
-  std::size_t f = 0;
-  for (std::size_t t = 0; t < nt; ++t) {
-    const std::size_t n = 3 * std::size_t(next.first[t + 1] - next.first[t]);
-    const float* from = source[t] >= 0 ? &held_.truth[3 * held_.first[std::size_t(source[t])]] : &fresh_truth[f];
-    std::copy_n(from, n, &truth[3 * next.first[t]]);
-    if (source[t] < 0) f += n;
+  for (std::size_t t = 0; t < nt; ++t)
+    if (source[t] >= 0)
+      std::copy_n(&held_.truth[3 * held_.first[std::size_t(source[t])]], 3 * (next.first[t + 1] - next.first[t]),
+                  &truth[3 * next.first[t]]);
+  if (lit) lit(kept);
+  // The other triangles' samples, lit in chunks of whole triangles (at
+  // least one) and put in place.
+  std::uint64_t done = kept;
+  SurfaceSamples chunk;
+  std::vector<float> chunk_truth;
+  for (std::size_t t = 0; t < nt;) {
+    chunk.triangle.clear();
+    chunk.bary.clear();
+    const std::size_t t0 = t;
+    for (; t < nt && (t == t0 || chunk.triangle.size() + (next.first[t + 1] - next.first[t]) <= kChunk); ++t) {
+      if (source[t] >= 0) continue;
+      for (std::uint64_t s = next.first[t]; s < next.first[t + 1]; ++s) {
+        chunk.triangle.push_back(samples.triangle[s]);
+        chunk.bary.insert(chunk.bary.end(), {samples.bary[2 * s], samples.bary[2 * s + 1]});
+      }
+    }
+    if (chunk.triangle.empty()) continue;
+    const SamplesLit chunk_lit = lit ? SamplesLit([&](std::uint64_t d) { lit(done + d); }) : SamplesLit();
+    if (Status s = surface_truth(surf, lighting, opt, chunk, chunk_truth, chunk_lit); !s) return s;
+    std::size_t f = 0;
+    for (std::size_t u = t0; u < t; ++u) {
+      if (source[u] >= 0) continue;
+      const std::size_t n = 3 * std::size_t(next.first[u + 1] - next.first[u]);
+      std::copy_n(&chunk_truth[f], n, &truth[3 * next.first[u]]);
+      f += n;
+    }
+    done += chunk.triangle.size();
   }
   counts_.kept += kept;
-  counts_.lit += fresh.triangle.size();
+  counts_.lit += samples.triangle.size() - kept;
   pending_ = std::move(next);
   return Status::success();
 }

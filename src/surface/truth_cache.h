@@ -24,7 +24,7 @@
 
 #include <cstddef>
 #include <cstdint>
-#include <unordered_map>
+#include <utility>
 #include <vector>
 
 namespace litbake {
@@ -41,8 +41,9 @@ class TruthCache {
 
   // The truth at `samples` of `surf` (3 per sample, as surface_truth gives
   // it): the samples of triangles the cache holds are copied, the others
-  // lit (surface_truth; `lit` hears of all samples' progress, the copied
-  // ones first). Remembers this surface's triangles for keep().
+  // lit (surface_truth, in sets of a bounded size; `lit` hears of all
+  // samples' progress, the copied ones first). Remembers this surface's
+  // triangles for keep().
   Status light(const BakedSurface& surf, const PreparedLighting& lighting, const SurfaceErrorOptions& opt,
                const SurfaceSamples& samples, std::vector<float>& truth, const SamplesLit& lit = {});
 
@@ -53,11 +54,17 @@ class TruthCache {
   // The samples served so far.
   const TruthCacheCounts& counts() const { return counts_; }
 
+  // The bytes a cache holds at most, beside the truth of the pass it serves,
+  // for a mesh of `triangles` triangles and `samples` samples with (or
+  // without) input colours: what the bake's memory estimate counts.
+  static double bytes(double triangles, double samples, bool colors);
+
  private:
   struct Held {
-    std::vector<std::uint32_t> keys;  // key_words_ per triangle
+    std::vector<std::uint32_t> keys;   // key_words_ per triangle
     std::vector<std::uint64_t> first;  // per triangle: its first sample
-    std::unordered_map<std::uint64_t, std::uint32_t> by_hash;  // a key's hash -> a triangle with that key
+    // (hash of its key, triangle) per triangle, sorted: the lookup.
+    std::vector<std::pair<std::uint64_t, std::uint32_t>> by_hash;
     std::vector<float> truth;
   };
   Held held_, pending_;

@@ -111,16 +111,21 @@ TEST(MemoryEstimate, TheMessageNamesTheOptionAndBothNumbers) {
 
 // Refinement to 1e6 vertices: 2 + 2 (1e6 - 4) = 1999994 triangles, their
 // samples 24 / 2 each = 23999928, 23999928 * 36 + 1e6 * 150 + 1999994 * 100
-// = 1213996808 bytes.
+// = 1213996808 bytes, plus the truth the passes keep (surface/truth_cache.h):
+// two sets of keys of 21 words (k, material, sides, 3 x 6 for the corners'
+// positions and normals) with a first sample (8) and a lookup entry (16),
+// 2 * 1999994 * 108 = 431998704, the truth of a pass, 23999928 * 12 =
+// 287999136, and a chunk of 2^20 samples at 24 bytes, 25165824: in all
+// 1959160472 bytes.
 TEST(MemoryEstimate, RefinementCountsTheMeshTheBudgetAllows) {
   BakeOptions opt;
   opt.max_error = 1.0;
-  EXPECT_FALSE(check_memory(square(), opt, 1213996808));
-  const litbake::OptionError e = check_memory(square(), opt, 1213996807);
+  EXPECT_FALSE(check_memory(square(), opt, 1959160472));
+  const litbake::OptionError e = check_memory(square(), opt, 1959160471);
   ASSERT_TRUE(e);
   EXPECT_EQ(litbake::option_text(e, litbake::OptionStyle::cli),
             "--max-vertices: 1000000: refinement up to that many vertices (1999994 triangles, 23999928 surface "
-            "samples at --error-density 4) asks for about 1.2 GB of memory, and 1.2 GB is available (lower "
+            "samples at --error-density 4) asks for about 2.0 GB of memory, and 2.0 GB is available (lower "
             "--max-vertices or --error-density)");
 }
 
