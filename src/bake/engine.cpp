@@ -476,8 +476,9 @@ Status light_truth(const Pass& p, SurfaceStages& s, StageProgress& progress) {
   TruthCache* cache = p.engine.truth_cache;
   if (cache && TruthCache::applies(s.options)) {
     if (Status st = cache->light(s.surface, p.lighting, s.options, s.samples, s.truth, lit); !st) return st;
-  } else if (Status st = surface_truth(s.surface, p.lighting, s.options, s.samples, s.truth, lit); !st) {
-    return st;
+  } else {
+    if (Status st = surface_truth(s.surface, p.lighting, s.options, s.samples, s.truth, lit); !st) return st;
+    if (cache) cache->count_lit(s.samples.triangle.size());
   }
   s.truth_s = seconds_since(t0);
   return Status::success();

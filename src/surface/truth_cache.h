@@ -51,8 +51,10 @@ class TruthCache {
   // next call (and drops what was held before).
   void keep(std::vector<float>&& truth);
 
-  // The samples served so far.
+  // The samples served so far, with those lit elsewhere (where the cache
+  // does not apply) counted as lit.
   const TruthCacheCounts& counts() const { return counts_; }
+  void count_lit(std::uint64_t samples) { counts_.lit += samples; }
 
   // The bytes a cache holds at most, beside the truth of the pass it serves,
   // for a mesh of `triangles` triangles and `samples` samples with (or

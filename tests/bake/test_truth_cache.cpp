@@ -157,3 +157,23 @@ TEST(TruthCache, RefinedReportIsAFullMeasurement) {
   EXPECT_EQ(full.p99, r.report.error->p99);
   EXPECT_EQ(full.max, r.report.error->max);
 }
+
+// With bounces a sample's truth gathers from every vertex, which each split
+// changes: nothing is kept, and every pass's samples count as lit (at least
+// the last pass's, and the first's, one pass apart).
+TEST(TruthCache, WithBouncesEveryPassLightsEverySample) {
+  const Mesh mesh = make_torus(12, 8);
+  BakeOptions opt;
+  opt.rays.bounces = 1;
+  opt.rays.bounce_samples = 8;
+  opt.max_error = 4.0;
+  opt.max_vertices = 1000;
+  BakeResult r;
+  ASSERT_TRUE(bake_mesh(mesh, highlight_scene(), opt, r));
+  ASSERT_TRUE(r.report.refine && r.report.error);
+  ASSERT_GE(r.report.refine->passes, 2u);
+  EXPECT_EQ(r.report.refine->samples_kept, 0u);
+  const std::uint64_t first =
+      surface_samples(mesh.positions.data(), mesh.triangles.data(), mesh.triangle_count(), 4.0).triangle.size();
+  EXPECT_GE(r.report.refine->samples_lit, r.report.error->samples + first);
+}
