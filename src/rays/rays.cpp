@@ -439,13 +439,39 @@ bool needs_filter(const Context& c, std::uint32_t id, const glm::vec3& d) {
 // Per-receiver counters of one chunk of receivers: the samples taken and the
 // samples that reach the light (or leave the AO radius), at slot
 // (receiver in chunk) * per + (light index, or 0 for AO).
+// With `outcomes` (the adaptive passes), which of each slot's first
+// kOutcomeRays rays were open, a bit each, for their paired-strata error
+// (visibility_standard_error); a ray's tag (tag()) then carries its slot and
+// its index in the slot's sequence.
 struct Counters {
+  static constexpr unsigned kRayBits = 13;
+  static constexpr std::uint32_t kOutcomeRays = 4096, kWords = kOutcomeRays / 64;
   std::vector<std::uint32_t> visible, total;
-  explicit Counters(std::size_t slots) : visible(slots), total(slots) {}
+  std::vector<std::uint64_t> open;  // kWords per slot, with outcomes
+  bool outcomes = false;
+  explicit Counters(std::size_t slots, bool with_outcomes = false)
+      : visible(slots), total(slots), open(with_outcomes ? slots * kWords : 0), outcomes(with_outcomes) {}
   void clear() {
     std::fill(visible.begin(), visible.end(), 0u);
     std::fill(total.begin(), total.end(), 0u);
+    std::fill(open.begin(), open.end(), 0u);
   }
+  // The tag of ray k of `slot`.
+  std::uint32_t tag(std::size_t slot, std::uint32_t k) const {
+    return outcomes ? std::uint32_t(slot << kRayBits) | std::min(k, kOutcomeRays) : std::uint32_t(slot);
+  }
+  // The ray tagged `tag` is open.
+  void count_open(std::uint32_t tag) {
+    if (!outcomes) {
+      ++visible[tag];
+      return;
+    }
+    const std::size_t slot = tag >> kRayBits;
+    const std::uint32_t k = tag & ((1u << kRayBits) - 1);
+    ++visible[slot];
+    if (k < kOutcomeRays) open[slot * kWords + k / 64] |= std::uint64_t(1) << (k % 64);
+  }
+  bool was_open(std::size_t slot, std::uint32_t k) const { return (open[slot * kWords + k / 64] >> (k % 64)) & 1u; }
 };
 
 // Rays in two batches of Capacity, traced when full or flushed: [0] the
@@ -540,7 +566,7 @@ class Batches : public SplitBatches<RTCRay, std::uint32_t, Batches<Trace>, kOccl
   void trace_batch(int f, RTCRay* rays, const std::uint32_t* slot, unsigned n) {
     trace_(rays, n, f == 1);
     for (unsigned i = 0; i < n; ++i)
-      if (rays[i].tfar != -kInf) ++counters_.visible[slot[i]];
+      if (rays[i].tfar != -kInf) counters_.count_open(slot[i]);
   }
 
  private:
@@ -716,6 +742,57 @@ void write_results(const Context& c, RayPass pass, std::size_t c0, std::size_t c
   }
 }
 
+// The paired-strata variance of the mean of n = 2^m values drawn at the
+// first n points of a receiver's (0, 2)-sequence `seq`, value(k, ch) for
+// channel ch of ray k, in the value's units squared: the largest over the
+// Channels. Those points form a (0, m, 2)-net, so every elementary interval
+// of area 2 / n, here the near-square boxes of 2^a x 2^b cells with
+// a + b = m - 1, holds exactly two of them: the mean is that of a stratified
+// sample with two values in each of H = n / 2 strata, whose variance
+// (1 / H^2) sum_h sigma_h^2 / 2 is estimated without bias by
+// (1 / n^2) sum_h (y_h1 - y_h2)^2 (Cochran, "Sampling Techniques", 3rd ed.,
+// section 5A.12, two units per stratum); for odd m - 1 the mean of the two
+// box shapes' estimates. The net is stratified more finely than these
+// boxes, so this is still an upper estimate of its error, but far closer
+// than the variance of independent rays. Used from kMinPaired values on (a
+// variance from a few pairs is too often low, and a receiver would stop on
+// it); false where n is not a power of two of at least that or the boxes do
+// not pair up. `first` is scratch space.
+constexpr std::uint32_t kMinPaired = 64;  // 32 pairs: fewer give too noisy an estimate to stop on
+
+template <int Channels, class Value>
+bool paired_variance(const Progressive& seq, std::uint32_t n, std::uint32_t min_n, std::vector<std::int32_t>& first,
+                     Value&& value, double& variance) {
+  if (n < min_n || (n & (n - 1)) != 0) return false;
+  constexpr std::int32_t kPaired = std::numeric_limits<std::int32_t>::max();
+  const int m = std::countr_zero(n), a0 = (m - 1) / 2, a1 = m - 1 - a0, shapes = a0 == a1 ? 1 : 2;
+  double pairs[Channels] = {};
+  for (int shape = 0; shape < shapes; ++shape) {
+    const int a = shape ? a1 : a0, bb = m - 1 - a;
+    first.assign(n / 2, -1);  // per box: its first ray, or kPaired
+    for (std::uint32_t k = 0; k < n; ++k) {
+      float u, v;
+      seq.at(k, u, v);
+      const std::uint32_t iu = std::min((1u << a) - 1, std::uint32_t(u * float(1u << a)));
+      const std::uint32_t iv = std::min((1u << bb) - 1, std::uint32_t(v * float(1u << bb)));
+      std::int32_t& f = first[(iu << bb) | iv];
+      if (f < 0) {
+        f = std::int32_t(k);
+        continue;
+      }
+      if (f == kPaired) return false;  // a third in one box
+      for (int ch = 0; ch < Channels; ++ch) {
+        const double diff = double(value(k, ch)) - double(value(std::uint32_t(f), ch));
+        pairs[ch] += diff * diff;
+      }
+      f = kPaired;
+    }
+  }
+  variance = 0.0;
+  for (int ch = 0; ch < Channels; ++ch) variance = std::max(variance, pairs[ch] / shapes / (double(n) * n));
+  return true;
+}
+
 // The standard error of a fraction (an AO factor, a light's visibility)
 // estimated as k open rays of n, in 8-bit steps: the binomial
 // sqrt(p (1 - p) / n), with p = (k + 1/2) / (n + 1)
@@ -726,26 +803,55 @@ float binomial_standard_error(std::uint32_t k, std::uint32_t n) {
   return float(255.0 * std::sqrt(p * (1.0 - p) / double(n)));
 }
 
+// The standard error, in 8-bit steps, of the visible fraction of a slot of
+// an adaptive pass, whose rays were drawn at the first points of `seq`: the
+// paired-strata estimate of its rays' outcomes (paired_variance) where the
+// count allows and they were kept (up to Counters::kOutcomeRays), else the
+// binomial bound. The paired estimate is 0 for a receiver whose rays all
+// agree: from kMinPaired rays on, it stops such a receiver.
+float visibility_standard_error(const Counters& counters, std::size_t slot, const Progressive& seq,
+                                std::vector<std::int32_t>& first) {
+  const std::uint32_t n = counters.total[slot], k = counters.visible[slot];
+  double variance = 0.0;
+  if (counters.outcomes && n <= Counters::kOutcomeRays && k > 0 && k < n &&
+      paired_variance<1>(seq, n, kMinPaired, first,
+                         [&](std::uint32_t k, int) { return counters.was_open(slot, k) ? 1.0 : 0.0; }, variance))
+    return float(255.0 * std::sqrt(variance));
+  return binomial_standard_error(k, n);
+}
+
 // Rounds of adaptive sampling (RayOptions::noise) over slots [0, slots) of
-// one chunk's counters: while a slot is active, draw(slot, k0, k1) adds the
-// rays of its samples [k0, k1), k1 = min(cap, k0 + batch) from limits(slot)
-// = {batch, cap}, and counts the samples that need no ray as visible; the
-// rays are traced together, and a slot stays active while it is under its
-// cap and the binomial standard error of its fraction is above the bound.
-// A slot's rays and its stop depend only on its own samples, never on
-// threads or its chunk. samples_done gets each slot's first round.
+// one chunk's counters (with outcomes): while a slot is active,
+// draw(slot, k0, k1) adds the rays of its samples [k0, k1) (round_end) from
+// limits(slot) = {batch, cap}, tagged Counters::tag(slot, k), and counts the
+// samples that need no ray as open; the rays are traced together, and a
+// slot stays active while it is under its cap and error(slot), the standard
+// error of its fraction (visibility_standard_error), is above the bound. A
+// slot's rays and its stop depend only on its own samples, never on threads
+// or its chunk. samples_done gets each slot's first round.
 struct RoundLimits {
   std::uint32_t batch, cap;
 };
-template <class Trace, class Limits, class Draw>
+
+// Where a round that starts at ray k0 ends: `batch` rays, the first round
+// whole, the later ones never past the next power of two from kMinPaired
+// on (where the paired-strata error applies), and never past the cap.
+std::uint32_t round_end(std::uint32_t k0, const RoundLimits& l) {
+  std::uint64_t k1 = std::uint64_t(k0) + l.batch;
+  if (k0 > 0) k1 = std::min<std::uint64_t>(k1, std::max<std::uint64_t>(kMinPaired, std::bit_floor(k0) * 2ull));
+  return std::uint32_t(std::min<std::uint64_t>(k1, l.cap));
+}
+
+template <class Trace, class Limits, class Draw, class Error>
 void adaptive_rounds(const Context& c, std::size_t slots, std::uint8_t* active, Counters& counters,
-                     Batches<Trace>& batches, std::uint64_t& samples_done, Limits&& limits, Draw&& draw) {
+                     Batches<Trace>& batches, std::uint64_t& samples_done, Limits&& limits, Draw&& draw,
+                     Error&& error) {
   const auto bound = float(c.opt.noise);
   for (bool any = true; any;) {
     for (std::size_t slot = 0; slot < slots; ++slot) {
       if (!active[slot]) continue;
       const RoundLimits l = limits(slot);
-      const std::uint32_t k0 = counters.total[slot], k1 = std::min(l.cap, k0 + l.batch);
+      const std::uint32_t k0 = counters.total[slot], k1 = round_end(k0, l);
       draw(slot, k0, k1);
       if (k0 == 0) samples_done += k1;
       counters.total[slot] = k1;
@@ -754,8 +860,7 @@ void adaptive_rounds(const Context& c, std::size_t slots, std::uint8_t* active, 
     any = false;
     for (std::size_t slot = 0; slot < slots; ++slot) {
       if (!active[slot]) continue;
-      active[slot] = counters.total[slot] < limits(slot).cap &&
-                     binomial_standard_error(counters.visible[slot], counters.total[slot]) > bound;
+      active[slot] = counters.total[slot] < limits(slot).cap && error(slot) > bound;
       any |= active[slot] != 0;
     }
   }
@@ -768,10 +873,13 @@ std::uint64_t adaptive_ao_range(const Context& c, std::size_t j0, std::size_t j1
                                 std::uint64_t& samples_done) {
   constexpr std::size_t kChunk = 64;
   const RoundLimits limits{std::uint32_t(c.opt.ao_samples), std::uint32_t(std::max(c.opt.ao_samples, c.opt.max_samples))};
-  Counters counters(kChunk);
+  Counters counters(kChunk, true);
   Batches<Trace> batches(c, trace, counters);
   std::array<Receiver, kChunk> rv;
   std::array<std::uint8_t, kChunk> active;
+  std::vector<std::int32_t> scratch;
+  const auto sequence = [&](std::size_t i) { return Progressive(hash3(c.opt.seed, rv[i].seed, 0xA0A0A0A0u)); };
+  const auto error = [&](std::size_t i) { return visibility_standard_error(counters, i, sequence(i), scratch); };
   for (std::size_t c0 = j0; c0 < j1; c0 += kChunk) {
     const std::size_t m = std::min(j1, c0 + kChunk) - c0;
     counters.clear();
@@ -782,19 +890,20 @@ std::uint64_t adaptive_ao_range(const Context& c, std::size_t j0, std::size_t j1
     adaptive_rounds(c, m, active.data(), counters, batches, samples_done, [&](std::size_t) { return limits; },
                     [&](std::size_t i, std::uint32_t k0, std::uint32_t k1) {
                       const Frame frame = hemisphere_frame(rv[i]);
-                      const Progressive seq(hash3(c.opt.seed, rv[i].seed, 0xA0A0A0A0u));
+                      const Progressive seq = sequence(i);
                       for (std::uint32_t k = k0; k < k1; ++k) {
                         float u, v;
                         seq.at(k, u, v);
                         const glm::vec3 d = cosine_direction(frame, u, v);
                         init_ray(batches.next(), hemisphere_origin(rv[i], d), d, c.ao_distance, rv[i].id);
-                        batches.commit_from(rv[i].id, std::uint32_t(i));
+                        batches.commit_from(rv[i].id, counters.tag(i, k));
                       }
-                    });
+                    },
+                    error);
     for (std::size_t i = 0; i < m; ++i) {
       const std::uint32_t r = c.order[c0 + i];
       ao_out[r] = float(counters.visible[i]) / float(counters.total[i]);
-      (*c.ao_error)[r] = binomial_standard_error(counters.visible[i], counters.total[i]);
+      (*c.ao_error)[r] = error(i);
     }
   }
   return batches.traced();
@@ -809,10 +918,15 @@ std::uint64_t adaptive_shadow_range(const Context& c, std::size_t j0, std::size_
                                     std::uint64_t& samples_done) {
   constexpr std::size_t kChunk = 64;
   const std::size_t nl = c.lights.size(), nlights = c.lighting.lights.size();
-  Counters counters(kChunk * nl);
+  Counters counters(kChunk * nl, true);
   Batches<Trace> batches(c, trace, counters);
   std::array<Receiver, kChunk> rv;
   std::vector<std::uint8_t> active(kChunk * nl);
+  std::vector<std::int32_t> scratch;
+  const auto sequence = [&](std::size_t slot) {
+    return Progressive(hash3(c.opt.seed, rv[slot / nl].seed, std::uint32_t(c.lights[slot % nl].index)));
+  };
+  const auto error = [&](std::size_t slot) { return visibility_standard_error(counters, slot, sequence(slot), scratch); };
   const auto limits = [&](std::size_t slot) {
     const ShadowLight& l = c.lights[slot % nl];
     return RoundLimits{std::uint32_t(l.samples), std::uint32_t(l.samples > 1 ? std::max(l.samples, c.opt.max_samples) : 1)};
@@ -828,24 +942,24 @@ std::uint64_t adaptive_shadow_range(const Context& c, std::size_t j0, std::size_
                     [&](std::size_t slot, std::uint32_t k0, std::uint32_t k1) {
                       const Receiver& r = rv[slot / nl];
                       const ShadowLight& light = c.lights[slot % nl];
-                      const Progressive seq(hash3(c.opt.seed, r.seed, std::uint32_t(light.index)));
+                      const Progressive seq = sequence(slot);
                       const LightAtReceiver at(light, shadow_origin(r, light));
                       for (std::uint32_t k = k0; k < k1; ++k) {
                         float u, v;
                         seq.at(k, u, v);
                         if (shadow_ray(light, at, u, v, r.id, batches.next()))
-                          batches.commit_from(r.id, std::uint32_t(slot));
+                          batches.commit_from(r.id, counters.tag(slot, k));
                         else
-                          ++counters.visible[slot];
+                          counters.count_open(counters.tag(slot, k));
                       }
-                    });
+                    },
+                    error);
     for (std::size_t slot = 0; slot < m * nl; ++slot) {
       const std::size_t r = c.order[c0 + slot / nl];
       const ShadowLight& light = c.lights[slot % nl];
       const std::uint32_t t = counters.total[slot];
       vis_out[r * nlights + std::size_t(light.index)] = t ? float(counters.visible[slot]) / float(t) : 1.0f;
-      if (t && light.samples > 1)
-        (*c.shadow_error)[r * nl + slot % nl] = binomial_standard_error(counters.visible[slot], t);
+      if (t && light.samples > 1) (*c.shadow_error)[r * nl + slot % nl] = error(slot);
     }
   }
   return batches.traced();
@@ -1043,57 +1157,15 @@ std::uint64_t trace_gather(const Context& c, RTCScene scene, detail::ThrottledPr
 }
 
 // The standard error, in 8-bit steps, of the mean of the n values `rgb`
-// (3 per ray) of a receiver's rays drawn at the first n = 2^m points of its
-// (0, 2)-sequence `seq`: the largest of R, G and B. Those points form a
-// (0, m, 2)-net, so every elementary interval of area 2 / n, here the
-// near-square boxes of 2^a x 2^b cells with a + b = m - 1, holds exactly two
-// of them: the mean is that of a stratified sample with two values in each
-// of H = n / 2 strata, whose variance (1 / H^2) sum_h sigma_h^2 / 2 is
-// estimated without bias by (1 / n^2) sum_h (y_h1 - y_h2)^2 (Cochran,
-// "Sampling Techniques", 3rd ed., section 5A.12, two units per stratum); for
-// odd m - 1 the mean of the two box shapes' estimates. The net is
-// stratified more finely than these boxes, so this is still an upper
-// estimate of its error, but far closer than the sample variance of
-// independent rays, which is used below kMinPaired values (a variance from
-// a few pairs is too often low, and a vertex would stop on it), where n is
-// not a power of two or where the boxes do not pair up. Infinite below 2
-// values. `first` is scratch space.
-constexpr std::uint32_t kMinPaired = 64;  // 32 pairs: fewer give too noisy an estimate to stop on
-
+// (3 per ray) of a receiver's rays drawn at the first n points of its
+// (0, 2)-sequence `seq`, the largest of R, G and B: the paired-strata
+// estimate (paired_variance) where it applies, else the sample variance of
+// independent rays. Infinite below 2 values. `first` is scratch space.
 float mean_standard_error(const float* rgb, const Progressive& seq, std::uint32_t n, std::vector<std::int32_t>& first) {
   if (n < 2) return std::numeric_limits<float>::infinity();
   double worst = 0.0;
-  if (n >= kMinPaired && (n & (n - 1)) == 0) {
-    constexpr std::int32_t kPaired = std::numeric_limits<std::int32_t>::max();
-    const int m = std::countr_zero(n), a0 = (m - 1) / 2, a1 = m - 1 - a0, shapes = a0 == a1 ? 1 : 2;
-    double pairs[3] = {};
-    bool paired = true;
-    for (int shape = 0; shape < shapes && paired; ++shape) {
-      const int a = shape ? a1 : a0, bb = m - 1 - a;
-      first.assign(n / 2, -1);  // per box: its first ray, or kPaired
-      for (std::uint32_t k = 0; k < n && paired; ++k) {
-        float u, v;
-        seq.at(k, u, v);
-        const std::uint32_t iu = std::min((1u << a) - 1, std::uint32_t(u * float(1u << a)));
-        const std::uint32_t iv = std::min((1u << bb) - 1, std::uint32_t(v * float(1u << bb)));
-        std::int32_t& f = first[(iu << bb) | iv];
-        if (f < 0) {
-          f = std::int32_t(k);
-          continue;
-        }
-        paired = f != kPaired;  // else a third in one box
-        for (int ch = 0; ch < 3 && paired; ++ch) {
-          const double diff = double(rgb[3 * k + ch]) - double(rgb[3 * std::size_t(f) + ch]);
-          pairs[ch] += diff * diff;
-        }
-        f = kPaired;
-      }
-    }
-    if (paired) {
-      for (int ch = 0; ch < 3; ++ch) worst = std::max(worst, pairs[ch] / shapes / (double(n) * n));
-      return float(255.0 * std::sqrt(worst));
-    }
-  }
+  if (paired_variance<3>(seq, n, kMinPaired, first, [&](std::uint32_t k, int ch) { return rgb[3 * std::size_t(k) + ch]; }, worst))
+    return float(255.0 * std::sqrt(worst));
   for (int ch = 0; ch < 3; ++ch) {
     double sum = 0.0, squares = 0.0;
     for (std::uint32_t k = 0; k < n; ++k) {

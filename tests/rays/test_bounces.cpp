@@ -430,8 +430,10 @@ TEST(BounceTruth, TheErrorToolsMeasureTheBounceLight) {
 }  // namespace
 
 // Adaptive AO (RayOptions::noise): rays drawn ao_samples at a time until
-// the AO factor's standard error, 255 sqrt(p (1 - p) / n) with
-// p = (k + 1/2) / (n + 1), is at most the bound.
+// the AO factor's standard error is at most the bound: where the rays all
+// agree, or below 64 rays, the binomial 255 sqrt(p (1 - p) / n) with
+// p = (k + 1/2) / (n + 1); where they disagree at 64, 128, ... rays, the
+// paired-strata estimate of their outcomes.
 namespace {
 
 // Under an open sky every ray is open (k = n). By hand: n = 176 gives
