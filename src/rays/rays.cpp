@@ -31,6 +31,7 @@
 #include <tbb/parallel_reduce.h>
 
 #include <algorithm>
+#include <cassert>
 #include <array>
 #include <bit>
 #include <atomic>
@@ -450,7 +451,9 @@ struct Counters {
   std::vector<std::uint64_t> open;  // kWords per slot, with outcomes
   bool outcomes = false;
   explicit Counters(std::size_t slots, bool with_outcomes = false)
-      : visible(slots), total(slots), open(with_outcomes ? slots * kWords : 0), outcomes(with_outcomes) {}
+      : visible(slots), total(slots), open(with_outcomes ? slots * kWords : 0), outcomes(with_outcomes) {
+    assert(!with_outcomes || slots <= (std::size_t(1) << (32 - kRayBits)));  // a tag holds its slot
+  }
   void clear() {
     std::fill(visible.begin(), visible.end(), 0u);
     std::fill(total.begin(), total.end(), 0u);
@@ -761,9 +764,9 @@ void write_results(const Context& c, RayPass pass, std::size_t c0, std::size_t c
 constexpr std::uint32_t kMinPaired = 64;  // 32 pairs: fewer give too noisy an estimate to stop on
 
 template <int Channels, class Value>
-bool paired_variance(const Progressive& seq, std::uint32_t n, std::uint32_t min_n, std::vector<std::int32_t>& first,
-                     Value&& value, double& variance) {
-  if (n < min_n || (n & (n - 1)) != 0) return false;
+bool paired_variance(const Progressive& seq, std::uint32_t n, std::vector<std::int32_t>& first, Value&& value,
+                     double& variance) {
+  if (n < kMinPaired || (n & (n - 1)) != 0) return false;
   constexpr std::int32_t kPaired = std::numeric_limits<std::int32_t>::max();
   const int m = std::countr_zero(n), a0 = (m - 1) / 2, a1 = m - 1 - a0, shapes = a0 == a1 ? 1 : 2;
   double pairs[Channels] = {};
@@ -811,13 +814,13 @@ float binomial_standard_error(std::uint32_t k, std::uint32_t n) {
 // agree: from kMinPaired rays on, it stops such a receiver.
 float visibility_standard_error(const Counters& counters, std::size_t slot, const Progressive& seq,
                                 std::vector<std::int32_t>& first) {
-  const std::uint32_t n = counters.total[slot], k = counters.visible[slot];
+  const std::uint32_t n = counters.total[slot], open = counters.visible[slot];
+  const auto outcome = [&](std::uint32_t k, int) { return counters.was_open(slot, k) ? 1.0 : 0.0; };
   double variance = 0.0;
-  if (counters.outcomes && n <= Counters::kOutcomeRays && k > 0 && k < n &&
-      paired_variance<1>(seq, n, kMinPaired, first,
-                         [&](std::uint32_t k, int) { return counters.was_open(slot, k) ? 1.0 : 0.0; }, variance))
+  if (counters.outcomes && n <= Counters::kOutcomeRays && open > 0 && open < n &&
+      paired_variance<1>(seq, n, first, outcome, variance))
     return float(255.0 * std::sqrt(variance));
-  return binomial_standard_error(k, n);
+  return binomial_standard_error(open, n);
 }
 
 // Rounds of adaptive sampling (RayOptions::noise) over slots [0, slots) of
@@ -926,7 +929,9 @@ std::uint64_t adaptive_shadow_range(const Context& c, std::size_t j0, std::size_
   const auto sequence = [&](std::size_t slot) {
     return Progressive(hash3(c.opt.seed, rv[slot / nl].seed, std::uint32_t(c.lights[slot % nl].index)));
   };
-  const auto error = [&](std::size_t slot) { return visibility_standard_error(counters, slot, sequence(slot), scratch); };
+  const auto error = [&](std::size_t slot) {
+    return visibility_standard_error(counters, slot, sequence(slot), scratch);
+  };
   const auto limits = [&](std::size_t slot) {
     const ShadowLight& l = c.lights[slot % nl];
     return RoundLimits{std::uint32_t(l.samples), std::uint32_t(l.samples > 1 ? std::max(l.samples, c.opt.max_samples) : 1)};
@@ -1164,7 +1169,7 @@ std::uint64_t trace_gather(const Context& c, RTCScene scene, detail::ThrottledPr
 float mean_standard_error(const float* rgb, const Progressive& seq, std::uint32_t n, std::vector<std::int32_t>& first) {
   if (n < 2) return std::numeric_limits<float>::infinity();
   double worst = 0.0;
-  if (paired_variance<3>(seq, n, kMinPaired, first, [&](std::uint32_t k, int ch) { return rgb[3 * std::size_t(k) + ch]; }, worst))
+  if (paired_variance<3>(seq, n, first, [&](std::uint32_t k, int ch) { return rgb[3 * std::size_t(k) + ch]; }, worst))
     return float(255.0 * std::sqrt(worst));
   for (int ch = 0; ch < 3; ++ch) {
     double sum = 0.0, squares = 0.0;

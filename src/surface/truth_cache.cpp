@@ -70,7 +70,8 @@ Status TruthCache::light(const BakedSurface& surf, const PreparedLighting& light
   next.keys.resize(nt * words);
   next.first.resize(nt + 1);
   next.first[0] = 0;
-  for (std::size_t t = 0; t < nt; ++t) next.first[t + 1] = next.first[t] + 3 * std::uint64_t(samples.k[t]) * samples.k[t];
+  for (std::size_t t = 0; t < nt; ++t)
+    next.first[t + 1] = next.first[t] + 3 * std::uint64_t(samples.k[t]) * samples.k[t];
   next.by_hash.resize(nt);
   for (std::size_t t = 0; t < nt; ++t) {
     std::uint32_t* key = &next.keys[t * words];
