@@ -186,13 +186,7 @@ TEST(Refine, WithinMaxErrorUnlessBudgetHit) {
   EXPECT_LE(r.report.refine->max_triangle_error, e);
   EXPECT_GT(r.report.refine->vertices_added, 0u);
   EXPECT_EQ(r.mesh.vertex_count(), mesh.vertex_count() + r.report.refine->vertices_added);
-  BakedSurface surface;
-  surface.positions = r.mesh.positions.data();
-  surface.normals = r.mesh.normals.data();
-  surface.baked = r.mesh.colors.data();
-  surface.vertex_count = r.mesh.vertex_count();
-  surface.triangles = r.mesh.triangles.data();
-  surface.triangle_count = r.mesh.triangle_count();
+  const BakedSurface surface = litbake::test::surface_of(r.mesh);
   SurfaceError measured;
   ASSERT_TRUE(measure_surface_error(surface, highlight_scene(), SurfaceErrorOptions{}, measured));
   EXPECT_LE(measured.rms, e);

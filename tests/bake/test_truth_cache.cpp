@@ -22,10 +22,23 @@ namespace {
 using namespace litbake;
 using litbake::test::highlight_scene;
 
-// A torus baked with self-shadows and AO, as the error tools take it.
+// A torus under highlight_scene() with self-shadows and AO, as the error
+// tools take it (its baked colours are not read by the truth), with its
+// samples and the scene's lighting.
 struct Torus {
   Mesh mesh = make_torus(12, 8);
   std::vector<float> baked;
+  Scene scene = highlight_scene();
+  PreparedLighting lighting;
+  SurfaceErrorOptions opt;
+  SurfaceSamples samples;
+  Torus() {
+    baked.assign(4 * mesh.vertex_count(), 0.5f);
+    opt.rays.shadows = true;
+    opt.rays.ao_samples = 8;
+    EXPECT_TRUE(prepare_lighting(scene, lighting));
+    resample();
+  }
   BakedSurface surface() const {
     BakedSurface s;
     s.positions = mesh.positions.data();
@@ -36,15 +49,10 @@ struct Torus {
     s.triangle_count = mesh.triangle_count();
     return s;
   }
-  Torus() { baked.assign(4 * mesh.vertex_count(), 0.5f); }
+  void resample() {
+    samples = surface_samples(mesh.positions.data(), mesh.triangles.data(), mesh.triangle_count(), opt.density);
+  }
 };
-
-SurfaceErrorOptions rays_options() {
-  SurfaceErrorOptions opt;
-  opt.rays.shadows = true;
-  opt.rays.ao_samples = 8;
-  return opt;
-}
 
 std::vector<float> truth_from_scratch(const BakedSurface& surf, const PreparedLighting& lighting,
                                       const SurfaceErrorOptions& opt, const SurfaceSamples& samples) {
@@ -68,17 +76,12 @@ std::uint64_t samples_using(const Mesh& mesh, const SurfaceSamples& samples, std
 // whole truth equals the truth lit from scratch, bit for bit.
 TEST(TruthCache, KeepsTheUnchangedTrianglesBitForBit) {
   Torus torus;
-  const Scene scene = highlight_scene();
-  PreparedLighting lighting;
-  ASSERT_TRUE(prepare_lighting(scene, lighting));
-  const SurfaceErrorOptions opt = rays_options();
   const BakedSurface surf = torus.surface();
-  const SurfaceSamples samples = surface_samples(surf.positions, surf.triangles, surf.triangle_count, opt.density);
-
+  const SurfaceSamples& samples = torus.samples;
   TruthCache cache;
   std::vector<float> first;
-  ASSERT_TRUE(cache.light(surf, lighting, opt, samples, first));
-  EXPECT_EQ(first, truth_from_scratch(surf, lighting, opt, samples));
+  ASSERT_TRUE(cache.light(surf, torus.lighting, torus.opt, samples, first));
+  EXPECT_EQ(first, truth_from_scratch(surf, torus.lighting, torus.opt, samples));
   EXPECT_EQ(cache.counts().kept, 0u);
   EXPECT_EQ(cache.counts().lit, samples.triangle.size());
   cache.keep(std::move(first));
@@ -87,12 +90,12 @@ TEST(TruthCache, KeepsTheUnchangedTrianglesBitForBit) {
   float* n = &torus.mesh.normals[3 * v];
   std::swap(n[0], n[1]);
   std::vector<float> second;
-  ASSERT_TRUE(cache.light(surf, lighting, opt, samples, second));
+  ASSERT_TRUE(cache.light(surf, torus.lighting, torus.opt, samples, second));
   const std::uint64_t changed = samples_using(torus.mesh, samples, v);
   ASSERT_GT(changed, 0u);
   EXPECT_EQ(cache.counts().lit, samples.triangle.size() + changed);
   EXPECT_EQ(cache.counts().kept, samples.triangle.size() - changed);
-  EXPECT_EQ(second, truth_from_scratch(surf, lighting, opt, samples));
+  EXPECT_EQ(second, truth_from_scratch(surf, torus.lighting, torus.opt, samples));
 }
 
 // Each sample's rays are seeded by its position, not by its index: the same
@@ -100,28 +103,21 @@ TEST(TruthCache, KeepsTheUnchangedTrianglesBitForBit) {
 // the reordered mesh lit from scratch.
 TEST(TruthCache, KeepsTrianglesAcrossAReorder) {
   Torus torus;
-  const Scene scene = highlight_scene();
-  PreparedLighting lighting;
-  ASSERT_TRUE(prepare_lighting(scene, lighting));
-  const SurfaceErrorOptions opt = rays_options();
-  const BakedSurface surf = torus.surface();
-  const SurfaceSamples samples = surface_samples(surf.positions, surf.triangles, surf.triangle_count, opt.density);
   TruthCache cache;
   std::vector<float> truth;
-  ASSERT_TRUE(cache.light(surf, lighting, opt, samples, truth));
+  ASSERT_TRUE(cache.light(torus.surface(), torus.lighting, torus.opt, torus.samples, truth));
   cache.keep(std::move(truth));
 
   const std::vector<std::uint32_t> triangles = torus.mesh.triangles;
   const std::size_t nt = torus.mesh.triangle_count();
   for (std::size_t t = 0; t < nt; ++t)  // the triangles back to front, each with its corners as they were
     std::copy_n(&triangles[3 * (nt - 1 - t)], 3, &torus.mesh.triangles[3 * t]);
+  torus.resample();
   const BakedSurface moved = torus.surface();
-  const SurfaceSamples moved_samples =
-      surface_samples(moved.positions, moved.triangles, moved.triangle_count, opt.density);
   std::vector<float> again;
-  ASSERT_TRUE(cache.light(moved, lighting, opt, moved_samples, again));
-  EXPECT_EQ(cache.counts().kept, moved_samples.triangle.size());
-  EXPECT_EQ(again, truth_from_scratch(moved, lighting, opt, moved_samples));
+  ASSERT_TRUE(cache.light(moved, torus.lighting, torus.opt, torus.samples, again));
+  EXPECT_EQ(cache.counts().kept, torus.samples.triangle.size());
+  EXPECT_EQ(again, truth_from_scratch(moved, torus.lighting, torus.opt, torus.samples));
 }
 
 // A refined bake with shadows and AO keeps samples from pass to pass, and
@@ -141,13 +137,7 @@ TEST(TruthCache, RefinedReportIsAFullMeasurement) {
   EXPECT_GT(r.report.refine->samples_kept, 0u);
   EXPECT_GE(r.report.refine->samples_lit, r.report.error->samples);
 
-  BakedSurface surface;
-  surface.positions = r.mesh.positions.data();
-  surface.normals = r.mesh.normals.data();
-  surface.baked = r.mesh.colors.data();
-  surface.vertex_count = r.mesh.vertex_count();
-  surface.triangles = r.mesh.triangles.data();
-  surface.triangle_count = r.mesh.triangle_count();
+  const BakedSurface surface = litbake::test::surface_of(r.mesh);
   SurfaceErrorOptions measure;
   measure.rays = opt.rays;
   SurfaceError full;

@@ -7,6 +7,7 @@
 // the square's view factor (Hottel's closed form for a differential area and
 // a parallel rectangle). And the sides: a surface's unlit side sends nothing.
 #include "support/test_support.h"
+#include "support/surface_scenes.h"
 
 #include <litbake/bake.h>
 #include <litbake/generate.h>
@@ -21,6 +22,7 @@
 #include <numbers>
 
 using namespace litbake;
+using litbake::test::surface_of;
 
 namespace {
 
@@ -275,20 +277,6 @@ TEST(Bounces, TheSceneKeyEnvironment) {
 // The per-pixel truth with bounces (surface/surface_bounces.h): each sample
 // point between the vertices gathers L_{N-1} itself, so the closed forms
 // above hold at every sample, not only at the vertices.
-
-// The baked mesh as the surface error takes it (the scene's one material).
-BakedSurface surface_of(const BakedMesh& m) {
-  BakedSurface s;
-  s.positions = m.positions.data();
-  s.normals = m.normals.data();
-  s.baked = m.colors.data();
-  s.vertex_count = m.vertex_count();
-  s.triangles = m.triangles.data();
-  s.triangle_count = m.triangle_count();
-  s.back = m.back.empty() ? nullptr : m.back.data();
-  s.faces_per_side = m.faces_per_side;
-  return s;
-}
 
 // The truth of `m` baked under `scene` with `o`'s rays, at its samples.
 std::vector<float> truth_of(const BakedMesh& m, const Scene& scene, const BakeOptions& o, SurfaceSamples& samples) {

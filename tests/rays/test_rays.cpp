@@ -446,6 +446,14 @@ TEST(AdaptiveShadows, AFullyLitReceiverStopsWhereTheBinomialBoundFalls) {
 // origin sees V = 0.5 - 2 x0 = 0.3 of the 1 x 1 rectangle light. Over 64
 // seeds the adaptive estimates' RMS error is within the bound and each is
 // within 5 bounds; the standard error each reached is at most the bound.
+// Its rays disagree, so it stops on the paired-strata estimate of their
+// outcomes: for E = 4 the binomial bound would need
+// 255^2 * 0.3 * 0.7 / E^2 = 853 rays. The occluder's edge is a line
+// u = const on the light, which crosses one column of the 2^a x 2^b boxes
+// of n = 2^m rays (a + b = m - 1): its 2^b pairs disagree about half the
+// time, the rest agree, so the estimate is about 255 sqrt(2^(b - 1)) / n
+// steps: 6.4 to 8 at 64 rays, 4.0 at 128, 2.8 to 3.4 at 256; it stops at
+// 128 or 256 rays.
 TEST(AdaptiveShadows, TheErrorStaysWithinTheBound) {
   const Mesh m = soft_setup(2.0f, 0.1f);
   Scene s = rectangle_light_above();
@@ -457,6 +465,8 @@ TEST(AdaptiveShadows, TheErrorStaysWithinTheBound) {
       o.max_samples = 1 << 16;
       o.seed = seed;
       const Traced t = trace(m, s, o, {vertex_at(m, {0, 0, 0})});
+      if (bound == 4.0)
+        EXPECT_TRUE(t.stats.shadow_rays == 128 || t.stats.shadow_rays == 256) << seed << ": " << t.stats.shadow_rays;
       const double e = 255.0 * (double(t.vis[0]) - 0.3);
       sum += e * e;
       worst = std::max(worst, std::fabs(e));
@@ -466,38 +476,6 @@ TEST(AdaptiveShadows, TheErrorStaysWithinTheBound) {
     EXPECT_LE(std::sqrt(sum / 64.0), bound) << "bound " << bound;
     EXPECT_LE(worst, 5.0 * bound) << "bound " << bound;
   }
-}
-
-// Where its rays disagree, a receiver stops on the paired-strata estimate
-// of their outcomes at 64, 128, ... rays: the half-plane receiver above
-// (V = 0.3) would need 255^2 * 0.3 * 0.7 / E^2 = 853 rays for the binomial
-// bound to reach E = 4. The occluder's edge is a line u = const on the
-// light, which crosses one column of the 2^a x 2^b boxes of n = 2^m rays
-// (a + b = m - 1): its 2^b pairs disagree about half the time, the rest
-// agree, so the estimate is about 255 sqrt(2^(b - 1)) / n steps: 6.4 to 8
-// at 64 rays, 4.0 at 128, 2.8 to 3.4 at 256. Over 64 seeds it stops at 128
-// or 256 rays, on a standard error at most E, and its error stays within
-// the bound (RMS within E, each within 5 E).
-TEST(AdaptiveShadows, AHalfLitReceiverStopsOnThePairedEstimate) {
-  const Mesh m = soft_setup(2.0f, 0.1f);
-  const Scene s = rectangle_light_above();
-  const double bound = 4.0;
-  double sum = 0.0, worst = 0.0;
-  for (std::uint32_t seed = 0; seed < 64; ++seed) {
-    RayOptions o = shadows_only(16);
-    o.noise = bound;
-    o.max_samples = 1 << 16;
-    o.seed = seed;
-    const Traced t = trace(m, s, o, {vertex_at(m, {0, 0, 0})});
-    EXPECT_TRUE(t.stats.shadow_rays == 128 || t.stats.shadow_rays == 256) << "seed " << seed << ": " << t.stats.shadow_rays;
-    ASSERT_TRUE(t.stats.shadow_noise.has_value());
-    EXPECT_LE(t.stats.shadow_noise->max, bound);
-    const double e = 255.0 * (double(t.vis[0]) - 0.3);
-    sum += e * e;
-    worst = std::max(worst, std::fabs(e));
-  }
-  EXPECT_LE(std::sqrt(sum / 64.0), bound);
-  EXPECT_LE(worst, 5.0 * bound);
 }
 
 // A directional light with an angular radius: the half-plane's edge right

@@ -2,8 +2,10 @@
 // least-squares and refinement tests (tests/bake) share.
 #pragma once
 
+#include <litbake/bake.h>
 #include <litbake/generate.h>
 #include <litbake/scene.h>
+#include <litbake/surface_error.h>
 
 #include <cstddef>
 
@@ -44,6 +46,20 @@ inline Mesh plane_with_scattered_colors(int n) {
     mesh.colors[4 * v + 3] = 1.0f;
   }
   return mesh;
+}
+
+// A baked mesh as the surface error takes it (the scene's one material).
+inline BakedSurface surface_of(const BakedMesh& m) {
+  BakedSurface s;
+  s.positions = m.positions.data();
+  s.normals = m.normals.data();
+  s.baked = m.colors.data();
+  s.vertex_count = m.vertex_count();
+  s.triangles = m.triangles.data();
+  s.triangle_count = m.triangle_count();
+  s.back = m.back.empty() ? nullptr : m.back.data();
+  s.faces_per_side = m.faces_per_side;
+  return s;
 }
 
 }  // namespace litbake::test
