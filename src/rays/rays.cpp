@@ -62,6 +62,8 @@ constexpr unsigned kGatherBatch = 256;  // rays per rtcIntersect1M call
 
 using detail::hash3;
 using detail::mix32;
+using detail::net_pairs;
+using detail::NetPairs;
 using detail::Pattern;
 using detail::Progressive;
 
@@ -455,9 +457,11 @@ struct Counters {
     assert(!with_outcomes || slots <= (std::size_t(1) << (32 - kRayBits)));  // a tag holds its slot
   }
   void clear() {
+    if (outcomes)  // only the words a slot's rays reached: most slots take a few rounds of the 4,096
+      for (std::size_t slot = 0; slot < total.size(); ++slot)
+        std::fill_n(&open[slot * kWords], (std::min(total[slot], kOutcomeRays) + 63) / 64, std::uint64_t(0));
     std::fill(visible.begin(), visible.end(), 0u);
     std::fill(total.begin(), total.end(), 0u);
-    std::fill(open.begin(), open.end(), 0u);
   }
   // The tag of ray k of `slot`.
   std::uint32_t tag(std::size_t slot, std::uint32_t k) const {
@@ -767,28 +771,44 @@ template <int Channels, class Value>
 bool paired_variance(const Progressive& seq, std::uint32_t n, std::vector<std::int32_t>& first, Value&& value,
                      double& variance) {
   if (n < kMinPaired || (n & (n - 1)) != 0) return false;
-  constexpr std::int32_t kPaired = std::numeric_limits<std::int32_t>::max();
-  const int m = std::countr_zero(n), a0 = (m - 1) / 2, a1 = m - 1 - a0, shapes = a0 == a1 ? 1 : 2;
+  const int m = std::countr_zero(n);
   double pairs[Channels] = {};
-  for (int shape = 0; shape < shapes; ++shape) {
-    const int a = shape ? a1 : a0, bb = m - 1 - a;
-    first.assign(n / 2, -1);  // per box: its first ray, or kPaired
-    for (std::uint32_t k = 0; k < n; ++k) {
-      float u, v;
-      seq.at(k, u, v);
-      const std::uint32_t iu = std::min((1u << a) - 1, std::uint32_t(u * float(1u << a)));
-      const std::uint32_t iv = std::min((1u << bb) - 1, std::uint32_t(v * float(1u << bb)));
-      std::int32_t& f = first[(iu << bb) | iv];
-      if (f < 0) {
-        f = std::int32_t(k);
-        continue;
+  const auto add_pair = [&](std::uint32_t k, std::uint32_t f) {
+    for (int ch = 0; ch < Channels; ++ch) {
+      const double diff = double(value(k, ch)) - double(value(f, ch));
+      pairs[ch] += diff * diff;
+    }
+  };
+  int shapes = 0;
+  if (m <= NetPairs::kMaxM) {  // the pairs are the same for every scramble: from the table
+    const NetPairs& table = net_pairs();
+    shapes = table.shapes[m];
+    for (int shape = 0; shape < shapes; ++shape) {
+      const std::uint16_t* partner = table.partner[m][shape].data();
+      for (std::uint32_t k = 0; k < n; ++k)
+        if (partner[k] > k) add_pair(k, partner[k]);
+    }
+  } else {  // the receiver's own points, binned
+    constexpr std::int32_t kPaired = std::numeric_limits<std::int32_t>::max();
+    const int a0 = (m - 1) / 2, a1 = m - 1 - a0;
+    shapes = a0 == a1 ? 1 : 2;
+    for (int shape = 0; shape < shapes; ++shape) {
+      const int a = shape ? a1 : a0, bb = m - 1 - a;
+      first.assign(n / 2, -1);  // per box: its first ray, or kPaired
+      for (std::uint32_t k = 0; k < n; ++k) {
+        float u, v;
+        seq.at(k, u, v);
+        const std::uint32_t iu = std::min((1u << a) - 1, std::uint32_t(u * float(1u << a)));
+        const std::uint32_t iv = std::min((1u << bb) - 1, std::uint32_t(v * float(1u << bb)));
+        std::int32_t& f = first[(iu << bb) | iv];
+        if (f < 0) {
+          f = std::int32_t(k);
+          continue;
+        }
+        if (f == kPaired) return false;  // a third in one box
+        add_pair(k, std::uint32_t(f));
+        f = kPaired;
       }
-      if (f == kPaired) return false;  // a third in one box
-      for (int ch = 0; ch < Channels; ++ch) {
-        const double diff = double(value(k, ch)) - double(value(std::uint32_t(f), ch));
-        pairs[ch] += diff * diff;
-      }
-      f = kPaired;
     }
   }
   variance = 0.0;

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <vector>
 
 namespace litbake::detail {
 
@@ -68,6 +69,53 @@ struct Progressive {  // Sobol's (0, 2)-sequence, Owen-scrambled per receiver
     v = unit_float(owen_scramble(sobol2_bits(k), sv));
   }
 };
+
+// The stratum pairs of the first n = 2^m points of Progressive's sequence,
+// 2^kMinM <= n <= 2^kMaxM: those points form a (0, m, 2)-net, so they lie two
+// to a box of 2^a x 2^b cells, a + b = m - 1, for a = floor((m - 1) / 2) and
+// for its ceiling (one box shape where both are equal); partner[m][shape][k]
+// is the other point in k's box. Owen's scramble maps each such box onto one
+// of the same shape (a bit flips by the bits above it only), so the pairs are
+// the same for every receiver's scramble: found once from the unscrambled
+// points. The paired-strata error estimates of the adaptive passes
+// (rays/rays.cpp, paired_variance) read them.
+struct NetPairs {
+  static constexpr int kMinM = 6, kMaxM = 12;
+  std::vector<std::uint16_t> partner[kMaxM + 1][2];
+  int shapes[kMaxM + 1] = {};
+  // The box of point k at a x b bits, unscrambled.
+  static std::uint32_t box(std::uint32_t k, int a, int b) {
+    return ((reverse_bits(k) >> (32 - a)) << b) | (sobol2_bits(k) >> (32 - b));
+  }
+};
+
+inline const NetPairs& net_pairs() {
+  static const NetPairs table = [] {
+    NetPairs t;
+    for (int m = NetPairs::kMinM; m <= NetPairs::kMaxM; ++m) {
+      const std::uint32_t n = 1u << m;
+      const int a0 = (m - 1) / 2, a1 = m - 1 - a0;
+      t.shapes[m] = a0 == a1 ? 1 : 2;
+      for (int shape = 0; shape < t.shapes[m]; ++shape) {
+        const int a = shape ? a1 : a0, b = m - 1 - a;
+        std::vector<std::int32_t> first(n / 2, -1);
+        std::vector<std::uint16_t>& partner = t.partner[m][shape];
+        partner.assign(n, 0);
+        for (std::uint32_t k = 0; k < n; ++k) {
+          std::int32_t& f = first[NetPairs::box(k, a, b)];
+          if (f < 0) {
+            f = std::int32_t(k);
+            continue;
+          }
+          partner[k] = std::uint16_t(f);
+          partner[std::size_t(f)] = std::uint16_t(k);
+        }
+      }
+    }
+    return t;
+  }();
+  return table;
+}
 
 struct Pattern {  // N shifted Hammersley points
   float inv_n, sx, sy;

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 namespace {
@@ -52,6 +53,38 @@ TEST(Sampling, EveryDyadicBlockOfTheScrambledSequenceIsANet) {
         for (std::uint32_t k = 0; k < n; ++k) seq.at(block * n + k, u[k], v[k]);
         EXPECT_TRUE(is_net(u, v, m)) << "seed " << seed << " m " << m << " block " << block;
       }
+  }
+}
+
+// The pair table (NetPairs): under any scramble, point k and its partner lie
+// in one box of 2^a x 2^b cells of the scrambled points (the cell from each
+// coordinate's float, as the error estimates bin them), the partner is
+// another point, and partnership is mutual, for every n = 2^m from 64 to
+// 4096 and both box shapes.
+TEST(Sampling, NetPairsShareABoxUnderEveryScramble) {
+  const litbake::detail::NetPairs& table = litbake::detail::net_pairs();
+  for (std::uint32_t seed : {0u, 7u, 12345u, 0xdeadbeefu}) {
+    const Progressive seq(seed);
+    for (int m = litbake::detail::NetPairs::kMinM; m <= litbake::detail::NetPairs::kMaxM; ++m) {
+      const std::uint32_t n = 1u << m;
+      const int a0 = (m - 1) / 2, a1 = m - 1 - a0;
+      ASSERT_EQ(table.shapes[m], a0 == a1 ? 1 : 2);
+      for (int shape = 0; shape < table.shapes[m]; ++shape) {
+        const int a = shape ? a1 : a0, b = m - 1 - a;
+        const auto cell = [&](std::uint32_t k) {
+          float u, v;
+          seq.at(k, u, v);
+          return std::pair(std::uint32_t(u * float(1u << a)), std::uint32_t(v * float(1u << b)));
+        };
+        const std::vector<std::uint16_t>& partner = table.partner[m][shape];
+        ASSERT_EQ(partner.size(), n);
+        for (std::uint32_t k = 0; k < n; ++k) {
+          ASSERT_NE(partner[k], k);
+          ASSERT_EQ(partner[partner[k]], k);
+          ASSERT_EQ(cell(k), cell(partner[k])) << "seed " << seed << " m " << m << " shape " << shape << " k " << k;
+        }
+      }
+    }
   }
 }
 
