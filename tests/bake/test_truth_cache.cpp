@@ -14,7 +14,6 @@
 
 #include <algorithm>
 #include <cstdint>
-#include <numeric>
 #include <vector>
 
 namespace {
@@ -150,7 +149,7 @@ TEST(TruthCache, RefinedReportIsAFullMeasurement) {
 
 // With bounces a sample's truth gathers from every vertex, which each split
 // changes: nothing is kept, and every pass's samples count as lit (at least
-// the last pass's, and the first's, one pass apart).
+// the first pass's and the last's, two passes at least).
 TEST(TruthCache, WithBouncesEveryPassLightsEverySample) {
   const Mesh mesh = make_torus(12, 8);
   BakeOptions opt;
