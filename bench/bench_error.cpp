@@ -124,7 +124,9 @@ int main(int argc, char** argv) {
   }
 
   std::ofstream out(csv);
-  out << "mesh,fit,refined,vertices,triangles,rms,p99,max,bake_s,fit_s,error_s,fit_clamped\n";
+  // samples_lit / samples_kept: over a refinement's passes, the surface
+  // samples whose truth was lit and those kept from the pass before (0 unrefined).
+  out << "mesh,fit,refined,vertices,triangles,rms,p99,max,bake_s,fit_s,error_s,fit_clamped,samples_lit,samples_kept\n";
   for (const Case& k : cases) {
     std::vector<double> levels = {0.0};
     if (k.refine) levels.insert(levels.end(), refine.begin(), refine.end());
@@ -152,10 +154,12 @@ int main(int argc, char** argv) {
       char line[512];
       // A refined bake's time is all of it: its passes measure as they go.
       const double bake_s = level > 0.0 ? total : total - error_s;
-      std::snprintf(line, sizeof line, "%s,%s,%g,%zu,%zu,%.4f,%.4f,%.4f,%.3f,%.3f,%.3f,%llu\n", k.name.c_str(),
-                    fit == ColorFit::point ? "point" : "least-squares", level, r.mesh.vertex_count(),
+      const RefineReport refined = r.report.refine.value_or(RefineReport{});
+      std::snprintf(line, sizeof line, "%s,%s,%g,%zu,%zu,%.4f,%.4f,%.4f,%.3f,%.3f,%.3f,%llu,%llu,%llu\n",
+                    k.name.c_str(), fit == ColorFit::point ? "point" : "least-squares", level, r.mesh.vertex_count(),
                     r.mesh.triangle_count(), e.rms, e.p99, e.max, bake_s, fit_s, error_s,
-                    (unsigned long long)r.report.counts.fit_clamped.value_or(0));
+                    (unsigned long long)r.report.counts.fit_clamped.value_or(0),
+                    (unsigned long long)refined.samples_lit, (unsigned long long)refined.samples_kept);
       out << line;
       std::fputs(line, stdout);
       std::fflush(stdout);
