@@ -601,7 +601,12 @@ def test_progress_reports_each_stage_to_its_end():
     calls = []
     out = litbake.bake(m["positions"], m["triangles"], m["normals"], scene=SCENES / "shiny.json", ao=16,
                        fit="least-squares", max_error=1, progress=lambda *a: calls.append(a))
-    assert out["report"]["refine"]["passes"] >= 2
+    refine = out["report"]["refine"]
+    assert refine["passes"] >= 2
+    # The truth of the triangles a pass leaves is kept: every pass's samples are lit or kept, at least the
+    # last pass's (the report's error samples) and the first's.
+    assert refine["samples_lit"] + refine["samples_kept"] > out["report"]["error"]["samples"]
+    assert refine["samples_kept"] > 0
     stage_names = {"load", "normals", "rays", "shade", "fit", "fit_solve", "error", "refine", "write"}
     runs = {}
     for stage, pass_, done, total, elapsed in calls:
