@@ -4,11 +4,14 @@
 // and a refined bake's error report is a full measurement of its output.
 #include <litbake/bake.h>
 #include <litbake/generate.h>
+#include <litbake/mesh.h>
+#include <litbake/scene.h>
 #include <litbake/surface_error.h>
 
 #include "surface/truth_cache.h"
 
 #include "support/surface_scenes.h"
+#include "support/test_support.h"
 
 #include <gtest/gtest.h>
 
@@ -165,4 +168,43 @@ TEST(TruthCache, WithBouncesEveryPassLightsEverySample) {
   const std::uint64_t first =
       surface_samples(mesh.positions.data(), mesh.triangles.data(), mesh.triangle_count(), 4.0).triangle.size();
   EXPECT_GE(r.report.refine->samples_lit, r.report.error->samples + first);
+}
+
+// McGuire's Cornell box with its MTL materials under the rectangle light,
+// soft shadows, refined: the kept truth covers materials and area lights,
+// and the report is still the full measurement of the output.
+TEST(TruthCache, RefinedCornellBoxReportIsAFullMeasurement) {
+  LITBAKE_REQUIRE_SHARED(path, "mcguire/cornellbox/CornellBox-Original.obj");
+  Mesh mesh;
+  Warnings warnings;
+  ASSERT_TRUE(load_mesh(path, mesh, warnings));
+  Scene scene;
+  ASSERT_TRUE(load_scene(litbake::test::project_path("scenes/cornellbox-area.json"), scene));
+  BakeOptions opt;
+  opt.rays.shadows = true;
+  opt.rays.shadow_samples = 16;
+  opt.max_error = 2.0;
+  opt.max_vertices = 3000;
+  opt.error_density = 1.0;
+  BakeResult r;
+  ASSERT_TRUE(bake_mesh(mesh, scene, opt, r));
+  ASSERT_TRUE(r.report.refine && r.report.error);
+  EXPECT_GT(r.report.refine->samples_kept, 0u);
+
+  BakedSurface surface = litbake::test::surface_of(r.mesh);
+  std::vector<Material> materials;
+  for (const NamedMaterial& m : r.mesh.materials) materials.push_back(m.material);
+  ASSERT_EQ(r.mesh.triangle_material.size(), r.mesh.triangle_count());
+  surface.triangle_material = r.mesh.triangle_material.data();
+  surface.materials = materials.data();
+  surface.material_count = materials.size();
+  SurfaceErrorOptions measure;
+  measure.rays = opt.rays;
+  measure.density = opt.error_density;
+  SurfaceError full;
+  ASSERT_TRUE(measure_surface_error(surface, scene, measure, full));
+  EXPECT_EQ(full.samples, r.report.error->samples);
+  EXPECT_EQ(full.rms, r.report.error->rms);
+  EXPECT_EQ(full.p99, r.report.error->p99);
+  EXPECT_EQ(full.max, r.report.error->max);
 }
