@@ -827,19 +827,35 @@ float binomial_standard_error(std::uint32_t k, std::uint32_t n) {
 }
 
 // The standard error, in 8-bit steps, of the visible fraction of a slot of
-// an adaptive pass, whose rays were drawn at the first points of `seq`: the
-// paired-strata estimate of its rays' outcomes (paired_variance) where the
-// count allows and they were kept (up to Counters::kOutcomeRays), else the
-// binomial bound. The paired estimate is 0 for a receiver whose rays all
-// agree: from kMinPaired rays on, it stops such a receiver.
+// an adaptive pass, whose rays were drawn at the first points of `seq`.
+// Where its rays disagree and their count n is a multiple of kMinPaired (up
+// to Counters::kOutcomeRays, the outcomes kept): the paired-strata estimate.
+// n splits into aligned blocks of its binary digits, largest first (n = 192:
+// rays [0, 128) and [128, 192)); each is a (0, j, 2)-net that pairs as the
+// sequence's first 2^j points do (an aligned block's points differ from those
+// by an XOR of high digits, which moves each box onto another whole box), so
+// each block's mean gets its paired_variance, and the fraction's variance is
+// their sum weighted by (block / n)^2, the blocks taken as independent. Else
+// the binomial bound, also where all rays agree (the paired estimate would
+// be 0 there, and a small occluder that none of them met would go unseen).
 float visibility_standard_error(const Counters& counters, std::size_t slot, const Progressive& seq,
                                 std::vector<std::int32_t>& first) {
   const std::uint32_t n = counters.total[slot], open = counters.visible[slot];
-  const auto outcome = [&](std::uint32_t k, int) { return counters.was_open(slot, k) ? 1.0 : 0.0; };
-  double variance = 0.0;
-  if (counters.outcomes && n <= Counters::kOutcomeRays && open > 0 && open < n &&
-      paired_variance<1>(seq, n, first, outcome, variance))
-    return float(255.0 * std::sqrt(variance));
+  if (counters.outcomes && n <= Counters::kOutcomeRays && n % kMinPaired == 0 && open > 0 && open < n) {
+    double variance = 0.0;
+    bool paired = true;
+    for (std::uint32_t o = 0, rest = n; rest > 0 && paired;) {
+      const std::uint32_t size = std::bit_floor(rest);
+      const auto outcome = [&](std::uint32_t k, int) { return counters.was_open(slot, o + k) ? 1.0 : 0.0; };
+      double v = 0.0;
+      paired = paired_variance<1>(seq, size, first, outcome, v);
+      const double w = double(size) / double(n);
+      variance += w * w * v;
+      o += size;
+      rest -= size;
+    }
+    if (paired) return float(255.0 * std::sqrt(variance));
+  }
   return binomial_standard_error(open, n);
 }
 
@@ -857,11 +873,11 @@ struct RoundLimits {
 };
 
 // Where a round that starts at ray k0 ends: `batch` rays, the first round
-// whole, the later ones never past the next power of two from kMinPaired
-// on (where the paired-strata error applies), and never past the cap.
+// whole, the later ones never past the next multiple of kMinPaired (where
+// the paired-strata error applies), and never past the cap.
 std::uint32_t round_end(std::uint32_t k0, const RoundLimits& l) {
   std::uint64_t k1 = std::uint64_t(k0) + l.batch;
-  if (k0 > 0) k1 = std::min<std::uint64_t>(k1, std::max<std::uint64_t>(kMinPaired, std::bit_floor(k0) * 2ull));
+  if (k0 > 0) k1 = std::min<std::uint64_t>(k1, (std::uint64_t(k0) / kMinPaired + 1) * kMinPaired);
   return std::uint32_t(std::min<std::uint64_t>(k1, l.cap));
 }
 

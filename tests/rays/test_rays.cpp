@@ -452,8 +452,10 @@ TEST(AdaptiveShadows, AFullyLitReceiverStopsWhereTheBinomialBoundFalls) {
 // u = const on the light, which crosses one column of the 2^a x 2^b boxes
 // of n = 2^m rays (a + b = m - 1): its 2^b pairs disagree about half the
 // time, the rest agree, so the estimate is about 255 sqrt(2^(b - 1)) / n
-// steps: 6.4 to 8 at 64 rays, 4.0 at 128, 2.8 to 3.4 at 256; it stops at
-// 128 or 256 rays.
+// steps: 6.4 to 8 at 64 rays, 4.0 at 128, 2.8 to 3.4 at 256; at 192 rays,
+// blocks [0, 128) and [128, 192) weighed (2/3)^2 and (1/3)^2, about
+// sqrt(4/9 * 4.0^2 + 1/9 * (6.4 to 8)^2) = 3.4 to 3.8, near the bound:
+// it stops at 192 or 256 rays.
 TEST(AdaptiveShadows, TheErrorStaysWithinTheBound) {
   const Mesh m = soft_setup(2.0f, 0.1f);
   Scene s = rectangle_light_above();
@@ -466,7 +468,7 @@ TEST(AdaptiveShadows, TheErrorStaysWithinTheBound) {
       o.seed = seed;
       const Traced t = trace(m, s, o, {vertex_at(m, {0, 0, 0})});
       if (bound == 4.0)
-        EXPECT_TRUE(t.stats.shadow_rays == 128 || t.stats.shadow_rays == 256) << seed << ": " << t.stats.shadow_rays;
+        EXPECT_TRUE(t.stats.shadow_rays == 192 || t.stats.shadow_rays == 256) << seed << ": " << t.stats.shadow_rays;
       const double e = 255.0 * (double(t.vis[0]) - 0.3);
       sum += e * e;
       worst = std::max(worst, std::fabs(e));
