@@ -420,7 +420,7 @@ TEST(BounceTruth, TheErrorToolsMeasureTheBounceLight) {
 // Adaptive AO (RayOptions::noise): rays drawn ao_samples at a time until
 // the AO factor's standard error is at most the bound: where the rays all
 // agree, or below 64 rays, the binomial 255 sqrt(p (1 - p) / n) with
-// p = (k + 1/2) / (n + 1); where they disagree at 64, 128, ... rays, the
+// p = (k + 1/2) / (n + 1); where they disagree at a multiple of 64 rays, the
 // paired-strata estimate of their outcomes.
 namespace {
 

@@ -407,8 +407,8 @@ TEST(Rays, SoftShadowRectangleAndDiskLights) {
 // its shadow_samples rays at a time until the standard error of its
 // visibility is at most the bound (the AO's rule: the binomial
 // 255 sqrt(p (1 - p) / n) with p = (k + 1/2) / (n + 1) where the rays agree
-// or are fewer than 64, the paired-strata estimate where they disagree at
-// 64, 128, ... rays).
+// or are fewer than 64, the paired-strata estimate where they disagree at a
+// multiple of 64 rays).
 
 // A 1 x 1 rectangle light (light 0's colours) centred at (0, 0, 4).
 static Scene rectangle_light_above() {
