@@ -71,6 +71,22 @@ std::uint64_t samples_using(const Mesh& mesh, const SurfaceSamples& samples, std
   return n;
 }
 
+// Measures `surface`, the output of the refined bake `r` of `scene` with
+// `opt`, from scratch with the bake's rays and density: the report's figures
+// exactly.
+void expect_report_is_full_measurement(const BakeResult& r, const BakedSurface& surface, const Scene& scene,
+                                       const BakeOptions& opt) {
+  SurfaceErrorOptions measure;
+  measure.rays = opt.rays;
+  measure.density = opt.error_density;
+  SurfaceError full;
+  ASSERT_TRUE(measure_surface_error(surface, scene, measure, full));
+  EXPECT_EQ(full.samples, r.report.error->samples);
+  EXPECT_EQ(full.rms, r.report.error->rms);
+  EXPECT_EQ(full.p99, r.report.error->p99);
+  EXPECT_EQ(full.max, r.report.error->max);
+}
+
 }  // namespace
 
 // A first call lights everything; after one vertex's normal changes, the
@@ -139,15 +155,7 @@ TEST(TruthCache, RefinedReportIsAFullMeasurement) {
   EXPECT_GT(r.report.refine->samples_kept, 0u);
   EXPECT_GE(r.report.refine->samples_lit, r.report.error->samples);
 
-  const BakedSurface surface = litbake::test::surface_of(r.mesh);
-  SurfaceErrorOptions measure;
-  measure.rays = opt.rays;
-  SurfaceError full;
-  ASSERT_TRUE(measure_surface_error(surface, scene, measure, full));
-  EXPECT_EQ(full.samples, r.report.error->samples);
-  EXPECT_EQ(full.rms, r.report.error->rms);
-  EXPECT_EQ(full.p99, r.report.error->p99);
-  EXPECT_EQ(full.max, r.report.error->max);
+  expect_report_is_full_measurement(r, litbake::test::surface_of(r.mesh), scene, opt);
 }
 
 // With bounces a sample's truth gathers from every vertex, which each split
@@ -198,13 +206,5 @@ TEST(TruthCache, RefinedCornellBoxReportIsAFullMeasurement) {
   surface.triangle_material = r.mesh.triangle_material.data();
   surface.materials = materials.data();
   surface.material_count = materials.size();
-  SurfaceErrorOptions measure;
-  measure.rays = opt.rays;
-  measure.density = opt.error_density;
-  SurfaceError full;
-  ASSERT_TRUE(measure_surface_error(surface, scene, measure, full));
-  EXPECT_EQ(full.samples, r.report.error->samples);
-  EXPECT_EQ(full.rms, r.report.error->rms);
-  EXPECT_EQ(full.p99, r.report.error->p99);
-  EXPECT_EQ(full.max, r.report.error->max);
+  expect_report_is_full_measurement(r, surface, scene, opt);
 }
