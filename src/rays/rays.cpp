@@ -750,12 +750,13 @@ void write_results(const Context& c, RayPass pass, std::size_t c0, std::size_t c
 }
 
 // The paired-strata variance of the mean of n = 2^m values drawn at the
-// first n points of a receiver's (0, 2)-sequence `seq`, value(k, ch) for
-// channel ch of ray k, in the value's units squared: the largest over the
-// Channels. Those points form a (0, m, 2)-net, so every elementary interval
-// of area 2 / n, here the near-square boxes of 2^a x 2^b cells with
-// a + b = m - 1, holds exactly two of them: the mean is that of a stratified
-// sample with two values in each of H = n / 2 strata, whose variance
+// first n points of a receiver's (0, 2)-sequence, value(k, ch) for channel
+// ch of ray k, in the value's units squared: the largest over the Channels.
+// Those points form a (0, m, 2)-net, so every elementary interval of area
+// 2 / n, here the near-square boxes of 2^a x 2^b cells with a + b = m - 1,
+// holds exactly two of them (their pairs: net_partners, rays/sampling.h,
+// the same under every scramble): the mean is that of a stratified sample
+// with two values in each of H = n / 2 strata, whose variance
 // (1 / H^2) sum_h sigma_h^2 / 2 is estimated without bias by
 // (1 / n^2) sum_h (y_h1 - y_h2)^2 (Cochran, "Sampling Techniques", 3rd ed.,
 // section 5A.12, two units per stratum); for odd m - 1 the mean of the two
@@ -763,51 +764,34 @@ void write_results(const Context& c, RayPass pass, std::size_t c0, std::size_t c
 // boxes, so this is still an upper estimate of its error, but far closer
 // than the variance of independent rays. Used from kMinPaired values on (a
 // variance from a few pairs is too often low, and a receiver would stop on
-// it); false where n is not a power of two of at least that or the boxes do
-// not pair up. `first` is scratch space.
+// it); false where n is not a power of two of at least that. The pairs of
+// up to 2^NetPairs::kMaxM values come from net_pairs(); more are found in
+// `scratch`.
 constexpr std::uint32_t kMinPaired = 64;  // 32 pairs: fewer give too noisy an estimate to stop on
 
+struct PairScratch {
+  std::vector<std::uint32_t> partner;
+  std::vector<std::int32_t> first;
+};
+
 template <int Channels, class Value>
-bool paired_variance(const Progressive& seq, std::uint32_t n, std::vector<std::int32_t>& first, Value&& value,
-                     double& variance) {
+bool paired_variance(std::uint32_t n, PairScratch& scratch, Value&& value, double& variance) {
   if (n < kMinPaired || (n & (n - 1)) != 0) return false;
-  const int m = std::countr_zero(n);
+  const int m = std::countr_zero(n), shapes = detail::net_shapes(m);
   double pairs[Channels] = {};
-  const auto add_pair = [&](std::uint32_t k, std::uint32_t f) {
-    for (int ch = 0; ch < Channels; ++ch) {
-      const double diff = double(value(k, ch)) - double(value(f, ch));
-      pairs[ch] += diff * diff;
+  for (int shape = 0; shape < shapes; ++shape) {
+    const std::uint32_t* partner = nullptr;
+    if (m <= NetPairs::kMaxM) {
+      partner = net_pairs().partner[m][shape].data();
+    } else {
+      detail::net_partners(m, shape, scratch.partner, scratch.first);
+      partner = scratch.partner.data();
     }
-  };
-  int shapes = 0;
-  if (m <= NetPairs::kMaxM) {  // the pairs are the same for every scramble: from the table
-    const NetPairs& table = net_pairs();
-    shapes = table.shapes[m];
-    for (int shape = 0; shape < shapes; ++shape) {
-      const std::uint16_t* partner = table.partner[m][shape].data();
-      for (std::uint32_t k = 0; k < n; ++k)
-        if (partner[k] > k) add_pair(k, partner[k]);
-    }
-  } else {  // the receiver's own points, binned
-    constexpr std::int32_t kPaired = std::numeric_limits<std::int32_t>::max();
-    const int a0 = (m - 1) / 2, a1 = m - 1 - a0;
-    shapes = a0 == a1 ? 1 : 2;
-    for (int shape = 0; shape < shapes; ++shape) {
-      const int a = shape ? a1 : a0, bb = m - 1 - a;
-      first.assign(n / 2, -1);  // per box: its first ray, or kPaired
-      for (std::uint32_t k = 0; k < n; ++k) {
-        float u, v;
-        seq.at(k, u, v);
-        const std::uint32_t iu = std::min((1u << a) - 1, std::uint32_t(u * float(1u << a)));
-        const std::uint32_t iv = std::min((1u << bb) - 1, std::uint32_t(v * float(1u << bb)));
-        std::int32_t& f = first[(iu << bb) | iv];
-        if (f < 0) {
-          f = std::int32_t(k);
-          continue;
-        }
-        if (f == kPaired) return false;  // a third in one box
-        add_pair(k, std::uint32_t(f));
-        f = kPaired;
+    for (std::uint32_t k = 0; k < n; ++k) {
+      if (partner[k] > k) continue;  // each pair once, at its second point
+      for (int ch = 0; ch < Channels; ++ch) {
+        const double diff = double(value(k, ch)) - double(value(partner[k], ch));
+        pairs[ch] += diff * diff;
       }
     }
   }
@@ -827,7 +811,8 @@ float binomial_standard_error(std::uint32_t k, std::uint32_t n) {
 }
 
 // The standard error, in 8-bit steps, of the visible fraction of a slot of
-// an adaptive pass, whose rays were drawn at the first points of `seq`.
+// an adaptive pass, whose rays were drawn at the first points of its
+// sequence.
 // Where its rays disagree and their count n is a multiple of kMinPaired (up
 // to Counters::kOutcomeRays, the outcomes kept): the paired-strata estimate.
 // n splits into aligned blocks of its binary digits, largest first (n = 192:
@@ -838,8 +823,7 @@ float binomial_standard_error(std::uint32_t k, std::uint32_t n) {
 // their sum weighted by (block / n)^2, the blocks taken as independent. Else
 // the binomial bound, also where all rays agree (the paired estimate would
 // be 0 there, and a small occluder that none of them met would go unseen).
-float visibility_standard_error(const Counters& counters, std::size_t slot, const Progressive& seq,
-                                std::vector<std::int32_t>& first) {
+float visibility_standard_error(const Counters& counters, std::size_t slot, PairScratch& scratch) {
   const std::uint32_t n = counters.total[slot], open = counters.visible[slot];
   if (counters.outcomes && n <= Counters::kOutcomeRays && n % kMinPaired == 0 && open > 0 && open < n) {
     double variance = 0.0;
@@ -848,7 +832,7 @@ float visibility_standard_error(const Counters& counters, std::size_t slot, cons
       const std::uint32_t size = std::bit_floor(rest);
       const auto outcome = [&](std::uint32_t k, int) { return counters.was_open(slot, o + k) ? 1.0 : 0.0; };
       double v = 0.0;
-      paired = paired_variance<1>(seq, size, first, outcome, v);
+      paired = paired_variance<1>(size, scratch, outcome, v);
       const double w = double(size) / double(n);
       variance += w * w * v;
       o += size;
@@ -916,9 +900,8 @@ std::uint64_t adaptive_ao_range(const Context& c, std::size_t j0, std::size_t j1
   Batches<Trace> batches(c, trace, counters);
   std::array<Receiver, kChunk> rv;
   std::array<std::uint8_t, kChunk> active;
-  std::vector<std::int32_t> scratch;
-  const auto sequence = [&](std::size_t i) { return Progressive(hash3(c.opt.seed, rv[i].seed, 0xA0A0A0A0u)); };
-  const auto error = [&](std::size_t i) { return visibility_standard_error(counters, i, sequence(i), scratch); };
+  PairScratch scratch;
+  const auto error = [&](std::size_t i) { return visibility_standard_error(counters, i, scratch); };
   for (std::size_t c0 = j0; c0 < j1; c0 += kChunk) {
     const std::size_t m = std::min(j1, c0 + kChunk) - c0;
     counters.clear();
@@ -929,7 +912,7 @@ std::uint64_t adaptive_ao_range(const Context& c, std::size_t j0, std::size_t j1
     adaptive_rounds(c, m, active.data(), counters, batches, samples_done, [&](std::size_t) { return limits; },
                     [&](std::size_t i, std::uint32_t k0, std::uint32_t k1) {
                       const Frame frame = hemisphere_frame(rv[i]);
-                      const Progressive seq = sequence(i);
+                      const Progressive seq(hash3(c.opt.seed, rv[i].seed, 0xA0A0A0A0u));
                       for (std::uint32_t k = k0; k < k1; ++k) {
                         float u, v;
                         seq.at(k, u, v);
@@ -961,13 +944,8 @@ std::uint64_t adaptive_shadow_range(const Context& c, std::size_t j0, std::size_
   Batches<Trace> batches(c, trace, counters);
   std::array<Receiver, kChunk> rv;
   std::vector<std::uint8_t> active(kChunk * nl);
-  std::vector<std::int32_t> scratch;
-  const auto sequence = [&](std::size_t slot) {
-    return Progressive(hash3(c.opt.seed, rv[slot / nl].seed, std::uint32_t(c.lights[slot % nl].index)));
-  };
-  const auto error = [&](std::size_t slot) {
-    return visibility_standard_error(counters, slot, sequence(slot), scratch);
-  };
+  PairScratch scratch;
+  const auto error = [&](std::size_t slot) { return visibility_standard_error(counters, slot, scratch); };
   const auto limits = [&](std::size_t slot) {
     const ShadowLight& l = c.lights[slot % nl];
     return RoundLimits{std::uint32_t(l.samples), std::uint32_t(l.samples > 1 ? std::max(l.samples, c.opt.max_samples) : 1)};
@@ -983,7 +961,7 @@ std::uint64_t adaptive_shadow_range(const Context& c, std::size_t j0, std::size_
                     [&](std::size_t slot, std::uint32_t k0, std::uint32_t k1) {
                       const Receiver& r = rv[slot / nl];
                       const ShadowLight& light = c.lights[slot % nl];
-                      const Progressive seq = sequence(slot);
+                      const Progressive seq(hash3(c.opt.seed, r.seed, std::uint32_t(light.index)));
                       const LightAtReceiver at(light, shadow_origin(r, light));
                       for (std::uint32_t k = k0; k < k1; ++k) {
                         float u, v;
@@ -1199,13 +1177,13 @@ std::uint64_t trace_gather(const Context& c, RTCScene scene, detail::ThrottledPr
 
 // The standard error, in 8-bit steps, of the mean of the n values `rgb`
 // (3 per ray) of a receiver's rays drawn at the first n points of its
-// (0, 2)-sequence `seq`, the largest of R, G and B: the paired-strata
-// estimate (paired_variance) where it applies, else the sample variance of
-// independent rays. Infinite below 2 values. `first` is scratch space.
-float mean_standard_error(const float* rgb, const Progressive& seq, std::uint32_t n, std::vector<std::int32_t>& first) {
+// (0, 2)-sequence, the largest of R, G and B: the paired-strata estimate
+// (paired_variance) where it applies, else the sample variance of
+// independent rays. Infinite below 2 values.
+float mean_standard_error(const float* rgb, std::uint32_t n, PairScratch& scratch) {
   if (n < 2) return std::numeric_limits<float>::infinity();
   double worst = 0.0;
-  if (paired_variance<3>(seq, n, first, [&](std::uint32_t k, int ch) { return rgb[3 * std::size_t(k) + ch]; }, worst))
+  if (paired_variance<3>(n, scratch, [&](std::uint32_t k, int ch) { return rgb[3 * std::size_t(k) + ch]; }, worst))
     return float(255.0 * std::sqrt(worst));
   for (int ch = 0; ch < 3; ++ch) {
     double sum = 0.0, squares = 0.0;
@@ -1253,7 +1231,7 @@ std::uint64_t trace_gather_adaptive(const Context& c, RTCScene scene, const Gath
     std::array<GatherOrigin, kBlock> origin;
     std::array<std::vector<std::uint32_t>, kBlock> triangle;
     std::array<std::vector<float>, kBlock> uv, value;  // per ray: the hit's (u, v), the light it brings back
-    std::vector<std::int32_t> scratch;
+    PairScratch scratch;
     for (std::size_t b = range.begin(); b < range.end(); ++b) {
       const std::size_t j0 = b * kBlock, m = std::min(n, j0 + kBlock) - j0;
       // A round draws rays [drawn, until) of each active receiver, at entries
@@ -1304,8 +1282,7 @@ std::uint64_t trace_gather_adaptive(const Context& c, RTCScene scene, const Gath
             uv[i].push_back(round.uv[2 * e + 1]);
           }
           drawn[i] = until[i];
-          const Progressive seq(hash3(c.opt.seed, origin[i].rv.seed, 0xB0B0B0B0u));
-          error[r] = mean_standard_error(value[i].data(), seq, drawn[i], scratch);
+          error[r] = mean_standard_error(value[i].data(), drawn[i], scratch);
           active[i] = drawn[i] < cap && error[r] > bound;
           any |= active[i] != 0;
         }

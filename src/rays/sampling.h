@@ -70,48 +70,46 @@ struct Progressive {  // Sobol's (0, 2)-sequence, Owen-scrambled per receiver
   }
 };
 
-// The stratum pairs of the first n = 2^m points of Progressive's sequence,
-// 2^kMinM <= n <= 2^kMaxM: those points form a (0, m, 2)-net, so they lie two
-// to a box of 2^a x 2^b cells, a + b = m - 1, for a = floor((m - 1) / 2) and
-// for its ceiling (one box shape where both are equal); partner[m][shape][k]
-// is the other point in k's box. Owen's scramble maps each such box onto one
-// of the same shape (a bit flips by the bits above it only), so the pairs are
-// the same for every receiver's scramble: found once from the unscrambled
-// points. The paired-strata error estimates of the adaptive passes
-// (rays/rays.cpp, paired_variance) read them.
+// The stratum pairs of the first n = 2^m points of Progressive's sequence
+// (m >= 1): those points form a (0, m, 2)-net, so they lie two to a box of
+// 2^a x 2^b cells, a + b = m - 1, for a = floor((m - 1) / 2) (shape 0) and
+// for its ceiling (shape 1; net_shapes(m) is 1 where both are equal);
+// partner[k] is the other point in k's box. Owen's scramble maps each such
+// box onto one of the same shape (a bit flips by the bits above it only), so
+// the pairs are the same for every receiver's scramble: found from the
+// unscrambled points. The paired-strata error estimates of the adaptive
+// passes (rays/rays.cpp, paired_variance) read them.
+inline int net_shapes(int m) { return (m - 1) / 2 == m - 1 - (m - 1) / 2 ? 1 : 2; }
+
+inline void net_partners(int m, int shape, std::vector<std::uint32_t>& partner, std::vector<std::int32_t>& first) {
+  const std::uint32_t n = 1u << m;
+  const int a = shape ? m - 1 - (m - 1) / 2 : (m - 1) / 2, b = m - 1 - a;
+  first.assign(n / 2, -1);  // per box: its first point
+  partner.assign(n, 0);
+  for (std::uint32_t k = 0; k < n; ++k) {
+    const std::uint32_t u = a ? reverse_bits(k) >> (32 - a) : 0, v = b ? sobol2_bits(k) >> (32 - b) : 0;
+    std::int32_t& f = first[(u << b) | v];
+    if (f < 0) {
+      f = std::int32_t(k);
+      continue;
+    }
+    partner[k] = std::uint32_t(f);
+    partner[std::size_t(f)] = k;
+  }
+}
+
+// net_partners for 2^kMinM to 2^kMaxM points, found once.
 struct NetPairs {
   static constexpr int kMinM = 6, kMaxM = 12;
-  std::vector<std::uint16_t> partner[kMaxM + 1][2];
-  int shapes[kMaxM + 1] = {};
-  // The box of point k at a x b bits, unscrambled.
-  static std::uint32_t box(std::uint32_t k, int a, int b) {
-    return ((reverse_bits(k) >> (32 - a)) << b) | (sobol2_bits(k) >> (32 - b));
-  }
+  std::vector<std::uint32_t> partner[kMaxM + 1][2];
 };
 
 inline const NetPairs& net_pairs() {
   static const NetPairs table = [] {
     NetPairs t;
-    for (int m = NetPairs::kMinM; m <= NetPairs::kMaxM; ++m) {
-      const std::uint32_t n = 1u << m;
-      const int a0 = (m - 1) / 2, a1 = m - 1 - a0;
-      t.shapes[m] = a0 == a1 ? 1 : 2;
-      for (int shape = 0; shape < t.shapes[m]; ++shape) {
-        const int a = shape ? a1 : a0, b = m - 1 - a;
-        std::vector<std::int32_t> first(n / 2, -1);
-        std::vector<std::uint16_t>& partner = t.partner[m][shape];
-        partner.assign(n, 0);
-        for (std::uint32_t k = 0; k < n; ++k) {
-          std::int32_t& f = first[NetPairs::box(k, a, b)];
-          if (f < 0) {
-            f = std::int32_t(k);
-            continue;
-          }
-          partner[k] = std::uint16_t(f);
-          partner[std::size_t(f)] = std::uint16_t(k);
-        }
-      }
-    }
+    std::vector<std::int32_t> first;
+    for (int m = NetPairs::kMinM; m <= NetPairs::kMaxM; ++m)
+      for (int shape = 0; shape < net_shapes(m); ++shape) net_partners(m, shape, t.partner[m][shape], first);
     return t;
   }();
   return table;

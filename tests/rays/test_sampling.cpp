@@ -56,27 +56,33 @@ TEST(Sampling, EveryDyadicBlockOfTheScrambledSequenceIsANet) {
   }
 }
 
-// The pair table (NetPairs): under any scramble, point k and its partner lie
-// in one box of 2^a x 2^b cells of the scrambled points (the cell from each
-// coordinate's float, as the error estimates bin them), the partner is
-// another point, and partnership is mutual, for every n = 2^m from 64 to
-// 4096 and both box shapes.
+// The pairs (net_partners; the table net_pairs for 64 to 4096 points):
+// under any scramble, point k and its partner lie in one box of 2^a x 2^b
+// cells of the scrambled points (the cell from each coordinate's float, as a
+// receiver's points are binned), the partner is another point, and
+// partnership is mutual, for every n = 2^m from 64 to 16384 and both box
+// shapes.
 TEST(Sampling, NetPairsShareABoxUnderEveryScramble) {
-  const litbake::detail::NetPairs& table = litbake::detail::net_pairs();
+  using litbake::detail::NetPairs;
+  std::vector<std::uint32_t> found;
+  std::vector<std::int32_t> first;
   for (std::uint32_t seed : {0u, 7u, 12345u, 0xdeadbeefu}) {
     const Progressive seq(seed);
-    for (int m = litbake::detail::NetPairs::kMinM; m <= litbake::detail::NetPairs::kMaxM; ++m) {
+    for (int m = NetPairs::kMinM; m <= NetPairs::kMaxM + 2; ++m) {
       const std::uint32_t n = 1u << m;
       const int a0 = (m - 1) / 2, a1 = m - 1 - a0;
-      ASSERT_EQ(table.shapes[m], a0 == a1 ? 1 : 2);
-      for (int shape = 0; shape < table.shapes[m]; ++shape) {
+      ASSERT_EQ(litbake::detail::net_shapes(m), a0 == a1 ? 1 : 2);
+      for (int shape = 0; shape < litbake::detail::net_shapes(m); ++shape) {
         const int a = shape ? a1 : a0, b = m - 1 - a;
         const auto cell = [&](std::uint32_t k) {
           float u, v;
           seq.at(k, u, v);
           return std::pair(std::uint32_t(u * float(1u << a)), std::uint32_t(v * float(1u << b)));
         };
-        const std::vector<std::uint16_t>& partner = table.partner[m][shape];
+        litbake::detail::net_partners(m, shape, found, first);
+        const std::vector<std::uint32_t>& partner =
+            m <= NetPairs::kMaxM ? litbake::detail::net_pairs().partner[m][shape] : found;
+        if (m <= NetPairs::kMaxM) ASSERT_EQ(partner, found);
         ASSERT_EQ(partner.size(), n);
         for (std::uint32_t k = 0; k < n; ++k) {
           ASSERT_NE(partner[k], k);
