@@ -474,12 +474,10 @@ Status light_truth(const Pass& p, SurfaceStages& s, StageProgress& progress) {
   const auto t0 = Clock::now();
   const SamplesLit lit = [&progress](std::uint64_t done) { progress.at(done); };
   TruthCache* cache = p.engine.truth_cache;
-  if (cache && TruthCache::applies(s.options)) {
-    if (Status st = cache->light(s.surface, p.lighting, s.options, s.samples, s.truth, lit); !st) return st;
-  } else {
-    if (Status st = surface_truth(s.surface, p.lighting, s.options, s.samples, s.truth, lit); !st) return st;
-    if (cache) cache->count_lit(s.samples.triangle.size());
-  }
+  if (Status st = cache ? cache->light(s.surface, p.lighting, s.options, s.samples, s.truth, lit)
+                        : surface_truth(s.surface, p.lighting, s.options, s.samples, s.truth, lit);
+      !st)
+    return st;
   s.truth_s = seconds_since(t0);
   return Status::success();
 }
@@ -553,7 +551,7 @@ Status fit_and_error_stages(const Pass& p, BakeResult& out, std::vector<float>* 
   }
   if (p.opt.measure_error || triangle_error)
     if (Status st = error_stage(p, s, fit, out, triangle_error); !st) return st;
-  if (p.engine.truth_cache && TruthCache::applies(s.options)) p.engine.truth_cache->keep(std::move(s.truth));
+  if (p.engine.truth_cache) p.engine.truth_cache->keep(std::move(s.truth));
   return Status::success();
 }
 

@@ -63,6 +63,12 @@ double TruthCache::bytes(double triangles, double samples, bool colors) {
 
 Status TruthCache::light(const BakedSurface& surf, const PreparedLighting& lighting, const SurfaceErrorOptions& opt,
                          const SurfaceSamples& samples, std::vector<float>& truth, const SamplesLit& lit) {
+  if (opt.rays.bounces > 0) {  // see truth_cache.h: nothing to keep
+    held_ = pending_ = Held{};
+    if (Status s = surface_truth(surf, lighting, opt, samples, truth, lit); !s) return s;
+    counts_.lit += samples.triangle.size();
+    return Status::success();
+  }
   const std::size_t nt = surf.triangle_count, words = key_words(surf);
   if (words != key_words_) held_ = Held{};  // keys of another shape: nothing held applies
   key_words_ = words;
@@ -135,7 +141,7 @@ Status TruthCache::light(const BakedSurface& surf, const PreparedLighting& light
 
 void TruthCache::keep(std::vector<float>&& truth) {
   held_ = std::move(pending_);
-  held_.truth = std::move(truth);
+  if (!held_.first.empty()) held_.truth = std::move(truth);  // light() remembered a surface
   pending_ = Held{};
 }
 

@@ -36,25 +36,22 @@ struct TruthCacheCounts {
 
 class TruthCache {
  public:
-  // Whether a cache applies to options `opt` (not with bounces).
-  static bool applies(const SurfaceErrorOptions& opt) { return opt.rays.bounces <= 0; }
-
   // The truth at `samples` of `surf` (3 per sample, as surface_truth gives
   // it): the samples of triangles the cache holds are copied, the others
   // lit (surface_truth, in sets of a bounded size; `lit` hears of all
   // samples' progress, the copied ones first). Remembers this surface's
-  // triangles for keep().
+  // triangles for keep(). With bounces every sample is lit and nothing is
+  // remembered.
   Status light(const BakedSurface& surf, const PreparedLighting& lighting, const SurfaceErrorOptions& opt,
                const SurfaceSamples& samples, std::vector<float>& truth, const SamplesLit& lit = {});
 
   // Holds `truth`, the truth light() gave for its last surface, for the
-  // next call (and drops what was held before).
+  // next call (and drops what was held before); holds nothing where light()
+  // remembered nothing.
   void keep(std::vector<float>&& truth);
 
-  // The samples served so far, with those lit elsewhere (where the cache
-  // does not apply) counted as lit.
+  // The samples served so far.
   const TruthCacheCounts& counts() const { return counts_; }
-  void count_lit(std::uint64_t samples) { counts_.lit += samples; }
 
   // The bytes a cache holds at most, beside the truth of the pass it serves,
   // for a mesh of `triangles` triangles and `samples` samples with (or
