@@ -44,10 +44,6 @@ std::uint64_t key_hash(const std::uint32_t* key, std::size_t words) {
   return h;
 }
 
-}  // namespace
-
-namespace {
-
 // Samples lit per surface_truth call: bounds the copy of their points.
 constexpr std::size_t kChunk = std::size_t(1) << 20;
 
