@@ -134,6 +134,7 @@ struct NoiseStats {
 
 struct RayStats {
   std::uint64_t shadow_rays = 0, ao_rays = 0, gather_rays = 0;
+  std::uint64_t emitter_rays = 0;  // the shadow rays of the emitter samples (GatherEmission)
   std::optional<NoiseStats> ao_noise;      // with RayOptions::noise and AO
   std::optional<NoiseStats> shadow_noise;  // with RayOptions::noise and shadows of lights with a size
   std::optional<NoiseStats> gather_noise;  // with RayOptions::noise and adaptive gathering
@@ -161,6 +162,31 @@ struct GatherHits {
   // 2 per ray: the hit's barycentric weights of the triangle's corners 1
   // and 2 (corner 0's is 1 - u - v); 0 for a miss.
   std::vector<float> uv;
+  // Where the emitting triangles are sampled directly (GatherEmission): 3
+  // per receiver, the emitted light its gather arrives at, the mean over
+  // its rays and as many emitter samples of each one's share by the balance
+  // heuristic; its rays then bring back only the light the hit side does
+  // not emit. Empty: the rays bring back all of it.
+  std::vector<double> emitted;
+};
+
+// What the surfaces emit, for sampling the emitting triangles directly in
+// the bounce gathering (next event estimation with multiple importance
+// sampling; docs/lighting-model.md, "Bounces"): each gather ray is paired
+// with a point drawn on an emitting triangle with a probability in
+// proportion to the triangle's area times its brightest corner, and a shadow
+// ray toward it. Only where the emitting triangles cover at most a quarter
+// of the geometry's area: where they cover more, the gather rays find them
+// often (inside a closed emitting sphere, every ray does, exactly).
+struct GatherEmission {
+  static constexpr std::uint32_t kNoSide = 0xffffffffu;
+  // 3 per geometry triangle: the vertices whose light leaves corner k of
+  // its front (counter-clockwise) and back side, or kNoSide where no vertex
+  // lights that side.
+  const std::uint32_t* front = nullptr;
+  const std::uint32_t* back = nullptr;
+  const double* emission = nullptr;  // 3 per vertex of front and back: the RGB it emits
+  std::size_t vertex_count = 0;
 };
 
 // What adaptive gathering (RayOptions::noise with bounces) measures its
@@ -184,14 +210,16 @@ struct GatherEstimate {
 // and options.bounces > 0 it also gets the bounce-gather hits
 // (bounce_samples per receiver; every ray a miss where the geometry has no
 // triangle), else it is left empty; with options.noise > 0 and `estimate`
-// too, the gathering is adaptive (RayOptions::noise; GatherHits::offsets).
+// too, the gathering is adaptive (RayOptions::noise; GatherHits::offsets);
+// with `emission` where its emitters qualify, the emitting triangles are
+// sampled too (GatherHits::emitted).
 // The BVH is built only if at least one ray has to be traced. Embree errors
 // (device, build, memory) are returned as errors.
 Status compute_visibility(const RayGeometry& geometry, const RayReceivers& receivers,
                           const PreparedLighting& lighting, const RayOptions& options,
                           std::vector<float>& light_visibility, std::vector<float>& ao,
                           RayStats* stats = nullptr, GatherHits* gather = nullptr,
-                          const GatherEstimate* estimate = nullptr);
+                          const GatherEstimate* estimate = nullptr, const GatherEmission* emission = nullptr);
 
 #pragma GCC visibility pop
 }  // namespace litbake

@@ -25,6 +25,16 @@ Scene leaving_scene(const Scene& s) {
   return out;
 }
 
+// The scene whose lighting is the light a surface emits: no lights and no
+// ambient light, so the kernel returns e_cm (OpenGL 2.1 equation 2.1), with
+// GL_COLOR_MATERIAL's emission as the file sets it.
+Scene emission_scene(const Scene& s) {
+  Scene out = s;
+  out.lights.clear();
+  out.light_model.ambient = glm::vec4(0.0f, 0.0f, 0.0f, out.light_model.ambient.w);
+  return out;
+}
+
 // A material whose ambient is its diffuse and whose emission is black:
 // under ambient light (1, 1, 1) and no lights the kernel returns its
 // diffuse reflectance d_cm (OpenGL 2.1 equation 2.1: e_cm + a_cm * a_cs).
@@ -106,14 +116,34 @@ Status diffuse_reflectance(const Scene& scene, VertexArrays vertices, const Vert
   return Status::success();
 }
 
-Status bounce_start(const BounceInput& in, BounceStart& out) {
+Status bounce_emitters(const BounceInput& in, BounceStart& out) {
   VertexArrays vertices = in.vertices;
+  vertices.light_visibility = nullptr;  // no lights
   vertices.ambient_occlusion = nullptr;
   out.sides = bounce_sides(in);
+  if (Status st = lit_rgb(emission_scene(*in.scene), vertices, in.by, in.shade, in.by.materials, out.emission); !st)
+    return st;
+  for (double& e : out.emission) e = std::isfinite(e) ? e : 0.0;
+  out.emits = std::any_of(out.emission.begin(), out.emission.end(), [](double e) { return e != 0.0; });
+  return Status::success();
+}
+
+Status bounce_start(const BounceInput& in, BounceStart& out) {
+  if (out.sides.front.empty() && in.geometry_triangles > 0)
+    if (Status st = bounce_emitters(in, out); !st) return st;
+  VertexArrays vertices = in.vertices;
+  vertices.ambient_occlusion = nullptr;
   // L_0, with the file's materials as they are.
   if (Status st = lit_rgb(leaving_scene(*in.scene), vertices, in.by, in.shade, in.by.materials, out.direct); !st)
     return st;
+  if (out.emission.size() != out.direct.size()) out.emission.assign(out.direct.size(), 0.0);
+  out.lit = true;
   return diffuse_reflectance(*in.scene, vertices, in.by, in.shade, out.albedo);
+}
+
+std::optional<GatherEmission> gather_emission(const BounceSides& sides, const std::vector<double>& emission, bool emits) {
+  if (!emits) return std::nullopt;
+  return GatherEmission{sides.front.data(), sides.back.data(), emission.data(), emission.size() / 3};
 }
 
 void add_finite_rgb(const std::vector<double>& light, std::size_t count, float* rgba) {
@@ -123,7 +153,8 @@ void add_finite_rgb(const std::vector<double>& light, std::size_t count, float* 
 
 void add_bounce_light(const BounceInput& in, const BounceStart& start, bool clamp, std::vector<float>& rgba) {
   if (in.bounces <= 0 || !in.hits || in.hits->samples == 0) return;
-  add_finite_rgb(bounce_light(*in.hits, start.sides, start.direct, start.albedo, in.scene->environment, in.bounces),
+  add_finite_rgb(bounce_light(*in.hits, start.sides, start.direct, start.albedo, start.emission,
+                              in.scene->environment, in.bounces),
                  in.vertices.count, rgba.data());
   if (clamp)
     for (float& v : rgba) v = std::clamp(v, 0.0f, 1.0f);

@@ -14,6 +14,7 @@
 #include "shade/shade_groups.h"
 
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 namespace litbake::detail {
@@ -40,13 +41,24 @@ Status diffuse_reflectance(const Scene& scene, VertexArrays vertices, const Vert
 
 // What the bounce iteration (rays/bounce.h) starts from, per vertex of
 // in.vertices: L_0 (the light leaving it before any bounce: emission and the
-// lights' diffuse terms with their shadows) and rho, 3 each, both lit by the
-// kernel, and the vertices each side of each geometry triangle sends from.
+// lights' diffuse terms with their shadows), its emission alone and rho, 3
+// each, lit by the kernel, and the vertices each side of each geometry
+// triangle sends from. bounce_emitters finds the sides and the emission
+// (what the gather rays' emitter samples need, before any ray);
+// bounce_start the rest, after the shadows (and the sides and emission too
+// where bounce_emitters has not run).
 struct BounceStart {
-  std::vector<double> direct, albedo;
+  std::vector<double> direct, emission, albedo;
   BounceSides sides;
+  bool emits = false;  // some vertex emits light
+  bool lit = false;    // bounce_start has run
 };
+Status bounce_emitters(const BounceInput& in, BounceStart& out);
 Status bounce_start(const BounceInput& in, BounceStart& out);
+
+// The emission `emission` (3 per vertex of `sides`) for the gather rays
+// (compute_visibility), or null where nothing emits (`emits` false).
+std::optional<GatherEmission> gather_emission(const BounceSides& sides, const std::vector<double>& emission, bool emits);
 
 // Adds `light` (3 per vertex) to the RGB of `count` RGBA colours, each sum
 // held in float range.

@@ -172,8 +172,9 @@ struct Pass {
   Layout layout;
   Visibility visibility;
   GatheredVertices gathered;
-  // With bounces: L_0, rho and the sides, lit once (by adaptive gathering's
-  // estimate in the rays stage, else by the shade stage).
+  // With bounces: the sides and the emission (before the gather rays), L_0
+  // and rho, lit once (by adaptive gathering's estimate in the rays stage,
+  // else by the shade stage).
   std::optional<BounceStart> bounce;
   ShadeOptions shade_options;
   std::vector<float> rgba;
@@ -276,11 +277,19 @@ Status rays_stage(Pass& p, BakeReport& report) {
   // hit at the first bounce, L_0 (bake/bounces.h), once the shadows are in.
   const glm::dvec3 environment(p.scene().environment);
   GatherEstimate estimate;
+  // With bounces, what the surfaces emit, for the emitter samples.
+  std::optional<GatherEmission> emission;
+  if (p.opt.rays.bounces > 0) {
+    ShadeInputs unlit;
+    shade_inputs(p, unlit);
+    if (Status s = bounce_emitters(bounce_input(p, unlit), p.bounce.emplace()); !s) return s;
+    emission = gather_emission(p.bounce->sides, p.bounce->emission, p.bounce->emits);
+  }
   if (p.opt.rays.noise > 0.0 && p.opt.rays.bounces > 0) {
     estimate.prepare = [&] {
       ShadeInputs shaded;
       shade_inputs(p, shaded);
-      return bounce_start(bounce_input(p, shaded), p.bounce.emplace());
+      return bounce_start(bounce_input(p, shaded), *p.bounce);
     };
     estimate.value = [&](std::uint32_t r, std::uint32_t triangle, float u, float v, float rgb[3]) {
       const BounceStart& b = *p.bounce;
@@ -290,14 +299,14 @@ Status rays_stage(Pass& p, BakeReport& report) {
     };
   }
   if (Status s = compute_visibility(geometry, receivers, p.lighting, rays, v.light, v.ao, &v.stats, &v.gather,
-                                    estimate.value ? &estimate : nullptr);
+                                    estimate.value ? &estimate : nullptr, emission ? &*emission : nullptr);
       !s)
     return s;
   if (p.opt.progress && !ended) p.opt.progress(BakeProgress{Stage::rays, p.engine.pass, 0, 0, seconds_since(t0)});
   report.stages.rays = seconds_since(t0);
   report.counts.shadow_rays = v.stats.shadow_rays;
   report.counts.ao_rays = v.stats.ao_rays;
-  if (p.opt.rays.bounces > 0) report.counts.bounce_rays = v.stats.gather_rays;
+  if (p.opt.rays.bounces > 0) report.counts.bounce_rays = v.stats.gather_rays + v.stats.emitter_rays;
   report.ao_noise = v.stats.ao_noise;
   report.shadow_noise = v.stats.shadow_noise;
   report.gather_noise = v.stats.gather_noise;
@@ -330,8 +339,9 @@ Status shade_stage(Pass& p, BakeReport& report) {
   if (in.vertices.ambient_occlusion && !p.opt.ao_to_alpha) p.ao_change = ao_change(p, in.vertices, in.by, in.colour);
   if (p.opt.rays.bounces > 0) {
     const BounceInput bounce = bounce_input(p, in);
-    if (!p.bounce)
-      if (Status s = bounce_start(bounce, p.bounce.emplace()); !s) return s;
+    if (!p.bounce) p.bounce.emplace();
+    if (!p.bounce->lit)
+      if (Status s = bounce_start(bounce, *p.bounce); !s) return s;
     add_bounce_light(bounce, *p.bounce, p.shade_options.clamp, p.rgba);
   }
   if (p.opt.ao_to_alpha)

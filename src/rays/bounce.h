@@ -10,6 +10,9 @@
 //            output vertex lights;
 //   L_k(v) = L_0(v) + rho(v) * G_k(v),  L_0 = emission + direct diffuse;
 //
+// (with the emitting triangles sampled directly, G_k's emitted part is
+// estimated once by the rays stage, GatherHits::emitted, and the rays see
+// L_{k-1} less its emission),
 // and the bake adds rho * G_N to each vertex's colour. Internal.
 #pragma once
 
@@ -29,17 +32,19 @@ namespace litbake::detail {
 // triangle t as seen from its front and its back, or kNoSide where no output
 // vertex lights that side (nothing leaves it).
 struct BounceSides {
-  static constexpr std::uint32_t kNoSide = 0xffffffffu;
+  static constexpr std::uint32_t kNoSide = GatherEmission::kNoSide;
   std::vector<std::uint32_t> front, back;
 };
 
 // Adds to `sum` what one gather ray sees: the light leaving the side of
 // `triangle` (GatherHits' entry, with its back flag) that it hit,
 // interpolated at barycentrics (u, v) from its corners' `leaving` (3 per
-// vertex); the environment where it hit nothing (GatherHits::miss); nothing
-// (black) on a side no vertex lights.
+// vertex), less their `emitted` where that is given (the emitters sampled
+// directly, GatherHits::emitted); the environment where it hit nothing
+// (GatherHits::miss); nothing (black) on a side no vertex lights.
 inline void add_hit_light(const BounceSides& sides, const std::vector<double>& leaving, const glm::dvec3& environment,
-                          std::uint32_t triangle, double u, double v, glm::dvec3& sum) {
+                          std::uint32_t triangle, double u, double v, glm::dvec3& sum,
+                          const std::vector<double>* emitted = nullptr) {
   if (triangle == GatherHits::miss) {
     sum += environment;
     return;
@@ -51,18 +56,28 @@ inline void add_hit_light(const BounceSides& sides, const std::vector<double>& l
   for (int k = 0; k < 3; ++k) {
     const double* l = &leaving[3 * std::size_t(corner[k])];
     sum += w[k] * glm::dvec3(l[0], l[1], l[2]);
+    if (emitted) {
+      const double* e = &(*emitted)[3 * std::size_t(corner[k])];
+      sum -= w[k] * glm::dvec3(e[0], e[1], e[2]);
+    }
   }
 }
 
-// G for every receiver (3 floats each, RGB) from the light leaving the
-// vertices (`leaving`, 3 per vertex of `sides`). Parallel over receivers.
+// G for every receiver (3 each, RGB) from the light leaving the vertices
+// (`leaving`, 3 per vertex of `sides`). Where the emitters were sampled
+// directly (hits.emitted not empty), G is the receiver's emitted light
+// (GatherHits::emitted) plus the mean of what its rays see less the
+// vertices' `emission` (3 per vertex), so that no emitted light is counted
+// twice. Parallel over receivers.
 void gather_light(const GatherHits& hits, const BounceSides& sides, const std::vector<double>& leaving,
-                  const glm::vec3& environment, std::vector<double>& gathered);
+                  const std::vector<double>& emission, const glm::vec3& environment, std::vector<double>& gathered);
 
 // The bounce light of `bounces` bounces, rho * G_N per receiver (3 per
 // receiver), where the receivers are the vertices of `sides` themselves:
-// `direct` is L_0 (3 per vertex), `albedo` rho (3 per vertex, in [0, 1]).
+// `direct` is L_0 (3 per vertex), `albedo` rho (3 per vertex, in [0, 1]),
+// `emission` the part of L_0 they emit (3 per vertex, gather_light).
 std::vector<double> bounce_light(const GatherHits& hits, const BounceSides& sides, const std::vector<double>& direct,
-                                 const std::vector<double>& albedo, const glm::vec3& environment, int bounces);
+                                 const std::vector<double>& albedo, const std::vector<double>& emission,
+                                 const glm::vec3& environment, int bounces);
 
 }  // namespace litbake::detail

@@ -62,6 +62,8 @@ constexpr unsigned kGatherBatch = 256;  // rays per rtcIntersect1M call
 
 using detail::hash3;
 using detail::mix32;
+using detail::owen_scramble;
+using detail::reverse_bits;
 using detail::net_pairs;
 using detail::NetPairs;
 using detail::Pattern;
@@ -1317,6 +1319,262 @@ std::uint64_t trace_gather_adaptive(const Context& c, RTCScene scene, const Gath
 }
 
 // ---------------------------------------------------------------------------
+// Emitting triangles sampled directly (GatherEmission): next event
+// estimation combined with the gather rays by multiple importance sampling
+// (Veach & Guibas 1995, the balance heuristic; PBRT 3rd ed., section
+// 14.3.1). Each receiver pairs its M gather rays, drawn with the density
+// p_b(w) = cos / pi over its hemisphere, with M points drawn on the emitting
+// triangles, triangle t with probability P(t) (its area times its brightest
+// corner) and uniformly over its area, whose density toward the receiver is
+// p_l(w) = P(t) / A_t * r^2 / cos_e. The emitted part of G (the cosine-
+// weighted mean of the emission seen) is then estimated by
+//   (1 / M) [sum over the rays that hit an emitting side of E p_b / (p_b + p_l)
+//          + sum over the points it sees of E p_b / (p_b + p_l)],
+// each term E times its sample's balance weight (f / p_l weighed by
+// p_l / (p_b + p_l) is E p_b / (p_b + p_l) for f = E cos / pi), unbiased for
+// any scene, and the gather rays bring back the rest of the light leaving
+// what they hit.
+
+// Emitters cover at most this share of the geometry's area to be sampled
+// directly.
+constexpr double kDirectEmitterShare = 0.25;
+
+struct Emitters {
+  const GatherEmission* emission = nullptr;
+  std::vector<std::uint32_t> triangle;  // the emitting geometry triangles
+  std::vector<double> cdf;              // triangle.size() + 1 entries, 0 to 1
+  // Per geometry triangle: P(t) / A_t, the density by area of a point drawn
+  // there (0 where nothing is drawn).
+  std::vector<double> density;
+  bool empty() const { return triangle.empty(); }
+};
+
+// The RGB that `side` (GatherEmission::front or back) of triangle t emits at
+// barycentrics (u, v) of its corners 1 and 2; 0 where no vertex lights it.
+glm::dvec3 emitted_at(const GatherEmission& em, const std::uint32_t* side, std::size_t t, double u, double v) {
+  const std::uint32_t* corner = side + 3 * t;
+  if (corner[0] == GatherEmission::kNoSide) return glm::dvec3(0.0);
+  const double w[3] = {1.0 - u - v, u, v};
+  glm::dvec3 e(0.0);
+  for (int k = 0; k < 3; ++k) {
+    const double* x = em.emission + 3 * std::size_t(corner[k]);
+    e += w[k] * glm::dvec3(x[0], x[1], x[2]);
+  }
+  return e;
+}
+
+// Triangle t's corners in double.
+std::array<glm::dvec3, 3> corners_of(const Context& c, std::size_t t) {
+  const std::uint32_t* tri = c.geo.triangles + 3 * t;
+  return {glm::dvec3(c.position(tri[0])), glm::dvec3(c.position(tri[1])), glm::dvec3(c.position(tri[2]))};
+}
+
+// The emitters of `em` where they qualify (kDirectEmitterShare), else none.
+Emitters emitters_of(const Context& c, const GatherEmission& em) {
+  Emitters out;
+  out.emission = &em;
+  const std::size_t nt = c.geo.triangle_count;
+  std::vector<double> power(nt, 0.0), area(nt, 0.0);
+  double total_area = 0.0, emitting_area = 0.0, total_power = 0.0;
+  for (std::size_t t = 0; t < nt; ++t) {
+    const std::array<glm::dvec3, 3> p = corners_of(c, t);
+    const double a = 0.5 * glm::length(glm::cross(p[1] - p[0], p[2] - p[0]));
+    if (!(a > 0.0) || !std::isfinite(a)) continue;
+    area[t] = a;
+    total_area += a;
+    double brightest = 0.0;
+    for (const std::uint32_t* side : {em.front, em.back})
+      for (int k = 0; k < 3; ++k)
+        if (side[3 * t + k] != GatherEmission::kNoSide)
+          for (int ch = 0; ch < 3; ++ch)
+            brightest = std::max(brightest, std::fabs(em.emission[3 * std::size_t(side[3 * t + k]) + ch]));
+    if (!(brightest > 0.0) || !std::isfinite(brightest)) continue;
+    power[t] = a * brightest;
+    emitting_area += a;
+    total_power += power[t];
+  }
+  if (!(emitting_area > 0.0) || emitting_area > kDirectEmitterShare * total_area || !std::isfinite(total_power))
+    return out;
+  out.density.assign(nt, 0.0);
+  out.cdf.push_back(0.0);
+  double sum = 0.0;
+  for (std::size_t t = 0; t < nt; ++t) {
+    if (power[t] == 0.0) continue;
+    out.triangle.push_back(std::uint32_t(t));
+    sum += power[t];
+    out.cdf.push_back(sum / total_power);
+    out.density[t] = power[t] / total_power / area[t];
+  }
+  out.cdf.back() = 1.0;
+  return out;
+}
+
+// The balance weight's share p_b / (p_b + p_l) of a sample along unit w
+// from a receiver whose hemisphere is about unit n, reaching the point y of
+// emitting triangle t (unit normal nt) at distance r.
+double emitter_share(const Emitters& em, std::size_t t, const glm::dvec3& n, const glm::dvec3& w,
+                     const glm::dvec3& nt, double r) {
+  const double p_b = std::max(0.0, glm::dot(n, w)) / std::numbers::pi;
+  const double cos_e = std::fabs(glm::dot(nt, w));
+  if (!(cos_e > 0.0)) return 0.0;  // the point is edge-on: p_l is infinite
+  const double p_l = em.density[t] * r * r / cos_e;
+  return p_b + p_l > 0.0 ? p_b / (p_b + p_l) : 1.0;
+}
+
+// Triangle t's unit normal (counter-clockwise), or 0.
+glm::dvec3 unit_normal(const std::array<glm::dvec3, 3>& p) {
+  const glm::dvec3 n = glm::cross(p[1] - p[0], p[2] - p[0]);
+  const double len = glm::length(n);
+  return len > 0.0 && std::isfinite(len) ? n / len : glm::dvec3(0.0);
+}
+
+// Emitter samples' shadow rays, tagged with their entry in `open`, which
+// gets 0 where the ray is occluded.
+class EmitterBatches : public SplitBatches<RTCRay, std::uint32_t, EmitterBatches, kOcclusionBatch> {
+ public:
+  EmitterBatches(const Context& c, RTCScene scene, RTCIntersectContext* contexts, std::vector<std::uint8_t>& open)
+      : SplitBatches(c), scene_(scene), contexts_(contexts), open_(open) {}
+  void trace_batch(int f, RTCRay* rays, const std::uint32_t* entry, unsigned n) {
+    rtcOccluded1M(scene_, &contexts_[f], rays, n, sizeof(RTCRay));
+    for (unsigned i = 0; i < n; ++i)
+      if (rays[i].tfar == -kInf) open_[entry[i]] = 0;
+  }
+
+ private:
+  RTCScene scene_;
+  RTCIntersectContext* contexts_;  // [0] unfiltered, [1] ignoring the faces around the receiver
+  std::vector<std::uint8_t>& open_;
+};
+
+// The emitted light each receiver's gather arrives at (GatherHits::emitted),
+// over its gather rays in `hits` and as many emitter samples, drawn from a
+// progressive sequence of their own (Sobol's first two dimensions, Owen-
+// scrambled per receiver). Returns the shadow rays traced.
+std::uint64_t trace_emitters(const Context& c, RTCScene scene, const Emitters& em, detail::ThrottledProgress& progress,
+                             GatherHits& hits) {
+  const GatherEmission& emission = *em.emission;
+  const std::size_t n = c.rec.count;
+  // Whether triangle t touches receiver r: its own face, or a face around its position.
+  const auto touches = [&c](std::uint32_t r, const Receiver& rv, std::size_t t) {
+    if (c.rec.positions) return t == c.rec.faces[r];
+    const std::uint32_t* id = &c.corner_id[3 * t];
+    return id[0] == rv.id || id[1] == rv.id || id[2] == rv.id;
+  };
+  hits.emitted.assign(3 * n, 0.0);
+  std::atomic<std::uint64_t> traced{0};
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 64), [&](const tbb::blocked_range<std::size_t>& range) {
+    detail::FlushDenormals ftz;
+    RTCIntersectContext ctx[2];
+    for (RTCIntersectContext& x : ctx) {
+      rtcInitIntersectContext(&x);
+      x.flags = RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
+    }
+    ctx[1].filter = ignore_incident_faces;
+    std::vector<std::uint8_t> open;
+    std::vector<glm::dvec3> light;  // per sample: what it brings where open
+    EmitterBatches batches(c, scene, ctx, open);
+    constexpr std::size_t kChunk = 16;  // receivers traced, then summed, together
+    std::array<std::uint32_t, kChunk + 1> first;
+    std::array<glm::dvec3, kChunk> sum;
+    for (std::size_t j0 = range.begin(); j0 < range.end(); j0 += kChunk) {
+      const std::size_t m = std::min(range.end(), j0 + kChunk) - j0;
+      open.clear();
+      light.clear();
+      std::uint64_t samples = 0;
+      for (std::size_t i = 0; i < m; ++i) {
+        const std::uint32_t r = c.order[j0 + i];
+        const Receiver rv = receiver_at(c, r);
+        const glm::dvec3 p(rv.p), nrm(hemisphere_frame(rv).w);
+        const std::uint64_t e0 = hits.begin(r), e1 = hits.end(r);
+        samples += e1 - e0;
+        // The gather rays' hits on emitting sides.
+        sum[i] = glm::dvec3(0.0);
+        for (std::uint64_t e = e0; e < e1; ++e) {
+          const std::uint32_t hit = hits.triangle[e];
+          if (hit == GatherHits::miss) continue;
+          const std::size_t t = hit & ~GatherHits::back;
+          if (em.density[t] == 0.0) continue;
+          const double u = hits.uv[2 * e], v = hits.uv[2 * e + 1];
+          const glm::dvec3 e_hit =
+              emitted_at(emission, (hit & GatherHits::back) ? emission.back : emission.front, t, u, v);
+          if (e_hit == glm::dvec3(0.0)) continue;
+          const std::array<glm::dvec3, 3> q = corners_of(c, t);
+          const glm::dvec3 d = (1.0 - u - v) * q[0] + u * q[1] + v * q[2] - p;
+          const double dist = glm::length(d);
+          // A hit on a face touching the receiver is that face at the
+          // receiver itself (gather_ray, ignore_incident_artefacts), where
+          // no emitter sample can reach (they meet it edge-on): all of it.
+          sum[i] += e_hit * (touches(r, rv, t) || !(dist > 0.0) ? 1.0
+                                                                 : emitter_share(em, t, nrm, d / dist, unit_normal(q), dist));
+        }
+        // The emitter samples, one per gather ray.
+        first[i] = std::uint32_t(light.size());
+        const Progressive seq(hash3(c.opt.seed, rv.seed, 0xE317E317u));
+        for (std::uint32_t k = 0; k < std::uint32_t(e1 - e0); ++k) {
+          // The sequence's first dimension (all 32 bits) picks the triangle
+          // and, stretched over the triangle's share, places the point with
+          // the second (PBRT 3rd ed., 13.6.5): a third dimension scrambled
+          // from the same radical inverse would be a function of the first.
+          float fu, fv;
+          seq.at(k, fu, fv);
+          const double s = double(owen_scramble(reverse_bits(k), seq.su)) * 0x1p-32;
+          const std::size_t at =
+              std::size_t(std::upper_bound(em.cdf.begin() + 1, em.cdf.end() - 1, s) - em.cdf.begin()) - 1;
+          const std::size_t t = em.triangle[at];
+          if (touches(r, rv, t)) continue;  // edge-on from the receiver: it sends nothing here
+          const double stretched =
+              std::clamp((s - em.cdf[at]) / (em.cdf[at + 1] - em.cdf[at]), 0.0, 0x1.fffffffffffffp-1);
+          const double root = std::sqrt(stretched), b1 = root * (1.0 - double(fv)), b2 = root * double(fv);
+          const std::array<glm::dvec3, 3> q = corners_of(c, t);
+          const glm::dvec3 y = (1.0 - b1 - b2) * q[0] + b1 * q[1] + b2 * q[2];
+          const glm::dvec3 d = y - p;
+          const double dist = glm::length(d);
+          if (!(dist > 0.0) || !std::isfinite(dist)) continue;
+          const glm::dvec3 w = d / dist, nt = unit_normal(q);
+          if (!(glm::dot(nrm, w) > 0.0)) continue;  // below the receiver's hemisphere
+          const bool back = glm::dot(w, nt) > 0.0;   // the ray runs along the normal: it meets the back
+          const glm::dvec3 e_y = emitted_at(emission, back ? emission.back : emission.front, t, b1, b2);
+          if (e_y == glm::dvec3(0.0)) continue;
+          const double share = emitter_share(em, t, nrm, w, nt, dist);
+          if (share == 0.0) continue;
+          // The shadow ray runs from the offset origin to the point itself
+          // (along w it would meet the emitter's plane short of the point
+          // where it arrives at a grazing angle) and stops short of it by
+          // the offsets and a relative margin for the rounding of a grazing
+          // hit's distance.
+          const glm::vec3 yf(y);
+          const float g_dot_d = glm::dot(rv.g, glm::vec3(w));
+          const glm::vec3 o = hemisphere_origin(rv, g_dot_d);
+          const float reach = glm::length(yf - o);
+          const float tfar = reach * (1.0f - 0x1p-16f) - c.offset(yf);
+          light.push_back(e_y * share);
+          open.push_back(1);
+          if (!(tfar > 0.0f)) continue;  // closer than the offsets: it sees the point
+          init_ray(batches.next(), o, (yf - o) / reach, tfar, rv.id);
+          batches.commit(needs_filter(c, rv.id, g_dot_d), std::uint32_t(light.size() - 1));
+        }
+        first[i + 1] = std::uint32_t(light.size());
+      }
+      batches.flush();
+      // Each receiver's open samples added in their order, so the sums do
+      // not depend on how the rays were batched.
+      for (std::size_t i = 0; i < m; ++i) {
+        const std::uint32_t r = c.order[j0 + i];
+        for (std::uint32_t s = first[i]; s < first[i + 1]; ++s)
+          if (open[s]) sum[i] += light[s];
+        const std::uint64_t count = hits.end(r) - hits.begin(r);
+        if (count) sum[i] /= double(count);
+        for (int ch = 0; ch < 3; ++ch) hits.emitted[3 * std::size_t(r) + ch] = sum[i][ch];
+      }
+      progress.add(samples);
+      progress.report(false);
+    }
+    traced += batches.traced();
+  });
+  return traced;
+}
+
+// ---------------------------------------------------------------------------
 // Preparation
 
 Status check_inputs(const Context& c) {
@@ -1472,7 +1730,8 @@ NoiseStats noise_stats(std::vector<float> errors) {
 
 Status compute_visibility(const RayGeometry& geometry, const RayReceivers& receivers, const PreparedLighting& lighting,
                           const RayOptions& options, std::vector<float>& light_visibility, std::vector<float>& ao,
-                          RayStats* stats, GatherHits* gather, const GatherEstimate* estimate) {
+                          RayStats* stats, GatherHits* gather, const GatherEstimate* estimate,
+                          const GatherEmission* emission) {
   light_visibility.clear();
   ao.clear();
   if (gather) *gather = GatherHits{};
@@ -1509,7 +1768,16 @@ Status compute_visibility(const RayGeometry& geometry, const RayReceivers& recei
   const std::uint64_t shadow_samples = count_samples(c, RayPass::shadows);
   const std::uint64_t ao_samples = count_samples(c, RayPass::ao);
   const std::uint64_t gather_samples = gathers ? std::uint64_t(options.bounce_samples) * n : 0;
-  const std::uint64_t total = shadow_samples + ao_samples + gather_samples;
+  if (gathers && emission && (!emission->front || !emission->back || !emission->emission))
+    return Status::error("rays: emission without arrays");
+  if (gathers && emission)
+    for (const std::uint32_t* side : {emission->front, emission->back})
+      for (std::size_t i = 0; i < 3 * geometry.triangle_count; ++i)
+        if (side[i] != GatherEmission::kNoSide && side[i] >= emission->vertex_count)
+          return Status::error("rays: emission vertex index out of range");
+  const Emitters emitters = gathers && emission ? emitters_of(c, *emission) : Emitters{};
+  const std::uint64_t emitter_samples = emitters.empty() ? 0 : gather_samples;
+  const std::uint64_t total = shadow_samples + ao_samples + gather_samples + emitter_samples;
   if (total == 0 || geometry.triangle_count == 0) {  // nothing can occlude, or nothing to trace
     if (stats) *stats = st;
     return Status::success();
@@ -1551,6 +1819,7 @@ Status compute_visibility(const RayGeometry& geometry, const RayReceivers& recei
     } else {
       st.gather_rays = trace_gather(c, es.scene(), progress, *gather);
     }
+    if (!emitters.empty()) st.emitter_rays = trace_emitters(c, es.scene(), emitters, progress, *gather);
     st.gather_s = seconds_since(t0);
     if (Status s = es.status("tracing rays"); !s) return s;
   }

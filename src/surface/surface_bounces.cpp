@@ -41,7 +41,6 @@ Status prepare_surface_bounces(const BakedSurface& surf, const PreparedLighting&
   rays.progress = nullptr;
   std::vector<float> visibility, ao;
   GatherHits hits;
-  if (Status s = compute_visibility(geometry, receivers, lighting, rays, visibility, ao, nullptr, &hits); !s) return s;
 
   const std::vector<std::int32_t> material = vertex_materials(surf);
   VertexMaterials by;
@@ -51,18 +50,28 @@ Status prepare_surface_bounces(const BakedSurface& surf, const PreparedLighting&
   const std::vector<std::uint32_t> triangles(surf.triangles, surf.triangles + 3 * surf.triangle_count);
   const std::vector<std::uint8_t> back = surf.back ? std::vector<std::uint8_t>(surf.back, surf.back + surf.vertex_count)
                                                    : std::vector<std::uint8_t>{};
-  const VertexArrays vertices{surf.positions, surf.normals, surf.input_colors, surf.vertex_count,
-                              visibility.empty() ? nullptr : visibility.data(), nullptr};
-  const BounceInput in{lighting.scene, vertices, by, options.shade, &triangles, front_count(surf), surf.faces_per_side,
-                       &back, &hits, rays.bounces};
+  VertexArrays vertices{surf.positions, surf.normals, surf.input_colors, surf.vertex_count, nullptr, nullptr};
+  BounceInput in{lighting.scene, vertices, by, options.shade, &triangles, front_count(surf), surf.faces_per_side,
+                 &back, &hits, rays.bounces};
+  // The emission first (the gather rays sample the emitters), then the rays,
+  // then L_0 with their shadows.
   BounceStart start;
+  if (Status s = bounce_emitters(in, start); !s) return s;
+  const std::optional<GatherEmission> emission = gather_emission(start.sides, start.emission, start.emits);
+  if (Status s = compute_visibility(geometry, receivers, lighting, rays, visibility, ao, nullptr, &hits, nullptr,
+                                    emission ? &*emission : nullptr);
+      !s)
+    return s;
+  in.vertices.light_visibility = visibility.empty() ? nullptr : visibility.data();
   if (Status s = bounce_start(in, start); !s) return s;
   // L_{N-1} = L_0 + rho G_{N-1}, the light of N - 1 bounces (L_0 itself for N = 1).
   out.sides = std::move(start.sides);
   out.leaving = std::move(start.direct);
+  out.emission = std::move(start.emission);
+  out.emits = start.emits;
   if (rays.bounces > 1) {
-    const std::vector<double> bounced =
-        bounce_light(hits, out.sides, out.leaving, start.albedo, lighting.scene->environment, rays.bounces - 1);
+    const std::vector<double> bounced = bounce_light(hits, out.sides, out.leaving, start.albedo, out.emission,
+                                                     lighting.scene->environment, rays.bounces - 1);
     for (std::size_t i = 0; i < out.leaving.size(); ++i) out.leaving[i] += bounced[i];
   }
   return Status::success();
@@ -87,7 +96,7 @@ GatherEstimate sample_gather_estimate(const PreparedLighting& lighting, const Su
 void add_sample_bounces(const PreparedLighting& lighting, const SurfaceBounces& bounces, const GatherHits& hits,
                         const std::vector<double>& rho, std::size_t count, float* rgba) {
   std::vector<double> gathered;
-  gather_light(hits, bounces.sides, bounces.leaving, lighting.scene->environment, gathered);
+  gather_light(hits, bounces.sides, bounces.leaving, bounces.emission, lighting.scene->environment, gathered);
   for (std::size_t i = 0; i < gathered.size(); ++i) gathered[i] *= rho[i];  // rho G_N, as bounce_light's
   add_finite_rgb(gathered, count, rgba);
 }

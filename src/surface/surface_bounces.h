@@ -24,7 +24,9 @@ namespace litbake::detail {
 // L_{N-1} on the surface's vertices and the sides their light leaves from.
 struct SurfaceBounces {
   BounceSides sides;
-  std::vector<double> leaving;  // 3 per surface vertex
+  std::vector<double> leaving;   // 3 per surface vertex
+  std::vector<double> emission;  // 3 per surface vertex: the part of `leaving` it emits
+  bool emits = false;            // some vertex emits light
 };
 
 // Traces the gather rays of the surface's vertices (and their shadow rays

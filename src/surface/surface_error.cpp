@@ -4,6 +4,7 @@
 // interpolated vertex colours.
 #include <litbake/surface_error.h>
 
+#include "bake/bounces.h"
 #include "base/timing.h"
 #include "shade/shade_groups.h"
 #include "surface/surface_bounces.h"
@@ -16,6 +17,7 @@
 #include <functional>
 #include <cmath>
 #include <numeric>
+#include <optional>
 
 namespace litbake {
 namespace {
@@ -79,7 +81,8 @@ glm::vec<N, float> lerp(const float* a, const std::uint32_t* tri, float b1, floa
 // triangles; `lit` hears of the block's progress as samples, s0 + the share
 // of the block's rays traced.
 Status trace_block(const BakedSurface& surf, const PreparedLighting& lighting, const SurfaceErrorOptions& opt,
-                   std::size_t s0, SampleBlock& b, const SamplesLit& lit, const GatherEstimate* estimate) {
+                   std::size_t s0, SampleBlock& b, const SamplesLit& lit, const GatherEstimate* estimate,
+                   const GatherEmission* emission) {
   b.visibility.clear();
   b.ao.clear();
   if (!opt.rays.shadows && opt.rays.ao_samples <= 0 && opt.rays.bounces <= 0) return Status::success();
@@ -97,7 +100,7 @@ Status trace_block(const BakedSurface& surf, const PreparedLighting& lighting, c
   receivers.positions = b.positions.data();
   receivers.faces = b.faces.data();
   return compute_visibility(geometry, receivers, lighting, rays, b.visibility, b.ao, nullptr,
-                            opt.rays.bounces > 0 ? &b.hits : nullptr, estimate);
+                            opt.rays.bounces > 0 ? &b.hits : nullptr, estimate, emission);
 }
 
 // Lights samples [s0, s1) into block.truth (4 per sample), one kernel call
@@ -150,7 +153,12 @@ Status light_block(const BakedSurface& surf, const PreparedLighting& lighting, c
     if (Status s = detail::sample_reflectance(lighting, opt, points, materials, rho); !s) return s;
     if (opt.rays.noise > 0.0) estimate = detail::sample_gather_estimate(lighting, *bounces, rho);
   }
-  if (Status s = trace_block(surf, lighting, opt, s0, b, lit, estimate.value ? &estimate : nullptr); !s) return s;
+  const std::optional<GatherEmission> emission =
+      bounces ? detail::gather_emission(bounces->sides, bounces->emission, bounces->emits) : std::nullopt;
+  if (Status s = trace_block(surf, lighting, opt, s0, b, lit, estimate.value ? &estimate : nullptr,
+                             emission ? &*emission : nullptr);
+      !s)
+    return s;
   const VertexArrays in{b.positions.data(),
                         b.normals.data(),
                         surf.input_colors ? b.colors.data() : nullptr,

@@ -279,13 +279,16 @@ TEST(Bounces, TheSceneKeyEnvironment) {
 // above hold at every sample, not only at the vertices.
 
 // The truth of `m` baked under `scene` with `o`'s rays, at its samples.
-std::vector<float> truth_of(const BakedMesh& m, const Scene& scene, const BakeOptions& o, SurfaceSamples& samples) {
+// `input_colors`: the colour material's colours per vertex of m, if any.
+std::vector<float> truth_of(const BakedMesh& m, const Scene& scene, const BakeOptions& o, SurfaceSamples& samples,
+                            const std::vector<float>* input_colors = nullptr) {
   PreparedLighting lighting;
   EXPECT_TRUE(prepare_lighting(scene, lighting).ok);
   SurfaceErrorOptions so;
   so.rays = o.rays;
   so.shade.clamp = o.clamp;
-  const BakedSurface s = surface_of(m);
+  BakedSurface s = surface_of(m);
+  if (input_colors) s.input_colors = input_colors->data();
   samples = surface_samples(s.positions, s.triangles, s.triangle_count, 4.0);
   std::vector<float> truth;
   EXPECT_TRUE(surface_truth(s, lighting, so, samples, truth).ok);
@@ -589,6 +592,180 @@ TEST(AdaptiveGather, SameForAnyThreadCountAndCappedByMaxSamples) {
   const std::uint64_t rays = *capped.report.counts.bounce_rays;
   EXPECT_LE(rays, 12u * m.vertex_count());
   EXPECT_GT(rays, 8u * m.vertex_count());
+}
+
+}  // namespace
+
+// Emitting triangles sampled directly (GatherEmission: next event
+// estimation with the balance heuristic), where the emitters cover at most a
+// quarter of the area. The closed form is the view factor again, now of a
+// rectangle that need not lie over the point: with C(a, b) the corner factor
+// above, odd in a and in b, a rectangle [x0, x1] x [y0, y1] at height h seen
+// from the origin has C(x1, y1) - C(x0, y1) - C(x1, y0) + C(x0, y0).
+namespace {
+
+double rectangle_view_factor(double x0, double x1, double y0, double y1, double h) {
+  const auto C = [h](double a, double b) {
+    if (a == 0.0 || b == 0.0) return 0.0;
+    return std::copysign(1.0, a) * std::copysign(1.0, b) * corner_view_factor(std::fabs(a), std::fabs(b), h);
+  };
+  return C(x1, y1) - C(x0, y1) - C(x1, y0) + C(x0, y0);
+}
+
+// A lower square `lower` wide facing up and an upper one `upper` wide at
+// `height` facing down, the upper one emitting `e` through the colour
+// material (vertex colours: black below, e above), both reflecting rho.
+struct EmitterScene {
+  Mesh mesh;
+  Scene scene;
+  double e, rho, half, height;
+};
+
+EmitterScene small_emitter(float lower, float upper, float height, double e = 1.0, double rho = 0.5) {
+  EmitterScene s;
+  s.mesh = make_plane(8, lower);
+  const std::size_t below = s.mesh.vertex_count();
+  append(s.mesh, inside_out(make_plane(4, upper)), glm::vec3(0.0f, 0.0f, height));
+  s.mesh.colors.assign(4 * s.mesh.vertex_count(), 1.0f);
+  for (std::size_t v = 0; v < s.mesh.vertex_count(); ++v)
+    for (int c = 0; c < 3; ++c) s.mesh.colors[4 * v + c] = v < below ? 0.0f : float(e);
+  s.scene = dark_scene(glm::vec3(0.0f), glm::vec3(float(rho)));
+  s.scene.color_material = ColorMaterial::emission;
+  s.e = e;
+  s.rho = rho;
+  s.half = upper / 2.0;
+  s.height = height;
+  return s;
+}
+
+// The RMS and the largest error, in 8-bit steps, of the lower square's
+// vertices against rho e F (their only light after one bounce).
+void lower_errors(const EmitterScene& s, const BakedMesh& m, double& rms, double& worst, std::size_t& lower) {
+  double sum = 0.0;
+  rms = worst = 0.0;
+  lower = 0;
+  for (std::size_t v = 0; v < m.vertex_count(); ++v) {
+    const glm::vec3 p(m.positions[3 * v], m.positions[3 * v + 1], m.positions[3 * v + 2]);
+    if (p.z != 0.0f) continue;
+    const double F = rectangle_view_factor(-s.half - p.x, s.half - p.x, -s.half - p.y, s.half - p.y, s.height);
+    const double err = 255.0 * (double(m.colors[4 * v]) - s.rho * s.e * F);
+    sum += err * err;
+    worst = std::max(worst, std::fabs(err));
+    ++lower;
+  }
+  rms = lower ? std::sqrt(sum / double(lower)) : 0.0;
+}
+
+TEST(EmitterSamples, ASmallEmitterOverAPlaneGivesEachVertexItsViewFactor) {
+  // A 0.5 x 0.5 emitter 1 above a 2 x 2 plane (5.9% of the area): F is
+  // 0.073 at the centre, where 64 cosine-weighted rays alone would have a
+  // standard error of 255 rho e sqrt(F (1 - F) / 64) = 4.1 steps. By hand,
+  // the same bake without the emitter samples is checked to be that noisy
+  // (the larger emitter below covers half the area: no samples).
+  const EmitterScene s = small_emitter(2.0f, 0.5f, 1.0f);
+  BakeResult r;
+  ASSERT_TRUE(bake_mesh(s.mesh, s.scene, bounce_options(1, 64), r).ok);
+  double rms, worst;
+  std::size_t lower;
+  lower_errors(s, r.mesh, rms, worst, lower);
+  ASSERT_EQ(lower, 81u);
+  EXPECT_LT(rms, 0.2) << "worst " << worst;
+  EXPECT_LT(worst, 0.6);
+  // Every gather ray came with one emitter sample where the emitter is above
+  // the receiver's horizon (all of the lower square's, none of the upper's).
+  const std::uint64_t gather = 64 * s.mesh.vertex_count();
+  EXPECT_GT(*r.report.counts.bounce_rays, gather + 64 * 80);
+  EXPECT_LE(*r.report.counts.bounce_rays, gather + 64 * 81);
+  // The emitter's own vertices: e, the lower square sends nothing back yet.
+  for (std::size_t v = 0; v < r.mesh.vertex_count(); ++v)
+    if (r.mesh.positions[3 * v + 2] != 0.0f) EXPECT_NEAR(r.mesh.colors[4 * v], s.e, 1e-6);
+
+  // An emitter as large as the plane (half the area) is not sampled: the
+  // gather rays alone, as noisy as the binomial says.
+  const EmitterScene big = small_emitter(2.0f, 2.0f, 1.0f);
+  BakeResult plain;
+  ASSERT_TRUE(bake_mesh(big.mesh, big.scene, bounce_options(1, 64), plain).ok);
+  EXPECT_EQ(*plain.report.counts.bounce_rays, 64 * big.mesh.vertex_count());
+}
+
+TEST(EmitterSamples, ALargeNearEmitterWeighsBothSamplings) {
+  // A 2 x 2 emitter 0.25 above an 8 x 8 plane (5.9% of the area): below it
+  // F is up to 0.80 and the gather rays find it often, so both samplings
+  // carry weight; outside it F falls to 0.0005.
+  const EmitterScene s = small_emitter(8.0f, 2.0f, 0.25f);
+  for (int samples : {64, 256}) {
+    BakeResult r;
+    ASSERT_TRUE(bake_mesh(s.mesh, s.scene, bounce_options(1, samples), r).ok);
+    double rms, worst;
+    std::size_t lower;
+    lower_errors(s, r.mesh, rms, worst, lower);
+    ASSERT_EQ(lower, 81u);
+    EXPECT_LT(rms, samples == 64 ? 1.0 : 0.5) << samples << " samples, worst " << worst;
+    EXPECT_LT(worst, samples == 64 ? 3.0 : 1.5) << samples << " samples";
+  }
+}
+
+TEST(EmitterSamples, AnOccluderBlocksBothSamplings) {
+  // A black square 1.2 wide at height 0.5 between the plane's centre and a
+  // 0.5 x 0.5 emitter at height 1: the centre sees neither the emitter nor
+  // any light (the occluder reflects nothing that is lit at one bounce).
+  EmitterScene s = small_emitter(2.0f, 0.5f, 1.0f);
+  const std::size_t before = s.mesh.vertex_count();
+  append(s.mesh, inside_out(make_plane(2, 1.2f)), glm::vec3(0.0f, 0.0f, 0.5f));
+  s.mesh.colors.resize(4 * s.mesh.vertex_count(), 0.0f);
+  for (std::size_t v = before; v < s.mesh.vertex_count(); ++v) s.mesh.colors[4 * v + 3] = 1.0f;
+  BakeResult r;
+  ASSERT_TRUE(bake_mesh(s.mesh, s.scene, bounce_options(1, 64), r).ok);
+  const std::size_t centre = vertex_at(r.mesh, glm::vec3(0.0f), glm::vec3(0, 0, 1));
+  EXPECT_EQ(r.mesh.colors[4 * centre], 0.0f);
+  // A corner of the plane sees the emitter past the occluder's edge.
+  const std::size_t corner = vertex_at(r.mesh, glm::vec3(1.0f, 1.0f, 0.0f), glm::vec3(0, 0, 1));
+  EXPECT_GT(r.mesh.colors[4 * corner], 0.0f);
+}
+
+TEST(EmitterSamples, TheTruthSamplesTheEmittersAtEveryPoint) {
+  const EmitterScene s = small_emitter(2.0f, 0.5f, 1.0f);
+  const BakeOptions o = bounce_options(1, 64);
+  BakeResult r;
+  ASSERT_TRUE(bake_mesh(s.mesh, s.scene, o, r).ok);
+  ASSERT_EQ(r.mesh.vertex_count(), s.mesh.vertex_count());  // the output vertices are the input's
+  SurfaceSamples samples;
+  const std::vector<float> truth = truth_of(r.mesh, s.scene, o, samples, &s.mesh.colors);
+  double sum = 0.0, worst = 0.0;
+  std::size_t lower = 0;
+  for (std::size_t i = 0; i < samples.triangle.size(); ++i) {
+    const std::uint32_t* tri = &r.mesh.triangles[3 * std::size_t(samples.triangle[i])];
+    const float b1 = samples.bary[2 * i], b2 = samples.bary[2 * i + 1], b0 = 1.0f - b1 - b2;
+    glm::dvec3 p(0.0);
+    for (int k = 0; k < 3; ++k)
+      p += double(k == 0 ? b0 : k == 1 ? b1 : b2) *
+           glm::dvec3(r.mesh.positions[3 * tri[k]], r.mesh.positions[3 * tri[k] + 1], r.mesh.positions[3 * tri[k] + 2]);
+    if (p.z > 0.5) continue;
+    ++lower;
+    const double F = rectangle_view_factor(-s.half - p.x, s.half - p.x, -s.half - p.y, s.half - p.y, s.height);
+    const double err = 255.0 * (double(truth[3 * i]) - s.rho * s.e * F);
+    sum += err * err;
+    worst = std::max(worst, std::fabs(err));
+  }
+  ASSERT_GT(lower, 500u);
+  EXPECT_LT(std::sqrt(sum / double(lower)), 0.2) << "worst " << worst;
+  EXPECT_LT(worst, 0.6);
+}
+
+TEST(EmitterSamples, WithANoiseBoundAndForAnyThreadCount) {
+  const EmitterScene s = small_emitter(8.0f, 2.0f, 0.25f);
+  BakeOptions o = bounce_options(1, 16);
+  o.rays.noise = 1.0;
+  o.rays.max_samples = 1 << 12;
+  BakeResult r;
+  ASSERT_TRUE(bake_mesh(s.mesh, s.scene, o, r).ok);
+  double rms, worst;
+  std::size_t lower;
+  lower_errors(s, r.mesh, rms, worst, lower);
+  EXPECT_LE(rms, 1.0) << "worst " << worst;
+  EXPECT_LE(worst, 5.0);
+  expect_same_for_one_and_two_threads(s.mesh, s.scene, bounce_options(2, 16));
+  expect_same_for_one_and_two_threads(s.mesh, s.scene, o);
 }
 
 }  // namespace
