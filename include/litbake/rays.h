@@ -163,19 +163,19 @@ struct GatherHits {
   // and 2 (corner 0's is 1 - u - v); 0 for a miss.
   std::vector<float> uv;
   // Where the emitting triangles are sampled directly (GatherEmission): 3
-  // per receiver, the emitted light its gather arrives at, the mean over
-  // its rays and as many emitter samples of each one's share by the balance
-  // heuristic; its rays then bring back only the light the hit side does
-  // not emit. Empty: the rays bring back all of it.
+  // per receiver, the emitted light its gather arrives at, its gather rays'
+  // and its emitter samples' shares by the balance heuristic; its rays then
+  // bring back only the light the hit side does not emit. Empty: the rays
+  // bring back all of it.
   std::vector<double> emitted;
 };
 
 // What the surfaces emit, for sampling the emitting triangles directly in
 // the bounce gathering (next event estimation with multiple importance
-// sampling; docs/lighting-model.md, "Bounces"): each gather ray is paired
-// with a point drawn on an emitting triangle with a probability in
-// proportion to the triangle's area times its brightest corner, and a shadow
-// ray toward it. Only where the emitting triangles cover at most a quarter
+// sampling; docs/lighting-model.md, "Bounces"): for every two gather rays a
+// receiver draws a point on an emitting triangle, with a probability in
+// proportion to the triangle's area times its brightest corner, and traces a
+// shadow ray toward it. Only where the emitting triangles cover at most a quarter
 // of the geometry's area: where they cover more, the gather rays find them
 // often (inside a closed emitting sphere, every ray does, exactly).
 struct GatherEmission {

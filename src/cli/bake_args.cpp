@@ -91,8 +91,8 @@ void add_rays(CLI::App* bake, BakeArgs& a) {
              "none; rays that hit nothing see the scene's \"environment\")",
              group, "N");
   add_number(bake, "--bounce-samples", a.bounce_samples,
-             "With --bounces: cosine-weighted gather rays per vertex, traced once for every bounce, each paired "
-             "with a point on the emitting triangles where they cover at most a quarter of the area (default 64)",
+             "With --bounces: cosine-weighted gather rays per vertex, traced once for every bounce, and a point on "
+             "the emitting triangles for every two where they cover at most a quarter of the area (default 64)",
              group, "N");
   bake->add_flag("--write-ao", a.write_ao, "Also write the AO factor as a vertex attribute (PLY float ao, glTF _AO)")
       ->group(group);

@@ -1322,31 +1322,47 @@ std::uint64_t trace_gather_adaptive(const Context& c, RTCScene scene, const Gath
 // Emitting triangles sampled directly (GatherEmission): next event
 // estimation combined with the gather rays by multiple importance sampling
 // (Veach & Guibas 1995, the balance heuristic; PBRT 3rd ed., section
-// 14.3.1). Each receiver pairs its M gather rays, drawn with the density
-// p_b(w) = cos / pi over its hemisphere, with M points drawn on the emitting
-// triangles, triangle t with probability P(t) (its area times its brightest
-// corner) and uniformly over its area, whose density toward the receiver is
-// p_l(w) = P(t) / A_t * r^2 / cos_e. The emitted part of G (the cosine-
-// weighted mean of the emission seen) is then estimated by
-//   (1 / M) [sum over the rays that hit an emitting side of E p_b / (p_b + p_l)
-//          + sum over the points it sees of E p_b / (p_b + p_l)],
-// each term E times its sample's balance weight (f / p_l weighed by
-// p_l / (p_b + p_l) is E p_b / (p_b + p_l) for f = E cos / pi), unbiased for
-// any scene, and the gather rays bring back the rest of the light leaving
-// what they hit.
+// 14.3.1). Each receiver's n_b gather rays, drawn with the density
+// p_b(w) = cos / pi over its hemisphere, are combined with n_l points drawn
+// on the emitting triangles, triangle t with probability P(t) (its area
+// times its brightest corner) and uniformly over its area, whose density
+// toward the receiver is p_l(w) = P(t) / A_t * r^2 / cos_e. The emitted part
+// of G (the cosine-weighted mean of the emission seen) is then estimated by
+//   sum over the rays that hit an emitting side of E p_b / (n_b p_b + n_l p_l)
+//   + sum over the points it sees of E p_b / (n_b p_b + n_l p_l),
+// each term a sample's f / p_s over its own count n_s weighed by the balance
+// heuristic n_s p_s / (n_b p_b + n_l p_l), f = E cos / pi: unbiased for any
+// scene, and the gather rays bring back the rest of the light leaving what
+// they hit.
 
 // Emitters cover at most this share of the geometry's area to be sampled
 // directly.
 constexpr double kDirectEmitterShare = 0.25;
 
+// A receiver draws one emitter sample per kRaysPerEmitterSample gather
+// rays (at least one). Measured on the Cornell box refined with least
+// squares (docs/surface-error.md): one per ray, RMS 0.917 in 31.1 s; one per
+// two, 0.923 in 27.3 s; one per four, 1.038 in 23.7 s.
+constexpr std::uint64_t kRaysPerEmitterSample = 2;
+
+std::uint32_t emitter_samples_for(std::uint64_t rays) {
+  return rays ? std::uint32_t(std::max<std::uint64_t>(1, (rays + kRaysPerEmitterSample - 1) / kRaysPerEmitterSample)) : 0;
+}
+
+// One emitting geometry triangle, as its samples read it.
+struct Emitter {
+  std::uint32_t triangle = 0;
+  glm::dvec3 p0{0.0}, e1{0.0}, e2{0.0};  // corner 0 and the edges to corners 1 and 2
+  glm::dvec3 normal{0.0};                // unit, counter-clockwise
+  double density = 0.0;                  // P(t) / A_t: the density by area of a point drawn there
+};
+
 struct Emitters {
   const GatherEmission* emission = nullptr;
-  std::vector<std::uint32_t> triangle;  // the emitting geometry triangles
-  std::vector<double> cdf;              // triangle.size() + 1 entries, 0 to 1
-  // Per geometry triangle: P(t) / A_t, the density by area of a point drawn
-  // there (0 where nothing is drawn).
-  std::vector<double> density;
-  bool empty() const { return triangle.empty(); }
+  std::vector<Emitter> list;
+  std::vector<double> cdf;      // list.size() + 1 entries, 0 to 1
+  std::vector<std::int32_t> of;  // per geometry triangle: its entry in list, or -1
+  bool empty() const { return list.empty(); }
 };
 
 // The RGB that `side` (GatherEmission::front or back) of triangle t emits at
@@ -1363,12 +1379,6 @@ glm::dvec3 emitted_at(const GatherEmission& em, const std::uint32_t* side, std::
   return e;
 }
 
-// Triangle t's corners in double.
-std::array<glm::dvec3, 3> corners_of(const Context& c, std::size_t t) {
-  const std::uint32_t* tri = c.geo.triangles + 3 * t;
-  return {glm::dvec3(c.position(tri[0])), glm::dvec3(c.position(tri[1])), glm::dvec3(c.position(tri[2]))};
-}
-
 // The emitters of `em` where they qualify (kDirectEmitterShare), else none.
 Emitters emitters_of(const Context& c, const GatherEmission& em) {
   Emitters out;
@@ -1377,8 +1387,9 @@ Emitters emitters_of(const Context& c, const GatherEmission& em) {
   std::vector<double> power(nt, 0.0), area(nt, 0.0);
   double total_area = 0.0, emitting_area = 0.0, total_power = 0.0;
   for (std::size_t t = 0; t < nt; ++t) {
-    const std::array<glm::dvec3, 3> p = corners_of(c, t);
-    const double a = 0.5 * glm::length(glm::cross(p[1] - p[0], p[2] - p[0]));
+    const std::uint32_t* tri = c.geo.triangles + 3 * t;
+    const glm::dvec3 p0(c.position(tri[0]));
+    const double a = 0.5 * glm::length(glm::cross(glm::dvec3(c.position(tri[1])) - p0, glm::dvec3(c.position(tri[2])) - p0));
     if (!(a > 0.0) || !std::isfinite(a)) continue;
     area[t] = a;
     total_area += a;
@@ -1395,37 +1406,40 @@ Emitters emitters_of(const Context& c, const GatherEmission& em) {
   }
   if (!(emitting_area > 0.0) || emitting_area > kDirectEmitterShare * total_area || !std::isfinite(total_power))
     return out;
-  out.density.assign(nt, 0.0);
+  out.of.assign(nt, -1);
   out.cdf.push_back(0.0);
   double sum = 0.0;
   for (std::size_t t = 0; t < nt; ++t) {
     if (power[t] == 0.0) continue;
-    out.triangle.push_back(std::uint32_t(t));
+    const std::uint32_t* tri = c.geo.triangles + 3 * t;
+    Emitter e;
+    e.triangle = std::uint32_t(t);
+    e.p0 = glm::dvec3(c.position(tri[0]));
+    e.e1 = glm::dvec3(c.position(tri[1])) - e.p0;
+    e.e2 = glm::dvec3(c.position(tri[2])) - e.p0;
+    e.normal = glm::normalize(glm::cross(e.e1, e.e2));  // the area is above 0
+    e.density = power[t] / total_power / area[t];
+    out.of[t] = std::int32_t(out.list.size());
+    out.list.push_back(e);
     sum += power[t];
     out.cdf.push_back(sum / total_power);
-    out.density[t] = power[t] / total_power / area[t];
   }
   out.cdf.back() = 1.0;
   return out;
 }
 
-// The balance weight's share p_b / (p_b + p_l) of a sample along unit w
-// from a receiver whose hemisphere is about unit n, reaching the point y of
-// emitting triangle t (unit normal nt) at distance r.
-double emitter_share(const Emitters& em, std::size_t t, const glm::dvec3& n, const glm::dvec3& w,
-                     const glm::dvec3& nt, double r) {
+// What E times adds to G for one sample along unit w, of either sampling,
+// from a receiver whose hemisphere is about unit n with n_b gather rays and
+// n_l emitter samples, reaching emitter e at distance r: p_b / (n_b p_b +
+// n_l p_l), the balance heuristic n_s p_s / (n_b p_b + n_l p_l) times the
+// sample's f / p_s over its own count n_s, f = E cos / pi = E p_b.
+double emitter_weight(const Emitter& e, const glm::dvec3& n, const glm::dvec3& w, double r, double n_b, double n_l) {
   const double p_b = std::max(0.0, glm::dot(n, w)) / std::numbers::pi;
-  const double cos_e = std::fabs(glm::dot(nt, w));
+  const double cos_e = std::fabs(glm::dot(e.normal, w));
   if (!(cos_e > 0.0)) return 0.0;  // the point is edge-on: p_l is infinite
-  const double p_l = em.density[t] * r * r / cos_e;
-  return p_b + p_l > 0.0 ? p_b / (p_b + p_l) : 1.0;
-}
-
-// Triangle t's unit normal (counter-clockwise), or 0.
-glm::dvec3 unit_normal(const std::array<glm::dvec3, 3>& p) {
-  const glm::dvec3 n = glm::cross(p[1] - p[0], p[2] - p[0]);
-  const double len = glm::length(n);
-  return len > 0.0 && std::isfinite(len) ? n / len : glm::dvec3(0.0);
+  const double p_l = e.density * r * r / cos_e;
+  const double den = n_b * p_b + n_l * p_l;
+  return den > 0.0 ? p_b / den : 1.0 / n_b;
 }
 
 // Emitter samples' shadow rays, tagged with their entry in `open`, which
@@ -1486,6 +1500,8 @@ std::uint64_t trace_emitters(const Context& c, RTCScene scene, const Emitters& e
         const Receiver rv = receiver_at(c, r);
         const glm::dvec3 p(rv.p), nrm(hemisphere_frame(rv).w);
         const std::uint64_t e0 = hits.begin(r), e1 = hits.end(r);
+        const std::uint32_t emitter_samples = emitter_samples_for(e1 - e0);
+        const double n_b = double(e1 - e0), n_l = double(emitter_samples);
         samples += e1 - e0;
         // The gather rays' hits on emitting sides.
         sum[i] = glm::dvec3(0.0);
@@ -1493,24 +1509,24 @@ std::uint64_t trace_emitters(const Context& c, RTCScene scene, const Emitters& e
           const std::uint32_t hit = hits.triangle[e];
           if (hit == GatherHits::miss) continue;
           const std::size_t t = hit & ~GatherHits::back;
-          if (em.density[t] == 0.0) continue;
+          if (em.of[t] < 0) continue;
           const double u = hits.uv[2 * e], v = hits.uv[2 * e + 1];
           const glm::dvec3 e_hit =
               emitted_at(emission, (hit & GatherHits::back) ? emission.back : emission.front, t, u, v);
           if (e_hit == glm::dvec3(0.0)) continue;
-          const std::array<glm::dvec3, 3> q = corners_of(c, t);
-          const glm::dvec3 d = (1.0 - u - v) * q[0] + u * q[1] + v * q[2] - p;
+          const Emitter& emitter = em.list[std::size_t(em.of[t])];
+          const glm::dvec3 d = emitter.p0 + u * emitter.e1 + v * emitter.e2 - p;
           const double dist = glm::length(d);
           // A hit on a face touching the receiver is that face at the
           // receiver itself (gather_ray, ignore_incident_artefacts), where
           // no emitter sample can reach (they meet it edge-on): all of it.
-          sum[i] += e_hit * (touches(r, rv, t) || !(dist > 0.0) ? 1.0
-                                                                 : emitter_share(em, t, nrm, d / dist, unit_normal(q), dist));
+          sum[i] += e_hit * (touches(r, rv, t) || !(dist > 0.0) ? 1.0 / n_b
+                                                                 : emitter_weight(emitter, nrm, d / dist, dist, n_b, n_l));
         }
-        // The emitter samples, one per gather ray.
+        // The emitter samples.
         first[i] = std::uint32_t(light.size());
         const Progressive seq(hash3(c.opt.seed, rv.seed, 0xE317E317u));
-        for (std::uint32_t k = 0; k < std::uint32_t(e1 - e0); ++k) {
+        for (std::uint32_t k = 0; k < emitter_samples; ++k) {
           // The sequence's first dimension (all 32 bits) picks the triangle
           // and, stretched over the triangle's share, places the point with
           // the second (PBRT 3rd ed., 13.6.5): a third dimension scrambled
@@ -1520,22 +1536,22 @@ std::uint64_t trace_emitters(const Context& c, RTCScene scene, const Emitters& e
           const double s = double(owen_scramble(reverse_bits(k), seq.su)) * 0x1p-32;
           const std::size_t at =
               std::size_t(std::upper_bound(em.cdf.begin() + 1, em.cdf.end() - 1, s) - em.cdf.begin()) - 1;
-          const std::size_t t = em.triangle[at];
+          const Emitter& emitter = em.list[at];
+          const std::size_t t = emitter.triangle;
           if (touches(r, rv, t)) continue;  // edge-on from the receiver: it sends nothing here
           const double stretched =
               std::clamp((s - em.cdf[at]) / (em.cdf[at + 1] - em.cdf[at]), 0.0, 0x1.fffffffffffffp-1);
           const double root = std::sqrt(stretched), b1 = root * (1.0 - double(fv)), b2 = root * double(fv);
-          const std::array<glm::dvec3, 3> q = corners_of(c, t);
-          const glm::dvec3 y = (1.0 - b1 - b2) * q[0] + b1 * q[1] + b2 * q[2];
+          const glm::dvec3 y = emitter.p0 + b1 * emitter.e1 + b2 * emitter.e2;
           const glm::dvec3 d = y - p;
           const double dist = glm::length(d);
           if (!(dist > 0.0) || !std::isfinite(dist)) continue;
-          const glm::dvec3 w = d / dist, nt = unit_normal(q);
+          const glm::dvec3 w = d / dist;
           if (!(glm::dot(nrm, w) > 0.0)) continue;  // below the receiver's hemisphere
-          const bool back = glm::dot(w, nt) > 0.0;   // the ray runs along the normal: it meets the back
+          const bool back = glm::dot(w, emitter.normal) > 0.0;  // the ray runs along the normal: it meets the back
           const glm::dvec3 e_y = emitted_at(emission, back ? emission.back : emission.front, t, b1, b2);
           if (e_y == glm::dvec3(0.0)) continue;
-          const double share = emitter_share(em, t, nrm, w, nt, dist);
+          const double share = emitter_weight(emitter, nrm, w, dist, n_b, n_l);
           if (share == 0.0) continue;
           // The shadow ray runs from the offset origin to the point itself
           // (along w it would meet the emitter's plane short of the point
@@ -1562,8 +1578,6 @@ std::uint64_t trace_emitters(const Context& c, RTCScene scene, const Emitters& e
         const std::uint32_t r = c.order[j0 + i];
         for (std::uint32_t s = first[i]; s < first[i + 1]; ++s)
           if (open[s]) sum[i] += light[s];
-        const std::uint64_t count = hits.end(r) - hits.begin(r);
-        if (count) sum[i] /= double(count);
         for (int ch = 0; ch < 3; ++ch) hits.emitted[3 * std::size_t(r) + ch] = sum[i][ch];
       }
       progress.add(samples);

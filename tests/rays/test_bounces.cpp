@@ -659,9 +659,8 @@ void lower_errors(const EmitterScene& s, const BakedMesh& m, double& rms, double
 TEST(EmitterSamples, ASmallEmitterOverAPlaneGivesEachVertexItsViewFactor) {
   // A 0.5 x 0.5 emitter 1 above a 2 x 2 plane (5.9% of the area): F is
   // 0.073 at the centre, where 64 cosine-weighted rays alone would have a
-  // standard error of 255 rho e sqrt(F (1 - F) / 64) = 4.1 steps. By hand,
-  // the same bake without the emitter samples is checked to be that noisy
-  // (the larger emitter below covers half the area: no samples).
+  // standard error of 255 rho e sqrt(F (1 - F) / 64) = 4.1 steps; with the
+  // emitter sampled every vertex is within a quarter of that.
   const EmitterScene s = small_emitter(2.0f, 0.5f, 1.0f);
   BakeResult r;
   ASSERT_TRUE(bake_mesh(s.mesh, s.scene, bounce_options(1, 64), r).ok);
@@ -669,13 +668,14 @@ TEST(EmitterSamples, ASmallEmitterOverAPlaneGivesEachVertexItsViewFactor) {
   std::size_t lower;
   lower_errors(s, r.mesh, rms, worst, lower);
   ASSERT_EQ(lower, 81u);
-  EXPECT_LT(rms, 0.2) << "worst " << worst;
-  EXPECT_LT(worst, 0.6);
-  // Every gather ray came with one emitter sample where the emitter is above
-  // the receiver's horizon (all of the lower square's, none of the upper's).
+  EXPECT_LT(rms, 0.25) << "worst " << worst;
+  EXPECT_LT(worst, 1.0);
+  // One emitter sample per two gather rays, each with a shadow ray where the
+  // emitter is above the receiver's horizon (all of the lower square's
+  // vertices, none of the upper's).
   const std::uint64_t gather = 64 * s.mesh.vertex_count();
-  EXPECT_GT(*r.report.counts.bounce_rays, gather + 64 * 80);
-  EXPECT_LE(*r.report.counts.bounce_rays, gather + 64 * 81);
+  EXPECT_GT(*r.report.counts.bounce_rays, gather + 32 * 80);
+  EXPECT_LE(*r.report.counts.bounce_rays, gather + 32 * 81);
   // The emitter's own vertices: e, the lower square sends nothing back yet.
   for (std::size_t v = 0; v < r.mesh.vertex_count(); ++v)
     if (r.mesh.positions[3 * v + 2] != 0.0f) EXPECT_NEAR(r.mesh.colors[4 * v], s.e, 1e-6);
@@ -748,8 +748,8 @@ TEST(EmitterSamples, TheTruthSamplesTheEmittersAtEveryPoint) {
     worst = std::max(worst, std::fabs(err));
   }
   ASSERT_GT(lower, 500u);
-  EXPECT_LT(std::sqrt(sum / double(lower)), 0.2) << "worst " << worst;
-  EXPECT_LT(worst, 0.6);
+  EXPECT_LT(std::sqrt(sum / double(lower)), 0.25) << "worst " << worst;
+  EXPECT_LT(worst, 1.0);
 }
 
 TEST(EmitterSamples, WithANoiseBoundAndForAnyThreadCount) {
