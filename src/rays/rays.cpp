@@ -1177,6 +1177,187 @@ std::uint64_t trace_gather(const Context& c, RTCScene scene, detail::ThrottledPr
   return traced;
 }
 
+// ---------------------------------------------------------------------------
+// Emitting triangles sampled directly (GatherEmission): next event
+// estimation combined with the gather rays by multiple importance sampling
+// (Veach & Guibas 1995; PBRT 3rd ed., section 14.3.1). A receiver's n_b
+// gather rays are drawn with the density p_b(w) = cos / pi over its
+// hemisphere; its n_l = n_b / 2 emitter samples (rounded up) pick triangle t
+// with probability P(t) (its area times its brightest corner) and a point
+// uniformly over its area, with the density toward the receiver p_l(w) =
+// P(t) / A_t * r^2 / cos_e. The weights are the balance heuristic's for
+// that ratio c = 1/2, w_b = p_b / (p_b + c p_l) and w_l = c p_l / (p_b +
+// c p_l), which sum to 1 whatever the counts, so the estimate of the
+// emitted part of G (the cosine-weighted mean of the emission seen),
+//   (1 / n_b) sum over the gather rays of w_b f / p_b
+//   + (1 / n_l) sum over the emitter samples of w_l f / p_l,  f = E cos / pi,
+// is unbiased for any scene and any counts. Both terms are E v with v =
+// p_b / (p_b + c p_l) at the sample's direction, weighed 1 / n_b and
+// c / n_l (the same for an even n_b). The gather rays bring back the rest of
+// the light leaving what they hit.
+
+// Emitters cover at most this share of the geometry's area to be sampled
+// directly.
+constexpr double kDirectEmitterShare = 0.25;
+
+// A receiver draws one emitter sample per kRaysPerEmitterSample gather
+// rays (at least one): c = 1 / kRaysPerEmitterSample. Measured on the
+// Cornell box refined with least squares (docs/surface-error.md): one per
+// ray, RMS 0.917 in 31.1 s; one per two, 0.923 in 27.3 s; one per four,
+// 1.038 in 23.7 s.
+constexpr std::uint32_t kRaysPerEmitterSample = 2;
+constexpr double kEmitterRatio = 1.0 / kRaysPerEmitterSample;
+
+std::uint32_t emitter_samples_for(std::uint64_t rays) {
+  return std::uint32_t((rays + kRaysPerEmitterSample - 1) / kRaysPerEmitterSample);
+}
+
+// One emitting geometry triangle, as its samples read it.
+struct Emitter {
+  std::uint32_t triangle = 0;
+  glm::dvec3 p0{0.0}, e1{0.0}, e2{0.0};  // corner 0 and the edges to corners 1 and 2
+  glm::dvec3 normal{0.0};                // unit, counter-clockwise
+  double density = 0.0;                  // P(t) / A_t: the density by area of a point drawn there
+};
+
+struct Emitters {
+  const GatherEmission* emission = nullptr;
+  std::vector<Emitter> list;
+  std::vector<double> cdf;       // list.size() + 1 entries, 0 to 1
+  std::vector<std::int32_t> of;  // per geometry triangle: its entry in list, or -1
+  bool empty() const { return list.empty(); }
+};
+
+// The RGB that `side` (GatherEmission::front or back) of triangle t emits at
+// barycentrics (u, v) of its corners 1 and 2; 0 where no vertex lights it.
+glm::dvec3 emitted_at(const GatherEmission& em, const std::uint32_t* side, std::size_t t, double u, double v) {
+  const std::uint32_t* corner = side + 3 * t;
+  if (corner[0] == GatherEmission::kNoSide) return glm::dvec3(0.0);
+  const double w[3] = {1.0 - u - v, u, v};
+  glm::dvec3 e(0.0);
+  for (int k = 0; k < 3; ++k) {
+    const double* x = em.emission + 3 * std::size_t(corner[k]);
+    e += w[k] * glm::dvec3(x[0], x[1], x[2]);
+  }
+  return e;
+}
+
+// The emitters of `em` where they qualify (kDirectEmitterShare), else none.
+Emitters emitters_of(const Context& c, const GatherEmission& em) {
+  Emitters out;
+  out.emission = &em;
+  const std::size_t nt = c.geo.triangle_count;
+  std::vector<double> power(nt, 0.0), area(nt, 0.0);
+  double total_area = 0.0, emitting_area = 0.0, total_power = 0.0;
+  for (std::size_t t = 0; t < nt; ++t) {
+    const std::uint32_t* tri = c.geo.triangles + 3 * t;
+    const glm::dvec3 p0(c.position(tri[0]));
+    const double a = 0.5 * glm::length(glm::cross(glm::dvec3(c.position(tri[1])) - p0, glm::dvec3(c.position(tri[2])) - p0));
+    if (!(a > 0.0) || !std::isfinite(a)) continue;
+    area[t] = a;
+    total_area += a;
+    double brightest = 0.0;
+    for (const std::uint32_t* side : {em.front, em.back})
+      for (int k = 0; k < 3; ++k)
+        if (side[3 * t + k] != GatherEmission::kNoSide)
+          for (int ch = 0; ch < 3; ++ch)
+            brightest = std::max(brightest, std::fabs(em.emission[3 * std::size_t(side[3 * t + k]) + ch]));
+    if (!(brightest > 0.0) || !std::isfinite(brightest)) continue;
+    power[t] = a * brightest;
+    emitting_area += a;
+    total_power += power[t];
+  }
+  if (!(emitting_area > 0.0) || emitting_area > kDirectEmitterShare * total_area || !std::isfinite(total_power))
+    return out;
+  out.of.assign(nt, -1);
+  out.cdf.push_back(0.0);
+  double sum = 0.0;
+  for (std::size_t t = 0; t < nt; ++t) {
+    if (power[t] == 0.0) continue;
+    const std::uint32_t* tri = c.geo.triangles + 3 * t;
+    Emitter e;
+    e.triangle = std::uint32_t(t);
+    e.p0 = glm::dvec3(c.position(tri[0]));
+    e.e1 = glm::dvec3(c.position(tri[1])) - e.p0;
+    e.e2 = glm::dvec3(c.position(tri[2])) - e.p0;
+    e.normal = glm::normalize(glm::cross(e.e1, e.e2));  // the area is above 0
+    e.density = power[t] / total_power / area[t];
+    out.of[t] = std::int32_t(out.list.size());
+    out.list.push_back(e);
+    sum += power[t];
+    out.cdf.push_back(sum / total_power);
+  }
+  out.cdf.back() = 1.0;
+  return out;
+}
+
+// v = p_b / (p_b + c p_l) (above) for a sample along unit w from a receiver
+// whose hemisphere is about unit n, reaching emitter e at distance r.
+double emitter_weight(const Emitter& e, const glm::dvec3& n, const glm::dvec3& w, double r) {
+  const double p_b = std::max(0.0, glm::dot(n, w)) / std::numbers::pi;
+  const double cos_e = std::fabs(glm::dot(e.normal, w));
+  if (!(cos_e > 0.0)) return 0.0;  // the point is edge-on: p_l is infinite
+  const double p_l = e.density * r * r / cos_e;
+  const double den = p_b + kEmitterRatio * p_l;
+  return den > 0.0 ? p_b / den : 1.0;
+}
+
+// A receiver as its emitter samples see it.
+struct EmitterReceiver {
+  std::uint32_t r = 0;  // its index
+  Receiver rv;
+  glm::dvec3 p{0.0}, n{0.0};  // position, unit hemisphere axis
+  Progressive seq;
+  EmitterReceiver(const Context& c, std::uint32_t index)
+      : r(index), rv(receiver_at(c, index)), p(rv.p), n(hemisphere_frame(rv).w),
+        seq(hash3(c.opt.seed, rv.seed, 0xE317E317u)) {}
+};
+
+// Whether triangle t touches receiver x: its own face, or a face around its position.
+bool touches(const Context& c, const EmitterReceiver& x, std::size_t t) {
+  if (c.rec.positions) return t == c.rec.faces[x.r];
+  const std::uint32_t* id = &c.corner_id[3 * t];
+  return id[0] == x.rv.id || id[1] == x.rv.id || id[2] == x.rv.id;
+}
+
+// E v of a gather ray of x that hit `hit` (GatherHits' entry) at (u, v):
+// 0 where that side emits nothing or the emitters are not sampled there.
+glm::dvec3 gather_hit_emitted(const Context& c, const Emitters& em, const EmitterReceiver& x, std::uint32_t hit,
+                              double u, double v) {
+  if (hit == GatherHits::miss) return glm::dvec3(0.0);
+  const std::size_t t = hit & ~GatherHits::back;
+  if (em.of[t] < 0) return glm::dvec3(0.0);
+  const GatherEmission& emission = *em.emission;
+  const glm::dvec3 e_hit = emitted_at(emission, (hit & GatherHits::back) ? emission.back : emission.front, t, u, v);
+  if (e_hit == glm::dvec3(0.0)) return e_hit;
+  const Emitter& emitter = em.list[std::size_t(em.of[t])];
+  const glm::dvec3 d = emitter.p0 + u * emitter.e1 + v * emitter.e2 - x.p;
+  const double dist = glm::length(d);
+  // A hit on a face touching the receiver is that face at the receiver
+  // itself (gather_ray, ignore_incident_artefacts), where no emitter sample
+  // reaches (they would meet it edge-on): w_b = 1.
+  if (touches(c, x, t) || !(dist > 0.0)) return e_hit;
+  return e_hit * emitter_weight(emitter, x.n, d / dist, dist);
+}
+
+// Emitter samples' shadow rays, tagged with their entry in `open`, which
+// gets 0 where the ray is occluded.
+class EmitterBatches : public SplitBatches<RTCRay, std::uint32_t, EmitterBatches, kOcclusionBatch> {
+ public:
+  EmitterBatches(const Context& c, RTCScene scene, RTCIntersectContext* contexts, std::vector<std::uint8_t>& open)
+      : SplitBatches(c), scene_(scene), contexts_(contexts), open_(open) {}
+  void trace_batch(int f, RTCRay* rays, const std::uint32_t* entry, unsigned n) {
+    rtcOccluded1M(scene_, &contexts_[f], rays, n, sizeof(RTCRay));
+    for (unsigned i = 0; i < n; ++i)
+      if (rays[i].tfar == -kInf) open_[entry[i]] = 0;
+  }
+
+ private:
+  RTCScene scene_;
+  RTCIntersectContext* contexts_;  // [0] unfiltered, [1] ignoring the faces around the receiver
+  std::vector<std::uint8_t>& open_;
+};
+
 // The standard error, in 8-bit steps, of the mean of the n values `rgb`
 // (3 per ray) of a receiver's rays drawn at the first n points of its
 // (0, 2)-sequence, the largest of R, G and B: the paired-strata estimate
@@ -1318,257 +1499,104 @@ std::uint64_t trace_gather_adaptive(const Context& c, RTCScene scene, const Gath
   return traced;
 }
 
-// ---------------------------------------------------------------------------
-// Emitting triangles sampled directly (GatherEmission): next event
-// estimation combined with the gather rays by multiple importance sampling
-// (Veach & Guibas 1995, the balance heuristic; PBRT 3rd ed., section
-// 14.3.1). Each receiver's n_b gather rays, drawn with the density
-// p_b(w) = cos / pi over its hemisphere, are combined with n_l points drawn
-// on the emitting triangles, triangle t with probability P(t) (its area
-// times its brightest corner) and uniformly over its area, whose density
-// toward the receiver is p_l(w) = P(t) / A_t * r^2 / cos_e. The emitted part
-// of G (the cosine-weighted mean of the emission seen) is then estimated by
-//   sum over the rays that hit an emitting side of E p_b / (n_b p_b + n_l p_l)
-//   + sum over the points it sees of E p_b / (n_b p_b + n_l p_l),
-// each term a sample's f / p_s over its own count n_s weighed by the balance
-// heuristic n_s p_s / (n_b p_b + n_l p_l), f = E cos / pi: unbiased for any
-// scene, and the gather rays bring back the rest of the light leaving what
-// they hit.
-
-// Emitters cover at most this share of the geometry's area to be sampled
-// directly.
-constexpr double kDirectEmitterShare = 0.25;
-
-// A receiver draws one emitter sample per kRaysPerEmitterSample gather
-// rays (at least one). Measured on the Cornell box refined with least
-// squares (docs/surface-error.md): one per ray, RMS 0.917 in 31.1 s; one per
-// two, 0.923 in 27.3 s; one per four, 1.038 in 23.7 s.
-constexpr std::uint64_t kRaysPerEmitterSample = 2;
-
-std::uint32_t emitter_samples_for(std::uint64_t rays) {
-  return rays ? std::uint32_t(std::max<std::uint64_t>(1, (rays + kRaysPerEmitterSample - 1) / kRaysPerEmitterSample)) : 0;
+// Emitter sample k of receiver x, drawn from its own progressive sequence
+// (Sobol's first two dimensions, Owen-scrambled per receiver): E v appended
+// to `light` and 1 to `open` where the sample can reach the receiver, its
+// shadow ray committed to `batches` (which clears `open` where it is
+// occluded); nothing where it cannot.
+void emitter_sample(const Context& c, const Emitters& em, const EmitterReceiver& x, std::uint32_t k,
+                    std::vector<glm::dvec3>& light, std::vector<std::uint8_t>& open, EmitterBatches& batches) {
+  // The sequence's first dimension (all 32 bits) picks the triangle and,
+  // stretched over the triangle's share, places the point with the second
+  // (PBRT 3rd ed., 13.6.5): a third dimension scrambled from the same
+  // radical inverse would be a function of the first.
+  float fu, fv;
+  x.seq.at(k, fu, fv);
+  const double s = double(owen_scramble(reverse_bits(k), x.seq.su)) * 0x1p-32;
+  const std::size_t at = std::size_t(std::upper_bound(em.cdf.begin() + 1, em.cdf.end() - 1, s) - em.cdf.begin()) - 1;
+  const Emitter& emitter = em.list[at];
+  if (touches(c, x, emitter.triangle)) return;  // edge-on from the receiver: it sends nothing here
+  const double stretched = std::clamp((s - em.cdf[at]) / (em.cdf[at + 1] - em.cdf[at]), 0.0, 0x1.fffffffffffffp-1);
+  const double root = std::sqrt(stretched), b1 = root * (1.0 - double(fv)), b2 = root * double(fv);
+  const glm::dvec3 y = emitter.p0 + b1 * emitter.e1 + b2 * emitter.e2;
+  const glm::dvec3 d = y - x.p;
+  const double dist = glm::length(d);
+  if (!(dist > 0.0) || !std::isfinite(dist)) return;
+  const glm::dvec3 w = d / dist;
+  if (!(glm::dot(x.n, w) > 0.0)) return;                // below the receiver's hemisphere
+  const bool back = glm::dot(w, emitter.normal) > 0.0;  // the ray runs along the normal: it meets the back
+  const GatherEmission& emission = *em.emission;
+  const glm::dvec3 e_y = emitted_at(emission, back ? emission.back : emission.front, emitter.triangle, b1, b2);
+  if (e_y == glm::dvec3(0.0)) return;
+  const double weight = emitter_weight(emitter, x.n, w, dist);
+  if (weight == 0.0) return;
+  // The shadow ray runs from the offset origin to the point itself (along w
+  // it would meet the emitter's plane short of the point where it arrives at
+  // a grazing angle) and stops short of it by the offsets and a relative
+  // margin for the rounding of a grazing hit's distance.
+  const glm::vec3 yf(y);
+  const float g_dot_d = glm::dot(x.rv.g, glm::vec3(w));
+  const glm::vec3 o = hemisphere_origin(x.rv, g_dot_d);
+  const float reach = glm::length(yf - o);
+  const float tfar = reach * (1.0f - 0x1p-16f) - c.offset(yf);
+  light.push_back(e_y * weight);
+  open.push_back(1);
+  if (!(tfar > 0.0f)) return;  // closer than the offsets: it sees the point
+  init_ray(batches.next(), o, (yf - o) / reach, tfar, x.rv.id);
+  batches.commit(needs_filter(c, x.rv.id, g_dot_d), std::uint32_t(light.size() - 1));
 }
 
-// One emitting geometry triangle, as its samples read it.
-struct Emitter {
-  std::uint32_t triangle = 0;
-  glm::dvec3 p0{0.0}, e1{0.0}, e2{0.0};  // corner 0 and the edges to corners 1 and 2
-  glm::dvec3 normal{0.0};                // unit, counter-clockwise
-  double density = 0.0;                  // P(t) / A_t: the density by area of a point drawn there
-};
-
-struct Emitters {
-  const GatherEmission* emission = nullptr;
-  std::vector<Emitter> list;
-  std::vector<double> cdf;      // list.size() + 1 entries, 0 to 1
-  std::vector<std::int32_t> of;  // per geometry triangle: its entry in list, or -1
-  bool empty() const { return list.empty(); }
-};
-
-// The RGB that `side` (GatherEmission::front or back) of triangle t emits at
-// barycentrics (u, v) of its corners 1 and 2; 0 where no vertex lights it.
-glm::dvec3 emitted_at(const GatherEmission& em, const std::uint32_t* side, std::size_t t, double u, double v) {
-  const std::uint32_t* corner = side + 3 * t;
-  if (corner[0] == GatherEmission::kNoSide) return glm::dvec3(0.0);
-  const double w[3] = {1.0 - u - v, u, v};
-  glm::dvec3 e(0.0);
-  for (int k = 0; k < 3; ++k) {
-    const double* x = em.emission + 3 * std::size_t(corner[k]);
-    e += w[k] * glm::dvec3(x[0], x[1], x[2]);
+// A task's two occlusion contexts for the emitter samples: [0] unfiltered,
+// [1] ignoring the faces around the receiver.
+void init_emitter_contexts(RTCIntersectContext (&ctx)[2]) {
+  for (RTCIntersectContext& x : ctx) {
+    rtcInitIntersectContext(&x);
+    x.flags = RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
   }
+  ctx[1].filter = ignore_incident_faces;
+}
+
+// The emitted part of G from the sums of E v over n_b gather rays and n_l
+// emitter samples (the section's estimate).
+glm::dvec3 emitted_estimate(const glm::dvec3& gathered, std::uint64_t n_b, const glm::dvec3& sampled, std::uint32_t n_l) {
+  glm::dvec3 e(0.0);
+  if (n_b) e += gathered / double(n_b);
+  if (n_l) e += sampled * (kEmitterRatio / double(n_l));
   return e;
 }
 
-// The emitters of `em` where they qualify (kDirectEmitterShare), else none.
-Emitters emitters_of(const Context& c, const GatherEmission& em) {
-  Emitters out;
-  out.emission = &em;
-  const std::size_t nt = c.geo.triangle_count;
-  std::vector<double> power(nt, 0.0), area(nt, 0.0);
-  double total_area = 0.0, emitting_area = 0.0, total_power = 0.0;
-  for (std::size_t t = 0; t < nt; ++t) {
-    const std::uint32_t* tri = c.geo.triangles + 3 * t;
-    const glm::dvec3 p0(c.position(tri[0]));
-    const double a = 0.5 * glm::length(glm::cross(glm::dvec3(c.position(tri[1])) - p0, glm::dvec3(c.position(tri[2])) - p0));
-    if (!(a > 0.0) || !std::isfinite(a)) continue;
-    area[t] = a;
-    total_area += a;
-    double brightest = 0.0;
-    for (const std::uint32_t* side : {em.front, em.back})
-      for (int k = 0; k < 3; ++k)
-        if (side[3 * t + k] != GatherEmission::kNoSide)
-          for (int ch = 0; ch < 3; ++ch)
-            brightest = std::max(brightest, std::fabs(em.emission[3 * std::size_t(side[3 * t + k]) + ch]));
-    if (!(brightest > 0.0) || !std::isfinite(brightest)) continue;
-    power[t] = a * brightest;
-    emitting_area += a;
-    total_power += power[t];
-  }
-  if (!(emitting_area > 0.0) || emitting_area > kDirectEmitterShare * total_area || !std::isfinite(total_power))
-    return out;
-  out.of.assign(nt, -1);
-  out.cdf.push_back(0.0);
-  double sum = 0.0;
-  for (std::size_t t = 0; t < nt; ++t) {
-    if (power[t] == 0.0) continue;
-    const std::uint32_t* tri = c.geo.triangles + 3 * t;
-    Emitter e;
-    e.triangle = std::uint32_t(t);
-    e.p0 = glm::dvec3(c.position(tri[0]));
-    e.e1 = glm::dvec3(c.position(tri[1])) - e.p0;
-    e.e2 = glm::dvec3(c.position(tri[2])) - e.p0;
-    e.normal = glm::normalize(glm::cross(e.e1, e.e2));  // the area is above 0
-    e.density = power[t] / total_power / area[t];
-    out.of[t] = std::int32_t(out.list.size());
-    out.list.push_back(e);
-    sum += power[t];
-    out.cdf.push_back(sum / total_power);
-  }
-  out.cdf.back() = 1.0;
-  return out;
-}
-
-// What E times adds to G for one sample along unit w, of either sampling,
-// from a receiver whose hemisphere is about unit n with n_b gather rays and
-// n_l emitter samples, reaching emitter e at distance r: p_b / (n_b p_b +
-// n_l p_l), the balance heuristic n_s p_s / (n_b p_b + n_l p_l) times the
-// sample's f / p_s over its own count n_s, f = E cos / pi = E p_b.
-double emitter_weight(const Emitter& e, const glm::dvec3& n, const glm::dvec3& w, double r, double n_b, double n_l) {
-  const double p_b = std::max(0.0, glm::dot(n, w)) / std::numbers::pi;
-  const double cos_e = std::fabs(glm::dot(e.normal, w));
-  if (!(cos_e > 0.0)) return 0.0;  // the point is edge-on: p_l is infinite
-  const double p_l = e.density * r * r / cos_e;
-  const double den = n_b * p_b + n_l * p_l;
-  return den > 0.0 ? p_b / den : 1.0 / n_b;
-}
-
-// Emitter samples' shadow rays, tagged with their entry in `open`, which
-// gets 0 where the ray is occluded.
-class EmitterBatches : public SplitBatches<RTCRay, std::uint32_t, EmitterBatches, kOcclusionBatch> {
- public:
-  EmitterBatches(const Context& c, RTCScene scene, RTCIntersectContext* contexts, std::vector<std::uint8_t>& open)
-      : SplitBatches(c), scene_(scene), contexts_(contexts), open_(open) {}
-  void trace_batch(int f, RTCRay* rays, const std::uint32_t* entry, unsigned n) {
-    rtcOccluded1M(scene_, &contexts_[f], rays, n, sizeof(RTCRay));
-    for (unsigned i = 0; i < n; ++i)
-      if (rays[i].tfar == -kInf) open_[entry[i]] = 0;
-  }
-
- private:
-  RTCScene scene_;
-  RTCIntersectContext* contexts_;  // [0] unfiltered, [1] ignoring the faces around the receiver
-  std::vector<std::uint8_t>& open_;
-};
-
 // The emitted light each receiver's gather arrives at (GatherHits::emitted),
-// over its gather rays in `hits` and as many emitter samples, drawn from a
-// progressive sequence of their own (Sobol's first two dimensions, Owen-
-// scrambled per receiver). Returns the shadow rays traced.
+// over its gather rays in `hits` and its emitter samples. Returns the shadow
+// rays traced.
 std::uint64_t trace_emitters(const Context& c, RTCScene scene, const Emitters& em, detail::ThrottledProgress& progress,
                              GatherHits& hits) {
-  const GatherEmission& emission = *em.emission;
   const std::size_t n = c.rec.count;
-  // Whether triangle t touches receiver r: its own face, or a face around its position.
-  const auto touches = [&c](std::uint32_t r, const Receiver& rv, std::size_t t) {
-    if (c.rec.positions) return t == c.rec.faces[r];
-    const std::uint32_t* id = &c.corner_id[3 * t];
-    return id[0] == rv.id || id[1] == rv.id || id[2] == rv.id;
-  };
   hits.emitted.assign(3 * n, 0.0);
   std::atomic<std::uint64_t> traced{0};
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 64), [&](const tbb::blocked_range<std::size_t>& range) {
     detail::FlushDenormals ftz;
     RTCIntersectContext ctx[2];
-    for (RTCIntersectContext& x : ctx) {
-      rtcInitIntersectContext(&x);
-      x.flags = RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
-    }
-    ctx[1].filter = ignore_incident_faces;
+    init_emitter_contexts(ctx);
     std::vector<std::uint8_t> open;
     std::vector<glm::dvec3> light;  // per sample: what it brings where open
     EmitterBatches batches(c, scene, ctx, open);
     constexpr std::size_t kChunk = 16;  // receivers traced, then summed, together
     std::array<std::uint32_t, kChunk + 1> first;
-    std::array<glm::dvec3, kChunk> sum;
+    std::array<glm::dvec3, kChunk> gathered;
     for (std::size_t j0 = range.begin(); j0 < range.end(); j0 += kChunk) {
       const std::size_t m = std::min(range.end(), j0 + kChunk) - j0;
       open.clear();
       light.clear();
       std::uint64_t samples = 0;
       for (std::size_t i = 0; i < m; ++i) {
-        const std::uint32_t r = c.order[j0 + i];
-        const Receiver rv = receiver_at(c, r);
-        const glm::dvec3 p(rv.p), nrm(hemisphere_frame(rv).w);
-        const std::uint64_t e0 = hits.begin(r), e1 = hits.end(r);
-        const std::uint32_t emitter_samples = emitter_samples_for(e1 - e0);
-        const double n_b = double(e1 - e0), n_l = double(emitter_samples);
+        const EmitterReceiver x(c, c.order[j0 + i]);
+        const std::uint64_t e0 = hits.begin(x.r), e1 = hits.end(x.r);
         samples += e1 - e0;
-        // The gather rays' hits on emitting sides.
-        sum[i] = glm::dvec3(0.0);
-        for (std::uint64_t e = e0; e < e1; ++e) {
-          const std::uint32_t hit = hits.triangle[e];
-          if (hit == GatherHits::miss) continue;
-          const std::size_t t = hit & ~GatherHits::back;
-          if (em.of[t] < 0) continue;
-          const double u = hits.uv[2 * e], v = hits.uv[2 * e + 1];
-          const glm::dvec3 e_hit =
-              emitted_at(emission, (hit & GatherHits::back) ? emission.back : emission.front, t, u, v);
-          if (e_hit == glm::dvec3(0.0)) continue;
-          const Emitter& emitter = em.list[std::size_t(em.of[t])];
-          const glm::dvec3 d = emitter.p0 + u * emitter.e1 + v * emitter.e2 - p;
-          const double dist = glm::length(d);
-          // A hit on a face touching the receiver is that face at the
-          // receiver itself (gather_ray, ignore_incident_artefacts), where
-          // no emitter sample can reach (they meet it edge-on): all of it.
-          sum[i] += e_hit * (touches(r, rv, t) || !(dist > 0.0) ? 1.0 / n_b
-                                                                 : emitter_weight(emitter, nrm, d / dist, dist, n_b, n_l));
-        }
-        // The emitter samples.
+        gathered[i] = glm::dvec3(0.0);
+        for (std::uint64_t e = e0; e < e1; ++e)
+          gathered[i] += gather_hit_emitted(c, em, x, hits.triangle[e], hits.uv[2 * e], hits.uv[2 * e + 1]);
         first[i] = std::uint32_t(light.size());
-        const Progressive seq(hash3(c.opt.seed, rv.seed, 0xE317E317u));
-        for (std::uint32_t k = 0; k < emitter_samples; ++k) {
-          // The sequence's first dimension (all 32 bits) picks the triangle
-          // and, stretched over the triangle's share, places the point with
-          // the second (PBRT 3rd ed., 13.6.5): a third dimension scrambled
-          // from the same radical inverse would be a function of the first.
-          float fu, fv;
-          seq.at(k, fu, fv);
-          const double s = double(owen_scramble(reverse_bits(k), seq.su)) * 0x1p-32;
-          const std::size_t at =
-              std::size_t(std::upper_bound(em.cdf.begin() + 1, em.cdf.end() - 1, s) - em.cdf.begin()) - 1;
-          const Emitter& emitter = em.list[at];
-          const std::size_t t = emitter.triangle;
-          if (touches(r, rv, t)) continue;  // edge-on from the receiver: it sends nothing here
-          const double stretched =
-              std::clamp((s - em.cdf[at]) / (em.cdf[at + 1] - em.cdf[at]), 0.0, 0x1.fffffffffffffp-1);
-          const double root = std::sqrt(stretched), b1 = root * (1.0 - double(fv)), b2 = root * double(fv);
-          const glm::dvec3 y = emitter.p0 + b1 * emitter.e1 + b2 * emitter.e2;
-          const glm::dvec3 d = y - p;
-          const double dist = glm::length(d);
-          if (!(dist > 0.0) || !std::isfinite(dist)) continue;
-          const glm::dvec3 w = d / dist;
-          if (!(glm::dot(nrm, w) > 0.0)) continue;  // below the receiver's hemisphere
-          const bool back = glm::dot(w, emitter.normal) > 0.0;  // the ray runs along the normal: it meets the back
-          const glm::dvec3 e_y = emitted_at(emission, back ? emission.back : emission.front, t, b1, b2);
-          if (e_y == glm::dvec3(0.0)) continue;
-          const double share = emitter_weight(emitter, nrm, w, dist, n_b, n_l);
-          if (share == 0.0) continue;
-          // The shadow ray runs from the offset origin to the point itself
-          // (along w it would meet the emitter's plane short of the point
-          // where it arrives at a grazing angle) and stops short of it by
-          // the offsets and a relative margin for the rounding of a grazing
-          // hit's distance.
-          const glm::vec3 yf(y);
-          const float g_dot_d = glm::dot(rv.g, glm::vec3(w));
-          const glm::vec3 o = hemisphere_origin(rv, g_dot_d);
-          const float reach = glm::length(yf - o);
-          const float tfar = reach * (1.0f - 0x1p-16f) - c.offset(yf);
-          light.push_back(e_y * share);
-          open.push_back(1);
-          if (!(tfar > 0.0f)) continue;  // closer than the offsets: it sees the point
-          init_ray(batches.next(), o, (yf - o) / reach, tfar, rv.id);
-          batches.commit(needs_filter(c, rv.id, g_dot_d), std::uint32_t(light.size() - 1));
-        }
+        for (std::uint32_t k = 0; k < emitter_samples_for(e1 - e0); ++k) emitter_sample(c, em, x, k, light, open, batches);
         first[i + 1] = std::uint32_t(light.size());
       }
       batches.flush();
@@ -1576,9 +1604,12 @@ std::uint64_t trace_emitters(const Context& c, RTCScene scene, const Emitters& e
       // not depend on how the rays were batched.
       for (std::size_t i = 0; i < m; ++i) {
         const std::uint32_t r = c.order[j0 + i];
+        glm::dvec3 sampled(0.0);
         for (std::uint32_t s = first[i]; s < first[i + 1]; ++s)
-          if (open[s]) sum[i] += light[s];
-        for (int ch = 0; ch < 3; ++ch) hits.emitted[3 * std::size_t(r) + ch] = sum[i][ch];
+          if (open[s]) sampled += light[s];
+        const std::uint64_t rays = hits.end(r) - hits.begin(r);
+        const glm::dvec3 e = emitted_estimate(gathered[i], rays, sampled, emitter_samples_for(rays));
+        for (int ch = 0; ch < 3; ++ch) hits.emitted[3 * std::size_t(r) + ch] = e[ch];
       }
       progress.add(samples);
       progress.report(false);
