@@ -199,9 +199,14 @@ struct GatherEstimate {
   // stops compute_visibility with it.
   std::function<Status()> prepare;
   // The RGB a ray of `receiver` brings back that hit `triangle` (with
-  // GatherHits::back; or GatherHits::miss) at barycentrics (u, v). Called
-  // from several threads at once.
-  std::function<void(std::uint32_t receiver, std::uint32_t triangle, float u, float v, float rgb[3])> value;
+  // GatherHits::back; or GatherHits::miss) at barycentrics (u, v). With
+  // `emitted` (the emitters sampled, GatherEmission), the ray's share of the
+  // emitted light (RGB, light leaving a surface): the value is then the
+  // reflectance times the light leaving the hit less what it emits, plus
+  // `emitted`. Called from several threads at once.
+  std::function<void(std::uint32_t receiver, std::uint32_t triangle, float u, float v, const double* emitted,
+                     float rgb[3])>
+      value;
 };
 
 // Computes the visibility factors above. `light_visibility` is left empty when

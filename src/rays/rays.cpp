@@ -1358,147 +1358,6 @@ class EmitterBatches : public SplitBatches<RTCRay, std::uint32_t, EmitterBatches
   std::vector<std::uint8_t>& open_;
 };
 
-// The standard error, in 8-bit steps, of the mean of the n values `rgb`
-// (3 per ray) of a receiver's rays drawn at the first n points of its
-// (0, 2)-sequence, the largest of R, G and B: the paired-strata estimate
-// (paired_variance) where it applies, else the sample variance of
-// independent rays. Infinite below 2 values.
-float mean_standard_error(const float* rgb, std::uint32_t n, PairScratch& scratch) {
-  if (n < 2) return std::numeric_limits<float>::infinity();
-  double worst = 0.0;
-  if (paired_variance<3>(n, scratch, [&](std::uint32_t k, int ch) { return rgb[3 * std::size_t(k) + ch]; }, worst))
-    return float(255.0 * std::sqrt(worst));
-  for (int ch = 0; ch < 3; ++ch) {
-    double sum = 0.0, squares = 0.0;
-    for (std::uint32_t k = 0; k < n; ++k) {
-      sum += rgb[3 * k + ch];
-      squares += double(rgb[3 * k + ch]) * rgb[3 * k + ch];
-    }
-    const double variance = std::max(0.0, (squares - sum * sum / n) / (n - 1.0));
-    worst = std::max(worst, variance / n);
-  }
-  return float(255.0 * std::sqrt(worst));
-}
-
-// Adaptive gathering (RayOptions::noise with a GatherEstimate): every
-// receiver draws bounce_samples gather rays from the progressive sequence
-// (rays/sampling.h), then doubles its count (so that it stops at a whole
-// net when bounce_samples is a power of two), until the standard error of the
-// light they bring back at the first bounce (estimate.value) is at most the
-// bound or it has max_samples rays. Receivers in blocks of kBlock, in the
-// order of c.order; each block's rays are kept per receiver, then laid out
-// receiver-major with GatherHits::offsets. A receiver's rays and its stop
-// depend only on its own samples. `error` gets each receiver's standard
-// error; returns the rays traced.
-std::uint64_t trace_gather_adaptive(const Context& c, RTCScene scene, const GatherEstimate& estimate,
-                                    detail::ThrottledProgress& progress, GatherHits& out, std::vector<float>& error) {
-  constexpr std::size_t kBlock = 64;
-  const std::size_t n = c.rec.count, blocks = (n + kBlock - 1) / kBlock;
-  const std::uint32_t batch = std::uint32_t(c.opt.bounce_samples);
-  const std::uint32_t cap = std::uint32_t(std::max(c.opt.bounce_samples, c.opt.max_samples));
-  const auto bound = float(c.opt.noise);
-  struct BlockHits {
-    std::vector<std::uint32_t> triangle;  // the block's receivers' rays, receiver after receiver
-    std::vector<float> uv;
-  };
-  std::vector<BlockHits> kept(blocks);
-  std::vector<std::uint32_t> count(n, 0);
-  error.assign(n, 0.0f);
-  std::atomic<std::uint64_t> traced{0};
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, blocks, 1), [&](const tbb::blocked_range<std::size_t>& range) {
-    detail::FlushDenormals ftz;
-    GatherContext ctx[2];
-    init_gather_contexts(c, ctx);
-    GatherHits round;  // one round's rays of the block's active receivers
-    GatherBatches batches(c, scene, ctx, round);
-    std::array<GatherOrigin, kBlock> origin;
-    std::array<std::vector<std::uint32_t>, kBlock> triangle;
-    std::array<std::vector<float>, kBlock> uv, value;  // per ray: the hit's (u, v), the light it brings back
-    PairScratch scratch;
-    for (std::size_t b = range.begin(); b < range.end(); ++b) {
-      const std::size_t j0 = b * kBlock, m = std::min(n, j0 + kBlock) - j0;
-      // A round draws rays [drawn, until) of each active receiver, at entries
-      // from `start` of `round`: bounce_samples, then double the count.
-      std::array<std::uint32_t, kBlock> start{}, drawn{}, until{};
-      std::array<std::uint8_t, kBlock> active{};
-      for (std::size_t i = 0; i < m; ++i) {
-        origin[i] = gather_origin(c, c.order[j0 + i]);
-        triangle[i].clear();
-        uv[i].clear();
-        value[i].clear();
-        active[i] = 1;
-      }
-      for (bool any = true; any;) {
-        std::size_t total = 0;
-        for (std::size_t i = 0; i < m; ++i) {
-          if (!active[i]) continue;
-          until[i] = std::min(cap, drawn[i] == 0 ? batch : 2 * drawn[i]);
-          start[i] = std::uint32_t(total);
-          total += until[i] - drawn[i];
-        }
-        round.triangle.assign(total, GatherHits::miss);
-        round.uv.assign(2 * total, 0.0f);
-        for (std::size_t i = 0; i < m; ++i) {
-          if (!active[i]) continue;
-          const Frame frame = hemisphere_frame(origin[i].rv);
-          const Progressive seq(hash3(c.opt.seed, origin[i].rv.seed, 0xB0B0B0B0u));
-          for (std::uint32_t k = drawn[i]; k < until[i]; ++k) {
-            float u, v;
-            seq.at(k, u, v);
-            const glm::vec3 d = cosine_direction(frame, u, v);
-            const float g_dot_d = glm::dot(origin[i].rv.g, d);
-            gather_ray(c, origin[i], c.order[j0 + i], hemisphere_origin(origin[i].rv, g_dot_d), d, g_dot_d,
-                       start[i] + (k - drawn[i]), batches);
-          }
-        }
-        batches.flush();
-        any = false;
-        for (std::size_t i = 0; i < m; ++i) {
-          if (!active[i]) continue;
-          const std::uint32_t r = c.order[j0 + i];
-          for (std::size_t e = start[i]; e < start[i] + (until[i] - drawn[i]); ++e) {
-            float rgb[3];
-            estimate.value(r, round.triangle[e], round.uv[2 * e], round.uv[2 * e + 1], rgb);
-            value[i].insert(value[i].end(), rgb, rgb + 3);
-            triangle[i].push_back(round.triangle[e]);
-            uv[i].push_back(round.uv[2 * e]);
-            uv[i].push_back(round.uv[2 * e + 1]);
-          }
-          drawn[i] = until[i];
-          error[r] = mean_standard_error(value[i].data(), drawn[i], scratch);
-          active[i] = drawn[i] < cap && error[r] > bound;
-          any |= active[i] != 0;
-        }
-      }
-      BlockHits& keep = kept[b];
-      for (std::size_t i = 0; i < m; ++i) {
-        const std::uint32_t r = c.order[j0 + i];
-        count[r] = drawn[i];
-        if (!std::isfinite(error[r])) error[r] = 255.0f;  // one ray: no estimate of its error
-        keep.triangle.insert(keep.triangle.end(), triangle[i].begin(), triangle[i].end());
-        keep.uv.insert(keep.uv.end(), uv[i].begin(), uv[i].end());
-      }
-      progress.add(std::uint64_t(m) * batch);
-      progress.report(false);
-    }
-    traced += batches.traced();
-  });
-  out.offsets.assign(n + 1, 0);
-  for (std::size_t r = 0; r < n; ++r) out.offsets[r + 1] = out.offsets[r] + count[r];
-  out.triangle.resize(out.offsets[n]);
-  out.uv.resize(2 * out.offsets[n]);
-  tbb::parallel_for(std::size_t(0), blocks, [&](std::size_t b) {
-    std::size_t from = 0;
-    for (std::size_t j = b * kBlock; j < std::min(n, (b + 1) * kBlock); ++j) {
-      const std::uint32_t r = c.order[j];
-      std::copy_n(kept[b].triangle.begin() + from, count[r], out.triangle.begin() + out.offsets[r]);
-      std::copy_n(kept[b].uv.begin() + 2 * from, 2 * count[r], out.uv.begin() + 2 * out.offsets[r]);
-      from += count[r];
-    }
-  });
-  return traced;
-}
-
 // Emitter sample k of receiver x, drawn from its own progressive sequence
 // (Sobol's first two dimensions, Owen-scrambled per receiver): E v appended
 // to `light` and 1 to `open` where the sample can reach the receiver, its
@@ -1563,6 +1422,207 @@ glm::dvec3 emitted_estimate(const glm::dvec3& gathered, std::uint64_t n_b, const
   if (n_b) e += gathered / double(n_b);
   if (n_l) e += sampled * (kEmitterRatio / double(n_l));
   return e;
+}
+
+// The standard error, in 8-bit steps, of the mean of the n values `rgb`
+// (3 per ray) of a receiver's rays drawn at the first n points of its
+// (0, 2)-sequence, the largest of R, G and B: the paired-strata estimate
+// (paired_variance) where it applies, else the sample variance of
+// independent rays. Infinite below 2 values.
+float mean_standard_error(const float* rgb, std::uint32_t n, PairScratch& scratch) {
+  if (n < 2) return std::numeric_limits<float>::infinity();
+  double worst = 0.0;
+  if (paired_variance<3>(n, scratch, [&](std::uint32_t k, int ch) { return rgb[3 * std::size_t(k) + ch]; }, worst))
+    return float(255.0 * std::sqrt(worst));
+  for (int ch = 0; ch < 3; ++ch) {
+    double sum = 0.0, squares = 0.0;
+    for (std::uint32_t k = 0; k < n; ++k) {
+      sum += rgb[3 * k + ch];
+      squares += double(rgb[3 * k + ch]) * rgb[3 * k + ch];
+    }
+    const double variance = std::max(0.0, (squares - sum * sum / n) / (n - 1.0));
+    worst = std::max(worst, variance / n);
+  }
+  return float(255.0 * std::sqrt(worst));
+}
+
+// Adaptive gathering (RayOptions::noise with a GatherEstimate): every
+// receiver draws bounce_samples gather rays from the progressive sequence
+// (rays/sampling.h), then doubles its count (so that it stops at a whole
+// net when bounce_samples is a power of two), until the standard error of the
+// light they bring back at the first bounce (estimate.value) is at most the
+// bound or it has max_samples rays. Receivers in blocks of kBlock, in the
+// order of c.order; each block's rays are kept per receiver, then laid out
+// receiver-major with GatherHits::offsets. A receiver's rays and its stop
+// depend only on its own samples. `error` gets each receiver's standard
+// error; returns the rays traced.
+std::uint64_t trace_gather_adaptive(const Context& c, RTCScene scene, const GatherEstimate& estimate, const Emitters* em,
+                                    detail::ThrottledProgress& progress, GatherHits& out, std::vector<float>& error,
+                                    std::uint64_t& emitter_rays) {
+  constexpr std::size_t kBlock = 64;
+  const std::size_t n = c.rec.count, blocks = (n + kBlock - 1) / kBlock;
+  const std::uint32_t batch = std::uint32_t(c.opt.bounce_samples);
+  const std::uint32_t cap = std::uint32_t(std::max(c.opt.bounce_samples, c.opt.max_samples));
+  const auto bound = float(c.opt.noise);
+  struct BlockHits {
+    std::vector<std::uint32_t> triangle;  // the block's receivers' rays, receiver after receiver
+    std::vector<float> uv;
+  };
+  std::vector<BlockHits> kept(blocks);
+  std::vector<std::uint32_t> count(n, 0);
+  error.assign(n, 0.0f);
+  if (em) out.emitted.assign(3 * n, 0.0);
+  std::atomic<std::uint64_t> traced{0}, traced_emitters{0};
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, blocks, 1), [&](const tbb::blocked_range<std::size_t>& range) {
+    detail::FlushDenormals ftz;
+    GatherContext ctx[2];
+    init_gather_contexts(c, ctx);
+    GatherHits round;  // one round's rays of the block's active receivers
+    GatherBatches batches(c, scene, ctx, round);
+    std::array<GatherOrigin, kBlock> origin;
+    std::array<std::vector<std::uint32_t>, kBlock> triangle;
+    std::array<std::vector<float>, kBlock> uv, value;  // per ray: the hit's (u, v), the light it brings back
+    PairScratch scratch;
+    // With the emitters sampled: each receiver's emitter samples drawn, its
+    // sums of E v over its rays and its samples, and one round's samples
+    // (their light where open, and per receiver the entry of each, -1 where
+    // it cannot reach).
+    RTCIntersectContext emitter_ctx[2];
+    init_emitter_contexts(emitter_ctx);
+    std::vector<std::uint8_t> open;
+    std::vector<glm::dvec3> light;
+    EmitterBatches emitter_batches(c, scene, emitter_ctx, open);
+    std::vector<EmitterReceiver> receiver;
+    std::array<std::uint32_t, kBlock> samples_drawn{};
+    std::array<glm::dvec3, kBlock> gathered, sampled;
+    std::array<std::vector<std::int32_t>, kBlock> entry;
+    for (std::size_t b = range.begin(); b < range.end(); ++b) {
+      const std::size_t j0 = b * kBlock, m = std::min(n, j0 + kBlock) - j0;
+      // A round draws rays [drawn, until) of each active receiver, at entries
+      // from `start` of `round`: bounce_samples, then double the count.
+      std::array<std::uint32_t, kBlock> start{}, drawn{}, until{};
+      std::array<std::uint8_t, kBlock> active{};
+      receiver.clear();
+      for (std::size_t i = 0; i < m; ++i) {
+        origin[i] = gather_origin(c, c.order[j0 + i]);
+        triangle[i].clear();
+        uv[i].clear();
+        value[i].clear();
+        active[i] = 1;
+        if (em) receiver.emplace_back(c, c.order[j0 + i]);
+        samples_drawn[i] = 0;
+        gathered[i] = sampled[i] = glm::dvec3(0.0);
+      }
+      for (bool any = true; any;) {
+        std::size_t total = 0;
+        for (std::size_t i = 0; i < m; ++i) {
+          if (!active[i]) continue;
+          until[i] = std::min(cap, drawn[i] == 0 ? batch : 2 * drawn[i]);
+          start[i] = std::uint32_t(total);
+          total += until[i] - drawn[i];
+        }
+        round.triangle.assign(total, GatherHits::miss);
+        round.uv.assign(2 * total, 0.0f);
+        for (std::size_t i = 0; i < m; ++i) {
+          if (!active[i]) continue;
+          const Frame frame = hemisphere_frame(origin[i].rv);
+          const Progressive seq(hash3(c.opt.seed, origin[i].rv.seed, 0xB0B0B0B0u));
+          for (std::uint32_t k = drawn[i]; k < until[i]; ++k) {
+            float u, v;
+            seq.at(k, u, v);
+            const glm::vec3 d = cosine_direction(frame, u, v);
+            const float g_dot_d = glm::dot(origin[i].rv.g, d);
+            gather_ray(c, origin[i], c.order[j0 + i], hemisphere_origin(origin[i].rv, g_dot_d), d, g_dot_d,
+                       start[i] + (k - drawn[i]), batches);
+          }
+        }
+        batches.flush();
+        if (em) {
+          // The round's emitter samples: those of its rays' count past the
+          // ones drawn.
+          open.clear();
+          light.clear();
+          for (std::size_t i = 0; i < m; ++i) {
+            if (!active[i]) continue;
+            entry[i].clear();
+            for (std::uint32_t k = samples_drawn[i]; k < emitter_samples_for(until[i]); ++k) {
+              const std::size_t before = light.size();
+              emitter_sample(c, *em, receiver[i], k, light, open, emitter_batches);
+              entry[i].push_back(light.size() > before ? std::int32_t(before) : -1);
+            }
+          }
+          emitter_batches.flush();
+        }
+        any = false;
+        for (std::size_t i = 0; i < m; ++i) {
+          if (!active[i]) continue;
+          const std::uint32_t r = c.order[j0 + i];
+          for (std::size_t e = start[i]; e < start[i] + (until[i] - drawn[i]); ++e) {
+            float rgb[3];
+            if (!em) {
+              estimate.value(r, round.triangle[e], round.uv[2 * e], round.uv[2 * e + 1], nullptr, rgb);
+            } else {
+              // Ray j carries its own E v and, for even j, emitter sample j / 2's
+              // (which lies in this round's samples): the mean over the rays is
+              // the estimate of the emitted part (for an even count exactly).
+              const std::uint32_t j = drawn[i] + std::uint32_t(e - start[i]);
+              const glm::dvec3 own = gather_hit_emitted(c, *em, receiver[i], round.triangle[e], round.uv[2 * e],
+                                                        round.uv[2 * e + 1]);
+              glm::dvec3 sample(0.0);
+              if (j % kRaysPerEmitterSample == 0) {
+                const std::int32_t at = entry[i][j / kRaysPerEmitterSample - samples_drawn[i]];
+                if (at >= 0 && open[std::size_t(at)]) sample = light[std::size_t(at)];
+              }
+              gathered[i] += own;
+              sampled[i] += sample;
+              const double emitted[3] = {own.x + sample.x, own.y + sample.y, own.z + sample.z};
+              estimate.value(r, round.triangle[e], round.uv[2 * e], round.uv[2 * e + 1], emitted, rgb);
+            }
+            value[i].insert(value[i].end(), rgb, rgb + 3);
+            triangle[i].push_back(round.triangle[e]);
+            uv[i].push_back(round.uv[2 * e]);
+            uv[i].push_back(round.uv[2 * e + 1]);
+          }
+          drawn[i] = until[i];
+          if (em) samples_drawn[i] = emitter_samples_for(drawn[i]);
+          error[r] = mean_standard_error(value[i].data(), drawn[i], scratch);
+          active[i] = drawn[i] < cap && error[r] > bound;
+          any |= active[i] != 0;
+        }
+      }
+      BlockHits& keep = kept[b];
+      for (std::size_t i = 0; i < m; ++i) {
+        const std::uint32_t r = c.order[j0 + i];
+        count[r] = drawn[i];
+        if (!std::isfinite(error[r])) error[r] = 255.0f;  // one ray: no estimate of its error
+        if (em) {
+          const glm::dvec3 e = emitted_estimate(gathered[i], drawn[i], sampled[i], samples_drawn[i]);
+          for (int ch = 0; ch < 3; ++ch) out.emitted[3 * std::size_t(r) + ch] = e[ch];
+        }
+        keep.triangle.insert(keep.triangle.end(), triangle[i].begin(), triangle[i].end());
+        keep.uv.insert(keep.uv.end(), uv[i].begin(), uv[i].end());
+      }
+      progress.add(std::uint64_t(m) * batch);
+      progress.report(false);
+    }
+    traced += batches.traced();
+    traced_emitters += emitter_batches.traced();
+  });
+  emitter_rays = traced_emitters;
+  out.offsets.assign(n + 1, 0);
+  for (std::size_t r = 0; r < n; ++r) out.offsets[r + 1] = out.offsets[r] + count[r];
+  out.triangle.resize(out.offsets[n]);
+  out.uv.resize(2 * out.offsets[n]);
+  tbb::parallel_for(std::size_t(0), blocks, [&](std::size_t b) {
+    std::size_t from = 0;
+    for (std::size_t j = b * kBlock; j < std::min(n, (b + 1) * kBlock); ++j) {
+      const std::uint32_t r = c.order[j];
+      std::copy_n(kept[b].triangle.begin() + from, count[r], out.triangle.begin() + out.offsets[r]);
+      std::copy_n(kept[b].uv.begin() + 2 * from, 2 * count[r], out.uv.begin() + 2 * out.offsets[r]);
+      from += count[r];
+    }
+  });
+  return traced;
 }
 
 // The emitted light each receiver's gather arrives at (GatherHits::emitted),
@@ -1859,12 +1919,13 @@ Status compute_visibility(const RayGeometry& geometry, const RayReceivers& recei
       if (estimate->prepare)
         if (Status s = estimate->prepare(); !s) return s;
       std::vector<float> gather_error;
-      st.gather_rays = trace_gather_adaptive(c, es.scene(), *estimate, progress, *gather, gather_error);
+      st.gather_rays = trace_gather_adaptive(c, es.scene(), *estimate, emitters.empty() ? nullptr : &emitters, progress,
+                                             *gather, gather_error, st.emitter_rays);
       st.gather_noise = noise_stats(std::move(gather_error));
     } else {
       st.gather_rays = trace_gather(c, es.scene(), progress, *gather);
+      if (!emitters.empty()) st.emitter_rays = trace_emitters(c, es.scene(), emitters, progress, *gather);
     }
-    if (!emitters.empty()) st.emitter_rays = trace_emitters(c, es.scene(), emitters, progress, *gather);
     st.gather_s = seconds_since(t0);
     if (Status s = es.status("tracing rays"); !s) return s;
   }

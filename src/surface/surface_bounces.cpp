@@ -85,9 +85,11 @@ Status sample_reflectance(const PreparedLighting& lighting, const SurfaceErrorOp
 GatherEstimate sample_gather_estimate(const PreparedLighting& lighting, const SurfaceBounces& bounces,
                                       const std::vector<double>& rho) {
   GatherEstimate e;
-  e.value = [&lighting, &bounces, &rho](std::uint32_t s, std::uint32_t triangle, float u, float v, float rgb[3]) {
-    glm::dvec3 light(0.0);
-    add_hit_light(bounces.sides, bounces.leaving, glm::dvec3(lighting.scene->environment), triangle, u, v, light);
+  e.value = [&lighting, &bounces, &rho](std::uint32_t s, std::uint32_t triangle, float u, float v,
+                                        const double* emitted, float rgb[3]) {
+    glm::dvec3 light = emitted ? glm::dvec3(emitted[0], emitted[1], emitted[2]) : glm::dvec3(0.0);
+    add_hit_light(bounces.sides, bounces.leaving, glm::dvec3(lighting.scene->environment), triangle, u, v, light,
+                  emitted ? &bounces.emission : nullptr);
     for (int k = 0; k < 3; ++k) rgb[k] = float(rho[3 * std::size_t(s) + k] * light[k]);
   };
   return e;

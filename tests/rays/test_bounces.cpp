@@ -769,3 +769,41 @@ TEST(EmitterSamples, WithANoiseBoundAndForAnyThreadCount) {
 }
 
 }  // namespace
+
+namespace {
+
+// Adaptive gathering measures its noise on the combined estimate: below the
+// small emitter, a lower vertex's gather rays alone would need n = 255^2
+// (rho e)^2 F (1 - F) rays for a standard error of 1 step (the binomial
+// variance of a ray seeing the emitter or not), 1,100 at the centre and
+// 37,800 over the 81; with the emitter sampled the noise bound of 1 step
+// holds (the error against the closed form and the reported standard
+// errors) with under an eighth of that in all (4,192 rays, the emitter
+// samples' and the upper square's included).
+TEST(EmitterSamples, AdaptiveGatheringStopsOnTheCombinedEstimate) {
+  const EmitterScene s = small_emitter(2.0f, 0.5f, 1.0f);
+  BakeOptions o = bounce_options(1, 16);
+  o.rays.noise = 1.0;
+  o.rays.max_samples = 1 << 14;
+  BakeResult r;
+  ASSERT_TRUE(bake_mesh(s.mesh, s.scene, o, r).ok);
+  double rms, worst;
+  std::size_t lower;
+  lower_errors(s, r.mesh, rms, worst, lower);
+  ASSERT_EQ(lower, 81u);
+  EXPECT_LE(rms, 1.0) << "worst " << worst;
+  EXPECT_LE(worst, 5.0);
+  ASSERT_TRUE(r.report.gather_noise.has_value());
+  EXPECT_LE(r.report.gather_noise->max, 1.0);
+  double plain = 0.0;
+  for (std::size_t v = 0; v < r.mesh.vertex_count(); ++v) {
+    const glm::vec3 p(r.mesh.positions[3 * v], r.mesh.positions[3 * v + 1], r.mesh.positions[3 * v + 2]);
+    if (p.z != 0.0f) continue;
+    const double F = rectangle_view_factor(-s.half - p.x, s.half - p.x, -s.half - p.y, s.half - p.y, s.height);
+    plain += 255.0 * 255.0 * s.rho * s.rho * s.e * s.e * F * (1.0 - F);
+  }
+  EXPECT_GT(plain, 37000.0);
+  EXPECT_LT(double(*r.report.counts.bounce_rays), plain / 8.0) << "plain gathering needs about " << plain;
+}
+
+}  // namespace
