@@ -299,13 +299,19 @@ std::vector<float> truth_of(const BakedMesh& m, const Scene& scene, const BakeOp
 // upper square; on the lower one, `F` gets the view factor of the upper
 // square from the sample's point (x, y): the four rectangles with a corner
 // above it, F(1-x, 1-y) + F(1+x, 1-y) + F(1-x, 1+y) + F(1+x, 1+y).
-bool lower_view_factor(const BakedMesh& m, const SurfaceSamples& samples, std::size_t i, double& F) {
+// Sample i's point on m.
+glm::dvec3 sample_point(const BakedMesh& m, const SurfaceSamples& samples, std::size_t i) {
   const std::uint32_t* tri = &m.triangles[3 * std::size_t(samples.triangle[i])];
   const float b1 = samples.bary[2 * i], b2 = samples.bary[2 * i + 1], b0 = 1.0f - b1 - b2;
   glm::dvec3 p(0.0);
   for (int k = 0; k < 3; ++k)
     p += double(k == 0 ? b0 : k == 1 ? b1 : b2) *
          glm::dvec3(m.positions[3 * tri[k]], m.positions[3 * tri[k] + 1], m.positions[3 * tri[k] + 2]);
+  return p;
+}
+
+bool lower_view_factor(const BakedMesh& m, const SurfaceSamples& samples, std::size_t i, double& F) {
+  const glm::dvec3 p = sample_point(m, samples, i);
   if (p.z > 0.5) return false;
   F = corner_view_factor(1 - p.x, 1 - p.y, 1) + corner_view_factor(1 + p.x, 1 - p.y, 1) +
       corner_view_factor(1 - p.x, 1 + p.y, 1) + corner_view_factor(1 + p.x, 1 + p.y, 1);
@@ -734,12 +740,7 @@ TEST(EmitterSamples, TheTruthSamplesTheEmittersAtEveryPoint) {
   double sum = 0.0, worst = 0.0;
   std::size_t lower = 0;
   for (std::size_t i = 0; i < samples.triangle.size(); ++i) {
-    const std::uint32_t* tri = &r.mesh.triangles[3 * std::size_t(samples.triangle[i])];
-    const float b1 = samples.bary[2 * i], b2 = samples.bary[2 * i + 1], b0 = 1.0f - b1 - b2;
-    glm::dvec3 p(0.0);
-    for (int k = 0; k < 3; ++k)
-      p += double(k == 0 ? b0 : k == 1 ? b1 : b2) *
-           glm::dvec3(r.mesh.positions[3 * tri[k]], r.mesh.positions[3 * tri[k] + 1], r.mesh.positions[3 * tri[k] + 2]);
+    const glm::dvec3 p = sample_point(r.mesh, samples, i);
     if (p.z > 0.5) continue;
     ++lower;
     const double F = rectangle_view_factor(-s.half - p.x, s.half - p.x, -s.half - p.y, s.half - p.y, s.height);
