@@ -1446,6 +1446,101 @@ float mean_standard_error(const float* rgb, std::uint32_t n, PairScratch& scratc
   return float(255.0 * std::sqrt(worst));
 }
 
+// The emitter samples of one task's blocks of adaptive gathering (with the
+// emitters sampled): per receiver of the block, the samples drawn, its sums
+// of E v over its rays and its samples, and one round's samples (their light
+// where open, and the entry of each, -1 where it cannot reach).
+class RoundEmitters {
+ public:
+  static constexpr std::size_t kBlock = 64;  // receivers in a block
+  RoundEmitters(const Context& c, RTCScene scene, const Emitters& em)
+      : c_(c), em_(em), batches_(c, scene, ctx_, open_) {
+    init_emitter_contexts(ctx_);
+  }
+
+  // A new block: receiver_.size() is its next receiver's i.
+  void begin_block() { receiver_.clear(); }
+  // Receiver i (the next) of the block is r, with nothing drawn.
+  void start(std::size_t i, std::uint32_t r) {
+    receiver_.emplace_back(c_, r);
+    drawn_[i] = 0;
+    gathered_[i] = sampled_[i] = glm::dvec3(0.0);
+  }
+  // Draws receiver i's samples for a count of `until` rays; trace() traces
+  // every receiver's of the round.
+  void draw(std::size_t i, std::uint32_t until) {
+    entry_[i].clear();
+    for (std::uint32_t k = drawn_[i]; k < emitter_samples_for(until); ++k) {
+      const std::size_t before = light_.size();
+      emitter_sample(c_, em_, receiver_[i], k, light_, open_, batches_);
+      entry_[i].push_back(light_.size() > before ? std::int32_t(before) : -1);
+    }
+  }
+  void trace() {
+    batches_.flush();
+  }
+  // The emitted share ray j of receiver i carries (hit `hit` at (u, v)): its
+  // own E v and, for even j, emitter sample j / 2's (which lies in this
+  // round's samples), so that the mean over the rays is the estimate of the
+  // emitted part (for an even count exactly); added to the receiver's sums.
+  glm::dvec3 ray_share(std::size_t i, std::uint32_t j, std::uint32_t hit, float u, float v) {
+    const glm::dvec3 own = gather_hit_emitted(c_, em_, receiver_[i], hit, u, v);
+    glm::dvec3 sample(0.0);
+    if (j % kRaysPerEmitterSample == 0) {
+      const std::int32_t at = entry_[i][j / kRaysPerEmitterSample - drawn_[i]];
+      if (at >= 0 && open_[std::size_t(at)]) sample = light_[std::size_t(at)];
+    }
+    gathered_[i] += own;
+    sampled_[i] += sample;
+    return own + sample;
+  }
+  // Receiver i now has `rays` rays (its round's shares taken).
+  void drew(std::size_t i, std::uint32_t rays) { drawn_[i] = emitter_samples_for(rays); }
+  // Ends the round: its samples are spent.
+  void next_round() {
+    open_.clear();
+    light_.clear();
+  }
+  // Receiver i's emitted part of G over its `rays` rays.
+  glm::dvec3 emitted(std::size_t i, std::uint32_t rays) const {
+    return emitted_estimate(gathered_[i], rays, sampled_[i], drawn_[i]);
+  }
+  std::uint64_t traced() const { return batches_.traced(); }
+
+ private:
+  const Context& c_;
+  const Emitters& em_;
+  RTCIntersectContext ctx_[2];
+  std::vector<std::uint8_t> open_;
+  std::vector<glm::dvec3> light_;
+  EmitterBatches batches_;
+  std::vector<EmitterReceiver> receiver_;
+  std::array<std::uint32_t, kBlock> drawn_{};
+  std::array<glm::dvec3, kBlock> gathered_, sampled_;
+  std::array<std::vector<std::int32_t>, kBlock> entry_;
+};
+
+// Lays the blocks' rays (`kept`, receiver after receiver in the order of
+// c.order, `count` rays each) out receiver-major in `out` with offsets.
+template <class BlockHits>
+void lay_out_gather(const Context& c, std::size_t block, const std::vector<BlockHits>& kept,
+                    const std::vector<std::uint32_t>& count, GatherHits& out) {
+  const std::size_t n = c.rec.count;
+  out.offsets.assign(n + 1, 0);
+  for (std::size_t r = 0; r < n; ++r) out.offsets[r + 1] = out.offsets[r] + count[r];
+  out.triangle.resize(out.offsets[n]);
+  out.uv.resize(2 * out.offsets[n]);
+  tbb::parallel_for(std::size_t(0), kept.size(), [&](std::size_t b) {
+    std::size_t from = 0;
+    for (std::size_t j = b * block; j < std::min(n, (b + 1) * block); ++j) {
+      const std::uint32_t r = c.order[j];
+      std::copy_n(kept[b].triangle.begin() + from, count[r], out.triangle.begin() + out.offsets[r]);
+      std::copy_n(kept[b].uv.begin() + 2 * from, 2 * count[r], out.uv.begin() + 2 * out.offsets[r]);
+      from += count[r];
+    }
+  });
+}
+
 // Adaptive gathering (RayOptions::noise with a GatherEstimate): every
 // receiver draws bounce_samples gather rays from the progressive sequence
 // (rays/sampling.h), then doubles its count (so that it stops at a whole
@@ -1459,7 +1554,7 @@ float mean_standard_error(const float* rgb, std::uint32_t n, PairScratch& scratc
 std::uint64_t trace_gather_adaptive(const Context& c, RTCScene scene, const GatherEstimate& estimate, const Emitters* em,
                                     detail::ThrottledProgress& progress, GatherHits& out, std::vector<float>& error,
                                     std::uint64_t& emitter_rays) {
-  constexpr std::size_t kBlock = 64;
+  constexpr std::size_t kBlock = RoundEmitters::kBlock;
   const std::size_t n = c.rec.count, blocks = (n + kBlock - 1) / kBlock;
   const std::uint32_t batch = std::uint32_t(c.opt.bounce_samples);
   const std::uint32_t cap = std::uint32_t(std::max(c.opt.bounce_samples, c.opt.max_samples));
@@ -1483,37 +1578,25 @@ std::uint64_t trace_gather_adaptive(const Context& c, RTCScene scene, const Gath
     std::array<std::vector<std::uint32_t>, kBlock> triangle;
     std::array<std::vector<float>, kBlock> uv, value;  // per ray: the hit's (u, v), the light it brings back
     PairScratch scratch;
-    // With the emitters sampled: each receiver's emitter samples drawn, its
-    // sums of E v over its rays and its samples, and one round's samples
-    // (their light where open, and per receiver the entry of each, -1 where
-    // it cannot reach).
-    RTCIntersectContext emitter_ctx[2];
-    init_emitter_contexts(emitter_ctx);
-    std::vector<std::uint8_t> open;
-    std::vector<glm::dvec3> light;
-    EmitterBatches emitter_batches(c, scene, emitter_ctx, open);
-    std::vector<EmitterReceiver> receiver;
-    std::array<std::uint32_t, kBlock> samples_drawn{};
-    std::array<glm::dvec3, kBlock> gathered, sampled;
-    std::array<std::vector<std::int32_t>, kBlock> entry;
+    std::optional<RoundEmitters> emitters;
+    if (em) emitters.emplace(c, scene, *em);
     for (std::size_t b = range.begin(); b < range.end(); ++b) {
       const std::size_t j0 = b * kBlock, m = std::min(n, j0 + kBlock) - j0;
       // A round draws rays [drawn, until) of each active receiver, at entries
       // from `start` of `round`: bounce_samples, then double the count.
       std::array<std::uint32_t, kBlock> start{}, drawn{}, until{};
       std::array<std::uint8_t, kBlock> active{};
-      receiver.clear();
+      if (emitters) emitters->begin_block();
       for (std::size_t i = 0; i < m; ++i) {
         origin[i] = gather_origin(c, c.order[j0 + i]);
         triangle[i].clear();
         uv[i].clear();
         value[i].clear();
         active[i] = 1;
-        if (em) receiver.emplace_back(c, c.order[j0 + i]);
-        samples_drawn[i] = 0;
-        gathered[i] = sampled[i] = glm::dvec3(0.0);
+        if (emitters) emitters->start(i, c.order[j0 + i]);
       }
       for (bool any = true; any;) {
+        // The round's gather rays.
         std::size_t total = 0;
         for (std::size_t i = 0; i < m; ++i) {
           if (!active[i]) continue;
@@ -1537,66 +1620,49 @@ std::uint64_t trace_gather_adaptive(const Context& c, RTCScene scene, const Gath
           }
         }
         batches.flush();
-        if (em) {
-          // The round's emitter samples: those of its rays' count past the
-          // ones drawn.
-          open.clear();
-          light.clear();
-          for (std::size_t i = 0; i < m; ++i) {
-            if (!active[i]) continue;
-            entry[i].clear();
-            for (std::uint32_t k = samples_drawn[i]; k < emitter_samples_for(until[i]); ++k) {
-              const std::size_t before = light.size();
-              emitter_sample(c, *em, receiver[i], k, light, open, emitter_batches);
-              entry[i].push_back(light.size() > before ? std::int32_t(before) : -1);
-            }
-          }
-          emitter_batches.flush();
+        // Its emitter samples: those of the rays' count past the ones drawn.
+        if (emitters) {
+          for (std::size_t i = 0; i < m; ++i)
+            if (active[i]) emitters->draw(i, until[i]);
+          emitters->trace();
         }
+        // What each ray brings back, and whether its receiver goes on.
         any = false;
         for (std::size_t i = 0; i < m; ++i) {
           if (!active[i]) continue;
           const std::uint32_t r = c.order[j0 + i];
           for (std::size_t e = start[i]; e < start[i] + (until[i] - drawn[i]); ++e) {
+            const std::uint32_t hit = round.triangle[e];
+            const float u = round.uv[2 * e], v = round.uv[2 * e + 1];
             float rgb[3];
-            if (!em) {
-              estimate.value(r, round.triangle[e], round.uv[2 * e], round.uv[2 * e + 1], nullptr, rgb);
+            if (emitters) {
+              const glm::dvec3 share = emitters->ray_share(i, drawn[i] + std::uint32_t(e - start[i]), hit, u, v);
+              const double emitted[3] = {share.x, share.y, share.z};
+              estimate.value(r, hit, u, v, emitted, rgb);
             } else {
-              // Ray j carries its own E v and, for even j, emitter sample j / 2's
-              // (which lies in this round's samples): the mean over the rays is
-              // the estimate of the emitted part (for an even count exactly).
-              const std::uint32_t j = drawn[i] + std::uint32_t(e - start[i]);
-              const glm::dvec3 own = gather_hit_emitted(c, *em, receiver[i], round.triangle[e], round.uv[2 * e],
-                                                        round.uv[2 * e + 1]);
-              glm::dvec3 sample(0.0);
-              if (j % kRaysPerEmitterSample == 0) {
-                const std::int32_t at = entry[i][j / kRaysPerEmitterSample - samples_drawn[i]];
-                if (at >= 0 && open[std::size_t(at)]) sample = light[std::size_t(at)];
-              }
-              gathered[i] += own;
-              sampled[i] += sample;
-              const double emitted[3] = {own.x + sample.x, own.y + sample.y, own.z + sample.z};
-              estimate.value(r, round.triangle[e], round.uv[2 * e], round.uv[2 * e + 1], emitted, rgb);
+              estimate.value(r, hit, u, v, nullptr, rgb);
             }
             value[i].insert(value[i].end(), rgb, rgb + 3);
-            triangle[i].push_back(round.triangle[e]);
-            uv[i].push_back(round.uv[2 * e]);
-            uv[i].push_back(round.uv[2 * e + 1]);
+            triangle[i].push_back(hit);
+            uv[i].push_back(u);
+            uv[i].push_back(v);
           }
           drawn[i] = until[i];
-          if (em) samples_drawn[i] = emitter_samples_for(drawn[i]);
+          if (emitters) emitters->drew(i, drawn[i]);
           error[r] = mean_standard_error(value[i].data(), drawn[i], scratch);
           active[i] = drawn[i] < cap && error[r] > bound;
           any |= active[i] != 0;
         }
+        if (emitters) emitters->next_round();
       }
+      // The block's receivers done: their rays kept, their emitted parts.
       BlockHits& keep = kept[b];
       for (std::size_t i = 0; i < m; ++i) {
         const std::uint32_t r = c.order[j0 + i];
         count[r] = drawn[i];
         if (!std::isfinite(error[r])) error[r] = 255.0f;  // one ray: no estimate of its error
-        if (em) {
-          const glm::dvec3 e = emitted_estimate(gathered[i], drawn[i], sampled[i], samples_drawn[i]);
+        if (emitters) {
+          const glm::dvec3 e = emitters->emitted(i, drawn[i]);
           for (int ch = 0; ch < 3; ++ch) out.emitted[3 * std::size_t(r) + ch] = e[ch];
         }
         keep.triangle.insert(keep.triangle.end(), triangle[i].begin(), triangle[i].end());
@@ -1606,22 +1672,10 @@ std::uint64_t trace_gather_adaptive(const Context& c, RTCScene scene, const Gath
       progress.report(false);
     }
     traced += batches.traced();
-    traced_emitters += emitter_batches.traced();
+    if (emitters) traced_emitters += emitters->traced();
   });
   emitter_rays = traced_emitters;
-  out.offsets.assign(n + 1, 0);
-  for (std::size_t r = 0; r < n; ++r) out.offsets[r + 1] = out.offsets[r] + count[r];
-  out.triangle.resize(out.offsets[n]);
-  out.uv.resize(2 * out.offsets[n]);
-  tbb::parallel_for(std::size_t(0), blocks, [&](std::size_t b) {
-    std::size_t from = 0;
-    for (std::size_t j = b * kBlock; j < std::min(n, (b + 1) * kBlock); ++j) {
-      const std::uint32_t r = c.order[j];
-      std::copy_n(kept[b].triangle.begin() + from, count[r], out.triangle.begin() + out.offsets[r]);
-      std::copy_n(kept[b].uv.begin() + 2 * from, 2 * count[r], out.uv.begin() + 2 * out.offsets[r]);
-      from += count[r];
-    }
-  });
+  lay_out_gather(c, kBlock, kept, count, out);
   return traced;
 }
 
