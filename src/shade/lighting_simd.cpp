@@ -321,6 +321,14 @@ HWY_INLINE Vec3<D> Scale(const Vec3<D> a, V<D> s) {
 template <class D>
 HWY_INLINE M<D> OutOfRange(D d, V<D> x) {
   using T = hn::TFromD<D>;
+#if HWY_ARCH_X86 && HWY_TARGET <= HWY_AVX3
+  // One vfpclass: every class (NaN, +-0, +-infinity, denormal, negative)
+  // but a positive normal number, [min, max].
+  if constexpr (sizeof(x.raw) == 64) {
+    if constexpr (sizeof(T) == 4) return M<D>{_mm512_fpclass_ps_mask(x.raw, 0xFF)};
+    else return M<D>{_mm512_fpclass_pd_mask(x.raw, 0xFF)};
+  }
+#endif
   return hn::Not(hn::And(hn::Ge(x, hn::Set(d, std::numeric_limits<T>::min())),
                          hn::Le(x, hn::Set(d, std::numeric_limits<T>::max()))));
 }
@@ -448,9 +456,26 @@ struct LightSums {
 // One light as it reaches each lane.
 template <class D>
 struct LightAtVertex {
-  Vec3<D> vp;   // unit VP: from the vertex to the light
-  V<D> factor;  // att * spot; 1 where !HasFactor(light)
+  Vec3<D> vp;     // unit VP: from the vertex to the light
+  V<D> factor;    // att * spot; 1 where !HasFactor(light)
+  // Positional, exact variant: the light's position less the vertex's, its
+  // length and 1 / length. Products with VP are taken as products with
+  // delta times inv, whose dot products need not wait for the division.
+  Vec3<D> delta;
+  V<D> dist, inv;
 };
+
+// Whether LightDirection sets LightAtVertex::delta, dist and inv.
+template <int kMode, typename T>
+HWY_INLINE bool HasDelta(const LightPlan<T>& light) {
+  return kMode == kExact && !light.directional;
+}
+
+// a . VP.
+template <int kMode, class D>
+HWY_INLINE V<D> DotVp(const LightOf<D>& light, const LightAtVertex<D>& at, const Vec3<D> a) {
+  return HasDelta<kMode>(light) ? hn::Mul(Dot(a, at.delta), at.inv) : Dot(a, at.vp);
+}
 
 // Whether a light's att * spot can differ from 1 (then the kernel multiplies
 // by it): positional and attenuated or spotted. Uniform over the call.
@@ -485,10 +510,10 @@ HWY_INLINE V<D> Attenuation(D d, const LightOf<D>& light, V<D> dist) {
 // s = unit(V - P_light) . unit(spot direction) = -(VP . sd). `delta` is the
 // unnormalized vertex-to-light vector and d2 its squared length.
 template <int kMode, class D>
-HWY_INLINE V<D> SpotFactor(D d, const LightOf<D>& light, const Vec3<D> vp, const Vec3<D> delta, V<D> d2) {
+HWY_INLINE V<D> SpotFactor(D d, const LightOf<D>& light, const LightAtVertex<D>& at, const Vec3<D> delta, V<D> d2) {
   using T = hn::TFromD<D>;
   const Vec3<D> sd = Splat3(d, light.spot_dir);
-  const auto s = hn::Neg(Dot(vp, sd));
+  const auto s = hn::Neg(DotVp<kMode>(light, at, sd));
   auto inside = hn::Ge(s, hn::Set(d, light.spot_cos_cutoff));
   if constexpr (kMode == kFast) {
     // The approximate rsqrt leaves s off by ~1e-4, enough to put a vertex on
@@ -504,36 +529,51 @@ HWY_INLINE V<D> SpotFactor(D d, const LightOf<D>& light, const Vec3<D> vp, const
 }
 
 // att * spot of a positional light; `delta` is the unnormalized
-// vertex-to-light vector, d2 its squared length and inv = 1 / sqrt(d2).
+// vertex-to-light vector, d2 its squared length and inv = 1 / sqrt(d2). The
+// exact variant takes the distance as sqrt(d2) (at.dist), so that the
+// attenuation's division does not wait for inv's.
 template <int kMode, class D>
-HWY_INLINE V<D> AttSpot(D d, const LightOf<D>& light, const Vec3<D> vp, const Vec3<D> delta, V<D> d2, V<D> inv) {
-  const V<D> att = light.attenuated ? Attenuation<kMode>(d, light, hn::Mul(d2, inv)) : hn::Set(d, hn::TFromD<D>(1));
+HWY_INLINE V<D> AttSpot(D d, const LightOf<D>& light, const LightAtVertex<D>& at, const Vec3<D> delta, V<D> d2,
+                        V<D> inv) {
+  V<D> att = hn::Set(d, hn::TFromD<D>(1));
+  if (light.attenuated) att = Attenuation<kMode>(d, light, HasDelta<kMode>(light) ? at.dist : hn::Mul(d2, inv));
   if (!light.spot) return att;
-  const auto spot = SpotFactor<kMode>(d, light, vp, delta, d2);
+  const auto spot = SpotFactor<kMode>(d, light, at, delta, d2);
   return light.attenuated ? hn::Mul(att, spot) : spot;
 }
 
-// One light at each lane: writes the unit VP to `vp` and returns att * spot.
-// Adds to `bad` the lanes at the light's position (or too near or far to
-// normalize the distance).
+// One light at each lane: writes the unit VP to `at.vp` and att * spot to
+// `at.factor`, and for a positional light in the exact variant the
+// unnormalized vertex-to-light vector `at.delta` and its length `at.dist`
+// (NDotH's). Adds to `bad` the lanes at the light's position (or too near or
+// far to normalize the distance).
 template <int kMode, class D>
-HWY_INLINE V<D> LightDirection(D d, const LightOf<D>& light, const Vec3<D> pos, Vec3<D>& vp, M<D>& bad) {
+HWY_INLINE void LightDirection(D d, const LightOf<D>& light, const Vec3<D> pos, LightAtVertex<D>& at, M<D>& bad) {
+  using T = hn::TFromD<D>;
   if (light.directional) {
-    vp = Splat3(d, light.vp);
-    return hn::Set(d, hn::TFromD<D>(1));
+    at.vp = Splat3(d, light.vp);
+    at.factor = hn::Set(d, T(1));
+    return;
   }
   const Vec3<D> delta{hn::Sub(hn::Set(d, light.pos[0]), pos.x), hn::Sub(hn::Set(d, light.pos[1]), pos.y),
                       hn::Sub(hn::Set(d, light.pos[2]), pos.z)};
   const auto d2 = Dot(delta, delta);
   bad = hn::Or(bad, OutOfRange(d, d2));
-  const auto inv = InvSqrt<kMode>(d, d2);
-  vp = Scale(delta, inv);
-  return AttSpot<kMode>(d, light, vp, delta, d2, inv);
+  V<D> inv;
+  if constexpr (kMode == kExact) {  // InvSqrt's, with the square root kept
+    at.delta = delta;
+    at.dist = hn::Sqrt(d2);
+    inv = at.inv = hn::Div(hn::Set(d, T(1)), at.dist);
+  } else {
+    inv = InvSqrt<kMode>(d, d2);
+  }
+  at.vp = Scale(delta, inv);
+  at.factor = AttSpot<kMode>(d, light, at, delta, d2, inv);
 }
 
 // A += att * spot * a_cli.
 template <class D>
-HWY_INLINE void AddAmbient(D d, const LightOf<D>& light, const LightAtVertex<D> at, Vec3<D>& ambient) {
+HWY_INLINE void AddAmbient(D d, const LightOf<D>& light, const LightAtVertex<D>& at, Vec3<D>& ambient) {
   const Vec3<D> amb = Splat3(d, light.amb);
   if (HasFactor(light)) {
     ambient.x = hn::MulAdd(at.factor, amb.x, ambient.x);
@@ -546,33 +586,62 @@ HWY_INLINE void AddAmbient(D d, const LightOf<D>& light, const LightAtVertex<D> 
   }
 }
 
-// max(n . h, 0) with h = unit(VP + to_eye) (a constant for a directional
-// light and an infinite viewer). Adds to `bad` the lit lanes where VP and
-// to_eye cancel.
+// The base of the specular power. Where h = unit(VP + to_eye) is a constant
+// (a directional light and an infinite viewer), in the fast variant, or for
+// an odd shininess: max(n . h, 0). Elsewhere (SquaredHalfVector) its square
+// (n . h)^2 for the power (n . h)^s = ((n . h)^2)^(s/2), as
+// max(n . h', 0)^2 / (h' . h') with h' a multiple of VP + to_eye: one
+// division in place of a square root and a division. For a positional light
+// h' = delta + |delta| to_eye (|delta| times VP + to_eye), which needs
+// neither VP nor 1 / |delta| and has one rounding less. That is for an even
+// integer s, where the square overflows or underflows only where the power
+// does too, and for a shininess s >= 1 that is not an integer, with
+// GL_NORMALIZE (n . h <= 1: no overflow; a square flushed to 0 below 2^-126
+// leaves out a power below 2^-63). Adds to `bad` the lit lanes where VP and
+// to_eye cancel, or where h' . h' or (n . h')^2 leave float's range.
+template <class D>
+HWY_INLINE bool SquaredHalfVector(int mode, const PlanOf<D>& p, const LightOf<D>& light) {
+  if (mode != kExact || (light.directional && !p.local_viewer)) return false;
+  if (p.shininess_int) return p.shininess_int % 2 == 0;
+  return p.normalize && std::min(p.mat[0].shininess, p.mat[1].shininess) >= 1;
+}
+
 template <int kMode, class D>
-HWY_INLINE V<D> NDotH(D d, const PlanOf<D>& p, const LightOf<D>& light, const EyeVertex<D>& v, const Vec3<D> vp,
-                      M<D> lit, M<D>& bad) {
+HWY_INLINE V<D> NDotH(D d, const PlanOf<D>& p, const LightOf<D>& light, const EyeVertex<D>& v,
+                      const LightAtVertex<D>& at, M<D> lit, M<D>& bad) {
   using T = hn::TFromD<D>;
-  V<D> ndoth;
-  if (light.directional && !p.local_viewer) {
-    ndoth = Dot(v.normal, Splat3(d, light.h));
-  } else {
-    const Vec3<D> h{hn::Add(vp.x, v.to_eye.x), hn::Add(vp.y, v.to_eye.y), hn::Add(vp.z, v.to_eye.z)};
+  if (light.directional && !p.local_viewer) return hn::Max(Dot(v.normal, Splat3(d, light.h)), hn::Zero(d));
+  if (SquaredHalfVector<D>(kMode, p, light)) {
+    Vec3<D> h;
+    if (light.directional) {
+      h = {hn::Add(at.vp.x, v.to_eye.x), hn::Add(at.vp.y, v.to_eye.y), hn::Add(at.vp.z, v.to_eye.z)};
+    } else {
+      h = {hn::MulAdd(at.dist, v.to_eye.x, at.delta.x), hn::MulAdd(at.dist, v.to_eye.y, at.delta.y),
+           hn::MulAdd(at.dist, v.to_eye.z, at.delta.z)};
+    }
     const auto h2 = Dot(h, h);
-    bad = hn::Or(bad, hn::And(lit, hn::Lt(h2, hn::Set(d, std::numeric_limits<T>::min()))));
-    ndoth = hn::Mul(Dot(v.normal, h), InvSqrt<kMode>(d, h2));
+    const auto ndoth = hn::Max(Dot(v.normal, h), hn::Zero(d));
+    const auto num = hn::Mul(ndoth, ndoth);
+    M<D> out = OutOfRange(d, h2);
+    if (!p.normalize) out = hn::Or(out, hn::Not(hn::Le(num, hn::Set(d, std::numeric_limits<T>::max()))));
+    bad = hn::Or(bad, hn::And(lit, out));
+    return hn::Div(num, h2);
   }
-  return hn::Max(ndoth, hn::Zero(d));
+  const Vec3<D> vp = at.vp;
+  const Vec3<D> h{hn::Add(vp.x, v.to_eye.x), hn::Add(vp.y, v.to_eye.y), hn::Add(vp.z, v.to_eye.z)};
+  const auto h2 = Dot(h, h);
+  bad = hn::Or(bad, hn::And(lit, hn::Lt(h2, hn::Set(d, std::numeric_limits<T>::min()))));
+  return hn::Max(hn::Mul(Dot(v.normal, h), InvSqrt<kMode>(d, h2)), hn::Zero(d));
 }
 
 // Where n . VP > 0: D += g (n . VP) d_cli and S += g (n . h)^s_rm s_cli, with
 // g = att * spot * visibility (`vis`: this light's row, or null).
 template <int kMode, class D>
-HWY_INLINE void AddDirect(D d, const PlanOf<D>& p, const LightOf<D>& light, const LightAtVertex<D> at,
+HWY_INLINE void AddDirect(D d, const PlanOf<D>& p, const LightOf<D>& light, const LightAtVertex<D>& at,
                           const EyeVertex<D>& v, V<D> shininess, const float* HWY_RESTRICT vis, Vec3<D>& diffuse,
                           Vec3<D>& specular, M<D>& bad) {
   using T = hn::TFromD<D>;
-  const auto ndotvp = Dot(v.normal, at.vp);
+  const auto ndotvp = DotVp<kMode>(light, at, v.normal);
   const auto lit = hn::Gt(ndotvp, hn::Zero(d));
   const V<D> w = hn::IfThenElseZero(lit, ndotvp);  // n (.) VP
   V<D> g = at.factor;                              // att * spot * visibility
@@ -590,8 +659,14 @@ HWY_INLINE void AddDirect(D d, const PlanOf<D>& p, const LightOf<D>& light, cons
     diffuse.z = hn::MulAdd(wd, dif.z, diffuse.z);
   }
   if (light.has_spec) {
-    const auto ndoth = NDotH<kMode>(d, p, light, v, at.vp, lit, bad);
-    V<D> sf = p.shininess_zero ? hn::Set(d, T(1)) : PowUniform<kMode>(d, ndoth, p.shininess_int, shininess);
+    const auto ndoth = NDotH<kMode>(d, p, light, v, at, lit, bad);
+    V<D> sf;
+    if (p.shininess_zero)
+      sf = hn::Set(d, T(1));
+    else if (SquaredHalfVector<D>(kMode, p, light))  // ndoth is (n . h)^2
+      sf = PowUniform<kMode>(d, ndoth, p.shininess_int / 2, hn::Mul(shininess, hn::Set(d, T(0.5))));
+    else
+      sf = PowUniform<kMode>(d, ndoth, p.shininess_int, shininess);
     sf = hn::IfThenElseZero(lit, sf);  // f_i
     if (has_factor) sf = hn::Mul(sf, g);
     const Vec3<D> spe = Splat3(d, light.spe);
@@ -603,6 +678,22 @@ HWY_INLINE void AddDirect(D d, const PlanOf<D>& p, const LightOf<D>& light, cons
 
 // Light sum stage: A, D and S over the plan's lights. `vis` is the
 // transposed visibility [active light][lane], rows vis_row apart.
+//
+// One light's terms, compiled once for directional lights and once for
+// positional ones (kDirectional: light.directional, which the compiler may
+// then take as known), so that each kind runs its own straight code.
+template <int kMode, bool kDirectional, class D>
+HWY_INLINE void AddLight(D d, const PlanOf<D>& p, const LightOf<D>& light, const EyeVertex<D>& v, V<D> shininess,
+                         const float* HWY_RESTRICT vis, Vec3<D>& ambient, Vec3<D>& diffuse, Vec3<D>& specular,
+                         M<D>& bad) {
+  if (light.directional != kDirectional) __builtin_unreachable();
+  LightAtVertex<D> at;
+  LightDirection<kMode>(d, light, v.pos, at, bad);
+  if (light.has_amb) AddAmbient(d, light, at, ambient);
+  if (!light.has_dif && !light.has_spec) return;
+  AddDirect<kMode>(d, p, light, at, v, shininess, vis, diffuse, specular, bad);
+}
+
 template <int kMode, class D>
 HWY_INLINE LightSums<D> LightSum(D d, const PlanOf<D>& p, const EyeVertex<D>& v, V<D> shininess,
                                  const float* HWY_RESTRICT vis, size_t vis_row, M<D>& bad) {
@@ -610,11 +701,11 @@ HWY_INLINE LightSums<D> LightSum(D d, const PlanOf<D>& p, const EyeVertex<D>& v,
   Vec3<D> ambient{zero, zero, zero}, diffuse{zero, zero, zero}, specular{zero, zero, zero};
   for (size_t li = 0; li < p.lights.size(); ++li) {
     const LightOf<D>& light = p.lights[li];
-    LightAtVertex<D> at;
-    at.factor = LightDirection<kMode>(d, light, v.pos, at.vp, bad);
-    if (light.has_amb) AddAmbient(d, light, at, ambient);
-    if (!light.has_dif && !light.has_spec) continue;
-    AddDirect<kMode>(d, p, light, at, v, shininess, vis ? vis + li * vis_row : nullptr, diffuse, specular, bad);
+    const float* row = vis ? vis + li * vis_row : nullptr;
+    if (light.directional)
+      AddLight<kMode, true>(d, p, light, v, shininess, row, ambient, diffuse, specular, bad);
+    else
+      AddLight<kMode, false>(d, p, light, v, shininess, row, ambient, diffuse, specular, bad);
   }
   return {ambient, diffuse, specular};
 }
