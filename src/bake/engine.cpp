@@ -579,11 +579,12 @@ std::string count_text(double v) {
 }
 
 // The bounce-gather hits (GatherHits: a triangle and two barycentrics, 12
-// bytes a ray) of every output vertex, counted as the input's vertices (a
-// corner each with flat shading) or the refinement's vertex budget; the error
-// tools hold a second set for the truth's own vertex gather
-// (surface/surface_bounces.h) and a block of 2^20 sample rays: an error
-// naming bounce-samples where they exceed `available`.
+// bytes a ray, and 24 bytes a receiver for the emitted light of its gather,
+// GatherHits::emitted) of every output vertex, counted as the input's
+// vertices (a corner each with flat shading) or the refinement's vertex
+// budget; the error tools hold a second set for the truth's own vertex
+// gather (surface/surface_bounces.h) and a block of 2^20 sample rays: an
+// error naming bounce-samples where they exceed `available`.
 OptionError check_gather_memory(const BakeInput& in, const BakeOptions& opt, std::uint64_t available) {
   if (opt.rays.bounces <= 0) return {};
   const bool refine = opt.max_error > 0.0, truth = refine || opt.measure_error || opt.fit == ColorFit::least_squares;
@@ -597,7 +598,8 @@ OptionError check_gather_memory(const BakeInput& in, const BakeOptions& opt, std
   const double cap = std::max(samples, double(opt.rays.max_samples));
   const double block = truth ? truth_block_gather_rays(opt.rays) : 0.0;
   const double rays = receivers * ((adaptive ? 2.0 * cap : samples) + (truth ? samples : 0.0)) + block;
-  const double bytes = 12.0 * rays;
+  const double gathers = receivers * (truth ? 2.0 : 1.0) + (truth ? double(truth_block_samples(opt.rays)) : 0.0);
+  const double bytes = 12.0 * rays + 24.0 * gathers;
   if (bytes <= double(available)) return {};
   const std::string option = adaptive ? "max-samples" : "bounce-samples";
   return OptionError{option, count_text(adaptive ? cap : samples) + ": " + count_text(rays) +

@@ -47,20 +47,21 @@ TEST(MemoryEstimate, ErrorSamplesAtTheBoundary) {
   EXPECT_TRUE(check_memory(square(), opt, 863));
 }
 
-// Bounces: 4 vertices x 1e6 gather rays x 12 bytes = 48 MB; flat shading
-// counts a receiver per corner: 6 x 1e6 x 12 = 72 MB.
+// Bounces: 4 vertices x 1e6 gather rays x 12 bytes = 48 MB, plus 24 bytes a
+// vertex for its gather's emitted light: 48,000,096; flat shading counts a
+// receiver per corner: 6 x 1e6 x 12 + 6 x 24 = 72,000,144.
 TEST(MemoryEstimate, BounceGatherHitsAtTheBoundary) {
   BakeOptions opt;
   opt.rays.bounces = 2;
   opt.rays.bounce_samples = 1000000;
-  EXPECT_FALSE(check_memory(square(), opt, 48000000));
-  EXPECT_EQ(check_memory(square(), opt, 47999999).option, "bounce-samples");
+  EXPECT_FALSE(check_memory(square(), opt, 48000096));
+  EXPECT_EQ(check_memory(square(), opt, 48000095).option, "bounce-samples");
   EXPECT_EQ(litbake::option_text(check_memory(square(), opt, 20000000), litbake::OptionStyle::cli),
             "--bounce-samples: 1000000: 4000000 gather rays on this mesh's 4 vertices ask for about 48 MB of memory, "
             "and 20 MB is available (lower --bounce-samples)");
   opt.shading = litbake::Shading::flat;
-  EXPECT_FALSE(check_memory(square(), opt, 72000000));
-  EXPECT_TRUE(check_memory(square(), opt, 71999999));
+  EXPECT_FALSE(check_memory(square(), opt, 72000144));
+  EXPECT_TRUE(check_memory(square(), opt, 72000143));
   opt.rays.bounces = 0;
   EXPECT_FALSE(check_memory(square(), opt, 0));
 }
@@ -68,32 +69,34 @@ TEST(MemoryEstimate, BounceGatherHitsAtTheBoundary) {
 // The error tools hold the truth's own vertex gather and a block of samples
 // with their gather rays: max(1024, 2^20 / M) samples of M rays, so 1024
 // samples x 1e6 rays for M = 1e6: (2 x 4e6 + 1.024e9) x 12 = 12,384,000,000
-// bytes; refining to a budget of 10 vertices counts 10 receivers:
-// (2 x 1e7 + 1.024e9) x 12 = 12,528,000,000. With M = 64, a block of 16,384
-// samples, 2^20 rays: (2 x 256 + 1048576) x 12 = 12,589,056. With a noise
-// bound the block is sized by max-samples (1024: 1024 samples, 2^20 rays,
-// held twice) and the bake's own gather counts it twice too:
-// (2 x 4 x 1024 + 4 x 64 + 2 x 1048576) x 12 = 25,267,200.
+// bytes, plus 24 per gather for its emitted light, (2 x 4 + 1024) x 24 =
+// 24,768; refining to a budget of 10 vertices counts 10 receivers:
+// (2 x 1e7 + 1.024e9) x 12 + (2 x 10 + 1024) x 24 = 12,528,025,056. With
+// M = 64, a block of 16,384 samples, 2^20 rays: (2 x 256 + 1048576) x 12 +
+// (8 + 16384) x 24 = 12,982,464. With a noise bound the block is sized by
+// max-samples (1024: 1024 samples, 2^20 rays, held twice) and the bake's own
+// gather counts it twice too: (2 x 4 x 1024 + 4 x 64 + 2 x 1048576) x 12 +
+// (8 + 1024) x 24 = 25,291,968.
 TEST(MemoryEstimate, BounceGatherOfTheErrorTools) {
   BakeOptions opt;
   opt.rays.bounces = 1;
   opt.rays.bounce_samples = 1000000;
   opt.measure_error = true;
-  EXPECT_FALSE(check_memory(square(), opt, 12384000000ull));
-  EXPECT_EQ(check_memory(square(), opt, 12383999999ull).option, "bounce-samples");
+  EXPECT_FALSE(check_memory(square(), opt, 12384024768ull));
+  EXPECT_EQ(check_memory(square(), opt, 12384024767ull).option, "bounce-samples");
   opt.measure_error = false;
   opt.max_error = 1.0;
   opt.max_vertices = 10;
-  EXPECT_FALSE(check_memory(square(), opt, 12528000000ull));
-  EXPECT_EQ(check_memory(square(), opt, 12527999999ull).option, "bounce-samples");
+  EXPECT_FALSE(check_memory(square(), opt, 12528025056ull));
+  EXPECT_EQ(check_memory(square(), opt, 12528025055ull).option, "bounce-samples");
   opt.max_error = 0.0;
   opt.measure_error = true;
   opt.rays.bounce_samples = 64;
-  EXPECT_FALSE(check_memory(square(), opt, 12589056));
-  EXPECT_EQ(check_memory(square(), opt, 12589055).option, "bounce-samples");
+  EXPECT_FALSE(check_memory(square(), opt, 12982464));
+  EXPECT_EQ(check_memory(square(), opt, 12982463).option, "bounce-samples");
   opt.rays.noise = 1.0;
-  EXPECT_FALSE(check_memory(square(), opt, 25267200));
-  EXPECT_EQ(check_memory(square(), opt, 25267199).option, "max-samples");
+  EXPECT_FALSE(check_memory(square(), opt, 25291968));
+  EXPECT_EQ(check_memory(square(), opt, 25291967).option, "max-samples");
 }
 
 // Density 1e6: k = 1000, 3e6 samples a triangle, 6e6 in all: 216 MB.
