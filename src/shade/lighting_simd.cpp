@@ -676,9 +676,6 @@ HWY_INLINE void AddDirect(D d, const PlanOf<D>& p, const LightOf<D>& light, cons
   }
 }
 
-// Light sum stage: A, D and S over the plan's lights. `vis` is the
-// transposed visibility [active light][lane], rows vis_row apart.
-//
 // One light's terms, compiled once for directional lights and once for
 // positional ones (kDirectional: light.directional, which the compiler may
 // then take as known), so that each kind runs its own straight code.
@@ -694,6 +691,28 @@ HWY_INLINE void AddLight(D d, const PlanOf<D>& p, const LightOf<D>& light, const
   AddDirect<kMode>(d, p, light, at, v, shininess, vis, diffuse, specular, bad);
 }
 
+// Two positional lights, their steps interleaved: the core works on one's
+// long chain (square root, divisions, powers) while the other's waits. Two
+// positional spotlights at a time are 1.13x one at a time; four spill
+// registers and are slower, and directional lights gain nothing from it.
+template <int kMode, class D>
+HWY_INLINE void AddPositionalPair(D d, const PlanOf<D>& p, const LightOf<D>& la, const LightOf<D>& lb,
+                                  const EyeVertex<D>& v, V<D> shininess, const float* HWY_RESTRICT vis_a,
+                                  const float* HWY_RESTRICT vis_b, Vec3<D>& ambient, Vec3<D>& diffuse,
+                                  Vec3<D>& specular, M<D>& bad) {
+  if (la.directional || lb.directional) __builtin_unreachable();
+  LightAtVertex<D> a, b;
+  LightDirection<kMode>(d, la, v.pos, a, bad);
+  LightDirection<kMode>(d, lb, v.pos, b, bad);
+  if (la.has_amb) AddAmbient(d, la, a, ambient);
+  if (lb.has_amb) AddAmbient(d, lb, b, ambient);
+  if (la.has_dif || la.has_spec) AddDirect<kMode>(d, p, la, a, v, shininess, vis_a, diffuse, specular, bad);
+  if (lb.has_dif || lb.has_spec) AddDirect<kMode>(d, p, lb, b, v, shininess, vis_b, diffuse, specular, bad);
+}
+
+// Light sum stage: A, D and S over the plan's lights, each sum in the
+// lights' order. `vis` is the transposed visibility [active light][lane],
+// rows vis_row apart.
 template <int kMode, class D>
 HWY_INLINE LightSums<D> LightSum(D d, const PlanOf<D>& p, const EyeVertex<D>& v, V<D> shininess,
                                  const float* HWY_RESTRICT vis, size_t vis_row, M<D>& bad) {
@@ -702,6 +721,12 @@ HWY_INLINE LightSums<D> LightSum(D d, const PlanOf<D>& p, const EyeVertex<D>& v,
   for (size_t li = 0; li < p.lights.size(); ++li) {
     const LightOf<D>& light = p.lights[li];
     const float* row = vis ? vis + li * vis_row : nullptr;
+    if (li + 1 < p.lights.size() && !light.directional && !p.lights[li + 1].directional) {
+      AddPositionalPair<kMode>(d, p, light, p.lights[li + 1], v, shininess, row, vis ? row + vis_row : nullptr,
+                               ambient, diffuse, specular, bad);
+      ++li;
+      continue;
+    }
     if (light.directional)
       AddLight<kMode, true>(d, p, light, v, shininess, row, ambient, diffuse, specular, bad);
     else
