@@ -712,12 +712,20 @@ HWY_INLINE void AddPositionalPair(D d, const PlanOf<D>& p, const LightOf<D>& la,
 
 // Light sum stage: A, D and S over the plan's lights, each sum in the
 // lights' order. `vis` is the transposed visibility [active light][lane],
-// rows vis_row apart.
-template <int kMode, class D>
+// rows vis_row apart. kDirectionalOnly: the plan has no positional light
+// (a loop of its own, without the pairs' code: 8 directional lights are
+// 1.06x faster for it).
+template <int kMode, bool kDirectionalOnly, class D>
 HWY_INLINE LightSums<D> LightSum(D d, const PlanOf<D>& p, const EyeVertex<D>& v, V<D> shininess,
                                  const float* HWY_RESTRICT vis, size_t vis_row, M<D>& bad) {
   const auto zero = hn::Zero(d);
   Vec3<D> ambient{zero, zero, zero}, diffuse{zero, zero, zero}, specular{zero, zero, zero};
+  if constexpr (kDirectionalOnly) {
+    for (size_t li = 0; li < p.lights.size(); ++li)
+      AddLight<kMode, true>(d, p, p.lights[li], v, shininess, vis ? vis + li * vis_row : nullptr, ambient, diffuse,
+                            specular, bad);
+    return {ambient, diffuse, specular};
+  }
   for (size_t li = 0; li < p.lights.size(); ++li) {
     const LightOf<D>& light = p.lights[li];
     const float* row = vis ? vis + li * vis_row : nullptr;
@@ -833,7 +841,7 @@ HWY_INLINE void StoreColours(D d, const PlanOf<D>& p, const ColourLanes<D>& c, f
 
 // Shades one vector of vertices; returns the lanes to hand to the scalar
 // kernel. `vis` is the transposed visibility [active light][lane].
-template <int kMode, class D>
+template <int kMode, bool kDirectionalOnly, class D>
 HWY_INLINE M<D> ShadeVector(D d, const PlanOf<D>& p, const float* HWY_RESTRICT positions,
                             const float* HWY_RESTRICT normals, const float* HWY_RESTRICT colors,
                             const float* HWY_RESTRICT ao, const float* HWY_RESTRICT vis, size_t vis_row,
@@ -844,20 +852,19 @@ HWY_INLINE M<D> ShadeVector(D d, const PlanOf<D>& p, const float* HWY_RESTRICT p
   const V<D> shininess = p.shininess_zero ? hn::Set(d, hn::TFromD<D>(1))
                                           : SideValue(d, facing, p.mat[0].shininess, p.mat[1].shininess);
   M<D> bad = v.bad;
-  const LightSums<D> sums = LightSum<kMode>(d, p, v, shininess, vis, vis_row, bad);
+  const LightSums<D> sums = LightSum<kMode, kDirectionalOnly>(d, p, v, shininess, vis, vis_row, bad);
   const MaterialLanes<D> m = MaterialAt(d, p, facing, colors);
   StoreColours(d, p, ColourSum(d, p, m, sums, ao), out, out2);
   return bad;
 }
 
-template <int kMode, typename T>
-void ShadeRange(const Plan<T>& p, size_t begin, size_t end, std::vector<size_t>& fallback) {
+template <int kMode, bool kDirectionalOnly, typename T>
+HWY_NOINLINE void ShadeRangeOf(const Plan<T>& p, size_t begin, size_t end, std::vector<size_t>& fallback) {
   const hn::ScalableTag<T> d;
   const size_t lanes = hn::Lanes(d);
   constexpr size_t kMax = HWY_MAX_BYTES / sizeof(T);
   const size_t nl = p.lights.size();
-  bool need_pos = p.local_viewer;
-  for (const LightPlan<T>& light : p.lights) need_pos = need_pos || !light.directional;
+  const bool need_pos = p.local_viewer || !kDirectionalOnly;
   const bool need_nrm = p.needs_normals && p.normals;
   HWY_ALIGN float tp[3 * kMax], tn[3 * kMax], tc[4 * kMax], tao[kMax], to[4 * kMax], to2[4 * kMax];
   std::vector<float> visbuf(p.visibility ? nl * lanes : 0);
@@ -892,8 +899,9 @@ void ShadeRange(const Plan<T>& p, size_t begin, size_t end, std::vector<size_t>&
           visbuf[k * lanes + j] = p.visibility[(i + (j < n ? j : 0)) * p.vis_stride + col];
       }
     }
-    const M<decltype(d)> bad = ShadeVector<kMode>(d, p, positions, normals, colors, ao,
-                                                  p.visibility ? visbuf.data() : nullptr, lanes, o, o2);
+    const float* vis = p.visibility ? visbuf.data() : nullptr;
+    const M<decltype(d)> bad =
+        ShadeVector<kMode, kDirectionalOnly>(d, p, positions, normals, colors, ao, vis, lanes, o, o2);
     if (n < lanes) {
       std::memcpy(p.out + 4 * i, to, 4 * n * sizeof(float));
       if (o2) std::memcpy(p.out_secondary + 4 * i, to2, 4 * n * sizeof(float));
@@ -905,6 +913,18 @@ void ShadeRange(const Plan<T>& p, size_t begin, size_t end, std::vector<size_t>&
         if (bits[j / 8] >> (j % 8) & 1) fallback.push_back(i + j);
     }
   }
+}
+
+// Shades [begin, end): a function of its own for plans whose lights are all
+// directional, so that each loop is compiled and laid out for its lights.
+template <int kMode, typename T>
+void ShadeRange(const Plan<T>& p, size_t begin, size_t end, std::vector<size_t>& fallback) {
+  bool any_positional = false;
+  for (const LightPlan<T>& light : p.lights) any_positional = any_positional || !light.directional;
+  if (any_positional)
+    ShadeRangeOf<kMode, false>(p, begin, end, fallback);
+  else
+    ShadeRangeOf<kMode, true>(p, begin, end, fallback);
 }
 
 void ShadeExactFloat(const Plan<float>& p, size_t begin, size_t end, std::vector<size_t>& fb) {
