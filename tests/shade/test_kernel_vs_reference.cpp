@@ -8,6 +8,7 @@
 #include <litbake/scene.h>
 
 #include "reference/reference_lighting.h"
+#include "shade/simd_targets.h"
 #include "support/test_random.h"
 
 #include <gtest/gtest.h>
@@ -15,6 +16,7 @@
 #include <cmath>
 #include <random>
 #include <cstring>
+#include <string>
 #include <tbb/global_control.h>
 
 using namespace litbake;
@@ -138,47 +140,52 @@ TEST(KernelVsReference, BitIdenticalForAnyThreadCount) {
 // every colour is finite and the reference's within 3e-5 (after the clamp)
 // wherever the double reference is finite.
 // The lane along the axis (vertex (-1, 0, 0), normal +x) sees n . h = 1: its
-// specular term is exactly the light's 1 x the material's 0.5.
+// specular term is exactly the light's 1 x the material's 0.5. On every SIMD
+// target the CPU has.
 TEST(KernelVsReference, HalfVectorsOutOfFloatsRangeMatchTheReference) {
   Rng r(5);
-  for (const bool long_normals : {false, true}) {
-    for (const float distance : {1e19f, 1e18f, 3.0f}) {
-      Scene s;
-      s.light_model.ambient = glm::vec4(0.0f, 0.0f, 0.0f, 1.0f);
-      s.light_model.local_viewer = true;
-      s.material = Material{glm::vec4(0.0f), glm::vec4(0.0f, 0.0f, 0.0f, 1.0f), glm::vec4(0.5f, 0.5f, 0.5f, 1.0f),
-                            glm::vec4(0.0f, 0.0f, 0.0f, 1.0f), 16.0f};
-      Light l;
-      l.position = glm::vec4(distance, 0.0f, 0.0f, 1.0f);
-      l.specular = glm::vec4(1.0f);
-      s.lights = {l};
-      s.normalize = false;
-      PreparedLighting L;
-      ASSERT_TRUE(prepare_lighting(s, L).ok);
-      const std::size_t n = 64;
-      const float scale = long_normals ? 1e20f : 1.0f;
-      std::vector<float> P(3 * n), N(3 * n), out(4 * n);
-      for (std::size_t i = 0; i < n; ++i) {
-        glm::vec3 p(r.u(-2, 2), r.u(-2, 2), r.u(-2, 2)), nn = r.dir();
-        if (i % 16 == 5) p = glm::vec3(-1.0f, 0.0f, 0.0f), nn = glm::vec3(1.0f, 0.0f, 0.0f);
-        for (int c = 0; c < 3; ++c) { P[3 * i + c] = p[c]; N[3 * i + c] = scale * nn[c]; }
-      }
-      shade_vertices(L, s.material, s.back(), VertexArrays{P.data(), N.data(), nullptr, n}, ShadeOptions{},
-                     out.data());
-      for (std::size_t i = 0; i < n; ++i) {
-        const glm::dvec3 p(P[3 * i], P[3 * i + 1], P[3 * i + 2]), nn(N[3 * i], N[3 * i + 1], N[3 * i + 2]);
-        for (int c = 0; c < 4; ++c) ASSERT_TRUE(std::isfinite(out[4 * i + c]));
-        if (i % 16 == 5 && !long_normals) {
-          for (int c = 0; c < 3; ++c) EXPECT_NEAR(out[4 * i + c], 0.5f, 3e-6) << "distance " << distance;
+  for (const std::string& target : lighting_simd_targets()) {
+    ASSERT_TRUE(set_lighting_simd_target(target));
+    for (const bool long_normals : {false, true}) {
+      for (const float distance : {1e19f, 1e18f, 3.0f}) {
+        Scene s;
+        s.light_model.ambient = glm::vec4(0.0f, 0.0f, 0.0f, 1.0f);
+        s.light_model.local_viewer = true;
+        s.material = Material{glm::vec4(0.0f), glm::vec4(0.0f, 0.0f, 0.0f, 1.0f), glm::vec4(0.5f, 0.5f, 0.5f, 1.0f),
+                              glm::vec4(0.0f, 0.0f, 0.0f, 1.0f), 16.0f};
+        Light l;
+        l.position = glm::vec4(distance, 0.0f, 0.0f, 1.0f);
+        l.specular = glm::vec4(1.0f);
+        s.lights = {l};
+        s.normalize = false;
+        PreparedLighting L;
+        ASSERT_TRUE(prepare_lighting(s, L).ok);
+        const std::size_t n = 64;
+        const float scale = long_normals ? 1e20f : 1.0f;
+        std::vector<float> P(3 * n), N(3 * n), out(4 * n);
+        for (std::size_t i = 0; i < n; ++i) {
+          glm::vec3 p(r.u(-2, 2), r.u(-2, 2), r.u(-2, 2)), nn = r.dir();
+          if (i % 16 == 5) p = glm::vec3(-1.0f, 0.0f, 0.0f), nn = glm::vec3(1.0f, 0.0f, 0.0f);
+          for (int c = 0; c < 3; ++c) { P[3 * i + c] = p[c]; N[3 * i + c] = scale * nn[c]; }
         }
-        if (near_discontinuity(s, p, nn, false)) continue;
-        const glm::dvec4 ref = ref::final_color(s, ref::light_vertex(s, p, nn, nullptr, false));
-        for (int c = 0; c < 4; ++c) {
-          if (!std::isfinite(ref[c])) continue;  // (1e20)^16 overflows double too, and infinity times 0 is NaN there
-          ASSERT_NEAR(out[4 * i + c], ref[c], 3e-5)
-              << "distance " << distance << " long normals " << long_normals << " vertex " << i << " channel " << c;
+        shade_vertices(L, s.material, s.back(), VertexArrays{P.data(), N.data(), nullptr, n}, ShadeOptions{},
+                       out.data());
+        for (std::size_t i = 0; i < n; ++i) {
+          const glm::dvec3 p(P[3 * i], P[3 * i + 1], P[3 * i + 2]), nn(N[3 * i], N[3 * i + 1], N[3 * i + 2]);
+          for (int c = 0; c < 4; ++c) ASSERT_TRUE(std::isfinite(out[4 * i + c]));
+          if (i % 16 == 5 && !long_normals) {
+            for (int c = 0; c < 3; ++c) EXPECT_NEAR(out[4 * i + c], 0.5f, 3e-6) << target << " distance " << distance;
+          }
+          if (near_discontinuity(s, p, nn, false)) continue;
+          const glm::dvec4 ref = ref::final_color(s, ref::light_vertex(s, p, nn, nullptr, false));
+          for (int c = 0; c < 4; ++c) {
+            if (!std::isfinite(ref[c])) continue;  // (1e20)^16 overflows double too, and infinity times 0 is NaN there
+            ASSERT_NEAR(out[4 * i + c], ref[c], 3e-5) << target << " distance " << distance << " long normals "
+                                                       << long_normals << " vertex " << i << " channel " << c;
+          }
         }
       }
     }
   }
+  set_lighting_simd_target("");
 }
