@@ -544,9 +544,9 @@ HWY_INLINE V<D> AttSpot(D d, const LightOf<D>& light, const LightAtVertex<D>& at
 
 // One light at each lane: writes the unit VP to `at.vp` and att * spot to
 // `at.factor`, and for a positional light in the exact variant the
-// unnormalized vertex-to-light vector `at.delta` and its length `at.dist`
-// (NDotH's). Adds to `bad` the lanes at the light's position (or too near or
-// far to normalize the distance).
+// unnormalized vertex-to-light vector `at.delta`, its length `at.dist` and
+// 1 / length `at.inv` (for DotVp and NDotH). Adds to `bad` the lanes at the
+// light's position (or too near or far to normalize the distance).
 template <int kMode, class D>
 HWY_INLINE void LightDirection(D d, const LightOf<D>& light, const Vec3<D> pos, LightAtVertex<D>& at, M<D>& bad) {
   using T = hn::TFromD<D>;
