@@ -1405,12 +1405,13 @@ void emitter_sample(const Context& c, const Emitters& em, const EmitterReceiver&
   batches.commit(needs_filter(c, x.rv.id, g_dot_d), std::uint32_t(light.size() - 1));
 }
 
-// A task's two occlusion contexts for the emitter samples: [0] unfiltered,
-// [1] ignoring the faces around the receiver.
-void init_emitter_contexts(RTCIntersectContext (&ctx)[2]) {
+// A task's two occlusion contexts, for shadow, AO and emitter-sample rays:
+// [0] unfiltered, [1] ignoring the faces around the receiver; `coherent`
+// asks Embree for its packet traversal of the streams.
+void init_occlusion_contexts(RTCIntersectContext (&ctx)[2], bool coherent) {
   for (RTCIntersectContext& x : ctx) {
     rtcInitIntersectContext(&x);
-    x.flags = RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
+    x.flags = coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
   }
   ctx[1].filter = ignore_incident_faces;
 }
@@ -1455,7 +1456,7 @@ class RoundEmitters {
   static constexpr std::size_t kBlock = 64;  // receivers in a block
   RoundEmitters(const Context& c, RTCScene scene, const Emitters& em)
       : c_(c), em_(em), batches_(c, scene, ctx_, open_) {
-    init_emitter_contexts(ctx_);
+    init_occlusion_contexts(ctx_, false);
   }
 
   // A new block: receiver_.size() is its next receiver's i.
@@ -1690,7 +1691,7 @@ std::uint64_t trace_emitters(const Context& c, RTCScene scene, const Emitters& e
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 64), [&](const tbb::blocked_range<std::size_t>& range) {
     detail::FlushDenormals ftz;
     RTCIntersectContext ctx[2];
-    init_emitter_contexts(ctx);
+    init_occlusion_contexts(ctx, false);
     std::vector<std::uint8_t> open;
     std::vector<glm::dvec3> light;  // per sample: what it brings where open
     EmitterBatches batches(c, scene, ctx, open);
@@ -1852,11 +1853,7 @@ std::uint64_t trace_pass(const Context& c, RTCScene scene, RayPass pass, std::si
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, grain), [&](const tbb::blocked_range<std::size_t>& r) {
     detail::FlushDenormals ftz;  // Embree's advice while tracing
     RTCIntersectContext ctx[2];
-    for (RTCIntersectContext& x : ctx) {
-      rtcInitIntersectContext(&x);
-      x.flags = coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
-    }
-    ctx[1].filter = ignore_incident_faces;
+    init_occlusion_contexts(ctx, coherent);
     auto trace = [&](RTCRay* rays, unsigned m, bool filtered) {
       rtcOccluded1M(scene, &ctx[filtered ? 1 : 0], rays, m, sizeof(RTCRay));
     };
