@@ -294,9 +294,7 @@ Status rays_stage(Pass& p, BakeReport& report) {
     estimate.value = [&](std::uint32_t r, std::uint32_t triangle, float u, float v, const double* emitted,
                          float rgb[3]) {
       const BounceStart& b = *p.bounce;
-      glm::dvec3 light = emitted ? glm::dvec3(emitted[0], emitted[1], emitted[2]) : glm::dvec3(0.0);
-      add_hit_light(b.sides, b.direct, environment, triangle, u, v, light, emitted ? &b.emission : nullptr);
-      for (int k = 0; k < 3; ++k) rgb[k] = float(b.albedo[3 * std::size_t(r) + k] * light[k]);
+      gather_ray_value(b.sides, b.direct, b.emission, environment, b.albedo, r, triangle, u, v, emitted, rgb);
     };
   }
   if (Status s = compute_visibility(geometry, receivers, p.lighting, rays, v.light, v.ao, &v.stats, &v.gather,

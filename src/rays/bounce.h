@@ -63,6 +63,21 @@ inline void add_hit_light(const BounceSides& sides, const std::vector<double>& l
   }
 }
 
+// What one gather ray of `receiver` brings back for adaptive gathering
+// (GatherEstimate::value): its reflectance `rho` (3 per receiver) times the
+// light leaving its hit (add_hit_light), and where the emitters are sampled
+// (`emitted`, the ray's share of the emitted light) that share plus the
+// light leaving the hit less the vertices' `emission`. The bake's estimate
+// and the error tools' truth both take it.
+inline void gather_ray_value(const BounceSides& sides, const std::vector<double>& leaving,
+                             const std::vector<double>& emission, const glm::dvec3& environment,
+                             const std::vector<double>& rho, std::uint32_t receiver, std::uint32_t triangle, float u,
+                             float v, const double* emitted, float rgb[3]) {
+  glm::dvec3 light = emitted ? glm::dvec3(emitted[0], emitted[1], emitted[2]) : glm::dvec3(0.0);
+  add_hit_light(sides, leaving, environment, triangle, u, v, light, emitted ? &emission : nullptr);
+  for (int k = 0; k < 3; ++k) rgb[k] = float(rho[3 * std::size_t(receiver) + k] * light[k]);
+}
+
 // G for every receiver (3 each, RGB) from the light leaving the vertices
 // (`leaving`, 3 per vertex of `sides`). Where the emitters were sampled
 // directly (hits.emitted not empty), G is the receiver's emitted light

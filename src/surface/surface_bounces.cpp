@@ -87,10 +87,8 @@ GatherEstimate sample_gather_estimate(const PreparedLighting& lighting, const Su
   GatherEstimate e;
   e.value = [&lighting, &bounces, &rho](std::uint32_t s, std::uint32_t triangle, float u, float v,
                                         const double* emitted, float rgb[3]) {
-    glm::dvec3 light = emitted ? glm::dvec3(emitted[0], emitted[1], emitted[2]) : glm::dvec3(0.0);
-    add_hit_light(bounces.sides, bounces.leaving, glm::dvec3(lighting.scene->environment), triangle, u, v, light,
-                  emitted ? &bounces.emission : nullptr);
-    for (int k = 0; k < 3; ++k) rgb[k] = float(rho[3 * std::size_t(s) + k] * light[k]);
+    gather_ray_value(bounces.sides, bounces.leaving, bounces.emission, glm::dvec3(lighting.scene->environment), rho, s,
+                     triangle, u, v, emitted, rgb);
   };
   return e;
 }

@@ -295,10 +295,6 @@ std::vector<float> truth_of(const BakedMesh& m, const Scene& scene, const BakeOp
   return truth;
 }
 
-// Sample i of `samples` on the emitting squares' bake `m`: false on the
-// upper square; on the lower one, `F` gets the view factor of the upper
-// square from the sample's point (x, y): the four rectangles with a corner
-// above it, F(1-x, 1-y) + F(1+x, 1-y) + F(1-x, 1+y) + F(1+x, 1+y).
 // Sample i's point on m.
 glm::dvec3 sample_point(const BakedMesh& m, const SurfaceSamples& samples, std::size_t i) {
   const std::uint32_t* tri = &m.triangles[3 * std::size_t(samples.triangle[i])];
@@ -310,6 +306,10 @@ glm::dvec3 sample_point(const BakedMesh& m, const SurfaceSamples& samples, std::
   return p;
 }
 
+// Sample i of `samples` on the emitting squares' bake `m`: false on the
+// upper square; on the lower one, `F` gets the view factor of the upper
+// square from the sample's point (x, y): the four rectangles with a corner
+// above it, F(1-x, 1-y) + F(1+x, 1-y) + F(1-x, 1+y) + F(1+x, 1+y).
 bool lower_view_factor(const BakedMesh& m, const SurfaceSamples& samples, std::size_t i, double& F) {
   const glm::dvec3 p = sample_point(m, samples, i);
   if (p.z > 0.5) return false;
@@ -683,8 +683,11 @@ TEST(EmitterSamples, ASmallEmitterOverAPlaneGivesEachVertexItsViewFactor) {
   EXPECT_GT(*r.report.counts.bounce_rays, gather + 32 * 80);
   EXPECT_LE(*r.report.counts.bounce_rays, gather + 32 * 81);
   // The emitter's own vertices: e, the lower square sends nothing back yet.
-  for (std::size_t v = 0; v < r.mesh.vertex_count(); ++v)
-    if (r.mesh.positions[3 * v + 2] != 0.0f) EXPECT_NEAR(r.mesh.colors[4 * v], s.e, 1e-6);
+  for (std::size_t v = 0; v < r.mesh.vertex_count(); ++v) {
+    if (r.mesh.positions[3 * v + 2] != 0.0f) {
+      EXPECT_NEAR(r.mesh.colors[4 * v], s.e, 1e-6);
+    }
+  }
 
   // An emitter as large as the plane (half the area) is not sampled: the
   // gather rays alone, as noisy as the binomial says.
@@ -768,10 +771,6 @@ TEST(EmitterSamples, WithANoiseBoundAndForAnyThreadCount) {
   expect_same_for_one_and_two_threads(s.mesh, s.scene, bounce_options(2, 16));
   expect_same_for_one_and_two_threads(s.mesh, s.scene, o);
 }
-
-}  // namespace
-
-namespace {
 
 // Adaptive gathering measures its noise on the combined estimate: below the
 // small emitter, a lower vertex's gather rays alone would need n = 255^2
