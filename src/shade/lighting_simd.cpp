@@ -606,13 +606,12 @@ HWY_INLINE bool SquaredHalfVector(const Plan<T>& p, const LightPlan<T>& light) {
   return p.normalize && std::min(p.mat[0].shininess, p.mat[1].shininess) >= 1;
 }
 
-// `squared`: SquaredHalfVector's answer for this light.
 template <int kMode, class D>
 HWY_INLINE V<D> NDotH(D d, const PlanOf<D>& p, const LightOf<D>& light, const EyeVertex<D>& v,
-                      const LightAtVertex<D>& at, bool squared, M<D> lit, M<D>& bad) {
+                      const LightAtVertex<D>& at, M<D> lit, M<D>& bad) {
   using T = hn::TFromD<D>;
   if (light.directional && !p.local_viewer) return hn::Max(Dot(v.normal, Splat3(d, light.h)), hn::Zero(d));
-  if (squared) {
+  if (SquaredHalfVector<kMode>(p, light)) {
     Vec3<D> h;
     if (light.directional) {
       h = {hn::Add(at.vp.x, v.to_eye.x), hn::Add(at.vp.y, v.to_eye.y), hn::Add(at.vp.z, v.to_eye.z)};
@@ -660,12 +659,11 @@ HWY_INLINE void AddDirect(D d, const PlanOf<D>& p, const LightOf<D>& light, cons
     diffuse.z = hn::MulAdd(wd, dif.z, diffuse.z);
   }
   if (light.has_spec) {
-    const bool squared = SquaredHalfVector<kMode>(p, light);
-    const auto ndoth = NDotH<kMode>(d, p, light, v, at, squared, lit, bad);
+    const auto ndoth = NDotH<kMode>(d, p, light, v, at, lit, bad);
     V<D> sf;
     if (p.shininess_zero)
       sf = hn::Set(d, T(1));
-    else if (squared)  // ndoth is (n . h)^2
+    else if (SquaredHalfVector<kMode>(p, light))  // ndoth is (n . h)^2
       sf = PowUniform<kMode>(d, ndoth, p.shininess_int / 2, hn::Mul(shininess, hn::Set(d, T(0.5))));
     else
       sf = PowUniform<kMode>(d, ndoth, p.shininess_int, shininess);
