@@ -2,7 +2,8 @@
 # bench/bench_adaptive_ao.py: adaptive AO (--noise E, docs/shadows-and-ao.md
 # "Adaptive AO") against fixed sampling: the AO factor's RMS error in 8-bit
 # steps against a converged reference (REF rays per vertex), and the rays
-# each spent, in one run. Meshes: meshes/sphere-over-plane.obj, and the
+# each spent, in one run, in a scene whose colour is the AO factor (so that
+# --noise, a bound on the colour, bounds the factor). Meshes: meshes/sphere-over-plane.obj, and the
 # Stanford Armadillo from ../shared/meshes where it is present.
 #
 # Two more lines per mesh put the adaptive figures in context:
@@ -25,6 +26,7 @@
 # gather rays).
 #
 #   python3 bench/bench_adaptive_ao.py [--reference 4096] [--meshes sphere-over-plane,armadillo] [--ceiling]
+#   python3 bench/bench_adaptive_ao.py --lit    (AO's error in the light rig's colours)
 #   python3 bench/bench_adaptive_ao.py --soft-shadows
 #   python3 bench/bench_adaptive_ao.py --bounces
 # --csv FILE appends each bake as "case,kind,rays_per_vertex,rms_steps" (kind: fixed,
@@ -62,15 +64,34 @@ def row_writer(path):
     return write
 
 
+# A scene whose colour is the AO factor (no lights, every ambient 1): --noise
+# bounds the colour's standard error, here the factor's own.
+AO_SCENE = {"light_model": {"ambient": [1, 1, 1, 1]}, "lights": [],
+            "material": {"ambient": [1, 1, 1, 1], "diffuse": [0, 0, 0, 1], "specular": [0, 0, 0, 1]}}
+
+
+# With --lit, the light rig's colours instead (lights="auto", under which AO
+# scales the whole colour), unclamped: their error in R, G and B.
+LIT = False
+
+
 def ao(m, **kw):
+    """The AO factor per vertex (with --lit: the colours' R, G and B), the report, the seconds."""
     t0 = time.perf_counter()
-    o = litbake.bake(m["positions"], m["triangles"], None, write_ao=True, threads=2, **kw)
+    if LIT:
+        o = litbake.bake(m["positions"], m["triangles"], None, lights="auto", hdr=True, color_type="float",
+                         threads=2, **kw)
+        return o["colors"][:, :3].astype(np.float64), o["report"], time.perf_counter() - t0
+    o = litbake.bake(m["positions"], m["triangles"], None, scene=litbake.Scene(AO_SCENE), write_ao=True, threads=2,
+                     **kw)
     return o["ao"].astype(np.float64), o["report"], time.perf_counter() - t0
 
 
-def iid_rays(ref, rms):
-    """Rays per vertex independent sampling needs for an expected RMS of `rms` steps."""
-    return 255.0 ** 2 * np.mean(ref * (1.0 - ref)) / rms ** 2
+def iid_rays(ref, rms, weight=1.0):
+    """Rays per vertex independent sampling needs for an expected RMS of `rms` steps, `ref` the AO factors and
+    `weight` what a unit of the factor moves each value by."""
+    w2 = np.mean(np.asarray(weight, dtype=np.float64) ** 2, axis=-1) if np.ndim(weight) == 2 else weight ** 2
+    return 255.0 ** 2 * np.mean(w2 * ref * (1.0 - ref)) / rms ** 2
 
 
 def loglog(x, y):
@@ -106,10 +127,12 @@ def main():
     ap.add_argument("--ceiling", action="store_true")
     ap.add_argument("--soft-shadows", action="store_true", help="the Cornell box's soft shadows instead of AO")
     ap.add_argument("--bounces", action="store_true", help="the Cornell box's bounce gathering instead of AO")
+    ap.add_argument("--lit", action="store_true", help="AO's error in the colours of the light rig (lights='auto')")
     ap.add_argument("--csv", help="append each bake's rays per vertex and RMS to this file")
     args = ap.parse_args()
-    global ROW
+    global ROW, LIT
     ROW = row_writer(args.csv)
+    LIT = args.lit
     print("load average %.1f" % os.getloadavg()[0])
     if args.soft_shadows or args.bounces:
         cornell(args)
@@ -122,6 +145,12 @@ def main():
         m = litbake.load(path)
         ref, _, t = ao(m, ao=args.reference, seed=99)
         n = len(ref)
+        factor, weight = ref, 1.0
+        if LIT:  # the colour is the AO factor times the colour without AO
+            weight, _, _ = ao(m)
+            factor = litbake.bake(m["positions"], m["triangles"], None, ao=args.reference, seed=99, write_ao=True,
+                                  threads=2)["ao"].astype(np.float64)
+            name += " lit"
         print("%s: %d vertices, reference %d rays per vertex (%.1f s)" % (name, n, args.reference, t))
         rows = [("fixed", {"ao": k}) for k in (16, 32, 64, 128, 256)]
         fixed_rms = ([], [])
@@ -139,11 +168,12 @@ def main():
                 fixed_rms[0].append(kw["ao"])
                 fixed_rms[1].append(rms)
             else:
-                ROW("ao " + name, "iid", "%.2f" % iid_rays(ref, rms), "%.4f" % rms)
+                iid = iid_rays(factor, rms, weight)
+                ROW("ao " + name, "iid", "%.2f" % iid, "%.4f" % rms)
                 print("  %-22s fixed sampling needs %.0f rays for this RMS (%.2fx), fixed random sampling %.0f (%.2fx)" %
                       ("", loglog(fixed_rms[1], fixed_rms[0])[0](rms), loglog(fixed_rms[1], fixed_rms[0])[0](rms) / rays,
-                       iid_rays(ref, rms), iid_rays(ref, rms) / rays))
-        if args.ceiling:
+                       iid, iid / rays))
+        if args.ceiling and not LIT:
             ceiling(m, ref, fixed_rms)
 
 

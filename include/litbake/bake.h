@@ -211,8 +211,8 @@ struct BakeReport {
   std::optional<SurfaceError> error;  // with BakeOptions::measure_error
   double error_density = 0.0;         // the density it was measured with
   std::optional<RefineReport> refine; // with BakeOptions::max_error
-  std::optional<NoiseStats> ao_noise; // with RayOptions::noise: the standard errors the AO reached
-  std::optional<NoiseStats> shadow_noise; // with RayOptions::noise: those the soft shadows reached
+  std::optional<NoiseStats> ao_noise; // with RayOptions::noise: the standard errors the AO put in the colours
+  std::optional<NoiseStats> shadow_noise; // with RayOptions::noise: those the soft shadows put in the colours
   std::optional<NoiseStats> gather_noise; // with RayOptions::noise and bounces: those the first bounce's gathering reached
 
   // {"counts": {...}, "stages": {...}, "warnings": [...]}, keys in

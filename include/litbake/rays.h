@@ -111,8 +111,10 @@ struct RayOptions {
   // samples at a time, from a progressive low-discrepancy sequence (Sobol's
   // first two dimensions, Owen-scrambled per receiver and light) and stops
   // once the standard error of the fraction they estimate (the AO factor,
-  // the light's visibility), in 8-bit steps (255 times the fraction's), is
-  // at most `noise`, or at max_samples rays (AO and each light apart). With
+  // the light's visibility), in 8-bit steps of colour (255 times the
+  // fraction's times its NoiseWeights weight; 255 times the fraction's
+  // without weights), is at most `noise`, or at max_samples rays (AO and
+  // each light apart). With
   // bounces and a GatherEstimate (compute_visibility), each receiver's
   // gather rays too, bounce_samples at a time, until the standard error of
   // the first bounce's light they gather is at most `noise` in 8-bit steps
@@ -209,6 +211,20 @@ struct GatherEstimate {
       value;
 };
 
+// What a unit of each fraction the rays estimate moves a receiver's colour
+// by (compute_visibility's `weights`), in colour units (1: the whole range of
+// a channel), at least 0: the largest over R, G and B of the terms the AO
+// factor or a light's visibility scales (docs/shadows-and-ao.md, "Adaptive
+// sampling"). With RayOptions::noise, adaptive sampling bounds the
+// fraction's standard error times this weight, the colour's; a receiver
+// whose colour a fraction does not change stops after its first round.
+// `ao`: one per receiver; `light`: receivers * lighting.lights.size(), at
+// r * lights + l. Null: weight 1, the fraction's own standard error.
+struct NoiseWeights {
+  const float* ao = nullptr;
+  const float* light = nullptr;
+};
+
 // Computes the visibility factors above. `light_visibility` is left empty when
 // shadows are off or no light casts them, `ao` when ao_samples is 0; otherwise
 // they hold count * lighting.lights.size() and count floats. With `gather`
@@ -217,14 +233,17 @@ struct GatherEstimate {
 // triangle), else it is left empty; with options.noise > 0 and `estimate`
 // too, the gathering is adaptive (RayOptions::noise; GatherHits::offsets);
 // with `emission` where its emitters qualify, the emitting triangles are
-// sampled too (GatherHits::emitted).
+// sampled too (GatherHits::emitted). With `weights`, adaptive AO and soft
+// shadows bound the colour's standard error (NoiseWeights); a weight that is
+// negative or not finite is an error.
 // The BVH is built only if at least one ray has to be traced. Embree errors
 // (device, build, memory) are returned as errors.
 Status compute_visibility(const RayGeometry& geometry, const RayReceivers& receivers,
                           const PreparedLighting& lighting, const RayOptions& options,
                           std::vector<float>& light_visibility, std::vector<float>& ao,
                           RayStats* stats = nullptr, GatherHits* gather = nullptr,
-                          const GatherEstimate* estimate = nullptr, const GatherEmission* emission = nullptr);
+                          const GatherEstimate* estimate = nullptr, const GatherEmission* emission = nullptr,
+                          const NoiseWeights* weights = nullptr);
 
 #pragma GCC visibility pop
 }  // namespace litbake

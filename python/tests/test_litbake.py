@@ -555,10 +555,12 @@ EFFECTS = {
     "ao": ("sphere-over-plane.obj", {}, {"ao": 4}, lambda a, b: "ao" not in a and b["ao"].min() < 1),
     "ao_distance": ("sphere-over-plane.obj", {"ao": 8}, {"ao_distance": float("inf")}, differs("ao")),
     "ao_mode": ("sphere-over-plane.obj", {"ao": 8}, {"ao_mode": "full"}, differs("colors")),
-    "noise": ("sphere-over-plane.obj", {"ao": 16}, {"noise": 2, "max_samples": 16384},
+    # AO scaling the whole colour, which the noise bound is on (under the default scene's ambient, 0.04 of it,
+    # every vertex's first round already meets it).
+    "noise": ("sphere-over-plane.obj", {"ao": 16, "ao_mode": "full"}, {"noise": 2, "max_samples": 16384},
               lambda a, b: "ao_noise" in b["report"] and b["report"]["ao_noise"]["max"] <= 2
               and b["report"]["counts"]["ao_rays"] > a["report"]["counts"]["ao_rays"]),
-    "max_samples": ("sphere-over-plane.obj", {"ao": 16, "noise": 1}, {"max_samples": 32},
+    "max_samples": ("sphere-over-plane.obj", {"ao": 16, "noise": 1, "ao_mode": "full"}, {"max_samples": 32},
                     lambda a, b: b["report"]["counts"]["ao_rays"] <= 32 * len(b["positions"])
                     < a["report"]["counts"]["ao_rays"]),
     "bounces": ("sphere-over-plane.obj", {}, {"bounces": 1},

@@ -17,7 +17,9 @@
 #include "surface/surface_truth.h"
 #include "surface/truth_cache.h"
 
+#include <tbb/blocked_range.h>
 #include <tbb/global_control.h>
+#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <cmath>
@@ -249,6 +251,64 @@ BounceInput bounce_input(const Pass& p, const ShadeInputs& s) {
                      p.layout.faces_per_side, &p.layout.back, &p.visibility.gather, p.opt.rays.bounces};
 }
 
+// The noise bound's weights (NoiseWeights, rays.h): how far a unit of each
+// output vertex's AO factor, and of its visibility of each shadowing light
+// with a size, moves its colour, in the largest of R, G and B. The colour is
+// linear in each (unclamped), so each weight is the difference of two
+// shades by the kernel itself: every factor 1 against the one factor 0.
+// With AoMode::full the AO factor scales the lights' terms too, which the
+// shade with every light visible counts at their most; a light's weight is
+// taken with AO 1, its most. Light that the visibility feeds into the bounce
+// gathering of other vertices is not counted.
+struct NoiseWeightArrays {
+  std::vector<float> ao, light;
+  NoiseWeights view() const { return {ao.empty() ? nullptr : ao.data(), light.empty() ? nullptr : light.data()}; }
+};
+
+NoiseWeightArrays noise_weights(Pass& p) {
+  NoiseWeightArrays w;
+  const RayOptions& rays = p.opt.rays;
+  const std::vector<Light>& lights = p.scene().lights;
+  const std::size_t nl = p.lighting.lights.size();
+  std::vector<std::size_t> soft;  // the lights that draw adaptive shadow rays
+  if (rays.shadows)
+    for (std::size_t l = 0; l < nl && l < lights.size(); ++l)
+      if (lights[l].cast_shadows && lights[l].area.shape != LightShape::point) soft.push_back(l);
+  const bool ao = rays.ao_samples > 0;
+  if (rays.noise <= 0.0 || (!ao && soft.empty())) return w;
+  ShadeInputs s;
+  shade_inputs(p, s);
+  s.colour.clamp = false;
+  const std::size_t n = s.vertices.count;
+  std::vector<float> visible(n * nl, 1.0f), occlusion(n, 1.0f), all(4 * n), one_less(4 * n);
+  s.vertices.light_visibility = nl ? visible.data() : nullptr;
+  s.vertices.ambient_occlusion = occlusion.data();
+  shade_by_material(p.lighting, s.vertices, s.by, s.colour, all.data());
+  const auto change = [&](std::vector<float>& out, std::size_t stride, std::size_t at) {
+    shade_by_material(p.lighting, s.vertices, s.by, s.colour, one_less.data());
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n), [&](const tbb::blocked_range<std::size_t>& r) {
+      for (std::size_t i = r.begin(); i < r.end(); ++i) {
+        float d = 0.0f;
+        for (std::size_t ch = 0; ch < 3; ++ch) d = std::max(d, std::abs(all[4 * i + ch] - one_less[4 * i + ch]));
+        out[i * stride + at] = d;
+      }
+    });
+  };
+  if (ao) {
+    w.ao.resize(n);
+    std::fill(occlusion.begin(), occlusion.end(), 0.0f);
+    change(w.ao, 1, 0);
+    std::fill(occlusion.begin(), occlusion.end(), 1.0f);
+  }
+  if (!soft.empty()) w.light.assign(n * nl, 0.0f);
+  for (const std::size_t l : soft) {
+    for (std::size_t i = 0; i < n; ++i) visible[i * nl + l] = 0.0f;
+    change(w.light, nl, l);
+    for (std::size_t i = 0; i < n; ++i) visible[i * nl + l] = 1.0f;
+  }
+  return w;
+}
+
 // Stage::rays: options.rays, its progress reported as BakeProgress too (a
 // last call where no ray was traced, which compute_visibility does not report).
 Status rays_stage(Pass& p, BakeReport& report) {
@@ -297,8 +357,11 @@ Status rays_stage(Pass& p, BakeReport& report) {
       gather_ray_value(b.sides, b.direct, b.emission, environment, b.albedo, r, triangle, u, v, emitted, rgb);
     };
   }
+  const NoiseWeightArrays weights = noise_weights(p);
+  const NoiseWeights weight_view = weights.view();
   if (Status s = compute_visibility(geometry, receivers, p.lighting, rays, v.light, v.ao, &v.stats, &v.gather,
-                                    estimate.value ? &estimate : nullptr, emission ? &*emission : nullptr);
+                                    estimate.value ? &estimate : nullptr, emission ? &*emission : nullptr,
+                                    &weight_view);
       !s)
     return s;
   if (p.opt.progress && !ended) p.opt.progress(BakeProgress{Stage::rays, p.engine.pass, 0, 0, seconds_since(t0)});

@@ -80,9 +80,9 @@ void add_rays(CLI::App* bake, BakeArgs& a) {
                      group);
   add_number(bake, "--noise", a.noise,
              "With --ao N, --shadows or --bounces N: draw AO rays N at a time, the shadow rays of each light with "
-             "a size --shadow-samples at a time and the bounce gather rays --bounce-samples at a time, until the AO "
-             "factor, each light's visibility and the first bounce's gathered light have a standard error of at "
-             "most E 8-bit steps, or --max-samples (default 0: fixed counts)",
+             "a size --shadow-samples at a time and the bounce gather rays --bounce-samples at a time, until the "
+             "standard error the AO factor and each light's visibility put in the colour, and that of the first "
+             "bounce's gathered light, is at most E 8-bit steps, or --max-samples (default 0: fixed counts)",
              group, "E");
   add_number(bake, "--max-samples", a.max_samples, "With --noise: at most N AO rays, N shadow rays per light and N gather rays per vertex (default 1024)", group,
              "N");

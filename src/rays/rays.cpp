@@ -161,6 +161,7 @@ struct Context {
   // visibility of each shadowing light with a size, at r * lights.size() + li
   // (-1 where no adaptive ray was traced).
   std::vector<float>* shadow_error = nullptr;
+  const NoiseWeights* weights = nullptr;  // adaptive AO and shadows: the colour per unit fraction
   float diag = 0.0f;
   float ao_distance = 0.0f;
   bool two_side = false;
@@ -845,6 +846,14 @@ float visibility_standard_error(const Counters& counters, std::size_t slot, Pair
   return binomial_standard_error(open, n);
 }
 
+// The colour per unit of receiver r's AO factor and of its visibility of a
+// light (NoiseWeights; 1 without weights), which scales the fraction's
+// standard error into the colour's.
+float ao_weight(const Context& c, std::size_t r) { return c.weights && c.weights->ao ? c.weights->ao[r] : 1.0f; }
+float light_weight(const Context& c, std::size_t r, const ShadowLight& light) {
+  return c.weights && c.weights->light ? c.weights->light[r * c.lighting.lights.size() + std::size_t(light.index)] : 1.0f;
+}
+
 // Rounds of adaptive sampling (RayOptions::noise) over slots [0, slots) of
 // one chunk's counters (with outcomes): while a slot is active,
 // draw(slot, k0, k1) adds the rays of its samples [k0, k1) (round_end) from
@@ -903,12 +912,14 @@ std::uint64_t adaptive_ao_range(const Context& c, std::size_t j0, std::size_t j1
   std::array<Receiver, kChunk> rv;
   std::array<std::uint8_t, kChunk> active;
   PairScratch scratch;
-  const auto error = [&](std::size_t i) { return visibility_standard_error(counters, i, scratch); };
+  std::array<float, kChunk> weight;
+  const auto error = [&](std::size_t i) { return visibility_standard_error(counters, i, scratch) * weight[i]; };
   for (std::size_t c0 = j0; c0 < j1; c0 += kChunk) {
     const std::size_t m = std::min(j1, c0 + kChunk) - c0;
     counters.clear();
     for (std::size_t i = 0; i < m; ++i) {
       rv[i] = receiver_at(c, c.order[c0 + i]);
+      weight[i] = ao_weight(c, c.order[c0 + i]);
       active[i] = 1;
     }
     adaptive_rounds(c, m, active.data(), counters, batches, samples_done, [&](std::size_t) { return limits; },
@@ -946,8 +957,9 @@ std::uint64_t adaptive_shadow_range(const Context& c, std::size_t j0, std::size_
   Batches<Trace> batches(c, trace, counters);
   std::array<Receiver, kChunk> rv;
   std::vector<std::uint8_t> active(kChunk * nl);
+  std::vector<float> weight(kChunk * nl);
   PairScratch scratch;
-  const auto error = [&](std::size_t slot) { return visibility_standard_error(counters, slot, scratch); };
+  const auto error = [&](std::size_t slot) { return visibility_standard_error(counters, slot, scratch) * weight[slot]; };
   const auto limits = [&](std::size_t slot) {
     const ShadowLight& l = c.lights[slot % nl];
     return RoundLimits{std::uint32_t(l.samples), std::uint32_t(l.samples > 1 ? std::max(l.samples, c.opt.max_samples) : 1)};
@@ -957,7 +969,10 @@ std::uint64_t adaptive_shadow_range(const Context& c, std::size_t j0, std::size_
     counters.clear();
     for (std::size_t i = 0; i < m; ++i) {
       rv[i] = receiver_at(c, c.order[c0 + i]);
-      for (std::size_t li = 0; li < nl; ++li) active[i * nl + li] = light_applies(c, c.lights[li], rv[i].p, rv[i].n);
+      for (std::size_t li = 0; li < nl; ++li) {
+        active[i * nl + li] = light_applies(c, c.lights[li], rv[i].p, rv[i].n);
+        weight[i * nl + li] = light_weight(c, c.order[c0 + i], c.lights[li]);
+      }
     }
     adaptive_rounds(c, m * nl, active.data(), counters, batches, samples_done, limits,
                     [&](std::size_t slot, std::uint32_t k0, std::uint32_t k1) {
@@ -1761,6 +1776,16 @@ Status check_inputs(const Context& c) {
   if (c.opt.noise > 0.0 && c.opt.max_samples < 1) return Status::error("rays: max_samples must be >= 1");
   if (c.opt.bounces > 0 && c.opt.bounce_samples < 1) return Status::error("rays: bounce_samples must be >= 1");
   if (std::isnan(c.opt.ao_distance)) return Status::error("rays: ao_distance is NaN");
+  if (c.weights) {
+    const auto valid = [](const float* w, std::size_t count) {
+      for (std::size_t i = 0; i < count; ++i)
+        if (!(w[i] >= 0.0f) || !std::isfinite(w[i])) return false;
+      return true;
+    };
+    if ((c.weights->ao && !valid(c.weights->ao, c.rec.count)) ||
+        (c.weights->light && !valid(c.weights->light, c.rec.count * c.lighting.lights.size())))
+      return Status::error("rays: a noise weight is negative or not finite");
+  }
   return Status::success();
 }
 
@@ -1887,13 +1912,14 @@ NoiseStats noise_stats(std::vector<float> errors) {
 Status compute_visibility(const RayGeometry& geometry, const RayReceivers& receivers, const PreparedLighting& lighting,
                           const RayOptions& options, std::vector<float>& light_visibility, std::vector<float>& ao,
                           RayStats* stats, GatherHits* gather, const GatherEstimate* estimate,
-                          const GatherEmission* emission) {
+                          const GatherEmission* emission, const NoiseWeights* weights) {
   light_visibility.clear();
   ao.clear();
   if (gather) *gather = GatherHits{};
   RayStats st;
   const auto t_start = Clock::now();
   Context c(geometry, receivers, lighting, options);
+  c.weights = weights;
   if (Status s = prepare_context(c); !s) return s;
   const std::size_t n = receivers.count, nl = lighting.lights.size();
   if (!c.lights.empty()) light_visibility.assign(n * nl, 1.0f);

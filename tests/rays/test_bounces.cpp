@@ -427,15 +427,30 @@ TEST(BounceTruth, TheErrorToolsMeasureTheBounceLight) {
 }  // namespace
 
 // Adaptive AO (RayOptions::noise): rays drawn ao_samples at a time until
-// the AO factor's standard error is at most the bound: where the rays all
-// agree, or below 64 rays, the binomial 255 sqrt(p (1 - p) / n) with
-// p = (k + 1/2) / (n + 1); where they disagree at a multiple of 64 rays, the
-// paired-strata estimate of their outcomes.
+// the standard error the AO factor puts in the colour is at most the bound:
+// the factor's, times the colour per unit of it (NoiseWeights, from the
+// bake's own shades). The factor's: where the rays all agree, or below 64
+// rays, the binomial 255 sqrt(p (1 - p) / n) with p = (k + 1/2) / (n + 1);
+// where they disagree at a multiple of 64 rays, the paired-strata estimate
+// of their outcomes.
 namespace {
 
-// Under an open sky every ray is open (k = n). By hand: n = 176 gives
-// 255 sqrt(p (1 - p) / 176) = 1.020 steps, n = 192 gives 0.936: with a
-// bound of 1 step and batches of 16, every vertex stops at 192 rays.
+// A scene whose colour is `a` times the AO factor in R, G and B: no lights,
+// global ambient 1, material ambient a, nothing else.
+Scene ambient_scene(float a) {
+  Scene s = dark_scene(glm::vec3(0.0f), glm::vec3(0.0f));
+  s.light_model.ambient = glm::vec4(1.0f);
+  s.material.ambient = glm::vec4(a, a, a, 1.0f);
+  return s;
+}
+
+// Under an open sky every ray is open (k = n). By hand, with the colour the
+// AO factor itself (a = 1): n = 176 gives 255 sqrt(p (1 - p) / 176) = 1.020
+// steps, n = 192 gives 0.936: with a bound of 1 step and batches of 16, every
+// vertex stops at 192 rays. Where AO scales half the colour (a = 0.5) the
+// colour's standard error is half the factor's: n = 80 gives 1.117 steps,
+// n = 96 gives 0.932, so 96 rays. Where AO scales nothing (a = 0), the first
+// round: 16 rays.
 TEST(AdaptiveAo, AnOpenPlaneStopsWhereTheBinomialBoundFallsBelowE) {
   const Mesh plane = make_plane(4);
   BakeOptions o;
@@ -443,13 +458,19 @@ TEST(AdaptiveAo, AnOpenPlaneStopsWhereTheBinomialBoundFallsBelowE) {
   o.rays.noise = 1.0;
   o.write_ao = true;
   BakeResult r;
-  ASSERT_TRUE(bake_mesh(plane, default_scene(), o, r).ok);
+  ASSERT_TRUE(bake_mesh(plane, ambient_scene(1.0f), o, r).ok);
   EXPECT_EQ(r.report.counts.ao_rays, std::optional<std::uint64_t>(192 * plane.vertex_count()));
   for (float a : r.mesh.ao) EXPECT_EQ(a, 1.0f);
   ASSERT_TRUE(r.report.ao_noise.has_value());
   EXPECT_NEAR(r.report.ao_noise->max, 0.9355, 1e-3);
+  ASSERT_TRUE(bake_mesh(plane, ambient_scene(0.5f), o, r).ok);
+  EXPECT_EQ(r.report.counts.ao_rays, std::optional<std::uint64_t>(96 * plane.vertex_count()));
+  EXPECT_NEAR(r.report.ao_noise->max, 0.9319, 1e-3);
+  ASSERT_TRUE(bake_mesh(plane, ambient_scene(0.0f), o, r).ok);
+  EXPECT_EQ(r.report.counts.ao_rays, std::optional<std::uint64_t>(16 * plane.vertex_count()));
+  EXPECT_EQ(r.report.ao_noise->max, 0.0f);
   o.rays.max_samples = 100;  // the cap stops it first: 96 + 4 rays
-  ASSERT_TRUE(bake_mesh(plane, default_scene(), o, r).ok);
+  ASSERT_TRUE(bake_mesh(plane, ambient_scene(1.0f), o, r).ok);
   EXPECT_EQ(r.report.counts.ao_rays, std::optional<std::uint64_t>(100 * plane.vertex_count()));
 }
 
@@ -461,9 +482,11 @@ Mesh sphere_over_plane() {
 }
 
 // A sphere resting over a plane: the AO varies from open to half closed.
-// The adaptive estimates' RMS error against a 16384-ray reference is within
-// the bound (the bound is a standard error, so the RMS over many vertices
-// is at most it), and every vertex is within 5 bounds.
+// The colours' RMS error against a 16384-ray reference is within the bound
+// (the bound is a standard error, so the RMS over many vertices is at most
+// it), and every vertex is within 5 bounds: where AO is the whole colour
+// (a = 1) and where it is 0.3 of it, which takes fewer rays for the same
+// bound.
 TEST(AdaptiveAo, TheErrorStaysWithinTheBound) {
   const Mesh m = sphere_over_plane();
   BakeOptions fixed;
@@ -471,25 +494,82 @@ TEST(AdaptiveAo, TheErrorStaysWithinTheBound) {
   fixed.rays.ao_distance = 2.0;
   fixed.write_ao = true;
   BakeResult reference;
-  ASSERT_TRUE(bake_mesh(m, default_scene(), fixed, reference).ok);
+  ASSERT_TRUE(bake_mesh(m, ambient_scene(1.0f), fixed, reference).ok);
   for (double bound : {1.0, 3.0}) {
-    BakeOptions o = fixed;
-    o.rays.ao_samples = 16;
-    o.rays.noise = bound;
-    o.rays.max_samples = 1 << 20;
-    o.rays.seed = 5;
-    BakeResult r;
-    ASSERT_TRUE(bake_mesh(m, default_scene(), o, r).ok);
-    double sum = 0.0, worst = 0.0;
-    for (std::size_t v = 0; v < r.mesh.ao.size(); ++v) {
-      const double e = 255.0 * (double(r.mesh.ao[v]) - double(reference.mesh.ao[v]));
-      sum += e * e;
-      worst = std::max(worst, std::fabs(e));
+    std::uint64_t whole_rays = 0;
+    for (float a : {1.0f, 0.3f}) {
+      BakeOptions o = fixed;
+      o.rays.ao_samples = 16;
+      o.rays.noise = bound;
+      o.rays.max_samples = 1 << 20;
+      o.rays.seed = 5;
+      o.write.colors = ColorType::float32;
+      BakeResult r;
+      ASSERT_TRUE(bake_mesh(m, ambient_scene(a), o, r).ok);
+      double sum = 0.0, worst = 0.0;
+      for (std::size_t v = 0; v < r.mesh.ao.size(); ++v) {
+        const double e = 255.0 * (double(r.mesh.colors[4 * v]) - double(a) * double(reference.mesh.ao[v]));
+        sum += e * e;
+        worst = std::max(worst, std::fabs(e));
+      }
+      EXPECT_LE(std::sqrt(sum / double(r.mesh.ao.size())), bound) << "bound " << bound << ", a " << a;
+      EXPECT_LE(worst, 5.0 * bound) << "bound " << bound << ", a " << a;
+      EXPECT_LE(r.report.ao_noise->max, bound);
+      EXPECT_LT(*r.report.counts.ao_rays, 16384u * r.mesh.ao.size());
+      if (a == 1.0f) whole_rays = *r.report.counts.ao_rays;
+      else EXPECT_LT(2 * *r.report.counts.ao_rays, whole_rays) << "bound " << bound;
     }
-    EXPECT_LE(std::sqrt(sum / double(r.mesh.ao.size())), bound) << "bound " << bound;
-    EXPECT_LE(worst, 5.0 * bound) << "bound " << bound;
-    EXPECT_LE(r.report.ao_noise->max, bound);
-    EXPECT_LT(*r.report.counts.ao_rays, 16384u * r.mesh.ao.size());
+  }
+}
+
+// Soft shadows bounded in the colour: the sphere over the plane under a
+// 1 x 1 rectangle light 3 above, diffuse only, so a vertex's colour is
+// d (n . l) times its visibility, and the weight its bound scales by is
+// d (n . l). Against a 16384-ray reference the colours' RMS is within the
+// bound and each within 5 bounds, for a bright light (d = 0.9) and a dim one
+// (d = 0.3), which takes less than half the rays for the same bound.
+TEST(AdaptiveShadows, TheBakeBoundsTheColoursError) {
+  const Mesh m = sphere_over_plane();
+  const auto scene = [](float d) {
+    Scene s = dark_scene(glm::vec3(0.0f), glm::vec3(1.0f));
+    Light l = Light::light0();
+    l.position = glm::vec4(0, 0, 3, 1);
+    l.diffuse = glm::vec4(d, d, d, 1);
+    l.specular = glm::vec4(0, 0, 0, 1);
+    l.area.shape = LightShape::rectangle;
+    l.area.u = {1, 0, 0};
+    l.area.v = {0, 1, 0};
+    s.lights.push_back(l);
+    return s;
+  };
+  for (double bound : {1.0, 3.0}) {
+    std::uint64_t bright_rays = 0;
+    for (float d : {0.9f, 0.3f}) {
+      BakeOptions fixed;
+      fixed.rays.shadows = true;
+      fixed.rays.shadow_samples = 16384;
+      fixed.write.colors = ColorType::float32;
+      BakeResult reference, r;
+      ASSERT_TRUE(bake_mesh(m, scene(d), fixed, reference).ok);
+      BakeOptions o = fixed;
+      o.rays.shadow_samples = 16;
+      o.rays.noise = bound;
+      o.rays.max_samples = 1 << 16;
+      o.rays.seed = 3;
+      ASSERT_TRUE(bake_mesh(m, scene(d), o, r).ok);
+      double sum = 0.0, worst = 0.0;
+      for (std::size_t v = 0; v < r.mesh.vertex_count(); ++v) {
+        const double e = 255.0 * (double(r.mesh.colors[4 * v]) - double(reference.mesh.colors[4 * v]));
+        sum += e * e;
+        worst = std::max(worst, std::fabs(e));
+      }
+      EXPECT_LE(std::sqrt(sum / double(r.mesh.vertex_count())), bound) << "bound " << bound << ", d " << d;
+      EXPECT_LE(worst, 5.0 * bound) << "bound " << bound << ", d " << d;
+      ASSERT_TRUE(r.report.shadow_noise.has_value());
+      EXPECT_LE(r.report.shadow_noise->max, bound);
+      if (d == 0.9f) bright_rays = *r.report.counts.shadow_rays;
+      else EXPECT_LT(2 * *r.report.counts.shadow_rays, bright_rays) << "bound " << bound;
+    }
   }
 }
 

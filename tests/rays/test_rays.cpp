@@ -20,6 +20,8 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <numeric>
+#include <tuple>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -62,7 +64,8 @@ struct Traced {
 };
 
 // Traces every vertex of `m` (normals: the mesh's per-vertex ones, or angle-weighted).
-Traced trace(const Mesh& m, const Scene& scene, const RayOptions& opt, std::vector<std::uint32_t> receivers = {}) {
+Traced trace(const Mesh& m, const Scene& scene, const RayOptions& opt, std::vector<std::uint32_t> receivers = {},
+             const NoiseWeights* weights = nullptr) {
   std::vector<float> normals = m.normals;
   if (normals.size() != m.positions.size()) {
     NormalStats ns;
@@ -77,7 +80,7 @@ Traced trace(const Mesh& m, const Scene& scene, const RayOptions& opt, std::vect
   const RayGeometry geo{m.positions.data(), m.vertex_count(), m.triangles.data(), m.triangle_count()};
   const RayReceivers rec{receivers.data(), rn.data(), receivers.size()};
   Traced t;
-  const Status s = compute_visibility(geo, rec, lighting, opt, t.vis, t.ao, &t.stats);
+  const Status s = compute_visibility(geo, rec, lighting, opt, t.vis, t.ao, &t.stats, nullptr, nullptr, nullptr, weights);
   EXPECT_TRUE(s.ok) << s.message;
   return t;
 }
@@ -440,6 +443,54 @@ TEST(AdaptiveShadows, AFullyLitReceiverStopsWhereTheBinomialBoundFalls) {
   const Traced point = trace(m, s, o);
   EXPECT_EQ(point.stats.shadow_rays, m.vertex_count());
   EXPECT_FALSE(point.stats.shadow_noise.has_value());
+}
+
+// With NoiseWeights the bound is on the colour: the visibility's standard
+// error times the receiver's weight. By hand, all n rays open, weight 0.5:
+// 127.5 sqrt(p (1 - p) / n) is 1.117 steps at n = 80 and 0.932 at n = 96, so
+// every vertex stops at 96 rays for a bound of 1; weight 0 stops after the
+// first round of 16 with no error; weight 2 (a light brighter than the
+// range) needs 510 sqrt(p (1 - p) / n) <= 1: 1.022 at n = 352, 0.978 at 368.
+// The weights are per receiver and light: two lights weighed 0.5 and 0 take
+// 96 and 16 rays. A negative or NaN weight is an error.
+TEST(AdaptiveShadows, NoiseWeightsBoundTheColour) {
+  const Mesh m = make_plane(2, 1.0f);
+  Scene s = rectangle_light_above();
+  RayOptions o = shadows_only(16);
+  o.noise = 1.0;
+  o.max_samples = 4096;
+  const std::size_t n = m.vertex_count();
+  for (const auto& [w, rays, reached] : {std::tuple{0.5f, 96u, 0.9319}, {0.0f, 16u, 0.0}, {2.0f, 368u, 0.9780}}) {
+    const std::vector<float> light(n, w);
+    const NoiseWeights weights{nullptr, light.data()};
+    const Traced t = trace(m, s, o, {}, &weights);
+    EXPECT_EQ(t.stats.shadow_rays, rays * n) << "weight " << w;
+    ASSERT_TRUE(t.stats.shadow_noise.has_value());
+    EXPECT_NEAR(t.stats.shadow_noise->max, reached, 1e-3) << "weight " << w;
+    for (float v : t.vis) EXPECT_EQ(v, 1.0f);
+  }
+  s.lights.push_back(s.lights[0]);
+  std::vector<float> two(2 * n);
+  for (std::size_t v = 0; v < n; ++v) two[2 * v] = 0.5f;
+  NoiseWeights weights{nullptr, two.data()};
+  EXPECT_EQ(trace(m, s, o, {}, &weights).stats.shadow_rays, (96u + 16u) * n);
+  two[3] = -1.0f;
+  std::vector<float> vis, ao;
+  PreparedLighting lighting;
+  ASSERT_TRUE(prepare_lighting(s, lighting).ok);
+  std::vector<std::uint32_t> all(n);
+  std::iota(all.begin(), all.end(), 0u);
+  const std::vector<float> up = [&] {
+    std::vector<float> u;
+    for (std::size_t v = 0; v < n; ++v) u.insert(u.end(), {0.0f, 0.0f, 1.0f});
+    return u;
+  }();
+  const RayGeometry geo{m.positions.data(), n, m.triangles.data(), m.triangle_count()};
+  const RayReceivers rec{all.data(), up.data(), n};
+  const Status bad = compute_visibility(geo, rec, lighting, o, vis, ao, nullptr, nullptr, nullptr, nullptr, &weights);
+  EXPECT_EQ(bad.message, "rays: a noise weight is negative or not finite");
+  two[3] = std::nanf("");
+  EXPECT_FALSE(compute_visibility(geo, rec, lighting, o, vis, ao, nullptr, nullptr, nullptr, nullptr, &weights).ok);
 }
 
 // The half-plane of SoftShadowRectangleAndDiskLights: the receiver at the
