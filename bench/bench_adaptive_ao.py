@@ -80,7 +80,7 @@ def ao(m, **kw):
     t0 = time.perf_counter()
     if LIT:
         o = litbake.bake(m["positions"], m["triangles"], None, lights="auto", hdr=True, color_type="float",
-                         threads=2, **kw)
+                         write_ao=False, threads=2, **kw)  # the factor not an output: the colour's bound alone
         return o["colors"][:, :3].astype(np.float64), o["report"], time.perf_counter() - t0
     o = litbake.bake(m["positions"], m["triangles"], None, scene=litbake.Scene(AO_SCENE), write_ao=True, threads=2,
                      **kw)

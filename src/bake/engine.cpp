@@ -17,9 +17,7 @@
 #include "surface/surface_truth.h"
 #include "surface/truth_cache.h"
 
-#include <tbb/blocked_range.h>
 #include <tbb/global_control.h>
-#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <cmath>
@@ -251,61 +249,17 @@ BounceInput bounce_input(const Pass& p, const ShadeInputs& s) {
                      p.layout.faces_per_side, &p.layout.back, &p.visibility.gather, p.opt.rays.bounces};
 }
 
-// The noise bound's weights (NoiseWeights, rays.h): how far a unit of each
-// output vertex's AO factor, and of its visibility of each shadowing light
-// with a size, moves its colour, in the largest of R, G and B. The colour is
-// linear in each (unclamped), so each weight is the difference of two
-// shades by the kernel itself: every factor 1 against the one factor 0.
-// With AoMode::full the AO factor scales the lights' terms too, which the
-// shade with every light visible counts at their most; a light's weight is
-// taken with AO 1, its most. Light that the visibility feeds into the bounce
-// gathering of other vertices is not counted.
-struct NoiseWeightArrays {
-  std::vector<float> ao, light;
-  NoiseWeights view() const { return {ao.empty() ? nullptr : ao.data(), light.empty() ? nullptr : light.data()}; }
-};
-
-NoiseWeightArrays noise_weights(Pass& p) {
-  NoiseWeightArrays w;
-  const RayOptions& rays = p.opt.rays;
-  const std::vector<Light>& lights = p.scene().lights;
-  const std::size_t nl = p.lighting.lights.size();
-  std::vector<std::size_t> soft;  // the lights that draw adaptive shadow rays
-  if (rays.shadows)
-    for (std::size_t l = 0; l < nl && l < lights.size(); ++l)
-      if (lights[l].cast_shadows && lights[l].area.shape != LightShape::point) soft.push_back(l);
-  const bool ao = rays.ao_samples > 0;
-  if (rays.noise <= 0.0 || (!ao && soft.empty())) return w;
+// The noise bound's weights for the output vertices (noise_weights,
+// shade/shade_groups.h), lit as the shade stage lights them. Where the AO
+// factor is written too (write_ao, ao_to_alpha), a unit of it moves that
+// output by 1, so its weight is at least 1.
+NoiseWeightArrays vertex_noise_weights(Pass& p) {
+  if (p.opt.rays.noise <= 0.0) return {};
   ShadeInputs s;
   shade_inputs(p, s);
-  s.colour.clamp = false;
-  const std::size_t n = s.vertices.count;
-  std::vector<float> visible(n * nl, 1.0f), occlusion(n, 1.0f), all(4 * n), one_less(4 * n);
-  s.vertices.light_visibility = nl ? visible.data() : nullptr;
-  s.vertices.ambient_occlusion = occlusion.data();
-  shade_by_material(p.lighting, s.vertices, s.by, s.colour, all.data());
-  const auto change = [&](std::vector<float>& out, std::size_t stride, std::size_t at) {
-    shade_by_material(p.lighting, s.vertices, s.by, s.colour, one_less.data());
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n), [&](const tbb::blocked_range<std::size_t>& r) {
-      for (std::size_t i = r.begin(); i < r.end(); ++i) {
-        float d = 0.0f;
-        for (std::size_t ch = 0; ch < 3; ++ch) d = std::max(d, std::abs(all[4 * i + ch] - one_less[4 * i + ch]));
-        out[i * stride + at] = d;
-      }
-    });
-  };
-  if (ao) {
-    w.ao.resize(n);
-    std::fill(occlusion.begin(), occlusion.end(), 0.0f);
-    change(w.ao, 1, 0);
-    std::fill(occlusion.begin(), occlusion.end(), 1.0f);
-  }
-  if (!soft.empty()) w.light.assign(n * nl, 0.0f);
-  for (const std::size_t l : soft) {
-    for (std::size_t i = 0; i < n; ++i) visible[i * nl + l] = 0.0f;
-    change(w.light, nl, l);
-    for (std::size_t i = 0; i < n; ++i) visible[i * nl + l] = 1.0f;
-  }
+  NoiseWeightArrays w = noise_weights(p.lighting, s.vertices, s.by, s.colour, p.opt.rays);
+  if (p.opt.write_ao || p.opt.ao_to_alpha)
+    for (float& a : w.ao) a = std::max(a, 1.0f);
   return w;
 }
 
@@ -357,7 +311,7 @@ Status rays_stage(Pass& p, BakeReport& report) {
       gather_ray_value(b.sides, b.direct, b.emission, environment, b.albedo, r, triangle, u, v, emitted, rgb);
     };
   }
-  const NoiseWeightArrays weights = noise_weights(p);
+  const NoiseWeightArrays weights = vertex_noise_weights(p);
   const NoiseWeights weight_view = weights.view();
   if (Status s = compute_visibility(geometry, receivers, p.lighting, rays, v.light, v.ao, &v.stats, &v.gather,
                                     estimate.value ? &estimate : nullptr, emission ? &*emission : nullptr,

@@ -825,7 +825,10 @@ float binomial_standard_error(std::uint32_t k, std::uint32_t n) {
 // each block's mean gets its paired_variance, and the fraction's variance is
 // their sum weighted by (block / n)^2, the blocks taken as independent. Else
 // the binomial bound, also where all rays agree (the paired estimate would
-// be 0 there, and a small occluder that none of them met would go unseen).
+// be 0 there, and a small occluder that none of them met would go unseen),
+// and where every pair agrees though the rays do not: an occluder whose
+// edges run along the boxes' own (one low over the horizon fills a band of
+// the sample square) gives a paired estimate of 0 where the error is not.
 float visibility_standard_error(const Counters& counters, std::size_t slot, PairScratch& scratch) {
   const std::uint32_t n = counters.total[slot], open = counters.visible[slot];
   if (counters.outcomes && n <= Counters::kOutcomeRays && n % kMinPaired == 0 && open > 0 && open < n) {
@@ -841,7 +844,7 @@ float visibility_standard_error(const Counters& counters, std::size_t slot, Pair
       o += size;
       rest -= size;
     }
-    if (paired) return float(255.0 * std::sqrt(variance));
+    if (paired && variance > 0.0) return float(255.0 * std::sqrt(variance));
   }
   return binomial_standard_error(open, n);
 }

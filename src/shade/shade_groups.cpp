@@ -2,7 +2,11 @@
 // (shade_groups.h).
 #include "shade/shade_groups.h"
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <vector>
 
@@ -93,6 +97,50 @@ void shade_by_material(const PreparedLighting& lighting, const VertexArrays& all
                    out.data());
     for (std::size_t j = 0; j < ids.size(); ++j) std::copy_n(&out[4 * j], 4, &rgba[4 * std::size_t(ids[j])]);
   }
+}
+
+NoiseWeightArrays noise_weights(const PreparedLighting& lighting, const VertexArrays& in, const VertexMaterials& m,
+                                const ShadeOptions& options, const RayOptions& rays) {
+  NoiseWeightArrays w;
+  const std::vector<Light>& lights = lighting.scene->lights;
+  const std::size_t nl = lighting.lights.size();
+  std::vector<std::size_t> soft;  // the lights that draw adaptive shadow rays
+  if (rays.shadows)
+    for (std::size_t l = 0; l < nl && l < lights.size(); ++l)
+      if (lights[l].cast_shadows && lights[l].area.shape != LightShape::point) soft.push_back(l);
+  const bool ao = rays.ao_samples > 0;
+  if (rays.noise <= 0.0 || (!ao && soft.empty())) return w;
+  const std::size_t n = in.count;
+  ShadeOptions unclamped = options;
+  unclamped.clamp = false;
+  std::vector<float> visible(n * nl, 1.0f), occlusion(n, 1.0f), all(4 * n), one_less(4 * n);
+  VertexArrays v = in;
+  v.light_visibility = nl ? visible.data() : nullptr;
+  v.ambient_occlusion = occlusion.data();
+  shade_by_material(lighting, v, m, unclamped, all.data());
+  const auto change = [&](std::vector<float>& out, std::size_t stride, std::size_t at) {
+    shade_by_material(lighting, v, m, unclamped, one_less.data());
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n), [&](const tbb::blocked_range<std::size_t>& r) {
+      for (std::size_t i = r.begin(); i < r.end(); ++i) {
+        float d = 0.0f;
+        for (std::size_t ch = 0; ch < 3; ++ch) d = std::max(d, std::abs(all[4 * i + ch] - one_less[4 * i + ch]));
+        out[i * stride + at] = d;
+      }
+    });
+  };
+  if (ao) {
+    w.ao.resize(n);
+    std::fill(occlusion.begin(), occlusion.end(), 0.0f);
+    change(w.ao, 1, 0);
+    std::fill(occlusion.begin(), occlusion.end(), 1.0f);
+  }
+  if (!soft.empty()) w.light.assign(n * nl, 0.0f);
+  for (const std::size_t l : soft) {
+    for (std::size_t i = 0; i < n; ++i) visible[i * nl + l] = 0.0f;
+    change(w.light, nl, l);
+    for (std::size_t i = 0; i < n; ++i) visible[i * nl + l] = 1.0f;
+  }
+  return w;
 }
 
 }  // namespace litbake::detail

@@ -8,10 +8,12 @@
 #pragma once
 
 #include <litbake/lighting.h>
+#include <litbake/rays.h>
 #include <litbake/scene.h>
 
 #include <cstdint>
 #include <span>
+#include <vector>
 
 namespace litbake::detail {
 
@@ -35,5 +37,25 @@ struct VertexMaterials {
 // per-vertex materials or sides it is one shade_vertices call over `in`.
 void shade_by_material(const PreparedLighting& lighting, const VertexArrays& in, const VertexMaterials& m,
                        const ShadeOptions& options, float* rgba);
+
+// The noise bound's weights (NoiseWeights, rays.h) for in.count vertices
+// lit as shade_by_material lights them: how far a unit of each vertex's AO
+// factor (with `ao`), and of its visibility of each light that draws
+// adaptive shadow rays (with rays.shadows: a light that casts shadows and has
+// a size), moves its colour, in the largest of R, G and B. The colour is
+// linear in each (unclamped), so each weight is the difference of two
+// shades by the kernel itself: every factor 1 against the one factor 0. With
+// AoMode::full the AO factor scales the lights' terms too, which the shade
+// with every light visible counts at their most; a light's weight is taken
+// with AO 1, its most. `in`'s visibility and AO arrays are not read. Empty
+// where there is nothing to weigh (rays.noise 0, or neither AO nor such a
+// light); `light` holds in.count * lighting.lights.size() floats, 0 for the
+// other lights.
+struct NoiseWeightArrays {
+  std::vector<float> ao, light;
+  NoiseWeights view() const { return {ao.empty() ? nullptr : ao.data(), light.empty() ? nullptr : light.data()}; }
+};
+NoiseWeightArrays noise_weights(const PreparedLighting& lighting, const VertexArrays& in, const VertexMaterials& m,
+                                const ShadeOptions& options, const RayOptions& rays);
 
 }  // namespace litbake::detail

@@ -82,7 +82,7 @@ glm::vec<N, float> lerp(const float* a, const std::uint32_t* tri, float b1, floa
 // of the block's rays traced.
 Status trace_block(const BakedSurface& surf, const PreparedLighting& lighting, const SurfaceErrorOptions& opt,
                    std::size_t s0, SampleBlock& b, const SamplesLit& lit, const GatherEstimate* estimate,
-                   const GatherEmission* emission) {
+                   const GatherEmission* emission, const NoiseWeights* weights) {
   b.visibility.clear();
   b.ao.clear();
   if (!opt.rays.shadows && opt.rays.ao_samples <= 0 && opt.rays.bounces <= 0) return Status::success();
@@ -100,7 +100,7 @@ Status trace_block(const BakedSurface& surf, const PreparedLighting& lighting, c
   receivers.positions = b.positions.data();
   receivers.faces = b.faces.data();
   return compute_visibility(geometry, receivers, lighting, rays, b.visibility, b.ao, nullptr,
-                            opt.rays.bounces > 0 ? &b.hits : nullptr, estimate, emission);
+                            opt.rays.bounces > 0 ? &b.hits : nullptr, estimate, emission, weights);
 }
 
 // Lights samples [s0, s1) into block.truth (4 per sample), one kernel call
@@ -155,8 +155,16 @@ Status light_block(const BakedSurface& surf, const PreparedLighting& lighting, c
   }
   const std::optional<GatherEmission> emission =
       bounces ? detail::gather_emission(bounces->sides, bounces->emission, bounces->emits) : std::nullopt;
+  ShadeOptions shade = opt.shade;
+  if (bounces) shade.clamp = false;
+  // With a noise bound, the samples' AO and soft shadows bound the colour's
+  // standard error, as the bake's vertices do (noise_weights).
+  const VertexArrays unshaded{b.positions.data(), b.normals.data(), surf.input_colors ? b.colors.data() : nullptr, n,
+                              nullptr, nullptr};
+  const detail::NoiseWeightArrays weights = detail::noise_weights(lighting, unshaded, materials, shade, opt.rays);
+  const NoiseWeights weight_view = weights.view();
   if (Status s = trace_block(surf, lighting, opt, s0, b, lit, estimate.value ? &estimate : nullptr,
-                             emission ? &*emission : nullptr);
+                             emission ? &*emission : nullptr, &weight_view);
       !s)
     return s;
   const VertexArrays in{b.positions.data(),
@@ -166,8 +174,6 @@ Status light_block(const BakedSurface& surf, const PreparedLighting& lighting, c
                         b.visibility.empty() ? nullptr : b.visibility.data(),
                         b.ao.empty() ? nullptr : b.ao.data()};
   b.truth.resize(4 * n);
-  ShadeOptions shade = opt.shade;
-  if (bounces) shade.clamp = false;
   detail::shade_by_material(lighting, in, materials, shade, b.truth.data());
   if (!bounces) return Status::success();
   detail::add_sample_bounces(lighting, *bounces, b.hits, rho, n, b.truth.data());

@@ -449,29 +449,34 @@ Scene ambient_scene(float a) {
 // steps, n = 192 gives 0.936: with a bound of 1 step and batches of 16, every
 // vertex stops at 192 rays. Where AO scales half the colour (a = 0.5) the
 // colour's standard error is half the factor's: n = 80 gives 1.117 steps,
-// n = 96 gives 0.932, so 96 rays. Where AO scales nothing (a = 0), the first
-// round: 16 rays.
+// n = 96 gives 0.932, so 96 rays; but where the factor is written too
+// (write_ao) it is an output of its own, 192 again. Where AO scales nothing
+// (a = 0), the first round: 16 rays.
 TEST(AdaptiveAo, AnOpenPlaneStopsWhereTheBinomialBoundFallsBelowE) {
   const Mesh plane = make_plane(4);
+  const std::size_t n = plane.vertex_count();
   BakeOptions o;
   o.rays.ao_samples = 16;
   o.rays.noise = 1.0;
   o.write_ao = true;
   BakeResult r;
   ASSERT_TRUE(bake_mesh(plane, ambient_scene(1.0f), o, r).ok);
-  EXPECT_EQ(r.report.counts.ao_rays, std::optional<std::uint64_t>(192 * plane.vertex_count()));
+  EXPECT_EQ(r.report.counts.ao_rays, std::optional<std::uint64_t>(192 * n));
   for (float a : r.mesh.ao) EXPECT_EQ(a, 1.0f);
   ASSERT_TRUE(r.report.ao_noise.has_value());
   EXPECT_NEAR(r.report.ao_noise->max, 0.9355, 1e-3);
   ASSERT_TRUE(bake_mesh(plane, ambient_scene(0.5f), o, r).ok);
-  EXPECT_EQ(r.report.counts.ao_rays, std::optional<std::uint64_t>(96 * plane.vertex_count()));
+  EXPECT_EQ(r.report.counts.ao_rays, std::optional<std::uint64_t>(192 * n));
+  o.write_ao = false;
+  ASSERT_TRUE(bake_mesh(plane, ambient_scene(0.5f), o, r).ok);
+  EXPECT_EQ(r.report.counts.ao_rays, std::optional<std::uint64_t>(96 * n));
   EXPECT_NEAR(r.report.ao_noise->max, 0.9319, 1e-3);
   ASSERT_TRUE(bake_mesh(plane, ambient_scene(0.0f), o, r).ok);
-  EXPECT_EQ(r.report.counts.ao_rays, std::optional<std::uint64_t>(16 * plane.vertex_count()));
+  EXPECT_EQ(r.report.counts.ao_rays, std::optional<std::uint64_t>(16 * n));
   EXPECT_EQ(r.report.ao_noise->max, 0.0f);
   o.rays.max_samples = 100;  // the cap stops it first: 96 + 4 rays
   ASSERT_TRUE(bake_mesh(plane, ambient_scene(1.0f), o, r).ok);
-  EXPECT_EQ(r.report.counts.ao_rays, std::optional<std::uint64_t>(100 * plane.vertex_count()));
+  EXPECT_EQ(r.report.counts.ao_rays, std::optional<std::uint64_t>(100 * n));
 }
 
 // A sphere of radius 0.8 just over a 4 x 4 plane.
@@ -504,18 +509,21 @@ TEST(AdaptiveAo, TheErrorStaysWithinTheBound) {
       o.rays.max_samples = 1 << 20;
       o.rays.seed = 5;
       o.write.colors = ColorType::float32;
+      o.write_ao = false;  // the factor not an output of its own: the colour's bound alone
       BakeResult r;
       ASSERT_TRUE(bake_mesh(m, ambient_scene(a), o, r).ok);
       double sum = 0.0, worst = 0.0;
-      for (std::size_t v = 0; v < r.mesh.ao.size(); ++v) {
+      const std::size_t count = r.mesh.vertex_count();
+      ASSERT_EQ(count, reference.mesh.ao.size());
+      for (std::size_t v = 0; v < count; ++v) {
         const double e = 255.0 * (double(r.mesh.colors[4 * v]) - double(a) * double(reference.mesh.ao[v]));
         sum += e * e;
         worst = std::max(worst, std::fabs(e));
       }
-      EXPECT_LE(std::sqrt(sum / double(r.mesh.ao.size())), bound) << "bound " << bound << ", a " << a;
+      EXPECT_LE(std::sqrt(sum / double(count)), bound) << "bound " << bound << ", a " << a;
       EXPECT_LE(worst, 5.0 * bound) << "bound " << bound << ", a " << a;
       EXPECT_LE(r.report.ao_noise->max, bound);
-      EXPECT_LT(*r.report.counts.ao_rays, 16384u * r.mesh.ao.size());
+      EXPECT_LT(*r.report.counts.ao_rays, 16384u * count);
       if (a == 1.0f) whole_rays = *r.report.counts.ao_rays;
       else EXPECT_LT(2 * *r.report.counts.ao_rays, whole_rays) << "bound " << bound;
     }
@@ -570,6 +578,47 @@ TEST(AdaptiveShadows, TheBakeBoundsTheColoursError) {
       if (d == 0.9f) bright_rays = *r.report.counts.shadow_rays;
       else EXPECT_LT(2 * *r.report.counts.shadow_rays, bright_rays) << "bound " << bound;
     }
+  }
+}
+
+// The error tools' per-pixel truth bounds its samples' AO in the colour as
+// the bake bounds its vertices' (noise_weights): at each of the 4,400
+// samples of the sphere over the plane, unclamped, where AO scales 3 times
+// the factor (a weight above 1, which takes more rays than the factor
+// alone), 0.3 of it, and all of it under a bound of 1/3 step, the truth's
+// RMS against a 4096-ray truth is within the bound and every sample within
+// 5 bounds. Samples on the plane far from the sphere see it low over the
+// horizon, a region of the sample square that the net's pairs of boxes
+// split only along their own edges: every pair agrees though the rays do
+// not, and the paired estimate is 0. Stopped on that, such samples ended
+// 16 bounds off; the binomial bound takes over there.
+TEST(AdaptiveAo, TheTruthBoundsTheColoursError) {
+  const Mesh m = sphere_over_plane();
+  for (float a : {1.0f, 3.0f, 0.3f}) {
+    BakeOptions fixed;
+    fixed.rays.ao_samples = 4096;
+    fixed.rays.ao_distance = 2.0;
+    fixed.clamp = false;
+    BakeResult r;
+    ASSERT_TRUE(bake_mesh(m, ambient_scene(a), fixed, r).ok);
+    SurfaceSamples samples;
+    const std::vector<float> reference = truth_of(r.mesh, ambient_scene(a), fixed, samples);
+    BakeOptions o = fixed;
+    o.rays.ao_samples = 16;
+    o.rays.noise = a == 1.0f ? 1.0 / 3.0 : 1.0;
+    o.rays.max_samples = 4096;  // where the paired estimate's outcomes end (past them the binomial bound alone)
+    o.rays.seed = 7;
+    const std::vector<float> truth = truth_of(r.mesh, ambient_scene(a), o, samples);
+    ASSERT_EQ(truth.size(), reference.size());
+    double sum = 0.0, worst = 0.0;
+    for (std::size_t i = 0; i < truth.size(); i += 3) {
+      const double e = 255.0 * (double(truth[i]) - double(reference[i]));
+      sum += e * e;
+      worst = std::max(worst, std::fabs(e));
+    }
+    const double bound = o.rays.noise;
+    EXPECT_LE(std::sqrt(sum / double(truth.size() / 3)), bound) << "a " << a;
+    EXPECT_LE(worst, 5.0 * bound) << "a " << a;
   }
 }
 
