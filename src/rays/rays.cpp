@@ -803,6 +803,33 @@ bool paired_variance(std::uint32_t n, PairScratch& scratch, Value&& value, doubl
   return true;
 }
 
+// The paired-strata variance (paired_variance) of the mean of n values drawn
+// at the first n points of the sequence, for n a multiple of kMinPaired:
+// n splits into aligned blocks of its binary digits, largest first (n = 192:
+// values [0, 128) and [128, 192)); each is a (0, j, 2)-net that pairs as the
+// sequence's first 2^j points do (an aligned block's points differ from those
+// by an XOR of high digits, which moves each box onto another whole box), so
+// each block's mean gets its paired_variance, and the mean's variance is
+// their sum weighted by (block / n)^2, the blocks taken as independent (with
+// several channels, the sum of each block's largest, at least the largest
+// channel's sum). False where n is not such a count.
+template <int Channels, class Value>
+bool blocked_paired_variance(std::uint32_t n, PairScratch& scratch, Value&& value, double& variance) {
+  if (n < kMinPaired || n % kMinPaired != 0) return false;
+  variance = 0.0;
+  for (std::uint32_t o = 0, rest = n; rest > 0;) {
+    const std::uint32_t size = std::bit_floor(rest);
+    double v = 0.0;
+    if (!paired_variance<Channels>(size, scratch, [&](std::uint32_t k, int ch) { return value(o + k, ch); }, v))
+      return false;
+    const double w = double(size) / double(n);
+    variance += w * w * v;
+    o += size;
+    rest -= size;
+  }
+  return true;
+}
+
 // The standard error of a fraction (an AO factor, a light's visibility)
 // estimated as k open rays of n, in 8-bit steps: the binomial
 // sqrt(p (1 - p) / n), with p = (k + 1/2) / (n + 1)
@@ -815,15 +842,9 @@ float binomial_standard_error(std::uint32_t k, std::uint32_t n) {
 
 // The standard error, in 8-bit steps, of the visible fraction of a slot of
 // an adaptive pass, whose rays were drawn at the first points of its
-// sequence.
-// Where its rays disagree and their count n is a multiple of kMinPaired (up
-// to Counters::kOutcomeRays, the outcomes kept): the paired-strata estimate.
-// n splits into aligned blocks of its binary digits, largest first (n = 192:
-// rays [0, 128) and [128, 192)); each is a (0, j, 2)-net that pairs as the
-// sequence's first 2^j points do (an aligned block's points differ from those
-// by an XOR of high digits, which moves each box onto another whole box), so
-// each block's mean gets its paired_variance, and the fraction's variance is
-// their sum weighted by (block / n)^2, the blocks taken as independent. Else
+// sequence: where its rays disagree and their count is a multiple of
+// kMinPaired (up to Counters::kOutcomeRays, the outcomes kept), the
+// paired-strata estimate of its outcomes (blocked_paired_variance). Else
 // the binomial bound, also where all rays agree (the paired estimate would
 // be 0 there, and a small occluder that none of them met would go unseen),
 // and where every pair agrees though the rays do not: an occluder whose
@@ -831,20 +852,11 @@ float binomial_standard_error(std::uint32_t k, std::uint32_t n) {
 // the sample square) gives a paired estimate of 0 where the error is not.
 float visibility_standard_error(const Counters& counters, std::size_t slot, PairScratch& scratch) {
   const std::uint32_t n = counters.total[slot], open = counters.visible[slot];
-  if (counters.outcomes && n <= Counters::kOutcomeRays && n % kMinPaired == 0 && open > 0 && open < n) {
+  if (counters.outcomes && n <= Counters::kOutcomeRays && open > 0 && open < n) {
+    const auto outcome = [&](std::uint32_t k, int) { return counters.was_open(slot, k) ? 1.0 : 0.0; };
     double variance = 0.0;
-    bool paired = true;
-    for (std::uint32_t o = 0, rest = n; rest > 0 && paired;) {
-      const std::uint32_t size = std::bit_floor(rest);
-      const auto outcome = [&](std::uint32_t k, int) { return counters.was_open(slot, o + k) ? 1.0 : 0.0; };
-      double v = 0.0;
-      paired = paired_variance<1>(size, scratch, outcome, v);
-      const double w = double(size) / double(n);
-      variance += w * w * v;
-      o += size;
-      rest -= size;
-    }
-    if (paired && variance > 0.0) return float(255.0 * std::sqrt(variance));
+    if (blocked_paired_variance<1>(n, scratch, outcome, variance) && variance > 0.0)
+      return float(255.0 * std::sqrt(variance));
   }
   return binomial_standard_error(open, n);
 }
@@ -1446,13 +1458,18 @@ glm::dvec3 emitted_estimate(const glm::dvec3& gathered, std::uint64_t n_b, const
 // The standard error, in 8-bit steps, of the mean of the n values `rgb`
 // (3 per ray) of a receiver's rays drawn at the first n points of its
 // (0, 2)-sequence, the largest of R, G and B: the paired-strata estimate
-// (paired_variance) where it applies, else the sample variance of
-// independent rays. Infinite below 2 values.
+// (blocked_paired_variance) where it applies and is not 0, else the sample
+// variance of independent rays (0 where every ray brings back the same
+// light; a paired estimate of 0 where they do not is the band along the
+// boxes' edges of visibility_standard_error). Infinite below 2 values.
 float mean_standard_error(const float* rgb, std::uint32_t n, PairScratch& scratch) {
   if (n < 2) return std::numeric_limits<float>::infinity();
   double worst = 0.0;
-  if (paired_variance<3>(n, scratch, [&](std::uint32_t k, int ch) { return rgb[3 * std::size_t(k) + ch]; }, worst))
+  if (blocked_paired_variance<3>(n, scratch, [&](std::uint32_t k, int ch) { return rgb[3 * std::size_t(k) + ch]; },
+                                 worst) &&
+      worst > 0.0)
     return float(255.0 * std::sqrt(worst));
+  worst = 0.0;
   for (int ch = 0; ch < 3; ++ch) {
     double sum = 0.0, squares = 0.0;
     for (std::uint32_t k = 0; k < n; ++k) {
@@ -1560,10 +1577,22 @@ void lay_out_gather(const Context& c, std::size_t block, const std::vector<Block
   });
 }
 
+// Where a receiver's round of gather rays that starts at ray k0 ends: the
+// first round at `batch`; then its count doubles up to kMinPaired, and grows
+// by kMinPaired from there, so that each count past it splits into whole
+// nets (blocked_paired_variance) and a receiver stops within kMinPaired rays
+// of the count it needs rather than up to twice it.
+std::uint32_t gather_round_end(std::uint32_t k0, std::uint32_t batch) {
+  if (k0 == 0) return batch;
+  const std::uint64_t next = k0 < kMinPaired ? std::min<std::uint64_t>(2 * std::uint64_t(k0), kMinPaired)
+                                             : (std::uint64_t(k0) / kMinPaired + 1) * kMinPaired;
+  return std::uint32_t(std::min<std::uint64_t>(next, 0xffffffffu));
+}
+
 // Adaptive gathering (RayOptions::noise with a GatherEstimate): every
 // receiver draws bounce_samples gather rays from the progressive sequence
-// (rays/sampling.h), then doubles its count (so that it stops at a whole
-// net when bounce_samples is a power of two), until the standard error of the
+// (rays/sampling.h), then more in rounds (gather_round_end), until the
+// standard error of the
 // light they bring back at the first bounce (estimate.value) is at most the
 // bound or it has max_samples rays. Receivers in blocks of kBlock, in the
 // order of c.order; each block's rays are kept per receiver, then laid out
@@ -1602,7 +1631,7 @@ std::uint64_t trace_gather_adaptive(const Context& c, RTCScene scene, const Gath
     for (std::size_t b = range.begin(); b < range.end(); ++b) {
       const std::size_t j0 = b * kBlock, m = std::min(n, j0 + kBlock) - j0;
       // A round draws rays [drawn, until) of each active receiver, at entries
-      // from `start` of `round`: bounce_samples, then double the count.
+      // from `start` of `round` (gather_round_end).
       std::array<std::uint32_t, kBlock> start{}, drawn{}, until{};
       std::array<std::uint8_t, kBlock> active{};
       if (emitters) emitters->begin_block();
@@ -1619,7 +1648,7 @@ std::uint64_t trace_gather_adaptive(const Context& c, RTCScene scene, const Gath
         std::size_t total = 0;
         for (std::size_t i = 0; i < m; ++i) {
           if (!active[i]) continue;
-          until[i] = std::min(cap, drawn[i] == 0 ? batch : 2 * drawn[i]);
+          until[i] = std::min(cap, gather_round_end(drawn[i], batch));
           start[i] = std::uint32_t(total);
           total += until[i] - drawn[i];
         }

@@ -134,7 +134,7 @@ NoiseWeightArrays noise_weights(const PreparedLighting& lighting, const VertexAr
     change(w.ao, 1, 0);
     std::fill(occlusion.begin(), occlusion.end(), 1.0f);
   }
-  if (!soft.empty()) w.light.assign(n * nl, 0.0f);
+  if (!soft.empty()) w.light.assign(n * nl, 1.0f);
   for (const std::size_t l : soft) {
     for (std::size_t i = 0; i < n; ++i) visible[i * nl + l] = 0.0f;
     change(w.light, nl, l);

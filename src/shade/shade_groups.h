@@ -49,8 +49,8 @@ void shade_by_material(const PreparedLighting& lighting, const VertexArrays& in,
 // with every light visible counts at their most; a light's weight is taken
 // with AO 1, its most. `in`'s visibility and AO arrays are not read. Empty
 // where there is nothing to weigh (rays.noise 0, or neither AO nor such a
-// light); `light` holds in.count * lighting.lights.size() floats, 0 for the
-// other lights.
+// light); `light` holds in.count * lighting.lights.size() floats, 1 (the
+// visibility's own bound) for the other lights.
 struct NoiseWeightArrays {
   std::vector<float> ao, light;
   NoiseWeights view() const { return {ao.empty() ? nullptr : ao.data(), light.empty() ? nullptr : light.data()}; }
