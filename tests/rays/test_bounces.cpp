@@ -540,13 +540,9 @@ TEST(AdaptiveShadows, TheBakeBoundsTheColoursError) {
   const Mesh m = sphere_over_plane();
   const auto scene = [](float d) {
     Scene s = dark_scene(glm::vec3(0.0f), glm::vec3(1.0f));
-    Light l = Light::light0();
-    l.position = glm::vec4(0, 0, 3, 1);
+    Light l = test::unit_rectangle_light({0, 0, 3});
     l.diffuse = glm::vec4(d, d, d, 1);
     l.specular = glm::vec4(0, 0, 0, 1);
-    l.area.shape = LightShape::rectangle;
-    l.area.u = {1, 0, 0};
-    l.area.v = {0, 1, 0};
     s.lights.push_back(l);
     return s;
   };

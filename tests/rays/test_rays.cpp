@@ -416,12 +416,7 @@ TEST(Rays, SoftShadowRectangleAndDiskLights) {
 // A 1 x 1 rectangle light (light 0's colours) centred at (0, 0, 4).
 static Scene rectangle_light_above() {
   Scene s;
-  Light l = Light::light0();
-  l.position = glm::vec4(0, 0, 4, 1);
-  l.area.shape = LightShape::rectangle;
-  l.area.u = {1, 0, 0};
-  l.area.v = {0, 1, 0};
-  s.lights.push_back(l);
+  s.lights.push_back(test::unit_rectangle_light({0, 0, 4}));
   return s;
 }
 

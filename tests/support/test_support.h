@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <litbake/scene.h>
+
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
@@ -33,6 +35,17 @@ inline constexpr bool kAddressSanitizer = false;
 #endif
 
 // ../shared/meshes beside the project, or "" when it is absent.
+// A 1 x 1 rectangle light with light 0's colours, centred at `centre`,
+// its edges along x and y.
+inline Light unit_rectangle_light(const glm::vec3& centre) {
+  Light l = Light::light0();
+  l.position = glm::vec4(centre, 1.0f);
+  l.area.shape = LightShape::rectangle;
+  l.area.u = {1, 0, 0};
+  l.area.v = {0, 1, 0};
+  return l;
+}
+
 inline std::string shared_meshes() {
   std::filesystem::path p(LITBAKE_SHARED_MESHES);
   return std::filesystem::is_directory(p) ? p.lexically_normal().string() : std::string();
