@@ -20,10 +20,11 @@
 //  - the work the arguments ask for, in rays (see work()), at most
 //    kWorkLimit: a 1024-vertex mesh with --error-density 99 alone takes 17 s
 //    under the fuzz build's sanitizers and coverage;
-//  - `render` and `compare` get "--size=4x3" appended unless a --size is
-//    given (their defaults are 800x600 and 480x360), and `bake --max-error`
+//  - `render` and `compare` get "--size=4x3" unless a --size is given
+//    (their defaults are 800x600 and 480x360), and `bake --max-error`
 //    gets "--max-vertices=64" unless a budget is given (the default,
-//    1,000,000 vertices, takes minutes from the tetrahedron).
+//    1,000,000 vertices, takes minutes from the tetrahedron), both right
+//    after the subcommand's word.
 // Because of the directory change, run it with absolute corpus and
 // -artifact_prefix paths (scripts/fuzz.sh does).
 #include "fuzz_support.h"
@@ -195,16 +196,24 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
   if (args.size() > 40) return 0;
   bool picture = false, sized = false, refined = false, budget = false;
+  std::size_t command = 0;  // the first subcommand's word
   for (std::size_t i = 1; i < args.size(); ++i) {
     const std::string& a = args[i];
     if (a.find('/') != std::string::npos || a.find("..") != std::string::npos || too_big(a)) return 0;
     picture = picture || a == "render" || a == "compare";
+    if (!command && (a == "bake" || a == "render" || a == "compare" || a == "info")) command = i;
     sized = sized || a.rfind("--size", 0) == 0;
     refined = refined || a.rfind("--max-error", 0) == 0;
     budget = budget || a.rfind("--max-vertices", 0) == 0;
   }
-  if (picture && !sized) args.push_back("--size=4x3");
-  if (refined && !budget) args.push_back("--max-vertices=64");
+  // Right after the subcommand's word, where no option before them can take
+  // them for its value (`compare mesh.obj -o` would name its output
+  // "--size=4x3" and draw at the default size).
+  const auto add = [&](const char* option) {
+    args.insert(command ? args.begin() + std::ptrdiff_t(command) + 1 : args.end(), option);
+  };
+  if (picture && !sized) add("--size=4x3");
+  if (refined && !budget) add("--max-vertices=64");
   if (work(args) > kWorkLimit) return 0;
 
   const std::string& dir = litbake::fuzz::TempDir::path();
