@@ -578,7 +578,7 @@ TEST(AdaptiveShadows, TheBakeBoundsTheColoursError) {
 }
 
 // The error tools' per-pixel truth bounds its samples' AO in the colour as
-// the bake bounds its vertices' (noise_weights): at each of the 4,400
+// the bake bounds its vertices' (noise_weights): at each of the
 // samples of the sphere over the plane, unclamped, where AO scales 3 times
 // the factor (a weight above 1, which takes more rays than the factor
 // alone), 0.3 of it, and all of it under a bound of 1/3 step, the truth's
