@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <limits>
 #include <vector>
 
 namespace litbake::detail {
@@ -122,8 +123,15 @@ NoiseWeightArrays noise_weights(const PreparedLighting& lighting, const VertexAr
     shade_by_material(lighting, v, m, unclamped, one_less.data());
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n), [&](const tbb::blocked_range<std::size_t>& r) {
       for (std::size_t i = r.begin(); i < r.end(); ++i) {
+        // Two colours at the ends of float's range differ by more than it
+        // holds (inf, or NaN): the largest weight, which samples to the cap.
+        constexpr float kLargest = std::numeric_limits<float>::max();
         float d = 0.0f;
-        for (std::size_t ch = 0; ch < 3; ++ch) d = std::max(d, std::abs(all[4 * i + ch] - one_less[4 * i + ch]));
+        for (std::size_t ch = 0; ch < 3; ++ch) {
+          const float c = std::abs(all[4 * i + ch] - one_less[4 * i + ch]);
+          d = c <= kLargest ? std::max(d, c) : kLargest;
+          if (d == kLargest) break;
+        }
         out[i * stride + at] = d;
       }
     });
