@@ -75,16 +75,25 @@ AO_SCENE = {"light_model": {"ambient": [1, 1, 1, 1]}, "lights": [],
 LIT = False
 
 
-def ao(m, **kw):
-    """The AO factor per vertex (with --lit: the colours' R, G and B), the report, the seconds."""
-    t0 = time.perf_counter()
+def bake_ao(m, **kw):
+    """The bake's result dict: AO_SCENE's, or with --lit the light rig's colours."""
+    kw.setdefault("write_ao", not LIT)  # with --lit the factor is not an output: the colour's bound alone
     if LIT:
-        o = litbake.bake(m["positions"], m["triangles"], None, lights="auto", hdr=True, color_type="float",
-                         write_ao=False, threads=2, **kw)  # the factor not an output: the colour's bound alone
-        return o["colors"][:, :3].astype(np.float64), o["report"], time.perf_counter() - t0
-    o = litbake.bake(m["positions"], m["triangles"], None, scene=litbake.Scene(AO_SCENE), write_ao=True, threads=2,
-                     **kw)
-    return o["ao"].astype(np.float64), o["report"], time.perf_counter() - t0
+        return litbake.bake(m["positions"], m["triangles"], None, lights="auto", hdr=True, color_type="float",
+                            threads=2, **kw)
+    return litbake.bake(m["positions"], m["triangles"], None, scene=litbake.Scene(AO_SCENE), threads=2, **kw)
+
+
+def values(o):
+    """What the error is measured on: the AO factor per vertex, or with --lit the colours' R, G and B."""
+    return (o["colors"][:, :3] if LIT else o["ao"]).astype(np.float64)
+
+
+def ao(m, **kw):
+    """values() of a bake, its report, the seconds."""
+    t0 = time.perf_counter()
+    o = bake_ao(m, **kw)
+    return values(o), o["report"], time.perf_counter() - t0
 
 
 def iid_rays(ref, rms, weight=1.0):
@@ -143,13 +152,14 @@ def main():
             print("%s: %s is absent, skipped" % (name, path))
             continue
         m = litbake.load(path)
-        ref, _, t = ao(m, ao=args.reference, seed=99)
+        t0 = time.perf_counter()
+        reference = bake_ao(m, ao=args.reference, seed=99, write_ao=True)
+        t = time.perf_counter() - t0
+        ref, factor = values(reference), reference["ao"].astype(np.float64)
         n = len(ref)
-        factor, weight = ref, 1.0
+        weight = 1.0
         if LIT:  # the colour is the AO factor times the colour without AO
             weight, _, _ = ao(m)
-            factor = litbake.bake(m["positions"], m["triangles"], None, ao=args.reference, seed=99, write_ao=True,
-                                  threads=2)["ao"].astype(np.float64)
             name += " lit"
         print("%s: %d vertices, reference %d rays per vertex (%.1f s)" % (name, n, args.reference, t))
         rows = [("fixed", {"ao": k}) for k in (16, 32, 64, 128, 256)]

@@ -211,6 +211,14 @@ struct GatherEstimate {
       value;
 };
 
+// The shadow rays a receiver draws toward light `l` (per round, with a
+// noise bound): one for a point light, whose one ray is exact, else
+// options.shadow_samples (at least 1). Adaptive sampling draws more than one
+// round only where this is above 1.
+inline int shadow_samples_for(const Light& l, const RayOptions& options) {
+  return l.area.shape == LightShape::point ? 1 : (options.shadow_samples > 1 ? options.shadow_samples : 1);
+}
+
 // What a unit of each fraction the rays estimate moves a receiver's colour
 // by (compute_visibility's `weights`), in colour units (1: the whole range of
 // a channel), at least 0: the largest over R, G and B of the terms the AO

@@ -326,7 +326,7 @@ std::optional<ShadowLight> shadow_light(const Context& c, std::size_t i) {
       light.spot_cos = e.spot_cos_cutoff;
     }
   }
-  light.samples = light.shape == LightShape::point ? 1 : std::max(1, c.opt.shadow_samples);
+  light.samples = shadow_samples_for(l, c.opt);
   return light;
 }
 

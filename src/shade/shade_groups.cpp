@@ -108,7 +108,7 @@ NoiseWeightArrays noise_weights(const PreparedLighting& lighting, const VertexAr
   std::vector<std::size_t> soft;  // the lights that draw adaptive shadow rays
   if (rays.shadows)
     for (std::size_t l = 0; l < nl && l < lights.size(); ++l)
-      if (lights[l].cast_shadows && lights[l].area.shape != LightShape::point) soft.push_back(l);
+      if (lights[l].cast_shadows && shadow_samples_for(lights[l], rays) > 1) soft.push_back(l);
   const bool ao = rays.ao_samples > 0;
   if (rays.noise <= 0.0 || (!ao && soft.empty())) return w;
   const std::size_t n = in.count;

@@ -41,8 +41,8 @@ void shade_by_material(const PreparedLighting& lighting, const VertexArrays& in,
 // The noise bound's weights (NoiseWeights, rays.h) for in.count vertices
 // lit as shade_by_material lights them: how far a unit of each vertex's AO
 // factor (with `ao`), and of its visibility of each light that draws
-// adaptive shadow rays (with rays.shadows: a light that casts shadows and has
-// a size), moves its colour, in the largest of R, G and B. The colour is
+// adaptive shadow rays (with rays.shadows: a light that casts shadows with
+// shadow_samples_for above 1), moves its colour, in the largest of R, G and B. The colour is
 // linear in each (unclamped), so each weight is the difference of two
 // shades by the kernel itself: every factor 1 against the one factor 0. With
 // AoMode::full the AO factor scales the lights' terms too, which the shade

@@ -143,14 +143,15 @@ Status light_block(const BakedSurface& surf, const PreparedLighting& lighting, c
   materials.materials = std::span<const Material>(surf.materials, surf.triangle_material ? surf.material_count : 0);
   materials.material = surf.triangle_material ? b.material.data() : nullptr;
   materials.back = surf.back ? b.back.data() : nullptr;
+  // The samples as the kernel lights them; their visibility and AO once traced.
+  VertexArrays in{b.positions.data(), b.normals.data(), surf.input_colors ? b.colors.data() : nullptr, n, nullptr,
+                  nullptr};
   // With bounces, the samples' rho (for their final gather, and with a noise
   // bound for its adaptive estimate, surface_bounces.h), lit once.
   std::vector<double> rho;
   GatherEstimate estimate;
   if (bounces) {
-    const VertexArrays points{b.positions.data(), b.normals.data(), surf.input_colors ? b.colors.data() : nullptr, n,
-                              nullptr, nullptr};
-    if (Status s = detail::sample_reflectance(lighting, opt, points, materials, rho); !s) return s;
+    if (Status s = detail::sample_reflectance(lighting, opt, in, materials, rho); !s) return s;
     if (opt.rays.noise > 0.0) estimate = detail::sample_gather_estimate(lighting, *bounces, rho);
   }
   const std::optional<GatherEmission> emission =
@@ -159,20 +160,14 @@ Status light_block(const BakedSurface& surf, const PreparedLighting& lighting, c
   if (bounces) shade.clamp = false;
   // With a noise bound, the samples' AO and soft shadows bound the colour's
   // standard error, as the bake's vertices do (noise_weights).
-  const VertexArrays unshaded{b.positions.data(), b.normals.data(), surf.input_colors ? b.colors.data() : nullptr, n,
-                              nullptr, nullptr};
-  const detail::NoiseWeightArrays weights = detail::noise_weights(lighting, unshaded, materials, shade, opt.rays);
+  const detail::NoiseWeightArrays weights = detail::noise_weights(lighting, in, materials, shade, opt.rays);
   const NoiseWeights weight_view = weights.view();
   if (Status s = trace_block(surf, lighting, opt, s0, b, lit, estimate.value ? &estimate : nullptr,
                              emission ? &*emission : nullptr, &weight_view);
       !s)
     return s;
-  const VertexArrays in{b.positions.data(),
-                        b.normals.data(),
-                        surf.input_colors ? b.colors.data() : nullptr,
-                        n,
-                        b.visibility.empty() ? nullptr : b.visibility.data(),
-                        b.ao.empty() ? nullptr : b.ao.data()};
+  in.light_visibility = b.visibility.empty() ? nullptr : b.visibility.data();
+  in.ambient_occlusion = b.ao.empty() ? nullptr : b.ao.data();
   b.truth.resize(4 * n);
   detail::shade_by_material(lighting, in, materials, shade, b.truth.data());
   if (!bounces) return Status::success();

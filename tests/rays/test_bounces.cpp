@@ -546,15 +546,19 @@ TEST(AdaptiveShadows, TheBakeBoundsTheColoursError) {
     s.lights.push_back(l);
     return s;
   };
+  const float lights[] = {0.9f, 0.3f};
+  BakeOptions fixed;
+  fixed.rays.shadows = true;
+  fixed.rays.shadow_samples = 16384;
+  fixed.write.colors = ColorType::float32;
+  BakeResult references[2];
+  for (int k = 0; k < 2; ++k) ASSERT_TRUE(bake_mesh(m, scene(lights[k]), fixed, references[k]).ok);
   for (double bound : {1.0, 3.0}) {
     std::uint64_t bright_rays = 0;
-    for (float d : {0.9f, 0.3f}) {
-      BakeOptions fixed;
-      fixed.rays.shadows = true;
-      fixed.rays.shadow_samples = 16384;
-      fixed.write.colors = ColorType::float32;
-      BakeResult reference, r;
-      ASSERT_TRUE(bake_mesh(m, scene(d), fixed, reference).ok);
+    for (int k = 0; k < 2; ++k) {
+      const float d = lights[k];
+      const BakeResult& reference = references[k];
+      BakeResult r;
       BakeOptions o = fixed;
       o.rays.shadow_samples = 16;
       o.rays.noise = bound;

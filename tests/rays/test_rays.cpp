@@ -20,7 +20,6 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
-#include <numeric>
 #include <tuple>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -63,9 +62,10 @@ struct Traced {
   RayStats stats;
 };
 
-// Traces every vertex of `m` (normals: the mesh's per-vertex ones, or angle-weighted).
-Traced trace(const Mesh& m, const Scene& scene, const RayOptions& opt, std::vector<std::uint32_t> receivers = {},
-             const NoiseWeights* weights = nullptr) {
+// Traces every vertex of `m` (normals: the mesh's per-vertex ones, or
+// angle-weighted) into `t`, or `receivers` only.
+Status trace_into(const Mesh& m, const Scene& scene, const RayOptions& opt, Traced& t,
+                  std::vector<std::uint32_t> receivers = {}, const NoiseWeights* weights = nullptr) {
   std::vector<float> normals = m.normals;
   if (normals.size() != m.positions.size()) {
     NormalStats ns;
@@ -79,8 +79,14 @@ Traced trace(const Mesh& m, const Scene& scene, const RayOptions& opt, std::vect
   EXPECT_TRUE(prepare_lighting(scene, lighting).ok);
   const RayGeometry geo{m.positions.data(), m.vertex_count(), m.triangles.data(), m.triangle_count()};
   const RayReceivers rec{receivers.data(), rn.data(), receivers.size()};
+  return compute_visibility(geo, rec, lighting, opt, t.vis, t.ao, &t.stats, nullptr, nullptr, nullptr, weights);
+}
+
+// trace_into, which must succeed.
+Traced trace(const Mesh& m, const Scene& scene, const RayOptions& opt, std::vector<std::uint32_t> receivers = {},
+             const NoiseWeights* weights = nullptr) {
   Traced t;
-  const Status s = compute_visibility(geo, rec, lighting, opt, t.vis, t.ao, &t.stats, nullptr, nullptr, nullptr, weights);
+  const Status s = trace_into(m, scene, opt, t, std::move(receivers), weights);
   EXPECT_TRUE(s.ok) << s.message;
   return t;
 }
@@ -470,22 +476,10 @@ TEST(AdaptiveShadows, NoiseWeightsBoundTheColour) {
   NoiseWeights weights{nullptr, two.data()};
   EXPECT_EQ(trace(m, s, o, {}, &weights).stats.shadow_rays, (96u + 16u) * n);
   two[3] = -1.0f;
-  std::vector<float> vis, ao;
-  PreparedLighting lighting;
-  ASSERT_TRUE(prepare_lighting(s, lighting).ok);
-  std::vector<std::uint32_t> all(n);
-  std::iota(all.begin(), all.end(), 0u);
-  const std::vector<float> up = [&] {
-    std::vector<float> u;
-    for (std::size_t v = 0; v < n; ++v) u.insert(u.end(), {0.0f, 0.0f, 1.0f});
-    return u;
-  }();
-  const RayGeometry geo{m.positions.data(), n, m.triangles.data(), m.triangle_count()};
-  const RayReceivers rec{all.data(), up.data(), n};
-  const Status bad = compute_visibility(geo, rec, lighting, o, vis, ao, nullptr, nullptr, nullptr, nullptr, &weights);
-  EXPECT_EQ(bad.message, "rays: a noise weight is negative or not finite");
+  Traced bad;
+  EXPECT_EQ(trace_into(m, s, o, bad, {}, &weights).message, "rays: a noise weight is negative or not finite");
   two[3] = std::nanf("");
-  EXPECT_FALSE(compute_visibility(geo, rec, lighting, o, vis, ao, nullptr, nullptr, nullptr, nullptr, &weights).ok);
+  EXPECT_FALSE(trace_into(m, s, o, bad, {}, &weights).ok);
 }
 
 // The half-plane of SoftShadowRectangleAndDiskLights: the receiver at the
