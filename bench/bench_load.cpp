@@ -11,7 +11,11 @@
 // time of the runs, the least CPU time of a run (user + system over every
 // thread: on a shared machine, steadier than wall time), MB/s (10^6 bytes)
 // by the best wall time and per CPU second (by the least CPU time), and the
-// best's ratio to the floor's best.
+// best's ratio to the floor's best. The loads run twice: in this process,
+// one after the other (its allocator's freed memory at hand), and each in a
+// fresh process of this program (`--load-one FILE`, timed inside it), as a
+// program that loads one file meets it: every array in memory the process
+// has never touched (glibc's malloc; the CLI links jemalloc instead).
 //
 //   litbake_bench_load [--runs 7] [--dir DIR] [--keep] [--nu 1000 --nv 1000] [--only obj,ply,stl,glb]
 //                      [--no-tinyobj]
@@ -35,8 +39,12 @@
 #include <string>
 #include <vector>
 
+#include <spawn.h>
 #include <sys/resource.h>
+#include <sys/wait.h>
 #include <unistd.h>
+
+extern char** environ;
 
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
@@ -76,6 +84,53 @@ bool load(const std::string& path) {
   return s.ok && m.triangle_count() > 0;
 }
 
+// `--load-one FILE`: one load_mesh, its wall and CPU seconds on stdout.
+int load_one(const std::string& path) {
+  const double c0 = cpu_seconds();
+  const auto t0 = Clock::now();
+  const bool ok = load(path);
+  const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
+  std::printf("%.9f %.9f\n", wall, cpu_seconds() - c0);
+  return ok ? 0 : 1;
+}
+
+// The loads of `path` each in a fresh process of this program (load_one),
+// one untimed first; the times are those the process measured.
+Timing time_fresh(int runs, const std::string& path) {
+  std::vector<double> t, cpu;
+  for (int r = 0; r <= runs; ++r) {
+    int out[2];
+    if (::pipe(out) != 0) break;
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_adddup2(&actions, out[1], 1);
+    posix_spawn_file_actions_addclose(&actions, out[0]);
+    std::string self = "/proc/self/exe", flag = "--load-one", file = path;
+    char* args[] = {self.data(), flag.data(), file.data(), nullptr};
+    pid_t pid = 0;
+    const int spawned = posix_spawn(&pid, self.c_str(), &actions, nullptr, args, environ);
+    posix_spawn_file_actions_destroy(&actions);
+    ::close(out[1]);
+    std::string text;
+    char buf[256];
+    for (ssize_t n; (n = ::read(out[0], buf, sizeof buf)) > 0;) text.append(buf, std::size_t(n));
+    ::close(out[0]);
+    int status = 0;
+    if (spawned == 0) ::waitpid(pid, &status, 0);
+    double wall = 0, c = 0;
+    if (spawned != 0 || !WIFEXITED(status) || WEXITSTATUS(status) != 0 || std::sscanf(text.c_str(), "%lf %lf", &wall, &c) != 2) {
+      std::fprintf(stderr, "bench_load: a fresh load of %s failed\n", path.c_str());
+      continue;
+    }
+    if (r == 0) continue;  // the untimed one
+    t.push_back(wall);
+    cpu.push_back(c);
+  }
+  if (t.empty()) return {};
+  std::sort(t.begin(), t.end());
+  return {t.front(), t[t.size() / 2], t.back(), *std::min_element(cpu.begin(), cpu.end())};
+}
+
 bool tinyobj_parse(const std::string& path) {
   tinyobj::ObjReaderConfig config;
   config.triangulate = false;
@@ -110,6 +165,7 @@ void row(const char* what, double bytes, const Timing& t, double floor_best) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc == 3 && std::string(argv[1]) == "--load-one") return load_one(argv[2]);
   int runs = 7, nu = 1000, nv = 1000;
   std::string dir, only = "obj,ply,stl,glb";
   bool keep = false, tinyobj = true;
@@ -151,6 +207,7 @@ int main(int argc, char** argv) {
     const Timing floor = time_runs(runs, [&] { return bench::read_mapped(path); });
     row("floor (map + read)", bytes, floor, floor.best);
     row("litbake load_mesh", bytes, time_runs(runs, [&] { return load(path); }), floor.best);
+    row("  in a fresh process", bytes, time_fresh(runs, path), floor.best);
     if (ext == "obj" && tinyobj) row("tinyobjloader parse", bytes, time_runs(runs, [&] { return tinyobj_parse(path); }), floor.best);
     if (!keep) fs::remove(path);
   }

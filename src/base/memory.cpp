@@ -1,5 +1,5 @@
-// base/memory.cpp: memory_available, memory_text and advise_huge_pages
-// (memory.h).
+// base/memory.cpp: memory_available, memory_text, advise_huge_pages and
+// prefault (memory.h).
 #include "base/memory.h"
 
 #include <algorithm>
@@ -53,15 +53,62 @@ std::uint64_t memory_available() {
   return std::min({least, limit_of(RLIMIT_DATA), cgroup_limit()});
 }
 
+namespace {
+
+constexpr std::uintptr_t kHuge = std::uintptr_t(2) << 20;
+
+// MADV_COLLAPSE (Linux 6.1, include/uapi/asm-generic/mman-common.h), which
+// glibc 2.36's <sys/mman.h> does not name yet.
+#ifdef MADV_COLLAPSE
+constexpr int kCollapse = MADV_COLLAPSE;
+#else
+constexpr int kCollapse = 25;
+#endif
+
+std::uintptr_t page_bytes() { return std::uintptr_t(::sysconf(_SC_PAGESIZE)); }
+
+// The 2 MiB boundary at or below p where it lies in p's own page, else the
+// first boundary above p.
+std::uintptr_t huge_begin(std::uintptr_t p) {
+  const std::uintptr_t below = p & ~(kHuge - 1);
+  return p - below < page_bytes() ? below : below + kHuge;
+}
+
+// The 2 MiB boundary at or above e (an end) where it lies in the page of
+// e's last byte, else the last boundary below e.
+std::uintptr_t huge_end(std::uintptr_t e) {
+  const std::uintptr_t below = e & ~(kHuge - 1);
+  if (below == e || (e & (page_bytes() - 1)) == 0) return below;
+  return below + kHuge - e < page_bytes() ? below + kHuge : below;
+}
+
+}  // namespace
+
 void advise_huge_pages(void* p, std::size_t bytes) {
 #ifdef MADV_HUGEPAGE
-  constexpr std::uintptr_t kHuge = std::uintptr_t(2) << 20;
-  const std::uintptr_t begin = (reinterpret_cast<std::uintptr_t>(p) + kHuge - 1) & ~(kHuge - 1);
-  const std::uintptr_t end = (reinterpret_cast<std::uintptr_t>(p) + bytes) & ~(kHuge - 1);
+  const std::uintptr_t a = reinterpret_cast<std::uintptr_t>(p);
+  const std::uintptr_t begin = huge_begin(a), end = huge_end(a + bytes);
   if (end > begin) ::madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);  // a hint: failure is harmless
 #else
   (void)p;
   (void)bytes;
+#endif
+}
+
+bool prefault(void* p, std::size_t bytes) {
+#ifdef MADV_POPULATE_WRITE
+  const std::uintptr_t page = page_bytes();
+  const std::uintptr_t a = reinterpret_cast<std::uintptr_t>(p);
+  const std::uintptr_t begin = (a + page - 1) & ~(page - 1), end = (a + bytes) & ~(page - 1);
+  // A hint like the others: where it fails (before Linux 6.1, or with huge
+  // pages off), that 2 MiB stays in 4 KiB pages.
+  if (const std::uintptr_t head = a & ~(kHuge - 1); a - head < page && head + kHuge <= a + bytes)
+    ::madvise(reinterpret_cast<void*>(head), kHuge, kCollapse);
+  return end <= begin || ::madvise(reinterpret_cast<void*>(begin), end - begin, MADV_POPULATE_WRITE) == 0;
+#else
+  (void)p;
+  (void)bytes;
+  return false;
 #endif
 }
 

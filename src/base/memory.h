@@ -20,21 +20,67 @@ std::uint64_t memory_available();
 // one decimal below 10 GB or 10 TB, whole units from 10 up (no exponent).
 std::string memory_text(double bytes);
 
-// Asks the kernel to back the whole 2 MiB pages inside [p, p + bytes) with
+// Asks the kernel to back the 2 MiB pages of [p, p + bytes) with
 // transparent huge pages (madvise MADV_HUGEPAGE, Linux's
 // Documentation/admin-guide/mm/transhuge.rst), a hint that does nothing
-// where the kernel has them off or the range holds no whole huge page. Each
-// first touch of a 4 KiB page of fresh memory is a page fault; on the
-// virtual machines litbake is measured on, writing 48 MB of fresh memory
-// takes about 0.11 s that way and 0.003 s in huge pages (docs/speed.md,
-// "Loading").
+// where the kernel has them off. The range is taken out to the 2 MiB
+// boundary below p where that boundary lies in p's own 4 KiB page (an
+// allocation's header before its values), and likewise to the boundary
+// above p + bytes, so that an allocation whose mapping starts and ends on
+// 2 MiB boundaries (huge_capacity) is huge pages from end to end; else the
+// whole 2 MiB pages inside the range. Each first touch of a 4 KiB page of
+// fresh memory is a page fault; on the virtual machines litbake is measured
+// on, writing 48 MB of fresh memory takes about 0.11 s that way and
+// 0.003 s in huge pages (docs/speed.md, "Loading").
 void advise_huge_pages(void* p, std::size_t bytes);
 
-// v.reserve(n), the reserved room advised as huge pages before anything
-// writes to it (advise_huge_pages); for arrays a reader fills at once, of
-// 4 MiB or more (smaller ones are left as they are).
+// Backs the pages of [p, p + bytes) with memory now, as if each were
+// written, instead of at each one's first touch: the whole 4 KiB pages
+// inside it (madvise MADV_POPULATE_WRITE, Linux 5.14), in huge pages where
+// advised (advise_huge_pages); where the 2 MiB page holding p starts in p's
+// own 4 KiB page, which the allocator may have written already (its
+// header), so that the kernel would go on in 4 KiB pages there, that 2 MiB
+// page is made a huge page first (MADV_COLLAPSE, Linux 6.1). The contents
+// are unchanged. False where the kernel could not populate (it does not
+// know the advice, or is out of memory: then the pages are backed at their
+// first touch, as without it).
+bool prefault(void* p, std::size_t bytes);
+
+// The capacity for n values of T that reserve_huge asks for: n itself
+// below 4 MiB; from there n rounded up so that the allocation, with up to
+// 64 bytes of malloc's own before it, fills a whole number of 2 MiB pages.
+// glibc maps such a chunk by itself (mmap), and Linux (6.7 on) places an
+// anonymous mapping whose length is a multiple of 2 MiB on a 2 MiB
+// boundary; other lengths start anywhere, which leaves up to 2 MiB at each
+// end in 4 KiB pages. At most 2 MiB more than n.
+template <class T>
+std::size_t huge_capacity(std::size_t n) {
+  constexpr std::size_t kHuge = std::size_t(2) << 20, kHeader = 64;
+  if (n * sizeof(T) < (std::size_t(4) << 20)) return n;
+  return ((n * sizeof(T) + kHeader + kHuge - 1) / kHuge * kHuge - kHeader) / sizeof(T);
+}
+
+// v.reserve for the n values a reader writes next (huge_capacity), the
+// reserved room advised as huge pages (advise_huge_pages) and prefaulted
+// (prefault) before anything writes to it; for arrays of 4 MiB or more
+// (smaller ones are left as they are). On the virtual machines litbake is
+// measured on, this takes about a quarter off a GLB or PLY load in a fresh
+// process with glibc's malloc (docs/speed.md, "Loading").
 template <class T>
 void reserve_huge(std::vector<T>& v, std::size_t n) {
+  if (v.capacity() < n) v.reserve(huge_capacity<T>(n));
+  const std::size_t bytes = (v.capacity() - v.size()) * sizeof(T);
+  if (bytes >= (std::size_t(4) << 20)) {
+    advise_huge_pages(v.data() + v.size(), bytes);
+    prefault(v.data() + v.size(), bytes);
+  }
+}
+
+// reserve_huge for an estimate that may be far above what is written (the
+// OBJ parser's room for the rest of a chunk): advised, not prefaulted, so
+// that pages never written are never backed.
+template <class T>
+void reserve_huge_estimate(std::vector<T>& v, std::size_t n) {
   v.reserve(n);
   const std::size_t bytes = (v.capacity() - v.size()) * sizeof(T);
   if (bytes >= (std::size_t(4) << 20)) advise_huge_pages(v.data() + v.size(), bytes);

@@ -307,10 +307,11 @@ class ChunkParser {
   // the chunk holds were each as long as this one: one reservation for an
   // array where a vector's doublings would copy it over and over (and pages
   // reserved but never written are never touched), in huge pages
-  // (base/memory.h). Made once, when `v` gets its first values.
+  // (reserve_huge_estimate, base/memory.h). Made once, when `v` gets its
+  // first values.
   template <class T>
   void make_room(std::vector<T>& v, std::size_t per) const {
-    if (v.capacity() == 0) detail::reserve_huge(v, per * (rest_bytes_ / line_bytes_ + 1));
+    if (v.capacity() == 0) detail::reserve_huge_estimate(v, per * (rest_bytes_ / line_bytes_ + 1));
   }
 
   bool fail(std::string text, int kind = -1, std::size_t record = 0) {
@@ -377,7 +378,7 @@ class ChunkParser {
     make_room(c_.positions, 3);
     c_.positions.insert(c_.positions.end(), v, v + 3);
     if (n == 6 && c_.colors.empty()) {
-      detail::reserve_huge(c_.colors, c_.positions.capacity());
+      detail::reserve_huge_estimate(c_.colors, c_.positions.capacity());
       c_.colors.assign(3 * (record - 1), 1.0f);
     }
     if (n == 6) c_.colors.insert(c_.colors.end(), v + 3, v + 6);
@@ -472,12 +473,12 @@ bool ChunkParser::face(const char* p, const char* e) {
     if (!corner(std::string_view(b, std::size_t(p - b)), ix)) return false;
     const bool texture = ix[kTexture] != -1, normal = ix[kNormal] != -1;
     if (texture && !texture_column_) {
-      detail::reserve_huge(c_.ct, c_.cv.capacity());
+      detail::reserve_huge_estimate(c_.ct, c_.cv.capacity());
       c_.ct.assign(c_.cv.size(), -1);
       texture_column_ = true;
     }
     if (normal && !normal_column_) {
-      detail::reserve_huge(c_.cn, c_.cv.capacity());
+      detail::reserve_huge_estimate(c_.cn, c_.cv.capacity());
       c_.cn.assign(c_.cv.size(), -1);
       normal_column_ = true;
     }
@@ -491,9 +492,9 @@ bool ChunkParser::face(const char* p, const char* e) {
     // its corner count.
     make_room(c_.face_sizes, 1);
     const std::size_t room = std::max<std::size_t>(corners, 1) * c_.face_sizes.capacity();
-    detail::reserve_huge(c_.cv, room);
-    if (texture_column_) detail::reserve_huge(c_.ct, room);
-    if (normal_column_) detail::reserve_huge(c_.cn, room);
+    detail::reserve_huge_estimate(c_.cv, room);
+    if (texture_column_) detail::reserve_huge_estimate(c_.ct, room);
+    if (normal_column_) detail::reserve_huge_estimate(c_.cn, room);
   }
   c_.face_sizes.push_back(corners);
   if (corners >= 3) c_.triangles += corners - 2;
