@@ -72,7 +72,7 @@ pybind11_add_module(litbake_python NO_EXTRAS litbake_module.cpp bake_keywords.cp
 set_target_properties(litbake_python PROPERTIES
   OUTPUT_NAME litbake
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
-target_link_libraries(litbake_python PRIVATE litbake litbake_extras litbake_warnings)
+target_link_libraries(litbake_python PRIVATE litbake litbake_extras litbake_internal litbake_warnings)
 
 # bench/bench_python.py's C++ side: bake_mesh timed in the benchmark's own process.
 if(LITBAKE_BUILD_BENCH)

@@ -12,6 +12,7 @@
 // (bake_keywords.h).
 #include "arrays.h"
 #include "bake_keywords.h"
+#include "base/memory.h"
 
 #include <litbake/bake.h>
 #include <litbake/export.h>
@@ -27,8 +28,6 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
-
-#include <sys/mman.h>
 
 #include <algorithm>
 #include <cmath>
@@ -76,26 +75,14 @@ std::string path_of(const py::handle& obj, const char* name) {
        type_name(obj));
 }
 
-// Asks for transparent huge pages on the 2 MiB-aligned part of a fresh
-// buffer of `bytes` bytes, before it is first written (where the kernel's
-// THP setting is "madvise"; elsewhere the advice changes nothing).
-void advise_huge_pages(void* data, std::size_t bytes) {
-  constexpr std::uintptr_t huge = std::uintptr_t(2) << 20;
-  const std::uintptr_t begin = (reinterpret_cast<std::uintptr_t>(data) + huge - 1) & ~(huge - 1);
-  const std::uintptr_t end = (reinterpret_cast<std::uintptr_t>(data) + bytes) & ~(huge - 1);
-  if (end > begin) madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
-}
-
 // The module's one copy of an input array. A large copy is a fresh buffer
 // touched once, where first-touch page faults cost more than the copy itself
 // (4 KiB pages: ~9,000 faults for a 1M-vertex mesh's positions and
-// triangles), so it asks for huge pages, as the CLI's allocator does
-// (src/cli/allocator.cpp).
+// triangles), so it is backed in huge pages before it is written, as the
+// readers' arrays are (base/memory.h).
 template <class T>
 void copy_into(std::vector<T>& dst, const ArrayView<T>& v) {
-  dst.reserve(v.size());
-  advise_huge_pages(dst.data(), v.size() * sizeof(T));
-  dst.assign(v.data, v.data + v.size());
+  litbake::detail::assign_huge(dst, v.data, v.data + v.size());
 }
 
 // Hands a vector to numpy without copying: a capsule owns it and frees it

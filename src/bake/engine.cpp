@@ -201,10 +201,10 @@ GatheredVertices gather_vertices(const BakeInput& in, const Layout& layout, bool
   GatheredVertices out;
   if (layout.identity) return out;
   const std::size_t count = layout.vertex_count;
-  out.positions.resize(3 * count);
+  resize_huge(out.positions, 3 * count);
   for (std::size_t i = 0; i < count; ++i) std::copy_n(&in.positions[3 * std::size_t(layout.source[i])], 3, &out.positions[3 * i]);
   if (colors) {
-    out.colors.resize(4 * count);
+    resize_huge(out.colors, 4 * count);
     for (std::size_t i = 0; i < count; ++i) std::copy_n(&in.colors[4 * std::size_t(layout.source[i])], 4, &out.colors[4 * i]);
   }
   return out;
@@ -272,7 +272,7 @@ Status rays_stage(Pass& p, BakeReport& report) {
   const std::size_t nv = p.in.vertex_count;
   std::vector<std::uint32_t> identity_source;  // the identity layout's receivers are the input's vertices
   if (layout.identity) {
-    identity_source.resize(nv);
+    resize_huge(identity_source, nv);
     std::iota(identity_source.begin(), identity_source.end(), 0u);
   }
   const RayGeometry geometry{p.in.positions, nv, p.in.triangles.data(), p.in.triangle_count()};
@@ -350,7 +350,7 @@ Status shade_stage(Pass& p, BakeReport& report) {
   const auto t0 = Clock::now();
   ShadeInputs in;
   shade_inputs(p, in);
-  p.rgba.resize(4 * p.layout.vertex_count);
+  resize_huge(p.rgba, 4 * p.layout.vertex_count);
   shade_by_material(p.lighting, in.vertices, in.by, in.colour, p.rgba.data());
   if (in.vertices.ambient_occlusion && !p.opt.ao_to_alpha) p.ao_change = ao_change(p, in.vertices, in.by, in.colour);
   if (p.opt.rays.bounces > 0) {

@@ -3,6 +3,7 @@
 // shows.
 #include "bake/layout.h"
 
+#include "base/memory.h"
 #include "normals/normals_internal.h"
 
 #include <glm/glm.hpp>
@@ -86,10 +87,10 @@ std::vector<float> polygon_normals(const BakeInput& in, const std::vector<float>
 Layout corner_layout(const BakeInput& in, bool file_materials, const std::vector<float>& face_normals) {
   const std::size_t nt = in.triangle_count();
   Layout layout;
-  layout.source.assign(in.triangles.begin(), in.triangles.end());
-  layout.triangles.resize(3 * nt);
-  layout.normals.resize(9 * nt);
-  layout.material.resize(3 * nt);
+  assign_huge(layout.source, in.triangles.begin(), in.triangles.end());
+  resize_huge(layout.triangles, 3 * nt);
+  resize_huge(layout.normals, 9 * nt);
+  resize_huge(layout.material, 3 * nt);
   for (std::size_t t = 0; t < nt; ++t) {
     for (int c = 0; c < 3; ++c) {
       std::copy_n(&face_normals[3 * t], 3, &layout.normals[9 * t + 3 * c]);
@@ -109,7 +110,7 @@ Layout face_layout(const BakeInput& in, bool file_materials, const std::vector<f
   const std::size_t nt = in.triangle_count();
   const bool texcoords = corner_texcoords(in);
   Layout layout;
-  layout.triangles.resize(3 * nt);
+  resize_huge(layout.triangles, 3 * nt);
   std::vector<std::uint32_t> face_of(in.vertex_count, kNone), id_of(in.vertex_count, 0);
   for (std::size_t t = 0; t < nt; ++t) {
     const std::uint32_t f = in.triangle_face[t];
@@ -280,11 +281,11 @@ Layout split_layout(const BakeInput& in, bool file_materials, const NormalSource
   const bool texcoords = corner_texcoords(in);
   SplitVertices split{in, src, texcoords, Layout{}, std::vector<std::uint32_t>(nv, kNoNormal), {}, {}};
   Layout& layout = split.layout;
-  layout.triangles.resize(3 * nt);
-  layout.source.reserve(nv);
-  split.normal_id.reserve(nv);
-  layout.material.reserve(nv);
-  layout.normals.reserve(3 * nv);
+  resize_huge(layout.triangles, 3 * nt);
+  reserve_huge(layout.source, nv);  // one output vertex per input vertex, more where normals split one
+  reserve_huge(split.normal_id, nv);
+  reserve_huge(layout.material, nv);
+  reserve_huge(layout.normals, 3 * nv);
   for (std::size_t t = 0; t < nt; ++t) {
     const std::int32_t m = triangle_material(in, file_materials, t);
     for (std::size_t corner = 3 * t; corner < 3 * t + 3; ++corner)
@@ -359,10 +360,10 @@ class TriangleSides {
 void make_explicit(const BakeInput& in, Layout& layout) {
   if (!layout.identity) return;
   const std::size_t nv = layout.vertex_count;
-  layout.source.resize(nv);
+  resize_huge(layout.source, nv);
   std::iota(layout.source.begin(), layout.source.end(), 0u);
-  if (layout.input_normals) layout.normals.assign(in.normals.begin(), in.normals.end());
-  layout.material.assign(nv, -1);
+  if (layout.input_normals) assign_huge(layout.normals, in.normals.begin(), in.normals.end());
+  assign_huge(layout.material, nv, std::int32_t(-1));
   layout.triangles = in.triangles;
   layout.identity = false;
   layout.input_normals = false;
@@ -419,7 +420,7 @@ void duplicate_sides(Layout& layout) {
   const std::size_t nv = layout.vertex_count, corners = layout.triangles.size();
   layout.back.assign(nv, 0);
   for (std::uint32_t v = 0; v < nv; ++v) copy_vertex(layout, v, 1);
-  layout.triangles.resize(2 * corners);
+  resize_huge(layout.triangles, 2 * corners);
   for (std::size_t c = 0; c < corners; c += 3) {
     layout.triangles[corners + c] = layout.triangles[c] + std::uint32_t(nv);
     layout.triangles[corners + c + 1] = layout.triangles[c + 2] + std::uint32_t(nv);

@@ -1,10 +1,12 @@
 // base/memory.h: how much memory this process may use, for estimates made
 // before allocating (the bake's, bake/engine.cpp), and large arrays backed
-// by huge pages (the readers', src/io). Internal.
+// by huge pages before they are written (the readers' and the bake's).
+// Internal.
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -32,7 +34,8 @@ std::string memory_text(double bytes);
 // fresh memory is a page fault; on the virtual machines litbake is measured
 // on, writing 48 MB of fresh memory takes about 0.11 s that way and
 // 0.003 s in huge pages (docs/speed.md, "Loading").
-void advise_huge_pages(void* p, std::size_t bytes);
+// Exported from a shared litbake for the Python module (python/).
+[[gnu::visibility("default")]] void advise_huge_pages(void* p, std::size_t bytes);
 
 // Backs the pages of [p, p + bytes) with memory now, as if each were
 // written, instead of at each one's first touch: the whole 4 KiB pages
@@ -44,7 +47,7 @@ void advise_huge_pages(void* p, std::size_t bytes);
 // are unchanged. False where the kernel could not populate (it does not
 // know the advice, or is out of memory: then the pages are backed at their
 // first touch, as without it).
-bool prefault(void* p, std::size_t bytes);
+[[gnu::visibility("default")]] bool prefault(void* p, std::size_t bytes);
 
 // The capacity for n values of T that reserve_huge asks for: n itself
 // below 4 MiB; from there n rounded up so that the allocation, with up to
@@ -91,6 +94,20 @@ template <class T>
 void resize_huge(std::vector<T>& v, std::size_t n) {
   reserve_huge(v, n);
   v.resize(n);
+}
+
+// reserve_huge(v, n), then v.assign(n, value).
+template <class T>
+void assign_huge(std::vector<T>& v, std::size_t n, const T& value) {
+  reserve_huge(v, n);
+  v.assign(n, value);
+}
+
+// reserve_huge for [first, last), then v.assign(first, last).
+template <class T, class It>
+void assign_huge(std::vector<T>& v, It first, It last) {
+  reserve_huge(v, std::size_t(std::distance(first, last)));
+  v.assign(first, last);
 }
 
 }  // namespace litbake::detail

@@ -9,6 +9,7 @@
 // smooth normals.
 #include <litbake/normals.h>
 
+#include "base/memory.h"
 #include "normals/normals_internal.h"
 
 #include <glm/glm.hpp>
@@ -95,8 +96,9 @@ CornerNormals sum_fans(const std::vector<std::uint32_t>& tris, std::vector<std::
                        const FaceWeights& fw, const std::vector<float>& smooth) {
   const std::size_t corners = 3 * (tris.size() / 3);
   CornerNormals out;
-  out.corner.resize(corners);
-  std::vector<std::uint32_t> id(corners, 0xffffffffu);
+  detail::resize_huge(out.corner, corners);
+  std::vector<std::uint32_t> id;
+  detail::assign_huge(id, corners, 0xffffffffu);
   std::vector<glm::dvec3> acc;
   std::vector<std::uint32_t> vertex_of;
   for (std::uint32_t c = 0; c < corners; ++c) {
@@ -109,7 +111,7 @@ CornerNormals sum_fans(const std::vector<std::uint32_t>& tris, std::vector<std::
     out.corner[c] = id[r];
     acc[id[r]] += fw.weight[c] * fw.face[c / 3];
   }
-  out.normals.resize(3 * acc.size());
+  detail::resize_huge(out.normals, 3 * acc.size());
   for (std::size_t g = 0; g < acc.size(); ++g) {
     const glm::dvec3 n = unit_or_zero(rescaled(acc[g]));
     if (n != glm::dvec3(0.0)) {

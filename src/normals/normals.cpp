@@ -10,6 +10,7 @@
 // (1e-30) underflow when squared.
 #include <litbake/normals.h>
 
+#include "base/memory.h"
 #include "normals/normals_internal.h"
 
 #include <glm/glm.hpp>
@@ -43,7 +44,8 @@ std::vector<float> compute_face_normals(const std::vector<float>& positions, con
 std::vector<float> detail::compute_face_normals(const float* p, const std::vector<std::uint32_t>& tris,
                                                 NormalStats& stats) {
   const std::size_t nt = tris.size() / 3;
-  std::vector<float> out(3 * nt);
+  std::vector<float> out;
+  detail::resize_huge(out, 3 * nt);
   // Each face on its own: the same result for any split into blocks.
   stats.degenerate_faces += tbb::parallel_reduce(
       tbb::blocked_range<std::size_t>(0, nt, 4096), std::size_t(0),
@@ -88,9 +90,9 @@ FaceWeights compute_face_weights(const float* p, const std::vector<std::uint32_t
   // rescaling is needed. The corner's angle uses |e1 x e2| = 2 * area, the
   // same at every corner.
   FaceWeights fw;
-  fw.face.resize(nt);
-  fw.weight.resize(3 * nt);
-  fw.degenerate.assign(nt, 0);
+  detail::resize_huge(fw.face, nt);
+  detail::resize_huge(fw.weight, 3 * nt);
+  detail::assign_huge(fw.degenerate, nt, static_cast<unsigned char>(0));
   std::vector<glm::dvec3>& face = fw.face;
   std::vector<double>& weight = fw.weight;
   std::vector<unsigned char>& degenerate = fw.degenerate;
@@ -143,8 +145,10 @@ std::vector<float> vertex_normals_from_weights(std::size_t nv, const std::vector
   const std::vector<glm::dvec3>& face = fw.face;
   const std::vector<double>& weight = fw.weight;
   const std::vector<unsigned char>& degenerate = fw.degenerate;
-  std::vector<glm::dvec3> acc(nv, glm::dvec3(0.0));
-  std::vector<char> used(nv, 0);
+  std::vector<glm::dvec3> acc;
+  detail::assign_huge(acc, nv, glm::dvec3(0.0));
+  std::vector<char> used;
+  detail::assign_huge(used, nv, char(0));
   for (std::size_t t = 0; t < nt; ++t) {
     stats.degenerate_faces += degenerate[t];
     for (int k = 0; k < 3; ++k) {
@@ -153,7 +157,8 @@ std::vector<float> vertex_normals_from_weights(std::size_t nv, const std::vector
       acc[v] += weight[3 * t + k] * face[t];
     }
   }
-  std::vector<float> out(3 * nv);
+  std::vector<float> out;
+  detail::resize_huge(out, 3 * nv);
   std::size_t fallback = 0, unused = 0;
   for (std::size_t v = 0; v < nv; ++v) {
     glm::dvec3 n = unit_or_zero(rescaled(acc[v]));

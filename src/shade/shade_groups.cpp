@@ -2,6 +2,8 @@
 // (shade_groups.h).
 #include "shade/shade_groups.h"
 
+#include "base/memory.h"
+
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
@@ -46,11 +48,11 @@ struct GatheredGroup {
 
   VertexArrays gather(const VertexArrays& all, const std::vector<std::uint32_t>& ids, std::size_t lights) {
     const std::size_t n = ids.size();
-    positions.resize(3 * n);
-    normals.resize(3 * n);
-    if (all.colors) colors.resize(4 * n);
-    if (all.light_visibility) visibility.resize(lights * n);
-    if (all.ambient_occlusion) ao.resize(n);
+    resize_huge(positions, 3 * n);
+    resize_huge(normals, 3 * n);
+    if (all.colors) resize_huge(colors, 4 * n);
+    if (all.light_visibility) resize_huge(visibility, lights * n);
+    if (all.ambient_occlusion) resize_huge(ao, n);
     for (std::size_t j = 0; j < n; ++j) {
       const std::size_t i = ids[j];
       std::copy_n(&all.positions[3 * i], 3, &positions[3 * j]);
@@ -93,7 +95,7 @@ void shade_by_material(const PreparedLighting& lighting, const VertexArrays& all
       shade_vertices(lighting, *groups[g].front, *groups[g].back, all, so, rgba);
       continue;
     }
-    out.resize(4 * ids.size());
+    resize_huge(out, 4 * ids.size());
     shade_vertices(lighting, *groups[g].front, *groups[g].back, gathered.gather(all, ids, lighting.lights.size()), so,
                    out.data());
     for (std::size_t j = 0; j < ids.size(); ++j) std::copy_n(&out[4 * j], 4, &rgba[4 * std::size_t(ids[j])]);
