@@ -27,6 +27,11 @@ if(TARGET litbake_bench_bake)
   target_compile_definitions(litbake_bench_bake PRIVATE LITBAKE_CLI="$<TARGET_FILE:litbake_cli>")
   add_dependencies(litbake_bench_bake litbake_cli)
 endif()
+# bench_library: a bake through the library against the same bake by the CLI.
+if(TARGET litbake_bench_library)
+  target_compile_definitions(litbake_bench_library PRIVATE LITBAKE_CLI="$<TARGET_FILE:litbake_cli>")
+  add_dependencies(litbake_bench_library litbake_cli)
+endif()
 # bench_load: litbake's readers against the floor (the file's bytes read), and tinyobjloader's OBJ parse.
 if(TARGET litbake_bench_load)
   target_link_libraries(litbake_bench_load PRIVATE tinyobjloader::tinyobjloader)

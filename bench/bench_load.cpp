@@ -26,6 +26,7 @@
 #include <litbake/mesh.h>
 
 #include "bench_floor.h"
+#include "bench_process.h"
 
 #include <tiny_obj_loader.h>
 
@@ -39,12 +40,8 @@
 #include <string>
 #include <vector>
 
-#include <spawn.h>
 #include <sys/resource.h>
-#include <sys/wait.h>
 #include <unistd.h>
-
-extern char** environ;
 
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
@@ -99,26 +96,10 @@ int load_one(const std::string& path) {
 Timing time_fresh(int runs, const std::string& path) {
   std::vector<double> t, cpu;
   for (int r = 0; r <= runs; ++r) {
-    int out[2];
-    if (::pipe(out) != 0) break;
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_adddup2(&actions, out[1], 1);
-    posix_spawn_file_actions_addclose(&actions, out[0]);
-    std::string self = "/proc/self/exe", flag = "--load-one", file = path;
-    char* args[] = {self.data(), flag.data(), file.data(), nullptr};
-    pid_t pid = 0;
-    const int spawned = posix_spawn(&pid, self.c_str(), &actions, nullptr, args, environ);
-    posix_spawn_file_actions_destroy(&actions);
-    ::close(out[1]);
     std::string text;
-    char buf[256];
-    for (ssize_t n; (n = ::read(out[0], buf, sizeof buf)) > 0;) text.append(buf, std::size_t(n));
-    ::close(out[0]);
-    int status = 0;
-    if (spawned == 0) ::waitpid(pid, &status, 0);
     double wall = 0, c = 0;
-    if (spawned != 0 || !WIFEXITED(status) || WEXITSTATUS(status) != 0 || std::sscanf(text.c_str(), "%lf %lf", &wall, &c) != 2) {
+    if (!bench::run_captured({bench::self_path(), "--load-one", path}, text) ||
+        std::sscanf(text.c_str(), "%lf %lf", &wall, &c) != 2) {
       std::fprintf(stderr, "bench_load: a fresh load of %s failed\n", path.c_str());
       continue;
     }

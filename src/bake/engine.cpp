@@ -411,7 +411,7 @@ std::vector<T> take(const T* data, std::size_t count, Mesh* owned, std::vector<T
 // What the writer needs to keep the input's asset: each output vertex's
 // mesh vertex, its texture coordinates, the materials and the asset itself.
 void take_asset(const BakeInput& in, const Layout& layout, BakedMesh& out) {
-  if (!layout.identity) out.source = layout.source;
+  if (!layout.identity) assign_huge(out.source, layout.source.begin(), layout.source.end());
   if (!layout.texcoord.empty()) {
     // Per corner: each output vertex's record (its corners share it); (0, 0)
     // for a vertex whose corners have none.
@@ -429,7 +429,7 @@ void take_asset(const BakeInput& in, const Layout& layout, BakedMesh& out) {
     }
   }
   out.materials.assign(in.materials.begin(), in.materials.end());
-  out.triangle_material.assign(in.triangle_material.begin(), in.triangle_material.end());
+  assign_huge(out.triangle_material, in.triangle_material.begin(), in.triangle_material.end());
   out.asset = in.asset;
 }
 

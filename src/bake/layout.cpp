@@ -279,7 +279,8 @@ struct SplitVertices {
 Layout split_layout(const BakeInput& in, bool file_materials, const NormalSources& src) {
   const std::size_t nt = in.triangle_count(), nv = in.vertex_count;
   const bool texcoords = corner_texcoords(in);
-  SplitVertices split{in, src, texcoords, Layout{}, std::vector<std::uint32_t>(nv, kNoNormal), {}, {}};
+  SplitVertices split{in, src, texcoords, Layout{}, {}, {}, {}};
+  assign_huge(split.first, nv, kNoNormal);
   Layout& layout = split.layout;
   resize_huge(layout.triangles, 3 * nt);
   reserve_huge(layout.source, nv);  // one output vertex per input vertex, more where normals split one

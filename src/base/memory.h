@@ -49,31 +49,34 @@ std::string memory_text(double bytes);
 // first touch, as without it).
 [[gnu::visibility("default")]] bool prefault(void* p, std::size_t bytes);
 
-// The capacity for n values of T that reserve_huge asks for: n itself
-// below 4 MiB; from there n rounded up so that the allocation, with up to
-// 64 bytes of malloc's own before it, fills a whole number of 2 MiB pages.
-// glibc maps such a chunk by itself (mmap), and Linux (6.7 on) places an
-// anonymous mapping whose length is a multiple of 2 MiB on a 2 MiB
-// boundary; other lengths start anywhere, which leaves up to 2 MiB at each
-// end in 4 KiB pages. At most 2 MiB more than n.
+// The capacity for n values of T that reserve_huge asks for: n rounded up
+// so that the allocation, with up to 64 bytes of malloc's own before it,
+// fills a whole number of 2 MiB pages, where that adds at most a quarter
+// (from 2 MiB); else n. glibc maps such a chunk by itself (mmap), and Linux
+// (6.7 on) places an anonymous mapping whose length is a multiple of 2 MiB
+// on a 2 MiB boundary; other lengths start anywhere, which leaves up to
+// 2 MiB at each end in 4 KiB pages.
 template <class T>
 std::size_t huge_capacity(std::size_t n) {
   constexpr std::size_t kHuge = std::size_t(2) << 20, kHeader = 64;
-  if (n * sizeof(T) < (std::size_t(4) << 20)) return n;
-  return ((n * sizeof(T) + kHeader + kHuge - 1) / kHuge * kHuge - kHeader) / sizeof(T);
+  const std::size_t bytes = n * sizeof(T);
+  if (bytes < kHuge) return n;
+  const std::size_t whole = (bytes + kHeader + kHuge - 1) / kHuge * kHuge - kHeader;
+  return whole - bytes > bytes / 4 ? n : whole / sizeof(T);
 }
 
-// v.reserve for the n values a reader writes next (huge_capacity), the
-// reserved room advised as huge pages (advise_huge_pages) and prefaulted
-// (prefault) before anything writes to it; for arrays of 4 MiB or more
-// (smaller ones are left as they are). On the virtual machines litbake is
-// measured on, this takes about a quarter off a GLB or PLY load in a fresh
-// process with glibc's malloc (docs/speed.md, "Loading").
+// v.reserve for the n values a reader or the bake writes next
+// (huge_capacity), the reserved room advised as huge pages
+// (advise_huge_pages) and prefaulted (prefault) before anything writes to
+// it; for rooms of 256 KiB or more (smaller ones are left as they are). On
+// the virtual machines litbake is measured on, this takes about a quarter
+// off a GLB or PLY load in a fresh process with glibc's malloc, and more off
+// the bake's normals and shade stages (docs/speed.md, "Loading").
 template <class T>
 void reserve_huge(std::vector<T>& v, std::size_t n) {
   if (v.capacity() < n) v.reserve(huge_capacity<T>(n));
   const std::size_t bytes = (v.capacity() - v.size()) * sizeof(T);
-  if (bytes >= (std::size_t(4) << 20)) {
+  if (bytes >= (std::size_t(256) << 10)) {
     advise_huge_pages(v.data() + v.size(), bytes);
     prefault(v.data() + v.size(), bytes);
   }

@@ -83,18 +83,22 @@ void shade_by_material(const PreparedLighting& lighting, const VertexArrays& all
   const std::vector<ShadeGroup> groups = material_side_groups(scene, materials, m.back != nullptr);
   ShadeOptions so = options;
   if (m.back) so.side = Side::front;
+  const auto group = [&](std::size_t i) { return group_of(m.material ? m.material[i] : -1, m.back ? m.back[i] : 0); };
+  std::vector<std::size_t> count(groups.size(), 0);
+  for (std::size_t i = 0; i < all.count; ++i) ++count[group(i)];
+  for (std::size_t g = 0; g < groups.size(); ++g)
+    if (count[g] == all.count) {  // one group holds every vertex: lit in place
+      shade_vertices(lighting, *groups[g].front, *groups[g].back, all, so, rgba);
+      return;
+    }
   std::vector<std::vector<std::uint32_t>> members(groups.size());
-  for (std::size_t i = 0; i < all.count; ++i)
-    members[group_of(m.material ? m.material[i] : -1, m.back ? m.back[i] : 0)].push_back(std::uint32_t(i));
+  for (std::size_t g = 0; g < groups.size(); ++g) reserve_huge(members[g], count[g]);
+  for (std::size_t i = 0; i < all.count; ++i) members[group(i)].push_back(std::uint32_t(i));
   GatheredGroup gathered;
   std::vector<float> out;
   for (std::size_t g = 0; g < groups.size(); ++g) {
     const std::vector<std::uint32_t>& ids = members[g];
     if (ids.empty()) continue;
-    if (ids.size() == all.count) {  // one group holds every vertex: lit in place
-      shade_vertices(lighting, *groups[g].front, *groups[g].back, all, so, rgba);
-      continue;
-    }
     resize_huge(out, 4 * ids.size());
     shade_vertices(lighting, *groups[g].front, *groups[g].back, gathered.gather(all, ids, lighting.lights.size()), so,
                    out.data());

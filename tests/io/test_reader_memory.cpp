@@ -102,19 +102,23 @@ TEST(ReaderMemory, AnEstimateIsBackedOnlyWhereWrittenAndAnExactRoomBeforeItIsWri
 
 TEST(ReaderMemory, HugeCapacityFillsWholeHugePagesWithTheAllocatorsHeader) {
   using litbake::detail::huge_capacity;
-  EXPECT_EQ(huge_capacity<float>(1000), 1000u);                        // below 4 MiB: as asked
-  EXPECT_EQ(huge_capacity<float>((std::size_t(4) << 20) / 4 - 1), (std::size_t(4) << 20) / 4 - 1);
-  // 4 MiB of floats and 64 bytes do not fit 2 pages of 2 MiB: 3 pages less
-  // the 64 bytes, (6,291,456 - 64) / 4.
-  EXPECT_EQ(huge_capacity<float>(std::size_t(1) << 20), 1572848u);
-  // Already 3 pages less 64 bytes: unchanged; one more value: 4 pages.
-  EXPECT_EQ(huge_capacity<float>(1572848), 1572848u);
-  EXPECT_EQ(huge_capacity<float>(1572849), (8388608u - 64) / 4);
-  // 12-byte records: whole records below the boundary, (6,291,456 - 64) / 12.
+  EXPECT_EQ(huge_capacity<float>(1000), 1000u);  // below 2 MiB: as asked
+  // 3,500,000 bytes: 2 pages of 2 MiB less the 64 bytes, (4,194,304 - 64) / 4,
+  // 694,240 bytes more (at most a quarter).
+  EXPECT_EQ(huge_capacity<float>(875000), 1048560u);
+  // Already 2 pages less 64 bytes: unchanged; one value more: 3 pages would
+  // add 2 MiB to 4 MiB, more than a quarter, so as asked.
+  EXPECT_EQ(huge_capacity<float>(1048560), 1048560u);
+  EXPECT_EQ(huge_capacity<float>(1048561), 1048561u);
+  // 10 MiB: 6 pages less 64 bytes, (12,582,912 - 64) / 4.
+  EXPECT_EQ(huge_capacity<float>(2621440), 3145712u);
+  // 12-byte records: whole records below the boundary, (6,291,456 - 64) / 12
+  // for 6,000,000 bytes; 4,800,000 bytes would take 1,491,392 more: as asked.
   struct P {
     float x, y, z;
   };
-  EXPECT_EQ(huge_capacity<P>(400000), 524282u);
+  EXPECT_EQ(huge_capacity<P>(500000), 524282u);
+  EXPECT_EQ(huge_capacity<P>(400000), 400000u);
 }
 
 // The mapping [begin, end) holding address p, from /proc/self/maps, and its
