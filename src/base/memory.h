@@ -67,19 +67,18 @@ std::size_t huge_capacity(std::size_t n) {
 
 // v.reserve for the n values a reader or the bake writes next
 // (huge_capacity), the reserved room advised as huge pages
-// (advise_huge_pages) and prefaulted (prefault) before anything writes to
-// it; for rooms of 256 KiB or more (smaller ones are left as they are). On
-// the virtual machines litbake is measured on, this takes about a quarter
-// off a GLB or PLY load in a fresh process with glibc's malloc, and more off
-// the bake's normals and shade stages (docs/speed.md, "Loading").
+// (advise_huge_pages) and the room up to n prefaulted (prefault) before
+// anything writes to it, where that is 256 KiB or more (smaller ones are
+// left as they are). On the virtual machines litbake is measured on, this
+// takes about a quarter off a GLB or PLY load in a fresh process with
+// glibc's malloc, and more off the bake's normals and shade stages
+// (docs/speed.md, "Loading").
 template <class T>
 void reserve_huge(std::vector<T>& v, std::size_t n) {
   if (v.capacity() < n) v.reserve(huge_capacity<T>(n));
-  const std::size_t bytes = (v.capacity() - v.size()) * sizeof(T);
-  if (bytes >= (std::size_t(256) << 10)) {
-    advise_huge_pages(v.data() + v.size(), bytes);
-    prefault(v.data() + v.size(), bytes);
-  }
+  if (n <= v.size() || (n - v.size()) * sizeof(T) < (std::size_t(256) << 10)) return;
+  advise_huge_pages(v.data() + v.size(), (v.capacity() - v.size()) * sizeof(T));
+  prefault(v.data() + v.size(), (n - v.size()) * sizeof(T));
 }
 
 // reserve_huge for an estimate that may be far above what is written (the

@@ -152,7 +152,7 @@ TEST(ReaderMemory, AReservedArrayIsHugePagesFromEndToEndWhereItsMappingAllowsIt)
   if (modes.empty() || modes.find("[never]") != std::string::npos) GTEST_SKIP() << "transparent huge pages are off";
   if (!kernel_prefaults()) GTEST_SKIP() << "the kernel does not prefault (MADV_POPULATE_WRITE)";
   std::vector<float> v;
-  litbake::detail::reserve_huge(v, std::size_t(5) << 20);  // 20 MiB: 11 huge pages with the header
+  litbake::detail::resize_huge(v, std::size_t(5) << 20);  // 20 MiB written: 11 huge pages with the header
   std::uintptr_t begin = 0, end = 0;
   std::size_t huge = 0;
   ASSERT_TRUE(mapping_of(v.data(), begin, end, huge));
