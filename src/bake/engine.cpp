@@ -405,7 +405,10 @@ void count_bake(const Pass& p, BakeCounts& counts) {
 // `member` where there is an owner, else copied.
 template <class T>
 std::vector<T> take(const T* data, std::size_t count, Mesh* owned, std::vector<T> Mesh::*member) {
-  return owned ? std::vector<T>(std::move(owned->*member)) : std::vector<T>(data, data + count);
+  if (owned) return std::vector<T>(std::move(owned->*member));
+  std::vector<T> copy;
+  assign_huge(copy, data, data + count);
+  return copy;
 }
 
 // What the writer needs to keep the input's asset: each output vertex's
