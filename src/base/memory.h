@@ -82,11 +82,11 @@ void reserve_huge(std::vector<T>& v, std::size_t n) {
 }
 
 // reserve_huge for an estimate that may be far above what is written (the
-// OBJ parser's room for the rest of a chunk): advised, not prefaulted, so
-// that pages never written are never backed.
+// OBJ parser's room for the rest of a chunk): the same capacity, advised,
+// but not prefaulted, so that pages never written are never backed.
 template <class T>
 void reserve_huge_estimate(std::vector<T>& v, std::size_t n) {
-  v.reserve(n);
+  if (v.capacity() < n) v.reserve(huge_capacity<T>(n));
   const std::size_t bytes = (v.capacity() - v.size()) * sizeof(T);
   if (bytes >= (std::size_t(4) << 20)) advise_huge_pages(v.data() + v.size(), bytes);
 }

@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include <malloc.h>
 #include <sys/mman.h>
 #include <unistd.h>
 
@@ -151,6 +152,12 @@ TEST(ReaderMemory, AReservedArrayIsHugePagesFromEndToEndWhereItsMappingAllowsIt)
   std::getline(thp, modes);
   if (modes.empty() || modes.find("[never]") != std::string::npos) GTEST_SKIP() << "transparent huge pages are off";
   if (!kernel_prefaults()) GTEST_SKIP() << "the kernel does not prefault (MADV_POPULATE_WRITE)";
+#ifdef __GLIBC__
+  // glibc serves a chunk below its mmap threshold from its heap, and frees of
+  // mapped chunks raise that threshold (up to 32 MiB): fixed at 1 MiB, the
+  // array below is a mapping of its own whatever ran in this process before.
+  ::mallopt(M_MMAP_THRESHOLD, 1 << 20);
+#endif
   std::vector<float> v;
   litbake::detail::resize_huge(v, std::size_t(5) << 20);  // 20 MiB written: 11 huge pages with the header
   std::uintptr_t begin = 0, end = 0;
