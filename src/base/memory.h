@@ -4,9 +4,11 @@
 // Internal.
 #pragma once
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <iterator>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -59,6 +61,7 @@ std::string memory_text(double bytes);
 template <class T>
 std::size_t huge_capacity(std::size_t n) {
   constexpr std::size_t kHuge = std::size_t(2) << 20, kHeader = 64;
+  if (n > (std::numeric_limits<std::size_t>::max() - 2 * kHuge) / sizeof(T)) return n;  // reserve refuses it
   const std::size_t bytes = n * sizeof(T);
   if (bytes < kHuge) return n;
   const std::size_t whole = (bytes + kHeader + kHuge - 1) / kHuge * kHuge - kHeader;
@@ -76,9 +79,10 @@ std::size_t huge_capacity(std::size_t n) {
 template <class T>
 void reserve_huge(std::vector<T>& v, std::size_t n) {
   if (v.capacity() < n) v.reserve(huge_capacity<T>(n));
-  if (n <= v.size() || (n - v.size()) * sizeof(T) < (std::size_t(256) << 10)) return;
+  const std::size_t fill = std::min(n, v.capacity());
+  if (fill <= v.size() || (fill - v.size()) * sizeof(T) < (std::size_t(256) << 10)) return;
   advise_huge_pages(v.data() + v.size(), (v.capacity() - v.size()) * sizeof(T));
-  prefault(v.data() + v.size(), (n - v.size()) * sizeof(T));
+  prefault(v.data() + v.size(), (fill - v.size()) * sizeof(T));
 }
 
 // reserve_huge for an estimate that may be far above what is written (the

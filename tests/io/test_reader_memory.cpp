@@ -16,7 +16,9 @@
 #include <cstddef>
 #include <cstdint>
 #include <fstream>
+#include <limits>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -120,6 +122,13 @@ TEST(ReaderMemory, HugeCapacityFillsWholeHugePagesWithTheAllocatorsHeader) {
   };
   EXPECT_EQ(huge_capacity<P>(500000), 524282u);
   EXPECT_EQ(huge_capacity<P>(400000), 400000u);
+  // A count whose bytes would overflow is asked for as it is: reserve then
+  // refuses it as std::vector::reserve does, and nothing is prefaulted.
+  const std::size_t huge = std::numeric_limits<std::size_t>::max() / 2;
+  EXPECT_EQ(huge_capacity<float>(huge), huge);
+  std::vector<float> v;
+  EXPECT_THROW(litbake::detail::reserve_huge(v, huge), std::length_error);
+  EXPECT_EQ(v.capacity(), 0u);
 }
 
 // The mapping [begin, end) holding address p, from /proc/self/maps, and its
