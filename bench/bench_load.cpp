@@ -59,18 +59,37 @@ double cpu_seconds() {
   return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
 }
 
+// One call of f: its wall and CPU seconds; `ok` what it returned.
+struct Sample {
+  double wall = 0, cpu = 0;
+};
+Sample timed(const std::function<bool()>& f, bool& ok) {
+  const double c0 = cpu_seconds();
+  const auto t0 = Clock::now();
+  ok = f();
+  return {std::chrono::duration<double>(Clock::now() - t0).count(), cpu_seconds() - c0};
+}
+
+// The best, median and worst wall time of the samples, and their least CPU
+// time.
+Timing summary(const std::vector<Sample>& samples) {
+  if (samples.empty()) return {};
+  std::vector<double> t;
+  double cpu = samples.front().cpu;
+  for (const Sample& s : samples) t.push_back(s.wall), cpu = std::min(cpu, s.cpu);
+  std::sort(t.begin(), t.end());
+  return {t.front(), t[t.size() / 2], t.back(), cpu};
+}
+
 Timing time_runs(int runs, const std::function<bool()>& f) {
   if (!f()) std::fprintf(stderr, "bench_load: a run failed\n");  // warm the page cache
-  std::vector<double> t, cpu;
+  std::vector<Sample> samples;
   for (int r = 0; r < runs; ++r) {
-    const double c0 = cpu_seconds();
-    const auto t0 = Clock::now();
-    if (!f()) std::fprintf(stderr, "bench_load: a run failed\n");
-    t.push_back(std::chrono::duration<double>(Clock::now() - t0).count());
-    cpu.push_back(cpu_seconds() - c0);
+    bool ok = false;
+    samples.push_back(timed(f, ok));
+    if (!ok) std::fprintf(stderr, "bench_load: a run failed\n");
   }
-  std::sort(t.begin(), t.end());
-  return {t.front(), t[t.size() / 2], t.back(), *std::min_element(cpu.begin(), cpu.end())};
+  return summary(samples);
 }
 
 bool load(const std::string& path) {
@@ -83,33 +102,27 @@ bool load(const std::string& path) {
 
 // `--load-one FILE`: one load_mesh, its wall and CPU seconds on stdout.
 int load_one(const std::string& path) {
-  const double c0 = cpu_seconds();
-  const auto t0 = Clock::now();
-  const bool ok = load(path);
-  const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
-  std::printf("%.9f %.9f\n", wall, cpu_seconds() - c0);
+  bool ok = false;
+  const Sample s = timed([&] { return load(path); }, ok);
+  std::printf("%.9f %.9f\n", s.wall, s.cpu);
   return ok ? 0 : 1;
 }
 
 // The loads of `path` each in a fresh process of this program (load_one),
 // one untimed first; the times are those the process measured.
 Timing time_fresh(int runs, const std::string& path) {
-  std::vector<double> t, cpu;
+  std::vector<Sample> samples;
   for (int r = 0; r <= runs; ++r) {
     std::string text;
-    double wall = 0, c = 0;
+    Sample s;
     if (!bench::run_captured({bench::self_path(), "--load-one", path}, text) ||
-        std::sscanf(text.c_str(), "%lf %lf", &wall, &c) != 2) {
+        std::sscanf(text.c_str(), "%lf %lf", &s.wall, &s.cpu) != 2) {
       std::fprintf(stderr, "bench_load: a fresh load of %s failed\n", path.c_str());
       continue;
     }
-    if (r == 0) continue;  // the untimed one
-    t.push_back(wall);
-    cpu.push_back(c);
+    if (r > 0) samples.push_back(s);  // the first is untimed
   }
-  if (t.empty()) return {};
-  std::sort(t.begin(), t.end());
-  return {t.front(), t[t.size() / 2], t.back(), *std::min_element(cpu.begin(), cpu.end())};
+  return summary(samples);
 }
 
 bool tinyobj_parse(const std::string& path) {

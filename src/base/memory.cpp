@@ -55,8 +55,6 @@ std::uint64_t memory_available() {
 
 namespace {
 
-constexpr std::uintptr_t kHuge = std::uintptr_t(2) << 20;
-
 // MADV_COLLAPSE (Linux 6.1, include/uapi/asm-generic/mman-common.h), which
 // glibc 2.36's <sys/mman.h> does not name yet.
 #ifdef MADV_COLLAPSE
@@ -65,21 +63,24 @@ constexpr int kCollapse = MADV_COLLAPSE;
 constexpr int kCollapse = 25;
 #endif
 
-std::uintptr_t page_bytes() { return std::uintptr_t(::sysconf(_SC_PAGESIZE)); }
+std::uintptr_t page_bytes() {
+  static const std::uintptr_t page = std::uintptr_t(::sysconf(_SC_PAGESIZE));
+  return page;
+}
 
 // The 2 MiB boundary at or below p where it lies in p's own page, else the
 // first boundary above p.
 std::uintptr_t huge_begin(std::uintptr_t p) {
-  const std::uintptr_t below = p & ~(kHuge - 1);
-  return p - below < page_bytes() ? below : below + kHuge;
+  const std::uintptr_t below = p & ~(kHugePage - 1);
+  return p - below < page_bytes() ? below : below + kHugePage;
 }
 
 // The 2 MiB boundary at or above e (an end) where it lies in the page of
 // e's last byte, else the last boundary below e.
 std::uintptr_t huge_end(std::uintptr_t e) {
-  const std::uintptr_t below = e & ~(kHuge - 1);
+  const std::uintptr_t below = e & ~(kHugePage - 1);
   if (below == e || (e & (page_bytes() - 1)) == 0) return below;
-  return below + kHuge - e < page_bytes() ? below + kHuge : below;
+  return below + kHugePage - e < page_bytes() ? below + kHugePage : below;
 }
 
 }  // namespace
@@ -100,10 +101,12 @@ bool prefault(void* p, std::size_t bytes) {
   const std::uintptr_t page = page_bytes();
   const std::uintptr_t a = reinterpret_cast<std::uintptr_t>(p);
   const std::uintptr_t begin = (a + page - 1) & ~(page - 1), end = (a + bytes) & ~(page - 1);
-  // A hint like the others: where it fails (before Linux 6.1, or with huge
-  // pages off), that 2 MiB stays in 4 KiB pages.
-  if (const std::uintptr_t head = a & ~(kHuge - 1); a - head < page && head + kHuge <= a + bytes)
-    ::madvise(reinterpret_cast<void*>(head), kHuge, kCollapse);
+  // The 2 MiB page advise_huge_pages takes in below p (huge_begin), whose
+  // first 4 KiB the allocator may have written. A hint like the others:
+  // where it fails (before Linux 6.1, or with huge pages off), that 2 MiB
+  // stays in 4 KiB pages.
+  if (const std::uintptr_t head = huge_begin(a); head <= a && head + kHugePage <= a + bytes)
+    ::madvise(reinterpret_cast<void*>(head), kHugePage, kCollapse);
   return end <= begin || ::madvise(reinterpret_cast<void*>(begin), end - begin, MADV_POPULATE_WRITE) == 0;
 #else
   (void)p;

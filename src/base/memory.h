@@ -24,6 +24,11 @@ std::uint64_t memory_available();
 // one decimal below 10 GB or 10 TB, whole units from 10 up (no exponent).
 std::string memory_text(double bytes);
 
+// A transparent huge page (x86-64's PMD size), and the least room
+// reserve_huge and reserve_huge_estimate treat.
+inline constexpr std::size_t kHugePage = std::size_t(2) << 20;
+inline constexpr std::size_t kHugeRoomFrom = std::size_t(256) << 10;
+
 // Asks the kernel to back the 2 MiB pages of [p, p + bytes) with
 // transparent huge pages (madvise MADV_HUGEPAGE, Linux's
 // Documentation/admin-guide/mm/transhuge.rst), a hint that does nothing
@@ -60,39 +65,37 @@ std::string memory_text(double bytes);
 // 2 MiB at each end in 4 KiB pages.
 template <class T>
 std::size_t huge_capacity(std::size_t n) {
-  constexpr std::size_t kHuge = std::size_t(2) << 20, kHeader = 64;
-  if (n > (std::numeric_limits<std::size_t>::max() - 2 * kHuge) / sizeof(T)) return n;  // reserve refuses it
+  constexpr std::size_t kHeader = 64;
+  if (n > (std::numeric_limits<std::size_t>::max() - 2 * kHugePage) / sizeof(T)) return n;  // reserve refuses it
   const std::size_t bytes = n * sizeof(T);
-  if (bytes < kHuge) return n;
-  const std::size_t whole = (bytes + kHeader + kHuge - 1) / kHuge * kHuge - kHeader;
+  if (bytes < kHugePage) return n;
+  const std::size_t whole = (bytes + kHeader + kHugePage - 1) / kHugePage * kHugePage - kHeader;
   return whole - bytes > bytes / 4 ? n : whole / sizeof(T);
 }
 
-// v.reserve for the n values a reader or the bake writes next
-// (huge_capacity), the reserved room advised as huge pages
-// (advise_huge_pages) and the room up to n prefaulted (prefault) before
-// anything writes to it, where that is 256 KiB or more (smaller ones are
-// left as they are). On the virtual machines litbake is measured on, this
-// takes about a quarter off a GLB or PLY load in a fresh process with
-// glibc's malloc, and more off the bake's normals and shade stages
-// (docs/speed.md, "Loading").
-template <class T>
-void reserve_huge(std::vector<T>& v, std::size_t n) {
-  if (v.capacity() < n) v.reserve(huge_capacity<T>(n));
-  const std::size_t fill = std::min(n, v.capacity());
-  if (fill <= v.size() || (fill - v.size()) * sizeof(T) < (std::size_t(256) << 10)) return;
-  advise_huge_pages(v.data() + v.size(), (v.capacity() - v.size()) * sizeof(T));
-  prefault(v.data() + v.size(), (fill - v.size()) * sizeof(T));
-}
-
 // reserve_huge for an estimate that may be far above what is written (the
-// OBJ parser's room for the rest of a chunk): the same capacity, advised,
+// OBJ parser's room for the rest of a chunk): the capacity huge_capacity
+// gives, its room advised as huge pages where that is kHugeRoomFrom or more,
 // but not prefaulted, so that pages never written are never backed.
 template <class T>
 void reserve_huge_estimate(std::vector<T>& v, std::size_t n) {
   if (v.capacity() < n) v.reserve(huge_capacity<T>(n));
-  const std::size_t bytes = (v.capacity() - v.size()) * sizeof(T);
-  if (bytes >= (std::size_t(4) << 20)) advise_huge_pages(v.data() + v.size(), bytes);
+  const std::size_t room = (v.capacity() - v.size()) * sizeof(T);
+  if (room >= kHugeRoomFrom) advise_huge_pages(v.data() + v.size(), room);
+}
+
+// reserve_huge_estimate for the n values a reader or the bake writes next,
+// and the room up to n prefaulted (prefault) before anything writes to it,
+// where that is kHugeRoomFrom or more (smaller ones are left as they are).
+// On the virtual machines litbake is measured on, this takes about a
+// quarter off a GLB or PLY load in a fresh process with glibc's malloc, and
+// more off the bake's normals and shade stages (docs/speed.md, "Loading").
+template <class T>
+void reserve_huge(std::vector<T>& v, std::size_t n) {
+  reserve_huge_estimate(v, n);
+  const std::size_t fill = std::min(n, v.capacity());
+  if (fill > v.size() && (fill - v.size()) * sizeof(T) >= kHugeRoomFrom)
+    prefault(v.data() + v.size(), (fill - v.size()) * sizeof(T));
 }
 
 // reserve_huge(v, n), then v.resize(n).
