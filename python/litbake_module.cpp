@@ -29,6 +29,9 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <tbb/global_control.h>
+#include <tbb/parallel_invoke.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -102,9 +105,8 @@ py::array_t<T> to_numpy(std::vector<T>&& v, py::ssize_t cols) {
 // the loops are branch-free on the floats' bits (a float is finite when its
 // exponent bits are not all ones), and they vectorize, compiled twice
 // (target_clones: AVX2 where the CPU has it, else the baseline; AVX-512
-// measured slower). They run on one thread: on a 1M-vertex mesh they take
-// ~3 ms, where a TBB pass measured no faster on the 2 shared cores of this
-// project's machines.
+// measured slower). mesh_of runs them chunk by chunk as it copies
+// (copy_checked), so that each chunk is read from memory once.
 struct InputChecks {
   std::size_t non_finite = 0, unusable_normals = 0, repeated_index_faces = 0;
   bool out_of_range = false;
@@ -157,6 +159,24 @@ void check_indices(const ArrayView<std::uint32_t>& tris, std::size_t vertices) {
     if (tris.data[i] >= vertices)
       fail("face " + std::to_string(i / 3) + " uses vertex index " + std::to_string(tris.data[i]) + ", but there are " +
            std::to_string(vertices) + " vertices");
+}
+
+// copy_into with check(first, last) run on each chunk of the caller's array
+// just before the chunk is copied: the copy then reads what the check
+// brought into the cache, and the array is read from memory once instead of
+// twice. Chunks of 3 x 4096 values (48 KiB of floats) keep whole triangles
+// and normals (check_triangles and check_normals step by 3).
+template <class T, class Check>
+void copy_checked(std::vector<T>& dst, const ArrayView<T>& v, Check&& check) {
+  constexpr std::size_t kChunk = 3 * 4096;
+  const std::size_t n = v.size();
+  litbake::detail::reserve_huge(dst, n);
+  dst.clear();
+  for (std::size_t first = 0; first < n; first += kChunk) {
+    const std::size_t last = std::min(n, first + kChunk);
+    check(first, last);
+    dst.insert(dst.end(), v.data + first, v.data + last);
+  }
 }
 
 // --- Scene -------------------------------------------------------------------
@@ -266,24 +286,36 @@ py::dict load_file(const py::object& path_obj, bool read_outside_folder) {
 // --- bake --------------------------------------------------------------------
 
 // The mesh bake_mesh reads: the one copy of the input arrays (a Mesh owns
-// std::vectors), checked in place first (InputChecks) with the counts a
-// loader gathers for the report. Normals are copied only where the bake
-// reads them (smooth shading from the given normals), colours only where
-// the scene's color_material does. Runs without the GIL.
+// std::vectors), checked as they are copied (InputChecks, copy_checked)
+// with the counts a loader gathers for the report: the positions and
+// normals in one task, the triangles in another, on the bake's threads
+// (`opt.threads`). Normals are copied only where the bake reads them
+// (smooth shading from the given normals), colours only where the scene's
+// color_material does. Runs without the GIL.
 litbake::Status mesh_of(const ArrayView<float>& P, const ArrayView<std::uint32_t>& T,
                         const std::optional<ArrayView<float>>& N, const std::optional<ArrayView<float>>& C,
                         const litbake::Scene& scene, const litbake::BakeOptions& opt, litbake::Mesh& mesh) {
   const bool reads_normals = opt.shading == litbake::Shading::smooth &&
                              (opt.normals == litbake::NormalSource::automatic ||
                               opt.normals == litbake::NormalSource::file);
-  InputChecks checks;
-  check_positions(P.data, 0, P.size(), checks);
-  check_triangles(T.data, 0, T.size(), P.rows, checks);
-  if (N) check_normals(N->data, 0, N->size(), checks);
-  copy_into(mesh.positions, P);
-  copy_into(mesh.triangles, T);
-  if (N && reads_normals) copy_into(mesh.normals, *N);
+  std::optional<tbb::global_control> threads;
+  if (opt.threads > 0) threads.emplace(tbb::global_control::max_allowed_parallelism, std::size_t(opt.threads));
+  InputChecks vertex_checks, face_checks;
+  tbb::parallel_invoke(
+      [&] {
+        copy_checked(mesh.positions, P, [&](std::size_t a, std::size_t b) { check_positions(P.data, a, b, vertex_checks); });
+        if (!N) return;
+        const auto normals = [&](std::size_t a, std::size_t b) { check_normals(N->data, a, b, vertex_checks); };
+        if (reads_normals) copy_checked(mesh.normals, *N, normals);
+        else normals(0, N->size());
+      },
+      [&] {
+        copy_checked(mesh.triangles, T,
+                     [&](std::size_t a, std::size_t b) { check_triangles(T.data, a, b, P.rows, face_checks); });
+      });
   if (C && scene.color_material != litbake::ColorMaterial::none) copy_into(mesh.colors, *C);
+  const InputChecks checks{vertex_checks.non_finite, vertex_checks.unusable_normals, face_checks.repeated_index_faces,
+                           face_checks.out_of_range};
   // Where a check fails, validate_mesh itself gives the message.
   if (checks.non_finite || checks.out_of_range)
     if (litbake::Status s = litbake::validate_mesh(mesh); !s) return s;

@@ -196,6 +196,42 @@ def test_report_equals_cli_stats(shading, tmp_path):
     assert got["warnings"] == want["warnings"]
 
 
+
+def plane_grid(n):
+    """An n x n grid of vertices in the plane z = 0, two triangles a square, normals +z."""
+    y, x = np.mgrid[0:n, 0:n]
+    p = np.stack([x.ravel(), y.ravel(), np.zeros(n * n)], axis=1).astype(np.float32)
+    v = (y[:-1, :-1] * n + x[:-1, :-1]).ravel()
+    t = np.concatenate([np.stack([v, v + 1, v + n + 1], 1), np.stack([v, v + n + 1, v + n], 1)]).astype(np.uint32)
+    nrm = np.tile(np.array([0, 0, 1], np.float32), (n * n, 1))
+    return p, t, nrm
+
+
+def test_checks_of_large_arrays_count_across_chunks():
+    # The module checks its input arrays in chunks of 12,288 values as it
+    # copies them: a 100 x 100 grid has 30,000 position values (3 chunks) and
+    # 58,806 indices (5 chunks). Faces and normals put on both sides of the
+    # chunks' edges (face 4,096 and normal 4,096 start at value 12,288) are
+    # each counted once, and a bad value in the last chunk is found.
+    p, t, nrm = plane_grid(100)
+    for f in (0, 4095, 4096, len(t) - 1):
+        t[f, 1] = t[f, 0]
+    for v in (0, 4095, 4096, len(p) - 1):
+        nrm[v] = 0
+    nrm[5000] = [np.nan, 0, 1]
+    for threads in (0, 1, 2):
+        counts = litbake.bake(p, t, nrm, threads=threads)["report"]["counts"]
+        assert counts["repeated_index_faces"] == 4
+        assert counts["invalid_file_normals"] == 5
+        assert counts["input_vertices"] == 10000 and counts["input_faces"] == len(t)
+    nan = p.copy()
+    nan[9999, 2] = np.nan
+    assert error_of(litbake.bake, nan, t) == "vertex 9999 has a non-finite coordinate"
+    bad = t.copy()
+    bad[len(t) - 1, 2] = 10000
+    assert error_of(litbake.bake, p, bad) == \
+        f"face {len(t) - 1} uses vertex index 10000, but there are 10000 vertices"
+
 # --- values worked out by hand -----------------------------------------------
 
 def test_default_scene_lights_by_hand():
