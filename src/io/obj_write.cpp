@@ -157,27 +157,34 @@ struct FaceRefs {
   bool vertex_texcoords = false;    // vt per output vertex (BakedMesh::texcoords, without an asset)
 };
 
+// Vertices, records and faces per chunk of write_in_order (about 1 MiB of text).
+constexpr std::size_t kChunkRecords = 1 << 14;
+
 void write_vertices(Out& o, const BakedMesh& m) {
-  for (std::size_t v = 0; v < m.vertex_count(); ++v) {
-    o.str("v ");
-    for (int c = 0; c < 3; ++c) { o.num(finite_value(m.positions[3 * v + c])); o.ch(' '); }
-    for (int c = 0; c < 3; ++c) {
-      // The value that re-quantizes to the same byte the PLY writer writes.
-      o.fixed6(float(quantize_unorm8(m.colors[4 * v + c])) / 255.0f);
-      o.ch(c < 2 ? ' ' : '\n');
+  write_in_order(o, m.vertex_count(), kChunkRecords, [&](Out& o, std::size_t first, std::size_t last) {
+    for (std::size_t v = first; v < last; ++v) {
+      o.str("v ");
+      for (int c = 0; c < 3; ++c) { o.num(finite_value(m.positions[3 * v + c])); o.ch(' '); }
+      for (int c = 0; c < 3; ++c) {
+        // The value that re-quantizes to the same byte the PLY writer writes.
+        o.fixed6(float(quantize_unorm8(m.colors[4 * v + c])) / 255.0f);
+        o.ch(c < 2 ? ' ' : '\n');
+      }
+      o.maybe_flush();
     }
-    o.maybe_flush();
-  }
+  });
 }
 
 // `count` records of `per` floats as "<tag> a b [c]" lines.
 void write_records(Out& o, const char* tag, const float* r, std::size_t count, int per) {
-  for (std::size_t i = 0; i < count; ++i) {
-    o.str(tag);
-    for (int c = 0; c < per; ++c) { o.ch(' '); o.num(finite_value(r[per * i + std::size_t(c)])); }
-    o.ch('\n');
-    o.maybe_flush();
-  }
+  write_in_order(o, count, kChunkRecords, [&](Out& o, std::size_t first, std::size_t last) {
+    for (std::size_t i = first; i < last; ++i) {
+      o.str(tag);
+      for (int c = 0; c < per; ++c) { o.ch(' '); o.num(finite_value(r[per * i + std::size_t(c)])); }
+      o.ch('\n');
+      o.maybe_flush();
+    }
+  });
 }
 
 // Corner c of output triangle t: v, v/vt, v//vn or v/vt/vn (1-based).
@@ -209,27 +216,38 @@ void write_face(Out& o, const BakedMesh& m, const FaceRefs& r, std::size_t t) {
   o.maybe_flush();
 }
 
-// The faces in output order; with an asset, its statements before the
-// triangles they came before, and each back copy (faces_per_side) right
-// after its front, so that both are in the front's group and material.
+// The faces in output order; with an asset, its statements (in the order
+// of the triangles they came before) before the triangles they came
+// before, and each back copy (faces_per_side) right after its front, so
+// that both are in the front's group and material. Step t of [0, front]
+// writes the statements that came before front triangle t, then the
+// triangle and its back copy (none at t = front: the statements after the
+// last triangle).
 void write_faces(Out& o, const BakedMesh& m, const FaceRefs& r) {
   const std::size_t nt = m.triangle_count();
   if (!r.asset) {
-    for (std::size_t t = 0; t < nt; ++t) write_face(o, m, r, t);
+    write_in_order(o, nt, kChunkRecords, [&](Out& o, std::size_t first, std::size_t last) {
+      for (std::size_t t = first; t < last; ++t) write_face(o, m, r, t);
+    });
     return;
   }
   const std::size_t front = m.faces_per_side ? nt / 2 : nt;
   const auto& statements = r.asset->statements;
-  std::size_t s = 0;
-  for (std::size_t t = 0; t <= front; ++t) {
-    for (; s < statements.size() && statements[s].triangle <= t; ++s) {
-      o.str(statements[s].text);
-      o.ch('\n');
+  write_in_order(o, front + 1, kChunkRecords, [&](Out& o, std::size_t first, std::size_t last) {
+    // The first statement that came before triangle `first` or a later one.
+    auto s = std::size_t(std::partition_point(statements.begin(), statements.end(),
+                                              [&](const auto& st) { return st.triangle < first; }) -
+                         statements.begin());
+    for (std::size_t t = first; t < last; ++t) {
+      for (; s < statements.size() && statements[s].triangle <= t; ++s) {
+        o.str(statements[s].text);
+        o.ch('\n');
+      }
+      if (t == front) break;
+      write_face(o, m, r, t);
+      if (m.faces_per_side) write_face(o, m, r, t + front);
     }
-    if (t == front) break;
-    write_face(o, m, r, t);
-    if (m.faces_per_side) write_face(o, m, r, t + front);
-  }
+  });
 }
 
 }  // namespace

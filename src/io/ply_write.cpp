@@ -157,68 +157,80 @@ std::size_t source_face(const BakedMesh& m, const PlyAsset& a, std::size_t t) {
 
 // ---- The records ------------------------------------------------------------
 
+// Vertices and faces per chunk of write_in_order: 0.2-0.6 MiB of binary
+// records, about 1.5 MiB of text (larger and smaller chunks measured no
+// faster).
+constexpr std::size_t kChunkRecords = 1 << 14;
+
 void write_ply_ascii(Out& o, const PlyLayout& l, const BakedMesh& m) {
-  const std::size_t nv = m.vertex_count(), nt = m.triangle_count();
   const auto kept = [&](const PlyColumn& c) { return written(l, c); };
-  for (std::size_t v = 0; v < nv; ++v) {
-    for (int c = 0; c < 3; ++c) { o.num(finite_value(m.positions[3 * v + c])); o.ch(' '); }
-    if (l.normals)
-      for (int c = 0; c < 3; ++c) { o.num(finite_value(m.normals[3 * v + c])); o.ch(' '); }
-    for (int c = 0; c < 4; ++c) {
-      if (l.float_colors) o.num(finite_value(m.colors[4 * v + c]));
-      else o.num((unsigned long long)quantize_unorm8(m.colors[4 * v + c]));
-      if (c < 3) o.ch(' ');
+  write_in_order(o, m.vertex_count(), kChunkRecords, [&](Out& o, std::size_t first, std::size_t last) {
+    for (std::size_t v = first; v < last; ++v) {
+      for (int c = 0; c < 3; ++c) { o.num(finite_value(m.positions[3 * v + c])); o.ch(' '); }
+      if (l.normals)
+        for (int c = 0; c < 3; ++c) { o.num(finite_value(m.normals[3 * v + c])); o.ch(' '); }
+      for (int c = 0; c < 4; ++c) {
+        if (l.float_colors) o.num(finite_value(m.colors[4 * v + c]));
+        else o.num((unsigned long long)quantize_unorm8(m.colors[4 * v + c]));
+        if (c < 3) o.ch(' ');
+      }
+      if (l.ao) { o.ch(' '); o.num(finite_value(m.ao[v])); }
+      if (l.texcoords)
+        for (int c = 0; c < 2; ++c) { o.ch(' '); o.num(finite_value(m.texcoords[2 * v + c])); }
+      if (l.asset) write_columns(o, true, l.asset->vertex, source_vertex(m, v), kept);
+      o.ch('\n');
+      o.maybe_flush();
     }
-    if (l.ao) { o.ch(' '); o.num(finite_value(m.ao[v])); }
-    if (l.texcoords)
-      for (int c = 0; c < 2; ++c) { o.ch(' '); o.num(finite_value(m.texcoords[2 * v + c])); }
-    if (l.asset) write_columns(o, true, l.asset->vertex, source_vertex(m, v), kept);
-    o.ch('\n');
-    o.maybe_flush();
-  }
-  for (std::size_t t = 0; t < nt; ++t) {
-    o.str("3 ");
-    o.num((unsigned long long)m.triangles[3 * t]); o.ch(' ');
-    o.num((unsigned long long)m.triangles[3 * t + 1]); o.ch(' ');
-    o.num((unsigned long long)m.triangles[3 * t + 2]);
-    if (l.asset && !l.asset->face.empty())
-      write_columns(o, true, l.asset->face, source_face(m, *l.asset, t), [](const PlyColumn&) { return true; });
-    o.ch('\n');
-    o.maybe_flush();
-  }
+  });
+  write_in_order(o, m.triangle_count(), kChunkRecords, [&](Out& o, std::size_t first, std::size_t last) {
+    for (std::size_t t = first; t < last; ++t) {
+      o.str("3 ");
+      o.num((unsigned long long)m.triangles[3 * t]); o.ch(' ');
+      o.num((unsigned long long)m.triangles[3 * t + 1]); o.ch(' ');
+      o.num((unsigned long long)m.triangles[3 * t + 2]);
+      if (l.asset && !l.asset->face.empty())
+        write_columns(o, true, l.asset->face, source_face(m, *l.asset, t), [](const PlyColumn&) { return true; });
+      o.ch('\n');
+      o.maybe_flush();
+    }
+  });
 }
 
 // Little-endian host assumed (x86-64, aarch64); the record layout is
 // exactly the header's property order.
 void write_ply_binary(Out& o, const PlyLayout& l, const BakedMesh& m) {
   static_assert(sizeof(float) == 4);
-  const std::size_t nv = m.vertex_count(), nt = m.triangle_count();
   const auto kept = [&](const PlyColumn& c) { return written(l, c); };
-  unsigned char rec[64];
-  for (std::size_t v = 0; v < nv; ++v) {
-    std::size_t k = 0;
-    const auto put = [&](float x) { x = finite_value(x); std::memcpy(rec + k, &x, 4); k += 4; };
-    for (int c = 0; c < 3; ++c) put(m.positions[3 * v + c]);
-    if (l.normals)
-      for (int c = 0; c < 3; ++c) put(m.normals[3 * v + c]);
-    if (l.float_colors) {
-      for (int c = 0; c < 4; ++c) put(m.colors[4 * v + c]);
-    } else {
-      for (int c = 0; c < 4; ++c) rec[k++] = quantize_unorm8(m.colors[4 * v + c]);
+  write_in_order(o, m.vertex_count(), kChunkRecords, [&](Out& o, std::size_t first, std::size_t last) {
+    unsigned char rec[64];
+    for (std::size_t v = first; v < last; ++v) {
+      std::size_t k = 0;
+      const auto put = [&](float x) { x = finite_value(x); std::memcpy(rec + k, &x, 4); k += 4; };
+      for (int c = 0; c < 3; ++c) put(m.positions[3 * v + c]);
+      if (l.normals)
+        for (int c = 0; c < 3; ++c) put(m.normals[3 * v + c]);
+      if (l.float_colors) {
+        for (int c = 0; c < 4; ++c) put(m.colors[4 * v + c]);
+      } else {
+        for (int c = 0; c < 4; ++c) rec[k++] = quantize_unorm8(m.colors[4 * v + c]);
+      }
+      if (l.ao) put(m.ao[v]);
+      if (l.texcoords)
+        for (int c = 0; c < 2; ++c) put(m.texcoords[2 * v + c]);
+      o.bytes(rec, k);
+      if (l.asset) write_columns(o, false, l.asset->vertex, source_vertex(m, v), kept);
     }
-    if (l.ao) put(m.ao[v]);
-    if (l.texcoords)
-      for (int c = 0; c < 2; ++c) put(m.texcoords[2 * v + c]);
-    o.bytes(rec, k);
-    if (l.asset) write_columns(o, false, l.asset->vertex, source_vertex(m, v), kept);
-  }
-  for (std::size_t t = 0; t < nt; ++t) {
-    rec[0] = 3;
-    std::memcpy(rec + 1, &m.triangles[3 * t], 12);
-    o.bytes(rec, 13);
-    if (l.asset && !l.asset->face.empty())
-      write_columns(o, false, l.asset->face, source_face(m, *l.asset, t), [](const PlyColumn&) { return true; });
-  }
+  });
+  write_in_order(o, m.triangle_count(), kChunkRecords, [&](Out& o, std::size_t first, std::size_t last) {
+    unsigned char rec[13];
+    for (std::size_t t = first; t < last; ++t) {
+      rec[0] = 3;
+      std::memcpy(rec + 1, &m.triangles[3 * t], 12);
+      o.bytes(rec, 13);
+      if (l.asset && !l.asset->face.empty())
+        write_columns(o, false, l.asset->face, source_face(m, *l.asset, t), [](const PlyColumn&) { return true; });
+    }
+  });
 }
 
 // The PlyAsset of `m` when it is a bake of the mesh the asset was read with.

@@ -15,6 +15,9 @@
 #include <string>
 #include <vector>
 
+#include <tbb/parallel_pipeline.h>
+#include <tbb/task_arena.h>
+
 namespace litbake::detail {
 
 // A BakedMesh's colours are 4 per vertex, its normals empty or 3 per vertex, its AO empty or 1 per vertex.
@@ -66,59 +69,116 @@ inline double finite_value(double v) {
   return std::clamp(v, -1.7976931348623157e308, 1.7976931348623157e308);
 }
 
-// Append-only text/binary buffer flushed to the FILE in large blocks.
+// Append-only text/binary buffer flushed to the FILE in large blocks; with
+// no FILE (nullptr), a buffer in memory that keeps what it is given (the
+// chunks of write_in_order). Numbers are formatted in place at the end
+// (std::to_chars into room made first), so that appending one is a few
+// stores rather than a copy through a vector's insert.
 class Out {
  public:
-  explicit Out(std::FILE* f) : f_(f) { buf_.reserve(kBlock + 256); }
+  explicit Out(std::FILE* f) : f_(f), buf_(kBlock + kRoom) {}
   bool ok() const { return ok_; }
   void bytes(const void* p, std::size_t n) {
-    const char* c = static_cast<const char*>(p);
-    buf_.insert(buf_.end(), c, c + n);
+    std::memcpy(room(n), p, n);
+    size_ += n;
     maybe_flush();
   }
   void str(const char* s) { bytes(s, std::strlen(s)); }
   void str(const std::string& s) { bytes(s.data(), s.size()); }
-  void ch(char c) { buf_.push_back(c); }
-  void num(float v) {
-    char tmp[32];
-    auto r = std::to_chars(tmp, tmp + sizeof tmp, v);
-    buf_.insert(buf_.end(), tmp, r.ptr);
+  void ch(char c) {
+    *room(1) = c;
+    ++size_;
   }
-  void num(unsigned long long v) {
-    char tmp[32];
-    auto r = std::to_chars(tmp, tmp + sizeof tmp, v);
-    buf_.insert(buf_.end(), tmp, r.ptr);
-  }
-  void num(long long v) {
-    char tmp[32];
-    auto r = std::to_chars(tmp, tmp + sizeof tmp, v);
-    buf_.insert(buf_.end(), tmp, r.ptr);
-  }
-  void num(double v) {
-    char tmp[32];
-    auto r = std::to_chars(tmp, tmp + sizeof tmp, v);
-    buf_.insert(buf_.end(), tmp, r.ptr);
-  }
+  void num(float v) { put_chars(v); }
+  void num(unsigned long long v) { put_chars(v); }
+  void num(long long v) { put_chars(v); }
+  void num(double v) { put_chars(v); }
   // Fixed 6-decimal form for OBJ colours (what MeshLab and Blender expect).
   void fixed6(float v) {
-    char tmp[48];
-    auto r = std::to_chars(tmp, tmp + sizeof tmp, v, std::chars_format::fixed, 6);
-    buf_.insert(buf_.end(), tmp, r.ptr);
+    char* p = room(kRoom);
+    size_ = std::size_t(std::to_chars(p, p + kRoom, v, std::chars_format::fixed, 6).ptr - buf_.data());
   }
   void maybe_flush() {
-    if (buf_.size() >= kBlock) flush();
+    if (f_ && size_ >= kBlock) flush();
   }
   bool flush() {
-    if (!buf_.empty() && ok_) ok_ = std::fwrite(buf_.data(), 1, buf_.size(), f_) == buf_.size();
-    buf_.clear();
+    if (size_ && ok_) ok_ = std::fwrite(buf_.data(), 1, size_, f_) == size_;
+    size_ = 0;
     return ok_;
   }
+  // Writes what `chunk` (an Out without a FILE) holds after what this one
+  // holds, and empties it.
+  bool flush_after(Out& chunk) {
+    flush();
+    if (chunk.size_ && ok_) ok_ = std::fwrite(chunk.buf_.data(), 1, chunk.size_, f_) == chunk.size_;
+    chunk.size_ = 0;
+    return ok_;
+  }
+  void clear() { size_ = 0; }
 
  private:
   static constexpr std::size_t kBlock = 1 << 20;
+  // The most one number takes (a double's shortest form is at most 24
+  // characters; a float's fixed form with 6 decimals at most 46).
+  static constexpr std::size_t kRoom = 48;
+  // At least n writable bytes at the end, the buffer grown (doubled) if need be.
+  char* room(std::size_t n) {
+    if (buf_.size() - size_ < n) buf_.resize(std::max(2 * buf_.size(), size_ + n));
+    return buf_.data() + size_;
+  }
+  template <class T>
+  void put_chars(T v) {
+    char* p = room(kRoom);
+    size_ = std::size_t(std::to_chars(p, p + kRoom, v).ptr - buf_.data());
+  }
   std::FILE* f_;
-  std::vector<char> buf_;
+  std::vector<char> buf_;  // [0, size_) written
+  std::size_t size_ = 0;
   bool ok_ = true;
 };
+
+// The records of items [0, n) written to `o` in their order, encoded in
+// parallel: encode(Out& chunk, first, last) appends the records of items
+// [first, last) to a chunk (an Out without a FILE), chunks of `per_chunk`
+// items; the chunks reach o's file in order as they are done (a TBB
+// pipeline: one serial stage hands out the ranges, the encoding runs on
+// every thread, one serial stage writes). The bytes are those of
+// encode(o, 0, n), which is what runs where there is one chunk or one
+// thread. At most twice the threads' chunks are held at once, each reused
+// (chunk k in slot k mod tokens: the chunks in flight are consecutive, as
+// both serial stages keep the order). Returns o.ok().
+template <class Encode>
+bool write_in_order(Out& o, std::size_t n, std::size_t per_chunk, Encode&& encode) {
+  per_chunk = std::max<std::size_t>(per_chunk, 1);
+  const std::size_t chunks = n / per_chunk + (n % per_chunk != 0);
+  const std::size_t threads = std::size_t(std::max(1, tbb::this_task_arena::max_concurrency()));
+  if (chunks <= 1 || threads == 1) {
+    encode(o, 0, n);
+    return o.ok();
+  }
+  const std::size_t tokens = 2 * threads;
+  struct alignas(64) Slot {  // a cache line each: the encoding threads write their ends
+    Out out{nullptr};
+  };
+  std::vector<Slot> slots(tokens);
+  std::size_t next = 0;
+  tbb::parallel_pipeline(
+      tokens,
+      tbb::make_filter<void, std::size_t>(tbb::filter_mode::serial_in_order,
+                                          [&](tbb::flow_control& fc) -> std::size_t {
+                                            if (next == chunks) fc.stop();
+                                            return next++;
+                                          }) &
+          tbb::make_filter<std::size_t, std::size_t>(tbb::filter_mode::parallel,
+                                                     [&](std::size_t k) {
+                                                       Out& chunk = slots[k % tokens].out;
+                                                       chunk.clear();
+                                                       encode(chunk, k * per_chunk, std::min(n, (k + 1) * per_chunk));
+                                                       return k;
+                                                     }) &
+          tbb::make_filter<std::size_t, void>(tbb::filter_mode::serial_in_order,
+                                              [&](std::size_t k) { o.flush_after(slots[k % tokens].out); }));
+  return o.ok();
+}
 
 }  // namespace litbake::detail
