@@ -505,61 +505,43 @@ std::string base64(const std::vector<unsigned char>& b) {
   return s;
 }
 
-void put32(std::string& s, std::uint32_t v) {
-  for (int k = 0; k < 4; ++k) s += char(v >> (8 * k) & 0xFF);
-}
-
-// glTF 2.0 spec, "Binary glTF Layout": the header, the JSON chunk padded
-// with spaces, the BIN chunk padded with zeros.
-std::string glb_bytes(const std::string& text, std::vector<unsigned char>& bin) {
-  std::string j = text;
-  while (j.size() % 4) j += ' ';
-  align4(bin);
-  std::string s;
-  put32(s, 0x46546C67u);
-  put32(s, 2);
-  put32(s, std::uint32_t(12 + 8 + j.size() + 8 + bin.size()));
-  put32(s, std::uint32_t(j.size()));
-  put32(s, 0x4E4F534Au);
-  s += j;
-  put32(s, std::uint32_t(bin.size()));
-  put32(s, 0x004E4942u);
-  s.append(reinterpret_cast<const char*>(bin.data()), bin.size());
-  return s;
-}
-
-std::string file_bytes(Output& out, bool binary) {
+// The file's JSON: the document with the generator and its one buffer
+// (`out.bin`, 4-byte aligned; embedded as a data URI in a .gltf, the BIN
+// chunk of a .glb, write_glb).
+std::string file_json(Output& out, bool binary) {
   json& doc = out.doc;
   doc["asset"]["generator"] = "litbake " LITBAKE_VERSION_STRING;
   align4(out.bin);
   json buffer = {{"byteLength", out.bin.size()}};
   if (!binary) buffer["uri"] = "data:application/octet-stream;base64," + base64(out.bin);
   doc["buffers"] = json::array({buffer});
-  const std::string text = doc.dump(-1, ' ', false, json::error_handler_t::replace);
-  if (!binary) return text;
-  if (12 + 8 + text.size() + 8 + out.bin.size() + 8 > std::numeric_limits<std::uint32_t>::max())
-    fail("the GLB would be 4 GiB or larger");
-  return glb_bytes(text, out.bin);
+  std::string text = doc.dump(-1, ' ', false, json::error_handler_t::replace);
+  if (binary && !glb_fits(text.size(), out.bin.size())) fail("the GLB would be 4 GiB or larger");
+  return text;
 }
 
 }  // namespace
 
 Status write_gltf_asset(const std::string& path, const BakedMesh& mesh, const GltfAsset& asset,
                         const WriteOptions& options, bool binary) {
-  std::string bytes;
+  std::string text;
+  std::vector<unsigned char> bin;
   try {
     Output out{asset.document, {}, asset, mesh, options, -1, {}};
     merge_buffers(out);
     place_images(out, path, binary);
     write_placements(out);
     write_materials(out);
-    bytes = file_bytes(out, binary);
+    text = file_json(out, binary);
+    bin = std::move(out.bin);
   } catch (const Failure& f) {
     return Status::error(f.message);
   } catch (const json::exception& e) {
     return Status::error(std::string("internal: the glTF writer met a document it did not expect (") + e.what() + ")");
   }
-  return write_atomically(path, [&](std::FILE* f) { return std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size(); });
+  return write_atomically(path, [&](std::FILE* f) {
+    return binary ? write_glb(f, text, bin) : std::fwrite(text.data(), 1, text.size(), f) == text.size();
+  });
 }
 
 }  // namespace litbake::detail

@@ -13,11 +13,22 @@
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <limits>
+#include <string>
 #include <vector>
 
 namespace litbake::detail {
+
+// glTF 2.0 spec, "Binary glTF Layout": a GLB of the JSON text `json` (its
+// chunk padded with spaces) and the BIN chunk `bin` (padded with zeros),
+// written to `f` as it goes, with no copy of either. False where a write
+// fails. glb_fits: whether such a file's length fits its 32-bit field.
+bool write_glb(std::FILE* f, const std::string& json, const std::vector<unsigned char>& bin);
+inline bool glb_fits(std::size_t json_bytes, std::size_t bin_bytes) {
+  return 12 + 8 + std::uint64_t(json_bytes) + 3 + 8 + std::uint64_t(bin_bytes) + 3 <= 0xFFFFFFFFu;
+}
 
 // glTF 2.0 component types (spec, "Accessors").
 inline constexpr int kGltfUnsignedByte = 5121, kGltfUnsignedShort = 5123, kGltfUnsignedInt = 5125, kGltfFloat = 5126;

@@ -15,11 +15,14 @@
 #include <litbake/version.h>
 
 #include "base/atomic_file.h"
+#include "base/memory.h"
 #include "io/gltf_asset.h"
 #include "io/gltf_encode.h"
 #include "io/write_shared.h"
 
 #include <tiny_gltf.h>
+
+#include <nlohmann/json.hpp>
 
 #include <glm/glm.hpp>
 
@@ -76,9 +79,10 @@ using detail::EncodedAo;
 using detail::EncodedColors;
 using detail::finite_value;
 
-// Appends `bytes` bytes at `p` to the model's one buffer, 4-byte aligned, as a
-// new buffer view; returns its index.
-int add_view(tinygltf::Model& m, const void* p, std::size_t bytes, int target) {
+// A new buffer view of `bytes` bytes at the end of the model's one buffer,
+// 4-byte aligned; returns its index and sets `room` to its bytes, for the
+// caller to fill.
+int add_view_room(tinygltf::Model& m, std::size_t bytes, int target, unsigned char*& room) {
   std::vector<unsigned char>& data = m.buffers[0].data;
   while (data.size() % 4) data.push_back(0);  // every accessor 4-byte aligned
   tinygltf::BufferView v;
@@ -86,10 +90,25 @@ int add_view(tinygltf::Model& m, const void* p, std::size_t bytes, int target) {
   v.byteOffset = data.size();
   v.byteLength = bytes;
   v.target = target;
-  const auto* c = static_cast<const unsigned char*>(p);
-  data.insert(data.end(), c, c + bytes);
+  data.resize(data.size() + bytes);
+  room = data.data() + v.byteOffset;
   m.bufferViews.push_back(v);
   return int(m.bufferViews.size() - 1);
+}
+
+// The same, filled with the `bytes` bytes at `p`.
+int add_view(tinygltf::Model& m, const void* p, std::size_t bytes, int target) {
+  unsigned char* room = nullptr;
+  const int v = add_view_room(m, bytes, target, room);
+  if (bytes) std::memcpy(room, p, bytes);
+  return v;
+}
+
+// The buffer's bytes for `mesh` at most: every attribute at its widest (float
+// colours) and the indices, with 3 bytes of alignment before each view.
+std::size_t buffer_bound(const BakedMesh& mesh) {
+  const std::size_t nv = mesh.vertex_count();
+  return nv * (12 + 12 + 16 + 4) + 12 * mesh.triangle_count() + 5 * 3;
 }
 
 int add_accessor(tinygltf::Model& m, int view, int component, int type, std::size_t count, bool normalized) {
@@ -107,14 +126,15 @@ int add_accessor(tinygltf::Model& m, int view, int component, int type, std::siz
 // POSITION: finite floats, with the min/max glTF requires.
 void add_positions(tinygltf::Model& m, const BakedMesh& mesh, tinygltf::Primitive& prim) {
   const std::size_t nv = mesh.vertex_count();
-  std::vector<float> pos(3 * nv);
+  unsigned char* room = nullptr;
+  const int v = add_view_room(m, 12 * nv, TINYGLTF_TARGET_ARRAY_BUFFER, room);
   std::vector<double> lo(3, std::numeric_limits<double>::infinity()), hi(3, -std::numeric_limits<double>::infinity());
   for (std::size_t i = 0; i < 3 * nv; ++i) {
-    pos[i] = finite_value(mesh.positions[i]);
-    lo[i % 3] = std::min(lo[i % 3], double(pos[i]));
-    hi[i % 3] = std::max(hi[i % 3], double(pos[i]));
+    const float p = finite_value(mesh.positions[i]);
+    std::memcpy(room + 4 * i, &p, 4);
+    lo[i % 3] = std::min(lo[i % 3], double(p));
+    hi[i % 3] = std::max(hi[i % 3], double(p));
   }
-  const int v = add_view(m, pos.data(), 4 * pos.size(), TINYGLTF_TARGET_ARRAY_BUFFER);
   const int a = add_accessor(m, v, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, nv, false);
   m.accessors[std::size_t(a)].minValues = lo;
   m.accessors[std::size_t(a)].maxValues = hi;
@@ -124,16 +144,16 @@ void add_positions(tinygltf::Model& m, const BakedMesh& mesh, tinygltf::Primitiv
 // NORMAL: glTF requires unit normals; one that cannot be normalized is (0, 0, 1).
 void add_normals(tinygltf::Model& m, const BakedMesh& mesh, tinygltf::Primitive& prim) {
   const std::size_t nv = mesh.vertex_count();
-  std::vector<float> n(3 * nv);
+  unsigned char* room = nullptr;
+  const int view = add_view_room(m, 12 * nv, TINYGLTF_TARGET_ARRAY_BUFFER, room);
   for (std::size_t i = 0; i < nv; ++i) {
     glm::vec3 v(finite_value(mesh.normals[3 * i]), finite_value(mesh.normals[3 * i + 1]),
                 finite_value(mesh.normals[3 * i + 2]));
     const float l = glm::length(v);
     v = l > 0.0f && std::isfinite(l) ? v / l : glm::vec3(0, 0, 1);
-    std::memcpy(&n[3 * i], &v[0], 12);
+    std::memcpy(room + 12 * i, &v[0], 12);
   }
-  const int v = add_view(m, n.data(), 4 * n.size(), TINYGLTF_TARGET_ARRAY_BUFFER);
-  prim.attributes["NORMAL"] = add_accessor(m, v, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, nv, false);
+  prim.attributes["NORMAL"] = add_accessor(m, view, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, nv, false);
 }
 
 // COLOR_0 (io/gltf_encode.h).
@@ -204,6 +224,7 @@ Status write_gltf(const std::string& path, const BakedMesh& mesh, const WriteOpt
   m.asset.version = "2.0";
   m.asset.generator = "litbake " LITBAKE_VERSION_STRING;
   m.buffers.resize(1);
+  detail::reserve_huge(m.buffers[0].data, buffer_bound(mesh));
   tinygltf::Primitive prim;
   prim.mode = TINYGLTF_MODE_TRIANGLES;
   add_positions(m, mesh, prim);
@@ -217,12 +238,46 @@ Status write_gltf(const std::string& path, const BakedMesh& mesh, const WriteOpt
 
   std::ostringstream os;
   tinygltf::TinyGLTF writer;
-  // To a stream, tinygltf embeds the buffer (base64 data URI in .gltf).
-  if (!writer.WriteGltfSceneToStream(&m, os, !binary, binary)) return Status::error("tinygltf could not encode the model");
-  const std::string bytes = os.str();
-  return detail::write_atomically(path, [&](std::FILE* f) {
-    return std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size();
-  });
+  if (!binary) {
+    // To a stream, tinygltf embeds the buffer as a base64 data URI.
+    if (!writer.WriteGltfSceneToStream(&m, os, true, false)) return Status::error("tinygltf could not encode the model");
+    const std::string text = os.str();
+    return detail::write_atomically(path, [&](std::FILE* f) {
+      return std::fwrite(text.data(), 1, text.size(), f) == text.size();
+    });
+  }
+  // A GLB: tinygltf writes the JSON of the model without its buffer, and
+  // the buffer goes to the file as the BIN chunk by itself (write_glb),
+  // where tinygltf's own GLB would copy it three times (into its BIN
+  // chunk, the stream, the stream's string). The buffer's entry is what
+  // tinygltf writes for a GLB's buffer 0: its byteLength alone; the JSON
+  // library sorts an object's keys, so the text is the same.
+  std::vector<unsigned char> bin = std::move(m.buffers[0].data);
+  m.buffers.clear();
+  if (!writer.WriteGltfSceneToStream(&m, os, false, false)) return Status::error("tinygltf could not encode the model");
+  nlohmann::json doc = nlohmann::json::parse(os.str());
+  doc["buffers"] = nlohmann::json::array({{{"byteLength", bin.size()}}});
+  const std::string text = doc.dump(-1);
+  if (!detail::glb_fits(text.size(), bin.size())) return Status::error("the GLB would be 4 GiB or larger");
+  return detail::write_atomically(path, [&](std::FILE* f) { return detail::write_glb(f, text, bin); });
 }
+
+namespace detail {
+
+bool write_glb(std::FILE* f, const std::string& json, const std::vector<unsigned char>& bin) {
+  const std::size_t json_pad = (4 - json.size() % 4) % 4, bin_pad = (4 - bin.size() % 4) % 4;
+  const std::uint32_t json_chunk = std::uint32_t(json.size() + json_pad), bin_chunk = std::uint32_t(bin.size() + bin_pad);
+  // Little-endian fields: magic "glTF", version 2, the file's length; each
+  // chunk's length and type ("JSON", "BIN\0").
+  const std::uint32_t header[5] = {0x46546C67u, 2u, 12u + 8u + json_chunk + (bin.empty() ? 0u : 8u + bin_chunk),
+                                   json_chunk, 0x4E4F534Au};
+  const std::uint32_t bin_header[2] = {bin_chunk, 0x004E4942u};
+  const char spaces[3] = {' ', ' ', ' '}, zeros[3] = {};
+  const auto put = [&](const void* p, std::size_t n) { return n == 0 || std::fwrite(p, 1, n, f) == n; };
+  return put(header, sizeof header) && put(json.data(), json.size()) && put(spaces, json_pad) &&
+         (bin.empty() || (put(bin_header, sizeof bin_header) && put(bin.data(), bin.size()) && put(zeros, bin_pad)));
+}
+
+}  // namespace detail
 
 }  // namespace litbake
