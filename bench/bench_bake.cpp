@@ -11,6 +11,10 @@
 // new file, fsync'd and renamed into place as litbake writes it.
 //
 //   litbake_bench_bake [--runs 5] [--dir DIR] [--keep] [--json FILE] [--nu 1000 --nv 500]
+//   litbake_bench_bake --writes [--base CLI] [--runs 5] [--nu 1000 --nv 500]
+// --writes times the write stage of a PLY bake to binary PLY, ASCII PLY, OBJ
+// and GLB against the floor of each output's bytes written atomically, and
+// against another build's CLI (--base) alternated run by run.
 // --keep leaves the generated torus.obj / torus.ply in DIR (for profiling).
 #include <litbake/generate.h>
 #include <litbake/mesh.h>
@@ -138,10 +142,55 @@ int run_cmd(const std::string& cmd) { return std::system(cmd.c_str()); }
 
 }  // namespace
 
+// An output of --writes: its name, extension and extra options.
+struct WriteRow {
+  std::string name, ext, extra;
+};
+
+// --writes: the write stage for each output format, the CLI against a base
+// CLI (--base) where one is given, alternated run by run, and against the
+// floor of the output's bytes written atomically (bench_floor.h).
+int run_writes(const std::string& dir, const litbake::Mesh& mesh, int runs, const std::string& base) {
+  const std::string ply = dir + "/torus.ply", stats = dir + "/stats.json";
+  write_ply(ply, mesh);
+  const std::vector<WriteRow> rows = {
+      {"binary PLY", "ply", ""}, {"ASCII PLY", "ply", " --ascii"}, {"OBJ", "obj", ""}, {"GLB", "glb", ""}};
+  std::vector<std::string> clis = {LITBAKE_CLI};
+  if (!base.empty()) clis.insert(clis.begin(), base);
+  std::printf("input %s (%.1f MB); write stage, median of %d runs%s\n\n", ply.c_str(), double(fs::file_size(ply)) / 1e6,
+              runs, base.empty() ? "" : ", the base CLI and this one alternated");
+  std::printf("%-11s %9s %12s %12s %12s %8s\n", "output", "MB", base.empty() ? "" : "base s", "write s", "floor s",
+              "ratio");
+  for (const WriteRow& row : rows) {
+    const std::string out = dir + "/out." + row.ext;
+    std::vector<std::vector<double>> t(clis.size());
+    for (int r = 0; r < runs + 1; ++r)
+      for (std::size_t c = 0; c < clis.size(); ++c) {
+        const std::string cmd = "'" + clis[c] + "' bake '" + ply + "' -o '" + out + "' -q" + row.extra + " --stats '" +
+                                stats + "'";
+        if (run_cmd(cmd) != 0) {
+          std::fprintf(stderr, "bench_bake: %s failed\n", cmd.c_str());
+          return 1;
+        }
+        std::ifstream f(stats);
+        if (r > 0) t[c].push_back(nlohmann::json::parse(f)["stages"]["write"].get<double>());  // run 0 warms
+      }
+    const std::uintmax_t bytes = fs::file_size(out);
+    const std::vector<char> data(bytes, 'x');
+    const double floor = time_median(runs, [&] { bench::write_atomically(dir, data); });
+    const double mine = median(t.back());
+    char base_s[32] = "";
+    if (!base.empty()) std::snprintf(base_s, sizeof base_s, "%.4f", median(t.front()));
+    std::printf("%-11s %9.1f %12s %12.4f %12.4f %8.2f\n", row.name.c_str(), double(bytes) / 1e6, base_s, mine, floor,
+                mine / floor);
+  }
+  return 0;
+}
+
 int main(int argc, char** argv) {
   int runs = 5, nu = 1000, nv = 500;
-  std::string dir, json;
-  bool keep = false;
+  std::string dir, json, base;
+  bool keep = false, writes = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&]() -> std::string { return i + 1 < argc ? argv[++i] : ""; };
@@ -151,14 +200,24 @@ int main(int argc, char** argv) {
     else if (a == "--keep") keep = true;
     else if (a == "--nu") nu = std::stoi(next());
     else if (a == "--nv") nv = std::stoi(next());
+    else if (a == "--writes") writes = true;
+    else if (a == "--base") base = next();
     else {
-      std::fprintf(stderr, "usage: %s [--runs N] [--dir DIR] [--keep] [--json FILE] [--nu N --nv N]\n", argv[0]);
+      std::fprintf(stderr,
+                   "usage: %s [--runs N] [--dir DIR] [--keep] [--json FILE] [--nu N --nv N]\n"
+                   "       %s --writes [--base CLI] [--runs N] [--dir DIR] [--nu N --nv N]\n",
+                   argv[0], argv[0]);
       return 2;
     }
   }
   if (dir.empty()) dir = (fs::temp_directory_path() / ("litbake-bench-bake-" + std::to_string(::getpid()))).string();
   fs::create_directories(dir);
   const litbake::Mesh mesh = litbake::make_torus(nu, nv);
+  if (writes) {
+    const int rc = run_writes(dir, mesh, runs, base);
+    if (!keep) fs::remove_all(dir);
+    return rc;
+  }
   const std::string obj = dir + "/torus.obj", ply = dir + "/torus.ply", out = dir + "/out.ply",
                     floor_out = dir + "/floor.ply", stats = dir + "/stats.json";
   write_obj(obj, mesh);
