@@ -13,6 +13,7 @@
 #include "arrays.h"
 #include "bake_keywords.h"
 #include "base/memory.h"
+#include "base/parallel.h"
 
 #include <litbake/bake.h>
 #include <litbake/export.h>
@@ -29,7 +30,6 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
-#include <tbb/global_control.h>
 #include <tbb/parallel_invoke.h>
 
 #include <algorithm>
@@ -298,8 +298,7 @@ litbake::Status mesh_of(const ArrayView<float>& P, const ArrayView<std::uint32_t
   const bool reads_normals = opt.shading == litbake::Shading::smooth &&
                              (opt.normals == litbake::NormalSource::automatic ||
                               opt.normals == litbake::NormalSource::file);
-  std::optional<tbb::global_control> threads;
-  if (opt.threads > 0) threads.emplace(tbb::global_control::max_allowed_parallelism, std::size_t(opt.threads));
+  const auto threads = litbake::detail::limit_threads(opt.threads);
   InputChecks vertex_checks, face_checks;
   tbb::parallel_invoke(
       [&] {

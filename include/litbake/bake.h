@@ -80,7 +80,7 @@ struct BakeOptions {
   WriteOptions write;            // colours uchar/float, ascii, normals
   bool clamp = true;             // false keeps HDR values (only useful with float colours)
   bool file_materials = true;    // use MTL materials where the mesh has them; else the scene's material
-  int threads = 0;               // 0 = all cores
+  int threads = 0;               // 0 = all cores; bake_file limits its load and write too
   KernelVariant kernel = KernelVariant::exact_float;  // lighting kernel variant (--kernel, see lighting.h)
   bool force = false;            // allow the output to overwrite the input (or a file the input's load read)
   LoadLimits load;               // what bake_file's load may read (mesh.h: where side files may be)

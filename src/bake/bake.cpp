@@ -7,6 +7,7 @@
 
 #include "bake/engine.h"
 #include "base/file_identity.h"
+#include "base/parallel.h"
 #include "base/timing.h"
 
 #include <optional>
@@ -127,6 +128,7 @@ Status bake_and_write(Mesh&& mesh, std::optional<double> load_s, const std::stri
 Status bake_file(const std::string& input, const std::string& output, const Scene& scene, const BakeOptions& opt,
                  BakeReport& report, std::string& failed_path) {
   if (Status s = check_bake_file(input, output, opt, failed_path); !s) return s;
+  const auto threads = detail::limit_threads(opt.threads);  // the load and the write as well as the bake
   failed_path = input;
   const auto t0 = Clock::now();
   Mesh mesh;
@@ -138,6 +140,7 @@ Status bake_file(const std::string& input, const std::string& output, const Scen
 Status bake_file(Mesh&& mesh, const std::string& output, const Scene& scene, const BakeOptions& opt,
                  BakeReport& report, std::string& failed_path) {
   if (Status s = check_bake_file(std::string(), output, opt, failed_path); !s) return s;
+  const auto threads = detail::limit_threads(opt.threads);  // the write as well as the bake
   failed_path.clear();  // the bake's own failures are about the mesh, which has no path
   BakeResult result;
   return bake_and_write(std::move(mesh), std::nullopt, output, scene, opt, result, report, failed_path);

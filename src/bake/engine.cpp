@@ -10,6 +10,7 @@
 #include "bake/bounces.h"
 #include "bake/layout.h"
 #include "base/memory.h"
+#include "base/parallel.h"
 #include "base/timing.h"
 #include "shade/shade_groups.h"
 #include "surface/least_squares.h"
@@ -75,12 +76,6 @@ void StageProgress::end() {
 }
 
 namespace {
-
-// A TBB limit of `threads` while the returned object lives; none for 0 (all cores).
-std::unique_ptr<tbb::global_control> limit_threads(int threads) {
-  if (threads <= 0) return nullptr;
-  return std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, threads);
-}
 
 // ---------------------------------------------------------------------------
 // AO that cannot be seen.

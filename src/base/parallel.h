@@ -1,16 +1,26 @@
-// base/parallel.h: what the readers' parallel loops share (src/io): the
-// first failing record of records checked by several threads at once, so
-// that a message names the record a reading in file order would. Internal.
+// base/parallel.h: what the parallel loops share: the limit of a call's
+// threads (BakeOptions::threads), and for the readers (src/io) the first
+// failing record of records checked by several threads at once, so that a
+// message names the record a reading in file order would. Internal.
 #pragma once
 
 #include <tbb/blocked_range.h>
+#include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 
 #include <atomic>
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 
 namespace litbake::detail {
+
+// A TBB limit of `threads` on the whole process while the returned object
+// lives; none for 0 (all cores).
+inline std::unique_ptr<tbb::global_control> limit_threads(int threads) {
+  if (threads <= 0) return nullptr;
+  return std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, std::size_t(threads));
+}
 
 // The least of `value` and `x`, kept in `value` by every thread.
 template <class T>
