@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <cstdint>
 #include <cstring>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -76,7 +77,7 @@ inline double finite_value(double v) {
 // stores rather than a copy through a vector's insert.
 class Out {
  public:
-  explicit Out(std::FILE* f) : f_(f), buf_(kBlock + kRoom) {}
+  explicit Out(std::FILE* f) : f_(f), buf_(new char[kBlock + kRoom]), capacity_(kBlock + kRoom) {}
   bool ok() const { return ok_; }
   void bytes(const void* p, std::size_t n) {
     std::memcpy(room(n), p, n);
@@ -96,13 +97,13 @@ class Out {
   // Fixed 6-decimal form for OBJ colours (what MeshLab and Blender expect).
   void fixed6(float v) {
     char* p = room(kRoom);
-    size_ = std::size_t(std::to_chars(p, p + kRoom, v, std::chars_format::fixed, 6).ptr - buf_.data());
+    size_ = std::size_t(std::to_chars(p, p + kRoom, v, std::chars_format::fixed, 6).ptr - buf_.get());
   }
   void maybe_flush() {
     if (f_ && size_ >= kBlock) flush();
   }
   bool flush() {
-    if (size_ && ok_) ok_ = std::fwrite(buf_.data(), 1, size_, f_) == size_;
+    if (size_ && ok_) ok_ = std::fwrite(buf_.get(), 1, size_, f_) == size_;
     size_ = 0;
     return ok_;
   }
@@ -110,7 +111,7 @@ class Out {
   // holds, and empties it.
   bool flush_after(Out& chunk) {
     flush();
-    if (chunk.size_ && ok_) ok_ = std::fwrite(chunk.buf_.data(), 1, chunk.size_, f_) == chunk.size_;
+    if (chunk.size_ && ok_) ok_ = std::fwrite(chunk.buf_.get(), 1, chunk.size_, f_) == chunk.size_;
     chunk.size_ = 0;
     return ok_;
   }
@@ -123,17 +124,23 @@ class Out {
   static constexpr std::size_t kRoom = 48;
   // At least n writable bytes at the end, the buffer grown (doubled) if need be.
   char* room(std::size_t n) {
-    if (buf_.size() - size_ < n) buf_.resize(std::max(2 * buf_.size(), size_ + n));
-    return buf_.data() + size_;
+    if (capacity_ - size_ < n) {
+      const std::size_t capacity = std::max(2 * capacity_, size_ + n);
+      std::unique_ptr<char[]> grown(new char[capacity]);
+      std::memcpy(grown.get(), buf_.get(), size_);
+      buf_ = std::move(grown);
+      capacity_ = capacity;
+    }
+    return buf_.get() + size_;
   }
   template <class T>
   void put_chars(T v) {
     char* p = room(kRoom);
-    size_ = std::size_t(std::to_chars(p, p + kRoom, v).ptr - buf_.data());
+    size_ = std::size_t(std::to_chars(p, p + kRoom, v).ptr - buf_.get());
   }
   std::FILE* f_;
-  std::vector<char> buf_;  // [0, size_) written
-  std::size_t size_ = 0;
+  std::unique_ptr<char[]> buf_;  // [0, size_) written, of capacity_ bytes (not cleared first)
+  std::size_t capacity_ = 0, size_ = 0;
   bool ok_ = true;
 };
 
