@@ -28,6 +28,7 @@
 
 #include "base/atomic_file.h"
 #include "base/file_identity.h"
+#include "base/memory.h"
 #include "io/gltf_asset.h"
 #include "io/gltf_encode.h"
 
@@ -87,7 +88,17 @@ std::size_t add_accessor(Output& out, json accessor) {
 
 // ---- 1. buffers ----
 
+// The buffer's room, reserved once: the input's buffers and, at most in
+// common cases, what the baked attributes add (a few float attributes per
+// vertex and the indices), so that the appends do not copy it as it grows.
+std::size_t room_estimate(const Output& out) {
+  std::size_t bytes = 64 * out.mesh.vertex_count() + 12 * out.mesh.triangle_count() + 4096;
+  for (const std::vector<unsigned char>& b : out.asset.buffers) bytes += b.size() + 3;
+  return bytes;
+}
+
 void merge_buffers(Output& out) {
+  reserve_huge_estimate(out.bin, room_estimate(out));
   std::vector<std::size_t> base;
   for (const std::vector<unsigned char>& b : out.asset.buffers) {
     align4(out.bin);
