@@ -147,10 +147,18 @@ class Temporary {
   }
 
   // Writes `body`, then makes sure every byte reached the disk (fflush,
-  // fsync, fclose) and renames the file onto `path`; removes it on failure.
+  // fsync, fclose) and renames the file onto `path`; removes it on failure,
+  // and where body throws (std::bad_alloc, say) before the exception goes on.
   Status finish(std::FILE* f, const std::function<bool(std::FILE*)>& body, const std::string& path) {
     errno = 0;
-    bool ok = body(f);
+    bool ok = false;
+    try {
+      ok = body(f);
+    } catch (...) {
+      std::fclose(f);
+      ::unlink(name_);
+      throw;
+    }
     ok = ok && std::fflush(f) == 0 && !std::ferror(f);
     ok = ok && ::fsync(::fileno(f)) == 0;
     int err = errno;

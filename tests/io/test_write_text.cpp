@@ -5,6 +5,7 @@
 // parent looks at what they left.
 #include <litbake/export.h>
 
+#include "base/atomic_file.h"
 #include "support/test_support.h"
 
 #include <gtest/gtest.h>
@@ -15,6 +16,7 @@
 #include <fstream>
 #include <functional>
 #include <memory>
+#include <new>
 #include <string>
 #include <vector>
 
@@ -136,6 +138,27 @@ TEST(WriteTextFile, FailuresSayWhyAndLeaveNothing) {
   EXPECT_FALSE(s.ok);
   EXPECT_EQ(s.message, "write failed: No space left on device");
   EXPECT_EQ(d.entries(), Names{"folder"});
+}
+
+TEST(WriteTextFile, AWriterThatThrowsLeavesTheOldFileAndNoTemporary) {
+  // A writer's body that throws part way (a chunk's buffer out of memory,
+  // say): the exception reaches the caller, the target keeps its bytes and
+  // the temporary goes.
+  TestDir d("write-throws");
+  const std::string target = d / "out.ply";
+  write_raw(target, "old contents");
+  bool thrown = false;
+  try {
+    (void)detail::write_atomically(target, [](std::FILE* f) -> bool {
+      std::fputs("partial", f);
+      throw std::bad_alloc();
+    });
+  } catch (const std::bad_alloc&) {
+    thrown = true;
+  }
+  EXPECT_TRUE(thrown);
+  EXPECT_EQ(slurp(target), "old contents");
+  EXPECT_EQ(d.entries(), Names{"out.ply"});
 }
 
 TEST(WriteTextFile, AFailedWriteKeepsTheOldFile) {
