@@ -1,7 +1,7 @@
 // The writers' parallel chunks (io/write_shared.h, write_in_order): meshes
 // large enough for several chunks of 16,384 records, written on 1 thread
-// (which encodes the records in one pass, in order) and on 2 and 4, give the
-// same bytes; the files read back hold the mesh; and an OBJ's statements
+// (which encodes the records in one pass, in order), on 2 and 4, and in an
+// arena of 4 with 1 thread allowed, give the same bytes; the files read back hold the mesh; and an OBJ's statements
 // (g, o, s lines kept from the input) put on both sides of the chunks' edges
 // stay before the triangles they came before, one-sided and with every face
 // written twice (two-sided lighting without a viewer).
@@ -43,10 +43,13 @@ std::string bytes_of(const fs::path& p) {
   return std::string(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
 }
 
-// Runs `work` with at most `threads` TBB threads, in an arena of that many.
+// Runs `work` in an arena of `threads` threads with at most `allowed` TBB
+// threads in the process (allowed < threads: the pipeline's stages all on
+// fewer threads than its chunks were planned for).
 template <class Work>
-void with_threads(int threads, const Work& work) {
-  tbb::global_control allow(tbb::global_control::max_allowed_parallelism, std::size_t(threads));
+void with_threads(int threads, const Work& work, int allowed = 0) {
+  tbb::global_control allow(tbb::global_control::max_allowed_parallelism,
+                            std::size_t(allowed > 0 ? allowed : threads));
   tbb::task_arena arena(threads);
   arena.execute(work);
 }
@@ -87,18 +90,20 @@ TEST(ParallelWrite, ChunksGiveTheBytesOfOnePassAndReadBack) {
     o.ascii = c.ascii;
     o.colors = c.float_colors ? ColorType::float32 : ColorType::uchar;
     std::string one;
-    for (int threads : {1, 2, 4}) {
-      const fs::path p = d / (std::to_string(threads) + c.file);
+    for (const auto& [threads, allowed] : {std::pair{1, 1}, std::pair{2, 2}, std::pair{4, 4}, std::pair{4, 1}}) {
+      const fs::path p = d / (std::to_string(threads) + "-" + std::to_string(allowed) + c.file);
       Status st;
-      with_threads(threads, [&] { st = write_mesh(p.string(), m, o); });
+      with_threads(threads, [&] { st = write_mesh(p.string(), m, o); }, allowed);
       ASSERT_TRUE(st.ok) << st.message;
       const std::string bytes = bytes_of(p);
       if (threads == 1) one = bytes;
-      else EXPECT_TRUE(bytes == one) << threads << " threads: " << bytes.size() << " bytes against " << one.size();
+      else
+        EXPECT_TRUE(bytes == one) << threads << " threads (" << allowed << " allowed): " << bytes.size()
+                                  << " bytes against " << one.size();
     }
     Mesh back;
     Warnings w;
-    const Status st = load_mesh((d / (std::string("4") + c.file)).string(), back, w);
+    const Status st = load_mesh((d / (std::string("4-4") + c.file)).string(), back, w);
     ASSERT_TRUE(st.ok) << st.message;
     ASSERT_EQ(back.vertex_count(), m.vertex_count());
     EXPECT_EQ(back.triangles, m.triangles);
