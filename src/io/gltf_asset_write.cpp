@@ -308,7 +308,26 @@ struct PrimitiveVertices {
   std::vector<std::uint32_t> sources;    // per local vertex: its element of the primitive's POSITION
   std::vector<std::uint32_t> triangles;  // 3 per triangle, local indices
   bool identity = false;                 // local vertex i is the primitive's vertex i, every one of them
+                                         // (number_as_the_primitive)
 };
+
+// Where the output vertices are the primitive's, each once (no vertex split
+// or left out), numbers them as the primitive does, so that its attributes'
+// accessors serve as they are and its vertex order is kept (identity); else
+// they stay numbered by first use.
+void number_as_the_primitive(PrimitiveVertices& pv, std::size_t primitive_vertices) {
+  const std::size_t n = pv.sources.size();
+  if (n != primitive_vertices) return;
+  std::vector<std::uint32_t> vertices(n, ~0u);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (vertices[pv.sources[i]] != ~0u) return;  // two output vertices of one primitive vertex
+    vertices[pv.sources[i]] = pv.vertices[i];
+  }
+  for (std::uint32_t& c : pv.triangles) c = pv.sources[c];
+  pv.vertices = std::move(vertices);
+  for (std::size_t i = 0; i < n; ++i) pv.sources[i] = std::uint32_t(i);
+  pv.identity = true;
+}
 
 PrimitiveVertices primitive_vertices(const BakedMesh& mesh, const GltfPlacement& pl, const GltfLitPrimitive& lp,
                                      std::vector<std::uint32_t>& local) {
@@ -335,8 +354,7 @@ PrimitiveVertices primitive_vertices(const BakedMesh& mesh, const GltfPlacement&
   if (mesh.faces_per_side)
     for (std::size_t t = lp.first_triangle; t < lp.first_triangle + lp.triangles; ++t) take(t + per_side);
   for (std::uint32_t v : pv.vertices) local[v] = ~0u;
-  pv.identity = pv.sources.size() == lp.vertices;
-  for (std::size_t i = 0; pv.identity && i < pv.sources.size(); ++i) pv.identity = pv.sources[i] == i;
+  number_as_the_primitive(pv, lp.vertices);
   return pv;
 }
 

@@ -405,6 +405,47 @@ TEST(GltfAsset, MorphTargetsAtDefaultWeightsAreApplied) {
   EXPECT_EQ(out.meshes[0].weights, std::vector<double>{1.0});
 }
 
+// A primitive whose triangles first use its vertices in another order than
+// its own (2, 3, 0, 1) and split none: the output keeps its vertex order,
+// so its POSITION accessor serves as it is and the indices are the input's,
+// and each vertex's COLOR_0 is that vertex's lit colour, worked out by hand:
+// a quad in z = 0 (normals +z) under a positional light at (0.2, 0.1, 1),
+// diffuse 1: 0.2 x 0.2 + 0.8 (n . VP) (OpenGL 2.1 equation 2.1, the default
+// material and light model), written linear (srgb_to_linear) as floats.
+TEST(GltfAsset, UnsplitVerticesKeepThePrimitivesOrderAndAccessors) {
+  TestDir d("gltf-asset");
+  Builder b;
+  const std::vector<float> p = {0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0};
+  const std::size_t pos = b.positions(p);
+  const std::vector<std::uint32_t> tri = {2, 3, 0, 2, 0, 1};
+  const std::size_t idx = b.indices32(tri);
+  b.j["meshes"] = json::array({{{"primitives", json::array({{{"attributes", {{"POSITION", pos}}}, {"indices", idx}}})}}});
+  const std::string input = write_gltf(b, d, "quad.gltf");
+  litbake::Scene scene;
+  litbake::Light l = litbake::Light::light0();
+  l.position = glm::vec4(0.2f, 0.1f, 1.0f, 1.0f);
+  scene.lights = {l};
+  litbake::BakeOptions opt;
+  opt.write.colors = litbake::ColorType::float32;
+  litbake::BakeReport report;
+  ASSERT_TRUE(bake(input, d / "out.glb", report, opt, scene).ok);
+  const tinygltf::Model out = read_model(d / "out.glb");
+  const tinygltf::Primitive& prim = out.meshes[0].primitives[0];
+  EXPECT_EQ(prim.attributes.at("POSITION"), int(pos));
+  EXPECT_EQ(corners(out, prim), tri);
+  const int color = prim.attributes.at("COLOR_0");
+  ASSERT_EQ(out.accessors[std::size_t(color)].count, 4u);
+  for (std::size_t v = 0; v < 4; ++v) {
+    const double dx = 0.2 - p[3 * v], dy = 0.1 - p[3 * v + 1], dz = 1.0;
+    const double display = 0.04 + 0.8 * dz / std::sqrt(dx * dx + dy * dy + dz * dz);
+    const std::vector<unsigned char> e = element(out, color, v);
+    float rgba[4];
+    std::memcpy(rgba, e.data(), sizeof rgba);
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(rgba[c], srgb_to_linear_by_hand(display), 2e-6) << "vertex " << v;
+    EXPECT_EQ(rgba[3], 1.0f);
+  }
+}
+
 TEST(GltfAsset, MinVersionAbove20IsRefused) {
   TestDir d("gltf-asset");
   Builder b;
