@@ -170,8 +170,8 @@ template <class T, class Check>
 void copy_checked(std::vector<T>& dst, const ArrayView<T>& v, Check&& check) {
   constexpr std::size_t kChunk = 3 * 4096;
   const std::size_t n = v.size();
-  litbake::detail::reserve_huge(dst, n);
   dst.clear();
+  litbake::detail::reserve_huge(dst, n);
   for (std::size_t first = 0; first < n; first += kChunk) {
     const std::size_t last = std::min(n, first + kChunk);
     check(first, last);
@@ -288,8 +288,7 @@ py::dict load_file(const py::object& path_obj, bool read_outside_folder) {
 // The mesh bake_mesh reads: the one copy of the input arrays (a Mesh owns
 // std::vectors), checked as they are copied (InputChecks, copy_checked)
 // with the counts a loader gathers for the report: the positions and
-// normals in one task, the triangles in another, on the bake's threads
-// (`opt.threads`). Normals are copied only where the bake reads them
+// normals in one task, the triangles in another. Normals are copied only where the bake reads them
 // (smooth shading from the given normals), colours only where the scene's
 // color_material does. Runs without the GIL.
 litbake::Status mesh_of(const ArrayView<float>& P, const ArrayView<std::uint32_t>& T,
@@ -298,7 +297,6 @@ litbake::Status mesh_of(const ArrayView<float>& P, const ArrayView<std::uint32_t
   const bool reads_normals = opt.shading == litbake::Shading::smooth &&
                              (opt.normals == litbake::NormalSource::automatic ||
                               opt.normals == litbake::NormalSource::file);
-  const auto threads = litbake::detail::limit_threads(opt.threads);
   InputChecks vertex_checks, face_checks;
   tbb::parallel_invoke(
       [&] {
@@ -363,6 +361,8 @@ py::dict bake_arrays(const py::object& positions_obj, const py::object& triangle
     py::gil_scoped_release release;
     // The rvalue bake_mesh moves the copy into the result where the output
     // can use it as it is (smooth shading), so there is no second copy.
+    // `threads` limits the copy as well as the bake.
+    const auto threads = litbake::detail::limit_threads(kw.options.threads);
     litbake::Mesh mesh;
     baked = mesh_of(P, T, N, C, scene, kw.options, mesh);
     if (baked) baked = litbake::bake_mesh(std::move(mesh), scene, kw.options, result);

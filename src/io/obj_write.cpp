@@ -157,11 +157,8 @@ struct FaceRefs {
   bool vertex_texcoords = false;    // vt per output vertex (BakedMesh::texcoords, without an asset)
 };
 
-// Vertices, records and faces per chunk of write_in_order (about 1 MiB of text).
-constexpr std::size_t kChunkRecords = 1 << 14;
-
 void write_vertices(Out& o, const BakedMesh& m) {
-  write_in_order(o, m.vertex_count(), kChunkRecords, [&](Out& o, std::size_t first, std::size_t last) {
+  write_in_order(o, m.vertex_count(), [&](Out& o, std::size_t first, std::size_t last) {
     for (std::size_t v = first; v < last; ++v) {
       o.str("v ");
       for (int c = 0; c < 3; ++c) { o.num(finite_value(m.positions[3 * v + c])); o.ch(' '); }
@@ -177,7 +174,7 @@ void write_vertices(Out& o, const BakedMesh& m) {
 
 // `count` records of `per` floats as "<tag> a b [c]" lines.
 void write_records(Out& o, const char* tag, const float* r, std::size_t count, int per) {
-  write_in_order(o, count, kChunkRecords, [&](Out& o, std::size_t first, std::size_t last) {
+  write_in_order(o, count, [&](Out& o, std::size_t first, std::size_t last) {
     for (std::size_t i = first; i < last; ++i) {
       o.str(tag);
       for (int c = 0; c < per; ++c) { o.ch(' '); o.num(finite_value(r[per * i + std::size_t(c)])); }
@@ -226,14 +223,14 @@ void write_face(Out& o, const BakedMesh& m, const FaceRefs& r, std::size_t t) {
 void write_faces(Out& o, const BakedMesh& m, const FaceRefs& r) {
   const std::size_t nt = m.triangle_count();
   if (!r.asset) {
-    write_in_order(o, nt, kChunkRecords, [&](Out& o, std::size_t first, std::size_t last) {
+    write_in_order(o, nt, [&](Out& o, std::size_t first, std::size_t last) {
       for (std::size_t t = first; t < last; ++t) write_face(o, m, r, t);
     });
     return;
   }
   const std::size_t front = m.faces_per_side ? nt / 2 : nt;
   const auto& statements = r.asset->statements;
-  write_in_order(o, front + 1, kChunkRecords, [&](Out& o, std::size_t first, std::size_t last) {
+  write_in_order(o, front + 1, [&](Out& o, std::size_t first, std::size_t last) {
     // The first statement that came before triangle `first` or a later one.
     auto s = std::size_t(std::partition_point(statements.begin(), statements.end(),
                                               [&](const auto& st) { return st.triangle < first; }) -

@@ -157,14 +157,9 @@ std::size_t source_face(const BakedMesh& m, const PlyAsset& a, std::size_t t) {
 
 // ---- The records ------------------------------------------------------------
 
-// Vertices and faces per chunk of write_in_order: 0.2-0.6 MiB of binary
-// records, about 1.5 MiB of text (larger and smaller chunks measured no
-// faster).
-constexpr std::size_t kChunkRecords = 1 << 14;
-
 void write_ply_ascii(Out& o, const PlyLayout& l, const BakedMesh& m) {
   const auto kept = [&](const PlyColumn& c) { return written(l, c); };
-  write_in_order(o, m.vertex_count(), kChunkRecords, [&](Out& o, std::size_t first, std::size_t last) {
+  write_in_order(o, m.vertex_count(), [&](Out& o, std::size_t first, std::size_t last) {
     for (std::size_t v = first; v < last; ++v) {
       for (int c = 0; c < 3; ++c) { o.num(finite_value(m.positions[3 * v + c])); o.ch(' '); }
       if (l.normals)
@@ -182,7 +177,7 @@ void write_ply_ascii(Out& o, const PlyLayout& l, const BakedMesh& m) {
       o.maybe_flush();
     }
   });
-  write_in_order(o, m.triangle_count(), kChunkRecords, [&](Out& o, std::size_t first, std::size_t last) {
+  write_in_order(o, m.triangle_count(), [&](Out& o, std::size_t first, std::size_t last) {
     for (std::size_t t = first; t < last; ++t) {
       o.str("3 ");
       o.num((unsigned long long)m.triangles[3 * t]); o.ch(' ');
@@ -201,7 +196,7 @@ void write_ply_ascii(Out& o, const PlyLayout& l, const BakedMesh& m) {
 void write_ply_binary(Out& o, const PlyLayout& l, const BakedMesh& m) {
   static_assert(sizeof(float) == 4);
   const auto kept = [&](const PlyColumn& c) { return written(l, c); };
-  write_in_order(o, m.vertex_count(), kChunkRecords, [&](Out& o, std::size_t first, std::size_t last) {
+  write_in_order(o, m.vertex_count(), [&](Out& o, std::size_t first, std::size_t last) {
     unsigned char rec[64];
     for (std::size_t v = first; v < last; ++v) {
       std::size_t k = 0;
@@ -221,7 +216,7 @@ void write_ply_binary(Out& o, const PlyLayout& l, const BakedMesh& m) {
       if (l.asset) write_columns(o, false, l.asset->vertex, source_vertex(m, v), kept);
     }
   });
-  write_in_order(o, m.triangle_count(), kChunkRecords, [&](Out& o, std::size_t first, std::size_t last) {
+  write_in_order(o, m.triangle_count(), [&](Out& o, std::size_t first, std::size_t last) {
     unsigned char rec[13];
     for (std::size_t t = first; t < last; ++t) {
       rec[0] = 3;

@@ -95,27 +95,17 @@ class Out {
   void num(long long v) { put_chars(v); }
   void num(double v) { put_chars(v); }
   // Fixed 6-decimal form for OBJ colours (what MeshLab and Blender expect).
-  void fixed6(float v) {
-    char* p = room(kRoom);
-    size_ = std::size_t(std::to_chars(p, p + kRoom, v, std::chars_format::fixed, 6).ptr - buf_.get());
-  }
+  void fixed6(float v) { put_chars(v, std::chars_format::fixed, 6); }
   void maybe_flush() {
     if (f_ && size_ >= kBlock) flush();
   }
-  bool flush() {
-    if (size_ && ok_) ok_ = std::fwrite(buf_.get(), 1, size_, f_) == size_;
-    size_ = 0;
-    return ok_;
-  }
+  bool flush() { return write_out(*this); }
   // Writes what `chunk` (an Out without a FILE) holds after what this one
-  // holds, and empties it.
+  // holds, and empties both.
   bool flush_after(Out& chunk) {
     flush();
-    if (chunk.size_ && ok_) ok_ = std::fwrite(chunk.buf_.get(), 1, chunk.size_, f_) == chunk.size_;
-    chunk.size_ = 0;
-    return ok_;
+    return write_out(chunk);
   }
-  void clear() { size_ = 0; }
 
  private:
   static constexpr std::size_t kBlock = 1 << 20;
@@ -133,10 +123,18 @@ class Out {
     }
     return buf_.get() + size_;
   }
-  template <class T>
-  void put_chars(T v) {
+  // std::to_chars(v, format...) at the end.
+  template <class T, class... Format>
+  void put_chars(T v, Format... format) {
     char* p = room(kRoom);
-    size_ = std::size_t(std::to_chars(p, p + kRoom, v).ptr - buf_.get());
+    size_ = std::size_t(std::to_chars(p, p + kRoom, v, format...).ptr - buf_.get());
+  }
+  // What `from` holds, to this Out's FILE (after a failed write, nothing);
+  // `from` emptied.
+  bool write_out(Out& from) {
+    if (from.size_ && ok_) ok_ = std::fwrite(from.buf_.get(), 1, from.size_, f_) == from.size_;
+    from.size_ = 0;
+    return ok_;
   }
   std::FILE* f_;
   std::unique_ptr<char[]> buf_;  // [0, size_) written, of capacity_ bytes (not cleared first)
@@ -144,9 +142,14 @@ class Out {
   bool ok_ = true;
 };
 
+// The records per chunk of write_in_order: 0.2-0.6 MiB of binary PLY
+// records, about 1.5 MiB of text (larger and smaller chunks measured no
+// faster).
+inline constexpr std::size_t kChunkRecords = std::size_t(1) << 14;
+
 // The records of items [0, n) written to `o` in their order, encoded in
 // parallel: encode(Out& chunk, first, last) appends the records of items
-// [first, last) to a chunk (an Out without a FILE), chunks of `per_chunk`
+// [first, last) to a chunk (an Out without a FILE), chunks of kChunkRecords
 // items; the chunks reach o's file in order as they are done (a TBB
 // pipeline: one serial stage hands out the ranges, the encoding runs on
 // every thread, one serial stage writes). The bytes are those of
@@ -155,9 +158,8 @@ class Out {
 // (chunk k in slot k mod tokens: the chunks in flight are consecutive, as
 // both serial stages keep the order). Returns o.ok().
 template <class Encode>
-bool write_in_order(Out& o, std::size_t n, std::size_t per_chunk, Encode&& encode) {
-  per_chunk = std::max<std::size_t>(per_chunk, 1);
-  const std::size_t chunks = n / per_chunk + (n % per_chunk != 0);
+bool write_in_order(Out& o, std::size_t n, Encode&& encode) {
+  const std::size_t chunks = (n + kChunkRecords - 1) / kChunkRecords;
   const std::size_t threads = std::size_t(std::max(1, tbb::this_task_arena::max_concurrency()));
   if (chunks <= 1 || threads == 1) {
     encode(o, 0, n);
@@ -178,9 +180,8 @@ bool write_in_order(Out& o, std::size_t n, std::size_t per_chunk, Encode&& encod
                                           }) &
           tbb::make_filter<std::size_t, std::size_t>(tbb::filter_mode::parallel,
                                                      [&](std::size_t k) {
-                                                       Out& chunk = slots[k % tokens].out;
-                                                       chunk.clear();
-                                                       encode(chunk, k * per_chunk, std::min(n, (k + 1) * per_chunk));
+                                                       encode(slots[k % tokens].out, k * kChunkRecords,
+                                                              std::min(n, (k + 1) * kChunkRecords));
                                                        return k;
                                                      }) &
           tbb::make_filter<std::size_t, void>(tbb::filter_mode::serial_in_order,

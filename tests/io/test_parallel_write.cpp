@@ -10,6 +10,7 @@
 #include <litbake/lighting.h>
 #include <litbake/mesh.h>
 
+#include "io/write_shared.h"
 #include "support/test_support.h"
 
 #include <tbb/global_control.h>
@@ -29,7 +30,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr std::size_t kChunk = 16384;  // write_in_order's chunk in the PLY and OBJ writers
+// The meshes and statements below are placed for write_in_order's chunks.
+static_assert(detail::kChunkRecords == 16384);
 
 fs::path temp_dir(const std::string& name) {
   fs::path d = fs::temp_directory_path() / ("litbake-test-" + name + "-" + std::to_string(::getpid()));
