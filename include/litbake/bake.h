@@ -101,7 +101,8 @@ struct BakeOptions {
   // rays.ao_samples > 0 (bake_mesh fails without it).
   bool ao_to_alpha = false;
   // Measure the bake against per-pixel lighting (surface_error.h) into
-  // BakeReport::error; error_density: about the sub-triangles of an average triangle (3 samples each).
+  // BakeReport::error; error_density: about the sub-triangles of an average triangle (3 samples each;
+  // with max_error, an average triangle of the input, in every pass).
   bool measure_error = false;
   double error_density = 4.0;   // also the least-squares fit's quadrature
   ColorFit fit = ColorFit::point;
@@ -210,6 +211,7 @@ struct BakeReport {
   Warnings warnings;
   std::optional<SurfaceError> error;  // with BakeOptions::measure_error
   double error_density = 0.0;         // the density it was measured with
+  double error_unit_area = 0.0;       // and the unit (SurfaceErrorOptions::unit_area): with max_error, the input's
   std::optional<RefineReport> refine; // with BakeOptions::max_error
   std::optional<NoiseStats> ao_noise; // with RayOptions::noise: the standard errors the AO put in the colours
   std::optional<NoiseStats> shadow_noise; // with RayOptions::noise: those the soft shadows put in the colours
@@ -218,7 +220,7 @@ struct BakeReport {
   // {"counts": {...}, "stages": {...}, "warnings": [...]}, keys in
   // alphabetical order, counts as integers (file_normals_used as 0 or 1), the
   // ray counts and the stages only where they ran; with a measured error also
-  // "error": {"area", "density", "max", "p99", "rms", "samples"} (steps of 1/255);
+  // "error": {"area", "density", "max", "p99", "rms", "samples", "unit_area"} (steps of 1/255);
   // with refinement also "refine": {"budget_hit" (0 or 1), "max_triangle_error",
   // "passes", "samples_kept", "samples_lit", "triangles_added",
   // "triangles_over", "vertices_added"}; with

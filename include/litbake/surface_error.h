@@ -25,10 +25,14 @@
 // their permutations, each weighted with a third of its area,
 // area(t) / (3 k_t^2) (Strang and Fix 1973): exact for quadratics, so the
 // products of two linear fields (the mass matrix of the least-squares fit)
-// integrate exactly. k_t = max(1, ceil(sqrt(density * area(t) / mean
-// triangle area))), so `density` is about the number of sub-triangles an
-// average triangle gets (3 samples each). The points depend only on the mesh
-// and the density, never on the thread count.
+// integrate exactly. k_t = max(1, ceil(sqrt(density * area(t) / unit))),
+// with unit the mean triangle area unless the options give one, so
+// `density` is about the number of sub-triangles an average triangle gets
+// (3 samples each). A refined bake measures every pass in the unit of its
+// input (the input's mean triangle area): a triangle a pass leaves whole
+// keeps its grid, and splitting does not make the samples denser. The
+// points depend only on the mesh, the density and the unit, never on the
+// thread count.
 //
 // Figures, per channel (R, G, B) in 8-bit steps (error x 255): the RMS over
 // the surface (area-weighted over samples and the three channels); the 99th
@@ -82,6 +86,7 @@ struct BakedSurface {
 
 struct SurfaceErrorOptions {
   double density = 4.0;      // about the sub-triangles of an average triangle (> 0); see above
+  double unit_area = 0.0;    // the area `density` counts per; 0: the surface's mean triangle area
   bool quantized = true;     // the baked colours are shown as 8-bit values
   ShadeOptions shade;        // the bake's kernel options (clamp, variant)
   RayOptions rays;           // the bake's rays (shadows, AO); progress is not called

@@ -487,10 +487,14 @@ void start_surface(const Pass& p, const BakedMesh& baked, SurfaceStages& s) {
   surface.back = baked.back.empty() ? nullptr : baked.back.data();
   surface.faces_per_side = baked.faces_per_side;
   s.options.density = p.opt.error_density;
+  s.options.unit_area = p.engine.sample_unit_area > 0.0
+                            ? p.engine.sample_unit_area
+                            : mean_triangle_area(surface.positions, surface.triangles, surface.triangle_count);
   s.options.quantized = p.opt.write.colors == ColorType::uchar;
   s.options.shade = p.shade_options;
   s.options.rays = p.opt.rays;
-  s.samples = surface_samples(surface.positions, surface.triangles, surface.triangle_count, s.options.density);
+  s.samples = surface_samples(surface.positions, surface.triangles, surface.triangle_count, s.options.density,
+                              s.options.unit_area);
 }
 
 // The truth at the samples, its progress reported to `progress`.
@@ -547,6 +551,7 @@ Status error_stage(const Pass& p, SurfaceStages& s, bool fitted, BakeResult& out
   out.report.stages.error = error.seconds;
   out.report.error = error;
   out.report.error_density = p.opt.error_density;
+  out.report.error_unit_area = s.options.unit_area;
   return Status::success();
 }
 
@@ -631,9 +636,15 @@ OptionError check_memory(const BakeInput& in, const BakeOptions& opt, std::uint6
   const double samples0 =
       double(surface_sample_count(in.positions, in.triangles.data(), in.triangle_count(), opt.error_density));
   // A refined mesh: each vertex added splits an edge, adding at most 2
-  // triangles; the density is per mean triangle, so the samples grow with them.
+  // triangles, and splits keep the area. Every pass samples in the input's
+  // unit (its mean triangle area), where the triangles' x_t = D area_t / unit
+  // sum to D t0, so with k_t = ceil(sqrt(x_t)) <= sqrt(x_t) + 1 and Cauchy-
+  // Schwarz the tf triangles have at most 3 (D t0 + 2 sqrt(D t0 tf) + tf)
+  // samples.
   const double vf = refine ? std::max(v0, double(opt.max_vertices)) : v0, tf = t0 + 2.0 * (vf - v0);
-  const double samples = t0 > 0.0 ? samples0 * tf / t0 : 0.0;
+  const double d = opt.error_density;
+  const double samples =
+      refine ? std::max(samples0, 3.0 * (d * t0 + 2.0 * std::sqrt(d * t0 * tf) + tf)) : samples0;
   // Refinement also keeps the last pass's truth (surface/truth_cache.h).
   const double bytes = samples * kBytesPerSample +
                        (refine ? vf * kBytesPerVertex + tf * kBytesPerTriangle +

@@ -104,6 +104,9 @@ struct EngineOptions {
   // With refinement: the truth kept from the last pass (surface/truth_cache.h),
   // which the fit and error stages light from and leave this pass's truth in.
   TruthCache* truth_cache = nullptr;
+  // The area the error density counts per (SurfaceErrorOptions::unit_area);
+  // 0: the pass's own mean triangle area. Refinement gives its input's.
+  double sample_unit_area = 0.0;
 };
 
 // The scene a bake lights and its lighting, prepared from it once for the

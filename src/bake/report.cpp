@@ -42,10 +42,11 @@ nlohmann::json stages_json(const BakeStages& stages) {
   return j;
 }
 
-nlohmann::json error_json(const SurfaceError& error, double density) {
+nlohmann::json error_json(const SurfaceError& error, double density, double unit_area) {
   nlohmann::json e = nlohmann::json::object();
   e["area"] = error.area;
   e["density"] = density;
+  e["unit_area"] = unit_area;
   e["max"] = error.max;
   e["p99"] = error.p99;
   e["rms"] = error.rms;
@@ -74,7 +75,7 @@ std::string BakeReport::to_json() const {
   j["counts"] = counts_json(counts);
   j["stages"] = stages_json(stages);
   j["warnings"] = warnings;
-  if (error) j["error"] = error_json(*error, error_density);
+  if (error) j["error"] = error_json(*error, error_density, error_unit_area);
   if (refine) j["refine"] = refine_json(*refine);
   const auto noise_json = [](const NoiseStats& n) {
     return nlohmann::json{{"max", n.max}, {"p50", n.p50}, {"p90", n.p90}, {"p99", n.p99}};

@@ -325,6 +325,10 @@ Status refine_and_bake(const Mesh& mesh, const PreparedLighting& lighting, const
   TruthCache truth;
   detail::EngineOptions engine;
   engine.truth_cache = &truth;
+  // Every pass samples in the input's unit, so a triangle left whole keeps
+  // its grid, and with it its samples' truth.
+  engine.sample_unit_area =
+      mean_triangle_area(state.mesh.positions.data(), state.mesh.triangles.data(), state.mesh.triangle_count());
   RefineReport refine;
   std::vector<float> errors;
   double last_bake_s = 0.0;

@@ -211,40 +211,47 @@ float displayed(float c, bool quantized) {
 namespace {
 
 // Each triangle's area, and its grid's k: about sqrt(density) for a
-// triangle of the mean area, more for larger ones, from 1 to 4096.
+// triangle of the unit area (`unit_area`, or the mean where that is 0),
+// more for larger ones, from 1 to 4096.
 void sample_grids(const float* positions, const std::uint32_t* triangles, std::size_t triangle_count, double density,
-                  std::vector<double>& area, std::vector<std::uint32_t>& k) {
+                  double unit_area, std::vector<double>& area, std::vector<std::uint32_t>& k) {
   area.assign(triangle_count, 0.0);
   double total = 0.0;
   for (std::size_t t = 0; t < triangle_count; ++t) total += area[t] = triangle_area(positions, triangles + 3 * t);
-  const double mean = triangle_count ? total / double(triangle_count) : 0.0;
+  const double unit = unit_area > 0.0 ? unit_area : (triangle_count ? total / double(triangle_count) : 0.0);
   k.resize(triangle_count);
   for (std::size_t t = 0; t < triangle_count; ++t) {
     // Scaled by 1 - 1e-5 before the ceiling: equal triangles whose areas
     // differ by float rounding of their corners (a regular grid) get the same k.
     const double want =
-        mean > 0.0 ? std::ceil(std::sqrt(std::max(density, 0.0) * area[t] / mean) * (1.0 - 1e-5)) : 1.0;
+        unit > 0.0 ? std::ceil(std::sqrt(std::max(density, 0.0) * area[t] / unit) * (1.0 - 1e-5)) : 1.0;
     k[t] = std::uint32_t(std::clamp(want, 1.0, 4096.0));
   }
 }
 
 }  // namespace
 
+double mean_triangle_area(const float* positions, const std::uint32_t* triangles, std::size_t triangle_count) {
+  double total = 0.0;
+  for (std::size_t t = 0; t < triangle_count; ++t) total += triangle_area(positions, triangles + 3 * t);
+  return triangle_count ? total / double(triangle_count) : 0.0;
+}
+
 std::uint64_t surface_sample_count(const float* positions, const std::uint32_t* triangles, std::size_t triangle_count,
-                                   double density) {
+                                   double density, double unit_area) {
   std::vector<double> area;
   std::vector<std::uint32_t> k;
-  sample_grids(positions, triangles, triangle_count, density, area, k);
+  sample_grids(positions, triangles, triangle_count, density, unit_area, area, k);
   std::uint64_t count = 0;
   for (std::uint32_t g : k) count += 3 * std::uint64_t(g) * g;
   return count;
 }
 
 SurfaceSamples surface_samples(const float* positions, const std::uint32_t* triangles, std::size_t triangle_count,
-                               double density) {
+                               double density, double unit_area) {
   SurfaceSamples out;
   std::vector<double> area;
-  sample_grids(positions, triangles, triangle_count, density, area, out.k);
+  sample_grids(positions, triangles, triangle_count, density, unit_area, area, out.k);
   std::size_t count = 0;
   for (std::uint32_t k : out.k) count += std::size_t(k) * k;
   out.triangle.resize(3 * count);
@@ -359,11 +366,14 @@ Status measure_surface_error(const BakedSurface& surf, const Scene& scene, const
   const auto t0 = detail::Clock::now();
   out = SurfaceError{};
   if (!(opt.density > 0.0) || !std::isfinite(opt.density)) return Status::error("error density must be a positive number");
+  if (!(opt.unit_area >= 0.0) || !std::isfinite(opt.unit_area))
+    return Status::error("error unit area must be 0 (the mean triangle area) or a positive number");
   if (surf.triangle_count > 0 && (!surf.positions || !surf.normals || !surf.baked || !surf.triangles))
     return Status::error("surface error: surface without arrays");
   PreparedLighting lighting;
   if (Status s = prepare_lighting(scene, lighting); !s) return s;
-  const SurfaceSamples samples = surface_samples(surf.positions, surf.triangles, surf.triangle_count, opt.density);
+  const SurfaceSamples samples =
+      surface_samples(surf.positions, surf.triangles, surf.triangle_count, opt.density, opt.unit_area);
   std::vector<float> truth;
   if (Status s = surface_truth(surf, lighting, opt, samples, truth); !s) return s;
   measure_against(surf, opt, samples, truth.data(), out);

@@ -24,14 +24,20 @@ struct SurfaceSamples {
   std::vector<std::uint32_t> k;         // per triangle: its grid's k (>= 1)
 };
 
-// The stratified sample points of the triangles (positions 3 per vertex).
+// The stratified sample points of the triangles (positions 3 per vertex),
+// with SurfaceErrorOptions' density and unit area (0: the triangles' mean).
 SurfaceSamples surface_samples(const float* positions, const std::uint32_t* triangles, std::size_t triangle_count,
-                               double density);
+                               double density, double unit_area = 0.0);
 
 // How many samples surface_samples gives (3 per sub-triangle), without
 // making them: what the bake's memory estimate counts (bake/engine.cpp).
 std::uint64_t surface_sample_count(const float* positions, const std::uint32_t* triangles, std::size_t triangle_count,
-                                   double density);
+                                   double density, double unit_area = 0.0);
+
+// The triangles' mean area, the unit the samples' density counts in by
+// default, summed in triangle order as surface_samples sums it (so that a
+// unit area taken from it gives the same grids bit for bit).
+double mean_triangle_area(const float* positions, const std::uint32_t* triangles, std::size_t triangle_count);
 
 // The samples the truth lights per block (its memory: each block's gather
 // rays are held at once), and the most gather rays such a block can hold

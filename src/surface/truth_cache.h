@@ -7,10 +7,10 @@
 // input colours), its triangle's material and side, and where the sample
 // lies in its triangle, fixed by the triangle's grid k (surface_samples).
 // Its rays are seeded by its position (rays/rays.cpp, point_seed), not by
-// its index. So a triangle that a pass did not split, and whose grid kept
-// its k (k follows the mesh's mean triangle area, which splitting lowers),
-// keeps its samples' truth bit for bit; the surface the rays see differs only
-// by the rounding of the new midpoints, which lie on the split triangles.
+// its index. Every pass samples in the input's unit area (refine.cpp), so
+// a triangle that a pass did not split keeps its k, and its samples' truth
+// bit for bit; the surface the rays see differs only by the rounding of the
+// new midpoints, which lie on the split triangles.
 //
 // Not with bounces: the bounce light at a sample gathers the light leaving
 // every vertex of the mesh (surface/surface_bounces.h), which every split

@@ -112,23 +112,26 @@ TEST(MemoryEstimate, TheMessageNamesTheOptionAndBothNumbers) {
   EXPECT_EQ(litbake::option_text(e, litbake::OptionStyle::keyword).rfind("error_density: 1000000: ", 0), 0u);
 }
 
-// Refinement to 1e6 vertices: 2 + 2 (1e6 - 4) = 1999994 triangles, their
-// samples 24 / 2 each = 23999928, 23999928 * 36 + 1e6 * 150 + 1999994 * 100
-// = 1213996808 bytes, plus the truth the passes keep (surface/truth_cache.h):
-// two sets of keys of 21 words (k, material, sides, 3 x 6 for the corners'
-// positions and normals) with a first sample (8) and a lookup entry (16),
-// 2 * 1999994 * 108 = 431998704, the truth of a pass, 23999928 * 12 =
-// 287999136, and a chunk of 2^20 samples at 24 bytes, 25165824: in all
-// 1959160472 bytes.
+// Refinement to 1e6 vertices: 2 + 2 (1e6 - 4) = 1999994 triangles. Every
+// pass samples in the input's unit (the square's triangles, each of the mean
+// area): the triangles' x_t = D area_t / unit sum to D t0 = 8, so their
+// 3 ceil(sqrt(x_t))^2 samples are at most 3 (8 + 2 sqrt(8 * 1999994) +
+// 1999994) = 6024005.964. Those at 36 bytes, 1e6 vertices at 150 and the
+// triangles at 100: 216864214.70 + 150000000 + 199999400; plus the truth the
+// passes keep (surface/truth_cache.h): two sets of keys of 21 words (k,
+// material, sides, 3 x 6 for the corners' positions and normals) with a first
+// sample (8) and a lookup entry (16), 2 * 1999994 * 108 = 431998704, the
+// truth of a pass, 6024005.964 * 12 = 72288071.57, and a chunk of 2^20
+// samples at 24 bytes, 25165824: in all 1096316214.27 bytes.
 TEST(MemoryEstimate, RefinementCountsTheMeshTheBudgetAllows) {
   BakeOptions opt;
   opt.max_error = 1.0;
-  EXPECT_FALSE(check_memory(square(), opt, 1959160472));
-  const litbake::OptionError e = check_memory(square(), opt, 1959160471);
+  EXPECT_FALSE(check_memory(square(), opt, 1096316215));
+  const litbake::OptionError e = check_memory(square(), opt, 1096316214);
   ASSERT_TRUE(e);
   EXPECT_EQ(litbake::option_text(e, litbake::OptionStyle::cli),
-            "--max-vertices: 1000000: refinement up to that many vertices (1999994 triangles, 23999928 surface "
-            "samples at --error-density 4) asks for about 2.0 GB of memory, and 2.0 GB is available (lower "
+            "--max-vertices: 1000000: refinement up to that many vertices (1999994 triangles, 6024006 surface "
+            "samples at --error-density 4) asks for about 1.1 GB of memory, and 1.1 GB is available (lower "
             "--max-vertices or --error-density)");
 }
 

@@ -171,8 +171,9 @@ TEST(Refine, SameForOneAndTwoThreads) {
 }
 
 // With a budget large enough, every triangle ends within E (its RMS
-// error): then the RMS of the whole output, measured again from scratch, is
-// at most E too. With a small budget the report says the budget stopped it.
+// error): then the RMS of the whole output, measured again from scratch in
+// the input's unit (the report's), is at most E too. With a small budget the
+// report says the budget stopped it.
 TEST(Refine, WithinMaxErrorUnlessBudgetHit) {
   const Mesh mesh = make_uv_sphere(16, 32);
   const double e = 3.0;
@@ -187,8 +188,10 @@ TEST(Refine, WithinMaxErrorUnlessBudgetHit) {
   EXPECT_GT(r.report.refine->vertices_added, 0u);
   EXPECT_EQ(r.mesh.vertex_count(), mesh.vertex_count() + r.report.refine->vertices_added);
   const BakedSurface surface = litbake::test::surface_of(r.mesh);
+  SurfaceErrorOptions in_input_unit;
+  in_input_unit.unit_area = r.report.error_unit_area;
   SurfaceError measured;
-  ASSERT_TRUE(measure_surface_error(surface, highlight_scene(), SurfaceErrorOptions{}, measured));
+  ASSERT_TRUE(measure_surface_error(surface, highlight_scene(), in_input_unit, measured));
   EXPECT_LE(measured.rms, e);
   EXPECT_LE(measured.rms, r.report.refine->max_triangle_error);
   EXPECT_DOUBLE_EQ(measured.rms, r.report.error->rms);

@@ -17,6 +17,7 @@
 #include <cmath>
 #include <numbers>
 #include <string>
+#include <vector>
 
 namespace {
 
@@ -64,6 +65,46 @@ TEST(SurfaceError, StratifiedSamples) {
     EXPECT_NEAR(b1b1, area[t] / 6.0, 1e-6 * area[t]);   // mass matrix diagonal
     EXPECT_NEAR(b1b2, area[t] / 12.0, 1e-6 * area[t]);  // off-diagonal
   }
+}
+
+// With a unit area the grids count in it instead of the mean: the same two
+// triangles with unit 0.25, k = ceil(sqrt(4 * 3 / 0.25)) = ceil(6.93) = 7 and
+// ceil(sqrt(4 * 0.5 / 0.25)) = ceil(2.83) = 3; with unit 12, ceil(1) = 1 and
+// ceil(0.41) = 1; a unit equal to the mean gives the mean's grids.
+TEST(SurfaceError, AUnitAreaSetsTheGrids) {
+  const float positions[] = {0, 0, 0, 2, 0, 0, 0, 3, 0, 0, 0, 0, 1, 0, 0, 0, 1, 0};
+  const std::uint32_t triangles[] = {0, 1, 2, 3, 4, 5};  // areas 3 and 0.5; mean 1.75
+  EXPECT_EQ(mean_triangle_area(positions, triangles, 2), 1.75);
+  const SurfaceSamples fine = surface_samples(positions, triangles, 2, 4.0, 0.25);
+  ASSERT_EQ(fine.k.size(), 2u);
+  EXPECT_EQ(fine.k[0], 7u);
+  EXPECT_EQ(fine.k[1], 3u);
+  EXPECT_EQ(fine.triangle.size(), 3u * (49u + 9u));
+  EXPECT_EQ(surface_sample_count(positions, triangles, 2, 4.0, 0.25), 3u * (49u + 9u));
+  const SurfaceSamples coarse = surface_samples(positions, triangles, 2, 4.0, 12.0);
+  EXPECT_EQ(coarse.k[0], 1u);
+  EXPECT_EQ(coarse.k[1], 1u);
+  const SurfaceSamples mean = surface_samples(positions, triangles, 2, 4.0, 1.75);
+  EXPECT_EQ(mean.k, surface_samples(positions, triangles, 2, 4.0).k);
+  EXPECT_EQ(mean.bary, surface_samples(positions, triangles, 2, 4.0).bary);
+
+  // measure_surface_error takes it from its options, and refuses a negative one.
+  SurfaceErrorOptions opt;
+  opt.unit_area = 0.25;
+  const float normals[] = {0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1};
+  std::vector<float> baked(24, 0.0f);
+  BakedSurface surf;
+  surf.positions = positions;
+  surf.normals = normals;
+  surf.baked = baked.data();
+  surf.vertex_count = 6;
+  surf.triangles = triangles;
+  surf.triangle_count = 2;
+  SurfaceError e;
+  ASSERT_TRUE(measure_surface_error(surf, emission_scene(), opt, e));
+  EXPECT_EQ(e.samples, 3u * (49u + 9u));
+  opt.unit_area = -1.0;
+  EXPECT_FALSE(measure_surface_error(surf, emission_scene(), opt, e));
 }
 
 // A field linear over every triangle: the measured error is 0 up to float

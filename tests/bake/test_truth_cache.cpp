@@ -16,6 +16,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -52,7 +54,8 @@ struct Torus {
     return s;
   }
   void resample() {
-    samples = surface_samples(mesh.positions.data(), mesh.triangles.data(), mesh.triangle_count(), opt.density);
+    samples = surface_samples(mesh.positions.data(), mesh.triangles.data(), mesh.triangle_count(), opt.density,
+                               opt.unit_area);
   }
 };
 
@@ -71,14 +74,33 @@ std::uint64_t samples_using(const Mesh& mesh, const SurfaceSamples& samples, std
   return n;
 }
 
-// Measures `surface`, the output of the refined bake `r` of `scene` with
-// `opt`, from scratch with the bake's rays and density: the report's figures
-// exactly.
-void expect_report_is_full_measurement(const BakeResult& r, const BakedSurface& surface, const Scene& scene,
-                                       const BakeOptions& opt) {
+// The mean area of `mesh`'s triangles, each half the length of its edges'
+// cross product, in double.
+double mean_area(const Mesh& mesh) {
+  double total = 0.0;
+  for (std::size_t t = 0; t < mesh.triangle_count(); ++t) {
+    double p[3][3];
+    for (int c = 0; c < 3; ++c)
+      for (int i = 0; i < 3; ++i) p[c][i] = mesh.positions[3 * mesh.triangles[3 * t + c] + i];
+    const double u[3] = {p[1][0] - p[0][0], p[1][1] - p[0][1], p[1][2] - p[0][2]};
+    const double v[3] = {p[2][0] - p[0][0], p[2][1] - p[0][1], p[2][2] - p[0][2]};
+    const double x = u[1] * v[2] - u[2] * v[1], y = u[2] * v[0] - u[0] * v[2], z = u[0] * v[1] - u[1] * v[0];
+    total += 0.5 * std::sqrt(x * x + y * y + z * z);
+  }
+  return total / double(mesh.triangle_count());
+}
+
+// Measures `surface`, the output of the refined bake `r` of `input` under
+// `scene` with `opt`, from scratch with the bake's rays and density, in the
+// input's unit (its mean triangle area, which the report gives): the report's
+// figures exactly.
+void expect_report_is_full_measurement(const BakeResult& r, const Mesh& input, const BakedSurface& surface,
+                                       const Scene& scene, const BakeOptions& opt) {
+  EXPECT_NEAR(r.report.error_unit_area, mean_area(input), 1e-12 * mean_area(input));
   SurfaceErrorOptions measure;
   measure.rays = opt.rays;
   measure.density = opt.error_density;
+  measure.unit_area = r.report.error_unit_area;
   SurfaceError full;
   ASSERT_TRUE(measure_surface_error(surface, scene, measure, full));
   EXPECT_EQ(full.samples, r.report.error->samples);
@@ -138,6 +160,68 @@ TEST(TruthCache, KeepsTrianglesAcrossAReorder) {
   EXPECT_EQ(again, truth_from_scratch(moved, torus.lighting, torus.opt, torus.samples));
 }
 
+// Half the torus's triangles cut in four (each at its edges' midpoints, with
+// the corners' mean normals), as a refinement pass cuts them: the mean
+// triangle area falls to 0.4 of the input's, but in the input's unit every
+// triangle left whole keeps its grid's k, so the cache keeps exactly their
+// samples and lights only the new triangles', and the truth is the truth lit
+// from scratch. (In the surface's own mean the whole triangles' k would grow,
+// and nothing would be kept.)
+TEST(TruthCache, ATriangleLeftWholeKeepsItsGridAndItsTruth) {
+  Torus torus;
+  const double unit = mean_area(torus.mesh);
+  torus.opt.unit_area = unit;
+  torus.resample();
+  const SurfaceSamples before = torus.samples;
+  TruthCache cache;
+  std::vector<float> truth;
+  ASSERT_TRUE(cache.light(torus.surface(), torus.lighting, torus.opt, before, truth));
+  cache.keep(std::move(truth));
+
+  Mesh& m = torus.mesh;
+  const std::size_t nt = m.triangle_count(), cut = nt / 2;
+  std::vector<std::uint32_t> tris(m.triangles.begin() + 3 * std::ptrdiff_t(cut), m.triangles.end());
+  const auto midpoint = [&m](std::uint32_t a, std::uint32_t b) {
+    const std::uint32_t v = std::uint32_t(m.vertex_count());
+    float n[3], len = 0.0f;
+    for (int i = 0; i < 3; ++i) {
+      m.positions.push_back(0.5f * (m.positions[3 * a + i] + m.positions[3 * b + i]));
+      n[i] = m.normals[3 * a + i] + m.normals[3 * b + i];
+      len += n[i] * n[i];
+    }
+    for (float c : n) m.normals.push_back(c / std::sqrt(len));
+    return v;
+  };
+  for (std::size_t t = 0; t < cut; ++t) {
+    const std::uint32_t a = m.triangles[3 * t], b = m.triangles[3 * t + 1], c = m.triangles[3 * t + 2];
+    const std::uint32_t ab = midpoint(a, b), bc = midpoint(b, c), ca = midpoint(c, a);
+    tris.insert(tris.end(), {a, ab, ca, ab, b, bc, ca, bc, c, ab, bc, ca});
+  }
+  m.triangles = tris;
+  torus.baked.assign(4 * m.vertex_count(), 0.5f);
+  ASSERT_EQ(m.triangle_count(), (nt - cut) + 4 * cut);
+  EXPECT_NEAR(mean_area(m), unit * double(nt) / double(m.triangle_count()), 1e-6 * unit);
+
+  torus.resample();
+  std::uint64_t whole = 0;  // the samples of the triangles left whole, now the first nt - cut
+  for (std::size_t t = 0; t < nt - cut; ++t) {
+    EXPECT_EQ(torus.samples.k[t], before.k[cut + t]) << "triangle " << cut + t;
+    whole += 3 * std::uint64_t(torus.samples.k[t]) * torus.samples.k[t];
+  }
+  ASSERT_GT(whole, 0u);
+  const BakedSurface surf = torus.surface();
+  std::vector<float> second;
+  ASSERT_TRUE(cache.light(surf, torus.lighting, torus.opt, torus.samples, second));
+  EXPECT_EQ(cache.counts().kept, whole);
+  EXPECT_EQ(cache.counts().lit, before.triangle.size() + torus.samples.triangle.size() - whole);
+  EXPECT_EQ(second, truth_from_scratch(surf, torus.lighting, torus.opt, torus.samples));
+
+  const SurfaceSamples own = surface_samples(m.positions.data(), m.triangles.data(), m.triangle_count(), 4.0);
+  std::size_t grew = 0;
+  for (std::size_t t = 0; t < nt - cut; ++t) grew += own.k[t] > before.k[cut + t];
+  EXPECT_EQ(grew, nt - cut);
+}
+
 // A refined bake with shadows and AO keeps samples from pass to pass, and
 // its error report is what measuring its output from scratch gives.
 TEST(TruthCache, RefinedReportIsAFullMeasurement) {
@@ -155,7 +239,7 @@ TEST(TruthCache, RefinedReportIsAFullMeasurement) {
   EXPECT_GT(r.report.refine->samples_kept, 0u);
   EXPECT_GE(r.report.refine->samples_lit, r.report.error->samples);
 
-  expect_report_is_full_measurement(r, litbake::test::surface_of(r.mesh), scene, opt);
+  expect_report_is_full_measurement(r, mesh, litbake::test::surface_of(r.mesh), scene, opt);
 }
 
 // With bounces a sample's truth gathers from every vertex, which each split
@@ -206,5 +290,5 @@ TEST(TruthCache, RefinedCornellBoxReportIsAFullMeasurement) {
   surface.triangle_material = r.mesh.triangle_material.data();
   surface.materials = materials.data();
   surface.material_count = materials.size();
-  expect_report_is_full_measurement(r, surface, scene, opt);
+  expect_report_is_full_measurement(r, mesh, surface, scene, opt);
 }
