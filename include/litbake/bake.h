@@ -213,6 +213,9 @@ struct BakeReport {
   double error_density = 0.0;         // the density it was measured with
   double error_unit_area = 0.0;       // and the unit (SurfaceErrorOptions::unit_area): with max_error, the input's
   std::optional<RefineReport> refine; // with BakeOptions::max_error
+  // With BakeOptions::max_error: each pass's stages (normals to error), the
+  // last pass's as `stages` has them; `stages.refine` is the others' time.
+  std::vector<BakeStages> pass_stages;
   std::optional<NoiseStats> ao_noise; // with RayOptions::noise: the standard errors the AO put in the colours
   std::optional<NoiseStats> shadow_noise; // with RayOptions::noise: those the soft shadows put in the colours
   std::optional<NoiseStats> gather_noise; // with RayOptions::noise and bounces: those the first bounce's gathering reached
@@ -223,7 +226,8 @@ struct BakeReport {
   // "error": {"area", "density", "max", "p99", "rms", "samples", "unit_area"} (steps of 1/255);
   // with refinement also "refine": {"budget_hit" (0 or 1), "max_triangle_error",
   // "passes", "samples_kept", "samples_lit", "triangles_added",
-  // "triangles_over", "vertices_added"}; with
+  // "triangles_over", "vertices_added"} and "pass_stages": [{...}, ...] (each
+  // pass's stages, as "stages"); with
   // adaptive AO also "ao_noise": {"max", "p50", "p90", "p99"} (steps), with
   // adaptive soft shadows "shadow_noise" and adaptive gathering
   // "gather_noise" (the same keys).

@@ -77,6 +77,11 @@ std::string BakeReport::to_json() const {
   j["warnings"] = warnings;
   if (error) j["error"] = error_json(*error, error_density, error_unit_area);
   if (refine) j["refine"] = refine_json(*refine);
+  if (!pass_stages.empty()) {
+    nlohmann::json passes = nlohmann::json::array();
+    for (const BakeStages& s : pass_stages) passes.push_back(stages_json(s));
+    j["pass_stages"] = std::move(passes);
+  }
   const auto noise_json = [](const NoiseStats& n) {
     return nlohmann::json{{"max", n.max}, {"p50", n.p50}, {"p90", n.p90}, {"p99", n.p99}};
   };

@@ -31,7 +31,7 @@ void add_error_measure(CLI::App* app, BakeArgs& a, const std::string& measure_he
   app->add_flag("--measure-error", a.measure_error, measure_help)->group("Error");
   add_number(app, "--error-density", a.error_density,
              "With --measure-error (and --fit least-squares, --max-error): sub-triangles of an average "
-             "triangle, 3 samples each (default 4)",
+             "triangle (with --max-error, of the input, in every pass), 3 samples each (default 4)",
              "Error", "D");
 }
 

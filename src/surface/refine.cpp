@@ -331,6 +331,7 @@ Status refine_and_bake(const Mesh& mesh, const PreparedLighting& lighting, const
       mean_triangle_area(state.mesh.positions.data(), state.mesh.triangles.data(), state.mesh.triangle_count());
   RefineReport refine;
   std::vector<float> errors;
+  std::vector<BakeStages> pass_stages;
   double last_bake_s = 0.0;
   for (;;) {
     const auto t1 = detail::Clock::now();
@@ -339,6 +340,7 @@ Status refine_and_bake(const Mesh& mesh, const PreparedLighting& lighting, const
     out = BakeResult{};
     if (Status s = detail::bake_pass(detail::input_of(state.mesh), lighting, inner, engine, out, &errors); !s) return s;
     last_bake_s = detail::seconds_since(t1);
+    pass_stages.push_back(out.report.stages);
     ++refine.passes;
     progress.at(std::uint64_t(std::count_if(errors.begin(), errors.end(), [&](float e) { return e <= opt.max_error; })));
     const RefinePass pass = refine_pass(state, errors, opt.max_error, opt.max_vertices);
@@ -352,6 +354,7 @@ Status refine_and_bake(const Mesh& mesh, const PreparedLighting& lighting, const
   refine.samples_lit = truth.counts().lit;
   refine.samples_kept = truth.counts().kept;
   report_refinement(mesh, stats, file_normals_used, state, errors, opt.max_error, refine, out.report);
+  out.report.pass_stages = std::move(pass_stages);
   out.report.stages.refine = detail::seconds_since(t0) - last_bake_s;
   return Status::success();
 }

@@ -109,3 +109,75 @@ TEST(BakeReport, JsonWithRaysAndEveryStage) {
   ]
 })");
 }
+
+// A refined bake's report: "error" with its density and unit area, "refine",
+// and "pass_stages", one object of stages per pass in the stages' format.
+TEST(BakeReport, JsonWithErrorRefinementAndPassStages) {
+  BakeReport r = numbered_report();
+  r.stages.normals = 0.25;
+  r.stages.error = 0.5;
+  r.stages.refine = 2.0;
+  SurfaceError e;
+  e.rms = 1.5;
+  e.p99 = 2.25;
+  e.max = 3.0;
+  e.samples = 12;
+  e.area = 0.75;
+  r.error = e;
+  r.error_density = 4.0;
+  r.error_unit_area = 0.125;
+  RefineReport f;
+  f.passes = 2;
+  f.vertices_added = 3;
+  f.triangles_added = 6;
+  f.triangles_over = 1;
+  f.max_triangle_error = 4.5;
+  f.budget_hit = true;
+  f.samples_lit = 30;
+  f.samples_kept = 9;
+  r.refine = f;
+  BakeStages first, last;
+  first.normals = 0.125;
+  first.error = 1.0;
+  last.normals = 0.25;
+  last.error = 0.5;
+  r.pass_stages = {first, last};
+  const std::string json = r.to_json();
+  const std::string from_error = json.substr(json.find("  \"error\""));
+  EXPECT_EQ(from_error, R"(  "error": {
+    "area": 0.75,
+    "density": 4.0,
+    "max": 3.0,
+    "p99": 2.25,
+    "rms": 1.5,
+    "samples": 12,
+    "unit_area": 0.125
+  },
+  "pass_stages": [
+    {
+      "error": 1.0,
+      "normals": 0.125
+    },
+    {
+      "error": 0.5,
+      "normals": 0.25
+    }
+  ],
+  "refine": {
+    "budget_hit": 1,
+    "max_triangle_error": 4.5,
+    "passes": 2,
+    "samples_kept": 9,
+    "samples_lit": 30,
+    "triangles_added": 6,
+    "triangles_over": 1,
+    "vertices_added": 3
+  },
+  "stages": {
+    "error": 0.5,
+    "normals": 0.25,
+    "refine": 2.0
+  },
+  "warnings": []
+})");
+}

@@ -223,6 +223,32 @@ TEST(Refine, LinearFieldIsNotRefined) {
   const std::string json = r.report.to_json();
   EXPECT_NE(json.find("\"vertices_added\": 0"), std::string::npos) << json;
   EXPECT_NE(json.find("\"passes\": 1"), std::string::npos) << json;
+  ASSERT_EQ(r.report.pass_stages.size(), 1u);
+  EXPECT_EQ(r.report.pass_stages[0].error, r.report.stages.error);
+}
+
+// Each pass's stages are reported: as many as passes, each with its error
+// measurement, the last the output's stages (but for refine, the others' time).
+TEST(Refine, ReportsEachPassStages) {
+  BakeOptions opt;
+  opt.max_error = 3.0;
+  BakeResult r;
+  ASSERT_TRUE(bake_mesh(make_uv_sphere(16, 32), highlight_scene(), opt, r));
+  ASSERT_TRUE(r.report.refine.has_value());
+  ASSERT_GE(r.report.refine->passes, 2u);
+  ASSERT_EQ(r.report.pass_stages.size(), r.report.refine->passes);
+  for (const BakeStages& s : r.report.pass_stages) {
+    EXPECT_TRUE(s.error.has_value());
+    EXPECT_TRUE(s.shade.has_value());
+    EXPECT_FALSE(s.refine.has_value());
+  }
+  const BakeStages& last = r.report.pass_stages.back();
+  EXPECT_EQ(last.error, r.report.stages.error);
+  EXPECT_EQ(last.shade, r.report.stages.shade);
+  ASSERT_TRUE(r.report.stages.refine.has_value());
+  double earlier = 0.0;
+  for (std::size_t i = 0; i + 1 < r.report.pass_stages.size(); ++i) earlier += *r.report.pass_stages[i].error;
+  EXPECT_LE(earlier, *r.report.stages.refine);
 }
 
 // Two-sided lighting without a viewer writes every face twice: refinement
