@@ -85,7 +85,7 @@ void warn_dropped(const BakedMesh& mesh, const std::string& output, const Scene&
                   Warnings& warnings) {
   const FormatInfo* format = format_for_path(output);
   const std::string lost = mesh.asset && format ? mesh.asset->lost_in(format->id) : "";
-  if (!lost.empty()) warnings.push_back(std::string(format->name) + " output does not keep the input's " + lost);
+  if (!lost.empty()) warnings.push_back(std::string(format->name) + " output does not keep from the input: " + lost);
   const std::string textured = textured_materials(mesh);
   if (textured.empty()) return;
   const bool kept = opt.write.texture == TextureMode::bake ||

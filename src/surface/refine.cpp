@@ -2,6 +2,8 @@
 // bake error is over the limit, and the refinement driver (refine.h).
 #include "surface/refine.h"
 
+#include <litbake/formats.h>
+
 #include "bake/engine.h"
 #include "base/timing.h"
 #include "surface/truth_cache.h"
@@ -13,6 +15,7 @@
 #include <cmath>
 #include <cstring>
 #include <numeric>
+#include <string>
 #include <unordered_map>
 
 namespace litbake {
@@ -288,6 +291,22 @@ RefinePass refine_pass(RefineState& state, const std::vector<float>& triangle_er
 
 namespace {
 
+// A refined mesh is not the mesh the input's asset (SourceAsset) was read
+// with: its writer cannot place the asset's parts (an OBJ's groups and
+// material uses by triangle, a glTF's primitives by vertex), so the output is
+// written as a mesh of its own, and a warning says so.
+void drop_asset_of_refined(const RefineReport& refine, BakeResult& out) {
+  if (refine.vertices_added == 0 || !out.mesh.asset) return;
+  const SourceAsset& asset = *out.mesh.asset;
+  const FormatInfo* format = format_named(asset.format);
+  const std::string held = asset.lost_in("");
+  out.report.warnings.push_back("refinement added " + std::to_string(refine.vertices_added) +
+                                " vertices, so the output is a mesh of its own: it does not keep what the input's " +
+                                std::string(format ? format->name : asset.format) + " file holds beyond the mesh" +
+                                (held.empty() ? std::string() : " (" + held + ")"));
+  out.mesh.asset.reset();
+}
+
 // The report of a refined bake: the last pass's, counted against the input mesh.
 void report_refinement(const Mesh& mesh, const NormalStats& stats, bool file_normals_used, const RefineState& state,
                        const std::vector<float>& errors, double max_error, RefineReport refine, BakeReport& report) {
@@ -354,6 +373,7 @@ Status refine_and_bake(const Mesh& mesh, const PreparedLighting& lighting, const
   refine.samples_lit = truth.counts().lit;
   refine.samples_kept = truth.counts().kept;
   report_refinement(mesh, stats, file_normals_used, state, errors, opt.max_error, refine, out.report);
+  drop_asset_of_refined(*out.report.refine, out);
   out.report.pass_stages = std::move(pass_stages);
   out.report.stages.refine = detail::seconds_since(t0) - last_bake_s;
   return Status::success();

@@ -8,6 +8,7 @@
 #include <litbake/bake.h>
 #include <litbake/export.h>
 #include <litbake/mesh.h>
+#include <litbake/scene.h>
 
 #include "support/test_support.h"
 
@@ -298,6 +299,52 @@ TEST(AssetRoundTrip, BothSidesOfAFaceStayInItsGroup) {
   EXPECT_EQ(body[5], "usemtl blue");
   for (std::size_t i : {2u, 6u}) EXPECT_NE(body[i].find("/1"), std::string::npos) << body[i];  // front: vn 1
   for (std::size_t i : {3u, 7u}) EXPECT_EQ(std::count(body[i].begin(), body[i].end(), '/'), 3) << body[i];  // back: v/vt only
+}
+
+// A refined mesh (--max-error) is not the mesh the input's asset was read
+// with: the output is written as a mesh of its own, every refined triangle
+// in it, and a warning says what of the input it does not keep. A glTF
+// refined to GLB (where the asset writer had no place for the new vertices)
+// and an OBJ with groups and materials refined to OBJ (whose statements
+// were left out without a word).
+TEST(AssetRoundTrip, ARefinedMeshIsWrittenAsAMeshOfItsOwnWithAWarning) {
+  Scene scene;
+  ASSERT_TRUE(load_scene(test::project_path("scenes/shiny.json"), scene));
+  BakeOptions opt;
+  opt.max_error = 0.05;
+  test::TestDir d("asset-refined");
+  struct Case {
+    std::string input, output, words;
+  };
+  std::vector<Case> cases;
+  const std::string box = "/usr/share/assimp/models/glTF2/BoxTextured-glTF/BoxTextured.gltf";
+  if (fs::exists(box)) cases.push_back({box, d / "box.glb", "glTF file holds beyond the mesh (the node hierarchy (2 nodes"});
+  const std::string shared = test::shared_mesh("assimp/OBJ/regr01.obj");
+  if (!shared.empty() && fs::exists(shared)) cases.push_back({shared, d / "regr01.obj", "OBJ file holds beyond the mesh"});
+  if (cases.empty()) GTEST_SKIP() << "neither " << box << " nor ../shared/meshes/assimp/OBJ/regr01.obj is present";
+  for (const Case& c : cases) {
+    const std::size_t input_triangles = load_ok(c.input, true).triangle_count();
+    opt.max_vertices = load_ok(c.input, true).vertex_count() + 300;  // room for 300 more
+    BakeReport report;
+    std::string failed;
+    const Status s = bake_file(c.input, c.output, scene, opt, report, failed);
+    ASSERT_TRUE(s.ok) << c.input << ": " << failed << ": " << s.message;
+    ASSERT_TRUE(report.refine.has_value());
+    ASSERT_GT(report.refine->vertices_added, 0u) << c.input;
+    std::size_t warned = 0;
+    std::vector<std::string> texts;
+    for (const Warning& w : report.warnings) texts.push_back(w.message);
+    for (const std::string& w : texts)
+      warned += w.find("refinement added " + std::to_string(report.refine->vertices_added) +
+                       " vertices, so the output is a mesh of its own: it does not keep what the input's " + c.words) !=
+                std::string::npos;
+    EXPECT_EQ(warned, 1u) << c.input << ": " << ::testing::PrintToString(texts);
+    const Mesh out = load_ok(c.output);
+    EXPECT_EQ(out.triangle_count(), report.counts.output_faces) << c.output;
+    EXPECT_EQ(out.vertex_count(), report.counts.output_vertices) << c.output;
+    EXPECT_GT(out.triangle_count(), input_triangles) << c.output;
+    if (fs::path(c.output).extension() == ".obj") EXPECT_TRUE(statements(c.output, "usemtl").empty());
+  }
 }
 
 // The library beside the output never replaces one the bake reads.

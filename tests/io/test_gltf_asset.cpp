@@ -345,7 +345,7 @@ TEST(GltfAsset, TextureIgnoreAndBake) {
   ASSERT_TRUE(bake(input, d / "out.ply", report, opt, dim_scene()).ok);
   std::string all;
   for (const litbake::Warning& w : report.warnings) all += w.message + "\n";
-  EXPECT_NE(all.find("PLY output does not keep the input's the node hierarchy"), std::string::npos) << all;
+  EXPECT_NE(all.find("PLY output does not keep from the input: the node hierarchy"), std::string::npos) << all;
   EXPECT_NE(all.find("the diffuse textures of 'tex' are neither kept (PLY output has none)"), std::string::npos) << all;
 }
 
