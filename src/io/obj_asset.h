@@ -42,6 +42,13 @@ struct ObjAsset final : SourceAsset {
   };
   std::vector<Library> libraries;
   std::string path;  // the OBJ file, as it was opened
+
+  // What another format's output leaves out (SourceAsset::lost_in): the
+  // g/o, s and usemtl lines, the material libraries, and the texture
+  // coordinates where that format's writer writes none of a mesh's
+  // (writes_mesh_texcoords); the vn records are the normals the bake
+  // lights with, and written as its normals where asked.
+  std::string lost_in(std::string_view format_id) const override;
 };
 
 // The image a texture statement (map_Kd, bump, ...) of the library at

@@ -30,6 +30,7 @@
 #include <filesystem>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace litbake {
 
@@ -41,6 +42,35 @@ namespace detail {
 const ObjAsset* fits_obj_asset(const BakedMesh& m) {
   const auto* a = dynamic_cast<const ObjAsset*>(m.asset.get());
   return a && bakes_mesh_of(m, a->vertex_count, a->triangle_count) ? a : nullptr;
+}
+
+std::string ObjAsset::lost_in(std::string_view format_id) const {
+  if (format_id == "obj") return "";
+  std::size_t groups = 0, smoothing = 0, uses = 0;
+  for (const Statement& s : statements) {
+    const std::string_view t(s.text);
+    const std::string_view word = t.substr(0, t.find_first_of(" \t"));
+    groups += word == "g" || word == "o";
+    smoothing += word == "s";
+    uses += word == "usemtl";
+  }
+  const auto lines = [](std::size_t n, const char* what, const char* one, const char* many) {
+    return std::to_string(n) + " " + what + (n == 1 ? " line (" : " lines (") + (n == 1 ? one : many) + ")";
+  };
+  std::vector<std::string> words;
+  if (groups) words.push_back(lines(groups, "g and o", "a group or object", "groups, objects"));
+  if (smoothing) words.push_back(lines(smoothing, "s", "a smoothing group", "smoothing groups"));
+  if (uses) words.push_back(lines(uses, "usemtl", "a material use", "material uses"));
+  if (!libraries.empty())
+    words.push_back(libraries.size() == 1 ? "the material library " + libraries[0].name
+                                          : std::to_string(libraries.size()) + " material libraries");
+  if (!texcoords.empty() && !writes_mesh_texcoords(format_id))
+    words.push_back(std::to_string(texcoords.size() / 2) + (texcoords.size() == 2 ? " vt record" : " vt records") +
+                    " (texture coordinates)");
+  std::string out;
+  for (std::size_t i = 0; i < words.size(); ++i)
+    out += (i == 0 ? "" : i + 1 == words.size() ? " and " : ", ") + words[i];
+  return out;
 }
 
 std::string obj_library_path(const std::string& output) {

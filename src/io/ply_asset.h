@@ -11,6 +11,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace litbake::detail {
@@ -58,6 +59,12 @@ struct PlyAsset final : SourceAsset {
   // the file has no face element to keep (tristrips, or no other property).
   std::vector<PlyColumn> face;
   std::vector<std::uint32_t> triangle_face;
+
+  // What another format's output leaves out (SourceAsset::lost_in): the
+  // other vertex and face properties (texture coordinates only where that
+  // format's writer writes none of a mesh's, writes_mesh_texcoords; the
+  // normals are the bake's to write) and the comments.
+  std::string lost_in(std::string_view format_id) const override;
 };
 
 }  // namespace litbake::detail

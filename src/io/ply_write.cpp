@@ -26,6 +26,8 @@
 #include <cstdio>
 #include <cstring>
 #include <string>
+#include <string_view>
+#include <vector>
 
 namespace litbake {
 
@@ -34,6 +36,30 @@ using detail::Out;
 using detail::PlyAsset;
 using detail::PlyColumn;
 using detail::PlyType;
+
+namespace detail {
+
+std::string PlyAsset::lost_in(std::string_view format_id) const {
+  if (format_id == "ply") return "";
+  const bool texcoords_kept = detail::writes_mesh_texcoords(format_id);
+  const auto names = [&](const std::vector<PlyColumn>& columns) {
+    std::string out;
+    for (const PlyColumn& c : columns)
+      if (c.role == PlyColumn::other || (c.role == PlyColumn::texcoord && !texcoords_kept))
+        out += (out.empty() ? "" : " ") + c.name;
+    return out;
+  };
+  std::vector<std::string> words;
+  if (const std::string v = names(vertex); !v.empty()) words.push_back("the vertex properties " + v);
+  if (const std::string f = names(face); !f.empty()) words.push_back("the face properties " + f);
+  if (!comments.empty()) words.push_back(std::to_string(comments.size()) + (comments.size() == 1 ? " comment" : " comments"));
+  std::string out;
+  for (std::size_t i = 0; i < words.size(); ++i)
+    out += (i == 0 ? "" : i + 1 == words.size() ? " and " : ", ") + words[i];
+  return out;
+}
+
+}  // namespace detail
 
 namespace {
 

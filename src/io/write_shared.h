@@ -14,6 +14,7 @@
 #include <cstring>
 #include <memory>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <tbb/parallel_pipeline.h>
@@ -29,6 +30,11 @@ inline Status check_baked_arrays(const BakedMesh& m) {
   if (!m.ao.empty() && m.ao.size() != nv) return Status::error("internal: ao array mismatch");
   return Status::success();
 }
+
+// Whether the writer of format `id` writes a mesh's own texture coordinates
+// (BakedMesh::texcoords): OBJ's and PLY's do; glTF's keep those of a glTF
+// input only, through its asset (FormatCarries::texcoords counts both).
+inline bool writes_mesh_texcoords(std::string_view id) { return id == "obj" || id == "ply"; }
 
 // Whether `m` is a bake of a mesh of `vertices` vertices and `triangles`
 // triangles, so that a format's asset read with that mesh (SourceAsset)

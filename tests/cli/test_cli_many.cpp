@@ -122,17 +122,28 @@ TEST(CliMany, WarningsNameTheFileTheyAreAbout) {
   std::ofstream(d / "dt.mtl") << "newmtl a\nd 1\nTr 0\nnewmtl b\nd 1\nTr 0\n";
   std::ofstream(d / "m.obj") << "mtllib dt.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl a\nf 1 2 3\n";
   std::ofstream(d / "n.obj") << "mtllib gone.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl a\nf 1 2 3\n";
+  // The library's warning names the library; what PLY output does not keep
+  // of the OBJ names the OBJ.
   ChildResult r = cli(d, {"bake", d / "m.obj", "-o", d / "m.ply", "--no-progress"});
   EXPECT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_EQ(count(r.err, "litbake: warning: "), 1u) << r.err;
+  EXPECT_EQ(count(r.err, "litbake: warning: "), 2u) << r.err;
   EXPECT_NE(r.err.find("litbake: warning: " + (d / "dt.mtl") + ": both `d` and `Tr` given for 2 materials"),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("litbake: warning: " + (d / "m.obj") +
+                       ": PLY output does not keep from the input: 1 usemtl line (a material use) and the material "
+                       "library dt.mtl\n"),
             std::string::npos)
       << r.err;
   r = cli(d, {"bake", d / "n.obj", "-o", d / "n.ply", "--no-progress"});
   EXPECT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_EQ(count(r.err, "litbake: warning: "), 1u) << r.err;
+  EXPECT_EQ(count(r.err, "litbake: warning: "), 2u) << r.err;
   EXPECT_NE(r.err.find("litbake: warning: " + (d / "n.obj") +
                        ": material library gone.mtl is not found or not a regular file: 'a' uses the default material\n"),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("litbake: warning: " + (d / "n.obj") +
+                       ": PLY output does not keep from the input: 1 usemtl line (a material use)\n"),
             std::string::npos)
       << r.err;
 }

@@ -347,6 +347,47 @@ TEST(AssetRoundTrip, ARefinedMeshIsWrittenAsAMeshOfItsOwnWithAWarning) {
   }
 }
 
+// An output of another format names what it does not keep of the input's
+// asset, in one warning: a PLY's other properties and comments (its texture
+// coordinates too where the writer writes none, GLB), an OBJ's g, o, s and
+// usemtl lines, its library, and its vt records where the writer writes none.
+TEST(AssetRoundTrip, AnotherFormatSaysWhatItDoesNotKeep) {
+  test::TestDir d("asset-other-format");
+  std::ofstream(d / "in.ply") << "ply\nformat ascii 1.0\ncomment made by hand\nelement vertex 3\n"
+                                 "property float x\nproperty float y\nproperty float z\nproperty float quality\n"
+                                 "property float s\nproperty float t\nelement face 1\n"
+                                 "property list uchar int vertex_indices\nproperty uchar flags\nend_header\n"
+                                 "0 0 0 1 0 0\n1 0 0 2 1 0\n0 1 0 3 0 1\n3 0 1 2 7\n";
+  std::ofstream(d / "m.mtl") << "newmtl x\nKd 1 0 0\n";
+  std::ofstream(d / "in.obj") << "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\n"
+                                 "g a\no b\ns 1\nusemtl x\nf 1/1 2/2 3/3\n";
+  const auto warnings = [&](const std::string& in, const std::string& out) {
+    BakeReport report;
+    std::string failed;
+    const Status s = bake_file(d / in, d / out, default_scene(), BakeOptions{}, report, failed);
+    EXPECT_TRUE(s.ok) << failed << ": " << s.message;
+    std::vector<std::string> texts;
+    for (const Warning& w : report.warnings) texts.push_back(w.message);
+    return texts;
+  };
+  using V = std::vector<std::string>;
+  EXPECT_EQ(warnings("in.ply", "a.obj"),
+            V{"OBJ output does not keep from the input: the vertex properties quality, the face properties flags and "
+              "1 comment"});
+  EXPECT_EQ(warnings("in.ply", "a.glb"),
+            V{"GLB output does not keep from the input: the vertex properties quality s t, the face properties flags "
+              "and 1 comment"});
+  EXPECT_TRUE(warnings("in.ply", "b.ply").empty());
+  EXPECT_EQ(warnings("in.obj", "c.ply"),
+            V{"PLY output does not keep from the input: 2 g and o lines (groups, objects), 1 s line (a smoothing "
+              "group), 1 usemtl line (a material use) and the material library m.mtl"});
+  EXPECT_EQ(warnings("in.obj", "c.glb"),
+            V{"GLB output does not keep from the input: 2 g and o lines (groups, objects), 1 s line (a smoothing "
+              "group), 1 usemtl line (a material use), the material library m.mtl and 3 vt records (texture "
+              "coordinates)"});
+  EXPECT_TRUE(warnings("in.obj", "d.obj").empty());
+}
+
 // The library beside the output never replaces one the bake reads.
 TEST(AssetRoundTrip, TheLibraryBesideTheOutputNeverReplacesAnInput) {
   test::TestDir d("asset-mtl-input");
