@@ -645,6 +645,10 @@ def test_progress_reports_each_stage_to_its_end():
     # last pass's (the report's error samples) and the first's.
     assert refine["samples_lit"] + refine["samples_kept"] > out["report"]["error"]["samples"]
     assert refine["samples_kept"] > 0
+    # Each pass's stages, the last the report's own (but for refine, the passes before it).
+    passes = out["report"]["pass_stages"]
+    assert len(passes) == refine["passes"] and all("error" in p and "refine" not in p for p in passes)
+    assert passes[-1]["error"] == out["report"]["stages"]["error"]
     stage_names = {"load", "normals", "rays", "shade", "fit", "fit_solve", "error", "refine", "write"}
     runs = {}
     for stage, pass_, done, total, elapsed in calls:

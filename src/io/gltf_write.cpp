@@ -6,7 +6,8 @@
 // Layout written: one buffer, one mesh with one triangle primitive
 // (POSITION float VEC3 with min/max, NORMAL when asked, COLOR_0 VEC4 linear as
 // normalized UNSIGNED_BYTE or FLOAT, _AO float SCALAR with min/max where the
-// mesh has AO, indices UNSIGNED_INT), one node without
+// mesh has AO, TEXCOORD_0 float VEC2 where it has texture coordinates
+// (BakedMesh::texcoords, an OBJ's or a PLY's), indices UNSIGNED_INT), one node without
 // a transform, one scene, and one material: white base colour, metallic 0,
 // roughness 1, KHR_materials_unlit, double-sided (the bake lit both sides).
 // The file is built in memory and written through detail::write_atomically.
@@ -108,7 +109,7 @@ int add_view(tinygltf::Model& m, const void* p, std::size_t bytes, int target) {
 // colours) and the indices, with 3 bytes of alignment before each view.
 std::size_t buffer_bound(const BakedMesh& mesh) {
   const std::size_t nv = mesh.vertex_count();
-  return nv * (12 + 12 + 16 + 4) + 12 * mesh.triangle_count() + 5 * 3;
+  return nv * (12 + 12 + 16 + 4 + 8) + 12 * mesh.triangle_count() + 6 * 3;
 }
 
 int add_accessor(tinygltf::Model& m, int view, int component, int type, std::size_t count, bool normalized) {
@@ -175,6 +176,19 @@ void add_ao(tinygltf::Model& m, const BakedMesh& mesh, tinygltf::Primitive& prim
   prim.attributes["_AO"] = a;
 }
 
+// TEXCOORD_0: the mesh's texture coordinates in glTF's convention (v = 0 at
+// the image's top row, the inverse of gltf_to_texcoord, gltf.h), finite.
+void add_texcoords(tinygltf::Model& m, const BakedMesh& mesh, tinygltf::Primitive& prim) {
+  const std::size_t nv = mesh.vertex_count();
+  unsigned char* room = nullptr;
+  const int view = add_view_room(m, 8 * nv, TINYGLTF_TARGET_ARRAY_BUFFER, room);
+  for (std::size_t i = 0; i < nv; ++i) {
+    const glm::vec2 uv = gltf_to_texcoord(glm::vec2(finite_value(mesh.texcoords[2 * i]), finite_value(mesh.texcoords[2 * i + 1])));
+    std::memcpy(room + 8 * i, &uv[0], 8);
+  }
+  prim.attributes["TEXCOORD_0"] = add_accessor(m, view, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC2, nv, false);
+}
+
 void add_indices(tinygltf::Model& m, const BakedMesh& mesh, tinygltf::Primitive& prim) {
   const int v = add_view(m, mesh.triangles.data(), 4 * mesh.triangles.size(), TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
   prim.indices =
@@ -231,6 +245,7 @@ Status write_gltf(const std::string& path, const BakedMesh& mesh, const WriteOpt
   if (opt.normals && !mesh.normals.empty()) add_normals(m, mesh, prim);
   add_colors(m, mesh, opt.colors, prim);
   if (!mesh.ao.empty()) add_ao(m, mesh, prim);
+  if (mesh.texcoords.size() == 2 * mesh.vertex_count() && mesh.vertex_count() > 0) add_texcoords(m, mesh, prim);
   add_indices(m, mesh, prim);
   add_unlit_material(m, !mesh.faces_per_side);
   prim.material = 0;

@@ -67,10 +67,7 @@ std::string ObjAsset::lost_in(std::string_view format_id) const {
   if (!texcoords.empty() && !writes_mesh_texcoords(format_id))
     words.push_back(std::to_string(texcoords.size() / 2) + (texcoords.size() == 2 ? " vt record" : " vt records") +
                     " (texture coordinates)");
-  std::string out;
-  for (std::size_t i = 0; i < words.size(); ++i)
-    out += (i == 0 ? "" : i + 1 == words.size() ? " and " : ", ") + words[i];
-  return out;
+  return listed(words);
 }
 
 std::string obj_library_path(const std::string& output) {

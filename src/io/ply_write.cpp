@@ -53,10 +53,7 @@ std::string PlyAsset::lost_in(std::string_view format_id) const {
   if (const std::string v = names(vertex); !v.empty()) words.push_back("the vertex properties " + v);
   if (const std::string f = names(face); !f.empty()) words.push_back("the face properties " + f);
   if (!comments.empty()) words.push_back(std::to_string(comments.size()) + (comments.size() == 1 ? " comment" : " comments"));
-  std::string out;
-  for (std::size_t i = 0; i < words.size(); ++i)
-    out += (i == 0 ? "" : i + 1 == words.size() ? " and " : ", ") + words[i];
-  return out;
+  return detail::listed(words);
 }
 
 }  // namespace detail

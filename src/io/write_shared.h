@@ -4,6 +4,7 @@
 #pragma once
 
 #include <litbake/export.h>
+#include <litbake/formats.h>
 #include <litbake/status.h>
 
 #include <algorithm>
@@ -31,10 +32,20 @@ inline Status check_baked_arrays(const BakedMesh& m) {
   return Status::success();
 }
 
+// Words for a warning: "a, b and c".
+inline std::string listed(const std::vector<std::string>& words) {
+  std::string out;
+  for (std::size_t i = 0; i < words.size(); ++i) out += (i == 0 ? "" : i + 1 == words.size() ? " and " : ", ") + words[i];
+  return out;
+}
+
 // Whether the writer of format `id` writes a mesh's own texture coordinates
-// (BakedMesh::texcoords): OBJ's and PLY's do; glTF's keep those of a glTF
-// input only, through its asset (FormatCarries::texcoords counts both).
-inline bool writes_mesh_texcoords(std::string_view id) { return id == "obj" || id == "ply"; }
+// (BakedMesh::texcoords): every writer whose format carries them
+// (FormatCarries::texcoords: OBJ, PLY, glTF and GLB; not OFF, STL or .om).
+inline bool writes_mesh_texcoords(std::string_view id) {
+  const FormatInfo* f = format_named(id);
+  return f && f->carries.texcoords;
+}
 
 // Whether `m` is a bake of a mesh of `vertices` vertices and `triangles`
 // triangles, so that a format's asset read with that mesh (SourceAsset)

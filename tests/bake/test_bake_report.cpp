@@ -117,25 +117,11 @@ TEST(BakeReport, JsonWithErrorRefinementAndPassStages) {
   r.stages.normals = 0.25;
   r.stages.error = 0.5;
   r.stages.refine = 2.0;
-  SurfaceError e;
-  e.rms = 1.5;
-  e.p99 = 2.25;
-  e.max = 3.0;
-  e.samples = 12;
-  e.area = 0.75;
-  r.error = e;
+  r.error = SurfaceError{.rms = 1.5, .p99 = 2.25, .max = 3.0, .samples = 12, .area = 0.75};
   r.error_density = 4.0;
   r.error_unit_area = 0.125;
-  RefineReport f;
-  f.passes = 2;
-  f.vertices_added = 3;
-  f.triangles_added = 6;
-  f.triangles_over = 1;
-  f.max_triangle_error = 4.5;
-  f.budget_hit = true;
-  f.samples_lit = 30;
-  f.samples_kept = 9;
-  r.refine = f;
+  r.refine = RefineReport{.passes = 2, .vertices_added = 3, .triangles_added = 6, .triangles_over = 1,
+                          .max_triangle_error = 4.5, .budget_hit = true, .samples_lit = 30, .samples_kept = 9};
   BakeStages first, last;
   first.normals = 0.125;
   first.error = 1.0;

@@ -348,9 +348,9 @@ TEST(AssetRoundTrip, ARefinedMeshIsWrittenAsAMeshOfItsOwnWithAWarning) {
 }
 
 // An output of another format names what it does not keep of the input's
-// asset, in one warning: a PLY's other properties and comments (its texture
-// coordinates too where the writer writes none, GLB), an OBJ's g, o, s and
-// usemtl lines, its library, and its vt records where the writer writes none.
+// asset, in one warning: a PLY's other properties and comments, an OBJ's g,
+// o, s and usemtl lines and its library; texture coordinates where the
+// writer writes none (OFF, STL, .om), as OBJ, PLY and glTF write them.
 TEST(AssetRoundTrip, AnotherFormatSaysWhatItDoesNotKeep) {
   test::TestDir d("asset-other-format");
   std::ofstream(d / "in.ply") << "ply\nformat ascii 1.0\ncomment made by hand\nelement vertex 3\n"
@@ -375,7 +375,10 @@ TEST(AssetRoundTrip, AnotherFormatSaysWhatItDoesNotKeep) {
             V{"OBJ output does not keep from the input: the vertex properties quality, the face properties flags and "
               "1 comment"});
   EXPECT_EQ(warnings("in.ply", "a.glb"),
-            V{"GLB output does not keep from the input: the vertex properties quality s t, the face properties flags "
+            V{"GLB output does not keep from the input: the vertex properties quality, the face properties flags and "
+              "1 comment"});
+  EXPECT_EQ(warnings("in.ply", "a.om"),
+            V{".om output does not keep from the input: the vertex properties quality s t, the face properties flags "
               "and 1 comment"});
   EXPECT_TRUE(warnings("in.ply", "b.ply").empty());
   EXPECT_EQ(warnings("in.obj", "c.ply"),
@@ -383,6 +386,9 @@ TEST(AssetRoundTrip, AnotherFormatSaysWhatItDoesNotKeep) {
               "group), 1 usemtl line (a material use) and the material library m.mtl"});
   EXPECT_EQ(warnings("in.obj", "c.glb"),
             V{"GLB output does not keep from the input: 2 g and o lines (groups, objects), 1 s line (a smoothing "
+              "group), 1 usemtl line (a material use) and the material library m.mtl"});
+  EXPECT_EQ(warnings("in.obj", "c.om"),
+            V{".om output does not keep from the input: 2 g and o lines (groups, objects), 1 s line (a smoothing "
               "group), 1 usemtl line (a material use), the material library m.mtl and 3 vt records (texture "
               "coordinates)"});
   EXPECT_TRUE(warnings("in.obj", "d.obj").empty());

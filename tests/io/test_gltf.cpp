@@ -139,6 +139,35 @@ INSTANTIATE_TEST_SUITE_P(Formats, GltfRoundTrip,
                          ::testing::Combine(::testing::Bool(),
                                             ::testing::Values(litbake::ColorType::uchar, litbake::ColorType::float32)));
 
+// A mesh's own texture coordinates (an OBJ's or a PLY's) are written as
+// TEXCOORD_0 in glTF's convention, (u, 1 - v); a mesh without them has none.
+TEST(Gltf, TextureCoordinatesAreWrittenAsTexcoord0) {
+  litbake::BakedMesh m;
+  m.positions = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+  m.colors = {1, 0, 0, 1, 0, 1, 0, 1, 0, 0, 1, 1};
+  m.triangles = {0, 1, 2};
+  m.texcoords = {0.0f, 0.0f, 1.0f, 0.25f, 0.5f, 1.0f};
+  const litbake::test::TestDir scratch("gltf-uv");
+  const std::string path = (scratch.path / "uv.glb").string();
+  ASSERT_TRUE(litbake::write_mesh(path, m, {}));
+  tinygltf::Model model;
+  tinygltf::TinyGLTF loader;
+  std::string err, warn;
+  ASSERT_TRUE(loader.LoadBinaryFromFile(&model, &err, &warn, path)) << err;
+  const tinygltf::Primitive& p = model.meshes.at(0).primitives.at(0);
+  ASSERT_TRUE(p.attributes.count("TEXCOORD_0"));
+  const tinygltf::Accessor& a = model.accessors.at(std::size_t(p.attributes.at("TEXCOORD_0")));
+  EXPECT_EQ(a.type, TINYGLTF_TYPE_VEC2);
+  EXPECT_EQ(a.componentType, TINYGLTF_COMPONENT_TYPE_FLOAT);
+  EXPECT_EQ(accessor_data<float>(model, p.attributes.at("TEXCOORD_0"), 2),
+            (std::vector<float>{0.0f, 1.0f, 1.0f, 0.75f, 0.5f, 0.0f}));
+
+  m.texcoords.clear();
+  ASSERT_TRUE(litbake::write_mesh(path, m, {}));
+  ASSERT_TRUE(loader.LoadBinaryFromFile(&model, &err, &warn, path)) << err;
+  EXPECT_FALSE(model.meshes.at(0).primitives.at(0).attributes.count("TEXCOORD_0"));
+}
+
 TEST(Gltf, FailedWriteLeavesNothing) {
   const litbake::test::TestDir scratch("gltf-fail");
   const std::filesystem::path dir = scratch.path / "absent";
