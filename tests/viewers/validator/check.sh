@@ -49,6 +49,15 @@ if [ -d "$models" ]; then
   bake morph "$models/glTF-Sample-Models/AnimatedMorphCube-glTF/AnimatedMorphCube.gltf" glb
   bake morph-flat "$models/glTF-Sample-Models/AnimatedMorphCube-glTF/AnimatedMorphCube.gltf" gltf --shading flat
   bake transform "$models/textureTransform/TextureTransformTest.gltf" gltf
+  # Refined: written as a mesh of its own, without the asset.
+  bake box-refined "$models/BoxTextured-glTF/BoxTextured.gltf" glb --max-error 0.05 --max-vertices 400 \
+    --scene "$project/scenes/shiny.json"
+fi
+# An OBJ's texture coordinates as TEXCOORD_0.
+spider=/usr/share/assimp/models/OBJ/spider.obj
+if [ -f "$spider" ]; then
+  bake spider-uv "$spider" glb
+  bake spider-uv "$spider" gltf
 fi
 # Compressed copies (tests/io/compressed/README.md): written decoded.
 for f in "$project"/tests/io/compressed/*.glb; do
