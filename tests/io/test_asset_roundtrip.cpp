@@ -370,28 +370,28 @@ TEST(AssetRoundTrip, AnotherFormatSaysWhatItDoesNotKeep) {
     for (const Warning& w : report.warnings) texts.push_back(w.message);
     return texts;
   };
-  using V = std::vector<std::string>;
-  EXPECT_EQ(warnings("in.ply", "a.obj"),
-            V{"OBJ output does not keep from the input: the vertex properties quality, the face properties flags and "
-              "1 comment"});
-  EXPECT_EQ(warnings("in.ply", "a.glb"),
-            V{"GLB output does not keep from the input: the vertex properties quality, the face properties flags and "
-              "1 comment"});
-  EXPECT_EQ(warnings("in.ply", "a.om"),
-            V{".om output does not keep from the input: the vertex properties quality s t, the face properties flags "
-              "and 1 comment"});
-  EXPECT_TRUE(warnings("in.ply", "b.ply").empty());
-  EXPECT_EQ(warnings("in.obj", "c.ply"),
-            V{"PLY output does not keep from the input: 2 g and o lines (groups, objects), 1 s line (a smoothing "
-              "group), 1 usemtl line (a material use) and the material library m.mtl"});
-  EXPECT_EQ(warnings("in.obj", "c.glb"),
-            V{"GLB output does not keep from the input: 2 g and o lines (groups, objects), 1 s line (a smoothing "
-              "group), 1 usemtl line (a material use) and the material library m.mtl"});
-  EXPECT_EQ(warnings("in.obj", "c.om"),
-            V{".om output does not keep from the input: 2 g and o lines (groups, objects), 1 s line (a smoothing "
-              "group), 1 usemtl line (a material use), the material library m.mtl and 3 vt records (texture "
-              "coordinates)"});
-  EXPECT_TRUE(warnings("in.obj", "d.obj").empty());
+  const std::string ply = "the vertex properties quality", faces = ", the face properties flags and 1 comment";
+  const std::string obj = "2 g and o lines (groups, objects), 1 s line (a smoothing group), 1 usemtl line (a material "
+                          "use)";
+  const struct {
+    const char *in, *out, *format;
+    std::string lost;  // "": no warning
+  } cases[] = {
+      {"in.ply", "a.obj", "OBJ", ply + faces},
+      {"in.ply", "a.glb", "GLB", ply + faces},
+      {"in.ply", "a.om", ".om", ply + " s t" + faces},
+      {"in.ply", "b.ply", "PLY", ""},
+      {"in.obj", "c.ply", "PLY", obj + " and the material library m.mtl"},
+      {"in.obj", "c.glb", "GLB", obj + " and the material library m.mtl"},
+      {"in.obj", "c.om", ".om", obj + ", the material library m.mtl and 3 vt records (texture coordinates)"},
+      {"in.obj", "d.obj", "OBJ", ""},
+  };
+  for (const auto& c : cases) {
+    const std::vector<std::string> want =
+        c.lost.empty() ? std::vector<std::string>{}
+                       : std::vector<std::string>{std::string(c.format) + " output does not keep from the input: " + c.lost};
+    EXPECT_EQ(warnings(c.in, c.out), want) << c.in << " -> " << c.out;
+  }
 }
 
 // The library beside the output never replaces one the bake reads.
