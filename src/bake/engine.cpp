@@ -487,14 +487,12 @@ void start_surface(const Pass& p, const BakedMesh& baked, SurfaceStages& s) {
   surface.back = baked.back.empty() ? nullptr : baked.back.data();
   surface.faces_per_side = baked.faces_per_side;
   s.options.density = p.opt.error_density;
-  s.options.unit_area = p.engine.sample_unit_area > 0.0
-                            ? p.engine.sample_unit_area
-                            : mean_triangle_area(surface.positions, surface.triangles, surface.triangle_count);
   s.options.quantized = p.opt.write.colors == ColorType::uchar;
   s.options.shade = p.shade_options;
   s.options.rays = p.opt.rays;
   s.samples = surface_samples(surface.positions, surface.triangles, surface.triangle_count, s.options.density,
-                              s.options.unit_area);
+                              p.engine.sample_unit_area);
+  s.options.unit_area = s.samples.unit;
 }
 
 // The truth at the samples, its progress reported to `progress`.

@@ -105,7 +105,8 @@ struct EngineOptions {
   // which the fit and error stages light from and leave this pass's truth in.
   TruthCache* truth_cache = nullptr;
   // The area the error density counts per (SurfaceErrorOptions::unit_area);
-  // 0: the pass's own mean triangle area. Refinement gives its input's.
+  // 0: the pass's own mean triangle area. Refinement gives its first pass's
+  // (the input's) to the passes after it.
   double sample_unit_area = 0.0;
 };
 

@@ -245,7 +245,7 @@ Status write_gltf(const std::string& path, const BakedMesh& mesh, const WriteOpt
   if (opt.normals && !mesh.normals.empty()) add_normals(m, mesh, prim);
   add_colors(m, mesh, opt.colors, prim);
   if (!mesh.ao.empty()) add_ao(m, mesh, prim);
-  if (mesh.texcoords.size() == 2 * mesh.vertex_count() && mesh.vertex_count() > 0) add_texcoords(m, mesh, prim);
+  if (!mesh.texcoords.empty()) add_texcoords(m, mesh, prim);
   add_indices(m, mesh, prim);
   add_unlit_material(m, !mesh.faces_per_side);
   prim.material = 0;

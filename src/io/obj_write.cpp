@@ -278,8 +278,6 @@ void write_faces(Out& o, const BakedMesh& m, const FaceRefs& r) {
 
 Status write_obj(const std::string& path, const BakedMesh& m, const WriteOptions& opt) {
   if (Status s = detail::check_baked_arrays(m); !s) return s;
-  if (!m.texcoords.empty() && m.texcoords.size() != 2 * m.vertex_count())
-    return Status::error("internal: texture coordinate array does not match the vertices");
   FaceRefs refs;
   refs.asset = detail::fits_obj_asset(m);
   refs.baked_normals = opt.normals && !m.normals.empty();

@@ -261,8 +261,6 @@ const PlyAsset* fitting_asset(const BakedMesh& m) {
 
 Status write_ply(const std::string& path, const BakedMesh& m, const WriteOptions& opt) {
   if (Status s = detail::check_baked_arrays(m); !s) return s;
-  if (!m.texcoords.empty() && m.texcoords.size() != 2 * m.vertex_count())
-    return Status::error("internal: texture coordinate array does not match the vertices");
   PlyLayout layout;
   layout.ascii = opt.ascii;
   layout.normals = opt.normals && !m.normals.empty();

@@ -29,6 +29,8 @@ inline Status check_baked_arrays(const BakedMesh& m) {
   if (m.colors.size() != 4 * nv) return Status::error("internal: colour array does not match the vertices");
   if (!m.normals.empty() && m.normals.size() != 3 * nv) return Status::error("internal: normal array mismatch");
   if (!m.ao.empty() && m.ao.size() != nv) return Status::error("internal: ao array mismatch");
+  if (!m.texcoords.empty() && m.texcoords.size() != 2 * nv)
+    return Status::error("internal: texture coordinate array does not match the vertices");
   return Status::success();
 }
 

@@ -295,12 +295,13 @@ namespace {
 // with: its writer cannot place the asset's parts (an OBJ's groups and
 // material uses by triangle, a glTF's primitives by vertex), so the output is
 // written as a mesh of its own, and a warning says so.
-void drop_asset_of_refined(const RefineReport& refine, BakeResult& out) {
-  if (refine.vertices_added == 0 || !out.mesh.asset) return;
+void drop_asset_of_refined(BakeResult& out) {
+  const std::size_t added = out.report.refine ? out.report.refine->vertices_added : 0;
+  if (added == 0 || !out.mesh.asset) return;
   const SourceAsset& asset = *out.mesh.asset;
   const FormatInfo* format = format_named(asset.format);
   const std::string held = asset.lost_in("");
-  out.report.warnings.push_back("refinement added " + std::to_string(refine.vertices_added) +
+  out.report.warnings.push_back("refinement added " + std::to_string(added) +
                                 " vertices, so the output is a mesh of its own: it does not keep what the input's " +
                                 std::string(format ? format->name : asset.format) + " file holds beyond the mesh" +
                                 (held.empty() ? std::string() : " (" + held + ")"));
@@ -344,10 +345,6 @@ Status refine_and_bake(const Mesh& mesh, const PreparedLighting& lighting, const
   TruthCache truth;
   detail::EngineOptions engine;
   engine.truth_cache = &truth;
-  // Every pass samples in the input's unit, so a triangle left whole keeps
-  // its grid, and with it its samples' truth.
-  engine.sample_unit_area =
-      mean_triangle_area(state.mesh.positions.data(), state.mesh.triangles.data(), state.mesh.triangle_count());
   RefineReport refine;
   std::vector<float> errors;
   std::vector<BakeStages> pass_stages;
@@ -360,6 +357,9 @@ Status refine_and_bake(const Mesh& mesh, const PreparedLighting& lighting, const
     if (Status s = detail::bake_pass(detail::input_of(state.mesh), lighting, inner, engine, out, &errors); !s) return s;
     last_bake_s = detail::seconds_since(t1);
     pass_stages.push_back(out.report.stages);
+    // Every pass samples in the first's unit, the input's mean triangle
+    // area, so a triangle left whole keeps its grid and its samples' truth.
+    if (refine.passes == 0) engine.sample_unit_area = out.report.error_unit_area;
     ++refine.passes;
     progress.at(std::uint64_t(std::count_if(errors.begin(), errors.end(), [&](float e) { return e <= opt.max_error; })));
     const RefinePass pass = refine_pass(state, errors, opt.max_error, opt.max_vertices);
@@ -373,7 +373,7 @@ Status refine_and_bake(const Mesh& mesh, const PreparedLighting& lighting, const
   refine.samples_lit = truth.counts().lit;
   refine.samples_kept = truth.counts().kept;
   report_refinement(mesh, stats, file_normals_used, state, errors, opt.max_error, refine, out.report);
-  drop_asset_of_refined(*out.report.refine, out);
+  drop_asset_of_refined(out);
   out.report.pass_stages = std::move(pass_stages);
   out.report.stages.refine = detail::seconds_since(t0) - last_bake_s;
   return Status::success();

@@ -212,9 +212,9 @@ namespace {
 
 // Each triangle's area, and its grid's k: about sqrt(density) for a
 // triangle of the unit area (`unit_area`, or the mean where that is 0),
-// more for larger ones, from 1 to 4096.
-void sample_grids(const float* positions, const std::uint32_t* triangles, std::size_t triangle_count, double density,
-                  double unit_area, std::vector<double>& area, std::vector<std::uint32_t>& k) {
+// more for larger ones, from 1 to 4096. Returns the unit.
+double sample_grids(const float* positions, const std::uint32_t* triangles, std::size_t triangle_count,
+                    double density, double unit_area, std::vector<double>& area, std::vector<std::uint32_t>& k) {
   area.assign(triangle_count, 0.0);
   double total = 0.0;
   for (std::size_t t = 0; t < triangle_count; ++t) total += area[t] = triangle_area(positions, triangles + 3 * t);
@@ -227,14 +227,15 @@ void sample_grids(const float* positions, const std::uint32_t* triangles, std::s
         unit > 0.0 ? std::ceil(std::sqrt(std::max(density, 0.0) * area[t] / unit) * (1.0 - 1e-5)) : 1.0;
     k[t] = std::uint32_t(std::clamp(want, 1.0, 4096.0));
   }
+  return unit;
 }
 
 }  // namespace
 
 double mean_triangle_area(const float* positions, const std::uint32_t* triangles, std::size_t triangle_count) {
-  double total = 0.0;
-  for (std::size_t t = 0; t < triangle_count; ++t) total += triangle_area(positions, triangles + 3 * t);
-  return triangle_count ? total / double(triangle_count) : 0.0;
+  std::vector<double> area;
+  std::vector<std::uint32_t> k;
+  return sample_grids(positions, triangles, triangle_count, 1.0, 0.0, area, k);
 }
 
 std::uint64_t surface_sample_count(const float* positions, const std::uint32_t* triangles, std::size_t triangle_count,
@@ -251,7 +252,7 @@ SurfaceSamples surface_samples(const float* positions, const std::uint32_t* tria
                                double density, double unit_area) {
   SurfaceSamples out;
   std::vector<double> area;
-  sample_grids(positions, triangles, triangle_count, density, unit_area, area, out.k);
+  out.unit = sample_grids(positions, triangles, triangle_count, density, unit_area, area, out.k);
   std::size_t count = 0;
   for (std::uint32_t k : out.k) count += std::size_t(k) * k;
   out.triangle.resize(3 * count);

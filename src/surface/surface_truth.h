@@ -22,6 +22,7 @@ struct SurfaceSamples {
   std::vector<float> bary;              // 2 per sample: (b1, b2); b0 = 1 - b1 - b2
   std::vector<double> weight;           // per sample: the area it stands for
   std::vector<std::uint32_t> k;         // per triangle: its grid's k (>= 1)
+  double unit = 0.0;                    // the area the density counted per (SurfaceErrorOptions::unit_area)
 };
 
 // The stratified sample points of the triangles (positions 3 per vertex),
@@ -34,9 +35,8 @@ SurfaceSamples surface_samples(const float* positions, const std::uint32_t* tria
 std::uint64_t surface_sample_count(const float* positions, const std::uint32_t* triangles, std::size_t triangle_count,
                                    double density, double unit_area = 0.0);
 
-// The triangles' mean area, the unit the samples' density counts in by
-// default, summed in triangle order as surface_samples sums it (so that a
-// unit area taken from it gives the same grids bit for bit).
+// The triangles' mean area: the unit surface_samples counts the density in
+// by default (the same sum, so a unit taken from it gives the same grids).
 double mean_triangle_area(const float* positions, const std::uint32_t* triangles, std::size_t triangle_count);
 
 // The samples the truth lights per block (its memory: each block's gather

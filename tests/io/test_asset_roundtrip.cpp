@@ -323,8 +323,8 @@ TEST(AssetRoundTrip, ARefinedMeshIsWrittenAsAMeshOfItsOwnWithAWarning) {
   if (!shared.empty() && fs::exists(shared)) cases.push_back({shared, d / "regr01.obj", "OBJ file holds beyond the mesh"});
   if (cases.empty()) GTEST_SKIP() << "neither " << box << " nor ../shared/meshes/assimp/OBJ/regr01.obj is present";
   for (const Case& c : cases) {
-    const std::size_t input_triangles = load_ok(c.input, true).triangle_count();
-    opt.max_vertices = load_ok(c.input, true).vertex_count() + 300;  // room for 300 more
+    const Mesh input = load_ok(c.input, true);
+    opt.max_vertices = input.vertex_count() + 300;  // room for 300 more
     BakeReport report;
     std::string failed;
     const Status s = bake_file(c.input, c.output, scene, opt, report, failed);
@@ -342,7 +342,7 @@ TEST(AssetRoundTrip, ARefinedMeshIsWrittenAsAMeshOfItsOwnWithAWarning) {
     const Mesh out = load_ok(c.output);
     EXPECT_EQ(out.triangle_count(), report.counts.output_faces) << c.output;
     EXPECT_EQ(out.vertex_count(), report.counts.output_vertices) << c.output;
-    EXPECT_GT(out.triangle_count(), input_triangles) << c.output;
+    EXPECT_GT(out.triangle_count(), input.triangle_count()) << c.output;
     if (fs::path(c.output).extension() == ".obj") EXPECT_TRUE(statements(c.output, "usemtl").empty());
   }
 }
