@@ -13,6 +13,7 @@
 #include <sys/mman.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <fstream>
@@ -94,9 +95,27 @@ TEST(ReaderMemory, AnEstimateIsBackedOnlyWhereWrittenAndAnExactRoomBeforeItIsWri
   v.reserve(n);
   const Pages room = whole_pages(v.data() + v.size(), (v.capacity() - v.size()) * sizeof(float));
   ASSERT_GT(room.count, 16000u);
-  const std::size_t before = resident(room.first, room.count);
+  // The room's 2 MiB pages in which some 4 KiB page is resident before the
+  // call (the allocator's header or the three values): the kernel may make
+  // any of those a huge page of its own accord once it is advised
+  // (khugepaged collapses a 2 MiB page holding as few as one resident page,
+  // Documentation/admin-guide/mm/transhuge.rst, max_ptes_none), so only the
+  // others are read.
+  const std::uintptr_t page = page_size();
+  const std::uintptr_t first_block = room.first & ~std::uintptr_t(litbake::detail::kHugePage - 1);
+  const std::uintptr_t end = room.first + room.count * page;
+  std::vector<Pages> untouched;
+  for (std::uintptr_t b = first_block; b < end; b += litbake::detail::kHugePage) {
+    const std::uintptr_t lo = std::max(b, room.first);
+    const std::uintptr_t hi = std::min(b + litbake::detail::kHugePage, end);
+    const Pages block{lo, std::size_t((hi - lo) / page)};
+    if (resident(block.first, block.count) == 0) untouched.push_back(block);
+  }
+  ASSERT_GE(untouched.size(), 30u) << "64 MiB of room is 32 pages of 2 MiB, at most two of them touched";
   litbake::detail::reserve_huge_estimate(v, n);
-  EXPECT_EQ(resident(room.first, room.count), before) << "an estimate backs nothing before it is written";
+  for (const Pages& block : untouched)
+    EXPECT_EQ(resident(block.first, block.count), 0u)
+        << "an estimate backs nothing before it is written (the 2 MiB page at " << block.first << ")";
   litbake::detail::reserve_huge(v, n);
   if (!kernel_prefaults()) GTEST_SKIP() << "the kernel does not prefault (MADV_POPULATE_WRITE)";
   EXPECT_EQ(resident(room.first, room.count), room.count) << "the room a reader fills is backed before it writes";
