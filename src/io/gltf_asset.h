@@ -66,6 +66,10 @@ struct GltfAsset final : SourceAsset {
   std::vector<GltfImage> images;                   // per images[i]
   std::vector<GltfPlacement> placements;           // in the order their vertices lie in the Mesh
   std::vector<std::string> read_files;             // as Mesh::read_files: no output may replace one
+  // The buffer views of KHR_draco_mesh_compression bitstreams the reader
+  // decoded: `document` names them no more, and the writer leaves them out
+  // where nothing else names them.
+  std::vector<std::size_t> decoded_views;
   // What an output of another format does not keep (SourceAsset::lost_in;
   // io/gltf_features.cpp): "" for glTF and GLB.
   std::string lost_in(std::string_view format_id) const override;

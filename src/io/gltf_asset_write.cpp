@@ -6,7 +6,8 @@
 //      base64 data URI), every buffer view moved onto it;
 //   2. images named by files: embedded as buffer views in a .glb, copied
 //      beside a .gltf as "<output stem>_<file name>" (a file the bake reads
-//      is never replaced); data URIs and buffer-view images stay as they are;
+//      is never replaced); images in data URIs embedded as buffer views in a
+//      .glb and left as they are in a .gltf; buffer-view images as they are;
 //   3. each lit primitive (gltf_asset.h) rewritten as TRIANGLES over the
 //      output vertices of its triangles: its attributes and morph targets
 //      kept (the same accessors where the output vertices are its own
@@ -21,8 +22,15 @@
 //      is OpenGL's lit colour x texel (GL_MODULATE; docs/textures.md); the
 //      base colour texture kept (TextureMode::keep) or removed; single-sided
 //      where every face is written once per side (BakedMesh::faces_per_side).
+//   5. what the bake replaced taken out (prune_replaced): the accessors the
+//      input's lit primitives named and nothing names any more (their old
+//      COLOR_0, indices and gathered attributes), the buffer views only
+//      those named or that held the Draco data the reader decoded, and the
+//      bytes no buffer view covers (an EXT_meshopt_compression buffer's), so
+//      that baking a baked file again writes a file of the same size.
 // Everything else (scenes, nodes, cameras, skins, animations, samplers,
-// textures, extensions and extras) is written as the input holds it.
+// textures, extensions and extras, and what the input itself left unnamed)
+// is written as the input holds it.
 #include <litbake/gltf.h>
 #include <litbake/version.h>
 
@@ -42,6 +50,7 @@
 #include <map>
 #include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace litbake::detail {
@@ -162,7 +171,12 @@ void place_images(Output& out, const std::string& path, bool binary) {
   json& images = out.doc["images"];
   for (std::size_t i = 0; i < images.size() && i < out.asset.images.size(); ++i) {
     const GltfImage& image = out.asset.images[i];
-    if (image.file.empty() || !image.bytes) continue;  // data URIs and buffer views stay; unread files stay named
+    if (!image.bytes) continue;  // unread files stay named
+    // A buffer-view image stays, and a data URI in a .gltf; a .glb holds
+    // its images in its buffer (the Khronos validator warns of a data URI
+    // in a GLB, DATA_URI_GLB).
+    const bool data_uri = image.file.empty() && images[i].contains("uri");
+    if (image.file.empty() && !(binary && data_uri)) continue;
     if (!binary) {
       images[i]["uri"] = copy_image(out, path, i);
       continue;
@@ -517,6 +531,167 @@ void write_materials(Output& out) {
   drop_unused_extension(out.doc, "KHR_materials_emissive_strength");
 }
 
+// ---- 5. what the bake replaced ----
+
+// Extensions whose objects name no accessor or buffer view, or name them
+// only where accessor_refs and view_refs look: a document that uses another
+// (extensionsUsed) is written with nothing taken out, as its objects may name
+// accessors or views where litbake does not know to look.
+bool names_indices_known(const std::string& e) {
+  const auto starts = [&](const char* prefix) { return e.rfind(prefix, 0) == 0; };
+  return starts("KHR_materials_") || starts("KHR_texture_") || starts("EXT_texture_") ||
+         e == "KHR_lights_punctual" || e == "KHR_mesh_quantization" || e == "KHR_draco_mesh_compression" ||
+         e == "EXT_mesh_gpu_instancing" || e == "KHR_xmp_json_ld" || e == "KHR_animation_pointer";
+}
+
+// Calls f on every value of `doc` that names an accessor (glTF 2.0 spec:
+// a primitive's attributes, indices and morph targets, a skin's
+// inverseBindMatrices, an animation sampler's input and output;
+// EXT_mesh_gpu_instancing's attributes). `Json` is json or const json.
+template <class Json, class F>
+void accessor_refs(Json& doc, F&& f) {
+  const auto each_value = [&](auto& object) {
+    if (object.is_object())
+      for (auto& [name, value] : object.items()) f(value);
+  };
+  const auto key = [&](auto& object, const char* name) {
+    if (object.is_object() && object.contains(name)) f(object[name]);
+  };
+  if (doc.contains("meshes"))
+    for (auto& mesh : doc["meshes"])
+      if (mesh.contains("primitives"))
+        for (auto& prim : mesh["primitives"]) {
+          if (prim.contains("attributes")) each_value(prim["attributes"]);
+          key(prim, "indices");
+          if (prim.contains("targets"))
+            for (auto& target : prim["targets"]) each_value(target);
+        }
+  if (doc.contains("skins"))
+    for (auto& skin : doc["skins"]) key(skin, "inverseBindMatrices");
+  if (doc.contains("animations"))
+    for (auto& animation : doc["animations"])
+      if (animation.contains("samplers"))
+        for (auto& sampler : animation["samplers"]) key(sampler, "input"), key(sampler, "output");
+  if (doc.contains("nodes"))
+    for (auto& node : doc["nodes"])
+      if (node.contains("extensions") && node["extensions"].contains("EXT_mesh_gpu_instancing") &&
+          node["extensions"]["EXT_mesh_gpu_instancing"].contains("attributes"))
+        each_value(node["extensions"]["EXT_mesh_gpu_instancing"]["attributes"]);
+}
+
+// Calls f on every value of `doc` that names a buffer view: an accessor's
+// bufferView and its sparse indices' and values', an image's, a
+// KHR_draco_mesh_compression primitive's.
+template <class Json, class F>
+void view_refs(Json& doc, F&& f) {
+  const auto key = [&](auto& object, const char* name) {
+    if (object.is_object() && object.contains(name)) f(object[name]);
+  };
+  if (doc.contains("accessors"))
+    for (auto& a : doc["accessors"]) {
+      key(a, "bufferView");
+      if (a.contains("sparse")) {
+        if (a["sparse"].contains("indices")) key(a["sparse"]["indices"], "bufferView");
+        if (a["sparse"].contains("values")) key(a["sparse"]["values"], "bufferView");
+      }
+    }
+  if (doc.contains("images"))
+    for (auto& image : doc["images"]) key(image, "bufferView");
+  if (doc.contains("meshes"))
+    for (auto& mesh : doc["meshes"])
+      if (mesh.contains("primitives"))
+        for (auto& prim : mesh["primitives"])
+          if (prim.contains("extensions") && prim["extensions"].contains("KHR_draco_mesh_compression"))
+            key(prim["extensions"]["KHR_draco_mesh_compression"], "bufferView");
+}
+
+// The object a reference names, or `count` for none of the `count` (the
+// reader checked every reference; one the writer made may be a signed json
+// number).
+std::size_t referenced(const json& v, std::size_t count) {
+  if (!v.is_number_integer() || v.get<std::int64_t>() < 0) return count;
+  return std::min(std::size_t(v.get<std::int64_t>()), count);
+}
+
+// Which of `count` objects the references name.
+template <class Refs>
+std::vector<char> named(std::size_t count, Refs&& refs) {
+  std::vector<char> used(count + 1, 0);
+  refs([&](const json& v) { used[referenced(v, count)] = 1; });
+  used.pop_back();
+  return used;
+}
+
+// Takes out of `array` the objects `drop` marks and renumbers the
+// references (`refs` over the output document) to the ones kept.
+template <class Refs>
+void take_out(json& array, const std::vector<char>& drop, Refs&& refs) {
+  std::vector<std::size_t> index(drop.size());
+  json kept = json::array();
+  for (std::size_t i = 0; i < drop.size(); ++i) {
+    index[i] = kept.size();
+    if (!drop[i]) kept.push_back(std::move(array[i]));
+  }
+  array = std::move(kept);
+  refs([&](json& v) {
+    if (const std::size_t i = referenced(v, index.size()); i < index.size()) v = index[i];
+  });
+}
+
+// The buffer's bytes that no buffer view covers taken out, the views moved
+// down onto what is left, each keeping its offset modulo 4 (an accessor's
+// offset is a multiple of its component size, at most 4).
+void take_out_uncovered_bytes(Output& out) {
+  json& views = out.doc["bufferViews"];
+  struct Range {
+    std::size_t begin, end, view;
+  };
+  std::vector<Range> ranges;
+  for (std::size_t i = 0; i < views.size(); ++i) {
+    const std::size_t begin = views[i].value("byteOffset", std::size_t(0));
+    ranges.push_back({begin, begin + views[i]["byteLength"].get<std::size_t>(), i});
+  }
+  std::sort(ranges.begin(), ranges.end(), [](const Range& a, const Range& b) { return a.begin < b.begin; });
+  std::size_t cursor = 0;
+  for (std::size_t i = 0; i < ranges.size();) {
+    // One run of overlapping views, [begin, end), moved to `to`.
+    const std::size_t begin = ranges[i].begin;
+    std::size_t end = ranges[i].end, j = i + 1;
+    for (; j < ranges.size() && ranges[j].begin < end; ++j) end = std::max(end, ranges[j].end);
+    const std::size_t to = cursor + (begin - cursor) % 4;
+    if (to != begin) std::memmove(out.bin.data() + to, out.bin.data() + begin, end - begin);
+    for (std::size_t k = i; k < j; ++k) views[ranges[k].view]["byteOffset"] = to + (ranges[k].begin - begin);
+    cursor = to + (end - begin);
+    i = j;
+  }
+  out.bin.resize(cursor);
+}
+
+// Step 5 (the file's header): nothing where the document uses an extension
+// names_indices_known does not list.
+void prune_replaced(Output& out) {
+  if (out.doc.contains("extensionsUsed"))
+    for (const json& e : out.doc["extensionsUsed"])
+      if (!e.is_string() || !names_indices_known(e.get<std::string>())) return;
+  const json& in = out.asset.document;
+  const std::size_t accessors = out.doc["accessors"].size();
+  const std::vector<char> accessor_in = named(accessors, [&](auto f) { accessor_refs(in, f); });
+  const std::vector<char> accessor_out = named(accessors, [&](auto f) { accessor_refs(std::as_const(out.doc), f); });
+  std::vector<char> drop(accessors, 0);
+  for (std::size_t i = 0; i < accessors; ++i) drop[i] = accessor_in[i] && !accessor_out[i];
+  take_out(out.doc["accessors"], drop, [&](auto f) { accessor_refs(out.doc, f); });
+
+  const std::size_t views = out.doc["bufferViews"].size();
+  std::vector<char> view_in = named(views, [&](auto f) { view_refs(in, f); });
+  for (std::size_t v : out.asset.decoded_views)
+    if (v < views) view_in[v] = 1;
+  const std::vector<char> view_out = named(views, [&](auto f) { view_refs(std::as_const(out.doc), f); });
+  drop.assign(views, 0);
+  for (std::size_t i = 0; i < views; ++i) drop[i] = view_in[i] && !view_out[i];
+  take_out(out.doc["bufferViews"], drop, [&](auto f) { view_refs(out.doc, f); });
+  take_out_uncovered_bytes(out);
+}
+
 // ---- the file ----
 
 std::string base64(const std::vector<unsigned char>& b) {
@@ -561,6 +736,7 @@ Status write_gltf_asset(const std::string& path, const BakedMesh& mesh, const Gl
     place_images(out, path, binary);
     write_placements(out);
     write_materials(out);
+    prune_replaced(out);
     text = file_json(out, binary);
     bin = std::move(out.bin);
   } catch (const Failure& f) {

@@ -1783,6 +1783,7 @@ struct Parsed {
   BufferFiles files;
   std::vector<GltfImage> images;
   tinygltf::Model model;
+  std::vector<std::size_t> decoded_views;  // GltfAsset::decoded_views
 };
 
 // Removes extension `name` from `object`'s extensions (and the extensions
@@ -1877,6 +1878,7 @@ void parse_file(const std::string& path, Parsed& p, Warnings& warnings, const Lo
       !why.empty())
     reject(why);
   match_decoded(compressed, p.model, p.root);
+  for (const detail::DracoPrimitive& d : compressed.draco) p.decoded_views.push_back(d.view);
 }
 
 // Plans the placed meshes and refuses more than the limits allow; sets
@@ -2001,6 +2003,7 @@ void read_mesh(const std::string& path, Mesh& out, Warnings& warnings, const Loa
   for (std::size_t i = 0; i < model.buffers.size(); ++i) asset->buffers[i] = std::move(p.model.buffers[i].data);
   asset->images = std::move(p.images);
   asset->document = std::move(p.root);
+  asset->decoded_views = std::move(p.decoded_views);
   m.asset = std::move(asset);
   out = std::move(m);
 }

@@ -20,6 +20,8 @@
 
 #include <tiny_gltf.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -236,6 +238,23 @@ TEST(GltfAsset, ImagesCopiedBesideGltfAndEmbeddedInGlb) {
   EXPECT_EQ(b.images[0].mimeType, "image/png");
   ASSERT_GE(b.images[0].bufferView, 0);
   EXPECT_EQ(b.bufferViews[std::size_t(b.images[0].bufferView)].byteLength, 2433u);  // the PNG's size
+  // The same image in a data URI: kept as it is in a .gltf, embedded in a .glb.
+  const std::string embedded = kModels + "BoxTextured-glTF-Embedded/BoxTextured.gltf";
+  if (!fs::exists(embedded)) GTEST_SKIP() << "no " << embedded;
+  ASSERT_TRUE(bake(embedded, d / "embedded.gltf", report).ok);
+  const json eg = json::parse(litbake::test::slurp(d / "embedded.gltf"));  // tinygltf keeps no data URI
+  ASSERT_EQ(eg["images"].size(), 1u);
+  EXPECT_EQ(eg["images"][0]["uri"].get<std::string>().rfind("data:image/png;base64,", 0), 0u);
+  ASSERT_TRUE(bake(embedded, d / "embedded.glb", report).ok);
+  const tinygltf::Model eb = read_model(d / "embedded.glb");
+  ASSERT_EQ(eb.images.size(), 1u);
+  EXPECT_TRUE(eb.images[0].uri.empty());
+  EXPECT_EQ(eb.images[0].mimeType, "image/png");
+  ASSERT_GE(eb.images[0].bufferView, 0);
+  const tinygltf::BufferView& v = eb.bufferViews[std::size_t(eb.images[0].bufferView)];
+  const std::vector<unsigned char>& bin = eb.buffers[std::size_t(v.buffer)].data;
+  EXPECT_EQ(std::string(bin.begin() + std::ptrdiff_t(v.byteOffset), bin.begin() + std::ptrdiff_t(v.byteOffset + v.byteLength)),
+            litbake::test::slurp(kModels + "BoxTextured-glTF/CesiumLogoFlat.png"));
 }
 
 // One textured triangle facing +z, base colour factor `factor` (linear),
@@ -531,6 +550,147 @@ TEST(GltfAsset, CompressedInputIsWrittenDecoded) {
       for (int k = 0; k < 2 && !a.texcoords.empty(); ++k) differ += a.texcoords[2 * va + k] != b.texcoords[2 * vb + k];
     }
     EXPECT_EQ(differ, 0u);
+  }
+}
+
+// Which accessors and buffer views of a model something names, walked from
+// the glTF 2.0 spec's references: primitives' attributes, indices and morph
+// targets, skins' inverseBindMatrices and animation samplers' input and
+// output; accessors' buffer views and their sparse ones, images' buffer views.
+struct Named {
+  std::vector<char> accessors, views;
+};
+Named named_in(const tinygltf::Model& m) {
+  Named n{std::vector<char>(m.accessors.size(), 0), std::vector<char>(m.bufferViews.size(), 0)};
+  const auto accessor = [&](int i) {
+    if (i >= 0 && std::size_t(i) < n.accessors.size()) n.accessors[std::size_t(i)] = 1;
+  };
+  const auto view = [&](int i) {
+    if (i >= 0 && std::size_t(i) < n.views.size()) n.views[std::size_t(i)] = 1;
+  };
+  for (const tinygltf::Mesh& mesh : m.meshes)
+    for (const tinygltf::Primitive& p : mesh.primitives) {
+      for (const auto& [name, a] : p.attributes) accessor(a);
+      accessor(p.indices);
+      for (const auto& target : p.targets)
+        for (const auto& [name, a] : target) accessor(a);
+    }
+  for (const tinygltf::Skin& skin : m.skins) accessor(skin.inverseBindMatrices);
+  for (const tinygltf::Animation& a : m.animations)
+    for (const tinygltf::AnimationSampler& s : a.samplers) accessor(s.input), accessor(s.output);
+  for (const tinygltf::Accessor& a : m.accessors) {
+    view(a.bufferView);
+    if (a.sparse.isSparse) view(a.sparse.indices.bufferView), view(a.sparse.values.bufferView);
+  }
+  for (const tinygltf::Image& image : m.images) view(image.bufferView);
+  return n;
+}
+
+std::size_t unnamed(const std::vector<char>& named) { return std::size_t(std::count(named.begin(), named.end(), 0)); }
+
+// The bytes the buffer views cover, counted with up to 3 bytes of padding
+// before each (views 4-byte aligned): a bound on a buffer that holds only them.
+std::size_t view_bytes(const tinygltf::Model& m) {
+  std::size_t n = 0;
+  for (const tinygltf::BufferView& v : m.bufferViews) n += v.byteLength + 3;
+  return n;
+}
+
+struct Rebake {
+  const char* file;  // under kModels, or the project's tests/io/compressed
+  litbake::Shading shading;
+};
+
+class GltfRebake : public ::testing::TestWithParam<Rebake> {};
+
+// A bake replaces the lit primitives' COLOR_0 and indices (and, where flat
+// shading splits vertices, gathers their attributes into new accessors):
+// the output names every accessor and buffer view it holds, and its one
+// buffer holds only what they cover, so that baking the baked file again
+// writes the same counts and the same buffer length.
+TEST_P(GltfRebake, ABakeLeavesOutWhatItReplaced) {
+  const std::string file = GetParam().file;
+  const bool compressed = file.rfind("compressed/", 0) == 0;  // tinygltf here does not decode it
+  const std::string input = compressed ? litbake::test::project_path("tests/io/" + file) : kModels + file;
+  if (!fs::exists(input)) GTEST_SKIP() << "Debian's assimp test models are not installed: " << input;
+  TestDir d("gltf-rebake");
+  litbake::BakeOptions opt;
+  opt.shading = GetParam().shading;
+  if (!compressed) EXPECT_EQ(unnamed(named_in(read_model(input)).accessors), 0u) << "the input names all its own";
+  litbake::BakeReport report;
+  ASSERT_TRUE(bake(input, d / "once.glb", report, opt).ok);
+  ASSERT_TRUE(bake(d / "once.glb", d / "twice.glb", report, opt).ok);
+  const tinygltf::Model once = read_model(d / "once.glb"), twice = read_model(d / "twice.glb");
+  for (const tinygltf::Model* m : {&once, &twice}) {
+    SCOPED_TRACE(m == &once ? "baked once" : "baked twice");
+    const Named n = named_in(*m);
+    EXPECT_EQ(unnamed(n.accessors), 0u);
+    EXPECT_EQ(unnamed(n.views), 0u);  // a decoded Draco bitstream's view too
+    ASSERT_EQ(m->buffers.size(), 1u);
+    EXPECT_LE(m->buffers[0].data.size(), view_bytes(*m));
+  }
+  EXPECT_EQ(twice.accessors.size(), once.accessors.size());
+  EXPECT_EQ(twice.bufferViews.size(), once.bufferViews.size());
+  EXPECT_EQ(twice.buffers[0].data.size(), once.buffers[0].data.size());
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Assets, GltfRebake,
+    ::testing::Values(Rebake{"BoxTextured-glTF-Binary/BoxTextured.glb", litbake::Shading::smooth},
+                      Rebake{"BoxTextured-glTF/BoxTextured.gltf", litbake::Shading::flat},
+                      Rebake{"2CylinderEngine-glTF-Binary/2CylinderEngine.glb", litbake::Shading::smooth},
+                      Rebake{"2CylinderEngine-glTF-Binary/2CylinderEngine.glb", litbake::Shading::flat},
+                      Rebake{"simple_skin/simple_skin.gltf", litbake::Shading::flat},
+                      Rebake{"glTF-Sample-Models/AnimatedMorphCube-glTF/AnimatedMorphCube.gltf", litbake::Shading::flat},
+                      Rebake{"compressed/box-draco-sequential.glb", litbake::Shading::smooth},
+                      Rebake{"compressed/box-meshopt-gt.glb", litbake::Shading::smooth}),
+    [](const ::testing::TestParamInfo<Rebake>& info) {
+      std::string name = fs::path(info.param.file).stem().string();
+      name += info.param.shading == litbake::Shading::flat ? "_flat" : "_smooth";
+      for (char& c : name)
+        if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+      return name;
+    });
+
+// What the input itself leaves unnamed stays, and a document using an
+// extension the writer does not know is written with nothing left out (its
+// objects may name accessors where the writer does not look): a quad with
+// COLOR_0, an accessor nothing names, and then the same with
+// EXT_litbake_test_unknown in extensionsUsed.
+TEST(GltfAsset, OnlyWhatTheBakeReplacedIsLeftOut) {
+  for (const bool unknown : {false, true}) {
+    SCOPED_TRACE(unknown ? "an unknown extension" : "known extensions only");
+    TestDir d("gltf-asset");
+    Builder b;
+    const std::size_t pos = b.positions({0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0});
+    const std::size_t color = b.data(std::vector<float>(16, 0.5f), kFloat, "VEC4", 4);
+    const std::size_t idx = b.indices32({0, 1, 2, 0, 2, 3});
+    const std::size_t spare = b.data(std::vector<float>{7, 8, 9}, kFloat, "SCALAR", 1);
+    b.j["accessors"][spare]["name"] = "spare";
+    b.j["meshes"] = json::array(
+        {{{"primitives", json::array({{{"attributes", {{"POSITION", pos}, {"COLOR_0", color}}}, {"indices", idx}}})}}});
+    if (unknown) b.j["extensionsUsed"] = json::array({"EXT_litbake_test_unknown"});
+    const std::string input = write_gltf(b, d, "quad.gltf");
+    litbake::BakeReport report;
+    ASSERT_TRUE(bake(input, d / "out.glb", report).ok);
+    const tinygltf::Model out = read_model(d / "out.glb");
+    // 4 accessors in; COLOR_0 and the indices written anew: 6 with the old
+    // ones kept, 4 without them.
+    ASSERT_EQ(out.accessors.size(), unknown ? 6u : 4u);
+    EXPECT_EQ(out.bufferViews.size(), unknown ? 6u : 4u);
+    std::size_t spares = 0;
+    for (const tinygltf::Accessor& a : out.accessors) spares += a.name == "spare";
+    EXPECT_EQ(spares, 1u);
+    EXPECT_EQ(unnamed(named_in(out).accessors), unknown ? 3u : 1u);
+    // The spare accessor's values, read through its view after the move.
+    for (const tinygltf::Accessor& a : out.accessors)
+      if (a.name == "spare")
+        for (std::size_t i = 0; i < 3; ++i) {
+          float v;
+          const std::vector<unsigned char> e = element(out, int(&a - out.accessors.data()), i);
+          std::memcpy(&v, e.data(), 4);
+          EXPECT_EQ(v, float(7 + i));
+        }
   }
 }
 

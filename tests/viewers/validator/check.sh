@@ -1,7 +1,8 @@
 #!/bin/sh
 # ctest gltf.validator: bakes glTF inputs and litbake's own meshes to glTF
-# with the options that change what the glTF writer writes, then runs the
-# Khronos glTF-Validator (npm gltf-validator, pinned by package-lock.json)
+# with the options that change what the glTF writer writes, and some of its
+# outputs again, then runs the Khronos glTF-Validator (npm gltf-validator,
+# pinned by package-lock.json)
 # over every file written. SKIP (77) without node or npm.
 #   check.sh SOURCE_DIR WORK_DIR LITBAKE_CLI PROJECT_DIR
 set -eu
@@ -52,6 +53,13 @@ if [ -d "$models" ]; then
   # Refined: written as a mesh of its own, without the asset.
   bake box-refined "$models/BoxTextured-glTF/BoxTextured.gltf" glb --max-error 0.05 --max-vertices 400 \
     --scene "$project/scenes/shiny.json"
+fi
+# Baked files baked again: what the first bake wrote in place of the input's
+# COLOR_0 and indices is replaced in turn, and nothing is left behind.
+bake torus-glb-again "$out/torus-glb.glb" glb
+if [ -d "$models" ]; then
+  bake engine-again "$out/engine.glb" glb
+  bake engine-flat-again "$out/engine-flat.gltf" gltf --shading flat
 fi
 # An OBJ's texture coordinates as TEXCOORD_0.
 spider=/usr/share/assimp/models/OBJ/spider.obj
