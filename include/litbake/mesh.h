@@ -86,6 +86,10 @@ struct SourceAsset {
   // texture coordinates"); "" where it keeps it all.
   virtual std::string lost_in(std::string_view /*format_id*/) const { return {}; }
   std::string format;
+  // The counts of the Mesh the reader made with it: the asset describes
+  // that mesh only, and a bake of a mesh with other counts (edited since
+  // the load) is written as a mesh of its own, with a warning.
+  std::size_t vertex_count = 0, triangle_count = 0;
 };
 
 inline constexpr std::uint32_t kNoNormal = 0xffffffffu;

@@ -2,6 +2,7 @@
 // a pass (normals, rays, shade, outputs, fit, error), and the whole bake.
 #include "bake/engine.h"
 
+#include <litbake/formats.h>
 #include <litbake/options.h>
 #include <litbake/rays.h>
 #include <litbake/surface_error.h>
@@ -44,6 +45,13 @@ BakeInput input_of(const Mesh& mesh, Mesh* owned) {
   in.mesh = &mesh;
   in.owned = owned;
   return in;
+}
+
+std::string asset_not_kept(const SourceAsset& asset) {
+  const FormatInfo* format = format_named(asset.format);
+  const std::string held = asset.lost_in("");
+  return "it does not keep what the input's " + std::string(format ? format->name : asset.format) +
+         " file holds beyond the mesh" + (held.empty() ? std::string() : " (" + held + ")");
 }
 
 namespace {
@@ -695,6 +703,27 @@ std::vector<float> lit_corner_normals(const BakeInput& in, const BakeOptions& op
   return out;
 }
 
+namespace {
+
+// An asset describes the mesh its reader made (SourceAsset::vertex_count,
+// triangle_count): the bake of a mesh of `vertices` and `triangles` with
+// other counts, one edited since its load, is written as a mesh of its own,
+// and a warning says so.
+void drop_asset_of_another_mesh(std::size_t vertices, std::size_t triangles, BakeResult& out) {
+  const SourceAsset* a = out.mesh.asset.get();
+  if (!a || (a->vertex_count == vertices && a->triangle_count == triangles)) return;
+  const auto counts = [](std::size_t v, std::size_t t) {
+    return std::to_string(v) + (v == 1 ? " vertex and " : " vertices and ") + std::to_string(t) +
+           (t == 1 ? " triangle" : " triangles");
+  };
+  out.report.warnings.push_back("the mesh has " + counts(vertices, triangles) + ", not the " +
+                                counts(a->vertex_count, a->triangle_count) +
+                                " it was read with, so the output is a mesh of its own: " + asset_not_kept(*a));
+  out.mesh.asset.reset();
+}
+
+}  // namespace
+
 Status bake(const BakeInput& in, const Scene& scene, const BakeOptions& given, const EngineOptions& engine,
             BakeResult& out) {
   BakeOptions opt = given;
@@ -703,9 +732,12 @@ Status bake(const BakeInput& in, const Scene& scene, const BakeOptions& given, c
   if (Status s = light_scene(scene, opt, std::span<const float>(in.positions, 3 * in.vertex_count), lit); !s) return s;
   if (OptionError e = check_memory(in, opt, memory_available())) return Status::error(option_text(e, opt.option_style));
   const std::unique_ptr<tbb::global_control> threads = limit_threads(opt.threads);
-  if (opt.max_error == 0.0) return bake_pass(in, lit.lighting, opt, engine, out);
-  if (!in.mesh) return Status::error("refinement needs a mesh to refine");
-  return refine_and_bake(*in.mesh, lit.lighting, opt, out);
+  if (opt.max_error > 0.0 && !in.mesh) return Status::error("refinement needs a mesh to refine");
+  const std::size_t vertices = in.vertex_count, triangles = in.triangle_count();  // the outputs may take the arrays
+  const Status s = opt.max_error == 0.0 ? bake_pass(in, lit.lighting, opt, engine, out)
+                                        : refine_and_bake(*in.mesh, lit.lighting, opt, out);
+  if (s) drop_asset_of_another_mesh(vertices, triangles, out);
+  return s;
 }
 
 }  // namespace litbake::detail

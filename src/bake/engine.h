@@ -87,6 +87,11 @@ struct BakeInput {
 // The arrays of `mesh`; with `owned` (== &mesh) the outputs may take them.
 BakeInput input_of(const Mesh& mesh, Mesh* owned = nullptr);
 
+// The end of the warning of an output written as a mesh of its own, without
+// the input's asset: "it does not keep what the input's <format> file holds
+// beyond the mesh (<SourceAsset::lost_in>)".
+std::string asset_not_kept(const SourceAsset& asset);
+
 // What a driver asks of the engine beyond BakeOptions.
 struct EngineOptions {
   // Two-sided lighting. true: a vertex whose faces show both sides gets a

@@ -84,8 +84,14 @@ std::vector<NamedMaterial> gltf_materials(const nlohmann::json& root, const std:
 // "glTF features"); nothing where there is none.
 void warn_unapplied(const nlohmann::json& root, const std::vector<GltfPlacement>& placements, Warnings& warnings);
 
+// The mesh's asset where it is a GltfAsset that describes the mesh: a bake
+// of the mesh the reader made (bakes_mesh_of, io/write_shared.h), each
+// corner of a lit primitive's triangles one of that primitive's vertices;
+// else null (write_gltf writes the mesh as a mesh of its own).
+const GltfAsset* fits_gltf_asset(const BakedMesh& mesh);
+
 // Writes the asset back with the bake's colours (io/gltf_asset_write.cpp):
-// write_gltf's path for a BakedMesh whose asset is a GltfAsset.
+// write_gltf's path for a BakedMesh whose asset fits (fits_gltf_asset).
 Status write_gltf_asset(const std::string& path, const BakedMesh& mesh, const GltfAsset& asset,
                         const WriteOptions& options, bool binary);
 

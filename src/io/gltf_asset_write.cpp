@@ -39,6 +39,7 @@
 #include "base/memory.h"
 #include "io/gltf_asset.h"
 #include "io/gltf_encode.h"
+#include "io/write_shared.h"
 
 #include <glm/glm.hpp>
 
@@ -314,6 +315,11 @@ std::size_t gather(Output& out, std::size_t index, const std::vector<std::uint32
   return add_accessor(out, std::move(g));
 }
 
+// Whether mesh vertex `source` is one of the primitive's vertices.
+bool in_primitive(const GltfLitPrimitive& lp, std::uint32_t source) {
+  return source >= lp.first_vertex && source - lp.first_vertex < lp.vertices;
+}
+
 // The output vertices of one lit primitive: the triangles over them (in the
 // node's space, so a mirroring node's second and third corners swapped back),
 // and the primitive vertex each one is.
@@ -353,8 +359,7 @@ PrimitiveVertices primitive_vertices(const BakedMesh& mesh, const GltfPlacement&
       const std::uint32_t v = mesh.triangles[3 * t + std::size_t(k)];
       if (local[v] == ~0u) {
         const std::uint32_t source = mesh.source.empty() ? v : mesh.source[v];
-        if (source < lp.first_vertex || source - lp.first_vertex >= lp.vertices)
-          fail("internal: an output vertex of a primitive is not one of its vertices");
+        if (!in_primitive(lp, source)) fail("internal: an output vertex of a primitive is not one of its vertices");
         local[v] = std::uint32_t(pv.vertices.size());
         pv.vertices.push_back(v);
         pv.sources.push_back(source - lp.first_vertex);
@@ -725,6 +730,21 @@ std::string file_json(Output& out, bool binary) {
 }
 
 }  // namespace
+
+const GltfAsset* fits_gltf_asset(const BakedMesh& mesh) {
+  const auto* a = dynamic_cast<const GltfAsset*>(mesh.asset.get());
+  if (!a || !bakes_mesh_of(mesh, a->vertex_count, a->triangle_count)) return nullptr;
+  const std::size_t per_side = mesh.faces_per_side ? mesh.triangle_count() / 2 : mesh.triangle_count();
+  for (const GltfPlacement& pl : a->placements)
+    for (const GltfLitPrimitive& lp : pl.primitives)
+      for (std::size_t t = lp.first_triangle; t < lp.first_triangle + lp.triangles && t < per_side; ++t)
+        for (std::size_t side = 0; side < (mesh.faces_per_side ? 2u : 1u); ++side)
+          for (std::size_t k = 0; k < 3; ++k) {
+            const std::uint32_t v = mesh.triangles[3 * (t + side * per_side) + k];
+            if (v >= mesh.vertex_count() || !in_primitive(lp, mesh.source.empty() ? v : mesh.source[v])) return nullptr;
+          }
+  return a;
+}
 
 Status write_gltf_asset(const std::string& path, const BakedMesh& mesh, const GltfAsset& asset,
                         const WriteOptions& options, bool binary) {

@@ -9,6 +9,7 @@
 // KHR_texture_transform, KHR_materials_emissive_strength and
 // KHR_materials_pbrSpecularGlossiness's diffuse colour.
 #include "io/gltf_asset.h"
+#include "io/write_shared.h"
 
 #include <set>
 #include <string>
@@ -46,12 +47,6 @@ std::string unapplied(const std::string& name) {
   return name;
 }
 
-std::string joined(const std::vector<std::string>& words) {
-  std::string s;
-  for (const std::string& w : words) s += (s.empty() ? "" : ", ") + w;
-  return s;
-}
-
 std::string counted(std::size_t n, const char* one, const char* many) {
   return std::to_string(n) + " " + (n == 1 ? one : many);
 }
@@ -75,7 +70,7 @@ void warn_unapplied(const json& root, const std::vector<GltfPlacement>& placemen
   if (const std::size_t unlit = count_of(root, "meshes") - std::min(lit.size(), count_of(root, "meshes")))
     words.push_back(counted(unlit, "mesh", "meshes") + " no node of the lit scene places (not lit)");
   if (!words.empty())
-    warnings.push_back("glTF features the bake does not apply (a glTF output keeps them): " + joined(words));
+    warnings.push_back("glTF features the bake does not apply (a glTF output keeps them): " + listed(words));
 }
 
 std::string GltfAsset::lost_in(std::string_view format_id) const {
@@ -88,7 +83,7 @@ std::string GltfAsset::lost_in(std::string_view format_id) const {
   for (const char* key : {"animations", "skins", "cameras"})
     if (const std::size_t n = count_of(document, key)) words.push_back(std::to_string(n) + " " + key);
   words.push_back("every attribute but the lit colours and positions (texture coordinates, tangents, morph targets)");
-  return joined(words);
+  return listed(words);
 }
 
 }  // namespace litbake::detail

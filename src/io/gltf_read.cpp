@@ -2002,6 +2002,8 @@ void read_mesh(const std::string& path, Mesh& out, Warnings& warnings, const Loa
   asset->buffers.resize(model.buffers.size());
   for (std::size_t i = 0; i < model.buffers.size(); ++i) asset->buffers[i] = std::move(p.model.buffers[i].data);
   asset->images = std::move(p.images);
+  asset->vertex_count = m.vertex_count();
+  asset->triangle_count = m.triangle_count();
   asset->document = std::move(p.root);
   asset->decoded_views = std::move(p.decoded_views);
   m.asset = std::move(asset);

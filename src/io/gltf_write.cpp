@@ -231,7 +231,7 @@ Status write_gltf(const std::string& path, const BakedMesh& mesh, const WriteOpt
   if (mesh.vertex_count() == 0 || mesh.triangle_count() == 0) return Status::error("glTF needs at least one triangle");
   if (mesh.vertex_count() > std::numeric_limits<std::uint32_t>::max())
     return Status::error("too many vertices for glTF indices");
-  if (const auto* asset = dynamic_cast<const detail::GltfAsset*>(mesh.asset.get()))
+  if (const detail::GltfAsset* asset = detail::fits_gltf_asset(mesh))
     return detail::write_gltf_asset(path, mesh, *asset, opt, binary);
 
   tinygltf::Model m;

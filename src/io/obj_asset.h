@@ -19,9 +19,8 @@ namespace litbake::detail {
 struct ObjAsset final : SourceAsset {
   ObjAsset() : SourceAsset("obj") {}
 
-  // The mesh the reader made: an output fits the asset only if it is a bake
-  // of that mesh (fits_obj_asset).
-  std::size_t vertex_count = 0, triangle_count = 0;
+  // An output fits the asset only if it is a bake of the mesh the reader
+  // made (SourceAsset::vertex_count, triangle_count; fits_obj_asset).
   std::vector<float> texcoords;  // every `vt` record: u v
   std::vector<float> normals;    // every `vn` record (NaN for one written non-finite)
   // Per mesh triangle corner, the record its `f` corner names (kNoNormal:

@@ -48,8 +48,9 @@ struct PlyColumn {
 
 struct PlyAsset final : SourceAsset {
   PlyAsset() : SourceAsset("ply") {}
-  // The mesh the reader made (bakes_mesh_of, io/write_shared.h).
-  std::size_t vertex_count = 0, triangle_count = 0;
+  // An output fits the asset only if it is a bake of the mesh the reader
+  // made (SourceAsset::vertex_count, triangle_count; bakes_mesh_of,
+  // io/write_shared.h).
   std::vector<std::string> comments;  // the header's "comment ..." and "obj_info ..." lines, in order
   // The vertex element's properties other than x, y, z and the colours, in
   // the header's order.

@@ -298,13 +298,8 @@ namespace {
 void drop_asset_of_refined(BakeResult& out) {
   const std::size_t added = out.report.refine ? out.report.refine->vertices_added : 0;
   if (added == 0 || !out.mesh.asset) return;
-  const SourceAsset& asset = *out.mesh.asset;
-  const FormatInfo* format = format_named(asset.format);
-  const std::string held = asset.lost_in("");
   out.report.warnings.push_back("refinement added " + std::to_string(added) +
-                                " vertices, so the output is a mesh of its own: it does not keep what the input's " +
-                                std::string(format ? format->name : asset.format) + " file holds beyond the mesh" +
-                                (held.empty() ? std::string() : " (" + held + ")"));
+                                " vertices, so the output is a mesh of its own: " + detail::asset_not_kept(*out.mesh.asset));
   out.mesh.asset.reset();
 }
 

@@ -46,9 +46,15 @@ TEST(SourceAssetContract, TheFormatIdItIsMadeWith) {
   EXPECT_EQ(kept.comments, "comment made by hand");
 }
 
+// The asset of the mesh its reader made (SourceAsset's counts) reaches the
+// output as it is; with other counts it describes another mesh, and the
+// output has none, with one warning.
 TEST(SourceAssetContract, BakeHandsTheSameAssetOn) {
   Mesh mesh = make_icosphere(1);
-  const auto asset = std::make_shared<const KeptComments>();
+  auto made = std::make_shared<KeptComments>();
+  made->vertex_count = mesh.vertex_count();
+  made->triangle_count = mesh.triangle_count();
+  const std::shared_ptr<const KeptComments> asset = made;
   mesh.asset = asset;
   for (Shading shading : {Shading::smooth, Shading::flat}) {
     BakeOptions o;
@@ -61,7 +67,19 @@ TEST(SourceAssetContract, BakeHandsTheSameAssetOn) {
     EXPECT_EQ(kept->comments, "comment made by hand");
     expect_corners_from_the_mesh(mesh, r.mesh);
   }
-  EXPECT_EQ(asset.use_count(), 2);  // the mesh's and this test's: no bake kept one
+  EXPECT_EQ(asset.use_count(), 3);  // the mesh's and this test's two: no bake kept one
+  made->triangle_count = mesh.triangle_count() + 1;
+  for (Shading shading : {Shading::smooth, Shading::flat}) {
+    BakeOptions o;
+    o.shading = shading;
+    BakeResult r;
+    ASSERT_TRUE(bake_mesh(mesh, default_scene(), o, r).ok);
+    EXPECT_EQ(r.mesh.asset, nullptr);
+    ASSERT_EQ(r.report.warnings.size(), 1u);
+    EXPECT_EQ(r.report.warnings[0].message,
+              "the mesh has 42 vertices and 80 triangles, not the 42 vertices and 81 triangles it was read with, so "
+              "the output is a mesh of its own: it does not keep what the input's PLY file holds beyond the mesh");
+  }
   // Without an asset, none.
   mesh.asset.reset();
   BakeResult r;

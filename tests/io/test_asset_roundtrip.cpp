@@ -343,8 +343,108 @@ TEST(AssetRoundTrip, ARefinedMeshIsWrittenAsAMeshOfItsOwnWithAWarning) {
     EXPECT_EQ(out.triangle_count(), report.counts.output_faces) << c.output;
     EXPECT_EQ(out.vertex_count(), report.counts.output_vertices) << c.output;
     EXPECT_GT(out.triangle_count(), input.triangle_count()) << c.output;
-    if (fs::path(c.output).extension() == ".obj") EXPECT_TRUE(statements(c.output, "usemtl").empty());
+    if (fs::path(c.output).extension() == ".obj") {
+      EXPECT_TRUE(statements(c.output, "usemtl").empty());
+    }
   }
+}
+
+namespace {
+
+// `m` with one vertex and one triangle more: a copy of vertex 0 moved by
+// (0, 0, 0.5), and a triangle over the first two corners of triangle 0 and
+// it; every per-vertex and per-corner array grown to match (the new vertex
+// and corners take vertex 0's and triangle 0's records).
+void add_a_triangle(Mesh& m) {
+  const std::size_t nv = m.vertex_count();
+  const auto grow = [&](auto& v, std::size_t per) {
+    if (v.size() == per * nv) v.insert(v.end(), v.begin(), v.begin() + std::ptrdiff_t(per));
+  };
+  const bool vertex_normals = m.corner_normals.empty(), vertex_texcoords = m.corner_texcoords.empty();
+  m.positions.insert(m.positions.end(), {m.positions[0], m.positions[1], m.positions[2] + 0.5f});
+  grow(m.colors, 4);
+  if (vertex_normals) grow(m.normals, 3);
+  if (vertex_texcoords) grow(m.texcoords, 2);
+  m.triangles.insert(m.triangles.end(), {m.triangles[0], m.triangles[1], std::uint32_t(nv)});
+  for (std::vector<std::uint32_t>* corners : {&m.corner_normals, &m.corner_texcoords})
+    if (!corners->empty()) corners->insert(corners->end(), corners->begin(), corners->begin() + 3);
+  if (!m.triangle_source.empty()) m.triangle_source.push_back(m.triangle_source[0]);
+  if (!m.triangle_material.empty()) m.triangle_material.push_back(m.triangle_material[0]);
+}
+
+}  // namespace
+
+// An asset describes the mesh its reader made: a mesh edited since its load
+// (one vertex and one triangle more, through the library) is written as a
+// mesh of its own, with every triangle, and a warning says so, in PLY, OBJ
+// and glTF. Before, the PLY and OBJ writers left the asset out without a
+// word, and the glTF writer wrote the asset's primitives without the new
+// triangle.
+TEST(AssetRoundTrip, AnEditedMeshIsWrittenAsAMeshOfItsOwnWithAWarning) {
+  test::TestDir d("asset-edited");
+  std::ofstream(d / "in.ply") << "ply\nformat ascii 1.0\ncomment made by hand\nelement vertex 3\n"
+                                 "property float x\nproperty float y\nproperty float z\nproperty float quality\n"
+                                 "element face 1\nproperty list uchar int vertex_indices\nend_header\n"
+                                 "0 0 0 1\n1 0 0 2\n0 1 0 3\n3 0 1 2\n";
+  std::ofstream(d / "m.mtl") << "newmtl x\nKd 1 0 0\n";
+  std::ofstream(d / "in.obj") << "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\n"
+                                 "g a\nusemtl x\nf 1/1 2/2 3/3\n";
+  struct Case {
+    std::string input, output, format;
+  };
+  std::vector<Case> cases = {{d / "in.ply", d / "out.ply", "PLY"}, {d / "in.obj", d / "out.obj", "OBJ"}};
+  const std::string box = "/usr/share/assimp/models/glTF2/BoxTextured-glTF/BoxTextured.gltf";
+  if (fs::exists(box)) cases.push_back({box, d / "box.glb", "glTF"});
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.input);
+    Mesh m = load_ok(c.input);
+    ASSERT_TRUE(m.asset);
+    const std::size_t nv = m.vertex_count(), nt = m.triangle_count();
+    const float z = m.positions[2] + 0.5f;  // the new vertex's
+    add_a_triangle(m);
+    BakeReport report;
+    std::string failed;
+    const Status s = bake_file(std::move(m), c.output, default_scene(), BakeOptions{}, report, failed);
+    ASSERT_TRUE(s.ok) << failed << ": " << s.message;
+    std::vector<std::string> texts;
+    for (const Warning& w : report.warnings) texts.push_back(w.message);
+    const std::string want = "the mesh has " + std::to_string(nv + 1) + " vertices and " + std::to_string(nt + 1) +
+                             " triangles, not the " + std::to_string(nv) + " vertices and " + std::to_string(nt) +
+                             (nt == 1 ? " triangle" : " triangles") +
+                             " it was read with, so the output is a mesh of its own: it does not keep what the input's " +
+                             c.format + " file holds beyond the mesh";
+    std::size_t warned = 0;
+    for (const std::string& t : texts) warned += t.rfind(want, 0) == 0;
+    EXPECT_EQ(warned, 1u) << ::testing::PrintToString(texts);
+    const Mesh out = load_ok(c.output);
+    EXPECT_EQ(out.triangle_count(), nt + 1);
+    EXPECT_FLOAT_EQ(out.positions[3 * out.triangles[3 * nt + 2] + 2], z) << "the new triangle's new vertex";
+    if (c.format == "OBJ") {
+      EXPECT_TRUE(statements(c.output, "usemtl").empty());
+    }
+  }
+}
+
+// The glTF writer keeps the asset only for a mesh it describes: a baked
+// mesh whose triangle 0 is moved onto vertices of another primitive (same
+// counts, so no warning at the bake) is written as a mesh of its own, where
+// the asset writer met an output vertex outside its primitive (an internal
+// error).
+TEST(AssetRoundTrip, TheGltfWriterWritesAMeshItsAssetDoesNotDescribeAsAMeshOfItsOwn) {
+  const std::string engine = "/usr/share/assimp/models/glTF2/2CylinderEngine-glTF-Binary/2CylinderEngine.glb";
+  if (!fs::exists(engine)) GTEST_SKIP() << "Debian's assimp test models are not installed: " << engine;
+  test::TestDir d("asset-gltf-other");
+  BakeResult r;
+  ASSERT_TRUE(bake_mesh(load_ok(engine), default_scene(), BakeOptions{}, r).ok);
+  const std::size_t last = r.mesh.triangle_count() - 1;
+  for (int k = 0; k < 3; ++k) r.mesh.triangles[std::size_t(k)] = r.mesh.triangles[3 * last + std::size_t(k)];
+  const Status s = write_mesh(d / "out.glb", r.mesh, WriteOptions{});
+  ASSERT_TRUE(s.ok) << s.message;
+  const Mesh out = load_ok(d / "out.glb");
+  EXPECT_EQ(out.triangle_count(), r.mesh.triangle_count());
+  EXPECT_EQ(out.vertex_count(), r.mesh.vertex_count());
+  const std::string json = test::slurp(d / "out.glb");
+  EXPECT_NE(json.find("\"name\":\"baked\""), std::string::npos) << "the plain writer's one mesh";
 }
 
 // An output of another format names what it does not keep of the input's
