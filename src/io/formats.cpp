@@ -39,6 +39,11 @@ Status write_om(const std::string& path, const BakedMesh& mesh, const WriteOptio
 // without reading them or the mesh's data (obj_read.cpp, gltf_read.cpp).
 Status obj_side_files(const std::string& path, const LoadLimits& limits, std::vector<std::string>& files);
 Status gltf_side_files(const std::string& path, const LoadLimits& limits, std::vector<std::string>& files);
+// The files a writer writes beside its output for `mesh` (null: none known
+// by the name alone): an OBJ's material library (obj_write.cpp), a .gltf's
+// image copies (gltf_asset_write.cpp).
+void written_library(const std::string& output, const BakedMesh* mesh, std::vector<std::string>& files);
+void copied_images(const std::string& output, const BakedMesh* mesh, std::vector<std::string>& files);
 
 }  // namespace detail
 
@@ -99,7 +104,7 @@ struct Row {
 
 const Row kRows[] = {
     {"obj", "OBJ", kObj, nullptr, "", {true, false, false, false, true, true, false, true}, load_obj,
-     write_obj, detail::obj_side_files},
+     write_obj, detail::obj_side_files, detail::written_library},
     {"ply", "PLY", kPly, starts_with_ply, "starts with \"ply\"",
      {true, true, true, true, true, true, false, false}, load_ply, write_ply},
     {"off", "OFF", kOff, has_off_keyword, "\"OFF\" among the first 8 bytes",
@@ -107,7 +112,7 @@ const Row kRows[] = {
     {"stl", "STL", kStl, starts_with_solid, "the first word is \"solid\", in any case",
      {false, false, false, false, false, false, false, false}, load_stl, nullptr},
     {"gltf", "glTF", kGltf, nullptr, "", {true, true, true, true, true, true, true, true}, load_gltf,
-     write_gltf_text, detail::gltf_side_files},
+     write_gltf_text, detail::gltf_side_files, detail::copied_images},
     {"glb", "GLB", kGlb, starts_with_gltf_magic, "starts with \"glTF\"",
      {true, true, true, true, true, true, true, true}, load_gltf, write_glb, detail::gltf_side_files},
     {"om", ".om", kOm, starts_with_om, "starts with \"OM\" and T, Q or P",

@@ -90,6 +90,14 @@ void warn_unapplied(const nlohmann::json& root, const std::vector<GltfPlacement>
 // else null (write_gltf writes the mesh as a mesh of its own).
 const GltfAsset* fits_gltf_asset(const BakedMesh& mesh);
 
+// The copy of an image file `image_file` the writer writes beside the .gltf
+// `output`: "<output stem>_<file name>" in the output's folder.
+std::string image_copy_path(const std::string& output, const std::string& image_file);
+
+// The image copies a .gltf output of `mesh` writes beside it (the format
+// table's side writes, written_files): none without a mesh whose asset fits.
+void copied_images(const std::string& output, const BakedMesh* mesh, std::vector<std::string>& files);
+
 // Writes the asset back with the bake's colours (io/gltf_asset_write.cpp):
 // write_gltf's path for a BakedMesh whose asset fits (fits_gltf_asset).
 Status write_gltf_asset(const std::string& path, const BakedMesh& mesh, const GltfAsset& asset,

@@ -148,13 +148,13 @@ std::string uri_of(const std::string& name) {
   return r;
 }
 
-// Copies image `i` beside the .gltf at `path`; its new URI.
+// Copies image `i` beside the .gltf at `path` (copied_images lists the
+// copies for written_files); its new URI.
 std::string copy_image(const Output& out, const std::string& path, std::size_t i) {
   namespace fs = std::filesystem;
   const GltfImage& image = out.asset.images[i];
-  const fs::path target_path = fs::path(path).parent_path() /
-                               (fs::path(path).stem().string() + "_" + fs::path(image.file).filename().string());
-  const std::string target = target_path.string();
+  const std::string target = image_copy_path(path, image.file);
+  const fs::path target_path(target);
   for (const std::string& read : out.asset.read_files)
     if (detail::same_file(target, read))  // base/file_identity.h
       fail("images[" + std::to_string(i) + "]: its copy '" + target + "' would replace a file the bake reads");
@@ -730,6 +730,20 @@ std::string file_json(Output& out, bool binary) {
 }
 
 }  // namespace
+
+std::string image_copy_path(const std::string& output, const std::string& image_file) {
+  namespace fs = std::filesystem;
+  return (fs::path(output).parent_path() /
+          (fs::path(output).stem().string() + "_" + fs::path(image_file).filename().string()))
+      .string();
+}
+
+void copied_images(const std::string& output, const BakedMesh* mesh, std::vector<std::string>& files) {
+  const GltfAsset* a = mesh ? fits_gltf_asset(*mesh) : nullptr;
+  if (!a || !a->document.contains("images")) return;
+  for (std::size_t i = 0; i < a->images.size() && i < a->document["images"].size(); ++i)
+    if (!a->images[i].file.empty() && a->images[i].bytes) files.push_back(image_copy_path(output, a->images[i].file));
+}
 
 const GltfAsset* fits_gltf_asset(const BakedMesh& mesh) {
   const auto* a = dynamic_cast<const GltfAsset*>(mesh.asset.get());

@@ -76,6 +76,11 @@ std::string obj_library_path(const std::string& output) {
   return p.string();
 }
 
+void written_library(const std::string& output, const BakedMesh* mesh, std::vector<std::string>& files) {
+  const ObjAsset* a = mesh ? fits_obj_asset(*mesh) : nullptr;
+  if (a && !a->libraries.empty()) files.push_back(obj_library_path(output));
+}
+
 }  // namespace detail
 
 namespace {

@@ -501,7 +501,15 @@ TEST(AssetRoundTrip, TheLibraryBesideTheOutputNeverReplacesAnInput) {
   std::ofstream(d / "in.obj") << "mtllib out.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl red\nf 1 2 3\n";
   BakeReport report;
   std::string failed;
-  const Status s = bake_file(d / "in.obj", d / "out.obj", default_scene(), BakeOptions{}, report, failed);
+  // bake_file refuses before the write (written_files lists the library)...
+  Status s = bake_file(d / "in.obj", d / "out.obj", default_scene(), BakeOptions{}, report, failed);
+  EXPECT_FALSE(s.ok);
+  EXPECT_EQ(s.message, "refusing to overwrite a file that the input " + (d / "in.obj") + " reads (use --force)");
+  EXPECT_EQ(failed, d / "out.mtl");
+  // ...and so does the writer itself, even with --force, for any caller.
+  BakeOptions force;
+  force.force = true;
+  s = bake_file(d / "in.obj", d / "out.obj", default_scene(), force, report, failed);
   EXPECT_FALSE(s.ok);
   EXPECT_EQ(s.message, "the material library written beside the output, " + (d / "out.mtl") +
                            ", would replace a file the bake reads (choose another output name)");

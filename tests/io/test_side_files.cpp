@@ -6,6 +6,7 @@
 // that lead outside but never absolute paths, URL schemes or a '/' encoded
 // as %2F. And what a load read (Mesh::read_files) and would read
 // (files_read), the lists no output may overwrite.
+#include <litbake/bake.h>
 #include <litbake/export.h>
 #include <litbake/mesh.h>
 
@@ -277,8 +278,74 @@ TEST_F(SideFiles, EveryReaderFillsReadFiles) {
 }
 
 TEST(WrittenFiles, TheOutputFirstThenWhatItsWriterWritesBesideIt) {
+  // By the name alone, no writer is known to write anything beside it.
   for (const char* out : {"a/b.ply", "b.obj", "b.gltf", "b.glb", "b.om", "b.unknown"})
     EXPECT_EQ(litbake::written_files(out), std::vector<std::string>{out});
+  // For a baked mesh: an OBJ's material library beside an OBJ output, a
+  // glTF's image copies beside a .gltf output (a GLB holds them), nothing
+  // for another format or a mesh its asset does not describe.
+  litbake::test::TestDir dir("written-files");
+  const std::string mesh = dir.path.string();
+  write_file(mesh + "/in.obj", "mtllib in.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl red\nf 1 2 3\n");
+  write_file(mesh + "/in.mtl", "newmtl red\nKd 1 0 0\n");
+  litbake::BakeResult obj;
+  {
+    Mesh m;
+    Warnings w;
+    ASSERT_TRUE(litbake::load_mesh(mesh + "/in.obj", m, w).ok);
+    ASSERT_TRUE(litbake::bake_mesh(m, litbake::default_scene(), litbake::BakeOptions{}, obj).ok);
+  }
+  EXPECT_EQ(litbake::written_files("o/x.obj", &obj.mesh), (std::vector<std::string>{"o/x.obj", "o/x.mtl"}));
+  EXPECT_EQ(litbake::written_files("o/x.ply", &obj.mesh), std::vector<std::string>{"o/x.ply"});
+  const std::string box = "/usr/share/assimp/models/glTF2/BoxTextured-glTF/BoxTextured.gltf";
+  if (!fs::exists(box)) GTEST_SKIP() << "Debian's assimp test models are not installed: " << box;
+  litbake::BakeResult gltf;
+  {
+    Mesh m;
+    Warnings w;
+    ASSERT_TRUE(litbake::load_mesh(box, m, w).ok);
+    ASSERT_TRUE(litbake::bake_mesh(m, litbake::default_scene(), litbake::BakeOptions{}, gltf).ok);
+  }
+  EXPECT_EQ(litbake::written_files("o/y.gltf", &gltf.mesh),
+            (std::vector<std::string>{"o/y.gltf", "o/y_CesiumLogoFlat.png"}));
+  EXPECT_EQ(litbake::written_files("o/y.glb", &gltf.mesh), std::vector<std::string>{"o/y.glb"});
+  gltf.mesh.asset.reset();
+  EXPECT_EQ(litbake::written_files("o/y.gltf", &gltf.mesh), std::vector<std::string>{"o/y.gltf"});
+}
+
+// A file the writer writes beside the output that would replace a file the
+// bake reads is refused by bake_file before the write, with the check's own
+// message: the library out.mtl that in.obj reads; the copy
+// box_CesiumLogoFlat.png of image CesiumLogoFlat.png beside a .gltf output
+// named box.gltf, where the input's second image is that file.
+TEST(WrittenFiles, ASideFileThatWouldReplaceAnInputIsRefusedBeforeTheWrite) {
+  litbake::test::TestDir dir("written-replace");
+  const std::string d = dir.path.string();
+  write_file(d + "/in.obj", "mtllib out.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl red\nf 1 2 3\n");
+  write_file(d + "/out.mtl", "newmtl red\nKd 1 0 0\n");
+  litbake::BakeReport report;
+  std::string failed;
+  litbake::Status s =
+      litbake::bake_file(d + "/in.obj", d + "/out.obj", litbake::default_scene(), litbake::BakeOptions{}, report, failed);
+  EXPECT_FALSE(s.ok);
+  EXPECT_EQ(s.message, "refusing to overwrite a file that the input " + d + "/in.obj reads (use --force)");
+  EXPECT_EQ(failed, d + "/out.mtl");
+  EXPECT_FALSE(fs::exists(d + "/out.obj"));
+  const std::string box = "/usr/share/assimp/models/glTF2/BoxTextured-glTF/";
+  if (!fs::exists(box)) GTEST_SKIP() << "Debian's assimp test models are not installed: " << box;
+  fs::copy_file(box + "BoxTextured0.bin", d + "/BoxTextured0.bin");
+  fs::copy_file(box + "CesiumLogoFlat.png", d + "/CesiumLogoFlat.png");
+  fs::copy_file(box + "CesiumLogoFlat.png", d + "/box_CesiumLogoFlat.png");
+  nlohmann::json doc = nlohmann::json::parse(litbake::test::slurp(box + "BoxTextured.gltf"));
+  ASSERT_EQ(doc["images"].size(), 1u);
+  doc["images"].push_back({{"uri", "box_CesiumLogoFlat.png"}});
+  write_file(d + "/in.gltf", doc.dump());
+  s = litbake::bake_file(d + "/in.gltf", d + "/box.gltf", litbake::default_scene(), litbake::BakeOptions{}, report,
+                         failed);
+  EXPECT_FALSE(s.ok);
+  EXPECT_EQ(s.message, "refusing to overwrite a file that the input " + d + "/in.gltf reads (use --force)");
+  EXPECT_EQ(failed, d + "/box_CesiumLogoFlat.png");
+  EXPECT_FALSE(fs::exists(d + "/box.gltf"));
 }
 
 }  // namespace
