@@ -105,6 +105,18 @@ Status write_mesh(const std::string& path, const BakedMesh& mesh, const WriteOpt
 // file the run reads (bake_file, the CLI; docs/robustness.md).
 std::vector<std::string> written_files(const std::string& path, const BakedMesh* mesh = nullptr);
 
+// Why write_mesh(path, mesh, options) does not write material `material`'s
+// diffuse texture (NamedMaterial::diffuse_texture) for a viewer to multiply
+// as OpenGL's GL_MODULATE does; "" where it writes it. Only with
+// TextureMode::keep (the mode's words otherwise): the OBJ writer for a
+// mesh its OBJ asset describes (its material library, rewritten); the glTF
+// writers for a mesh its glTF asset describes, and otherwise for a PNG or
+// JPEG image over the mesh's texture coordinates with no texture transform;
+// no other writer ("<format> output has none"). For the bake's warning of
+// textures neither kept nor baked.
+std::string texture_not_written(const std::string& path, const BakedMesh& mesh, std::size_t material,
+                                const WriteOptions& options);
+
 // Writes `text` to `path` the same atomic way (a report, --stats JSON).
 Status write_text_file(const std::string& path, const std::string& text);
 

@@ -10,6 +10,7 @@
 #include "base/parallel.h"
 #include "base/timing.h"
 
+#include <algorithm>
 #include <optional>
 #include <string>
 #include <utility>
@@ -65,39 +66,44 @@ Status check_bake_file(const std::string& input, const std::string& output, cons
   return Status::success();
 }
 
-// The names of the materials the bake's triangles use that have a diffuse texture.
-std::string textured_materials(const BakedMesh& mesh) {
+// The materials the bake's triangles use that have a diffuse texture.
+std::vector<std::size_t> textured_materials(const BakedMesh& mesh) {
   std::vector<char> used(mesh.materials.size(), 0);
   for (std::int32_t m : mesh.triangle_material)
     if (m >= 0 && std::size_t(m) < used.size()) used[std::size_t(m)] = 1;
-  std::string names;
+  std::vector<std::size_t> textured;
   for (std::size_t m = 0; m < used.size(); ++m)
-    if (used[m] && mesh.materials[m].diffuse_texture)
-      names += (names.empty() ? "'" : ", '") + mesh.materials[m].name + "'";
-  return names;
+    if (used[m] && mesh.materials[m].diffuse_texture) textured.push_back(m);
+  return textured;
 }
 
 // What writing `output` drops of the input, one warning each: the input
-// asset's parts its format cannot keep (SourceAsset::lost_in), a texture
-// neither kept nor baked (TextureMode), and what a kept texture cannot show
-// as OpenGL does (docs/textures.md).
+// asset's parts its format cannot keep (SourceAsset::lost_in), the textures
+// neither kept nor baked, one warning per reason (TextureMode,
+// texture_not_written), and what a kept texture cannot show as OpenGL does
+// (docs/textures.md).
 void warn_dropped(const BakedMesh& mesh, const std::string& output, const Scene& scene, const BakeOptions& opt,
                   Warnings& warnings) {
   const FormatInfo* format = format_for_path(output);
   const std::string lost = mesh.asset && format ? mesh.asset->lost_in(format->id) : "";
   if (!lost.empty()) warnings.push_back(std::string(format->name) + " output does not keep from the input: " + lost);
-  const std::string textured = textured_materials(mesh);
-  if (textured.empty()) return;
-  const bool kept = opt.write.texture == TextureMode::bake ||
-                    (opt.write.texture == TextureMode::keep && mesh.asset && format && format->carries.materials &&
-                     lost.empty());
-  if (!kept)
-    warnings.push_back("the diffuse textures of " + textured + " are neither kept (" +
-                       (opt.write.texture == TextureMode::ignore ? std::string("--texture ignore")
-                                                                 : std::string(format ? format->name : "") +
-                                                                       " output has none") +
+  bool shown = false;  // a texture kept or baked
+  std::vector<std::pair<std::string, std::string>> dropped;  // reason, the materials' names
+  for (std::size_t m : textured_materials(mesh)) {
+    const std::string why =
+        opt.write.texture == TextureMode::bake ? std::string() : texture_not_written(output, mesh, m, opt.write);
+    if (why.empty()) {
+      shown = true;
+      continue;
+    }
+    auto it = std::find_if(dropped.begin(), dropped.end(), [&](const auto& d) { return d.first == why; });
+    if (it == dropped.end()) it = dropped.insert(dropped.end(), {why, std::string()});
+    it->second += (it->second.empty() ? "'" : ", '") + mesh.materials[m].name + "'";
+  }
+  for (const auto& [why, names] : dropped)
+    warnings.push_back("the diffuse textures of " + names + " are neither kept (" + why +
                        ") nor baked (--texture bake multiplies them into the vertex colours)");
-  else if (scene.light_model.color_control == ColorControl::separate_specular_color)
+  if (shown && scene.light_model.color_control == ColorControl::separate_specular_color)
     warnings.push_back("separate_specular_color: the specular colour is part of the lit colour that the texture "
                        "multiplies; OpenGL adds it after texturing (docs/textures.md)");
 }

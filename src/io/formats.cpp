@@ -44,6 +44,9 @@ Status gltf_side_files(const std::string& path, const LoadLimits& limits, std::v
 // image copies (gltf_asset_write.cpp).
 void written_library(const std::string& output, const BakedMesh* mesh, std::vector<std::string>& files);
 void copied_images(const std::string& output, const BakedMesh* mesh, std::vector<std::string>& files);
+// The writers' texture rules (TextureRule): obj_write.cpp, gltf_write.cpp.
+std::string obj_texture_rule(const BakedMesh& mesh, std::size_t material);
+std::string gltf_texture_rule(const BakedMesh& mesh, std::size_t material);
 
 }  // namespace detail
 
@@ -56,6 +59,10 @@ using SideReads = Status (*)(const std::string&, const LoadLimits&, std::vector<
 // The files a writer writes beside its output (written_files); the mesh is
 // null where only the output's name is known.
 using SideWrites = void (*)(const std::string&, const BakedMesh*, std::vector<std::string>&);
+// Why the writer does not write a material's diffuse texture with
+// TextureMode::keep, as words after "<format> output " ("keeps PNG and JPEG
+// images only"); "" where it writes it (texture_not_written).
+using TextureRule = std::string (*)(const BakedMesh&, std::size_t);
 
 Status write_gltf_text(const std::string& path, const BakedMesh& mesh, const WriteOptions& options) {
   return write_gltf(path, mesh, options, false);
@@ -100,11 +107,12 @@ struct Row {
   Writer write;
   SideReads side_reads = nullptr;    // null: the reader opens the mesh file alone
   SideWrites side_writes = nullptr;  // null: the writer writes its output alone
+  TextureRule texture_rule = nullptr;  // null: the writer writes no texture
 };
 
 const Row kRows[] = {
     {"obj", "OBJ", kObj, nullptr, "", {true, false, false, false, true, true, false, true}, load_obj,
-     write_obj, detail::obj_side_files, detail::written_library},
+     write_obj, detail::obj_side_files, detail::written_library, detail::obj_texture_rule},
     {"ply", "PLY", kPly, starts_with_ply, "starts with \"ply\"",
      {true, true, true, true, true, true, false, false}, load_ply, write_ply},
     {"off", "OFF", kOff, has_off_keyword, "\"OFF\" among the first 8 bytes",
@@ -112,9 +120,10 @@ const Row kRows[] = {
     {"stl", "STL", kStl, starts_with_solid, "the first word is \"solid\", in any case",
      {false, false, false, false, false, false, false, false}, load_stl, nullptr},
     {"gltf", "glTF", kGltf, nullptr, "", {true, true, true, true, true, true, true, true}, load_gltf,
-     write_gltf_text, detail::gltf_side_files, detail::copied_images},
+     write_gltf_text, detail::gltf_side_files, detail::copied_images, detail::gltf_texture_rule},
     {"glb", "GLB", kGlb, starts_with_gltf_magic, "starts with \"glTF\"",
-     {true, true, true, true, true, true, true, true}, load_gltf, write_glb, detail::gltf_side_files},
+     {true, true, true, true, true, true, true, true}, load_gltf, write_glb, detail::gltf_side_files, nullptr,
+     detail::gltf_texture_rule},
     {"om", ".om", kOm, starts_with_om, "starts with \"OM\" and T, Q or P",
      {true, false, false, false, true, false, false, false}, detail::load_om, detail::write_om},
 };
@@ -268,6 +277,18 @@ std::vector<std::string> written_files(const std::string& path, const BakedMesh*
   const Row* row = f ? row_of(*f) : nullptr;
   if (row && row->side_writes) row->side_writes(path, mesh, files);
   return files;
+}
+
+std::string texture_not_written(const std::string& path, const BakedMesh& mesh, std::size_t material,
+                                const WriteOptions& options) {
+  if (options.texture == TextureMode::ignore) return "--texture ignore";
+  if (options.texture == TextureMode::bake) return "--texture bake multiplies it into the vertex colours";
+  const FormatInfo* f = format_for_path(path);
+  const Row* row = f ? row_of(*f) : nullptr;
+  const std::string name(f ? f->name : "this");
+  if (!row || !row->texture_rule) return name + " output has none";
+  const std::string why = row->texture_rule(mesh, material);
+  return why.empty() ? why : name + " output " + why;
 }
 
 Status write_mesh(const std::string& path, const BakedMesh& mesh, const WriteOptions& options) {

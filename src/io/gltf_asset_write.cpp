@@ -126,12 +126,6 @@ void merge_buffers(Output& out) {
 
 // ---- 2. images ----
 
-std::string sniff_mime(const std::vector<std::uint8_t>& b) {
-  if (b.size() >= 8 && std::memcmp(b.data(), "\x89PNG\r\n\x1a\n", 8) == 0) return "image/png";
-  if (b.size() >= 3 && b[0] == 0xFF && b[1] == 0xD8 && b[2] == 0xFF) return "image/jpeg";
-  return "";
-}
-
 // RFC 3986: a relative reference to the file `name` (unreserved characters
 // as they are, every other byte percent-encoded).
 std::string uri_of(const std::string& name) {
@@ -182,7 +176,7 @@ void place_images(Output& out, const std::string& path, bool binary) {
       images[i]["uri"] = copy_image(out, path, i);
       continue;
     }
-    const std::string mime = !image.mime.empty() ? image.mime : sniff_mime(*image.bytes);
+    const std::string mime = !image.mime.empty() ? image.mime : image_mime(image.bytes->data(), image.bytes->size());
     if (mime.empty()) continue;  // a buffer-view image needs a mimeType: left named by its file
     images[i].erase("uri");
     images[i]["bufferView"] = add_view(out, image.bytes->data(), image.bytes->size(), 0);

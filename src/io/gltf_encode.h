@@ -30,6 +30,14 @@ inline bool glb_fits(std::size_t json_bytes, std::size_t bin_bytes) {
   return 12 + 8 + std::uint64_t(json_bytes) + 3 + 8 + std::uint64_t(bin_bytes) + 3 <= 0xFFFFFFFFu;
 }
 
+// The type of an image's bytes among glTF 2.0's image formats (spec,
+// "Images"): "image/png" or "image/jpeg" by their signatures, else "".
+inline std::string image_mime(const std::uint8_t* b, std::size_t n) {
+  if (n >= 8 && std::memcmp(b, "\x89PNG\r\n\x1a\n", 8) == 0) return "image/png";
+  if (n >= 3 && b[0] == 0xFF && b[1] == 0xD8 && b[2] == 0xFF) return "image/jpeg";
+  return "";
+}
+
 // glTF 2.0 component types (spec, "Accessors").
 inline constexpr int kGltfUnsignedByte = 5121, kGltfUnsignedShort = 5123, kGltfUnsignedInt = 5125, kGltfFloat = 5126;
 

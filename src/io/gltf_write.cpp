@@ -3,19 +3,28 @@
 // colour-space conversions of gltf.h (the reader, io/gltf_read.cpp, converts
 // back with linear_to_srgb).
 //
-// Layout written: one buffer, one mesh with one triangle primitive
-// (POSITION float VEC3 with min/max, NORMAL when asked, COLOR_0 VEC4 linear as
-// normalized UNSIGNED_BYTE or FLOAT, _AO float SCALAR with min/max where the
-// mesh has AO, TEXCOORD_0 float VEC2 where it has texture coordinates
-// (BakedMesh::texcoords, an OBJ's or a PLY's), indices UNSIGNED_INT), one node without
-// a transform, one scene, and one material: white base colour, metallic 0,
-// roughness 1, KHR_materials_unlit, double-sided (the bake lit both sides).
-// The file is built in memory and written through detail::write_atomically.
+// Layout written for a mesh without a glTF asset that describes it: one
+// buffer, one mesh with a triangle primitive per material its triangles use
+// (one where it has none), all over the same attributes (POSITION float VEC3
+// with min/max, NORMAL when asked, COLOR_0 VEC4 linear as normalized
+// UNSIGNED_BYTE or FLOAT, _AO float SCALAR with min/max where the mesh has
+// AO, TEXCOORD_0 float VEC2 where it has texture coordinates
+// (BakedMesh::texcoords, an OBJ's or a PLY's)), each with its indices
+// UNSIGNED_INT; one node without a transform, one scene, and per primitive a
+// material: the mesh material's name (else "litbake_baked_unlit"), white
+// base colour (COLOR_0 holds the lit colour, the material's included),
+// metallic 0, roughness 1, KHR_materials_unlit, double-sided (the bake lit
+// both sides), and with TextureMode::keep the material's diffuse texture as
+// its base colour texture where plain_texture keeps it, the image in the
+// buffer (a buffer view with its mimeType, in a .gltf as in a .glb) and a
+// sampler with its wrap and magnification filter. The file is built in
+// memory and written through detail::write_atomically.
 #include <litbake/gltf.h>
 #include <litbake/lighting.h>
 #include <litbake/version.h>
 
 #include "base/atomic_file.h"
+#include "base/file_data.h"
 #include "base/memory.h"
 #include "io/gltf_asset.h"
 #include "io/gltf_encode.h"
@@ -35,6 +44,8 @@
 #include <cstdlib>
 #include <cstring>
 #include <limits>
+#include <map>
+#include <memory>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -71,6 +82,51 @@ int gltf_unorm8_roundtrip_error() {
   }
   return worst;
 }
+
+namespace {
+
+// The image of a texture the plain writer keeps: its bytes and their type.
+struct KeptImage {
+  std::shared_ptr<const std::vector<std::uint8_t>> bytes;
+  std::string mime;
+};
+
+// Why the plain writer keeps no base colour texture for mesh material
+// `material`, as words after "<format> output " (texture_not_written); ""
+// where it keeps its diffuse texture: over texture coordinate set 0 of a
+// mesh with texture coordinates, without a transform (KHR_texture_transform
+// is not written), its image PNG or JPEG (glTF 2.0 spec, "Images"), embedded
+// in the mesh file or read from its file; then `image` (if not null) gets it.
+std::string plain_texture(const BakedMesh& mesh, std::size_t material, KeptImage* image) {
+  if (material >= mesh.materials.size() || !mesh.materials[material].diffuse_texture) return "has no texture for it";
+  const MaterialTexture& t = *mesh.materials[material].diffuse_texture;
+  if (t.texcoord != 0) return "keeps textures over the first texture coordinates only";
+  if (mesh.texcoords.empty()) return "keeps textures over texture coordinates only, and the mesh has none";
+  if (t.offset != glm::vec2(0.0f) || t.scale != glm::vec2(1.0f) || t.rotation != 0.0f)
+    return "keeps no texture transform";
+  std::shared_ptr<const std::vector<std::uint8_t>> bytes = t.embedded;
+  if (!bytes) {
+    detail::FileData file;
+    if (Status s = file.open(t.image); !s)
+      return "cannot read its image " + detail::printable(t.image) + " (" + s.message + ")";
+    const std::string_view v = file.view();
+    bytes = std::make_shared<const std::vector<std::uint8_t>>(v.begin(), v.end());
+  }
+  const std::string mime = detail::image_mime(bytes->data(), bytes->size());
+  if (mime.empty()) return "keeps PNG and JPEG images only";
+  if (image) *image = KeptImage{std::move(bytes), mime};
+  return "";
+}
+
+}  // namespace
+
+namespace detail {
+
+std::string gltf_texture_rule(const BakedMesh& mesh, std::size_t material) {
+  return fits_gltf_asset(mesh) ? "" : plain_texture(mesh, material, nullptr);
+}
+
+}  // namespace detail
 
 namespace {
 
@@ -189,31 +245,116 @@ void add_texcoords(tinygltf::Model& m, const BakedMesh& mesh, tinygltf::Primitiv
   prim.attributes["TEXCOORD_0"] = add_accessor(m, view, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC2, nv, false);
 }
 
-void add_indices(tinygltf::Model& m, const BakedMesh& mesh, tinygltf::Primitive& prim) {
-  const int v = add_view(m, mesh.triangles.data(), 4 * mesh.triangles.size(), TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
-  prim.indices =
-      add_accessor(m, v, TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_TYPE_SCALAR, 3 * mesh.triangle_count(), false);
+void add_indices(tinygltf::Model& m, const std::vector<std::uint32_t>& corners, tinygltf::Primitive& prim) {
+  const int v = add_view(m, corners.data(), 4 * corners.size(), TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
+  prim.indices = add_accessor(m, v, TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_TYPE_SCALAR, corners.size(), false);
 }
 
-// Material 0: white, metallic 0, roughness 1, unlit, double-sided unless the
-// mesh has a face per side (BakedMesh::faces_per_side).
-void add_unlit_material(tinygltf::Model& m, bool double_sided) {
+// The triangles of one material: its index in BakedMesh::materials (-1:
+// none) and their corners (empty: every triangle of the mesh, as it is).
+struct MaterialTriangles {
+  std::int32_t material = -1;
+  std::vector<std::uint32_t> corners;
+};
+
+// The output triangles grouped by the material of the mesh triangle each is
+// (BakedMesh::triangle_material, source_corner), in order within a group,
+// the groups in the order of their first triangle; one group of every
+// triangle where they all have one material, or the mesh has none.
+std::vector<MaterialTriangles> by_material(const BakedMesh& mesh) {
+  if (mesh.materials.empty() || mesh.triangle_material.empty()) return {{-1, {}}};
+  const auto material_of = [&](std::size_t t) {
+    const std::size_t s = detail::source_corner(mesh, t, 0).triangle;
+    const std::int32_t m = s < mesh.triangle_material.size() ? mesh.triangle_material[s] : -1;
+    return m >= 0 && std::size_t(m) < mesh.materials.size() ? m : -1;
+  };
+  const std::int32_t first = material_of(0);
+  std::size_t t = 1;
+  while (t < mesh.triangle_count() && material_of(t) == first) ++t;
+  if (t == mesh.triangle_count()) return {{first, {}}};
+  std::vector<MaterialTriangles> groups;
+  std::vector<int> group(mesh.materials.size() + 1, -1);  // per material + 1
+  for (std::size_t t = 0; t < mesh.triangle_count(); ++t) {
+    const std::int32_t m = material_of(t);
+    int& g = group[std::size_t(m + 1)];
+    if (g < 0) {
+      g = int(groups.size());
+      groups.push_back({m, {}});
+    }
+    groups[std::size_t(g)].corners.insert(groups[std::size_t(g)].corners.end(), &mesh.triangles[3 * t],
+                                          &mesh.triangles[3 * t] + 3);
+  }
+  return groups;
+}
+
+// glTF sampler values (spec, "Samplers").
+int gltf_wrap(TextureWrap w) {
+  return w == TextureWrap::clamp_to_edge ? TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE
+         : w == TextureWrap::mirrored_repeat ? TINYGLTF_TEXTURE_WRAP_MIRRORED_REPEAT
+                                             : TINYGLTF_TEXTURE_WRAP_REPEAT;
+}
+
+// The materials written: per mesh material used (-1: none) its glTF index,
+// and per image file (or embedded image) its glTF image.
+struct Materials {
+  std::map<std::int32_t, int> index;
+  std::map<const void*, int> embedded_images;
+  std::map<std::string, int> file_images;
+};
+
+// The base colour texture of mesh material `material` where plain_texture
+// keeps it: its image (once per file), a sampler and a texture; -1 else.
+int add_texture(tinygltf::Model& m, const BakedMesh& mesh, std::size_t material, Materials& written) {
+  KeptImage image;
+  if (!plain_texture(mesh, material, &image).empty()) return -1;
+  const MaterialTexture& t = *mesh.materials[material].diffuse_texture;
+  int& source = t.embedded ? written.embedded_images[t.embedded.get()] : written.file_images[t.image];
+  if (source == 0) {
+    tinygltf::Image img;
+    img.mimeType = image.mime;
+    img.bufferView = add_view(m, image.bytes->data(), image.bytes->size(), 0);
+    m.images.push_back(img);
+    source = int(m.images.size());  // index + 1, 0: not yet written
+  }
+  tinygltf::Sampler sampler;
+  sampler.wrapS = gltf_wrap(t.wrap_s);
+  sampler.wrapT = gltf_wrap(t.wrap_t);
+  sampler.magFilter = t.nearest ? TINYGLTF_TEXTURE_FILTER_NEAREST : TINYGLTF_TEXTURE_FILTER_LINEAR;
+  m.samplers.push_back(sampler);
+  tinygltf::Texture texture;
+  texture.source = source - 1;
+  texture.sampler = int(m.samplers.size() - 1);
+  m.textures.push_back(texture);
+  return int(m.textures.size() - 1);
+}
+
+// The material of the triangles of mesh material `material` (-1: none),
+// written once: white, metallic 0, roughness 1, unlit, double-sided unless
+// the mesh has a face per side (BakedMesh::faces_per_side), its name and,
+// with TextureMode::keep, its base colour texture.
+int add_material(tinygltf::Model& m, const BakedMesh& mesh, std::int32_t material, const WriteOptions& opt,
+                 Materials& written) {
+  if (const auto it = written.index.find(material); it != written.index.end()) return it->second;
   tinygltf::Material mat;
-  mat.name = "litbake_baked_unlit";
+  mat.name = material < 0 ? "litbake_baked_unlit" : mesh.materials[std::size_t(material)].name;
   mat.pbrMetallicRoughness.baseColorFactor = {1.0, 1.0, 1.0, 1.0};
   mat.pbrMetallicRoughness.metallicFactor = 0.0;
   mat.pbrMetallicRoughness.roughnessFactor = 1.0;
-  mat.doubleSided = double_sided;
+  mat.doubleSided = !mesh.faces_per_side;
   mat.extensions["KHR_materials_unlit"] = tinygltf::Value(tinygltf::Value::Object());
+  if (material >= 0 && opt.texture == TextureMode::keep)
+    if (const int texture = add_texture(m, mesh, std::size_t(material), written); texture >= 0)
+      mat.pbrMetallicRoughness.baseColorTexture.index = texture;
   m.materials.push_back(mat);
-  m.extensionsUsed.push_back("KHR_materials_unlit");
+  if (m.extensionsUsed.empty()) m.extensionsUsed.push_back("KHR_materials_unlit");
+  return written.index[material] = int(m.materials.size() - 1);
 }
 
-// The primitive as mesh 0, placed by node 0 (no transform) in scene 0.
-void add_scene(tinygltf::Model& m, const tinygltf::Primitive& prim) {
+// The primitives as mesh 0, placed by node 0 (no transform) in scene 0.
+void add_scene(tinygltf::Model& m, const std::vector<tinygltf::Primitive>& prims) {
   tinygltf::Mesh gm;
   gm.name = "baked";
-  gm.primitives.push_back(prim);
+  gm.primitives = prims;
   m.meshes.push_back(gm);
   tinygltf::Node node;
   node.mesh = 0;
@@ -246,10 +387,16 @@ Status write_gltf(const std::string& path, const BakedMesh& mesh, const WriteOpt
   add_colors(m, mesh, opt.colors, prim);
   if (!mesh.ao.empty()) add_ao(m, mesh, prim);
   if (!mesh.texcoords.empty()) add_texcoords(m, mesh, prim);
-  add_indices(m, mesh, prim);
-  add_unlit_material(m, !mesh.faces_per_side);
-  prim.material = 0;
-  add_scene(m, prim);
+  Materials written;
+  std::vector<tinygltf::Primitive> prims;
+  for (MaterialTriangles& g : by_material(mesh)) {
+    tinygltf::Primitive p = prim;
+    add_indices(m, g.corners.empty() ? mesh.triangles : g.corners, p);
+    std::vector<std::uint32_t>().swap(g.corners);
+    p.material = add_material(m, mesh, g.material, opt, written);
+    prims.push_back(p);
+  }
+  add_scene(m, prims);
 
   std::ostringstream os;
   tinygltf::TinyGLTF writer;

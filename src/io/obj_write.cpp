@@ -57,13 +57,19 @@ std::string ObjAsset::lost_in(std::string_view format_id) const {
   const auto lines = [](std::size_t n, const char* what, const char* one, const char* many) {
     return std::to_string(n) + " " + what + (n == 1 ? " line (" : " lines (") + (n == 1 ? one : many) + ")";
   };
+  // A format that carries materials (glTF: a primitive per material, with
+  // its name and diffuse texture) keeps the material uses and that much of
+  // the libraries.
+  const FormatInfo* f = format_named(format_id);
+  const bool materials = f && f->carries.materials;
   std::vector<std::string> words;
   if (groups) words.push_back(lines(groups, "g and o", "a group or object", "groups, objects"));
   if (smoothing) words.push_back(lines(smoothing, "s", "a smoothing group", "smoothing groups"));
-  if (uses) words.push_back(lines(uses, "usemtl", "a material use", "material uses"));
+  if (uses && !materials) words.push_back(lines(uses, "usemtl", "a material use", "material uses"));
   if (!libraries.empty())
-    words.push_back(libraries.size() == 1 ? "the material library " + libraries[0].name
-                                          : std::to_string(libraries.size()) + " material libraries");
+    words.push_back((libraries.size() == 1 ? "the material library " + libraries[0].name
+                                           : std::to_string(libraries.size()) + " material libraries") +
+                    (materials ? " beyond each material's name and diffuse texture" : ""));
   if (!texcoords.empty() && !writes_mesh_texcoords(format_id))
     words.push_back(std::to_string(texcoords.size() / 2) + (texcoords.size() == 2 ? " vt record" : " vt records") +
                     " (texture coordinates)");
@@ -74,6 +80,10 @@ std::string obj_library_path(const std::string& output) {
   std::filesystem::path p(output);
   p.replace_extension(".mtl");
   return p.string();
+}
+
+std::string obj_texture_rule(const BakedMesh& mesh, std::size_t) {
+  return fits_obj_asset(mesh) ? "" : "keeps the material library of an OBJ input only";
 }
 
 void written_library(const std::string& output, const BakedMesh* mesh, std::vector<std::string>& files) {

@@ -482,7 +482,9 @@ TEST(AssetRoundTrip, AnotherFormatSaysWhatItDoesNotKeep) {
       {"in.ply", "a.om", ".om", ply + " s t" + faces},
       {"in.ply", "b.ply", "PLY", ""},
       {"in.obj", "c.ply", "PLY", obj + " and the material library m.mtl"},
-      {"in.obj", "c.glb", "GLB", obj + " and the material library m.mtl"},
+      {"in.obj", "c.glb", "GLB",
+       "2 g and o lines (groups, objects), 1 s line (a smoothing group) and the material library m.mtl beyond each "
+       "material's name and diffuse texture"},
       {"in.obj", "c.om", ".om", obj + ", the material library m.mtl and 3 vt records (texture coordinates)"},
       {"in.obj", "d.obj", "OBJ", ""},
   };

@@ -11,6 +11,10 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
 
 namespace {
 
@@ -166,6 +170,118 @@ TEST(Gltf, TextureCoordinatesAreWrittenAsTexcoord0) {
   ASSERT_TRUE(litbake::write_mesh(path, m, {}));
   ASSERT_TRUE(loader.LoadBinaryFromFile(&model, &err, &warn, path)) << err;
   EXPECT_FALSE(model.meshes.at(0).primitives.at(0).attributes.count("TEXCOORD_0"));
+}
+
+// An OBJ baked to glTF: a primitive per material its triangles use, in the
+// order of first use (triangles before any usemtl: the default material),
+// all over one set of attributes; each material unlit with its MTL name,
+// and the one whose map_Kd is a PNG with it as its base colour texture (the
+// PNG's bytes in a buffer view, a repeating, bilinear sampler); a TGA is not
+// a glTF image and is named in a warning, as are the library's other
+// statements. --texture ignore writes no texture.
+TEST(Gltf, AnObjsMaterialsArePrimitivesWithTheirNamesAndTextures) {
+  const litbake::test::TestDir d("gltf-materials");
+  // A 1 x 1 PNG, RGBA (255, 128, 64, 255): signature, IHDR, IDAT (zlib of
+  // the filter byte 0 and the texel, from Python's zlib), IEND.
+  static const unsigned char png[] = {
+      0x89, 0x50, 0x4E, 0x47, 0x0D, 0x0A, 0x1A, 0x0A, 0x00, 0x00, 0x00, 0x0D, 0x49, 0x48, 0x44, 0x52, 0x00, 0x00,
+      0x00, 0x01, 0x00, 0x00, 0x00, 0x01, 0x08, 0x06, 0x00, 0x00, 0x00, 0x1F, 0x15, 0xC4, 0x89, 0x00, 0x00, 0x00,
+      0x0D, 0x49, 0x44, 0x41, 0x54, 0x78, 0xDA, 0x63, 0xF8, 0xDF, 0xE0, 0xF0, 0x1F, 0x00, 0x07, 0x00, 0x02, 0xBF,
+      0xF4, 0x89, 0xD5, 0xF2, 0x00, 0x00, 0x00, 0x00, 0x49, 0x45, 0x4E, 0x44, 0xAE, 0x42, 0x60, 0x82};
+  const std::string png_bytes(reinterpret_cast<const char*>(png), sizeof png);
+  std::ofstream(d.path / "t.png", std::ios::binary) << png_bytes;
+  std::ofstream(d.path / "t.tga", std::ios::binary) << std::string("\0\0\2\0\0\0\0\0", 8);
+  std::ofstream(d.path / "m.mtl") << "newmtl red\nKd 1 0 0\nKs 1 1 1\nnewmtl tex\nKd 1 1 1\nmap_Kd t.png\n"
+                                     "newmtl tga\nKd 1 1 1\nmap_Kd t.tga\n";
+  // Five triangles, each over vertices of its own: triangle k at x = k.
+  std::ostringstream obj;
+  obj << "mtllib m.mtl\nvt 0 0\nvt 1 0\nvt 0 1\n";
+  for (int k = 0; k < 5; ++k) obj << "v " << k << " 0 0\nv " << k + 1 << " 0 0\nv " << k << " 1 0\n";
+  const char* uses[] = {nullptr, "red", "tex", "red", "tga"};
+  for (int k = 0; k < 5; ++k) {
+    if (uses[k]) obj << "usemtl " << uses[k] << "\n";
+    obj << "f " << 3 * k + 1 << "/1 " << 3 * k + 2 << "/2 " << 3 * k + 3 << "/3\n";
+  }
+  std::ofstream(d.path / "in.obj") << obj.str();
+  for (const char* name : {"out.glb", "out.gltf"}) {
+    SCOPED_TRACE(name);
+    const std::string out = (d.path / name).string();
+    litbake::BakeReport report;
+    std::string failed;
+    ASSERT_TRUE(litbake::bake_file((d.path / "in.obj").string(), out, litbake::default_scene(), {}, report, failed).ok);
+    const std::string format = std::string(name) == "out.glb" ? "GLB" : "glTF";
+    std::vector<std::string> warnings;
+    for (const litbake::Warning& w : report.warnings) warnings.push_back(w.message);
+    EXPECT_EQ(warnings, (std::vector<std::string>{
+                            format + " output does not keep from the input: the material library m.mtl beyond each "
+                                     "material's name and diffuse texture",
+                            "the diffuse textures of 'tga' are neither kept (" + format +
+                                " output keeps PNG and JPEG images only) nor baked (--texture bake multiplies them "
+                                "into the vertex colours)"}));
+    tinygltf::Model model;
+    tinygltf::TinyGLTF loader;
+    std::string err, warn;
+    ASSERT_TRUE(format == "GLB" ? loader.LoadBinaryFromFile(&model, &err, &warn, out)
+                                : loader.LoadASCIIFromFile(&model, &err, &warn, out))
+        << err;
+    ASSERT_EQ(model.meshes.size(), 1u);
+    const std::vector<tinygltf::Primitive>& prims = model.meshes[0].primitives;
+    ASSERT_EQ(prims.size(), 4u);
+    const std::vector<std::string> names = {"litbake_baked_unlit", "red", "tex", "tga"};
+    const std::vector<std::vector<int>> triangles = {{0}, {1, 3}, {2}, {4}};
+    for (std::size_t p = 0; p < prims.size(); ++p) {
+      SCOPED_TRACE(names[p]);
+      EXPECT_EQ(prims[p].attributes, prims[0].attributes);
+      const tinygltf::Material& mat = model.materials.at(std::size_t(prims[p].material));
+      EXPECT_EQ(mat.name, names[p]);
+      EXPECT_TRUE(mat.extensions.count("KHR_materials_unlit"));
+      EXPECT_EQ(mat.pbrMetallicRoughness.baseColorFactor, (std::vector<double>{1, 1, 1, 1}));
+      // Each triangle's first corner lies at x = k: the triangles of the material, in order.
+      const std::vector<std::uint32_t> corners = accessor_data<std::uint32_t>(model, prims[p].indices, 1);
+      const std::vector<float> pos = accessor_data<float>(model, prims[p].attributes.at("POSITION"), 3);
+      ASSERT_EQ(corners.size(), 3 * triangles[p].size());
+      for (std::size_t t = 0; t < triangles[p].size(); ++t) {
+        EXPECT_EQ(pos[3 * corners[3 * t]], float(triangles[p][t]));
+        EXPECT_EQ(pos[3 * corners[3 * t] + 1], 0.0f);
+        EXPECT_EQ(pos[3 * corners[3 * t + 2] + 1], 1.0f);
+      }
+      EXPECT_EQ(mat.pbrMetallicRoughness.baseColorTexture.index >= 0, names[p] == "tex");
+    }
+    const tinygltf::Material& tex = model.materials.at(std::size_t(prims[2].material));
+    const tinygltf::Texture& texture = model.textures.at(std::size_t(tex.pbrMetallicRoughness.baseColorTexture.index));
+    EXPECT_EQ(tex.pbrMetallicRoughness.baseColorTexture.texCoord, 0);
+    const tinygltf::Image& image = model.images.at(std::size_t(texture.source));
+    EXPECT_EQ(image.mimeType, "image/png");
+    ASSERT_GE(image.bufferView, 0);
+    const tinygltf::BufferView& v = model.bufferViews.at(std::size_t(image.bufferView));
+    const std::vector<unsigned char>& bin = model.buffers.at(std::size_t(v.buffer)).data;
+    EXPECT_EQ(std::string(bin.begin() + std::ptrdiff_t(v.byteOffset), bin.begin() + std::ptrdiff_t(v.byteOffset + v.byteLength)),
+              png_bytes);
+    const tinygltf::Sampler& sampler = model.samplers.at(std::size_t(texture.sampler));
+    EXPECT_EQ(sampler.wrapS, TINYGLTF_TEXTURE_WRAP_REPEAT);
+    EXPECT_EQ(sampler.wrapT, TINYGLTF_TEXTURE_WRAP_REPEAT);
+    EXPECT_EQ(sampler.magFilter, TINYGLTF_TEXTURE_FILTER_LINEAR);
+    EXPECT_EQ(model.images.size(), 1u);
+  }
+  // --texture ignore: the materials without textures, and one warning for both.
+  litbake::BakeOptions ignore;
+  ignore.write.texture = litbake::TextureMode::ignore;
+  litbake::BakeReport report;
+  std::string failed;
+  const std::string out = (d.path / "ignore.glb").string();
+  ASSERT_TRUE(litbake::bake_file((d.path / "in.obj").string(), out, litbake::default_scene(), ignore, report, failed).ok);
+  std::size_t warned = 0;
+  for (const litbake::Warning& w : report.warnings)
+    warned += w.message == "the diffuse textures of 'tex', 'tga' are neither kept (--texture ignore) nor baked "
+                           "(--texture bake multiplies them into the vertex colours)";
+  EXPECT_EQ(warned, 1u);
+  tinygltf::Model model;
+  tinygltf::TinyGLTF loader;
+  std::string err, warn;
+  ASSERT_TRUE(loader.LoadBinaryFromFile(&model, &err, &warn, out)) << err;
+  EXPECT_EQ(model.meshes.at(0).primitives.size(), 4u);
+  EXPECT_TRUE(model.textures.empty());
+  EXPECT_TRUE(model.images.empty());
 }
 
 TEST(Gltf, FailedWriteLeavesNothing) {
