@@ -107,11 +107,13 @@ using V = const py::handle&;
 using O = BakeOptions&;
 
 // One keyword: the option it is (its CLI name), the keyword where it is not
-// option_keyword(option), and how its value is stored.
+// option_keyword(option), how its value is stored, and whether only
+// bake_file takes it (how a file is read and written).
 struct Keyword {
   const char* option;
   const char* keyword;
   void (*set)(K keyword, V value, O options);
+  bool files_only = false;
 };
 
 // The keywords, in the order of the CLI's help. Two are named apart from
@@ -162,13 +164,27 @@ constexpr Keyword kKeywords[] = {
     {"threads", nullptr, [](K k, V v, O o) { store("threads", count(k, v), o.threads); }},
     {"kernel", nullptr, [](K k, V v, O o) { o.kernel = choice<litbake::KernelVariant>(k, v); }},
     {"seed", nullptr, [](K k, V v, O o) { store("seed", count(k, v), o.rays.seed); }},
+    {"materials", nullptr,
+     [](K k, V v, O o) {
+       const std::string text = py::isinstance<py::str>(v) ? v.cast<std::string>() : std::string();
+       if (text != "file" && text != "scene")
+         fail(k + ": expected 'file' or 'scene', got " + (py::isinstance<py::str>(v) ? "'" + text + "'" : type_name(v)));
+       o.file_materials = text == "file";
+     },
+     true},
+    {"texture", nullptr, [](K k, V v, O o) { o.write.texture = choice<litbake::TextureMode>(k, v); }, true},
+    {"ascii", nullptr, [](K k, V v, O o) { o.write.ascii = flag(k, v); }, true},
+    {"write-normals", nullptr, [](K k, V v, O o) { o.write.normals = flag(k, v); }, true},
+    {"force", nullptr, [](K k, V v, O o) { o.force = flag(k, v); }, true},
+    {"read-outside-folder", nullptr, [](K k, V v, O o) { o.load.read_outside_folder = flag(k, v); }, true},
 };
 
 std::string keyword_of(const Keyword& w) { return w.keyword ? w.keyword : litbake::option_keyword(w.option); }
 
 }  // namespace
 
-BakeKeywords bake_keywords(const py::kwargs& kwargs) {
+BakeKeywords bake_keywords(const py::kwargs& kwargs, KeywordsFor call) {
+  const bool files = call == KeywordsFor::bake_file;
   BakeKeywords out;
   out.progress = py::none();
   bool write_ao_given = false;
@@ -182,28 +198,31 @@ BakeKeywords bake_keywords(const py::kwargs& kwargs) {
     }
     const Keyword* w = nullptr;
     for (const Keyword& candidate : kKeywords)
-      if (keyword_of(candidate) == k) w = &candidate;
-    if (!w) throw py::type_error("bake() got an unexpected keyword argument '" + k + "'");
+      if (keyword_of(candidate) == k && (files || !candidate.files_only)) w = &candidate;
+    if (!w)
+      throw py::type_error(std::string(files ? "bake_file" : "bake") + "() got an unexpected keyword argument '" + k +
+                           "'");
     w->set(k, value, out.options);
     if (!value.is_none()) out.given.emplace_back(w->option);
     write_ao_given |= std::string_view(w->option) == "write-ao";
   }
-  if (!write_ao_given) out.options.write_ao = out.options.rays.ao_samples > 0;
+  if (!write_ao_given && !files) out.options.write_ao = out.options.rays.ao_samples > 0;
   if (litbake::OptionError e = litbake::validate(out.options))
     fail(litbake::option_text(e, litbake::OptionStyle::keyword));
   return out;
 }
 
-std::vector<std::string> bake_keyword_list() {
+std::vector<std::string> bake_keyword_list(KeywordsFor call) {
   std::vector<std::string> names;
-  for (const Keyword& w : kKeywords) names.push_back(keyword_of(w));
+  for (const Keyword& w : kKeywords)
+    if (call == KeywordsFor::bake_file || !w.files_only) names.push_back(keyword_of(w));
   names.emplace_back("progress");
   return names;
 }
 
-std::string bake_keyword_names() {
+std::string bake_keyword_names(KeywordsFor call) {
   std::string names;
-  for (const std::string& k : bake_keyword_list()) names += (names.empty() ? "" : ", ") + k;
+  for (const std::string& k : bake_keyword_list(call)) names += (names.empty() ? "" : ", ") + k;
   return names;
 }
 

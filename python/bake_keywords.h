@@ -24,15 +24,23 @@ struct BakeKeywords {
   py::object progress;             // None or the callable(stage, pass, done, total, elapsed)
 };
 
-// Reads and checks the keywords of one call to bake; an unknown keyword
-// raises TypeError, a bad value litbake.Error. write_ao, when not given,
-// is ao > 0 (the AO factors are returned whenever they are computed).
-BakeKeywords bake_keywords(const py::kwargs& kwargs);
+// Which call the keywords are for: litbake.bake (arrays) or
+// litbake.bake_file (files), which also takes the CLI's options of how the
+// file is read and written (texture, ascii, write_normals, force,
+// read_outside_folder).
+enum class KeywordsFor { bake, bake_file };
 
-// Every keyword, in the order of the CLI's help, progress last
-// (litbake.bake_keywords); bake_keyword_names joins them with ", ".
-std::vector<std::string> bake_keyword_list();
-std::string bake_keyword_names();
+// Reads and checks the keywords of one call; an unknown keyword raises
+// TypeError, a bad value litbake.Error. For bake, write_ao, when not given,
+// is ao > 0 (the AO factors are returned whenever they are computed); for
+// bake_file it is the CLI's (off unless given).
+BakeKeywords bake_keywords(const py::kwargs& kwargs, KeywordsFor call = KeywordsFor::bake);
+
+// Every keyword of the call, in the order of the CLI's help, progress last
+// (litbake.bake_keywords, litbake.bake_file_keywords); bake_keyword_names
+// joins them with ", ".
+std::vector<std::string> bake_keyword_list(KeywordsFor call = KeywordsFor::bake);
+std::string bake_keyword_names(KeywordsFor call = KeywordsFor::bake);
 
 // Calls a progress callable from the bake's worker threads (never two at
 // once) with the GIL held: stage (its name in the stage list, "rays",

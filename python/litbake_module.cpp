@@ -372,6 +372,34 @@ py::dict bake_arrays(const py::object& positions_obj, const py::object& triangle
   return result_dict(result, idle);
 }
 
+// --- bake_file -----------------------------------------------------------------
+
+py::dict bake_file_paths(const py::object& input_obj, const py::object& output_obj, const py::object& scene_obj,
+                         const py::kwargs& kwargs) {
+  const std::string input = path_of(input_obj, "input"), output = path_of(output_obj, "output");
+  litbake_python::BakeKeywords kw = litbake_python::bake_keywords(kwargs, litbake_python::KeywordsFor::bake_file);
+  const litbake::Scene scene = scene_from(scene_obj);
+  const std::vector<litbake::OptionError> idle = litbake::idle_options(kw.options, kw.given, scene, output);
+  litbake_python::ProgressRelay relay(kw.progress);
+  relay.attach(kw.options);
+  litbake::BakeReport report;
+  std::string failed;
+  litbake::Status baked;
+  {
+    py::gil_scoped_release release;
+    baked = litbake::bake_file(input, output, scene, kw.options, report, failed);
+  }
+  relay.rethrow();
+  check(baked, failed);
+  py::dict d;
+  d["report"] = report_dict(report);
+  py::list warnings;
+  for (const litbake::OptionError& i : idle) warnings.append(litbake::idle_text(i, litbake::OptionStyle::keyword));
+  for (const litbake::Warning& w : report.warnings) warnings.append(litbake::warning_text(w));
+  d["warnings"] = warnings;
+  return d;
+}
+
 // The vocabulary's value named `text` for the argument `name`.
 template <class E>
 E choice_of(const char* name, const std::string& text) {
@@ -589,6 +617,27 @@ PYBIND11_MODULE(litbake, m) {
             .c_str());
 
   m.attr("bake_keywords") = py::tuple(py::cast(litbake_python::bake_keyword_list()));
+
+  const litbake_python::KeywordsFor files = litbake_python::KeywordsFor::bake_file;
+  m.def("bake_file", &bake_file_paths, "input"_a, "output"_a, "scene"_a = py::none(),
+        ("bake_file(input, output, scene=None, **options) -> dict\n\n"
+         "Bakes a mesh file into an output file as `litbake bake INPUT -o OUTPUT` does (the library's\n"
+         "bake_file): the input's asset kept where the output's format can keep it (a glTF's hierarchy,\n"
+         "materials, textures and other attributes; an OBJ's groups, materials and library; a PLY's other\n"
+         "properties and comments; an OBJ's materials and PNG or JPEG textures in glTF), a warning naming\n"
+         "what it cannot keep; written atomically, never over the input or a file the input reads unless\n"
+         "force=True. scene: as bake's. Options: bake's, with the CLI's defaults (write_ao off unless\n"
+         "given), and the CLI's options of how the file is read and written: " +
+         litbake_python::bake_keyword_names(files) +
+         ".\n"
+         "  materials: 'file' (the file's materials where present) or 'scene'; texture: 'keep', 'ignore'\n"
+         "  or 'bake'; ascii, write_normals, force, read_outside_folder: as --ascii, --write-normals,\n"
+         "  --force, --read-outside-folder.\n"
+         "Returns a dict: report (the library's report JSON) and warnings (list of str: the options that\n"
+         "changed nothing, then the bake's warnings). The GIL is released while baking. Raises\n"
+         "litbake.Error ('<path>: <message>' naming the file it is about); TypeError for an unknown keyword.")
+            .c_str());
+  m.attr("bake_file_keywords") = py::tuple(py::cast(litbake_python::bake_keyword_list(files)));
 
   m.def("write", &write_arrays, "path"_a, "positions"_a, "triangles"_a, "colors"_a, "normals"_a = py::none(),
         "ao"_a = py::none(), py::kw_only(), "ascii"_a = false, "color_type"_a = "uchar",

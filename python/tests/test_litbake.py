@@ -164,6 +164,101 @@ def test_bake_equals_cli(case, tmp_path):
         assert out["report"].get(key) == want.get(key)
 
 
+@pytest.mark.parametrize("case", CASES)
+def test_bake_file_equals_cli(case, tmp_path):
+    # litbake.bake_file is `litbake bake INPUT -o OUTPUT`: the same bytes,
+    # the comments a PLY input holds kept as the CLI keeps them.
+    mesh, scene, cli_opts, bake_kw, write_kw = CASES[case]
+    mesh_path = colored_torus(tmp_path) if mesh is None else MESHES / mesh
+    if "--seed" in cli_opts:
+        i = cli_opts.index("--seed")
+        cli_opts = cli_opts[:i] + cli_opts[i + 2:]
+    scene_file, scene_arg = scene_for(scene, tmp_path)
+    cli_out, stats = tmp_path / "cli.ply", tmp_path / "stats.json"
+    status, err = cli("bake", mesh_path, "-o", cli_out, "--scene", scene_file, "-q", "--stats", stats, *cli_opts)
+    assert status == 0, err
+    file_kw = dict(bake_kw)
+    file_kw.update({k: True for k, w in (("write_ao", "ao"), ("write_normals", "normals"), ("ascii", "ascii"))
+                    if write_kw.get(w)})
+    if "color_type" in write_kw:
+        file_kw["color_type"] = write_kw["color_type"]
+    py_out = tmp_path / "py.ply"
+    result = litbake.bake_file(mesh_path, py_out, scene=scene_arg, **file_kw)
+    assert py_out.read_bytes() == cli_out.read_bytes()
+    want = json.loads(stats.read_text())
+    assert result["report"]["counts"] == want["counts"]
+    assert set(result["report"]["stages"]) == set(want["stages"])
+    for key in ("error", "refine"):
+        assert result["report"].get(key) == want.get(key)
+
+
+# A 1 x 1 PNG, RGBA (255, 128, 64, 255): signature, IHDR, IDAT (zlib of the
+# filter byte 0 and the texel, from Python's zlib), IEND.
+PNG = bytes([0x89, 0x50, 0x4E, 0x47, 0x0D, 0x0A, 0x1A, 0x0A, 0x00, 0x00, 0x00, 0x0D, 0x49, 0x48, 0x44, 0x52, 0x00,
+             0x00, 0x00, 0x01, 0x00, 0x00, 0x00, 0x01, 0x08, 0x06, 0x00, 0x00, 0x00, 0x1F, 0x15, 0xC4, 0x89, 0x00,
+             0x00, 0x00, 0x0D, 0x49, 0x44, 0x41, 0x54, 0x78, 0xDA, 0x63, 0xF8, 0xDF, 0xE0, 0xF0, 0x1F, 0x00, 0x07,
+             0x00, 0x02, 0xBF, 0xF4, 0x89, 0xD5, 0xF2, 0x00, 0x00, 0x00, 0x00, 0x49, 0x45, 0x4E, 0x44, 0xAE, 0x42,
+             0x60, 0x82])
+
+
+def test_bake_file_keeps_the_asset_as_the_cli_does(tmp_path):
+    # An OBJ with a textured material, to OBJ (its library and groups kept)
+    # and to GLB (a primitive per material, the PNG embedded), with the
+    # texture kept and ignored: the CLI's bytes and warnings each time.
+    (tmp_path / "t.png").write_bytes(PNG)
+    (tmp_path / "m.mtl").write_text("newmtl red\nKd 1 0 0\nnewmtl tex\nKd 1 1 1\nmap_Kd t.png\n")
+    (tmp_path / "in.obj").write_text("mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nvt 0 0\nvt 1 0\nvt 0 1\n"
+                                     "vt 1 1\ng a\nusemtl red\nf 1/1 2/2 3/3\ng b\nusemtl tex\nf 2/2 4/4 3/3\n")
+    for name, options in (("o.obj", []), ("o.glb", []), ("i.glb", ["--texture", "ignore"])):
+        out_dir = tmp_path / name.replace(".", "-")
+        out_dir.mkdir()
+        status, err = cli("bake", tmp_path / "in.obj", "-o", out_dir / ("cli" + name[1:]), *options)
+        assert status == 0, err
+        kw = {"texture": options[1]} if options else {}
+        result = litbake.bake_file(tmp_path / "in.obj", out_dir / ("py" + name[1:]), **kw)
+        for suffix in [name[1:]] + ([".mtl"] if name.endswith(".obj") else []):
+            assert (out_dir / ("py" + suffix)).read_bytes() == (out_dir / ("cli" + suffix)).read_bytes().replace(
+                b"cli.mtl", b"py.mtl"), suffix
+        for w in result["warnings"]:
+            assert w in err
+        assert len(result["warnings"]) == err.count("warning:")
+    glb = (tmp_path / "o-glb" / "py.glb").read_bytes()
+    assert PNG in glb and b'"name":"tex"' in glb
+
+
+def test_bake_file_refuses_to_replace_its_input(tmp_path):
+    path = tmp_path / "torus.ply"
+    path.write_bytes((MESHES / "torus.ply").read_bytes())
+    with pytest.raises(litbake.Error) as e:
+        litbake.bake_file(path, path)
+    assert str(e.value) == f"{path}: refusing to overwrite the input file (use --force)"
+    assert path.read_bytes() == (MESHES / "torus.ply").read_bytes()
+    litbake.bake_file(path, path, force=True)  # allowed when asked, as --force
+    assert path.read_bytes() != (MESHES / "torus.ply").read_bytes()
+
+
+def test_bake_file_keywords_are_bakes_and_the_files_options():
+    files = {"materials", "texture", "ascii", "write_normals", "force", "read_outside_folder"}
+    assert set(litbake.bake_file_keywords) == set(litbake.bake_keywords) | files
+    # Every option of `litbake bake` but what names the files, what is
+    # printed and --format (bake_file reads by extension and content).
+    r = subprocess.run([CLI, "bake", "--help"], capture_output=True, text=True)
+    options = set(re.findall(r"^ +(?:-\w,)?--([a-z][a-z-]*)", r.stdout, re.MULTILINE))
+    renamed = {"normals_from": "normals", "color_type": "colors"}
+    as_options = {renamed.get(k, k.replace("_", "-")) for k in files | set(litbake.bake_keywords) - {"progress", "seed"}}
+    assert as_options == options - {"help", "output", "output-dir", "format", "scene", "quiet", "stats",
+                                    "max-warnings", "no-progress"}
+    for k in litbake.bake_file_keywords:
+        assert k in litbake.bake_file.__doc__
+    p, t = cube()
+    with pytest.raises(TypeError, match="bake\\(\\) got an unexpected keyword argument 'texture'"):
+        litbake.bake(p, t, texture="keep")
+    with pytest.raises(TypeError, match="bake_file\\(\\) got an unexpected keyword argument 'sharpness'"):
+        litbake.bake_file(MESHES / "torus.ply", "x.ply", sharpness=1)
+    with pytest.raises(litbake.Error, match="materials: expected 'file' or 'scene', got 'mtl'"):
+        litbake.bake_file(MESHES / "torus.ply", "x.ply", materials="mtl")
+
+
 def test_scene_rig_lights_the_mesh():
     # {"rig": "auto"} gives three lights framing the mesh, in Python as on the
     # command line: the torus is brighter than with no lights at all (the
