@@ -121,9 +121,10 @@ def scene_for(scene, tmp_path):
     return SCENES / scene, SCENES / scene
 
 
-@pytest.mark.parametrize("case", CASES)
-def test_bake_equals_cli(case, tmp_path):
-    mesh, scene, cli_opts, bake_kw, write_kw = CASES[case]
+def cli_bake_of(case, tmp_path):
+    """The CLI's bake of CASES[case] to tmp_path/cli.ply with --stats:
+    (mesh path, Python's scene argument, the output, the stats file)."""
+    mesh, scene, cli_opts, _, _ = CASES[case]
     mesh_path = colored_torus(tmp_path) if mesh is None else MESHES / mesh
     if "--seed" in cli_opts:  # the CLI has no --seed: its seed is 0, the module's default
         i = cli_opts.index("--seed")
@@ -132,6 +133,13 @@ def test_bake_equals_cli(case, tmp_path):
     cli_out, stats = tmp_path / "cli.ply", tmp_path / "stats.json"
     status, err = cli("bake", mesh_path, "-o", cli_out, "--scene", scene_file, "-q", "--stats", stats, *cli_opts)
     assert status == 0, err
+    return mesh_path, scene_arg, cli_out, stats
+
+
+@pytest.mark.parametrize("case", CASES)
+def test_bake_equals_cli(case, tmp_path):
+    _, _, _, bake_kw, write_kw = CASES[case]
+    mesh_path, scene_arg, cli_out, stats = cli_bake_of(case, tmp_path)
 
     m = litbake.load(mesh_path)
     out = litbake.bake(m["positions"], m["triangles"], m["normals"], m["colors"], scene=scene_arg, **bake_kw)
@@ -168,15 +176,8 @@ def test_bake_equals_cli(case, tmp_path):
 def test_bake_file_equals_cli(case, tmp_path):
     # litbake.bake_file is `litbake bake INPUT -o OUTPUT`: the same bytes,
     # the comments a PLY input holds kept as the CLI keeps them.
-    mesh, scene, cli_opts, bake_kw, write_kw = CASES[case]
-    mesh_path = colored_torus(tmp_path) if mesh is None else MESHES / mesh
-    if "--seed" in cli_opts:
-        i = cli_opts.index("--seed")
-        cli_opts = cli_opts[:i] + cli_opts[i + 2:]
-    scene_file, scene_arg = scene_for(scene, tmp_path)
-    cli_out, stats = tmp_path / "cli.ply", tmp_path / "stats.json"
-    status, err = cli("bake", mesh_path, "-o", cli_out, "--scene", scene_file, "-q", "--stats", stats, *cli_opts)
-    assert status == 0, err
+    _, _, _, bake_kw, write_kw = CASES[case]
+    mesh_path, scene_arg, cli_out, stats = cli_bake_of(case, tmp_path)
     file_kw = dict(bake_kw)
     file_kw.update({k: True for k, w in (("write_ao", "ao"), ("write_normals", "normals"), ("ascii", "ascii"))
                     if write_kw.get(w)})

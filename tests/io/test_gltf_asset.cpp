@@ -219,6 +219,19 @@ INSTANTIATE_TEST_SUITE_P(
                       Asset{"simple_skin/simple_skin.gltf", 0},
                       Asset{"glTF-Sample-Models/AnimatedMorphCube-glTF/AnimatedMorphCube.gltf", 0}));
 
+// A GLB's one image: the PNG `bytes` in a buffer view, with its mimeType.
+void expect_one_embedded_image(const tinygltf::Model& m, const std::string& bytes) {
+  ASSERT_EQ(m.images.size(), 1u);
+  EXPECT_TRUE(m.images[0].uri.empty());
+  EXPECT_EQ(m.images[0].mimeType, "image/png");
+  ASSERT_GE(m.images[0].bufferView, 0);
+  const tinygltf::BufferView& v = m.bufferViews[std::size_t(m.images[0].bufferView)];
+  const std::vector<unsigned char>& bin = m.buffers[std::size_t(v.buffer)].data;
+  ASSERT_LE(v.byteOffset + v.byteLength, bin.size());
+  EXPECT_EQ(std::string(bin.begin() + std::ptrdiff_t(v.byteOffset), bin.begin() + std::ptrdiff_t(v.byteOffset + v.byteLength)),
+            bytes);
+}
+
 // The .gltf output beside its copied image; the .glb output embeds it.
 TEST(GltfAsset, ImagesCopiedBesideGltfAndEmbeddedInGlb) {
   const std::string input = kModels + "BoxTextured-glTF/BoxTextured.gltf";
@@ -231,13 +244,9 @@ TEST(GltfAsset, ImagesCopiedBesideGltfAndEmbeddedInGlb) {
   EXPECT_EQ(g.images[0].uri, "box_CesiumLogoFlat.png");
   EXPECT_EQ(litbake::test::slurp(d / "box_CesiumLogoFlat.png"),
             litbake::test::slurp(kModels + "BoxTextured-glTF/CesiumLogoFlat.png"));
+  const std::string png = litbake::test::slurp(kModels + "BoxTextured-glTF/CesiumLogoFlat.png");  // 2,433 bytes
   ASSERT_TRUE(bake(input, d / "box.glb", report).ok);
-  const tinygltf::Model b = read_model(d / "box.glb");
-  ASSERT_EQ(b.images.size(), 1u);
-  EXPECT_TRUE(b.images[0].uri.empty());
-  EXPECT_EQ(b.images[0].mimeType, "image/png");
-  ASSERT_GE(b.images[0].bufferView, 0);
-  EXPECT_EQ(b.bufferViews[std::size_t(b.images[0].bufferView)].byteLength, 2433u);  // the PNG's size
+  expect_one_embedded_image(read_model(d / "box.glb"), png);
   // The same image in a data URI: kept as it is in a .gltf, embedded in a .glb.
   const std::string embedded = kModels + "BoxTextured-glTF-Embedded/BoxTextured.gltf";
   if (!fs::exists(embedded)) GTEST_SKIP() << "no " << embedded;
@@ -246,15 +255,7 @@ TEST(GltfAsset, ImagesCopiedBesideGltfAndEmbeddedInGlb) {
   ASSERT_EQ(eg["images"].size(), 1u);
   EXPECT_EQ(eg["images"][0]["uri"].get<std::string>().rfind("data:image/png;base64,", 0), 0u);
   ASSERT_TRUE(bake(embedded, d / "embedded.glb", report).ok);
-  const tinygltf::Model eb = read_model(d / "embedded.glb");
-  ASSERT_EQ(eb.images.size(), 1u);
-  EXPECT_TRUE(eb.images[0].uri.empty());
-  EXPECT_EQ(eb.images[0].mimeType, "image/png");
-  ASSERT_GE(eb.images[0].bufferView, 0);
-  const tinygltf::BufferView& v = eb.bufferViews[std::size_t(eb.images[0].bufferView)];
-  const std::vector<unsigned char>& bin = eb.buffers[std::size_t(v.buffer)].data;
-  EXPECT_EQ(std::string(bin.begin() + std::ptrdiff_t(v.byteOffset), bin.begin() + std::ptrdiff_t(v.byteOffset + v.byteLength)),
-            litbake::test::slurp(kModels + "BoxTextured-glTF/CesiumLogoFlat.png"));
+  expect_one_embedded_image(read_model(d / "embedded.glb"), png);
 }
 
 // One textured triangle facing +z, base colour factor `factor` (linear),
@@ -616,7 +617,9 @@ TEST_P(GltfRebake, ABakeLeavesOutWhatItReplaced) {
   TestDir d("gltf-rebake");
   litbake::BakeOptions opt;
   opt.shading = GetParam().shading;
-  if (!compressed) EXPECT_EQ(unnamed(named_in(read_model(input)).accessors), 0u) << "the input names all its own";
+  if (!compressed) {
+    EXPECT_EQ(unnamed(named_in(read_model(input)).accessors), 0u) << "the input names all its own";
+  }
   litbake::BakeReport report;
   ASSERT_TRUE(bake(input, d / "once.glb", report, opt).ok);
   ASSERT_TRUE(bake(d / "once.glb", d / "twice.glb", report, opt).ok);
