@@ -11,7 +11,8 @@
 # shadows (point and area lights), AO in both modes with the AO attribute and
 # alpha, the least-squares fit, the error measurement, refinement, .om in
 # and out, two-sided lighting with and without a viewer, MTL materials, the
-# light rig, generated and glTF inputs, and the outputs of info, render and
+# light rig, generated and glTF inputs, glTF assets written back and an OBJ's
+# materials in a GLB, and the outputs of info, render and
 # compare that hold no timings. Meshes from ../shared/meshes are used where
 # that folder exists (lines for them are left out otherwise, with a note on
 # stderr).
@@ -89,6 +90,17 @@ if [ -d "$shared" ]; then
   bake bunny-two-sided glb "$shared/common3d/stanford-bunny.obj" --scene scenes/two-sided.json
 else
   echo "output-digests: $shared not found: the shared-mesh bakes are left out" >&2
+fi
+
+# glTF assets written back, and an OBJ's materials and textures in a GLB
+# (Debian's assimp-testmodels).
+models=/usr/share/assimp/models
+if [ -d "$models" ]; then
+  bake box-asset glb "$models/glTF2/BoxTextured-glTF/BoxTextured.gltf" --scene scenes/shiny.json
+  bake engine-asset-flat gltf "$models/glTF2/2CylinderEngine-glTF-Binary/2CylinderEngine.glb" --shading flat
+  bake spider-materials glb "$models/OBJ/spider.obj" --scene scenes/shiny.json
+else
+  echo "output-digests: $models not found: the asset bakes are left out" >&2
 fi
 
 # info --json, render and compare (its report.json and pictures; report.md holds timings).
