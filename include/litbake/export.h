@@ -111,7 +111,8 @@ std::vector<std::string> written_files(const std::string& path, const BakedMesh*
 // TextureMode::keep (the mode's words otherwise): the OBJ writer for a
 // mesh its OBJ asset describes (its material library, rewritten); the glTF
 // writers for a mesh its glTF asset describes, and otherwise for a PNG or
-// JPEG image over the mesh's texture coordinates with no texture transform;
+// JPEG image over the mesh's texture coordinates (a transform as
+// KHR_texture_transform);
 // no other writer ("<format> output has none"). For the bake's warning of
 // textures neither kept nor baked.
 std::string texture_not_written(const std::string& path, const BakedMesh& mesh, std::size_t material,

@@ -16,8 +16,9 @@
 // metallic 0, roughness 1, KHR_materials_unlit, double-sided (the bake lit
 // both sides), and with TextureMode::keep the material's diffuse texture as
 // its base colour texture where plain_texture keeps it, the image in the
-// buffer (a buffer view with its mimeType, in a .gltf as in a .glb) and a
-// sampler with its wrap and magnification filter. The file is built in
+// buffer (a buffer view with its mimeType, in a .gltf as in a .glb), a
+// sampler with its wrap and magnification filter, and its transform as
+// KHR_texture_transform. The file is built in
 // memory and written through detail::write_atomically.
 #include <litbake/gltf.h>
 #include <litbake/lighting.h>
@@ -94,16 +95,14 @@ struct KeptImage {
 // Why the plain writer keeps no base colour texture for mesh material
 // `material`, as words after "<format> output " (texture_not_written); ""
 // where it keeps its diffuse texture: over texture coordinate set 0 of a
-// mesh with texture coordinates, without a transform (KHR_texture_transform
-// is not written), its image PNG or JPEG (glTF 2.0 spec, "Images"), embedded
-// in the mesh file or read from its file; then `image` (if not null) gets it.
+// mesh with texture coordinates, its image PNG or JPEG (glTF 2.0 spec,
+// "Images"), embedded in the mesh file or read from its file; then `image`
+// (if not null) gets it.
 std::string plain_texture(const BakedMesh& mesh, std::size_t material, KeptImage* image) {
   if (material >= mesh.materials.size() || !mesh.materials[material].diffuse_texture) return "has no texture for it";
   const MaterialTexture& t = *mesh.materials[material].diffuse_texture;
   if (t.texcoord != 0) return "keeps textures over the first texture coordinates only";
   if (mesh.texcoords.empty()) return "keeps textures over texture coordinates only, and the mesh has none";
-  if (t.offset != glm::vec2(0.0f) || t.scale != glm::vec2(1.0f) || t.rotation != 0.0f)
-    return "keeps no texture transform";
   std::shared_ptr<const std::vector<std::uint8_t>> bytes = t.embedded;
   if (!bytes) {
     detail::FileData file;
@@ -294,6 +293,28 @@ int gltf_wrap(TextureWrap w) {
                                              : TINYGLTF_TEXTURE_WRAP_REPEAT;
 }
 
+// Names `extension` in extensionsUsed, once.
+void use_extension(tinygltf::Model& m, const char* extension) {
+  if (std::find(m.extensionsUsed.begin(), m.extensionsUsed.end(), extension) == m.extensionsUsed.end())
+    m.extensionsUsed.push_back(extension);
+}
+
+// A texture's transform as KHR_texture_transform on its texture info, where
+// it has one: MaterialTexture's offset, rotation and scale are that
+// extension's, in glTF's texture coordinates (shade/texture.cpp samples them
+// so), which TEXCOORD_0 is written in.
+void add_transform(tinygltf::Model& m, const MaterialTexture& t, tinygltf::TextureInfo& info) {
+  if (t.offset == glm::vec2(0.0f) && t.scale == glm::vec2(1.0f) && t.rotation == 0.0f) return;
+  using tinygltf::Value;
+  const auto pair = [](glm::vec2 v) { return Value(Value::Array{Value(double(v.x)), Value(double(v.y))}); };
+  Value::Object transform;
+  transform["offset"] = pair(t.offset);
+  transform["rotation"] = Value(double(t.rotation));
+  transform["scale"] = pair(t.scale);
+  info.extensions["KHR_texture_transform"] = Value(transform);
+  use_extension(m, "KHR_texture_transform");
+}
+
 // The materials written: per mesh material used (-1: none) its glTF index,
 // and per image file (or embedded image) its glTF image.
 struct Materials {
@@ -342,11 +363,13 @@ int add_material(tinygltf::Model& m, const BakedMesh& mesh, std::int32_t materia
   mat.pbrMetallicRoughness.roughnessFactor = 1.0;
   mat.doubleSided = !mesh.faces_per_side;
   mat.extensions["KHR_materials_unlit"] = tinygltf::Value(tinygltf::Value::Object());
+  use_extension(m, "KHR_materials_unlit");
   if (material >= 0 && opt.texture == TextureMode::keep)
-    if (const int texture = add_texture(m, mesh, std::size_t(material), written); texture >= 0)
+    if (const int texture = add_texture(m, mesh, std::size_t(material), written); texture >= 0) {
       mat.pbrMetallicRoughness.baseColorTexture.index = texture;
+      add_transform(m, *mesh.materials[std::size_t(material)].diffuse_texture, mat.pbrMetallicRoughness.baseColorTexture);
+    }
   m.materials.push_back(mat);
-  if (m.extensionsUsed.empty()) m.extensionsUsed.push_back("KHR_materials_unlit");
   return written.index[material] = int(m.materials.size() - 1);
 }
 

@@ -8,6 +8,9 @@
 
 #include <tiny_gltf.h>
 
+#include <glm/glm.hpp>
+
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -282,6 +285,53 @@ TEST(Gltf, AnObjsMaterialsArePrimitivesWithTheirNamesAndTextures) {
   EXPECT_EQ(model.meshes.at(0).primitives.size(), 4u);
   EXPECT_TRUE(model.textures.empty());
   EXPECT_TRUE(model.images.empty());
+}
+
+// A texture's transform (MTL map_Kd -o and -s) is written as
+// KHR_texture_transform on the base colour texture, with the values the
+// bake's texture sampling uses (MaterialTexture's offset, scale and
+// rotation, glTF's convention), and litbake reads the GLB back with the
+// same transform.
+TEST(Gltf, ATexturesTransformIsWrittenAsKhrTextureTransform) {
+  const litbake::test::TestDir d("gltf-transform");
+  static const unsigned char png[] = {
+      0x89, 0x50, 0x4E, 0x47, 0x0D, 0x0A, 0x1A, 0x0A, 0x00, 0x00, 0x00, 0x0D, 0x49, 0x48, 0x44, 0x52, 0x00, 0x00,
+      0x00, 0x01, 0x00, 0x00, 0x00, 0x01, 0x08, 0x06, 0x00, 0x00, 0x00, 0x1F, 0x15, 0xC4, 0x89, 0x00, 0x00, 0x00,
+      0x0D, 0x49, 0x44, 0x41, 0x54, 0x78, 0xDA, 0x63, 0xF8, 0xDF, 0xE0, 0xF0, 0x1F, 0x00, 0x07, 0x00, 0x02, 0xBF,
+      0xF4, 0x89, 0xD5, 0xF2, 0x00, 0x00, 0x00, 0x00, 0x49, 0x45, 0x4E, 0x44, 0xAE, 0x42, 0x60, 0x82};
+  std::ofstream(d.path / "t.png", std::ios::binary).write(reinterpret_cast<const char*>(png), sizeof png);
+  std::ofstream(d.path / "m.mtl") << "newmtl tex\nKd 1 1 1\nmap_Kd -o 0.5 0.25 0 -s 2 4 1 t.png\n";
+  std::ofstream(d.path / "in.obj") << "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\n"
+                                      "usemtl tex\nf 1/1 2/2 3/3\n";
+  const std::string out = (d.path / "out.glb").string();
+  litbake::BakeReport report;
+  std::string failed;
+  ASSERT_TRUE(litbake::bake_file((d.path / "in.obj").string(), out, litbake::default_scene(), {}, report, failed).ok);
+  tinygltf::Model model;
+  tinygltf::TinyGLTF loader;
+  std::string err, warn;
+  ASSERT_TRUE(loader.LoadBinaryFromFile(&model, &err, &warn, out)) << err;
+  EXPECT_NE(std::find(model.extensionsUsed.begin(), model.extensionsUsed.end(), "KHR_texture_transform"),
+            model.extensionsUsed.end());
+  const tinygltf::TextureInfo& info = model.materials.at(0).pbrMetallicRoughness.baseColorTexture;
+  ASSERT_GE(info.index, 0);
+  ASSERT_TRUE(info.extensions.count("KHR_texture_transform"));
+  const tinygltf::Value& t = info.extensions.at("KHR_texture_transform");
+  EXPECT_EQ(t.Get("offset").Get(0).GetNumberAsDouble(), 0.5);
+  EXPECT_EQ(t.Get("offset").Get(1).GetNumberAsDouble(), 0.25);
+  EXPECT_EQ(t.Get("scale").Get(0).GetNumberAsDouble(), 2.0);
+  EXPECT_EQ(t.Get("scale").Get(1).GetNumberAsDouble(), 4.0);
+  EXPECT_EQ(t.Get("rotation").GetNumberAsDouble(), 0.0);
+  litbake::Mesh in, back;
+  litbake::Warnings w;
+  ASSERT_TRUE(litbake::load_mesh((d.path / "in.obj").string(), in, w).ok);
+  ASSERT_TRUE(litbake::load_mesh(out, back, w).ok);
+  ASSERT_TRUE(in.materials.at(0).diffuse_texture && back.materials.at(0).diffuse_texture);
+  const litbake::MaterialTexture &a = *in.materials[0].diffuse_texture, &b = *back.materials[0].diffuse_texture;
+  EXPECT_EQ(a.offset, glm::vec2(0.5f, 0.25f));
+  EXPECT_EQ(b.offset, a.offset);
+  EXPECT_EQ(b.scale, a.scale);
+  EXPECT_EQ(b.rotation, a.rotation);
 }
 
 TEST(Gltf, FailedWriteLeavesNothing) {
