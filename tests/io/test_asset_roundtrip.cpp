@@ -376,10 +376,8 @@ void add_a_triangle(Mesh& m) {
 
 // An asset describes the mesh its reader made: a mesh edited since its load
 // (one vertex and one triangle more, through the library) is written as a
-// mesh of its own, with every triangle, and a warning says so, in PLY, OBJ
-// and glTF. Before, the PLY and OBJ writers left the asset out without a
-// word, and the glTF writer wrote the asset's primitives without the new
-// triangle.
+// mesh of its own, with every triangle (the new one too), and a warning
+// says so, in PLY, OBJ and glTF.
 TEST(AssetRoundTrip, AnEditedMeshIsWrittenAsAMeshOfItsOwnWithAWarning) {
   test::TestDir d("asset-edited");
   std::ofstream(d / "in.ply") << "ply\nformat ascii 1.0\ncomment made by hand\nelement vertex 3\n"
@@ -427,9 +425,8 @@ TEST(AssetRoundTrip, AnEditedMeshIsWrittenAsAMeshOfItsOwnWithAWarning) {
 
 // The glTF writer keeps the asset only for a mesh it describes: a baked
 // mesh whose triangle 0 is moved onto vertices of another primitive (same
-// counts, so no warning at the bake) is written as a mesh of its own, where
-// the asset writer met an output vertex outside its primitive (an internal
-// error).
+// counts, so no warning at the bake) is written as a mesh of its own, every
+// triangle in it.
 TEST(AssetRoundTrip, TheGltfWriterWritesAMeshItsAssetDoesNotDescribeAsAMeshOfItsOwn) {
   const std::string engine = "/usr/share/assimp/models/glTF2/2CylinderEngine-glTF-Binary/2CylinderEngine.glb";
   if (!fs::exists(engine)) GTEST_SKIP() << "Debian's assimp test models are not installed: " << engine;
