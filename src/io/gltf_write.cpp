@@ -103,17 +103,18 @@ std::string plain_texture(const BakedMesh& mesh, std::size_t material, KeptImage
   const MaterialTexture& t = *mesh.materials[material].diffuse_texture;
   if (t.texcoord != 0) return "keeps textures over the first texture coordinates only";
   if (mesh.texcoords.empty()) return "keeps textures over texture coordinates only, and the mesh has none";
-  std::shared_ptr<const std::vector<std::uint8_t>> bytes = t.embedded;
-  if (!bytes) {
-    detail::FileData file;
+  detail::FileData file;
+  if (!t.embedded)
     if (Status s = file.open(t.image); !s)
       return "cannot read its image " + detail::printable(t.image) + " (" + s.message + ")";
-    const std::string_view v = file.view();
-    bytes = std::make_shared<const std::vector<std::uint8_t>>(v.begin(), v.end());
-  }
-  const std::string mime = detail::image_mime(bytes->data(), bytes->size());
+  const std::string_view v = t.embedded ? std::string_view(reinterpret_cast<const char*>(t.embedded->data()),
+                                                           t.embedded->size())
+                                        : file.view();
+  const std::string mime = detail::image_mime(reinterpret_cast<const std::uint8_t*>(v.data()), v.size());
   if (mime.empty()) return "keeps PNG and JPEG images only";
-  if (image) *image = KeptImage{std::move(bytes), mime};
+  if (image)
+    *image = KeptImage{t.embedded ? t.embedded : std::make_shared<const std::vector<std::uint8_t>>(v.begin(), v.end()),
+                       mime};
   return "";
 }
 
@@ -121,8 +122,12 @@ std::string plain_texture(const BakedMesh& mesh, std::size_t material, KeptImage
 
 namespace detail {
 
+// The asset writer keeps every texture of a mesh its asset describes, the
+// plain writer those plain_texture keeps; the check of the asset (a pass
+// over the triangles) only where the plain writer would not keep it.
 std::string gltf_texture_rule(const BakedMesh& mesh, std::size_t material) {
-  return fits_gltf_asset(mesh) ? "" : plain_texture(mesh, material, nullptr);
+  std::string why = plain_texture(mesh, material, nullptr);
+  return why.empty() || fits_gltf_asset(mesh) ? std::string() : why;
 }
 
 }  // namespace detail
