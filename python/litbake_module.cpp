@@ -323,8 +323,17 @@ litbake::Status mesh_of(const ArrayView<float>& P, const ArrayView<std::uint32_t
   return litbake::Status::success();
 }
 
-// The bake's arrays and report as a dict; `warnings`: the options that
+// d["report"], the report as a dict, and d["warnings"]: the options that
 // changed nothing (idle_options), then the bake's own.
+void add_report(py::dict& d, const litbake::BakeReport& report, const std::vector<litbake::OptionError>& idle) {
+  d["report"] = report_dict(report);
+  py::list warnings;
+  for (const litbake::OptionError& i : idle) warnings.append(litbake::idle_text(i, litbake::OptionStyle::keyword));
+  for (const litbake::Warning& w : report.warnings) warnings.append(litbake::warning_text(w));
+  d["warnings"] = warnings;
+}
+
+// The bake's arrays, report and warnings as a dict (add_report).
 py::dict result_dict(litbake::BakeResult& result, const std::vector<litbake::OptionError>& idle) {
   litbake::BakedMesh& out = result.mesh;
   py::dict d;
@@ -333,11 +342,7 @@ py::dict result_dict(litbake::BakeResult& result, const std::vector<litbake::Opt
   d["colors"] = to_numpy(std::move(out.colors), 4);
   d["normals"] = to_numpy(std::move(out.normals), 3);
   if (!out.ao.empty()) d["ao"] = to_numpy(std::move(out.ao), 0);
-  d["report"] = report_dict(result.report);
-  py::list warnings;
-  for (const litbake::OptionError& i : idle) warnings.append(litbake::idle_text(i, litbake::OptionStyle::keyword));
-  for (const litbake::Warning& w : result.report.warnings) warnings.append(litbake::warning_text(w));
-  d["warnings"] = warnings;
+  add_report(d, result.report, idle);
   return d;
 }
 
@@ -392,11 +397,7 @@ py::dict bake_file_paths(const py::object& input_obj, const py::object& output_o
   relay.rethrow();
   check(baked, failed);
   py::dict d;
-  d["report"] = report_dict(report);
-  py::list warnings;
-  for (const litbake::OptionError& i : idle) warnings.append(litbake::idle_text(i, litbake::OptionStyle::keyword));
-  for (const litbake::Warning& w : report.warnings) warnings.append(litbake::warning_text(w));
-  d["warnings"] = warnings;
+  add_report(d, report, idle);
   return d;
 }
 

@@ -108,13 +108,12 @@ std::vector<std::string> written_files(const std::string& path, const BakedMesh*
 // Why write_mesh(path, mesh, options) does not write material `material`'s
 // diffuse texture (NamedMaterial::diffuse_texture) for a viewer to multiply
 // as OpenGL's GL_MODULATE does; "" where it writes it. Only with
-// TextureMode::keep (the mode's words otherwise): the OBJ writer for a
-// mesh its OBJ asset describes (its material library, rewritten); the glTF
+// TextureMode::keep (the mode's words otherwise): the OBJ writer for a mesh
+// its OBJ asset describes (its material library, rewritten); the glTF
 // writers for a mesh its glTF asset describes, and otherwise for a PNG or
 // JPEG image over the mesh's texture coordinates (a transform as
-// KHR_texture_transform);
-// no other writer ("<format> output has none"). For the bake's warning of
-// textures neither kept nor baked.
+// KHR_texture_transform); no other writer ("<format> output has none").
+// For the bake's warning of textures neither kept nor baked.
 std::string texture_not_written(const std::string& path, const BakedMesh& mesh, std::size_t material,
                                 const WriteOptions& options);
 

@@ -161,21 +161,23 @@ std::string copy_image(const Output& out, const std::string& path, std::size_t i
   return uri_of(target_path.filename().string());
 }
 
+// Whether a .gltf output copies the image beside it: an image read from a
+// file of its own (place_images; copied_images lists the copies).
+bool copied_beside(const GltfImage& image) { return !image.file.empty() && image.bytes; }
+
 void place_images(Output& out, const std::string& path, bool binary) {
   if (!out.doc.contains("images")) return;
   json& images = out.doc["images"];
   for (std::size_t i = 0; i < images.size() && i < out.asset.images.size(); ++i) {
     const GltfImage& image = out.asset.images[i];
-    if (!image.bytes) continue;  // unread files stay named
-    // A buffer-view image stays, and a data URI in a .gltf; a .glb holds
-    // its images in its buffer (the Khronos validator warns of a data URI
-    // in a GLB, DATA_URI_GLB).
-    const bool data_uri = image.file.empty() && images[i].contains("uri");
-    if (image.file.empty() && !(binary && data_uri)) continue;
-    if (!binary) {
-      images[i]["uri"] = copy_image(out, path, i);
+    if (!binary) {  // a data URI or buffer-view image stays as it is
+      if (copied_beside(image)) images[i]["uri"] = copy_image(out, path, i);
       continue;
     }
+    // A .glb holds its images in its buffer, a data URI's too (the Khronos
+    // validator warns of a data URI in a GLB, DATA_URI_GLB); a buffer-view
+    // image stays, an unread file stays named.
+    if (!image.bytes || (image.file.empty() && !images[i].contains("uri"))) continue;
     const std::string mime = !image.mime.empty() ? image.mime : image_mime(image.bytes->data(), image.bytes->size());
     if (mime.empty()) continue;  // a buffer-view image needs a mimeType: left named by its file
     images[i].erase("uri");
@@ -736,7 +738,7 @@ void copied_images(const std::string& output, const BakedMesh* mesh, std::vector
   const GltfAsset* a = mesh ? fits_gltf_asset(*mesh) : nullptr;
   if (!a || !a->document.contains("images")) return;
   for (std::size_t i = 0; i < a->images.size() && i < a->document["images"].size(); ++i)
-    if (!a->images[i].file.empty() && a->images[i].bytes) files.push_back(image_copy_path(output, a->images[i].file));
+    if (copied_beside(a->images[i])) files.push_back(image_copy_path(output, a->images[i].file));
 }
 
 const GltfAsset* fits_gltf_asset(const BakedMesh& mesh) {

@@ -18,8 +18,8 @@
 // its base colour texture where plain_texture keeps it, the image in the
 // buffer (a buffer view with its mimeType, in a .gltf as in a .glb), a
 // sampler with its wrap and magnification filter, and its transform as
-// KHR_texture_transform. The file is built in
-// memory and written through detail::write_atomically.
+// KHR_texture_transform. The file is built in memory and written through
+// detail::write_atomically.
 #include <litbake/gltf.h>
 #include <litbake/lighting.h>
 #include <litbake/version.h>
@@ -49,6 +49,7 @@
 #include <memory>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace litbake {
@@ -320,27 +321,26 @@ void add_transform(tinygltf::Model& m, const MaterialTexture& t, tinygltf::Textu
   use_extension(m, "KHR_texture_transform");
 }
 
-// The materials written: per mesh material used (-1: none) its glTF index,
-// and per image file (or embedded image) its glTF image.
-struct Materials {
-  std::map<std::int32_t, int> index;
-  std::map<const void*, int> embedded_images;
-  std::map<std::string, int> file_images;
+// The images written, per image file or embedded image: its glTF image + 1
+// (0: not yet written), so that materials sharing one share it.
+struct Images {
+  std::map<const void*, int> embedded;
+  std::map<std::string, int> files;
 };
 
 // The base colour texture of mesh material `material` where plain_texture
 // keeps it: its image (once per file), a sampler and a texture; -1 else.
-int add_texture(tinygltf::Model& m, const BakedMesh& mesh, std::size_t material, Materials& written) {
+int add_texture(tinygltf::Model& m, const BakedMesh& mesh, std::size_t material, Images& written) {
   KeptImage image;
   if (!plain_texture(mesh, material, &image).empty()) return -1;
   const MaterialTexture& t = *mesh.materials[material].diffuse_texture;
-  int& source = t.embedded ? written.embedded_images[t.embedded.get()] : written.file_images[t.image];
+  int& source = t.embedded ? written.embedded[t.embedded.get()] : written.files[t.image];
   if (source == 0) {
     tinygltf::Image img;
     img.mimeType = image.mime;
     img.bufferView = add_view(m, image.bytes->data(), image.bytes->size(), 0);
     m.images.push_back(img);
-    source = int(m.images.size());  // index + 1, 0: not yet written
+    source = int(m.images.size());
   }
   tinygltf::Sampler sampler;
   sampler.wrapS = gltf_wrap(t.wrap_s);
@@ -354,13 +354,13 @@ int add_texture(tinygltf::Model& m, const BakedMesh& mesh, std::size_t material,
   return int(m.textures.size() - 1);
 }
 
-// The material of the triangles of mesh material `material` (-1: none),
-// written once: white, metallic 0, roughness 1, unlit, double-sided unless
-// the mesh has a face per side (BakedMesh::faces_per_side), its name and,
-// with TextureMode::keep, its base colour texture.
+// The material of the triangles of mesh material `material` (-1: none; one
+// primitive each, by_material): white, metallic 0, roughness 1, unlit,
+// double-sided unless the mesh has a face per side
+// (BakedMesh::faces_per_side), its name and, with TextureMode::keep, its
+// base colour texture.
 int add_material(tinygltf::Model& m, const BakedMesh& mesh, std::int32_t material, const WriteOptions& opt,
-                 Materials& written) {
-  if (const auto it = written.index.find(material); it != written.index.end()) return it->second;
+                 Images& written) {
   tinygltf::Material mat;
   mat.name = material < 0 ? "litbake_baked_unlit" : mesh.materials[std::size_t(material)].name;
   mat.pbrMetallicRoughness.baseColorFactor = {1.0, 1.0, 1.0, 1.0};
@@ -375,14 +375,14 @@ int add_material(tinygltf::Model& m, const BakedMesh& mesh, std::int32_t materia
       add_transform(m, *mesh.materials[std::size_t(material)].diffuse_texture, mat.pbrMetallicRoughness.baseColorTexture);
     }
   m.materials.push_back(mat);
-  return written.index[material] = int(m.materials.size() - 1);
+  return int(m.materials.size() - 1);
 }
 
 // The primitives as mesh 0, placed by node 0 (no transform) in scene 0.
-void add_scene(tinygltf::Model& m, const std::vector<tinygltf::Primitive>& prims) {
+void add_scene(tinygltf::Model& m, std::vector<tinygltf::Primitive> prims) {
   tinygltf::Mesh gm;
   gm.name = "baked";
-  gm.primitives = prims;
+  gm.primitives = std::move(prims);
   m.meshes.push_back(gm);
   tinygltf::Node node;
   node.mesh = 0;
@@ -415,7 +415,7 @@ Status write_gltf(const std::string& path, const BakedMesh& mesh, const WriteOpt
   add_colors(m, mesh, opt.colors, prim);
   if (!mesh.ao.empty()) add_ao(m, mesh, prim);
   if (!mesh.texcoords.empty()) add_texcoords(m, mesh, prim);
-  Materials written;
+  Images written;
   std::vector<tinygltf::Primitive> prims;
   for (MaterialTriangles& g : by_material(mesh)) {
     tinygltf::Primitive p = prim;
@@ -424,7 +424,7 @@ Status write_gltf(const std::string& path, const BakedMesh& mesh, const WriteOpt
     p.material = add_material(m, mesh, g.material, opt, written);
     prims.push_back(p);
   }
-  add_scene(m, prims);
+  add_scene(m, std::move(prims));
 
   std::ostringstream os;
   tinygltf::TinyGLTF writer;
