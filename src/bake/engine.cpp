@@ -708,10 +708,15 @@ namespace {
 // An asset describes the mesh its reader made (SourceAsset::vertex_count,
 // triangle_count): the bake of a mesh of `vertices` and `triangles` with
 // other counts, one edited since its load, is written as a mesh of its own,
-// and a warning says so.
+// and a warning says so. (A refinement's asset describes the refined mesh:
+// surface/refine.cpp.)
+bool of_another_mesh(const SourceAsset* a, std::size_t vertices, std::size_t triangles) {
+  return a && (a->vertex_count != vertices || a->triangle_count != triangles);
+}
+
 void drop_asset_of_another_mesh(std::size_t vertices, std::size_t triangles, BakeResult& out) {
   const SourceAsset* a = out.mesh.asset.get();
-  if (!a || (a->vertex_count == vertices && a->triangle_count == triangles)) return;
+  if (!a) return;
   const auto counts = [](std::size_t v, std::size_t t) {
     return std::to_string(v) + (v == 1 ? " vertex and " : " vertices and ") + std::to_string(t) +
            (t == 1 ? " triangle" : " triangles");
@@ -734,9 +739,10 @@ Status bake(const BakeInput& in, const Scene& scene, const BakeOptions& given, c
   const std::unique_ptr<tbb::global_control> threads = limit_threads(opt.threads);
   if (opt.max_error > 0.0 && !in.mesh) return Status::error("refinement needs a mesh to refine");
   const std::size_t vertices = in.vertex_count, triangles = in.triangle_count();  // the outputs may take the arrays
+  const bool another_mesh = of_another_mesh(in.asset.get(), vertices, triangles);
   const Status s = opt.max_error == 0.0 ? bake_pass(in, lit.lighting, opt, engine, out)
                                         : refine_and_bake(*in.mesh, lit.lighting, opt, out);
-  if (s) drop_asset_of_another_mesh(vertices, triangles, out);
+  if (s && another_mesh) drop_asset_of_another_mesh(vertices, triangles, out);
   return s;
 }
 

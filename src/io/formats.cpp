@@ -16,12 +16,14 @@
 #include <litbake/mesh.h>
 
 #include "base/file_data.h"
+#include "io/assets.h"
 #include "base/path_ext.h"
 
 #include <algorithm>
 #include <array>
 #include <cctype>
 #include <cmath>
+#include <memory>
 #include <new>
 #include <string>
 #include <string_view>
@@ -47,6 +49,9 @@ void copied_images(const std::string& output, const BakedMesh* mesh, std::vector
 // The writers' texture rules (TextureRule): obj_write.cpp, gltf_write.cpp.
 std::string obj_texture_rule(const BakedMesh& mesh, std::size_t material);
 std::string gltf_texture_rule(const BakedMesh& mesh, std::size_t material);
+// The readers' assets after a refinement (RefinedAsset, refined_asset): obj_write.cpp.
+std::shared_ptr<const SourceAsset> refined_obj_asset(const SourceAsset& asset, const Mesh& refined,
+                                                     const std::vector<std::uint32_t>& input_triangle);
 
 }  // namespace detail
 
@@ -63,6 +68,9 @@ using SideWrites = void (*)(const std::string&, const BakedMesh*, std::vector<st
 // TextureMode::keep, as words after "<format> output " ("keeps PNG and JPEG
 // images only"); "" where it writes it (texture_not_written).
 using TextureRule = std::string (*)(const BakedMesh&, std::size_t);
+// The asset the reader made, for a refinement of its mesh (refined_asset, io/assets.h).
+using RefinedAsset = std::shared_ptr<const SourceAsset> (*)(const SourceAsset&, const Mesh&,
+                                                            const std::vector<std::uint32_t>&);
 
 Status write_gltf_text(const std::string& path, const BakedMesh& mesh, const WriteOptions& options) {
   return write_gltf(path, mesh, options, false);
@@ -108,11 +116,12 @@ struct Row {
   SideReads side_reads = nullptr;    // null: the reader opens the mesh file alone
   SideWrites side_writes = nullptr;  // null: the writer writes its output alone
   TextureRule texture_rule = nullptr;  // null: the writer writes no texture
+  RefinedAsset refined_asset = nullptr;  // null: the reader's asset cannot follow a refinement
 };
 
 const Row kRows[] = {
     {"obj", "OBJ", kObj, nullptr, "", {true, false, false, false, true, true, false, true}, load_obj,
-     write_obj, detail::obj_side_files, detail::written_library, detail::obj_texture_rule},
+     write_obj, detail::obj_side_files, detail::written_library, detail::obj_texture_rule, detail::refined_obj_asset},
     {"ply", "PLY", kPly, starts_with_ply, "starts with \"ply\"",
      {true, true, true, true, true, true, false, false}, load_ply, write_ply},
     {"off", "OFF", kOff, has_off_keyword, "\"OFF\" among the first 8 bytes",
@@ -290,6 +299,17 @@ std::string texture_not_written(const std::string& path, const BakedMesh& mesh, 
   const std::string why = row->texture_rule(mesh, material);
   return why.empty() ? why : name + " output " + why;
 }
+
+namespace detail {
+
+std::shared_ptr<const SourceAsset> refined_asset(const SourceAsset& asset, const Mesh& refined,
+                                                 const std::vector<std::uint32_t>& input_triangle) {
+  const FormatInfo* f = format_named(asset.format);
+  const Row* row = f ? row_of(*f) : nullptr;
+  return row && row->refined_asset ? row->refined_asset(asset, refined, input_triangle) : nullptr;
+}
+
+}  // namespace detail
 
 Status write_mesh(const std::string& path, const BakedMesh& mesh, const WriteOptions& options) {
   const FormatInfo* f = format_for_path(path);

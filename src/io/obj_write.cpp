@@ -26,8 +26,10 @@
 #include <tiny_obj_loader.h>
 
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -84,6 +86,36 @@ std::string obj_library_path(const std::string& output) {
 
 std::string obj_texture_rule(const BakedMesh& mesh, std::size_t) {
   return fits_obj_asset(mesh) ? "" : "keeps the material library of an OBJ input only";
+}
+
+// Each statement goes before the first piece of the triangle it went
+// before (the pieces are in their triangles' order); the corners' records
+// are the refined mesh's: its interpolated texture coordinates, and its
+// normals (the ones the bake lit with) where the file named any.
+std::shared_ptr<const SourceAsset> refined_obj_asset(const SourceAsset& asset, const Mesh& refined,
+                                                     const std::vector<std::uint32_t>& input_triangle) {
+  const auto* a = dynamic_cast<const ObjAsset*>(&asset);
+  if (!a || input_triangle.size() != refined.triangle_count() ||
+      !std::is_sorted(input_triangle.begin(), input_triangle.end()))
+    return nullptr;
+  auto out = std::make_shared<ObjAsset>();
+  out->vertex_count = refined.vertex_count();
+  out->triangle_count = refined.triangle_count();
+  out->statements = a->statements;
+  for (ObjAsset::Statement& s : out->statements)
+    s.triangle = std::size_t(std::lower_bound(input_triangle.begin(), input_triangle.end(), s.triangle) -
+                             input_triangle.begin());
+  out->libraries = a->libraries;
+  out->path = a->path;
+  if (refined.corner_texcoords.size() == refined.triangles.size()) {
+    out->texcoords = refined.texcoords;
+    out->corner_texcoords = refined.corner_texcoords;
+  }
+  if (!a->corner_normals.empty() && refined.corner_normals.size() == refined.triangles.size()) {
+    out->normals = refined.normals;
+    out->corner_normals = refined.corner_normals;
+  }
+  return out;
 }
 
 void written_library(const std::string& output, const BakedMesh* mesh, std::vector<std::string>& files) {

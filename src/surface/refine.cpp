@@ -6,6 +6,7 @@
 
 #include "bake/engine.h"
 #include "base/timing.h"
+#include "io/assets.h"
 #include "surface/truth_cache.h"
 
 #include <glm/glm.hpp>
@@ -21,26 +22,26 @@
 namespace litbake {
 namespace {
 
-// Normal records, one per distinct (vertex, normal bits): corners that share
-// a vertex and a normal share a record, so the layout shares their output vertex.
-class NormalTable {
+// Records of N floats (normals, texture coordinates), one per distinct
+// (vertex, value bits): corners that share a vertex and a value share a
+// record, so the layout shares their output vertex.
+template <int N>
+class RecordTable {
  public:
-  std::uint32_t id(std::uint32_t vertex, const float* n) {
+  std::uint32_t id(std::uint32_t vertex, const float* value) {
     Key key{vertex, {}};
-    std::memcpy(key.bits, n, sizeof key.bits);
-    const auto [it, added] = ids_.try_emplace(key, std::uint32_t(normals_.size() / 3));
-    if (added) normals_.insert(normals_.end(), n, n + 3);
+    std::memcpy(key.bits, value, sizeof key.bits);
+    const auto [it, added] = ids_.try_emplace(key, std::uint32_t(values_.size() / N));
+    if (added) values_.insert(values_.end(), value, value + N);
     return it->second;
   }
-  std::vector<float> take() { return std::move(normals_); }
+  std::vector<float> take() { return std::move(values_); }
 
  private:
   struct Key {
     std::uint32_t vertex;
-    std::uint32_t bits[3];
-    bool operator==(const Key& o) const {
-      return vertex == o.vertex && bits[0] == o.bits[0] && bits[1] == o.bits[1] && bits[2] == o.bits[2];
-    }
+    std::uint32_t bits[N];
+    bool operator==(const Key& o) const { return vertex == o.vertex && std::memcmp(bits, o.bits, sizeof bits) == 0; }
   };
   struct Hash {
     std::size_t operator()(const Key& k) const {
@@ -50,8 +51,24 @@ class NormalTable {
     }
   };
   std::unordered_map<Key, std::uint32_t, Hash> ids_;
-  std::vector<float> normals_;
+  std::vector<float> values_;
 };
+
+// How the mesh carries texture coordinates (Mesh::texcoords): a record per
+// corner (corner_texcoords, as OBJ), a record per vertex (as glTF and PLY),
+// or none the bake would use (the layout's rule, bake/layout.cpp).
+enum class Texcoords { none, per_corner, per_vertex };
+
+Texcoords texcoords_of(const Mesh& mesh) {
+  if (mesh.texcoords.empty() || mesh.triangles.empty()) return Texcoords::none;
+  if (mesh.corner_texcoords.size() == mesh.triangles.size()) return Texcoords::per_corner;
+  if (mesh.corner_texcoords.empty() && mesh.texcoords.size() == 2 * mesh.vertex_count()) return Texcoords::per_vertex;
+  return Texcoords::none;
+}
+
+// The mean of two values in double, rounded to float: the value at an
+// edge's midpoint of anything linear along it (equal ends give the end).
+float midpoint_of(float a, float b) { return float(0.5 * (double(a) + double(b))); }
 
 // The edges of the mesh: ids in order of first use (triangle by triangle),
 // each with its ends (a < b) and the faces using it.
@@ -167,40 +184,62 @@ glm::vec3 mean_normal(const float* a, const float* b) {
 // Appends a vertex at the midpoint of each marked edge; midpoint[e] is its index.
 std::vector<std::uint32_t> add_midpoints(Mesh& mesh, const Edges& edges, const std::vector<char>& marked) {
   std::vector<std::uint32_t> midpoint(marked.size(), 0);
+  const bool vertex_texcoords = texcoords_of(mesh) == Texcoords::per_vertex;
   for (std::size_t e = 0; e < marked.size(); ++e) {
     if (!marked[e]) continue;
     const std::size_t a = edges.ends[2 * e], b = edges.ends[2 * e + 1];
     midpoint[e] = std::uint32_t(mesh.positions.size() / 3);
-    for (int k = 0; k < 3; ++k)
-      mesh.positions.push_back(float(0.5 * (double(mesh.positions[3 * a + k]) + double(mesh.positions[3 * b + k]))));
+    for (int k = 0; k < 3; ++k) mesh.positions.push_back(midpoint_of(mesh.positions[3 * a + k], mesh.positions[3 * b + k]));
     if (mesh.has_colors())
-      for (int k = 0; k < 4; ++k)
-        mesh.colors.push_back(float(0.5 * (double(mesh.colors[4 * a + k]) + double(mesh.colors[4 * b + k]))));
+      for (int k = 0; k < 4; ++k) mesh.colors.push_back(midpoint_of(mesh.colors[4 * a + k], mesh.colors[4 * b + k]));
+    if (vertex_texcoords)
+      for (int k = 0; k < 2; ++k) mesh.texcoords.push_back(midpoint_of(mesh.texcoords[2 * a + k], mesh.texcoords[2 * b + k]));
   }
   return midpoint;
 }
 
-// The refined faces under construction: corners, their normals and each face's origin.
+// The refined faces under construction: corners, their normals and texture
+// coordinates (Texcoords::per_corner), and each face's origin.
 struct Faces {
   std::vector<std::uint32_t> triangles, input_triangle, source;
   std::vector<std::int32_t> material;
-  std::vector<float> corner_normals;  // 9 per triangle
+  std::vector<float> corner_normals;    // 9 per triangle
+  std::vector<float> corner_texcoords;  // 6 per triangle, with per_corner texture coordinates
+  std::vector<char> corner_has_texcoord;  // 3 per triangle, likewise
 };
 
-// A corner: its vertex and its normal.
+// A corner: its vertex, its normal and (Texcoords::per_corner) its texture
+// coordinates, if it has any.
 struct Corner {
   std::uint32_t v;
   glm::vec3 n;
+  glm::vec2 uv{0.0f};
+  bool has_uv = false;
 };
+
+// The texture coordinates of corner c of `mesh` (Texcoords::per_corner).
+Corner with_texcoord(const Mesh& mesh, std::size_t c, Corner corner) {
+  const std::size_t r = mesh.corner_texcoords[c];
+  if (r != kNoNormal && 2 * r + 1 < mesh.texcoords.size()) {
+    corner.uv = glm::vec2(mesh.texcoords[2 * r], mesh.texcoords[2 * r + 1]);
+    corner.has_uv = true;
+  }
+  return corner;
+}
 
 // Splits triangle t of `mesh` by the marked edges (see refine.h) into `out`.
 void split_triangle(const RefineState& state, std::size_t t, const Edges& edges, const std::vector<std::uint8_t>& longest,
                     const std::vector<char>& marked, const std::vector<std::uint32_t>& midpoint, Faces& out) {
   const Mesh& mesh = state.mesh;
+  const bool corner_uvs = texcoords_of(mesh) == Texcoords::per_corner;
   const auto emit = [&](const Corner& a, const Corner& b, const Corner& c) {
     for (const Corner* k : {&a, &b, &c}) {
       out.triangles.push_back(k->v);
       out.corner_normals.insert(out.corner_normals.end(), {k->n.x, k->n.y, k->n.z});
+      if (corner_uvs) {
+        out.corner_texcoords.insert(out.corner_texcoords.end(), {k->uv.x, k->uv.y});
+        out.corner_has_texcoord.push_back(k->has_uv);
+      }
     }
     out.input_triangle.push_back(state.input_triangle[t]);
     if (!mesh.triangle_source.empty()) out.source.push_back(mesh.triangle_source[t]);
@@ -211,6 +250,7 @@ void split_triangle(const RefineState& state, std::size_t t, const Edges& edges,
   for (int c = 0; c < 3; ++c) {
     n[c] = &mesh.normals[3 * std::size_t(mesh.corner_normals[3 * t + c])];
     v[c] = Corner{mesh.triangles[3 * t + c], glm::vec3(n[c][0], n[c][1], n[c][2])};
+    if (corner_uvs) v[c] = with_texcoord(mesh, 3 * t + c, v[c]);
   }
   const auto edge = [&](int c) { return edges.of_corner[3 * t + std::size_t(c)]; };
   const int i = longest[t], j = (i + 1) % 3, k = (i + 2) % 3;
@@ -220,8 +260,12 @@ void split_triangle(const RefineState& state, std::size_t t, const Edges& edges,
   }
   const auto mid = [&](int c) {
     const int d = (c + 1) % 3;
-    const glm::vec3 m = mean_normal(n[c], n[d]);
-    return Corner{midpoint[edge(c)], m};
+    Corner m{midpoint[edge(c)], mean_normal(n[c], n[d])};
+    if (v[c].has_uv && v[d].has_uv) {
+      m.uv = glm::vec2(midpoint_of(v[c].uv.x, v[d].uv.x), midpoint_of(v[c].uv.y, v[d].uv.y));
+      m.has_uv = true;
+    }
+    return m;
   };
   const Corner m = mid(i);
   // Half (v_i, m, v_k), with edge (v_k, v_i) = edge k; half (m, v_j, v_k), with edge (v_j, v_k) = edge j.
@@ -241,14 +285,24 @@ void split_triangle(const RefineState& state, std::size_t t, const Edges& edges,
   }
 }
 
-// Stores `faces` in the state, the corner normals as shared records.
+// Stores `faces` in the state, the corner normals and texture coordinates as
+// shared records.
 void store_faces(RefineState& state, Faces& faces) {
   Mesh& mesh = state.mesh;
-  NormalTable table;
+  RecordTable<3> normals;
   mesh.corner_normals.resize(faces.triangles.size());
   for (std::size_t c = 0; c < faces.triangles.size(); ++c)
-    mesh.corner_normals[c] = table.id(faces.triangles[c], &faces.corner_normals[3 * c]);
-  mesh.normals = table.take();
+    mesh.corner_normals[c] = normals.id(faces.triangles[c], &faces.corner_normals[3 * c]);
+  mesh.normals = normals.take();
+  if (!faces.corner_has_texcoord.empty()) {
+    RecordTable<2> texcoords;
+    mesh.corner_texcoords.resize(faces.triangles.size());
+    for (std::size_t c = 0; c < faces.triangles.size(); ++c)
+      mesh.corner_texcoords[c] = faces.corner_has_texcoord[c]
+                                     ? texcoords.id(faces.triangles[c], &faces.corner_texcoords[2 * c])
+                                     : std::uint32_t(kNoNormal);
+    mesh.texcoords = texcoords.take();
+  }
   mesh.triangles = std::move(faces.triangles);
   state.input_triangle = std::move(faces.input_triangle);
   if (!mesh.triangle_source.empty()) mesh.triangle_source = std::move(faces.source);
@@ -268,6 +322,21 @@ RefineState start_refinement(const Mesh& mesh, const std::vector<float>& corner_
   faces.source = mesh.triangle_source;
   faces.material = mesh.triangle_material;
   faces.corner_normals = corner_normals;
+  switch (texcoords_of(mesh)) {
+    case Texcoords::per_corner:
+      for (std::size_t c = 0; c < mesh.triangles.size(); ++c) {
+        const Corner k = with_texcoord(mesh, c, Corner{});
+        faces.corner_texcoords.insert(faces.corner_texcoords.end(), {k.uv.x, k.uv.y});
+        faces.corner_has_texcoord.push_back(k.has_uv);
+      }
+      break;
+    case Texcoords::per_vertex:
+      break;
+    case Texcoords::none:  // records the bake would not use: none are carried
+      state.mesh.texcoords.clear();
+      state.mesh.corner_texcoords.clear();
+      break;
+  }
   store_faces(state, faces);
   return state;
 }
@@ -292,12 +361,21 @@ RefinePass refine_pass(RefineState& state, const std::vector<float>& triangle_er
 namespace {
 
 // A refined mesh is not the mesh the input's asset (SourceAsset) was read
-// with: its writer cannot place the asset's parts (an OBJ's groups and
-// material uses by triangle, a glTF's primitives by vertex), so the output is
-// written as a mesh of its own, and a warning says so.
-void drop_asset_of_refined(BakeResult& out) {
+// with: the asset goes on where its format can follow the refinement
+// (io/assets.h: an OBJ's groups, material uses and libraries before the
+// pieces of their triangles); otherwise its writer cannot place the asset's
+// parts (a glTF's primitives and a PLY's properties by input vertex), so the
+// output is written as a mesh of its own, and a warning says so.
+// (An asset of another mesh than the input, one edited since its load, is
+// left as it is: the engine drops it, and says so.)
+void asset_of_refined(const Mesh& input, const RefineState& state, BakeResult& out) {
   const std::size_t added = out.report.refine ? out.report.refine->vertices_added : 0;
-  if (added == 0 || !out.mesh.asset) return;
+  const SourceAsset* a = out.mesh.asset.get();
+  if (added == 0 || !a || a->vertex_count != input.vertex_count() || a->triangle_count != input.triangle_count()) return;
+  if (auto refined = detail::refined_asset(*out.mesh.asset, state.mesh, state.input_triangle)) {
+    out.mesh.asset = std::move(refined);
+    return;
+  }
   out.report.warnings.push_back("refinement added " + std::to_string(added) +
                                 " vertices, so the output is a mesh of its own: " + detail::asset_not_kept(*out.mesh.asset));
   out.mesh.asset.reset();
@@ -368,7 +446,7 @@ Status refine_and_bake(const Mesh& mesh, const PreparedLighting& lighting, const
   refine.samples_lit = truth.counts().lit;
   refine.samples_kept = truth.counts().kept;
   report_refinement(mesh, stats, file_normals_used, state, errors, opt.max_error, refine, out.report);
-  drop_asset_of_refined(out);
+  asset_of_refined(mesh, state, out);
   out.report.pass_stages = std::move(pass_stages);
   out.report.stages.refine = detail::seconds_since(t0) - last_bake_s;
   return Status::success();

@@ -19,7 +19,10 @@
 // New vertices lie on the triangles they split (positions and colours are
 // the means of the edge's ends); corner normals are the renormalized mean of
 // the edge's corner normals in that face, or the corner normal itself where
-// both are equal (flat faces keep their face normal bit for bit).
+// both are equal (flat faces keep their face normal bit for bit). Texture
+// coordinates, per vertex or per corner, are the means of the edge's ends in
+// that face: they are linear over each triangle, so the texture lies on the
+// pieces as it lay on the whole (a corner without any gives none).
 #pragma once
 
 #include <litbake/bake.h>
@@ -34,7 +37,8 @@ namespace litbake {
 
 // The mesh being refined: the input's vertices and faces, with per-corner
 // normals (Mesh::normals and Mesh::corner_normals, one record per distinct
-// (vertex, normal) pair) and, per triangle, the input triangle it tiles.
+// (vertex, normal) pair), the input's texture coordinates in the form it
+// gave them, and, per triangle, the input triangle it tiles.
 struct RefineState {
   Mesh mesh;
   std::vector<std::uint32_t> input_triangle;

@@ -1,13 +1,15 @@
 // bake/test_refine.cpp: adaptive refinement (BakeOptions::max_error,
 // surface/refine.h): the tiling of the input faces (area, coverage), no
-// T-junctions, normals carried, determinism across thread counts, the error
-// bound or the budget, and no refinement of a field linear on every triangle.
+// T-junctions, normals and texture coordinates carried, determinism across
+// thread counts, the error bound or the budget, and no refinement of a field
+// linear on every triangle.
 #include <litbake/bake.h>
 #include <litbake/generate.h>
 #include <litbake/surface_error.h>
 
 #include "surface/refine.h"
 
+#include "support/handmade_png.h"
 #include "support/surface_scenes.h"
 
 #include <gtest/gtest.h>
@@ -58,6 +60,39 @@ std::map<std::pair<std::uint32_t, std::uint32_t>, int> edge_faces(const Mesh& m)
     ++count[{std::min(a, b), std::max(a, b)}];
   }
   return count;
+}
+
+// Barycentrics of point p in input triangle t of `mesh` (its plane).
+glm::dvec3 barycentrics(const Mesh& mesh, std::size_t t, const glm::dvec3& p) {
+  const std::uint32_t* in = &mesh.triangles[3 * t];
+  const glm::dvec3 p0 = position(mesh, in[0]), e1 = position(mesh, in[1]) - p0, e2 = position(mesh, in[2]) - p0;
+  const glm::dvec3 n = glm::cross(e1, e2), q = p - p0;
+  const double b1 = glm::dot(glm::cross(q, e2), n) / glm::dot(n, n);
+  const double b2 = glm::dot(glm::cross(e1, q), n) / glm::dot(n, n);
+  return {1.0 - b1 - b2, b1, b2};
+}
+
+// make_plane(n) with texture coordinates per corner, as an OBJ gives them:
+// u = (x + 1) / 2, v = (y + 1) / 2, plus 2 in u on the triangles whose
+// centroid has x > 0 (a seam down the middle: the vertices on x = 0 have
+// two records), and none at corner 0 of triangle 0.
+Mesh plane_with_corner_texcoords(int n) {
+  Mesh mesh = make_plane(n);
+  for (std::size_t t = 0; t < mesh.triangle_count(); ++t) {
+    double cx = 0.0;
+    for (int c = 0; c < 3; ++c) cx += position(mesh, mesh.triangles[3 * t + c]).x / 3.0;
+    for (int c = 0; c < 3; ++c) {
+      if (t == 0 && c == 0) {
+        mesh.corner_texcoords.push_back(kNoNormal);
+        continue;
+      }
+      const glm::dvec3 p = position(mesh, mesh.triangles[3 * t + c]);
+      mesh.corner_texcoords.push_back(std::uint32_t(mesh.texcoords.size() / 2));
+      mesh.texcoords.push_back(float((p.x + 1.0) / 2.0 + (cx > 0.0 ? 2.0 : 0.0)));
+      mesh.texcoords.push_back(float((p.y + 1.0) / 2.0));
+    }
+  }
+  return mesh;
 }
 
 RefineState refine_three_passes(const Mesh& mesh) {
@@ -262,4 +297,125 @@ TEST(Refine, RefusesFacesWrittenTwice) {
   const Status s = bake_mesh(make_icosphere(0), scene, opt, r);
   EXPECT_FALSE(s);
   EXPECT_NE(s.message.find("twice"), std::string::npos) << s.message;
+}
+
+// Texture coordinates given per corner (as OBJ's vt) are carried per corner:
+// each corner of a piece has its parent's coordinates interpolated at its
+// position (the parent's affine map, worked here from barycentrics), the
+// seam keeps both sides' records, a corner where the parent's corner has
+// none gets none, and corners with the same vertex and coordinates share a
+// record.
+TEST(Refine, CarriesTextureCoordinatesPerCorner) {
+  const Mesh mesh = plane_with_corner_texcoords(3);
+  const RefineState state = refine_three_passes(mesh);
+  const Mesh& r = state.mesh;
+  ASSERT_GT(r.triangle_count(), 3 * mesh.triangle_count());
+  ASSERT_EQ(r.corner_texcoords.size(), r.triangles.size());
+  std::map<std::pair<std::uint32_t, std::pair<float, float>>, std::uint32_t> record_of;
+  std::size_t without = 0, on_seam_left = 0, on_seam_right = 0;
+  for (std::size_t c = 0; c < r.triangles.size(); ++c) {
+    const std::size_t parent = state.input_triangle[c / 3];
+    const glm::dvec3 p = position(r, r.triangles[c]);
+    const glm::dvec3 b = barycentrics(mesh, parent, p);
+    const std::uint32_t rec = r.corner_texcoords[c];
+    if (parent == 0 && b[0] > 1e-9) {  // weighs the corner without coordinates
+      EXPECT_EQ(rec, kNoNormal) << c;
+      ++without;
+      continue;
+    }
+    ASSERT_NE(rec, kNoNormal) << c;
+    ASSERT_LT(2 * std::size_t(rec) + 1, r.texcoords.size());
+    glm::dvec2 want(0.0);
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t in = mesh.corner_texcoords[3 * parent + std::size_t(k)];
+      if (in == kNoNormal) continue;
+      want += b[k] * glm::dvec2(mesh.texcoords[2 * in], mesh.texcoords[2 * in + 1]);
+    }
+    const float u = r.texcoords[2 * std::size_t(rec)], v = r.texcoords[2 * std::size_t(rec) + 1];
+    EXPECT_NEAR(u, want.x, 1e-6) << c;
+    EXPECT_NEAR(v, want.y, 1e-6) << c;
+    if (p.x == 0.0) ++(u < 1.0f ? on_seam_left : on_seam_right);
+    const auto [it, added] = record_of.try_emplace({r.triangles[c], {u, v}}, rec);
+    EXPECT_EQ(it->second, rec) << "corner " << c << " repeats a vertex and its coordinates in another record";
+  }
+  EXPECT_GT(without, 0u);
+  EXPECT_GT(on_seam_left, 0u);
+  EXPECT_GT(on_seam_right, 0u);
+  EXPECT_EQ(record_of.size(), r.texcoords.size() / 2);  // every record is used, none twice
+}
+
+// Texture coordinates given per vertex (as glTF's TEXCOORD_0 and PLY's s, t)
+// stay per vertex: a new vertex gets the mean of its edge's ends, so
+// coordinates linear in the position stay that function of the position.
+TEST(Refine, CarriesTextureCoordinatesPerVertex) {
+  Mesh mesh = make_icosphere(1);
+  const auto uv = [](const glm::dvec3& p) { return glm::dvec2(0.3 * p.x + 0.5, 0.7 * p.y - 0.2 * p.z); };
+  for (std::size_t v = 0; v < mesh.vertex_count(); ++v) {
+    const glm::dvec2 t = uv(position(mesh, std::uint32_t(v)));
+    mesh.texcoords.insert(mesh.texcoords.end(), {float(t.x), float(t.y)});
+  }
+  const RefineState state = refine_three_passes(mesh);
+  const Mesh& r = state.mesh;
+  ASSERT_GT(r.vertex_count(), 2 * mesh.vertex_count());
+  EXPECT_TRUE(r.corner_texcoords.empty());
+  ASSERT_EQ(r.texcoords.size(), 2 * r.vertex_count());
+  for (std::size_t v = 0; v < r.vertex_count(); ++v) {
+    const glm::dvec2 want = uv(position(r, std::uint32_t(v)));
+    EXPECT_NEAR(r.texcoords[2 * v], want.x, 2e-7) << v;
+    EXPECT_NEAR(r.texcoords[2 * v + 1], want.y, 2e-7) << v;
+  }
+}
+
+// A refined textured bake keeps its texture: with TextureMode::bake each
+// output vertex is its lit colour times the texel at its interpolated
+// coordinates. The texture is 2 x 1 texels, bilinear, clamped, and u runs
+// over [0.25, 0.75], between the texel centres, so the texel is the mix of
+// the two by (u - 0.25) / 0.5 in linear light (docs/textures.md), worked
+// here by hand with the sRGB transfer function (IEC 61966-2-1).
+TEST(Refine, ARefinedTexturedBakeIsTexturedAtItsNewVertices) {
+  Mesh mesh = make_plane(4);
+  for (std::size_t v = 0; v < mesh.vertex_count(); ++v) {
+    const glm::dvec3 p = position(mesh, std::uint32_t(v));
+    mesh.texcoords.insert(mesh.texcoords.end(), {float(0.25 + 0.25 * (p.x + 1.0)), 0.5f});
+  }
+  mesh.corner_texcoords = mesh.triangles;
+  const std::uint8_t texels[2][3] = {{40, 200, 100}, {240, 20, 180}};
+  NamedMaterial m;
+  m.name = "checked";
+  m.material = highlight_scene().material;
+  m.diffuse_texture = MaterialTexture{};
+  m.diffuse_texture->embedded = std::make_shared<const std::vector<std::uint8_t>>(
+      litbake::test::handmade_png(2, 1, 2, 8, {texels[0][0], texels[0][1], texels[0][2], texels[1][0], texels[1][1], texels[1][2]}));
+  m.diffuse_texture->mime = "image/png";
+  m.diffuse_texture->wrap_s = m.diffuse_texture->wrap_t = TextureWrap::clamp_to_edge;
+  mesh.materials.push_back(m);
+  mesh.triangle_material.assign(mesh.triangle_count(), 0);
+
+  BakeOptions opt;
+  opt.write.colors = ColorType::float32;
+  opt.max_error = 2.0;
+  BakeResult lit, textured;
+  ASSERT_TRUE(bake_mesh(mesh, highlight_scene(), opt, lit));
+  opt.write.texture = TextureMode::bake;
+  ASSERT_TRUE(bake_mesh(mesh, highlight_scene(), opt, textured));
+  ASSERT_GT(textured.report.refine->vertices_added, 0u);
+  for (const Warning& w : textured.report.warnings) EXPECT_EQ(w.message.find("texture"), std::string::npos) << w.message;
+  ASSERT_EQ(textured.mesh.positions, lit.mesh.positions);
+  ASSERT_EQ(textured.mesh.texcoords.size(), 2 * textured.mesh.vertex_count());
+  std::size_t new_vertices = 0;
+  for (std::size_t v = 0; v < textured.mesh.vertex_count(); ++v) {
+    const double x = textured.mesh.positions[3 * v];
+    const double u = 0.25 + 0.25 * (x + 1.0);
+    EXPECT_NEAR(textured.mesh.texcoords[2 * v], u, 1e-6) << v;
+    const double s = (u - 0.25) / 0.5;
+    for (int k = 0; k < 3; ++k) {
+      const auto decode = [](double c) { return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4); };
+      const auto encode = [](double l) { return l <= 0.0031308 ? 12.92 * l : 1.055 * std::pow(l, 1.0 / 2.4) - 0.055; };
+      const double texel = encode((1.0 - s) * decode(texels[0][k] / 255.0) + s * decode(texels[1][k] / 255.0));
+      EXPECT_NEAR(textured.mesh.colors[4 * v + std::size_t(k)], lit.mesh.colors[4 * v + std::size_t(k)] * texel, 1e-5)
+          << v << " " << k;
+    }
+    new_vertices += std::fmod(x * 2.0, 1.0) != 0.0;  // off the input's grid lines x = -1, -0.5, ..., 1
+  }
+  EXPECT_GT(new_vertices, 0u);
 }

@@ -10,6 +10,7 @@
 #include <litbake/mesh.h>
 #include <litbake/scene.h>
 
+#include "io/gltf_files.h"
 #include "support/test_support.h"
 
 #include <gtest/gtest.h>
@@ -302,11 +303,10 @@ TEST(AssetRoundTrip, BothSidesOfAFaceStayInItsGroup) {
 }
 
 // A refined mesh (--max-error) is not the mesh the input's asset was read
-// with: the output is written as a mesh of its own, every refined triangle
-// in it, and a warning says what of the input it does not keep. A glTF
-// refined to GLB (where the asset writer had no place for the new vertices)
-// and an OBJ with groups and materials refined to OBJ (whose statements
-// were left out without a word).
+// with. Where the asset cannot follow the refinement, the output is written
+// as a mesh of its own, every refined triangle in it, and a warning says what
+// of the input it does not keep: a glTF refined to GLB (where the asset
+// writer had no place for the new vertices) and a PLY with a comment.
 TEST(AssetRoundTrip, ARefinedMeshIsWrittenAsAMeshOfItsOwnWithAWarning) {
   Scene scene;
   ASSERT_TRUE(load_scene(test::project_path("scenes/shiny.json"), scene));
@@ -319,9 +319,13 @@ TEST(AssetRoundTrip, ARefinedMeshIsWrittenAsAMeshOfItsOwnWithAWarning) {
   std::vector<Case> cases;
   const std::string box = "/usr/share/assimp/models/glTF2/BoxTextured-glTF/BoxTextured.gltf";
   if (fs::exists(box)) cases.push_back({box, d / "box.glb", "glTF file holds beyond the mesh (the node hierarchy (2 nodes"});
-  const std::string shared = test::shared_mesh("assimp/OBJ/regr01.obj");
-  if (!shared.empty() && fs::exists(shared)) cases.push_back({shared, d / "regr01.obj", "OBJ file holds beyond the mesh"});
-  if (cases.empty()) GTEST_SKIP() << "neither " << box << " nor ../shared/meshes/assimp/OBJ/regr01.obj is present";
+  {
+    std::ofstream ply(d / "quad.ply");
+    ply << "ply\nformat ascii 1.0\ncomment made by hand\nelement vertex 4\nproperty float x\nproperty float y\n"
+           "property float z\nelement face 2\nproperty list uchar int vertex_indices\nend_header\n"
+           "-1 -1 0\n1 -1 0\n1 1 0\n-1 1 0\n3 0 1 2\n3 0 2 3\n";
+  }
+  cases.push_back({d / "quad.ply", d / "quad-out.ply", "PLY file holds beyond the mesh (1 comment"});
   for (const Case& c : cases) {
     const Mesh input = load_ok(c.input, true);
     opt.max_vertices = input.vertex_count() + 300;  // room for 300 more
@@ -343,8 +347,153 @@ TEST(AssetRoundTrip, ARefinedMeshIsWrittenAsAMeshOfItsOwnWithAWarning) {
     EXPECT_EQ(out.triangle_count(), report.counts.output_faces) << c.output;
     EXPECT_EQ(out.vertex_count(), report.counts.output_vertices) << c.output;
     EXPECT_GT(out.triangle_count(), input.triangle_count()) << c.output;
-    if (fs::path(c.output).extension() == ".obj") {
-      EXPECT_TRUE(statements(c.output, "usemtl").empty());
+  }
+}
+
+namespace {
+
+// A plane of n x n cells on [-1, 1]^2 as an OBJ, grouped: the cells with
+// x < 0 in "g left", "usemtl red", "s 1"; the others in "g right",
+// "usemtl blue", "s off"; each material with a map_Kd (red.png, blue.png,
+// one texel each). Texture coordinates per corner: u = (x + 1) / 2, plus 2
+// on the right (a seam down x = 0: its vertices have a record per side),
+// v = (y + 1) / 2; one vn.
+void write_grouped_plane(const test::TestDir& d, int n) {
+  {
+    std::ofstream mtl(d / "plane.mtl");
+    mtl << "newmtl red\nKd 1 0.2 0.2\nmap_Kd red.png\n\nnewmtl blue\nKd 0.2 0.2 1\nmap_Kd blue.png\n";
+  }
+  for (const char* name : {"red.png", "blue.png"}) std::ofstream(d / name, std::ios::binary) << test::gltf::one_texel_png();
+  std::ofstream obj(d / "plane.obj");
+  obj << "mtllib plane.mtl\n";
+  const auto at = [&](int i) { return -1.0 + 2.0 * i / n; };
+  for (int i = 0; i <= n; ++i)
+    for (int j = 0; j <= n; ++j) obj << "v " << at(j) << " " << at(i) << " 0\n";
+  obj << "vn 0 0 1\n";
+  std::size_t vt = 0;
+  for (const bool right : {false, true}) {
+    obj << (right ? "g right\nusemtl blue\ns off\n" : "g left\nusemtl red\ns 1\n");
+    for (int i = 0; i < n; ++i)
+      for (int j = right ? n / 2 : 0; j < (right ? n : n / 2); ++j) {
+        const int corners[4][2] = {{i, j}, {i, j + 1}, {i + 1, j + 1}, {i + 1, j}};
+        for (const int* c : corners)
+          obj << "vt " << (at(c[1]) + 1.0) / 2.0 + (right ? 2.0 : 0.0) << " " << (at(c[0]) + 1.0) / 2.0 << "\n";
+        obj << "f";
+        for (int k = 0; k < 4; ++k) obj << " " << corners[k][0] * (n + 1) + corners[k][1] + 1 << "/" << vt + std::size_t(k) + 1 << "/1";
+        obj << "\n";
+        vt += 4;
+      }
+  }
+}
+
+// The mtllib, g, usemtl and s statements of an OBJ's lines, in order.
+std::vector<std::string> grouping(const std::vector<std::string>& lines) {
+  std::vector<std::string> out;
+  for (const std::string& l : lines)
+    if (l.rfind("g ", 0) == 0 || l.rfind("usemtl ", 0) == 0 || l.rfind("s ", 0) == 0 || l.rfind("mtllib ", 0) == 0)
+      out.push_back(l);
+  return out;
+}
+
+}  // namespace
+
+// An OBJ refined (--max-error) keeps its asset: the refinement's pieces of
+// a triangle are in its place, so its g, usemtl and s lines are written
+// before the first piece of the triangle they came before, the material
+// library beside the output keeps the textures, and each corner's vt is the
+// input's texture coordinates interpolated at its position (checked here
+// against the plane's u, v, seam included, from the output's own lines). No
+// warning: nothing of the input is left out. The same bake to GLB has a
+// primitive per material with its texture, and texture coordinates.
+TEST(AssetRoundTrip, ARefinedObjKeepsItsGroupsMaterialsAndTextures) {
+  Scene scene;
+  ASSERT_TRUE(load_scene(test::project_path("scenes/shiny.json"), scene));
+  test::TestDir d("asset-refined-obj");
+  write_grouped_plane(d, 4);
+  BakeOptions opt;
+  opt.max_error = 0.05;
+  opt.max_vertices = 25 + 200;
+  BakeReport report;
+  std::string failed;
+  ASSERT_TRUE(bake_file(d / "plane.obj", d / "out.obj", scene, opt, report, failed).ok) << failed;
+  ASSERT_TRUE(report.refine.has_value());
+  ASSERT_GT(report.refine->vertices_added, 0u);
+  for (const Warning& w : report.warnings) EXPECT_EQ(w.message.find("mesh of its own"), std::string::npos) << w.message;
+
+  const std::vector<std::string> in_lines = lines_of(d / "plane.obj"), out_lines = lines_of(d / "out.obj");
+  std::vector<std::string> want = grouping(in_lines);
+  want[0] = "mtllib out.mtl";
+  EXPECT_EQ(grouping(out_lines), want);
+  const std::string mtl = test::slurp(d / "out.mtl");
+  for (const char* part : {"newmtl red", "newmtl blue", "map_Kd red.png", "map_Kd blue.png"})
+    EXPECT_NE(mtl.find(part), std::string::npos) << part << " in\n" << mtl;
+
+  // The output's own records: v, vt, and each face's corners under the
+  // group and material in force.
+  std::vector<glm::dvec2> v, vt;
+  std::string group, material;
+  std::size_t faces = 0, seam_left = 0, seam_right = 0;
+  for (const std::string& l : out_lines) {
+    std::istringstream in(l);
+    std::string word;
+    in >> word;
+    if (word == "v") {
+      double x, y;
+      in >> x >> y;
+      v.push_back({x, y});
+    } else if (word == "vt") {
+      double a, b;
+      in >> a >> b;
+      vt.push_back({a, b});
+    } else if (word == "g") {
+      in >> group;
+    } else if (word == "usemtl") {
+      in >> material;
+    } else if (word == "f") {
+      ++faces;
+      std::string corner;
+      glm::dvec2 centroid(0.0);
+      std::vector<std::pair<std::size_t, std::size_t>> refs;
+      while (in >> corner) {
+        const std::size_t a = std::stoul(corner), b = std::stoul(corner.substr(corner.find('/') + 1));
+        ASSERT_LE(a, v.size());
+        ASSERT_LE(b, vt.size()) << l;
+        refs.push_back({a - 1, b - 1});
+        centroid += v[a - 1] / 3.0;
+      }
+      ASSERT_EQ(refs.size(), 3u) << l;
+      const bool right = centroid.x > 0.0;
+      EXPECT_EQ(group, right ? "right" : "left") << l;
+      EXPECT_EQ(material, right ? "blue" : "red") << l;
+      for (const auto& [p, t] : refs) {
+        EXPECT_NEAR(vt[t].x, (v[p].x + 1.0) / 2.0 + (right ? 2.0 : 0.0), 1e-6) << l;
+        EXPECT_NEAR(vt[t].y, (v[p].y + 1.0) / 2.0, 1e-6) << l;
+        if (v[p].x == 0.0) ++(right ? seam_right : seam_left);
+      }
+    }
+  }
+  EXPECT_EQ(faces, report.counts.output_faces);
+  EXPECT_GT(faces, 32u);
+  EXPECT_GT(seam_left, 0u);
+  EXPECT_GT(seam_right, 0u);
+
+  ASSERT_TRUE(bake_file(d / "plane.obj", d / "out.glb", scene, opt, report, failed).ok) << failed;
+  for (const Warning& w : report.warnings) EXPECT_EQ(w.message.find("diffuse textures of"), std::string::npos) << w.message;
+  const Mesh glb = load_ok(d / "out.glb");
+  ASSERT_EQ(glb.materials.size(), 2u);
+  ASSERT_EQ(glb.texcoords.size(), 2 * glb.vertex_count());
+  EXPECT_EQ(glb.triangle_count(), faces);
+  for (std::size_t t = 0; t < glb.triangle_count(); ++t) {
+    const NamedMaterial& m = glb.materials[std::size_t(glb.triangle_material[t])];
+    EXPECT_TRUE(m.diffuse_texture.has_value()) << m.name;
+    double cx = 0.0;
+    for (int c = 0; c < 3; ++c) cx += corner_position(glb, 3 * t + std::size_t(c)).x / 3.0;
+    EXPECT_EQ(m.name, cx > 0.0 ? "blue" : "red") << t;
+    for (int c = 0; c < 3; ++c) {
+      const std::uint32_t p = glb.triangles[3 * t + std::size_t(c)];
+      EXPECT_NEAR(glb.texcoords[2 * p], (glb.positions[3 * p] + 1.0) / 2.0 + (cx > 0.0 ? 2.0 : 0.0), 1e-6) << t;
+      // glTF's v runs down from the top row; the reader gives OpenGL's.
+      EXPECT_NEAR(glb.texcoords[2 * p + 1], (glb.positions[3 * p + 1] + 1.0) / 2.0, 1e-6) << t;
     }
   }
 }

@@ -61,11 +61,13 @@ if [ -d "$models" ]; then
   bake engine-again "$out/engine.glb" glb
   bake engine-flat-again "$out/engine-flat.gltf" gltf --shading flat
 fi
-# An OBJ's texture coordinates as TEXCOORD_0.
+# An OBJ's texture coordinates as TEXCOORD_0, and those of its refinement
+# (interpolated at the new vertices), with its materials' textures.
 spider=/usr/share/assimp/models/OBJ/spider.obj
 if [ -f "$spider" ]; then
   bake spider-uv "$spider" glb
   bake spider-uv "$spider" gltf
+  bake spider-refined "$spider" glb --max-error 3 --max-vertices 4000
 fi
 # Compressed copies (tests/io/compressed/README.md): written decoded.
 for f in "$project"/tests/io/compressed/*.glb; do
