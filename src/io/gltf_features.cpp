@@ -8,9 +8,12 @@
 // KHR_mesh_quantization, the base colour factor and texture with
 // KHR_texture_transform, KHR_materials_emissive_strength and
 // KHR_materials_pbrSpecularGlossiness's diffuse colour.
+#include <litbake/formats.h>
+
 #include "io/gltf_asset.h"
 #include "io/write_shared.h"
 
+#include <algorithm>
 #include <set>
 #include <string>
 #include <vector>
@@ -73,16 +76,40 @@ void warn_unapplied(const json& root, const std::vector<GltfPlacement>& placemen
     warnings.push_back("glTF features the bake does not apply (a glTF output keeps them): " + listed(words));
 }
 
+// Another format's writer writes the mesh of its own: its materials where
+// the format carries them (an OBJ's library of its own, with their colours
+// and base colour textures), its first texture coordinates where it carries
+// them (FormatCarries); "" (a mesh of its own, the format not known) as a
+// format that carries neither.
 std::string GltfAsset::lost_in(std::string_view format_id) const {
   if (format_id == "gltf" || format_id == "glb") return "";
+  const FormatInfo* f = format_named(format_id);
+  const bool materials = f && f->carries.materials, texcoords = f && f->carries.texcoords;
   std::vector<std::string> words;
   const std::size_t nodes = count_of(document, "nodes");
   words.push_back("the node hierarchy (" + counted(nodes, "node", "nodes") + "; the mesh is written in world space)");
-  if (const std::size_t n = count_of(document, "materials")) words.push_back(counted(n, "material", "materials"));
-  if (const std::size_t n = count_of(document, "textures")) words.push_back(counted(n, "texture", "textures"));
+  std::set<long long> base_textures;
+  if (materials)
+    if (const auto it = document.find("materials"); it != document.end() && it->is_array())
+      for (const json& m : *it) {
+        const json* t = m.is_object() && m.contains("pbrMetallicRoughness") ? &m["pbrMetallicRoughness"] : nullptr;
+        if (t && t->is_object() && t->contains("baseColorTexture") && (*t)["baseColorTexture"].is_object() &&
+            (*t)["baseColorTexture"].contains("index") && (*t)["baseColorTexture"]["index"].is_number_integer())
+          base_textures.insert((*t)["baseColorTexture"]["index"].get<long long>());
+      }
+  if (const std::size_t n = count_of(document, "materials"))
+    words.push_back(materials ? "what the " + counted(n, "material", "materials") +
+                                    " hold beyond their colours and base colour textures"
+                              : counted(n, "material", "materials"));
+  const std::size_t textures = count_of(document, "textures");
+  if (const std::size_t n = textures - std::min(textures, base_textures.size()))
+    words.push_back(materials ? counted(n, "other texture", "other textures") : counted(n, "texture", "textures"));
   for (const char* key : {"animations", "skins", "cameras"})
     if (const std::size_t n = count_of(document, key)) words.push_back(std::to_string(n) + " " + key);
-  words.push_back("every attribute but the lit colours and positions (texture coordinates, tangents, morph targets)");
+  words.push_back(texcoords ? "every attribute but the lit colours, positions and first texture coordinates (tangents, "
+                              "morph targets, other texture coordinate sets)"
+                            : "every attribute but the lit colours and positions (texture coordinates, tangents, morph "
+                              "targets)");
   return listed(words);
 }
 

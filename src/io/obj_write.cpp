@@ -11,6 +11,9 @@
 // in their places, and its material libraries, written as one MTL beside the
 // output (obj_library_path) with every texture name made to name the same
 // image from the output's folder (the images are referenced, not copied).
+// A mesh of its own (another format's input, or one edited since its load)
+// with materials gets a library of its own there: each material's OpenGL
+// terms and its diffuse texture (plain_library), the faces a usemtl per run.
 // docs/pipeline.md ("OBJ") says what is written for which input.
 #include <litbake/export.h>
 #include <litbake/version.h>
@@ -19,6 +22,7 @@
 #include "base/atomic_file.h"
 #include "base/file_data.h"
 #include "base/file_identity.h"
+#include "io/gltf_encode.h"
 #include "io/obj_asset.h"
 #include "io/obj_parse.h"
 #include "io/write_shared.h"
@@ -27,11 +31,13 @@
 
 
 #include <algorithm>
+#include <charconv>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace litbake {
@@ -84,8 +90,64 @@ std::string obj_library_path(const std::string& output) {
   return p.string();
 }
 
-std::string obj_texture_rule(const BakedMesh& mesh, std::size_t) {
-  return fits_obj_asset(mesh) ? "" : "keeps the material library of an OBJ input only";
+namespace {
+
+// Whether the output gets a library of its own: a mesh of its own whose
+// triangles use a material.
+bool writes_plain_library(const BakedMesh& m) {
+  if (fits_obj_asset(m) || m.materials.empty()) return false;
+  return std::any_of(m.triangle_material.begin(), m.triangle_material.end(),
+                     [&](std::int32_t k) { return k >= 0 && std::size_t(k) < m.materials.size(); });
+}
+
+// The extension of an embedded image's copy beside the output (".png",
+// ".jpg"), by its signature; "" for another kind.
+std::string embedded_extension(const std::vector<std::uint8_t>& bytes) {
+  const std::string mime = image_mime(bytes.data(), bytes.size());
+  return mime == "image/png" ? ".png" : mime == "image/jpeg" ? ".jpg" : "";
+}
+
+// Why a library of its own cannot write material `k`'s diffuse texture as
+// the bake samples it (an MTL texture has options -clamp, -o and -s only, and
+// one set of texture coordinates); "" where it can.
+std::string plain_texture_rule(const BakedMesh& m, std::size_t k) {
+  if (k >= m.materials.size() || !m.materials[k].diffuse_texture) return "has no texture for it";
+  const MaterialTexture& t = *m.materials[k].diffuse_texture;
+  if (t.texcoord != 0) return "keeps textures over the first texture coordinates only";
+  if (m.texcoords.empty()) return "keeps textures over texture coordinates only, and the mesh has none";
+  if (t.rotation != 0.0f) return "has no texture rotation (MTL's -o and -s only)";
+  if (t.wrap_s != t.wrap_t || t.wrap_s == TextureWrap::mirrored_repeat)
+    return "has no mirrored or per-axis wrap (MTL's -clamp only)";
+  if (t.embedded && embedded_extension(*t.embedded).empty()) return "copies embedded PNG and JPEG images only";
+  return "";
+}
+
+// The copy beside `output` of material k's embedded image: "out/a.obj" ->
+// "out/a-texture-3.png".
+std::string embedded_copy_path(const std::string& output, std::size_t k, const std::vector<std::uint8_t>& bytes) {
+  std::filesystem::path p(output);
+  p.replace_extension();
+  return p.string() + "-texture-" + std::to_string(k) + embedded_extension(bytes);
+}
+
+// The embedded images a library of its own copies beside `output`, by material.
+std::vector<std::pair<std::size_t, std::string>> embedded_copies(const std::string& output, const BakedMesh& m,
+                                                                 TextureMode texture) {
+  std::vector<std::pair<std::size_t, std::string>> out;
+  if (texture != TextureMode::keep || !writes_plain_library(m)) return out;
+  std::vector<char> used(m.materials.size(), 0);
+  for (std::int32_t k : m.triangle_material)
+    if (k >= 0 && std::size_t(k) < used.size()) used[std::size_t(k)] = 1;
+  for (std::size_t k = 0; k < m.materials.size(); ++k)
+    if (used[k] && plain_texture_rule(m, k).empty() && m.materials[k].diffuse_texture->embedded)
+      out.emplace_back(k, embedded_copy_path(output, k, *m.materials[k].diffuse_texture->embedded));
+  return out;
+}
+
+}  // namespace
+
+std::string obj_texture_rule(const BakedMesh& mesh, std::size_t material) {
+  return fits_obj_asset(mesh) ? "" : plain_texture_rule(mesh, material);
 }
 
 // Each statement goes before the first piece of the triangle it went
@@ -119,8 +181,11 @@ std::shared_ptr<const SourceAsset> refined_obj_asset(const SourceAsset& asset, c
 }
 
 void written_library(const std::string& output, const BakedMesh* mesh, std::vector<std::string>& files) {
-  const ObjAsset* a = mesh ? fits_obj_asset(*mesh) : nullptr;
-  if (a && !a->libraries.empty()) files.push_back(obj_library_path(output));
+  if (!mesh) return;
+  const ObjAsset* a = fits_obj_asset(*mesh);
+  if ((a && !a->libraries.empty()) || writes_plain_library(*mesh)) files.push_back(obj_library_path(output));
+  // The list is what any WriteOptions may write: the copies of --texture keep.
+  for (const auto& [k, path] : embedded_copies(output, *mesh, TextureMode::keep)) files.push_back(path);
 }
 
 }  // namespace detail
@@ -222,14 +287,119 @@ Status write_library(const ObjAsset& a, const std::string& output, const std::st
   return write_text_file(mtl, library_text(a, output, texture));
 }
 
+// ---- A library of its own -------------------------------------------------
+
+// The material of the triangles without one, in a library of its own.
+constexpr const char* kNoMaterialName = "litbake_none";
+
+// A material's name as a newmtl/usemtl name: one word (tinyobjloader reads
+// usemtl's name up to a blank, so blanks and control characters become '_'),
+// not empty, and not another's (it takes the first of two equal names).
+std::vector<std::string> material_names(const BakedMesh& m) {
+  std::vector<std::string> names;
+  for (std::size_t k = 0; k < m.materials.size(); ++k) {
+    std::string n = m.materials[k].name;
+    for (char& c : n)
+      if (static_cast<unsigned char>(c) <= 0x20 || c == 0x7f) c = '_';
+    if (n.empty() || n == kNoMaterialName || std::find(names.begin(), names.end(), n) != names.end()) n = "material_" + std::to_string(k) + (n.empty() ? "" : "_" + n);
+    names.push_back(n);
+  }
+  return names;
+}
+
+// The name that makes `image` (a path as the reader resolved it) name the
+// same file from the folder of `output`.
+std::string image_from(const std::string& output, const std::string& image) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path dir = fs::path(output).parent_path();
+  const fs::path to = fs::absolute(dir.empty() ? fs::path(".") : dir, ec).lexically_normal();
+  const fs::path absolute = fs::absolute(image, ec).lexically_normal();
+  if (ec) return image;
+  const fs::path relative = absolute.lexically_relative(to);
+  return relative.empty() ? absolute.string() : relative.generic_string();
+}
+
+// The MTL for a mesh of its own (docs/pipeline.md, "OBJ"): per material
+// Ka, Kd, Ks, Ke (rgb), Ns and d (the diffuse alpha), as the OBJ reader
+// reads them back; with TextureMode::keep its diffuse texture as map_Kd
+// with -clamp on, -o and -s as the texture's wrap and transform, naming the
+// image from the output's folder or its copy beside the output.
+std::string plain_library(const BakedMesh& m, const std::string& output, TextureMode texture,
+                          const std::vector<std::string>& names,
+                          const std::vector<std::pair<std::size_t, std::string>>& copies) {
+  std::string o = "# made by litbake " LITBAKE_VERSION_STRING ": the materials of the baked mesh\n";
+  // "<tag> a b c": the values in their shortest round-trip form.
+  const auto values = [&](const char* tag, const float* v, int n) {
+    o += tag;
+    for (int c = 0; c < n; ++c) {
+      char buf[32];
+      const auto r = std::to_chars(buf, buf + sizeof buf, finite_value(v[c]));
+      o += ' ';
+      o.append(buf, r.ptr);
+    }
+  };
+  const Material none;  // OpenGL's default material, for triangles without one
+  const bool any_without = std::any_of(m.triangle_material.begin(), m.triangle_material.end(),
+                                       [&](std::int32_t k) { return k < 0 || std::size_t(k) >= m.materials.size(); });
+  for (std::size_t k = 0; k < m.materials.size() + any_without; ++k) {
+    const Material& x = k < m.materials.size() ? m.materials[k].material : none;
+    o += "\nnewmtl " + (k < m.materials.size() ? names[k] : std::string(kNoMaterialName)) + "\n";
+    values("Ka", &x.ambient[0], 3);
+    values("\nKd", &x.diffuse[0], 3);
+    values("\nKs", &x.specular[0], 3);
+    values("\nKe", &x.emission[0], 3);
+    values("\nNs", &x.shininess, 1);
+    values("\nd", &x.diffuse[3], 1);
+    o += '\n';
+    if (k == m.materials.size() || texture != TextureMode::keep || !detail::plain_texture_rule(m, k).empty()) continue;
+    const MaterialTexture& t = *m.materials[k].diffuse_texture;
+    o += "map_Kd";
+    if (t.wrap_s == TextureWrap::clamp_to_edge) o += " -clamp on";
+    // Three values each: tinyobjloader reads -o and -s as u [v [w]] and
+    // would take a name starting with a digit for w.
+    const float offset[3] = {t.offset.x, t.offset.y, 0.0f}, scale[3] = {t.scale.x, t.scale.y, 1.0f};
+    if (t.offset != glm::vec2(0.0f)) values(" -o", offset, 3);
+    if (t.scale != glm::vec2(1.0f)) values(" -s", scale, 3);
+    std::string image = t.image;
+    for (const auto& [c, path] : copies)
+      if (c == k) image = path;
+    o += ' ' + image_from(output, image) + '\n';
+  }
+  return o;
+}
+
+Status write_plain_library(const BakedMesh& m, const std::string& output, const std::string& mtl,
+                           TextureMode texture, const std::vector<std::string>& names) {
+  const auto copies = detail::embedded_copies(output, m, texture);
+  for (const auto& [k, path] : copies) {
+    const std::vector<std::uint8_t>& bytes = *m.materials[k].diffuse_texture->embedded;
+    if (Status s = detail::write_atomically(path, [&](std::FILE* f) {
+          return std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size();
+        });
+        !s)
+      return s;
+  }
+  return write_text_file(mtl, plain_library(m, output, texture, names, copies));
+}
+
 // ---- The OBJ ----------------------------------------------------------------
 
-// What each face corner names besides its vertex.
+// What each face corner names besides its vertex, and, for a mesh of its
+// own with a library of its own, the usemtl names of its materials.
 struct FaceRefs {
   const ObjAsset* asset = nullptr;  // its corners' vt (and vn, without baked normals)
   bool baked_normals = false;       // vn per output vertex
   bool vertex_texcoords = false;    // vt per output vertex (BakedMesh::texcoords, without an asset)
+  std::vector<std::string> materials;  // per material; empty: no usemtl
 };
+
+// The material of output triangle t (a back copy has its front's); -1: none.
+std::int32_t material_of(const BakedMesh& m, std::size_t t) {
+  const std::size_t front = detail::source_corner(m, t, 0).triangle;
+  const std::int32_t k = front < m.triangle_material.size() ? m.triangle_material[front] : -1;
+  return k >= 0 && std::size_t(k) < m.materials.size() ? k : -1;
+}
 
 void write_vertices(Out& o, const BakedMesh& m) {
   write_in_order(o, m.vertex_count(), [&](Out& o, std::size_t first, std::size_t last) {
@@ -297,8 +467,17 @@ void write_face(Out& o, const BakedMesh& m, const FaceRefs& r, std::size_t t) {
 void write_faces(Out& o, const BakedMesh& m, const FaceRefs& r) {
   const std::size_t nt = m.triangle_count();
   if (!r.asset) {
+    // A usemtl before each run of triangles of one material; a triangle
+    // without one after another's takes the library's "litbake_none".
     write_in_order(o, nt, [&](Out& o, std::size_t first, std::size_t last) {
-      for (std::size_t t = first; t < last; ++t) write_face(o, m, r, t);
+      for (std::size_t t = first; t < last; ++t) {
+        if (!r.materials.empty()) {
+          const std::int32_t k = material_of(m, t);
+          if (t == 0 ? k >= 0 : k != material_of(m, t - 1))
+            o.str("usemtl " + (k >= 0 ? r.materials[std::size_t(k)] : std::string(kNoMaterialName)) + "\n");
+        }
+        write_face(o, m, r, t);
+      }
     });
     return;
   }
@@ -331,12 +510,17 @@ Status write_obj(const std::string& path, const BakedMesh& m, const WriteOptions
   refs.vertex_texcoords = !refs.asset && !m.texcoords.empty();
   const ObjAsset* a = refs.asset;
   const std::string mtl = detail::obj_library_path(path);
-  if (a && !a->libraries.empty())
+  const bool library = (a && !a->libraries.empty()) || detail::writes_plain_library(m);
+  if (a && !a->libraries.empty()) {
     if (Status s = write_library(*a, path, mtl, opt.texture); !s) return s;
+  } else if (library) {
+    refs.materials = material_names(m);
+    if (Status s = write_plain_library(m, path, mtl, opt.texture, refs.materials); !s) return s;
+  }
   return detail::write_atomically(path, [&](std::FILE* f) {
     Out o(f);
     o.str("# made by litbake " LITBAKE_VERSION_STRING ": v x y z r g b (vertex colours, display values in [0, 1])\n");
-    if (a && !a->libraries.empty()) o.str("mtllib " + std::filesystem::path(mtl).filename().string() + "\n");
+    if (library) o.str("mtllib " + std::filesystem::path(mtl).filename().string() + "\n");
     write_vertices(o, m);
     if (a) write_records(o, "vt", a->texcoords.data(), a->texcoords.size() / 2, 2);
     else if (refs.vertex_texcoords) write_records(o, "vt", m.texcoords.data(), m.vertex_count(), 2);

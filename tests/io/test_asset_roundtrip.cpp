@@ -7,6 +7,7 @@
 // everything equal but the colours the bake adds.
 #include <litbake/bake.h>
 #include <litbake/export.h>
+#include <litbake/generate.h>
 #include <litbake/mesh.h>
 #include <litbake/scene.h>
 
@@ -498,6 +499,98 @@ TEST(AssetRoundTrip, ARefinedObjKeepsItsGroupsMaterialsAndTextures) {
   }
 }
 
+// A mesh of its own with materials (a glTF input) written as OBJ gets a
+// library of its own: per material its OpenGL terms and its diffuse texture,
+// an embedded image copied beside the output, a usemtl before the faces.
+// Read back by litbake's OBJ reader (tinyobjloader's MTL parser), the
+// materials, the texture (its bytes, wrap and transform) and every corner's
+// texture coordinates are the input's. A texture whose sampler MTL cannot
+// express (mirrored repeat) is left out, with a warning.
+TEST(AssetRoundTrip, AnObjOfAMeshWithMaterialsHasALibraryOfItsOwn) {
+  const std::string glb = "/usr/share/assimp/models/glTF2/BoxTextured-glTF-Binary/BoxTextured.glb";
+  const std::string gltf = "/usr/share/assimp/models/glTF2/BoxTextured-glTF/BoxTextured.gltf";
+  if (!fs::exists(glb) || !fs::exists(gltf)) GTEST_SKIP() << "Debian's assimp test models are not installed: " << glb;
+  test::TestDir d("asset-own-library");
+  const Mesh in = load_ok(glb);
+  ASSERT_EQ(in.materials.size(), 1u);
+  ASSERT_TRUE(in.materials[0].diffuse_texture && in.materials[0].diffuse_texture->embedded);
+  BakeReport report;
+  std::string failed;
+  ASSERT_TRUE(bake_file(glb, d / "box.obj", default_scene(), BakeOptions{}, report, failed).ok) << failed;
+  for (const Warning& w : report.warnings) EXPECT_EQ(w.message.find("diffuse textures of"), std::string::npos) << w.message;
+  EXPECT_EQ(statements(d / "box.obj", "usemtl"), std::vector<std::string>{"usemtl Texture"});
+  EXPECT_EQ(test::slurp(d / "box-texture-0.png"),
+            std::string(in.materials[0].diffuse_texture->embedded->begin(), in.materials[0].diffuse_texture->embedded->end()));
+  const Mesh out = load_ok(d / "box.obj");
+  ASSERT_EQ(out.materials.size(), 1u);
+  EXPECT_EQ(out.materials[0].name, "Texture");
+  for (auto term : {&Material::ambient, &Material::diffuse, &Material::specular, &Material::emission})
+    EXPECT_EQ(out.materials[0].material.*term, in.materials[0].material.*term);
+  EXPECT_EQ(out.materials[0].material.shininess, in.materials[0].material.shininess);
+  ASSERT_TRUE(out.materials[0].diffuse_texture.has_value());
+  EXPECT_EQ(fs::canonical(out.materials[0].diffuse_texture->image), fs::canonical(d / "box-texture-0.png"));
+  EXPECT_EQ(out.materials[0].diffuse_texture->wrap_s, in.materials[0].diffuse_texture->wrap_s);
+  EXPECT_EQ(out.materials[0].diffuse_texture->wrap_t, in.materials[0].diffuse_texture->wrap_t);
+  ASSERT_EQ(out.triangle_count(), in.triangle_count());
+  for (std::size_t c = 0; c < 3 * in.triangle_count(); ++c) {
+    EXPECT_EQ(corner_position(out, c), corner_position(in, c)) << c;
+    const std::uint32_t v = in.triangles[c];
+    EXPECT_EQ(corner_texcoord(out, c), glm::vec2(in.texcoords[2 * v], in.texcoords[2 * v + 1])) << c;
+  }
+
+  // The .gltf's sampler: wrapS MIRRORED_REPEAT, wrapT CLAMP_TO_EDGE.
+  ASSERT_TRUE(bake_file(gltf, d / "mirrored.obj", default_scene(), BakeOptions{}, report, failed).ok) << failed;
+  std::size_t warned = 0;
+  for (const Warning& w : report.warnings)
+    warned += w.message == "the diffuse textures of 'Texture' are neither kept (OBJ output has no mirrored or per-axis "
+                           "wrap (MTL's -clamp only)) nor baked (--texture bake multiplies them into the vertex colours)";
+  EXPECT_EQ(warned, 1u);
+  EXPECT_EQ(test::slurp(d / "mirrored.mtl").find("map_Kd"), std::string::npos);
+}
+
+// A texture's clamp and transform (MTL -clamp, -o, -s) survive a library of
+// its own: a plane with a material whose texture is an image file, written
+// from memory, read back.
+TEST(AssetRoundTrip, ALibraryOfItsOwnKeepsTheTexturesClampAndTransform) {
+  test::TestDir d("asset-own-transform");
+  std::ofstream(d / "t.png", std::ios::binary) << test::gltf::one_texel_png();
+  Mesh m = make_plane(1);
+  for (std::size_t v = 0; v < m.vertex_count(); ++v) m.texcoords.insert(m.texcoords.end(), {float(v) / 4.0f, 0.5f});
+  NamedMaterial mat;
+  mat.name = "with a transform";
+  mat.material.diffuse = glm::vec4(0.25f, 0.5f, 0.75f, 0.5f);
+  mat.material.shininess = 12.5f;
+  mat.diffuse_texture = MaterialTexture{};
+  mat.diffuse_texture->image = d / "t.png";
+  mat.diffuse_texture->wrap_s = mat.diffuse_texture->wrap_t = TextureWrap::clamp_to_edge;
+  mat.diffuse_texture->offset = glm::vec2(0.25f, -0.5f);
+  mat.diffuse_texture->scale = glm::vec2(2.0f, 3.0f);
+  m.materials = {mat};
+  m.triangle_material = {0, -1};
+  BakeResult r;
+  ASSERT_TRUE(bake_mesh(m, default_scene(), BakeOptions{}, r).ok);
+  ASSERT_TRUE(write_mesh(d / "plane.obj", r.mesh, WriteOptions{}).ok);
+  // usemtl names are one word: the blanks become '_'.
+  EXPECT_EQ(statements(d / "plane.obj", "usemtl"),
+            (std::vector<std::string>{"usemtl with_a_transform", "usemtl litbake_none"}));
+  const Mesh out = load_ok(d / "plane.obj");
+  ASSERT_EQ(out.materials.size(), 2u);
+  EXPECT_EQ(out.materials[0].name, "with_a_transform");
+  EXPECT_EQ(out.materials[0].material.diffuse, mat.material.diffuse);
+  EXPECT_EQ(out.materials[0].material.shininess, 12.5f);
+  EXPECT_EQ(out.materials[1].name, "litbake_none");
+  EXPECT_EQ(out.materials[1].material.diffuse, Material{}.diffuse);
+  EXPECT_FALSE(out.materials[1].diffuse_texture.has_value());
+  EXPECT_EQ(out.triangle_material, (std::vector<std::int32_t>{0, 1}));
+  ASSERT_TRUE(out.materials[0].diffuse_texture.has_value());
+  const MaterialTexture& t = *out.materials[0].diffuse_texture;
+  EXPECT_EQ(fs::canonical(t.image), fs::canonical(d / "t.png"));
+  EXPECT_EQ(t.wrap_s, TextureWrap::clamp_to_edge);
+  EXPECT_EQ(t.wrap_t, TextureWrap::clamp_to_edge);
+  EXPECT_EQ(t.offset, glm::vec2(0.25f, -0.5f));
+  EXPECT_EQ(t.scale, glm::vec2(2.0f, 3.0f));
+}
+
 namespace {
 
 // `m` with one vertex and one triangle more: a copy of vertex 0 moved by
@@ -526,7 +619,8 @@ void add_a_triangle(Mesh& m) {
 // An asset describes the mesh its reader made: a mesh edited since its load
 // (one vertex and one triangle more, through the library) is written as a
 // mesh of its own, with every triangle (the new one too), and a warning
-// says so, in PLY, OBJ and glTF.
+// says so, in PLY, OBJ and glTF; an OBJ's materials are written in a library
+// of its own.
 TEST(AssetRoundTrip, AnEditedMeshIsWrittenAsAMeshOfItsOwnWithAWarning) {
   test::TestDir d("asset-edited");
   std::ofstream(d / "in.ply") << "ply\nformat ascii 1.0\ncomment made by hand\nelement vertex 3\n"
@@ -567,7 +661,19 @@ TEST(AssetRoundTrip, AnEditedMeshIsWrittenAsAMeshOfItsOwnWithAWarning) {
     EXPECT_EQ(out.triangle_count(), nt + 1);
     EXPECT_FLOAT_EQ(out.positions[3 * out.triangles[3 * nt + 2] + 2], z) << "the new triangle's new vertex";
     if (c.format == "OBJ") {
-      EXPECT_TRUE(statements(c.output, "usemtl").empty());
+      // Its groups are gone; its materials are in a library of its own
+      // (the new triangle has triangle 0's), read back as they were.
+      EXPECT_TRUE(statements(c.output, "g").empty());
+      EXPECT_EQ(statements(c.output, "usemtl"), std::vector<std::string>{"usemtl x"});
+      EXPECT_EQ(statements(c.output, "mtllib"), std::vector<std::string>{"mtllib out.mtl"});
+      ASSERT_EQ(out.materials.size(), 1u);
+      EXPECT_EQ(out.materials[0].name, "x");
+      EXPECT_EQ(out.materials[0].material.diffuse, glm::vec4(1, 0, 0, 1));
+      const Material& read = load_ok(c.input).materials.at(0).material;
+      for (auto term : {&Material::ambient, &Material::diffuse, &Material::specular, &Material::emission})
+        EXPECT_EQ(out.materials[0].material.*term, read.*term);
+      EXPECT_EQ(out.materials[0].material.shininess, read.shininess);
+      EXPECT_EQ(out.triangle_material, std::vector<std::int32_t>(nt + 1, 0));
     }
   }
 }

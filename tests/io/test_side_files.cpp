@@ -309,8 +309,22 @@ TEST(WrittenFiles, TheOutputFirstThenWhatItsWriterWritesBesideIt) {
   EXPECT_EQ(litbake::written_files("o/y.gltf", &gltf.mesh),
             (std::vector<std::string>{"o/y.gltf", "o/y_CesiumLogoFlat.png"}));
   EXPECT_EQ(litbake::written_files("o/y.glb", &gltf.mesh), std::vector<std::string>{"o/y.glb"});
+  // An OBJ output of a mesh with materials gets a library of its own; an
+  // embedded image is copied beside it.
+  EXPECT_EQ(litbake::written_files("o/z.obj", &gltf.mesh), (std::vector<std::string>{"o/z.obj", "o/z.mtl"}));
   gltf.mesh.asset.reset();
   EXPECT_EQ(litbake::written_files("o/y.gltf", &gltf.mesh), std::vector<std::string>{"o/y.gltf"});
+  const std::string glb = "/usr/share/assimp/models/glTF2/BoxTextured-glTF-Binary/BoxTextured.glb";
+  if (!fs::exists(glb)) return;
+  litbake::BakeResult embedded;
+  {
+    Mesh m;
+    Warnings w;
+    ASSERT_TRUE(litbake::load_mesh(glb, m, w).ok);
+    ASSERT_TRUE(litbake::bake_mesh(m, litbake::default_scene(), litbake::BakeOptions{}, embedded).ok);
+  }
+  EXPECT_EQ(litbake::written_files("o/w.obj", &embedded.mesh),
+            (std::vector<std::string>{"o/w.obj", "o/w.mtl", "o/w-texture-0.png"}));
 }
 
 // A file the writer writes beside the output that would replace a file the
