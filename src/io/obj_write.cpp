@@ -119,6 +119,7 @@ std::string plain_texture_rule(const BakedMesh& m, std::size_t k) {
   if (t.wrap_s != t.wrap_t || t.wrap_s == TextureWrap::mirrored_repeat)
     return "has no mirrored or per-axis wrap (MTL's -clamp only)";
   if (t.embedded && embedded_extension(*t.embedded).empty()) return "copies embedded PNG and JPEG images only";
+  if (!t.embedded && t.image.empty()) return "has no image for it";
   return "";
 }
 
@@ -301,7 +302,8 @@ std::vector<std::string> material_names(const BakedMesh& m) {
     std::string n = m.materials[k].name;
     for (char& c : n)
       if (static_cast<unsigned char>(c) <= 0x20 || c == 0x7f) c = '_';
-    if (n.empty() || n == kNoMaterialName || std::find(names.begin(), names.end(), n) != names.end()) n = "material_" + std::to_string(k) + (n.empty() ? "" : "_" + n);
+    if (n.empty() || n == kNoMaterialName || std::find(names.begin(), names.end(), n) != names.end())
+      n = "material_" + std::to_string(k) + (n.empty() ? "" : "_" + n);
     names.push_back(n);
   }
   return names;
@@ -354,6 +356,10 @@ std::string plain_library(const BakedMesh& m, const std::string& output, Texture
     o += '\n';
     if (k == m.materials.size() || texture != TextureMode::keep || !detail::plain_texture_rule(m, k).empty()) continue;
     const MaterialTexture& t = *m.materials[k].diffuse_texture;
+    std::string image = t.embedded ? std::string() : t.image;
+    for (const auto& [c, path] : copies)
+      if (c == k) image = path;
+    if (image.empty()) continue;  // an embedded image no triangle shows is not copied
     o += "map_Kd";
     if (t.wrap_s == TextureWrap::clamp_to_edge) o += " -clamp on";
     // Three values each: tinyobjloader reads -o and -s as u [v [w]] and
@@ -361,9 +367,6 @@ std::string plain_library(const BakedMesh& m, const std::string& output, Texture
     const float offset[3] = {t.offset.x, t.offset.y, 0.0f}, scale[3] = {t.scale.x, t.scale.y, 1.0f};
     if (t.offset != glm::vec2(0.0f)) values(" -o", offset, 3);
     if (t.scale != glm::vec2(1.0f)) values(" -s", scale, 3);
-    std::string image = t.image;
-    for (const auto& [c, path] : copies)
-      if (c == k) image = path;
     o += ' ' + image_from(output, image) + '\n';
   }
   return o;

@@ -302,6 +302,8 @@ void store_faces(RefineState& state, Faces& faces) {
                                      ? texcoords.id(faces.triangles[c], &faces.corner_texcoords[2 * c])
                                      : std::uint32_t(kNoNormal);
     mesh.texcoords = texcoords.take();
+  } else {
+    mesh.corner_texcoords.clear();  // per-vertex coordinates, or none
   }
   mesh.triangles = std::move(faces.triangles);
   state.input_triangle = std::move(faces.input_triangle);
