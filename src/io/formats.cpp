@@ -16,8 +16,8 @@
 #include <litbake/mesh.h>
 
 #include "base/file_data.h"
-#include "io/assets.h"
 #include "base/path_ext.h"
+#include "io/assets.h"
 
 #include <algorithm>
 #include <array>
@@ -49,9 +49,10 @@ void copied_images(const std::string& output, const BakedMesh* mesh, std::vector
 // The writers' texture rules (TextureRule): obj_write.cpp, gltf_write.cpp.
 std::string obj_texture_rule(const BakedMesh& mesh, std::size_t material);
 std::string gltf_texture_rule(const BakedMesh& mesh, std::size_t material);
-// The readers' assets after a refinement (RefinedAsset, refined_asset): obj_write.cpp.
-std::shared_ptr<const SourceAsset> refined_obj_asset(const SourceAsset& asset, const Mesh& refined,
-                                                     const std::vector<std::uint32_t>& input_triangle);
+// The readers' assets after a refinement (RefinedAsset, refined_asset):
+// obj_write.cpp, ply_write.cpp.
+std::shared_ptr<const SourceAsset> refined_obj_asset(const SourceAsset& asset, const Refinement& refinement);
+std::shared_ptr<const SourceAsset> refined_ply_asset(const SourceAsset& asset, const Refinement& refinement);
 
 }  // namespace detail
 
@@ -69,8 +70,7 @@ using SideWrites = void (*)(const std::string&, const BakedMesh*, std::vector<st
 // images only"); "" where it writes it (texture_not_written).
 using TextureRule = std::string (*)(const BakedMesh&, std::size_t);
 // The asset the reader made, for a refinement of its mesh (refined_asset, io/assets.h).
-using RefinedAsset = std::shared_ptr<const SourceAsset> (*)(const SourceAsset&, const Mesh&,
-                                                            const std::vector<std::uint32_t>&);
+using RefinedAsset = std::shared_ptr<const SourceAsset> (*)(const SourceAsset&, const detail::Refinement&);
 
 Status write_gltf_text(const std::string& path, const BakedMesh& mesh, const WriteOptions& options) {
   return write_gltf(path, mesh, options, false);
@@ -123,7 +123,8 @@ const Row kRows[] = {
     {"obj", "OBJ", kObj, nullptr, "", {true, false, false, false, true, true, false, true}, load_obj,
      write_obj, detail::obj_side_files, detail::written_library, detail::obj_texture_rule, detail::refined_obj_asset},
     {"ply", "PLY", kPly, starts_with_ply, "starts with \"ply\"",
-     {true, true, true, true, true, true, false, false}, load_ply, write_ply},
+     {true, true, true, true, true, true, false, false}, load_ply, write_ply, nullptr, nullptr, nullptr,
+     detail::refined_ply_asset},
     {"off", "OFF", kOff, has_off_keyword, "\"OFF\" among the first 8 bytes",
      {true, true, true, false, true, false, false, false}, load_off, nullptr},
     {"stl", "STL", kStl, starts_with_solid, "the first word is \"solid\", in any case",
@@ -302,11 +303,10 @@ std::string texture_not_written(const std::string& path, const BakedMesh& mesh, 
 
 namespace detail {
 
-std::shared_ptr<const SourceAsset> refined_asset(const SourceAsset& asset, const Mesh& refined,
-                                                 const std::vector<std::uint32_t>& input_triangle) {
+std::shared_ptr<const SourceAsset> refined_asset(const SourceAsset& asset, const Refinement& refinement) {
   const FormatInfo* f = format_named(asset.format);
   const Row* row = f ? row_of(*f) : nullptr;
-  return row && row->refined_asset ? row->refined_asset(asset, refined, input_triangle) : nullptr;
+  return row && row->refined_asset ? row->refined_asset(asset, refinement) : nullptr;
 }
 
 }  // namespace detail

@@ -22,6 +22,7 @@
 #include "base/atomic_file.h"
 #include "base/file_data.h"
 #include "base/file_identity.h"
+#include "io/assets.h"
 #include "io/gltf_encode.h"
 #include "io/obj_asset.h"
 #include "io/obj_parse.h"
@@ -155,8 +156,9 @@ std::string obj_texture_rule(const BakedMesh& mesh, std::size_t material) {
 // before (the pieces are in their triangles' order); the corners' records
 // are the refined mesh's: its interpolated texture coordinates, and its
 // normals (the ones the bake lit with) where the file named any.
-std::shared_ptr<const SourceAsset> refined_obj_asset(const SourceAsset& asset, const Mesh& refined,
-                                                     const std::vector<std::uint32_t>& input_triangle) {
+std::shared_ptr<const SourceAsset> refined_obj_asset(const SourceAsset& asset, const Refinement& r) {
+  const Mesh& refined = r.mesh;
+  const std::vector<std::uint32_t>& input_triangle = r.input_triangle;
   const auto* a = dynamic_cast<const ObjAsset*>(&asset);
   if (!a || input_triangle.size() != refined.triangle_count() ||
       !std::is_sorted(input_triangle.begin(), input_triangle.end()))

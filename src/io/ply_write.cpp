@@ -20,11 +20,13 @@
 #include <litbake/lighting.h>
 
 #include "base/atomic_file.h"
+#include "io/assets.h"
 #include "io/ply_asset.h"
 #include "io/write_shared.h"
 
 #include <cstdio>
 #include <cstring>
+#include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -54,6 +56,82 @@ std::string PlyAsset::lost_in(std::string_view format_id) const {
   if (const std::string f = names(face); !f.empty()) words.push_back("the face properties " + f);
   if (!comments.empty()) words.push_back(std::to_string(comments.size()) + (comments.size() == 1 ? " comment" : " comments"));
   return detail::listed(words);
+}
+
+namespace {
+
+// `c` with a record for every midpoint of a refinement, appended in order
+// (Refinement::midpoint_ends): a float or double scalar is the mean of its
+// edge's ends (the value at the midpoint of anything linear along the edge,
+// texture coordinates among them); an integer scalar, which may be a label
+// or a flag with no mean, and a list take the value of the end with the
+// lower index. False where the column does not hold `records` records.
+bool add_midpoint_records(PlyColumn& c, std::size_t records, const std::vector<std::uint32_t>& ends) {
+  const std::size_t size = ply_type_size(c.type), added = ends.size() / 2;
+  if (c.is_list) {
+    if (c.offsets.size() != records + 1 || c.data.size() != c.offsets.back() * size) return false;
+    for (std::size_t i = 0; i < added; ++i) {
+      const std::size_t a = ends[2 * i];
+      const std::size_t first = c.offsets[a], count = c.offsets[a + 1] - first;
+      c.data.resize(c.data.size() + count * size);
+      std::memmove(c.data.data() + c.offsets.back() * size, c.data.data() + first * size, count * size);
+      c.offsets.push_back(c.offsets.back() + count);
+    }
+    return true;
+  }
+  if (c.data.size() != records * size) return false;
+  c.data.resize((records + added) * size);
+  unsigned char* d = c.data.data();
+  for (std::size_t i = 0; i < added; ++i) {
+    const std::size_t a = ends[2 * i], b = ends[2 * i + 1];
+    unsigned char* to = d + (records + i) * size;
+    if (c.type == PlyType::f32) {
+      float x, y;
+      std::memcpy(&x, d + a * size, 4);
+      std::memcpy(&y, d + b * size, 4);
+      const float m = float(0.5 * (double(x) + double(y)));
+      std::memcpy(to, &m, 4);
+    } else if (c.type == PlyType::f64) {
+      double x, y;
+      std::memcpy(&x, d + a * size, 8);
+      std::memcpy(&y, d + b * size, 8);
+      const double m = 0.5 * x + 0.5 * y;
+      std::memcpy(to, &m, 8);
+    } else {
+      std::memcpy(to, d + a * size, size);
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
+// The comments and the face properties as they are (each piece of a face
+// is that face's record); the vertex properties with a record per midpoint
+// (add_midpoint_records). A face list property (MeshLab's per-corner
+// `texcoord`, for one) holds a value per corner of the whole face, which no
+// piece has: such an asset does not follow.
+std::shared_ptr<const SourceAsset> refined_ply_asset(const SourceAsset& asset, const Refinement& r) {
+  const auto* a = dynamic_cast<const PlyAsset*>(&asset);
+  const std::size_t n = a ? a->vertex_count : 0, added = r.midpoint_ends.size() / 2;
+  if (!a || r.mesh.vertex_count() != n + added || r.input_triangle.size() != r.mesh.triangle_count()) return nullptr;
+  for (const PlyColumn& c : a->face)
+    if (c.is_list) return nullptr;
+  for (std::size_t i = 0; i < 2 * added; ++i)
+    if (r.midpoint_ends[i] >= n + i / 2) return nullptr;  // an end is an input vertex or an earlier midpoint
+  auto out = std::make_shared<PlyAsset>(*a);
+  out->vertex_count = r.mesh.vertex_count();
+  out->triangle_count = r.mesh.triangle_count();
+  for (PlyColumn& c : out->vertex)
+    if (!add_midpoint_records(c, n, r.midpoint_ends)) return nullptr;
+  if (!a->triangle_face.empty()) {
+    out->triangle_face.resize(r.input_triangle.size());
+    for (std::size_t t = 0; t < r.input_triangle.size(); ++t) {
+      if (r.input_triangle[t] >= a->triangle_face.size()) return nullptr;
+      out->triangle_face[t] = a->triangle_face[r.input_triangle[t]];
+    }
+  }
+  return out;
 }
 
 }  // namespace detail

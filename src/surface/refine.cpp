@@ -181,14 +181,17 @@ glm::vec3 mean_normal(const float* a, const float* b) {
   return glm::vec3(s / len);
 }
 
-// Appends a vertex at the midpoint of each marked edge; midpoint[e] is its index.
-std::vector<std::uint32_t> add_midpoints(Mesh& mesh, const Edges& edges, const std::vector<char>& marked) {
+// Appends a vertex at the midpoint of each marked edge; midpoint[e] is its
+// index, and its ends are appended to `ends`.
+std::vector<std::uint32_t> add_midpoints(Mesh& mesh, const Edges& edges, const std::vector<char>& marked,
+                                         std::vector<std::uint32_t>& ends) {
   std::vector<std::uint32_t> midpoint(marked.size(), 0);
   const bool vertex_texcoords = texcoords_of(mesh) == Texcoords::per_vertex;
   for (std::size_t e = 0; e < marked.size(); ++e) {
     if (!marked[e]) continue;
     const std::size_t a = edges.ends[2 * e], b = edges.ends[2 * e + 1];
     midpoint[e] = std::uint32_t(mesh.positions.size() / 3);
+    ends.insert(ends.end(), {std::uint32_t(a), std::uint32_t(b)});
     for (int k = 0; k < 3; ++k) mesh.positions.push_back(midpoint_of(mesh.positions[3 * a + k], mesh.positions[3 * b + k]));
     if (mesh.has_colors())
       for (int k = 0; k < 4; ++k) mesh.colors.push_back(midpoint_of(mesh.colors[4 * a + k], mesh.colors[4 * b + k]));
@@ -351,7 +354,7 @@ RefinePass refine_pass(RefineState& state, const std::vector<float>& triangle_er
   const std::vector<std::uint8_t> longest = longest_edges(mesh, edges);
   const std::vector<char> marked = mark_edges(mesh, edges, longest, triangle_error, max_error, max_vertices, pass);
   if (pass.vertices_added == 0) return pass;
-  const std::vector<std::uint32_t> midpoint = add_midpoints(mesh, edges, marked);
+  const std::vector<std::uint32_t> midpoint = add_midpoints(mesh, edges, marked, state.midpoint_ends);
   Faces faces;
   const std::size_t nt = mesh.triangle_count();
   faces.triangles.reserve(3 * nt + 9 * pass.vertices_added);
@@ -365,16 +368,17 @@ namespace {
 // A refined mesh is not the mesh the input's asset (SourceAsset) was read
 // with: the asset goes on where its format can follow the refinement
 // (io/assets.h: an OBJ's groups, material uses and libraries before the
-// pieces of their triangles); otherwise its writer cannot place the asset's
-// parts (a glTF's primitives and a PLY's properties by input vertex), so the
-// output is written as a mesh of its own, and a warning says so.
+// pieces of their triangles; a PLY's properties, with records for the new
+// vertices); otherwise its writer cannot place the asset's parts (a glTF's
+// primitives by input vertex), so the output is written as a mesh of its
+// own, and a warning says so.
 // (An asset of another mesh than the input, one edited since its load, is
 // left as it is: the engine drops it, and says so.)
 void asset_of_refined(const Mesh& input, const RefineState& state, BakeResult& out) {
   const std::size_t added = out.report.refine ? out.report.refine->vertices_added : 0;
   const SourceAsset* a = out.mesh.asset.get();
   if (added == 0 || !a || a->vertex_count != input.vertex_count() || a->triangle_count != input.triangle_count()) return;
-  if (auto refined = detail::refined_asset(*out.mesh.asset, state.mesh, state.input_triangle)) {
+  if (auto refined = detail::refined_asset(*out.mesh.asset, {state.mesh, state.input_triangle, state.midpoint_ends})) {
     out.mesh.asset = std::move(refined);
     return;
   }

@@ -38,10 +38,15 @@ namespace litbake {
 // The mesh being refined: the input's vertices and faces, with per-corner
 // normals (Mesh::normals and Mesh::corner_normals, one record per distinct
 // (vertex, normal) pair), the input's texture coordinates in the form it
-// gave them, and, per triangle, the input triangle it tiles.
+// gave them, per triangle the input triangle it tiles, and per new vertex
+// the edge it splits.
 struct RefineState {
   Mesh mesh;
   std::vector<std::uint32_t> input_triangle;
+  // 2 per vertex the passes added, in order: vertex n + i (n the input's
+  // vertex count) is the midpoint of vertices midpoint_ends[2i] <
+  // midpoint_ends[2i + 1], each an input vertex or an earlier midpoint.
+  std::vector<std::uint32_t> midpoint_ends;
 };
 
 // The state before any split: `mesh` with `corner_normals` (3 floats per

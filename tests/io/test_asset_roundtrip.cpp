@@ -307,7 +307,9 @@ TEST(AssetRoundTrip, BothSidesOfAFaceStayInItsGroup) {
 // with. Where the asset cannot follow the refinement, the output is written
 // as a mesh of its own, every refined triangle in it, and a warning says what
 // of the input it does not keep: a glTF refined to GLB (where the asset
-// writer had no place for the new vertices) and a PLY with a comment.
+// writer had no place for the new vertices) and a PLY with a face list
+// property (per-corner texture coordinates of the whole face, as MeshLab
+// writes them, which no piece of the face has).
 TEST(AssetRoundTrip, ARefinedMeshIsWrittenAsAMeshOfItsOwnWithAWarning) {
   Scene scene;
   ASSERT_TRUE(load_scene(test::project_path("scenes/shiny.json"), scene));
@@ -323,10 +325,11 @@ TEST(AssetRoundTrip, ARefinedMeshIsWrittenAsAMeshOfItsOwnWithAWarning) {
   {
     std::ofstream ply(d / "quad.ply");
     ply << "ply\nformat ascii 1.0\ncomment made by hand\nelement vertex 4\nproperty float x\nproperty float y\n"
-           "property float z\nelement face 2\nproperty list uchar int vertex_indices\nend_header\n"
-           "-1 -1 0\n1 -1 0\n1 1 0\n-1 1 0\n3 0 1 2\n3 0 2 3\n";
+           "property float z\nelement face 2\nproperty list uchar int vertex_indices\n"
+           "property list uchar float texcoord\nend_header\n"
+           "-1 -1 0\n1 -1 0\n1 1 0\n-1 1 0\n3 0 1 2 6 0 0 1 0 1 1\n3 0 2 3 6 0 0 1 1 0 1\n";
   }
-  cases.push_back({d / "quad.ply", d / "quad-out.ply", "PLY file holds beyond the mesh (1 comment"});
+  cases.push_back({d / "quad.ply", d / "quad-out.ply", "PLY file holds beyond the mesh (the face properties texcoord"});
   for (const Case& c : cases) {
     const Mesh input = load_ok(c.input, true);
     opt.max_vertices = input.vertex_count() + 300;  // room for 300 more
@@ -830,6 +833,81 @@ const char* kPlyIn =
     "9 3 0 2 3 6 0.5 0.5 0.5 0.5 0.5 0.5\n";
 
 }  // namespace
+
+// A PLY refined (--max-error) keeps its asset: the comments, every face
+// property (each piece of a face has its face's record) and every vertex
+// property, a new vertex's float and double values the mean of its edge's
+// ends (so values linear in the position stay that function, checked here
+// at every output vertex), its integers and lists an end's. Read back as
+// text, independently of litbake's reader. No warning.
+TEST(AssetRoundTrip, ARefinedPlyKeepsItsPropertiesAndComments) {
+  Scene scene;
+  ASSERT_TRUE(load_scene(test::project_path("scenes/shiny.json"), scene));
+  test::TestDir d("asset-refined-ply");
+  // quality = 2x + 3y, weight = x - y; label and ids per vertex; part per face.
+  std::ofstream(d / "in.ply")
+      << "ply\nformat ascii 1.0\ncomment made by hand\nelement vertex 4\nproperty float x\nproperty float y\n"
+         "property float z\nproperty float quality\nproperty int label\nproperty double weight\n"
+         "property list uchar short ids\nelement face 2\nproperty list uchar int vertex_indices\nproperty int part\n"
+         "end_header\n-1 -1 0 -5 1 0 1 10\n1 -1 0 -1 2 2 2 20 21\n1 1 0 5 3 0 0\n-1 1 0 1 4 -2 1 40\n"
+         "3 0 1 2 7\n3 0 2 3 8\n";
+  BakeOptions opt;
+  opt.max_error = 0.05;
+  opt.max_vertices = 40;
+  opt.write.ascii = true;
+  BakeReport report;
+  std::string failed;
+  ASSERT_TRUE(bake_file(d / "in.ply", d / "out.ply", scene, opt, report, failed).ok) << failed;
+  ASSERT_TRUE(report.refine.has_value());
+  ASSERT_GT(report.refine->vertices_added, 0u);
+  for (const Warning& w : report.warnings) EXPECT_EQ(w.message.find("mesh of its own"), std::string::npos) << w.message;
+
+  const PlyText in = read_ply_text(d / "in.ply"), out = read_ply_text(d / "out.ply");
+  EXPECT_EQ(out.comments, (std::vector<std::string>{"comment made by litbake 1.0.0", "comment made by hand"}));
+  EXPECT_EQ(out.properties.at("vertex"),
+            (std::vector<std::string>{"float x", "float y", "float z", "uchar red", "uchar green", "uchar blue",
+                                      "uchar alpha", "float quality", "int label", "double weight",
+                                      "list uchar short ids"}));
+  EXPECT_EQ(out.properties.at("face"), (std::vector<std::string>{"list uchar uint vertex_indices", "int part"}));
+  const auto& vin = in.records.at("vertex");
+  const auto& vout = out.records.at("vertex");
+  ASSERT_EQ(vout.size(), report.counts.output_vertices);
+  EXPECT_GT(vout.size(), 4u);
+  // The input triangles (0 1 2), (0 2 3) that hold point (x, y); a vertex's
+  // label and ids are those of one of their corners.
+  const int tris[2][3] = {{0, 1, 2}, {0, 2, 3}};
+  const auto holds = [&](int t, double x, double y) {
+    const auto p = [&](int c) { return glm::dvec2(std::stod(vin[std::size_t(tris[t][c])][0]), std::stod(vin[std::size_t(tris[t][c])][1])); };
+    const auto cross = [](glm::dvec2 a, glm::dvec2 b, glm::dvec2 q) { return (b.x - a.x) * (q.y - a.y) - (b.y - a.y) * (q.x - a.x); };
+    const glm::dvec2 q(x, y);
+    return cross(p(0), p(1), q) >= -1e-9 && cross(p(1), p(2), q) >= -1e-9 && cross(p(2), p(0), q) >= -1e-9;
+  };
+  for (const std::vector<std::string>& r : vout) {
+    ASSERT_GE(r.size(), 11u);
+    const double x = std::stod(r[0]), y = std::stod(r[1]);
+    EXPECT_NEAR(std::stod(r[7]), 2 * x + 3 * y, 1e-5) << x << " " << y;
+    EXPECT_NEAR(std::stod(r[9]), x - y, 1e-12) << x << " " << y;
+    bool from_a_corner = false;
+    for (int t = 0; t < 2; ++t)
+      if (holds(t, x, y))
+        for (int c : tris[t])
+          from_a_corner |= std::vector<std::string>(r.begin() + 8, r.begin() + 9) ==
+                               std::vector<std::string>{vin[std::size_t(c)][4]} &&
+                           tail(r, 10) == tail(vin[std::size_t(c)], 6);
+    EXPECT_TRUE(from_a_corner) << x << " " << y << ": label " << r[8];
+  }
+  const auto& fout = out.records.at("face");
+  ASSERT_EQ(fout.size(), report.counts.output_faces);
+  for (const std::vector<std::string>& f : fout) {
+    ASSERT_EQ(f.size(), 5u);
+    double cx = 0.0, cy = 0.0;
+    for (int c = 1; c <= 3; ++c) {
+      cx += std::stod(vout.at(std::stoul(f[std::size_t(c)]))[0]) / 3.0;
+      cy += std::stod(vout.at(std::stoul(f[std::size_t(c)]))[1]) / 3.0;
+    }
+    EXPECT_EQ(f[4], holds(0, cx, cy) ? "7" : "8") << cx << " " << cy;
+  }
+}
 
 // Every vertex and face property and every comment of the input, in its
 // type, after the writer's own (x y z and the colours): per output vertex

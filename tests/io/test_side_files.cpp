@@ -277,6 +277,20 @@ TEST_F(SideFiles, EveryReaderFillsReadFiles) {
   EXPECT_EQ(litbake::files_read(mesh + "/bad.gltf"), std::vector<std::string>{mesh + "/bad.gltf"});
 }
 
+namespace {
+
+// The bake of the mesh file at `path`, with the default scene and options.
+litbake::BakeResult baked(const std::string& path) {
+  Mesh m;
+  Warnings w;
+  litbake::BakeResult r;
+  EXPECT_TRUE(litbake::load_mesh(path, m, w).ok) << path;
+  EXPECT_TRUE(litbake::bake_mesh(m, litbake::default_scene(), litbake::BakeOptions{}, r).ok) << path;
+  return r;
+}
+
+}  // namespace
+
 TEST(WrittenFiles, TheOutputFirstThenWhatItsWriterWritesBesideIt) {
   // By the name alone, no writer is known to write anything beside it.
   for (const char* out : {"a/b.ply", "b.obj", "b.gltf", "b.glb", "b.om", "b.unknown"})
@@ -288,24 +302,12 @@ TEST(WrittenFiles, TheOutputFirstThenWhatItsWriterWritesBesideIt) {
   const std::string mesh = dir.path.string();
   write_file(mesh + "/in.obj", "mtllib in.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl red\nf 1 2 3\n");
   write_file(mesh + "/in.mtl", "newmtl red\nKd 1 0 0\n");
-  litbake::BakeResult obj;
-  {
-    Mesh m;
-    Warnings w;
-    ASSERT_TRUE(litbake::load_mesh(mesh + "/in.obj", m, w).ok);
-    ASSERT_TRUE(litbake::bake_mesh(m, litbake::default_scene(), litbake::BakeOptions{}, obj).ok);
-  }
+  const litbake::BakeResult obj = baked(mesh + "/in.obj");
   EXPECT_EQ(litbake::written_files("o/x.obj", &obj.mesh), (std::vector<std::string>{"o/x.obj", "o/x.mtl"}));
   EXPECT_EQ(litbake::written_files("o/x.ply", &obj.mesh), std::vector<std::string>{"o/x.ply"});
   const std::string box = "/usr/share/assimp/models/glTF2/BoxTextured-glTF/BoxTextured.gltf";
   if (!fs::exists(box)) GTEST_SKIP() << "Debian's assimp test models are not installed: " << box;
-  litbake::BakeResult gltf;
-  {
-    Mesh m;
-    Warnings w;
-    ASSERT_TRUE(litbake::load_mesh(box, m, w).ok);
-    ASSERT_TRUE(litbake::bake_mesh(m, litbake::default_scene(), litbake::BakeOptions{}, gltf).ok);
-  }
+  litbake::BakeResult gltf = baked(box);
   EXPECT_EQ(litbake::written_files("o/y.gltf", &gltf.mesh),
             (std::vector<std::string>{"o/y.gltf", "o/y_CesiumLogoFlat.png"}));
   EXPECT_EQ(litbake::written_files("o/y.glb", &gltf.mesh), std::vector<std::string>{"o/y.glb"});
@@ -316,13 +318,7 @@ TEST(WrittenFiles, TheOutputFirstThenWhatItsWriterWritesBesideIt) {
   EXPECT_EQ(litbake::written_files("o/y.gltf", &gltf.mesh), std::vector<std::string>{"o/y.gltf"});
   const std::string glb = "/usr/share/assimp/models/glTF2/BoxTextured-glTF-Binary/BoxTextured.glb";
   if (!fs::exists(glb)) return;
-  litbake::BakeResult embedded;
-  {
-    Mesh m;
-    Warnings w;
-    ASSERT_TRUE(litbake::load_mesh(glb, m, w).ok);
-    ASSERT_TRUE(litbake::bake_mesh(m, litbake::default_scene(), litbake::BakeOptions{}, embedded).ok);
-  }
+  const litbake::BakeResult embedded = baked(glb);
   EXPECT_EQ(litbake::written_files("o/w.obj", &embedded.mesh),
             (std::vector<std::string>{"o/w.obj", "o/w.mtl", "o/w-texture-0.png"}));
 }
