@@ -24,10 +24,10 @@ struct Refinement {
   const std::vector<std::uint32_t>& midpoint_ends;
 };
 
-// The asset of a refinement, for its format's writer (an OBJ's, a PLY's).
-// Null where the format's asset cannot follow one (its reader's row has no
-// rule: a glTF's primitives and their attributes are the input vertices';
-// or the rule refuses this asset); the output is then a mesh of its own.
+// The asset of a refinement, for its format's writer (an OBJ's, a PLY's, a
+// glTF's). Null where the format's asset cannot follow one (its reader's
+// row has no rule, or the rule refuses this asset: a skinned glTF); the
+// output is then a mesh of its own.
 std::shared_ptr<const SourceAsset> refined_asset(const SourceAsset& asset, const Refinement& refinement);
 
 }  // namespace litbake::detail

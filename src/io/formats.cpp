@@ -50,8 +50,9 @@ void copied_images(const std::string& output, const BakedMesh* mesh, std::vector
 std::string obj_texture_rule(const BakedMesh& mesh, std::size_t material);
 std::string gltf_texture_rule(const BakedMesh& mesh, std::size_t material);
 // The readers' assets after a refinement (RefinedAsset, refined_asset):
-// obj_write.cpp, ply_write.cpp.
+// obj_write.cpp, ply_write.cpp, gltf_asset_write.cpp.
 std::shared_ptr<const SourceAsset> refined_obj_asset(const SourceAsset& asset, const Refinement& refinement);
+std::shared_ptr<const SourceAsset> refined_gltf_asset(const SourceAsset& asset, const Refinement& refinement);
 std::shared_ptr<const SourceAsset> refined_ply_asset(const SourceAsset& asset, const Refinement& refinement);
 
 }  // namespace detail
@@ -130,10 +131,11 @@ const Row kRows[] = {
     {"stl", "STL", kStl, starts_with_solid, "the first word is \"solid\", in any case",
      {false, false, false, false, false, false, false, false}, load_stl, nullptr},
     {"gltf", "glTF", kGltf, nullptr, "", {true, true, true, true, true, true, true, true}, load_gltf,
-     write_gltf_text, detail::gltf_side_files, detail::copied_images, detail::gltf_texture_rule},
+     write_gltf_text, detail::gltf_side_files, detail::copied_images, detail::gltf_texture_rule,
+     detail::refined_gltf_asset},
     {"glb", "GLB", kGlb, starts_with_gltf_magic, "starts with \"glTF\"",
      {true, true, true, true, true, true, true, true}, load_gltf, write_glb, detail::gltf_side_files, nullptr,
-     detail::gltf_texture_rule},
+     detail::gltf_texture_rule, detail::refined_gltf_asset},
     {"om", ".om", kOm, starts_with_om, "starts with \"OM\" and T, Q or P",
      {true, false, false, false, true, false, false, false}, detail::load_om, detail::write_om},
 };

@@ -70,6 +70,21 @@ struct GltfAsset final : SourceAsset {
   // decoded: `document` names them no more, and the writer leaves them out
   // where nothing else names them.
   std::vector<std::size_t> decoded_views;
+  // After a refinement (refined_gltf_asset): the vertex count of the mesh
+  // the reader made, and per vertex the refinement added the ends of the
+  // edge it splits (Refinement::midpoint_ends: mesh vertex input_vertices + i
+  // is the midpoint of ends 2i and 2i + 1); empty for the reader's own asset.
+  // Placements' triangle ranges are the refined mesh's.
+  std::uint32_t input_vertices = 0;
+  std::vector<std::uint32_t> midpoint_ends;
+  // The reader's vertex that mesh vertex v descends from (v itself, or its
+  // edge's first end, recursively), whose primitive holds it; a vertex past
+  // the midpoints gives itself.
+  std::uint32_t root_vertex(std::uint32_t v) const {
+    while (v >= input_vertices && std::size_t(v - input_vertices) < midpoint_ends.size() / 2)
+      v = midpoint_ends[2 * std::size_t(v - input_vertices)];
+    return v;
+  }
   // What an output of another format does not keep (SourceAsset::lost_in;
   // io/gltf_features.cpp): "" for glTF and GLB.
   std::string lost_in(std::string_view format_id) const override;

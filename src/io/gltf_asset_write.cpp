@@ -11,8 +11,9 @@
 //   3. each lit primitive (gltf_asset.h) rewritten as TRIANGLES over the
 //      output vertices of its triangles: its attributes and morph targets
 //      kept (the same accessors where the output vertices are its own
-//      vertices in order, else gathered into new accessors), COLOR_0 the
-//      lit colour, _AO the AO factor where the bake wrote it, NORMAL the
+//      vertices in order, else gathered into new accessors, a
+//      refinement's midpoints made from their edges' ends: Midpoints),
+//      COLOR_0 the lit colour, _AO the AO factor where the bake wrote it, NORMAL the
 //      lit normal in the node's space only where it had none and normals
 //      are asked for; a mesh placed by several nodes is written once per
 //      placement, each node naming its own copy;
@@ -37,6 +38,7 @@
 #include "base/atomic_file.h"
 #include "base/file_identity.h"
 #include "base/memory.h"
+#include "io/assets.h"
 #include "io/gltf_asset.h"
 #include "io/gltf_encode.h"
 #include "io/write_shared.h"
@@ -44,11 +46,13 @@
 #include <glm/glm.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <limits>
 #include <map>
+#include <optional>
 #include <set>
 #include <string>
 #include <utility>
@@ -294,14 +298,140 @@ void set_bounds(json& accessor, const std::vector<unsigned char>& bytes, std::si
   accessor["max"] = jhi;
 }
 
-// Accessor `index`'s elements at `sources` (indices into its elements) as a
-// new accessor: the same type, component type, normalization and name,
-// min and max recomputed where it had them.
-std::size_t gather(Output& out, std::size_t index, const std::vector<std::uint32_t>& sources) {
+// Whether mesh vertex `source` is one of the primitive's vertices, or a
+// refinement's midpoint of its vertices (GltfAsset::root_vertex).
+bool in_primitive(const GltfAsset& asset, const GltfLitPrimitive& lp, std::uint32_t source) {
+  const std::uint32_t root = asset.root_vertex(source);
+  return root >= lp.first_vertex && root - lp.first_vertex < lp.vertices;
+}
+
+// The output vertices of one lit primitive: the triangles over them (in the
+// node's space, so a mirroring node's second and third corners swapped back),
+// and the primitive vertex each one is.
+struct PrimitiveVertices {
+  std::vector<std::uint32_t> vertices;   // output vertices, in first use
+  // Per local vertex: its element of the primitive's POSITION, or, from
+  // `count` on, count + i for a refinement's midpoint i
+  // (GltfAsset::midpoint_ends).
+  std::vector<std::uint32_t> sources;
+  std::vector<std::uint32_t> triangles;  // 3 per triangle, local indices
+  std::uint32_t first_vertex = 0, count = 0;  // the primitive's (GltfLitPrimitive)
+  bool identity = false;                 // local vertex i is the primitive's vertex i, every one of them
+                                         // (number_as_the_primitive)
+};
+
+// How an attribute's value at a midpoint is made from its edge's ends.
+enum class Blend { mean, unit_vector, tangent };
+
+// Refinement midpoints' elements of one accessor (dense, its elements
+// packed): the mean of the edge's ends, per component, in the value the
+// component stands for (a normalized integer's [0, 1] or [-1, 1], glTF 2.0
+// spec, "Animations"' table of normalization), rounded back to the type;
+// NORMAL renormalized; TANGENT's xyz renormalized and its w (the
+// handedness) the first end's. An end is a primitive vertex or an earlier
+// midpoint.
+class Midpoints {
+ public:
+  Midpoints(const GltfAsset& asset, const PrimitiveVertices& pv, const json& accessor,
+            const std::vector<unsigned char>& dense, std::size_t element, Blend blend)
+      : asset_(asset), pv_(pv), dense_(dense), element_(element), blend_(blend),
+        c_(accessor["componentType"].get<int>()), normalized_(accessor.value("normalized", false)),
+        comps_(element / std::size_t(component_bytes(c_))) {}
+
+  // The element of midpoint i (a source past pv.count), written to `to`.
+  void element(std::uint32_t i, unsigned char* to) {
+    const std::vector<double>& v = value(asset_.input_vertices + i);
+    const std::size_t size = std::size_t(component_bytes(c_));
+    for (std::size_t k = 0; k < comps_; ++k) encode(v[k], to + k * size);
+  }
+
+ private:
+  const std::vector<double>& value(std::uint32_t vertex) {
+    if (auto it = memo_.find(vertex); it != memo_.end()) return it->second;
+    std::vector<double> v(comps_, 0.0);
+    if (vertex < asset_.input_vertices) {
+      const std::size_t e = std::size_t(vertex - pv_.first_vertex);
+      if (vertex < pv_.first_vertex || (e + 1) * element_ > dense_.size())
+        fail("internal: a midpoint's end is not an element of its primitive's accessors");
+      const unsigned char* p = &dense_[e * element_];
+      for (std::size_t k = 0; k < comps_; ++k) v[k] = decode(p + k * std::size_t(component_bytes(c_)));
+    } else {
+      const std::size_t i = vertex - asset_.input_vertices;
+      const std::vector<double> a = value(asset_.midpoint_ends[2 * i]);
+      const std::vector<double>& b = value(asset_.midpoint_ends[2 * i + 1]);
+      for (std::size_t k = 0; k < comps_; ++k) v[k] = 0.5 * a[k] + 0.5 * b[k];
+      if (blend_ != Blend::mean && comps_ >= 3) {
+        const double len = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+        if (len > 0.0 && std::isfinite(len))
+          for (int k = 0; k < 3; ++k) v[std::size_t(k)] /= len;
+        if (blend_ == Blend::tangent && comps_ == 4) v[3] = a[3];
+      }
+    }
+    return memo_.emplace(vertex, std::move(v)).first->second;
+  }
+
+  double decode(const unsigned char* p) const {
+    const double raw = component_value(p, c_);
+    if (!normalized_) return raw;
+    switch (c_) {
+      case 5120: return std::max(raw / 127.0, -1.0);
+      case 5121: return raw / 255.0;
+      case 5122: return std::max(raw / 32767.0, -1.0);
+      case 5123: return raw / 65535.0;
+      default: return raw;
+    }
+  }
+
+  void encode(double v, unsigned char* to) const {
+    if (c_ == 5126) {
+      const float f = float(v);
+      std::memcpy(to, &f, 4);
+      return;
+    }
+    const double scale = !normalized_ ? 1.0 : c_ == 5120 ? 127.0 : c_ == 5121 ? 255.0 : c_ == 5122 ? 32767.0 : 65535.0;
+    const double lo = c_ == 5120 ? -128.0 : c_ == 5122 ? -32768.0 : 0.0;
+    const double hi = c_ == 5120 ? 127.0 : c_ == 5121 ? 255.0 : c_ == 5122 ? 32767.0 : c_ == 5123 ? 65535.0 : 4294967295.0;
+    const double r = std::clamp(std::round(v * scale), lo, hi);
+    switch (c_) {
+      case 5120: { const std::int8_t x = std::int8_t(r); std::memcpy(to, &x, 1); break; }
+      case 5121: { const std::uint8_t x = std::uint8_t(r); std::memcpy(to, &x, 1); break; }
+      case 5122: { const std::int16_t x = std::int16_t(r); std::memcpy(to, &x, 2); break; }
+      case 5123: { const std::uint16_t x = std::uint16_t(r); std::memcpy(to, &x, 2); break; }
+      default: { const std::uint32_t x = std::uint32_t(r); std::memcpy(to, &x, 4); break; }
+    }
+  }
+
+  const GltfAsset& asset_;
+  const PrimitiveVertices& pv_;
+  const std::vector<unsigned char>& dense_;
+  std::size_t element_;
+  Blend blend_;
+  int c_;
+  bool normalized_;
+  std::size_t comps_;
+  std::map<std::uint32_t, std::vector<double>> memo_;
+};
+
+// Accessor `index`'s elements at the primitive's local vertices (pv.sources:
+// its elements, and a refinement's midpoints, Midpoints) as a new accessor:
+// the same type, component type, normalization and name, min and max
+// recomputed where it had them.
+std::size_t gather(Output& out, std::size_t index, const PrimitiveVertices& pv, Blend blend) {
   std::size_t element = 0;
   const std::vector<unsigned char> dense = dense_elements(out, index, element);
+  const std::vector<std::uint32_t>& sources = pv.sources;
   std::vector<unsigned char> bytes(sources.size() * element);
-  for (std::size_t i = 0; i < sources.size(); ++i) std::memcpy(&bytes[i * element], &dense[sources[i] * element], element);
+  std::optional<Midpoints> midpoints;
+  for (std::size_t i = 0; i < sources.size(); ++i) {
+    if (sources[i] < pv.count) {
+      if (std::size_t(sources[i] + 1) * element > dense.size())
+        fail("internal: accessors[" + std::to_string(index) + "] has fewer elements than its primitive's POSITION");
+      std::memcpy(&bytes[i * element], &dense[sources[i] * element], element);
+      continue;
+    }
+    if (!midpoints) midpoints.emplace(out.asset, pv, out.asset.document["accessors"][index], dense, element, blend);
+    midpoints->element(sources[i] - pv.count, &bytes[i * element]);
+  }
   const json& a = out.asset.document["accessors"][index];
   json g = {{"componentType", a["componentType"]}, {"type", a["type"]}, {"count", sources.size()}};
   for (const char* key : {"normalized", "name"})
@@ -310,22 +440,6 @@ std::size_t gather(Output& out, std::size_t index, const std::vector<std::uint32
   if (a.contains("min") || a.contains("max")) set_bounds(g, bytes, element);
   return add_accessor(out, std::move(g));
 }
-
-// Whether mesh vertex `source` is one of the primitive's vertices.
-bool in_primitive(const GltfLitPrimitive& lp, std::uint32_t source) {
-  return source >= lp.first_vertex && source - lp.first_vertex < lp.vertices;
-}
-
-// The output vertices of one lit primitive: the triangles over them (in the
-// node's space, so a mirroring node's second and third corners swapped back),
-// and the primitive vertex each one is.
-struct PrimitiveVertices {
-  std::vector<std::uint32_t> vertices;   // output vertices, in first use
-  std::vector<std::uint32_t> sources;    // per local vertex: its element of the primitive's POSITION
-  std::vector<std::uint32_t> triangles;  // 3 per triangle, local indices
-  bool identity = false;                 // local vertex i is the primitive's vertex i, every one of them
-                                         // (number_as_the_primitive)
-};
 
 // Where the output vertices are the primitive's, each once (no vertex split
 // or left out), numbers them as the primitive does, so that its attributes'
@@ -336,6 +450,7 @@ void number_as_the_primitive(PrimitiveVertices& pv, std::size_t primitive_vertic
   if (n != primitive_vertices) return;
   std::vector<std::uint32_t> vertices(n, ~0u);
   for (std::size_t i = 0; i < n; ++i) {
+    if (pv.sources[i] >= n) return;  // a refinement's midpoint
     if (vertices[pv.sources[i]] != ~0u) return;  // two output vertices of one primitive vertex
     vertices[pv.sources[i]] = pv.vertices[i];
   }
@@ -345,9 +460,12 @@ void number_as_the_primitive(PrimitiveVertices& pv, std::size_t primitive_vertic
   pv.identity = true;
 }
 
-PrimitiveVertices primitive_vertices(const BakedMesh& mesh, const GltfPlacement& pl, const GltfLitPrimitive& lp,
-                                     std::vector<std::uint32_t>& local) {
+PrimitiveVertices primitive_vertices(const GltfAsset& asset, const BakedMesh& mesh, const GltfPlacement& pl,
+                                     const GltfLitPrimitive& lp, std::vector<std::uint32_t>& local) {
   PrimitiveVertices pv;
+  pv.first_vertex = lp.first_vertex;
+  pv.count = lp.vertices;
+  const std::uint32_t midpoints = asset.midpoint_ends.empty() ? ~0u : asset.input_vertices;
   const std::size_t per_side = mesh.faces_per_side ? mesh.triangle_count() / 2 : mesh.triangle_count();
   auto take = [&](std::size_t t) {
     std::uint32_t c[3];
@@ -355,10 +473,10 @@ PrimitiveVertices primitive_vertices(const BakedMesh& mesh, const GltfPlacement&
       const std::uint32_t v = mesh.triangles[3 * t + std::size_t(k)];
       if (local[v] == ~0u) {
         const std::uint32_t source = mesh.source.empty() ? v : mesh.source[v];
-        if (!in_primitive(lp, source)) fail("internal: an output vertex of a primitive is not one of its vertices");
+        if (!in_primitive(asset, lp, source)) fail("internal: an output vertex of a primitive is not one of its vertices");
         local[v] = std::uint32_t(pv.vertices.size());
         pv.vertices.push_back(v);
-        pv.sources.push_back(source - lp.first_vertex);
+        pv.sources.push_back(source < midpoints ? source - lp.first_vertex : lp.vertices + (source - midpoints));
       }
       c[k] = local[v];
     }
@@ -423,27 +541,31 @@ std::size_t add_local_normals(Output& out, const GltfPlacement& pl, const Primit
 }
 
 // Attributes kept: the same accessors for the identity, else gathered;
-// COLOR_0 is the bake's.
-json kept_attributes(Output& out, const json& attributes, const PrimitiveVertices& pv) {
+// COLOR_0 is the bake's. A morph target's attributes are displacements,
+// whose mean is the midpoint's (`targets`); a vertex's NORMAL and TANGENT
+// are renormalized there.
+json kept_attributes(Output& out, const json& attributes, const PrimitiveVertices& pv, bool targets) {
   json kept = json::object();
   for (const auto& [name, accessor] : attributes.items()) {
     if (name == "COLOR_0") continue;
-    kept[name] = pv.identity ? accessor : json(gather(out, accessor.get<std::size_t>(), pv.sources));
+    const Blend blend = targets ? Blend::mean : name == "NORMAL" ? Blend::unit_vector : name == "TANGENT" ? Blend::tangent
+                                                                                                          : Blend::mean;
+    kept[name] = pv.identity ? accessor : json(gather(out, accessor.get<std::size_t>(), pv, blend));
   }
   return kept;
 }
 
 void write_primitive(Output& out, const GltfPlacement& pl, const GltfLitPrimitive& lp, json& prim,
                      std::vector<std::uint32_t>& local) {
-  const PrimitiveVertices pv = primitive_vertices(out.mesh, pl, lp, local);
-  json attributes = kept_attributes(out, prim["attributes"], pv);
+  const PrimitiveVertices pv = primitive_vertices(out.asset, out.mesh, pl, lp, local);
+  json attributes = kept_attributes(out, prim["attributes"], pv, false);
   attributes["COLOR_0"] = add_colors(out, pv);
   if (!out.mesh.ao.empty()) attributes["_AO"] = add_ao(out, pv);
   if (!attributes.contains("NORMAL") && out.options.normals && !out.mesh.normals.empty())
     attributes["NORMAL"] = add_local_normals(out, pl, pv);
   prim["attributes"] = std::move(attributes);
   if (prim.contains("targets"))
-    for (json& target : prim["targets"]) target = kept_attributes(out, target, pv);
+    for (json& target : prim["targets"]) target = kept_attributes(out, target, pv, true);
   prim["indices"] = add_indices(out, pv.triangles, pv.vertices.size());
   prim.erase("mode");  // TRIANGLES
   if (prim.contains("extensions")) {
@@ -741,6 +863,60 @@ void copied_images(const std::string& output, const BakedMesh* mesh, std::vector
     if (copied_beside(a->images[i])) files.push_back(image_copy_path(output, a->images[i].file));
 }
 
+// Each lit primitive's triangles are its pieces' (the refined triangles of
+// its input triangles, which follow in order); a midpoint belongs to the
+// primitive of its edge's ends, and its attributes are made from theirs when
+// the asset is written (Midpoints). A primitive's JOINTS_n and WEIGHTS_n
+// (skinning, which has no midpoint: the mean of two skinned points is not a
+// skinned point of any weights) or an attribute of integers that are not
+// normalized (KHR_mesh_quantization's positions) have no mean to give: such
+// an asset does not follow.
+std::shared_ptr<const SourceAsset> refined_gltf_asset(const SourceAsset& asset, const Refinement& r) {
+  const auto* a = dynamic_cast<const GltfAsset*>(&asset);
+  const std::size_t n = a ? a->vertex_count : 0, added = r.midpoint_ends.size() / 2;
+  if (!a || !a->midpoint_ends.empty() || r.mesh.vertex_count() != n + added ||
+      r.input_triangle.size() != r.mesh.triangle_count() || n > std::numeric_limits<std::uint32_t>::max())
+    return nullptr;
+  const json& doc = a->document;
+  std::vector<std::uint32_t> range(n, ~0u);  // per input vertex: its primitives' first vertex
+  for (const GltfPlacement& pl : a->placements)
+    for (const GltfLitPrimitive& lp : pl.primitives) {
+      for (std::uint32_t v = lp.first_vertex; v < lp.first_vertex + lp.vertices && v < n; ++v) range[v] = lp.first_vertex;
+      const json& prim = doc["meshes"][pl.mesh]["primitives"][lp.primitive];
+      std::vector<const json*> sets = {&prim["attributes"]};
+      if (prim.contains("targets"))
+        for (const json& t : prim["targets"]) sets.push_back(&t);
+      for (const json* set : sets)
+        for (const auto& [name, accessor] : set->items()) {
+          if (name.rfind("JOINTS_", 0) == 0 || name.rfind("WEIGHTS_", 0) == 0) return nullptr;
+          const json& acc = doc["accessors"][accessor.get<std::size_t>()];
+          if (acc["componentType"].get<int>() != kGltfFloat && !acc.value("normalized", false)) return nullptr;
+        }
+    }
+  std::vector<std::uint32_t> midpoint_range(added);
+  for (std::size_t i = 0; i < added; ++i) {
+    const auto range_of = [&](std::uint32_t v) { return v < n ? range[v] : v - n < i ? midpoint_range[v - n] : ~0u; };
+    const std::uint32_t ra = range_of(r.midpoint_ends[2 * i]), rb = range_of(r.midpoint_ends[2 * i + 1]);
+    if (ra == ~0u || ra != rb) return nullptr;
+    midpoint_range[i] = ra;
+  }
+  auto out = std::make_shared<GltfAsset>(*a);
+  out->vertex_count = r.mesh.vertex_count();
+  out->triangle_count = r.mesh.triangle_count();
+  out->input_vertices = std::uint32_t(n);
+  out->midpoint_ends = r.midpoint_ends;
+  const auto piece = [&](std::size_t t) {
+    return std::size_t(std::lower_bound(r.input_triangle.begin(), r.input_triangle.end(), t) - r.input_triangle.begin());
+  };
+  for (GltfPlacement& pl : out->placements)
+    for (GltfLitPrimitive& lp : pl.primitives) {
+      const std::size_t first = piece(lp.first_triangle), end = piece(lp.first_triangle + lp.triangles);
+      lp.first_triangle = first;
+      lp.triangles = end - first;
+    }
+  return out;
+}
+
 const GltfAsset* fits_gltf_asset(const BakedMesh& mesh) {
   const auto* a = dynamic_cast<const GltfAsset*>(mesh.asset.get());
   if (!a || !bakes_mesh_of(mesh, a->vertex_count, a->triangle_count)) return nullptr;
@@ -751,7 +927,7 @@ const GltfAsset* fits_gltf_asset(const BakedMesh& mesh) {
         for (std::size_t side = 0; side < (mesh.faces_per_side ? 2u : 1u); ++side)
           for (std::size_t k = 0; k < 3; ++k) {
             const std::uint32_t v = mesh.triangles[3 * (t + side * per_side) + k];
-            if (v >= mesh.vertex_count() || !in_primitive(lp, mesh.source.empty() ? v : mesh.source[v])) return nullptr;
+            if (v >= mesh.vertex_count() || !in_primitive(*a, lp, mesh.source.empty() ? v : mesh.source[v])) return nullptr;
           }
   return a;
 }

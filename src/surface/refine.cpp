@@ -368,10 +368,9 @@ namespace {
 // A refined mesh is not the mesh the input's asset (SourceAsset) was read
 // with: the asset goes on where its format can follow the refinement
 // (io/assets.h: an OBJ's groups, material uses and libraries before the
-// pieces of their triangles; a PLY's properties, with records for the new
-// vertices); otherwise its writer cannot place the asset's parts (a glTF's
-// primitives by input vertex), so the output is written as a mesh of its
-// own, and a warning says so.
+// pieces of their triangles; a PLY's properties and a glTF's attributes,
+// with values for the new vertices); otherwise (a skinned glTF, for one) the
+// output is written as a mesh of its own, and a warning says so.
 // (An asset of another mesh than the input, one edited since its load, is
 // left as it is: the engine drops it, and says so.)
 void asset_of_refined(const Mesh& input, const RefineState& state, BakeResult& out) {

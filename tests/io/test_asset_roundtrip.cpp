@@ -306,8 +306,8 @@ TEST(AssetRoundTrip, BothSidesOfAFaceStayInItsGroup) {
 // A refined mesh (--max-error) is not the mesh the input's asset was read
 // with. Where the asset cannot follow the refinement, the output is written
 // as a mesh of its own, every refined triangle in it, and a warning says what
-// of the input it does not keep: a glTF refined to GLB (where the asset
-// writer had no place for the new vertices) and a PLY with a face list
+// of the input it does not keep: a skinned glTF (a midpoint has no skin
+// weights that would move it with its edge) and a PLY with a face list
 // property (per-corner texture coordinates of the whole face, as MeshLab
 // writes them, which no piece of the face has).
 TEST(AssetRoundTrip, ARefinedMeshIsWrittenAsAMeshOfItsOwnWithAWarning) {
@@ -320,8 +320,8 @@ TEST(AssetRoundTrip, ARefinedMeshIsWrittenAsAMeshOfItsOwnWithAWarning) {
     std::string input, output, words;
   };
   std::vector<Case> cases;
-  const std::string box = "/usr/share/assimp/models/glTF2/BoxTextured-glTF/BoxTextured.gltf";
-  if (fs::exists(box)) cases.push_back({box, d / "box.glb", "glTF file holds beyond the mesh (the node hierarchy (2 nodes"});
+  const std::string skin = "/usr/share/assimp/models/glTF2/simple_skin/simple_skin.gltf";
+  if (fs::exists(skin)) cases.push_back({skin, d / "skin.glb", "glTF file holds beyond the mesh (the node hierarchy ("});
   {
     std::ofstream ply(d / "quad.ply");
     ply << "ply\nformat ascii 1.0\ncomment made by hand\nelement vertex 4\nproperty float x\nproperty float y\n"

@@ -690,3 +690,118 @@ TEST(GltfAsset, OnlyWhatTheBakeReplacedIsLeftOut) {
 }
 
 }  // namespace
+
+namespace {
+
+// Element i of a float accessor as doubles.
+std::vector<double> floats_at(const tinygltf::Model& m, int accessor, std::size_t i) {
+  const std::vector<unsigned char> e = element(m, accessor, i);
+  std::vector<double> out(e.size() / 4);
+  for (std::size_t k = 0; k < out.size(); ++k) {
+    float f;
+    std::memcpy(&f, &e[4 * k], 4);
+    out[k] = f;
+  }
+  return out;
+}
+
+}  // namespace
+
+// A glTF refined (--max-error) keeps its asset: the nodes (names, the
+// transform) and the mesh, whose primitive gets the refined triangles over
+// its vertices and the midpoints, each attribute at a midpoint made from its
+// edge's ends. Here every attribute is linear in the local position (or
+// constant), so at every output vertex it is that function of the vertex's
+// POSITION: TEXCOORD_0 (float), COLOR_1 (normalized unsigned bytes: the
+// corners' bytes interpolated, rounded once), NORMAL and TANGENT constant
+// (renormalized, w kept), and a morph target's displacement. No warning.
+TEST(GltfAsset, ARefinedMeshKeepsItsAssetWithEveryAttributeAtTheMidpoints) {
+  TestDir d("gltf-refined");
+  Builder b;
+  const std::vector<float> quad = {-1, -1, 0, 1, -1, 0, 1, 1, 0, -1, 1, 0};
+  std::vector<float> uv, dz, nrm, tan;
+  std::vector<std::uint8_t> col;
+  const auto u = [](double x, double y) { return 0.25 * x + 0.5; };
+  const auto v = [](double x, double y) { return 0.5 - 0.125 * y + 0.0625 * x; };
+  const auto g = [](double x, double y) { return 0.5 + 0.25 * x - 0.125 * y; };
+  for (int i = 0; i < 4; ++i) {
+    const double x = quad[std::size_t(3 * i)], y = quad[std::size_t(3 * i + 1)];
+    uv.insert(uv.end(), {float(u(x, y)), float(v(x, y))});
+    dz.insert(dz.end(), {0.0f, 0.0f, float(0.1 * x)});
+    nrm.insert(nrm.end(), {0.0f, 0.0f, 1.0f});
+    tan.insert(tan.end(), {1.0f, 0.0f, 0.0f, -1.0f});
+    const std::uint8_t c = std::uint8_t(std::lround(255.0 * g(x, y)));
+    col.insert(col.end(), {c, c, c, 255});
+  }
+  const std::size_t pos = b.positions(quad);
+  b.j["accessors"][pos]["min"] = {-1, -1, 0};
+  b.j["accessors"][pos]["max"] = {1, 1, 0};
+  const std::size_t a_uv = b.data(uv, kFloat, "VEC2", 2), a_dz = b.positions(dz), a_n = b.positions(nrm);
+  const std::size_t a_t = b.data(tan, kFloat, "VEC4", 4), a_c = b.data(col, kUnsignedByte, "VEC4", 4, true);
+  const std::size_t idx = b.indices16({0, 1, 2, 0, 2, 3});
+  b.j["meshes"] = json::array({{{"name", "quad"},
+                                {"primitives", json::array({{{"attributes",
+                                                              {{"POSITION", pos}, {"TEXCOORD_0", a_uv}, {"NORMAL", a_n},
+                                                               {"TANGENT", a_t}, {"COLOR_1", a_c}}},
+                                                             {"indices", idx},
+                                                             {"targets", json::array({{{"POSITION", a_dz}}})}}})},
+                                {"weights", {0.0}}}});
+  b.node(json{{"name", "root"}, {"children", {1}}, {"translation", {0.5, 0, 0}}});
+  b.node(json{{"name", "quad node"}, {"mesh", 0}, {"scale", {2, 2, 2}}});
+  b.scene({0});
+  const std::string input = write_gltf(b, d, "quad.gltf");
+
+  litbake::Scene scene;
+  ASSERT_TRUE(litbake::load_scene(litbake::test::project_path("scenes/shiny.json"), scene));
+  litbake::BakeOptions opt;
+  opt.max_error = 0.05;
+  opt.max_vertices = 60;
+  litbake::BakeReport report;
+  ASSERT_TRUE(bake(input, d / "out.glb", report, opt, scene).ok);
+  ASSERT_TRUE(report.refine.has_value());
+  ASSERT_GT(report.refine->vertices_added, 0u);
+  for (const litbake::Warning& w : report.warnings)
+    EXPECT_EQ(w.message.find("mesh of its own"), std::string::npos) << w.message;
+
+  const tinygltf::Model out = read_model(d / "out.glb");
+  ASSERT_EQ(out.nodes.size(), 2u);
+  EXPECT_EQ(out.nodes[0].name, "root");
+  EXPECT_EQ(out.nodes[1].name, "quad node");
+  EXPECT_EQ(out.nodes[1].scale, (std::vector<double>{2, 2, 2}));
+  ASSERT_EQ(out.meshes.size(), 1u);
+  EXPECT_EQ(out.meshes[0].name, "quad");
+  ASSERT_EQ(out.meshes[0].primitives.size(), 1u);
+  const tinygltf::Primitive& p = out.meshes[0].primitives[0];
+  const int P = p.attributes.at("POSITION");
+  const std::size_t n = out.accessors[std::size_t(P)].count;
+  EXPECT_EQ(n, report.counts.output_vertices);
+  EXPECT_GT(n, 4u);
+  EXPECT_EQ(corners(out, p).size(), 3 * report.counts.output_faces);
+  ASSERT_EQ(p.targets.size(), 1u);
+  std::size_t inside = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::vector<double> q = floats_at(out, P, i);
+    const double x = q[0], y = q[1];
+    EXPECT_EQ(q[2], 0.0) << i;
+    inside += std::fabs(x) < 1 && std::fabs(y) < 1;
+    const std::vector<double> t = floats_at(out, p.attributes.at("TEXCOORD_0"), i);
+    EXPECT_NEAR(t[0], u(x, y), 1e-6) << i;
+    EXPECT_NEAR(t[1], v(x, y), 1e-6) << i;
+    EXPECT_EQ(floats_at(out, p.attributes.at("NORMAL"), i), (std::vector<double>{0, 0, 1})) << i;
+    EXPECT_EQ(floats_at(out, p.attributes.at("TANGENT"), i), (std::vector<double>{1, 0, 0, -1})) << i;
+    // The corners' bytes interpolated over the input triangle (0 1 2) or
+    // (0 2 3) that holds the vertex, rounded once.
+    const std::vector<unsigned char> c = element(out, p.attributes.at("COLOR_1"), i);
+    const double c0 = col[0], c1 = col[4], c2 = col[8], c3 = col[12];
+    const double s = (x + 1) / 2, r = (y + 1) / 2;  // the quad's own coordinates
+    const double bytes = s >= r ? c0 + s * (c1 - c0) + r * (c2 - c1) : c0 + r * (c3 - c0) + s * (c2 - c3);
+    EXPECT_NEAR(c[0], bytes, 0.5 + 1e-9) << i;
+    EXPECT_EQ(c[3], 255) << i;
+    const std::vector<double> delta = floats_at(out, p.targets[0].at("POSITION"), i);
+    EXPECT_NEAR(delta[2], 0.1 * x, 1e-6) << i;
+  }
+  EXPECT_GT(inside, 0u);  // vertices inside the quad: midpoints of midpoints, not only of its edges
+  // POSITION's bounds are its elements' (the validator requires them).
+  EXPECT_EQ(out.accessors[std::size_t(P)].minValues, (std::vector<double>{-1, -1, 0}));
+  EXPECT_EQ(out.accessors[std::size_t(P)].maxValues, (std::vector<double>{1, 1, 0}));
+}

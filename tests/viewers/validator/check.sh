@@ -50,9 +50,12 @@ if [ -d "$models" ]; then
   bake morph "$models/glTF-Sample-Models/AnimatedMorphCube-glTF/AnimatedMorphCube.gltf" glb
   bake morph-flat "$models/glTF-Sample-Models/AnimatedMorphCube-glTF/AnimatedMorphCube.gltf" gltf --shading flat
   bake transform "$models/textureTransform/TextureTransformTest.gltf" gltf
-  # Refined: written as a mesh of its own, without the asset.
+  # Refined: the asset kept, each midpoint's attributes made from its edge's ends.
   bake box-refined "$models/BoxTextured-glTF/BoxTextured.gltf" glb --max-error 0.05 --max-vertices 400 \
     --scene "$project/scenes/shiny.json"
+  # (a refinement of many meshes, some placed by several nodes)
+  bake engine-refined "$models/2CylinderEngine-glTF-Binary/2CylinderEngine.glb" glb --max-error 0.5 \
+    --max-vertices 30000 --scene "$project/scenes/shiny.json"
 fi
 # Baked files baked again: what the first bake wrote in place of the input's
 # COLOR_0 and indices is replaced in turn, and nothing is left behind.
