@@ -4,13 +4,15 @@
 // back with linear_to_srgb).
 //
 // Layout written for a mesh without a glTF asset that describes it: one
-// buffer, one mesh with a triangle primitive per material its triangles use
-// (one where it has none), all over the same attributes (POSITION float VEC3
+// buffer; a mesh per part (an OBJ's objects, else its groups: obj_parts; one
+// mesh otherwise), each placed by a node of its name in scene 0, with a
+// triangle primitive per material its triangles use (one where it has none),
+// every primitive over the same attributes (POSITION float VEC3
 // with min/max, NORMAL when asked, COLOR_0 VEC4 linear as normalized
 // UNSIGNED_BYTE or FLOAT, _AO float SCALAR with min/max where the mesh has
 // AO, TEXCOORD_0 float VEC2 where it has texture coordinates
 // (BakedMesh::texcoords, an OBJ's or a PLY's)), each with its indices
-// UNSIGNED_INT; one node without a transform, one scene, and per primitive a
+// UNSIGNED_INT; per material the triangles use, shared by the parts, a
 // material: the mesh material's name (else "litbake_baked_unlit"), white
 // base colour (COLOR_0 holds the lit colour, the material's included),
 // metallic 0, roughness 1, KHR_materials_unlit, double-sided (the bake lit
@@ -29,6 +31,7 @@
 #include "base/memory.h"
 #include "io/gltf_asset.h"
 #include "io/gltf_encode.h"
+#include "io/obj_asset.h"
 #include "io/write_shared.h"
 
 #include <tiny_gltf.h>
@@ -262,24 +265,28 @@ struct MaterialTriangles {
   std::vector<std::uint32_t> corners;
 };
 
-// The output triangles grouped by the material of the mesh triangle each is
+// The output triangles of a part (`triangles`, all of them where empty)
+// grouped by the material of the mesh triangle each is
 // (BakedMesh::triangle_material, source_corner), in order within a group,
 // the groups in the order of their first triangle; one group of every
-// triangle where they all have one material, or the mesh has none.
-std::vector<MaterialTriangles> by_material(const BakedMesh& mesh) {
-  if (mesh.materials.empty() || mesh.triangle_material.empty()) return {{-1, {}}};
+// triangle (corners empty) where the whole mesh has one material, or none.
+std::vector<MaterialTriangles> by_material(const BakedMesh& mesh, const std::vector<std::uint32_t>& triangles) {
   const auto material_of = [&](std::size_t t) {
+    if (mesh.materials.empty() || mesh.triangle_material.empty()) return -1;
     const std::size_t s = detail::source_corner(mesh, t, 0).triangle;
     const std::int32_t m = s < mesh.triangle_material.size() ? mesh.triangle_material[s] : -1;
     return m >= 0 && std::size_t(m) < mesh.materials.size() ? m : -1;
   };
-  const std::int32_t first = material_of(0);
-  std::size_t t = 1;
-  while (t < mesh.triangle_count() && material_of(t) == first) ++t;
-  if (t == mesh.triangle_count()) return {{first, {}}};
+  const std::size_t n = triangles.empty() ? mesh.triangle_count() : triangles.size();
+  const auto triangle = [&](std::size_t i) { return triangles.empty() ? i : std::size_t(triangles[i]); };
+  const std::int32_t first = material_of(triangle(0));
+  std::size_t i = 1;
+  while (i < n && material_of(triangle(i)) == first) ++i;
+  if (i == n && triangles.empty()) return {{first, {}}};
   std::vector<MaterialTriangles> groups;
   std::vector<int> group(mesh.materials.size() + 1, -1);  // per material + 1
-  for (std::size_t t = 0; t < mesh.triangle_count(); ++t) {
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t t = triangle(i);
     const std::int32_t m = material_of(t);
     int& g = group[std::size_t(m + 1)];
     if (g < 0) {
@@ -290,6 +297,58 @@ std::vector<MaterialTriangles> by_material(const BakedMesh& mesh) {
                                           &mesh.triangles[3 * t] + 3);
   }
   return groups;
+}
+
+// A node of the output: its name and its output triangles (empty: all).
+struct Part {
+  std::string name;
+  std::vector<std::uint32_t> triangles;
+};
+
+// The parts of a mesh with an OBJ asset that describes it (fits_obj_asset):
+// its objects (the names of its `o` lines), else its groups (the names of
+// its `g` lines, "default" for a `g` without one, as OBJ's default group),
+// in the order of their first triangle, each triangle in the part whose
+// statement came last before it (a back copy in its front's); triangles
+// before any are in a part "baked". One part "baked" of every triangle
+// without such an asset, or the part's name where there is one.
+std::vector<Part> obj_parts(const BakedMesh& mesh) {
+  const detail::ObjAsset* a = detail::fits_obj_asset(mesh);
+  if (!a) return {{"baked", {}}};
+  const auto split = [](const std::string& text, std::string& word) {
+    const std::size_t space = text.find_first_of(" \t");
+    word = text.substr(0, space);
+    if (space == std::string::npos) return std::string();
+    const std::size_t b = text.find_first_not_of(" \t", space), e = text.find_last_not_of(" \t");
+    return b == std::string::npos ? std::string() : text.substr(b, e - b + 1);
+  };
+  std::string word;
+  bool objects = false;
+  for (const detail::ObjAsset::Statement& st : a->statements) {
+    split(st.text, word);
+    objects |= word == "o";
+  }
+  const char* key = objects ? "o" : "g";
+  std::vector<Part> parts;
+  std::map<std::string, std::size_t> index;
+  std::size_t current = ~std::size_t(0), s = 0;
+  const std::size_t front = mesh.faces_per_side ? mesh.triangle_count() / 2 : mesh.triangle_count();
+  const auto enter = [&](const std::string& name) {
+    const auto [it, added] = index.try_emplace(name, parts.size());
+    if (added) parts.push_back({name, {}});
+    current = it->second;
+  };
+  for (std::size_t t = 0; t < front; ++t) {
+    for (; s < a->statements.size() && a->statements[s].triangle <= t; ++s) {
+      const std::string name = split(a->statements[s].text, word);
+      if (word == key) enter(name.empty() ? (objects ? "baked" : "default") : name);
+    }
+    if (current == ~std::size_t(0)) enter("baked");
+    parts[current].triangles.push_back(std::uint32_t(t));
+    if (mesh.faces_per_side) parts[current].triangles.push_back(std::uint32_t(t + front));
+  }
+  if (parts.size() == 1) parts[0].triangles.clear();  // every triangle, in order
+  return parts;
 }
 
 // glTF sampler values (spec, "Samplers").
@@ -378,18 +437,19 @@ int add_material(tinygltf::Model& m, const BakedMesh& mesh, std::int32_t materia
   return int(m.materials.size() - 1);
 }
 
-// The primitives as mesh 0, placed by node 0 (no transform) in scene 0.
-void add_scene(tinygltf::Model& m, std::vector<tinygltf::Primitive> prims) {
+// Part k's primitives as mesh k, placed by node k (its name, no transform)
+// in scene 0.
+void add_part(tinygltf::Model& m, const std::string& name, std::vector<tinygltf::Primitive> prims) {
   tinygltf::Mesh gm;
-  gm.name = "baked";
+  gm.name = name;
   gm.primitives = std::move(prims);
   m.meshes.push_back(gm);
   tinygltf::Node node;
-  node.mesh = 0;
+  node.name = name == "baked" ? std::string() : name;
+  node.mesh = int(m.meshes.size() - 1);
   m.nodes.push_back(node);
-  tinygltf::Scene scene;
-  scene.nodes.push_back(0);
-  m.scenes.push_back(scene);
+  if (m.scenes.empty()) m.scenes.emplace_back();
+  m.scenes[0].nodes.push_back(node.mesh);
   m.defaultScene = 0;
 }
 
@@ -416,15 +476,21 @@ Status write_gltf(const std::string& path, const BakedMesh& mesh, const WriteOpt
   if (!mesh.ao.empty()) add_ao(m, mesh, prim);
   if (!mesh.texcoords.empty()) add_texcoords(m, mesh, prim);
   Images written;
-  std::vector<tinygltf::Primitive> prims;
-  for (MaterialTriangles& g : by_material(mesh)) {
-    tinygltf::Primitive p = prim;
-    add_indices(m, g.corners.empty() ? mesh.triangles : g.corners, p);
-    std::vector<std::uint32_t>().swap(g.corners);
-    p.material = add_material(m, mesh, g.material, opt, written);
-    prims.push_back(p);
+  std::map<std::int32_t, int> materials;  // mesh material -> glTF material, shared by the parts
+  for (Part& part : obj_parts(mesh)) {
+    std::vector<tinygltf::Primitive> prims;
+    for (MaterialTriangles& g : by_material(mesh, part.triangles)) {
+      tinygltf::Primitive p = prim;
+      add_indices(m, g.corners.empty() ? mesh.triangles : g.corners, p);
+      std::vector<std::uint32_t>().swap(g.corners);
+      const auto [it, added] = materials.try_emplace(g.material, -1);
+      if (added) it->second = add_material(m, mesh, g.material, opt, written);
+      p.material = it->second;
+      prims.push_back(p);
+    }
+    std::vector<std::uint32_t>().swap(part.triangles);
+    add_part(m, part.name, std::move(prims));
   }
-  add_scene(m, std::move(prims));
 
   std::ostringstream os;
   tinygltf::TinyGLTF writer;

@@ -55,11 +55,12 @@ const ObjAsset* fits_obj_asset(const BakedMesh& m) {
 
 std::string ObjAsset::lost_in(std::string_view format_id) const {
   if (format_id == "obj") return "";
-  std::size_t groups = 0, smoothing = 0, uses = 0;
+  std::size_t g_lines = 0, o_lines = 0, smoothing = 0, uses = 0;
   for (const Statement& s : statements) {
     const std::string_view t(s.text);
     const std::string_view word = t.substr(0, t.find_first_of(" \t"));
-    groups += word == "g" || word == "o";
+    g_lines += word == "g";
+    o_lines += word == "o";
     smoothing += word == "s";
     uses += word == "usemtl";
   }
@@ -71,8 +72,15 @@ std::string ObjAsset::lost_in(std::string_view format_id) const {
   // the libraries.
   const FormatInfo* f = format_named(format_id);
   const bool materials = f && f->carries.materials;
+  // A format with a hierarchy (glTF: a node per object, else per group,
+  // gltf_write.cpp's obj_parts) keeps the o lines, and the g lines of a
+  // file without any.
+  const bool parts = f && f->carries.hierarchy;
   std::vector<std::string> words;
-  if (groups) words.push_back(lines(groups, "g and o", "a group or object", "groups, objects"));
+  if (!parts && g_lines + o_lines)
+    words.push_back(lines(g_lines + o_lines, "g and o", "a group or object", "groups, objects"));
+  else if (parts && o_lines && g_lines)
+    words.push_back(lines(g_lines, "g", "a group within an object", "groups within objects"));
   if (smoothing) words.push_back(lines(smoothing, "s", "a smoothing group", "smoothing groups"));
   if (uses && !materials) words.push_back(lines(uses, "usemtl", "a material use", "material uses"));
   if (!libraries.empty())

@@ -704,8 +704,9 @@ TEST(AssetRoundTrip, TheGltfWriterWritesAMeshItsAssetDoesNotDescribeAsAMeshOfIts
 
 // An output of another format names what it does not keep of the input's
 // asset, in one warning: a PLY's other properties and comments, an OBJ's g,
-// o, s and usemtl lines and its library; texture coordinates where the
-// writer writes none (OFF, STL, .om), as OBJ, PLY and glTF write them.
+// o, s and usemtl lines and its library (glTF keeps the objects as nodes, and
+// the materials' names and textures); texture coordinates where the writer
+// writes none (OFF, STL, .om), as OBJ, PLY and glTF write them.
 TEST(AssetRoundTrip, AnotherFormatSaysWhatItDoesNotKeep) {
   test::TestDir d("asset-other-format");
   std::ofstream(d / "in.ply") << "ply\nformat ascii 1.0\ncomment made by hand\nelement vertex 3\n"
@@ -737,9 +738,10 @@ TEST(AssetRoundTrip, AnotherFormatSaysWhatItDoesNotKeep) {
       {"in.ply", "a.om", ".om", ply + " s t" + faces},
       {"in.ply", "b.ply", "PLY", ""},
       {"in.obj", "c.ply", "PLY", obj + " and the material library m.mtl"},
+      // A node per object (o b): the group within it is not kept.
       {"in.obj", "c.glb", "GLB",
-       "2 g and o lines (groups, objects), 1 s line (a smoothing group) and the material library m.mtl beyond each "
-       "material's name and diffuse texture"},
+       "1 g line (a group within an object), 1 s line (a smoothing group) and the material library m.mtl beyond "
+       "each material's name and diffuse texture"},
       {"in.obj", "c.om", ".om", obj + ", the material library m.mtl and 3 vt records (texture coordinates)"},
       {"in.obj", "d.obj", "OBJ", ""},
   };

@@ -17,6 +17,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -279,6 +280,71 @@ TEST(Gltf, AnObjsMaterialsArePrimitivesWithTheirNamesAndTextures) {
   EXPECT_EQ(model.meshes.at(0).primitives.size(), 4u);
   EXPECT_TRUE(model.textures.empty());
   EXPECT_TRUE(model.images.empty());
+}
+
+// An OBJ's objects are the glTF's nodes: a mesh per object (its `o` name),
+// placed by a node of that name in scene 0, each with a primitive per
+// material of its triangles; the materials shared between objects, written
+// once. Without `o` lines its groups (`g`) are the nodes, a `g` without a
+// name being OBJ's "default". Triangles before any are in "baked".
+TEST(Gltf, AnObjsObjectsOrGroupsAreNodes) {
+  const litbake::test::TestDir d("gltf-parts");
+  std::ofstream(d.path / "m.mtl") << "newmtl red\nKd 1 0 0\nnewmtl blue\nKd 0 0 1\n";
+  // Triangle k at x = k, each over vertices of its own.
+  const auto write = [&](const std::string& name, const std::vector<std::string>& before) {
+    std::ostringstream obj;
+    obj << "mtllib m.mtl\n";
+    for (std::size_t k = 0; k < before.size(); ++k) obj << "v " << k << " 0 0\nv " << k + 1 << " 0 0\nv " << k << " 1 0\n";
+    for (std::size_t k = 0; k < before.size(); ++k) obj << before[k] << "f " << 3 * k + 1 << " " << 3 * k + 2 << " " << 3 * k + 3 << "\n";
+    std::ofstream(d.path / name) << obj.str();
+  };
+  write("objects.obj", {"", "o wheel\ng rim\nusemtl red\n", "usemtl blue\n", "o body\nusemtl red\n", "o wheel\n"});
+  write("groups.obj", {"g a\nusemtl red\n", "g\n", "g a\nusemtl blue\n"});
+  const struct {
+    const char* input;
+    std::vector<std::string> nodes;
+    std::vector<std::vector<std::vector<int>>> triangles;  // per node, per primitive: the triangles' k
+    std::vector<std::vector<std::string>> materials;        // per node, per primitive
+  } cases[] = {
+      {"objects.obj",
+       {"baked", "wheel", "body"},
+       {{{0}}, {{1, 4}, {2}}, {{3}}},
+       {{"litbake_baked_unlit"}, {"red", "blue"}, {"red"}}},
+      {"groups.obj", {"a", "default"}, {{{0}, {2}}, {{1}}}, {{"red", "blue"}, {"red"}}},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.input);
+    const std::string out = (d.path / (std::string(c.input) + ".glb")).string();
+    litbake::BakeReport report;
+    std::string failed;
+    ASSERT_TRUE(litbake::bake_file((d.path / c.input).string(), out, litbake::default_scene(), {}, report, failed).ok);
+    tinygltf::Model model;
+    tinygltf::TinyGLTF loader;
+    std::string err, warn;
+    ASSERT_TRUE(loader.LoadBinaryFromFile(&model, &err, &warn, out)) << err;
+    ASSERT_EQ(model.scenes.size(), 1u);
+    ASSERT_EQ(model.nodes.size(), c.nodes.size());
+    ASSERT_EQ(model.scenes[0].nodes.size(), c.nodes.size());
+    std::set<int> materials;
+    for (std::size_t n = 0; n < c.nodes.size(); ++n) {
+      const tinygltf::Node& node = model.nodes[std::size_t(model.scenes[0].nodes[n])];
+      EXPECT_EQ(node.name, c.nodes[n] == "baked" ? "" : c.nodes[n]);
+      const tinygltf::Mesh& mesh = model.meshes.at(std::size_t(node.mesh));
+      EXPECT_EQ(mesh.name, c.nodes[n]);
+      ASSERT_EQ(mesh.primitives.size(), c.triangles[n].size()) << c.nodes[n];
+      for (std::size_t p = 0; p < mesh.primitives.size(); ++p) {
+        const tinygltf::Primitive& prim = mesh.primitives[p];
+        EXPECT_EQ(model.materials.at(std::size_t(prim.material)).name, c.materials[n][p]);
+        materials.insert(prim.material);
+        const std::vector<std::uint32_t> corners = accessor_data<std::uint32_t>(model, prim.indices, 1);
+        const std::vector<float> pos = accessor_data<float>(model, prim.attributes.at("POSITION"), 3);
+        ASSERT_EQ(corners.size(), 3 * c.triangles[n][p].size());
+        for (std::size_t t = 0; t < c.triangles[n][p].size(); ++t)
+          EXPECT_EQ(pos[3 * corners[3 * t]], float(c.triangles[n][p][t])) << c.nodes[n] << " " << p << " " << t;
+      }
+    }
+    EXPECT_EQ(materials.size(), model.materials.size());  // each written once
+  }
 }
 
 // A texture's transform (MTL map_Kd -o and -s) is written as
