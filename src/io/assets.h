@@ -1,12 +1,15 @@
 // io/assets.h: what a reader's asset (SourceAsset) does beyond its own
 // format's writer: follow a refinement of the mesh it was read with
-// (surface/refine.h). Internal.
+// (surface/refine.h), and name its parts for another format's writer.
+// Internal.
 #pragma once
 
+#include <litbake/export.h>
 #include <litbake/mesh.h>
 
 #include <cstdint>
 #include <memory>
+#include <string>
 #include <vector>
 
 namespace litbake::detail {
@@ -29,5 +32,20 @@ struct Refinement {
 // row has no rule, or the rule refuses this asset: a skinned glTF); the
 // output is then a mesh of its own.
 std::shared_ptr<const SourceAsset> refined_asset(const SourceAsset& asset, const Refinement& refinement);
+
+// Where each named part of a baked mesh begins, for a writer of another
+// format than its asset's (a glTF output's nodes, an OBJ output's `o`
+// lines): the first front output triangle of each run of triangles of one
+// part and the part's name, in triangle order; a run goes on to the next
+// start (a name may come back). An OBJ's objects (its `o` names), else its
+// groups (its `g` names, "default" for a `g` without one); a glTF's placed
+// nodes (their names, else "node N"). With faces_per_side the starts are
+// the front triangles' (a back copy is in its front's part). Empty where
+// the mesh has no asset that describes it (or its reader's row no rule).
+struct PartStart {
+  std::size_t triangle = 0;
+  std::string name;
+};
+std::vector<PartStart> asset_parts(const BakedMesh& mesh);
 
 }  // namespace litbake::detail

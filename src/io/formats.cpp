@@ -53,6 +53,9 @@ std::string gltf_texture_rule(const BakedMesh& mesh, std::size_t material);
 // obj_write.cpp, ply_write.cpp, gltf_asset_write.cpp.
 std::shared_ptr<const SourceAsset> refined_obj_asset(const SourceAsset& asset, const Refinement& refinement);
 std::shared_ptr<const SourceAsset> refined_gltf_asset(const SourceAsset& asset, const Refinement& refinement);
+// The readers' assets' parts (AssetParts, asset_parts): obj_write.cpp, gltf_asset_write.cpp.
+std::vector<PartStart> obj_parts(const BakedMesh& mesh);
+std::vector<PartStart> gltf_parts(const BakedMesh& mesh);
 std::shared_ptr<const SourceAsset> refined_ply_asset(const SourceAsset& asset, const Refinement& refinement);
 
 }  // namespace detail
@@ -72,6 +75,8 @@ using SideWrites = void (*)(const std::string&, const BakedMesh*, std::vector<st
 using TextureRule = std::string (*)(const BakedMesh&, std::size_t);
 // The asset the reader made, for a refinement of its mesh (refined_asset, io/assets.h).
 using RefinedAsset = std::shared_ptr<const SourceAsset> (*)(const SourceAsset&, const detail::Refinement&);
+// The parts of a baked mesh with the reader's asset (asset_parts, io/assets.h).
+using AssetParts = std::vector<detail::PartStart> (*)(const BakedMesh&);
 
 Status write_gltf_text(const std::string& path, const BakedMesh& mesh, const WriteOptions& options) {
   return write_gltf(path, mesh, options, false);
@@ -118,11 +123,13 @@ struct Row {
   SideWrites side_writes = nullptr;  // null: the writer writes its output alone
   TextureRule texture_rule = nullptr;  // null: the writer writes no texture
   RefinedAsset refined_asset = nullptr;  // null: the reader's asset cannot follow a refinement
+  AssetParts parts = nullptr;            // null: the reader's asset names no parts
 };
 
 const Row kRows[] = {
     {"obj", "OBJ", kObj, nullptr, "", {true, false, false, false, true, true, false, true}, load_obj,
-     write_obj, detail::obj_side_files, detail::written_library, detail::obj_texture_rule, detail::refined_obj_asset},
+     write_obj, detail::obj_side_files, detail::written_library, detail::obj_texture_rule, detail::refined_obj_asset,
+     detail::obj_parts},
     {"ply", "PLY", kPly, starts_with_ply, "starts with \"ply\"",
      {true, true, true, true, true, true, false, false}, load_ply, write_ply, nullptr, nullptr, nullptr,
      detail::refined_ply_asset},
@@ -132,10 +139,10 @@ const Row kRows[] = {
      {false, false, false, false, false, false, false, false}, load_stl, nullptr},
     {"gltf", "glTF", kGltf, nullptr, "", {true, true, true, true, true, true, true, true}, load_gltf,
      write_gltf_text, detail::gltf_side_files, detail::copied_images, detail::gltf_texture_rule,
-     detail::refined_gltf_asset},
+     detail::refined_gltf_asset, detail::gltf_parts},
     {"glb", "GLB", kGlb, starts_with_gltf_magic, "starts with \"glTF\"",
      {true, true, true, true, true, true, true, true}, load_gltf, write_glb, detail::gltf_side_files, nullptr,
-     detail::gltf_texture_rule, detail::refined_gltf_asset},
+     detail::gltf_texture_rule, detail::refined_gltf_asset, detail::gltf_parts},
     {"om", ".om", kOm, starts_with_om, "starts with \"OM\" and T, Q or P",
      {true, false, false, false, true, false, false, false}, detail::load_om, detail::write_om},
 };
@@ -309,6 +316,12 @@ std::shared_ptr<const SourceAsset> refined_asset(const SourceAsset& asset, const
   const FormatInfo* f = format_named(asset.format);
   const Row* row = f ? row_of(*f) : nullptr;
   return row && row->refined_asset ? row->refined_asset(asset, refinement) : nullptr;
+}
+
+std::vector<PartStart> asset_parts(const BakedMesh& mesh) {
+  const FormatInfo* f = mesh.asset ? format_named(mesh.asset->format) : nullptr;
+  const Row* row = f ? row_of(*f) : nullptr;
+  return row && row->parts ? row->parts(mesh) : std::vector<PartStart>{};
 }
 
 }  // namespace detail

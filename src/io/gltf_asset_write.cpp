@@ -917,6 +917,20 @@ std::shared_ptr<const SourceAsset> refined_gltf_asset(const SourceAsset& asset, 
   return out;
 }
 
+std::vector<PartStart> gltf_parts(const BakedMesh& mesh) {
+  const GltfAsset* a = fits_gltf_asset(mesh);
+  if (!a) return {};
+  std::vector<PartStart> starts;
+  const json& nodes = a->document["nodes"];
+  for (const GltfPlacement& pl : a->placements) {
+    if (pl.primitives.empty()) continue;
+    const json& node = nodes[pl.node];
+    const std::string name = node.contains("name") && node["name"].is_string() ? node["name"].get<std::string>() : "";
+    starts.push_back({pl.primitives.front().first_triangle, name.empty() ? "node " + std::to_string(pl.node) : name});
+  }
+  return starts;
+}
+
 const GltfAsset* fits_gltf_asset(const BakedMesh& mesh) {
   const auto* a = dynamic_cast<const GltfAsset*>(mesh.asset.get());
   if (!a || !bakes_mesh_of(mesh, a->vertex_count, a->triangle_count)) return nullptr;

@@ -87,7 +87,10 @@ std::string GltfAsset::lost_in(std::string_view format_id) const {
   const bool materials = f && f->carries.materials, texcoords = f && f->carries.texcoords;
   std::vector<std::string> words;
   const std::size_t nodes = count_of(document, "nodes");
-  words.push_back("the node hierarchy (" + counted(nodes, "node", "nodes") + "; the mesh is written in world space)");
+  // An OBJ output names each placed node's triangles with an `o` line
+  // (asset_parts, io/assets.h; obj_write.cpp).
+  words.push_back("the node hierarchy (" + counted(nodes, "node", "nodes") + "; the mesh is written in world space" +
+                  (format_id == "obj" ? ", an object per placed node)" : ")"));
   std::set<long long> base_textures;
   if (materials)
     if (const auto it = document.find("materials"); it != document.end() && it->is_array())

@@ -4,7 +4,7 @@
 // back with linear_to_srgb).
 //
 // Layout written for a mesh without a glTF asset that describes it: one
-// buffer; a mesh per part (an OBJ's objects, else its groups: obj_parts; one
+// buffer; a mesh per part (an OBJ's objects, else its groups: named_parts; one
 // mesh otherwise), each placed by a node of its name in scene 0, with a
 // triangle primitive per material its triangles use (one where it has none),
 // every primitive over the same attributes (POSITION float VEC3
@@ -30,8 +30,8 @@
 #include "base/file_data.h"
 #include "base/memory.h"
 #include "io/gltf_asset.h"
+#include "io/assets.h"
 #include "io/gltf_encode.h"
-#include "io/obj_asset.h"
 #include "io/write_shared.h"
 
 #include <tiny_gltf.h>
@@ -305,45 +305,25 @@ struct Part {
   std::vector<std::uint32_t> triangles;
 };
 
-// The parts of a mesh with an OBJ asset that describes it (fits_obj_asset):
-// its objects (the names of its `o` lines), else its groups (the names of
-// its `g` lines, "default" for a `g` without one, as OBJ's default group),
-// in the order of their first triangle, each triangle in the part whose
-// statement came last before it (a back copy in its front's); triangles
-// before any are in a part "baked". One part "baked" of every triangle
-// without such an asset, or the part's name where there is one.
-std::vector<Part> obj_parts(const BakedMesh& mesh) {
-  const detail::ObjAsset* a = detail::fits_obj_asset(mesh);
-  if (!a) return {{"baked", {}}};
-  const auto split = [](const std::string& text, std::string& word) {
-    const std::size_t space = text.find_first_of(" \t");
-    word = text.substr(0, space);
-    if (space == std::string::npos) return std::string();
-    const std::size_t b = text.find_first_not_of(" \t", space), e = text.find_last_not_of(" \t");
-    return b == std::string::npos ? std::string() : text.substr(b, e - b + 1);
-  };
-  std::string word;
-  bool objects = false;
-  for (const detail::ObjAsset::Statement& st : a->statements) {
-    split(st.text, word);
-    objects |= word == "o";
-  }
-  const char* key = objects ? "o" : "g";
+// The parts of the mesh (asset_parts, io/assets.h: an OBJ's objects or
+// groups), each its triangles in order, a back copy (faces_per_side) in its
+// front's; triangles before the first part's start are in a part "baked".
+// One part "baked" of every triangle where the mesh names no parts, or the
+// part's name where it names one.
+std::vector<Part> named_parts(const BakedMesh& mesh) {
+  const std::vector<detail::PartStart> starts = detail::asset_parts(mesh);
+  if (starts.empty()) return {{"baked", {}}};
   std::vector<Part> parts;
   std::map<std::string, std::size_t> index;
-  std::size_t current = ~std::size_t(0), s = 0;
-  const std::size_t front = mesh.faces_per_side ? mesh.triangle_count() / 2 : mesh.triangle_count();
   const auto enter = [&](const std::string& name) {
     const auto [it, added] = index.try_emplace(name, parts.size());
     if (added) parts.push_back({name, {}});
-    current = it->second;
+    return it->second;
   };
+  const std::size_t front = mesh.faces_per_side ? mesh.triangle_count() / 2 : mesh.triangle_count();
+  std::size_t current = starts[0].triangle == 0 ? enter(starts[0].name) : enter("baked"), s = 0;
   for (std::size_t t = 0; t < front; ++t) {
-    for (; s < a->statements.size() && a->statements[s].triangle <= t; ++s) {
-      const std::string name = split(a->statements[s].text, word);
-      if (word == key) enter(name.empty() ? (objects ? "baked" : "default") : name);
-    }
-    if (current == ~std::size_t(0)) enter("baked");
+    for (; s < starts.size() && starts[s].triangle <= t; ++s) current = enter(starts[s].name);
     parts[current].triangles.push_back(std::uint32_t(t));
     if (mesh.faces_per_side) parts[current].triangles.push_back(std::uint32_t(t + front));
   }
@@ -477,7 +457,7 @@ Status write_gltf(const std::string& path, const BakedMesh& mesh, const WriteOpt
   if (!mesh.texcoords.empty()) add_texcoords(m, mesh, prim);
   Images written;
   std::map<std::int32_t, int> materials;  // mesh material -> glTF material, shared by the parts
-  for (Part& part : obj_parts(mesh)) {
+  for (Part& part : named_parts(mesh)) {
     std::vector<tinygltf::Primitive> prims;
     for (MaterialTriangles& g : by_material(mesh, part.triangles)) {
       tinygltf::Primitive p = prim;

@@ -191,6 +191,31 @@ std::shared_ptr<const SourceAsset> refined_obj_asset(const SourceAsset& asset, c
   return out;
 }
 
+std::vector<PartStart> obj_parts(const BakedMesh& mesh) {
+  const ObjAsset* a = fits_obj_asset(mesh);
+  if (!a) return {};
+  // The statement's keyword, and its name: the rest, trimmed.
+  const auto split = [](const std::string& text, std::string& word) {
+    const std::size_t space = text.find_first_of(" \t");
+    word = text.substr(0, space);
+    if (space == std::string::npos) return std::string();
+    const std::size_t b = text.find_first_not_of(" \t", space), e = text.find_last_not_of(" \t");
+    return b == std::string::npos ? std::string() : text.substr(b, e - b + 1);
+  };
+  std::string word;
+  bool objects = false;
+  for (const ObjAsset::Statement& st : a->statements) {
+    split(st.text, word);
+    objects |= word == "o";
+  }
+  std::vector<PartStart> starts;
+  for (const ObjAsset::Statement& st : a->statements) {
+    const std::string name = split(st.text, word);
+    if (word == (objects ? "o" : "g")) starts.push_back({st.triangle, name.empty() && !objects ? "default" : name});
+  }
+  return starts;
+}
+
 void written_library(const std::string& output, const BakedMesh* mesh, std::vector<std::string>& files) {
   if (!mesh) return;
   const ObjAsset* a = fits_obj_asset(*mesh);
@@ -405,6 +430,7 @@ struct FaceRefs {
   bool baked_normals = false;       // vn per output vertex
   bool vertex_texcoords = false;    // vt per output vertex (BakedMesh::texcoords, without an asset)
   std::vector<std::string> materials;  // per material; empty: no usemtl
+  std::vector<detail::PartStart> parts;  // an `o` line at each (another format's asset: asset_parts)
 };
 
 // The material of output triangle t (a back copy has its front's); -1: none.
@@ -483,7 +509,15 @@ void write_faces(Out& o, const BakedMesh& m, const FaceRefs& r) {
     // A usemtl before each run of triangles of one material; a triangle
     // without one after another's takes the library's "litbake_none".
     write_in_order(o, nt, [&](Out& o, std::size_t first, std::size_t last) {
+      auto part = std::partition_point(r.parts.begin(), r.parts.end(),
+                                       [&](const detail::PartStart& p) { return p.triangle < first; });
       for (std::size_t t = first; t < last; ++t) {
+        for (; part != r.parts.end() && part->triangle <= t; ++part) {
+          std::string name = part->name;
+          for (char& c : name)
+            if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = '_';  // one line
+          o.str("o " + name + "\n");
+        }
         if (!r.materials.empty()) {
           const std::int32_t k = material_of(m, t);
           if (t == 0 ? k >= 0 : k != material_of(m, t - 1))
@@ -521,6 +555,9 @@ Status write_obj(const std::string& path, const BakedMesh& m, const WriteOptions
   refs.asset = detail::fits_obj_asset(m);
   refs.baked_normals = opt.normals && !m.normals.empty();
   refs.vertex_texcoords = !refs.asset && !m.texcoords.empty();
+  // Another format's parts (a glTF's nodes) as objects; a back copy
+  // (faces_per_side) follows all the fronts here, so they are left out then.
+  if (!refs.asset && !m.faces_per_side) refs.parts = detail::asset_parts(m);
   const ObjAsset* a = refs.asset;
   const std::string mtl = detail::obj_library_path(path);
   const bool library = (a && !a->libraries.empty()) || detail::writes_plain_library(m);

@@ -27,6 +27,7 @@
 #include <filesystem>
 #include <map>
 #include <set>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -804,4 +805,37 @@ TEST(GltfAsset, ARefinedMeshKeepsItsAssetWithEveryAttributeAtTheMidpoints) {
   // POSITION's bounds are its elements' (the validator requires them).
   EXPECT_EQ(out.accessors[std::size_t(P)].minValues, (std::vector<double>{-1, -1, 0}));
   EXPECT_EQ(out.accessors[std::size_t(P)].maxValues, (std::vector<double>{1, 1, 0}));
+}
+
+// A glTF baked to OBJ names each placed node's triangles with an `o` line:
+// its name, else "node N"; the triangles follow in the placements' order.
+TEST(GltfAsset, AnObjOutputHasAnObjectPerPlacedNode) {
+  TestDir d("gltf-objects");
+  Builder b;
+  const std::size_t tri = b.positions({0, 0, 0, 1, 0, 0, 0, 1, 0});
+  const std::size_t quad = b.positions({0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0});
+  const std::size_t idx = b.indices16({0, 1, 2, 0, 2, 3});
+  b.j["meshes"] = json::array({{{"primitives", json::array({{{"attributes", {{"POSITION", tri}}}}})}},
+                               {{"primitives", json::array({{{"attributes", {{"POSITION", quad}}}, {"indices", idx}}})}}});
+  b.node(json{{"name", "left wing"}, {"mesh", 0}});
+  b.node(json{{"mesh", 1}, {"translation", {2, 0, 0}}});
+  b.scene({0, 1});
+  const std::string input = write_gltf(b, d, "two.gltf");
+  litbake::BakeReport report;
+  ASSERT_TRUE(bake(input, d / "two.obj", report).ok);
+  std::vector<std::string> objects;
+  std::vector<std::size_t> faces;
+  std::istringstream in(litbake::test::slurp(d / "two.obj"));
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("o ", 0) == 0) {
+      objects.push_back(line);
+      faces.push_back(0);
+    }
+    if (line.rfind("f ", 0) == 0) {
+      ASSERT_FALSE(faces.empty()) << "a face before the first object";
+      ++faces.back();
+    }
+  }
+  EXPECT_EQ(objects, (std::vector<std::string>{"o left wing", "o node 1"}));
+  EXPECT_EQ(faces, (std::vector<std::size_t>{1, 2}));
 }
