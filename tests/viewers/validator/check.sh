@@ -55,7 +55,7 @@ if [ -d "$models" ]; then
     --scene "$project/scenes/shiny.json"
   # (a refinement of many meshes, some placed by several nodes)
   bake engine-refined "$models/2CylinderEngine-glTF-Binary/2CylinderEngine.glb" glb --max-error 0.5 \
-    --max-vertices 30000 --scene "$project/scenes/shiny.json"
+    --max-vertices 100000 --scene "$project/scenes/shiny.json"
 fi
 # Baked files baked again: what the first bake wrote in place of the input's
 # COLOR_0 and indices is replaced in turn, and nothing is left behind.
