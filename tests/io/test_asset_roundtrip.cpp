@@ -356,6 +356,19 @@ TEST(AssetRoundTrip, ARefinedMeshIsWrittenAsAMeshOfItsOwnWithAWarning) {
 
 namespace {
 
+// A refined bake (--max-error) of `in` to `out` under scenes/shiny.json
+// that adds vertices and keeps the asset: no "mesh of its own" warning.
+void bake_refined_keeping_the_asset(const std::string& in, const std::string& out, const BakeOptions& opt,
+                                    BakeReport& report) {
+  Scene scene;
+  ASSERT_TRUE(load_scene(test::project_path("scenes/shiny.json"), scene));
+  std::string failed;
+  ASSERT_TRUE(bake_file(in, out, scene, opt, report, failed).ok) << failed;
+  ASSERT_TRUE(report.refine.has_value());
+  ASSERT_GT(report.refine->vertices_added, 0u);
+  for (const Warning& w : report.warnings) EXPECT_EQ(w.message.find("mesh of its own"), std::string::npos) << w.message;
+}
+
 // A plane of n x n cells on [-1, 1]^2 as an OBJ, grouped: the cells with
 // x < 0 in "g left", "usemtl red", "s 1"; the others in "g right",
 // "usemtl blue", "s off"; each material with a map_Kd (red.png, blue.png,
@@ -410,19 +423,13 @@ std::vector<std::string> grouping(const std::vector<std::string>& lines) {
 // warning: nothing of the input is left out. The same bake to GLB has a
 // primitive per material with its texture, and texture coordinates.
 TEST(AssetRoundTrip, ARefinedObjKeepsItsGroupsMaterialsAndTextures) {
-  Scene scene;
-  ASSERT_TRUE(load_scene(test::project_path("scenes/shiny.json"), scene));
   test::TestDir d("asset-refined-obj");
   write_grouped_plane(d, 4);
   BakeOptions opt;
   opt.max_error = 0.05;
   opt.max_vertices = 25 + 200;
   BakeReport report;
-  std::string failed;
-  ASSERT_TRUE(bake_file(d / "plane.obj", d / "out.obj", scene, opt, report, failed).ok) << failed;
-  ASSERT_TRUE(report.refine.has_value());
-  ASSERT_GT(report.refine->vertices_added, 0u);
-  for (const Warning& w : report.warnings) EXPECT_EQ(w.message.find("mesh of its own"), std::string::npos) << w.message;
+  ASSERT_NO_FATAL_FAILURE(bake_refined_keeping_the_asset(d / "plane.obj", d / "out.obj", opt, report));
 
   const std::vector<std::string> in_lines = lines_of(d / "plane.obj"), out_lines = lines_of(d / "out.obj");
   std::vector<std::string> want = grouping(in_lines);
@@ -481,6 +488,9 @@ TEST(AssetRoundTrip, ARefinedObjKeepsItsGroupsMaterialsAndTextures) {
   EXPECT_GT(seam_left, 0u);
   EXPECT_GT(seam_right, 0u);
 
+  Scene scene;
+  ASSERT_TRUE(load_scene(test::project_path("scenes/shiny.json"), scene));
+  std::string failed;
   ASSERT_TRUE(bake_file(d / "plane.obj", d / "out.glb", scene, opt, report, failed).ok) << failed;
   for (const Warning& w : report.warnings) EXPECT_EQ(w.message.find("diffuse textures of"), std::string::npos) << w.message;
   const Mesh glb = load_ok(d / "out.glb");
@@ -843,8 +853,6 @@ const char* kPlyIn =
 // at every output vertex), its integers and lists an end's. Read back as
 // text, independently of litbake's reader. No warning.
 TEST(AssetRoundTrip, ARefinedPlyKeepsItsPropertiesAndComments) {
-  Scene scene;
-  ASSERT_TRUE(load_scene(test::project_path("scenes/shiny.json"), scene));
   test::TestDir d("asset-refined-ply");
   // quality = 2x + 3y, weight = x - y; label and ids per vertex; part per face.
   std::ofstream(d / "in.ply")
@@ -858,11 +866,7 @@ TEST(AssetRoundTrip, ARefinedPlyKeepsItsPropertiesAndComments) {
   opt.max_vertices = 40;
   opt.write.ascii = true;
   BakeReport report;
-  std::string failed;
-  ASSERT_TRUE(bake_file(d / "in.ply", d / "out.ply", scene, opt, report, failed).ok) << failed;
-  ASSERT_TRUE(report.refine.has_value());
-  ASSERT_GT(report.refine->vertices_added, 0u);
-  for (const Warning& w : report.warnings) EXPECT_EQ(w.message.find("mesh of its own"), std::string::npos) << w.message;
+  ASSERT_NO_FATAL_FAILURE(bake_refined_keeping_the_asset(d / "in.ply", d / "out.ply", opt, report));
 
   const PlyText in = read_ply_text(d / "in.ply"), out = read_ply_text(d / "out.ply");
   EXPECT_EQ(out.comments, (std::vector<std::string>{"comment made by litbake 1.0.0", "comment made by hand"}));
