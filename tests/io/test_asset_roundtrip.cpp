@@ -682,7 +682,9 @@ TEST(AssetRoundTrip, AnEditedMeshIsWrittenAsAMeshOfItsOwnWithAWarning) {
       ASSERT_EQ(out.materials.size(), 1u);
       EXPECT_EQ(out.materials[0].name, "x");
       EXPECT_EQ(out.materials[0].material.diffuse, glm::vec4(1, 0, 0, 1));
-      const Material& read = load_ok(c.input).materials.at(0).material;
+      const Mesh input = load_ok(c.input);
+      ASSERT_EQ(input.materials.size(), 1u);
+      const Material& read = input.materials[0].material;
       for (auto term : {&Material::ambient, &Material::diffuse, &Material::specular, &Material::emission})
         EXPECT_EQ(out.materials[0].material.*term, read.*term);
       EXPECT_EQ(out.materials[0].material.shininess, read.shininess);
