@@ -89,12 +89,16 @@ endif()
 add_library(litbake_warnings INTERFACE)
 target_compile_options(litbake_warnings INTERFACE -Wall -Wextra -Wpedantic -Wno-unused-parameter)
 
+# The sanitized builds' debug information is line tables only (-g1, after
+# the build type's -g, wins): a report names every frame's file and line,
+# inlined frames too, and the objects are half the size of -g's, so these
+# builds compile and link faster (docs/robustness.md, "Sanitizers").
 if(LITBAKE_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined -g1)
   add_link_options(-fsanitize=address,undefined)
 endif()
 if(LITBAKE_FUZZ)
-  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined -g)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined -g1)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
