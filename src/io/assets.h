@@ -21,6 +21,12 @@ namespace litbake::detail {
 // midpoints, vertex n + i (n the input's count) of midpoint_ends[2i] and
 // midpoint_ends[2i + 1]; the corners carry the normals the bake lit and the
 // texture coordinates interpolated (Mesh::corner_normals, corner_texcoords).
+// The value at an edge's midpoint of anything linear along it, from its
+// ends' values: their mean in double, rounded to float (equal ends give the
+// end). The refinement's positions, colours and texture coordinates, and a
+// PLY's float properties, all take it.
+inline float midpoint_value(float a, float b) { return float(0.5 * (double(a) + double(b))); }
+
 struct Refinement {
   const Mesh& mesh;
   const std::vector<std::uint32_t>& input_triangle;

@@ -271,12 +271,7 @@ struct MaterialTriangles {
 // the groups in the order of their first triangle; one group of every
 // triangle (corners empty) where the whole mesh has one material, or none.
 std::vector<MaterialTriangles> by_material(const BakedMesh& mesh, const std::vector<std::uint32_t>& triangles) {
-  const auto material_of = [&](std::size_t t) {
-    if (mesh.materials.empty() || mesh.triangle_material.empty()) return -1;
-    const std::size_t s = detail::source_corner(mesh, t, 0).triangle;
-    const std::int32_t m = s < mesh.triangle_material.size() ? mesh.triangle_material[s] : -1;
-    return m >= 0 && std::size_t(m) < mesh.materials.size() ? m : -1;
-  };
+  const auto material_of = [&](std::size_t t) { return detail::output_triangle_material(mesh, t); };
   const std::size_t n = triangles.empty() ? mesh.triangle_count() : triangles.size();
   const auto triangle = [&](std::size_t i) { return triangles.empty() ? i : std::size_t(triangles[i]); };
   const std::int32_t first = material_of(triangle(0));

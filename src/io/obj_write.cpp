@@ -246,6 +246,19 @@ bool texture_statement(std::string_view line, std::string_view& rest) {
   return true;
 }
 
+// The name that makes `image` (a path as the reader resolved it) name the
+// same file from the folder of `output`.
+std::string image_from(const std::string& output, const std::string& image) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path dir = fs::path(output).parent_path();
+  const fs::path to = fs::absolute(dir.empty() ? fs::path(".") : dir, ec).lexically_normal();
+  const fs::path absolute = fs::absolute(image, ec).lexically_normal();
+  if (ec) return image;
+  const fs::path relative = absolute.lexically_relative(to);
+  return relative.empty() ? absolute.string() : relative.generic_string();
+}
+
 // The name that makes `name` (a texture of the library at `library`) name
 // the same image (mtl_texture_image) from the folder of `output`: unchanged
 // where the folders are the same or the name is absolute, else relative to
@@ -263,9 +276,7 @@ std::string texture_from(const std::string& library, const std::string& output, 
   const fs::path to = fs::absolute(folder(output), ec).lexically_normal();
   const bool absolute_name = detail::mtl_texture_image(std::string(), name).rfind('/', 0) == 0;
   if (ec || from == to || name.empty() || absolute_name) return name;
-  const fs::path absolute = fs::absolute(detail::mtl_texture_image(library, name), ec).lexically_normal();
-  const fs::path relative = absolute.lexically_relative(to);
-  return relative.empty() ? absolute.string() : relative.generic_string();
+  return image_from(output, detail::mtl_texture_image(library, name));
 }
 
 // Whether `line` (leading blanks removed) is a `map_Kd` statement: the
@@ -344,19 +355,6 @@ std::vector<std::string> material_names(const BakedMesh& m) {
   return names;
 }
 
-// The name that makes `image` (a path as the reader resolved it) name the
-// same file from the folder of `output`.
-std::string image_from(const std::string& output, const std::string& image) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  const fs::path dir = fs::path(output).parent_path();
-  const fs::path to = fs::absolute(dir.empty() ? fs::path(".") : dir, ec).lexically_normal();
-  const fs::path absolute = fs::absolute(image, ec).lexically_normal();
-  if (ec) return image;
-  const fs::path relative = absolute.lexically_relative(to);
-  return relative.empty() ? absolute.string() : relative.generic_string();
-}
-
 // The MTL for a mesh of its own (docs/pipeline.md, "OBJ"): per material
 // Ka, Kd, Ks, Ke (rgb), Ns and d (the diffuse alpha), as the OBJ reader
 // reads them back; with TextureMode::keep its diffuse texture as map_Kd
@@ -432,13 +430,6 @@ struct FaceRefs {
   std::vector<std::string> materials;  // per material; empty: no usemtl
   std::vector<detail::PartStart> parts;  // an `o` line at each (another format's asset: asset_parts)
 };
-
-// The material of output triangle t (a back copy has its front's); -1: none.
-std::int32_t material_of(const BakedMesh& m, std::size_t t) {
-  const std::size_t front = detail::source_corner(m, t, 0).triangle;
-  const std::int32_t k = front < m.triangle_material.size() ? m.triangle_material[front] : -1;
-  return k >= 0 && std::size_t(k) < m.materials.size() ? k : -1;
-}
 
 void write_vertices(Out& o, const BakedMesh& m) {
   write_in_order(o, m.vertex_count(), [&](Out& o, std::size_t first, std::size_t last) {
@@ -519,8 +510,8 @@ void write_faces(Out& o, const BakedMesh& m, const FaceRefs& r) {
           o.str("o " + name + "\n");
         }
         if (!r.materials.empty()) {
-          const std::int32_t k = material_of(m, t);
-          if (t == 0 ? k >= 0 : k != material_of(m, t - 1))
+          const std::int32_t k = detail::output_triangle_material(m, t);
+          if (t == 0 ? k >= 0 : k != detail::output_triangle_material(m, t - 1))
             o.str("usemtl " + (k >= 0 ? r.materials[std::size_t(k)] : std::string(kNoMaterialName)) + "\n");
         }
         write_face(o, m, r, t);

@@ -89,7 +89,7 @@ bool add_midpoint_records(PlyColumn& c, std::size_t records, const std::vector<s
       float x, y;
       std::memcpy(&x, d + a * size, 4);
       std::memcpy(&y, d + b * size, 4);
-      const float m = float(0.5 * (double(x) + double(y)));
+      const float m = midpoint_value(x, y);
       std::memcpy(to, &m, 4);
     } else if (c.type == PlyType::f64) {
       double x, y;

@@ -78,6 +78,14 @@ inline SourceCorner source_corner(const BakedMesh& m, std::size_t t, int c) {
   return {t - n, kBack[c], true};
 }
 
+// The material of output triangle t (a back copy has its front's): its
+// index in BakedMesh::materials, or -1 for none (or one out of range).
+inline std::int32_t output_triangle_material(const BakedMesh& m, std::size_t t) {
+  const std::size_t front = source_corner(m, t, 0).triangle;
+  const std::int32_t k = front < m.triangle_material.size() ? m.triangle_material[front] : -1;
+  return k >= 0 && std::size_t(k) < m.materials.size() ? k : -1;
+}
+
 // Non-finite floats never reach a file: NaN -> 0, +-Inf -> +-FLT_MAX
 // (+-DBL_MAX for a double).
 inline float finite_value(float v) {

@@ -66,10 +66,6 @@ Texcoords texcoords_of(const Mesh& mesh) {
   return Texcoords::none;
 }
 
-// The mean of two values in double, rounded to float: the value at an
-// edge's midpoint of anything linear along it (equal ends give the end).
-float midpoint_of(float a, float b) { return float(0.5 * (double(a) + double(b))); }
-
 // The edges of the mesh: ids in order of first use (triangle by triangle),
 // each with its ends (a < b) and the faces using it.
 struct Edges {
@@ -192,11 +188,11 @@ std::vector<std::uint32_t> add_midpoints(Mesh& mesh, const Edges& edges, const s
     const std::size_t a = edges.ends[2 * e], b = edges.ends[2 * e + 1];
     midpoint[e] = std::uint32_t(mesh.positions.size() / 3);
     ends.insert(ends.end(), {std::uint32_t(a), std::uint32_t(b)});
-    for (int k = 0; k < 3; ++k) mesh.positions.push_back(midpoint_of(mesh.positions[3 * a + k], mesh.positions[3 * b + k]));
+    for (int k = 0; k < 3; ++k) mesh.positions.push_back(detail::midpoint_value(mesh.positions[3 * a + k], mesh.positions[3 * b + k]));
     if (mesh.has_colors())
-      for (int k = 0; k < 4; ++k) mesh.colors.push_back(midpoint_of(mesh.colors[4 * a + k], mesh.colors[4 * b + k]));
+      for (int k = 0; k < 4; ++k) mesh.colors.push_back(detail::midpoint_value(mesh.colors[4 * a + k], mesh.colors[4 * b + k]));
     if (vertex_texcoords)
-      for (int k = 0; k < 2; ++k) mesh.texcoords.push_back(midpoint_of(mesh.texcoords[2 * a + k], mesh.texcoords[2 * b + k]));
+      for (int k = 0; k < 2; ++k) mesh.texcoords.push_back(detail::midpoint_value(mesh.texcoords[2 * a + k], mesh.texcoords[2 * b + k]));
   }
   return midpoint;
 }
@@ -265,7 +261,7 @@ void split_triangle(const RefineState& state, std::size_t t, const Edges& edges,
     const int d = (c + 1) % 3;
     Corner m{midpoint[edge(c)], mean_normal(n[c], n[d])};
     if (v[c].has_uv && v[d].has_uv) {
-      m.uv = glm::vec2(midpoint_of(v[c].uv.x, v[d].uv.x), midpoint_of(v[c].uv.y, v[d].uv.y));
+      m.uv = glm::vec2(detail::midpoint_value(v[c].uv.x, v[d].uv.x), detail::midpoint_value(v[c].uv.y, v[d].uv.y));
       m.has_uv = true;
     }
     return m;
